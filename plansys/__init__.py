@@ -1,0 +1,2 @@
+"""plansys: PDDL planning and acting for robots, without ROS."""
+__version__ = "0.1.0"

@@ -1,0 +1,67 @@
+"""The ``plansys`` command line.
+
+Why this module is tiny: ``plansys --help`` must stay fast (≤ 0.3 s), so sub-command
+modules (which import unified-planning, numpy, ...) are imported only when their command
+runs. Every :class:`~plansys.errors.PlansysError` becomes a one-paragraph message on
+stderr and exit code 2, never a traceback.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# command name -> (module under plansys.cli, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "check": ("check_cmd", "read and validate PDDL domain(s) and an optional problem"),
+    "plan": ("plan_cmd", "plan for DOMAIN... PROBLEM with a named engine or the auto portfolio"),
+    "validate": ("validate_cmd", "validate a plan (text or JSON) against DOMAIN... PROBLEM"),
+    "run": ("run_cmd", "plan and execute a problem (embedded world, dry run or your executors)"),
+    "sim": ("sim_cmd", "run the navigation skill in the embedded 2-D world without a mission layer"),
+    "experiment": ("experiment_cmd", "run the social-navigation study's experiments"),
+    "bench": ("bench_cmd", "benchmarks (reaction time)"),
+}
+
+
+def _build_parser(only: str | None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="plansys",
+        description="PDDL planning and acting for robots, without ROS.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module, help_text) in COMMANDS.items():
+        if only == name:
+            mod = importlib.import_module(f"plansys.cli.{module}")
+            p = sub.add_parser(name, help=help_text, description=help_text)
+            mod.add_arguments(p)
+            p.set_defaults(_run=mod.run)
+        else:
+            sub.add_parser(name, help=help_text, add_help=False)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    only = command if command in COMMANDS else None
+    from plansys.errors import PlansysError
+
+    try:
+        parser = _build_parser(only)
+        args = parser.parse_args(argv)
+        if not getattr(args, "_run", None):
+            parser.print_help()
+            return 0 if not argv or argv[0] in ("-h", "--help") else 2
+        return int(args._run(args) or 0)
+    except PlansysError as err:
+        print(f"plansys: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("plansys: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Planning: unified-planning engines behind one wrapper, and the ``auto`` portfolio."""
