@@ -61,6 +61,17 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return 0
+    except Exception as exc:  # an internal bug: still one paragraph, never a traceback at the CLI
+        import os
+
+        if os.environ.get("PLANSYS_DEBUG"):
+            raise
+        print(
+            f"plansys: internal error: {type(exc).__name__}: {exc}. This is a bug in plansys; "
+            "set PLANSYS_DEBUG=1 to see the traceback and please report it.",
+            file=sys.stderr,
+        )
+        return 3
 
 
 if __name__ == "__main__":  # pragma: no cover
