@@ -1,0 +1,300 @@
+"""The navigation skill: the small API a mission layer drives (goals, handles, radii).
+
+Why a handle-based API: the mission layer (PDDL executor or behaviour tree) ticks on its
+own clock and must never block; it starts a navigation, keeps the :class:`NavHandle`, and
+polls ``status``/``progress`` or registers ``on_done``. All the work happens inside
+``Simulation.step()``, which calls :meth:`NavigationSkill._control` once per control
+period; the skill runs the goal updater (5 Hz), the global planner (2 Hz) and the local
+controller (every period) at their own rates and judges the outcome with Nav2's goal
+checker (xy 0.2 m latched, yaw 0.3 rad) and progress checker (0.5 m within 10 s).
+
+Outcomes: ``succeeded`` (goal reached; escort/follow never end by themselves: they track
+until cancelled, ``at_goal`` says whether the robot is in position), ``failed`` (no path
+for ``planning_patience`` seconds, no progress, or the controller reported STUCK),
+``cancelled`` (``cancel()`` or a newer goal preempted it).
+"""
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any, Callable
+
+from plansys.skills.navigation.global_planner import PlanningError
+from plansys.skills.navigation.goal_updater import ACTIVITY_OF_MODE, MODES, GoalUpdater
+
+if TYPE_CHECKING:  # pragma: no cover
+    from plansys.skills.navigation.simulation import Simulation
+
+STATUSES = ("active", "succeeded", "failed", "cancelled")
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class NavHandle:
+    """One navigation request as the mission layer sees it."""
+
+    def __init__(self, skill: "NavigationSkill", kind: str, target: Any, mode: str | None, t: float) -> None:
+        self._skill = skill
+        self.kind = kind  # "pose" | "person"
+        self.target = target  # (x, y, yaw) or a person id
+        self.mode = mode
+        self.status = "active"
+        self.progress = 0.0
+        self.message = ""
+        self.goal: tuple[float, float, float] | None = target if kind == "pose" else None
+        self.at_goal = False
+        self.start_time = t
+        self.end_time: float | None = None
+        self._callbacks: list[Callable[["NavHandle"], None]] = []
+
+    @property
+    def done(self) -> bool:
+        return self.status != "active"
+
+    def cancel(self) -> None:
+        """Stop this navigation (no-op when it already ended)."""
+        if not self.done:
+            self._skill._finish(self, "cancelled", "cancelled by the caller")
+
+    def on_done(self, fn: Callable[["NavHandle"], None]) -> None:
+        """Call ``fn(handle)`` once when the navigation ends (at once if it already has)."""
+        if self.done:
+            fn(self)
+        else:
+            self._callbacks.append(fn)
+
+    def __repr__(self) -> str:
+        return f"NavHandle({self.kind} {self.target!r}, {self.status}, progress={self.progress:.2f}, {self.message!r})"
+
+
+class NavigationSkill:
+    """Navigation for the embedded world; constructed as ``NavigationSkill(simulation)``.
+
+    Constructing one attaches it to the simulation (``sim.navigation``), replacing the
+    default instance the simulation creates for itself.
+    """
+
+    name = "navigation"
+
+    def __init__(
+        self,
+        world: "Simulation",
+        xy_goal_tolerance: float = 0.2,
+        yaw_goal_tolerance: float = 0.3,
+        required_movement_radius: float = 0.5,
+        movement_time_allowance: float = 10.0,
+        planning_patience: float = 1.0,
+        planner_rate: float | None = None,
+        goal_rate: float | None = None,
+    ) -> None:
+        if world is None:
+            from plansys.errors import ConfigError
+
+            raise ConfigError("the navigation skill needs the embedded world (a navigation Simulation)")
+        self.sim = world
+        self.xy_goal_tolerance = xy_goal_tolerance
+        self.yaw_goal_tolerance = yaw_goal_tolerance
+        self.required_movement_radius = required_movement_radius
+        self.movement_time_allowance = movement_time_allowance
+        self.planning_patience = planning_patience
+        self.planner_period = 1.0 / (planner_rate or world.planner_rate)
+        self.goal_period = 1.0 / (goal_rate or world.goal_rate)
+        self.goal_updater = GoalUpdater(robot_radius=world.world.robot.radius)
+        self.handle: NavHandle | None = None
+        self.path = None  # (N, 2) world xy of the current global plan
+        self.history: list[NavHandle] = []
+        self._reset_state()
+        old = getattr(world, "navigation", None)
+        if old is not None and old is not self and old.handle is not None:
+            old.handle.cancel()
+        world.navigation = self
+
+    # -- mission-layer API ---------------------------------------------------------------
+    def navigate_to_pose(self, x: float, y: float, yaw: float) -> NavHandle:
+        """Drive to (x, y, yaw) in world metres/radians; preempts any active navigation."""
+        return self._start(NavHandle(self, "pose", (float(x), float(y), _wrap(float(yaw))), None, self.sim.time))
+
+    def navigate_to_person(self, person_id: str, mode: str = "approach") -> NavHandle:
+        """Go to the interaction pose of a person (in front / beside / behind them).
+
+        Sets the person's activity to the mode's proxemic shape (approaching, escorting,
+        following), which opens the cooperation wedge the goal updater aims into; the
+        activity stays until changed (the robot remains in the interaction).
+        """
+        if mode not in MODES:
+            from plansys.errors import ConfigError
+
+            raise ConfigError(f"unknown navigation mode {mode!r}; choose one of: {', '.join(MODES)}")
+        person = self.sim.world.person(person_id)
+        person.activity = ACTIVITY_OF_MODE[mode]
+        self.sim.refresh_costmap()
+        return self._start(NavHandle(self, "person", person_id, mode, self.sim.time))
+
+    def set_intimate_radius(self, person_id: str, radius: float) -> float:
+        """Set a person's intimate radius; costmap and goal follow at once."""
+        if not radius > 0:
+            from plansys.errors import ConfigError
+
+            raise ConfigError(f"intimate radius must be positive, got {radius}")
+        self.sim.world.person(person_id).intimate_radius = float(radius)
+        self.sim.refresh_costmap()
+        self._next_goal = self.sim.time  # goal updater runs on the next control cycle
+        return float(radius)
+
+    def adjust_intimate_radius(self, person_id: str, delta: float) -> float:
+        """Grow (+0.2 m on "move away") or shrink (-0.1 m on "get close") the radius; returns it."""
+        person = self.sim.world.person(person_id)
+        return self.set_intimate_radius(person_id, max(person.intimate_radius + float(delta), 0.05))
+
+    def intimate_radius(self, person_id: str) -> float:
+        return self.sim.world.person(person_id).intimate_radius
+
+    def cancel(self) -> None:
+        """Cancel the active navigation, if any."""
+        if self.handle is not None:
+            self.handle.cancel()
+
+    @property
+    def active(self) -> bool:
+        return self.handle is not None
+
+    # plugin hooks (Simulation.step drives everything; nothing to do per mission tick)
+    def step(self, now: float) -> None:
+        """Nothing: the simulation's ``step()`` runs the skill at its control rate."""
+
+    def close(self) -> None:
+        self.cancel()
+
+    # -- internals -----------------------------------------------------------------------
+    def _reset_state(self) -> None:
+        self.path = None
+        self._path_len0: float | None = None
+        self._next_plan = -math.inf
+        self._next_goal = -math.inf
+        self._plan_fail_since: float | None = None
+        self._xy_latched = False
+        self._anchor: tuple[float, float] | None = None
+        self._anchor_t = 0.0
+        self._goal_version = 0
+        self.goal_updater.reset()
+
+    def _start(self, handle: NavHandle) -> NavHandle:
+        if self.handle is not None:
+            self._finish(self.handle, "cancelled", "preempted by a new navigation goal")
+        self._reset_state()
+        reset = getattr(self.sim.controller, "reset", None)
+        if reset is not None:
+            reset()
+        self.handle = handle
+        self.history.append(handle)
+        return handle
+
+    def _finish(self, handle: NavHandle, status: str, message: str) -> None:
+        handle.status = status
+        handle.message = message
+        handle.end_time = self.sim.time
+        if status == "succeeded":
+            handle.progress = 1.0
+        if handle is self.handle:
+            self.handle = None
+            self.path = None
+            self.sim.world.robot.command(0.0, 0.0, self.sim.time)
+        callbacks, handle._callbacks = handle._callbacks, []
+        for fn in callbacks:
+            fn(handle)
+
+    def _set_goal(self, handle: NavHandle, goal: tuple[float, float, float]) -> None:
+        old = handle.goal
+        handle.goal = goal
+        if old is None or math.hypot(goal[0] - old[0], goal[1] - old[1]) > self.xy_goal_tolerance or abs(_wrap(goal[2] - old[2])) > self.yaw_goal_tolerance:
+            self._xy_latched = False
+        if old is None:
+            self._next_plan = self.sim.time  # first goal: plan now
+
+    def _update_goal(self, handle: NavHandle, t: float) -> None:
+        person = self.sim.world.person(handle.target)
+        choice = self.goal_updater.update(self.sim.costmap, person.x, person.y, person.yaw, person.intimate_radius, handle.mode)
+        if choice is not None:
+            self._set_goal(handle, choice.pose)
+
+    def _plan(self, handle: NavHandle, t: float) -> None:
+        r = self.sim.world.robot
+        try:
+            planned = self.sim.planner.plan(self.sim.costmap, (r.x, r.y), handle.goal[:2], version=self.sim.layers.version)
+        except PlanningError as err:
+            # keep the previous path (if any) and retry at the planner rate; give up after
+            # ``planning_patience`` seconds of consecutive failures
+            if self._plan_fail_since is None:
+                self._plan_fail_since = t
+            if t - self._plan_fail_since >= self.planning_patience - 1e-9:
+                self._finish(handle, "failed", f"global planner: {err}")
+            else:
+                handle.message = f"global planner: {err}"
+            return
+        self._plan_fail_since = None
+        self.path = planned.points
+        length = _path_length(planned.points)
+        if self._path_len0 is None or self._path_len0 <= 0:
+            self._path_len0 = max(length, 1e-9)
+        handle.progress = max(0.0, min(1.0, 1.0 - length / self._path_len0))
+        handle.message = ""
+
+    def _control(self, t: float) -> tuple[float, float]:
+        """One control period: checks, goal updater and planner when due, then the controller."""
+        handle = self.handle
+        if handle is None:
+            return 0.0, 0.0
+        eps = 1e-9
+        if handle.kind == "person" and t + eps >= self._next_goal:
+            self._next_goal = _advance(self._next_goal, self.goal_period, t)
+            self._update_goal(handle, t)
+        if handle.goal is None:
+            if t - handle.start_time >= self.planning_patience:
+                self._finish(handle, "failed", f"no reachable interaction pose around person {handle.target!r}")
+            return 0.0, 0.0
+        r = self.sim.world.robot
+        gx, gy, gyaw = handle.goal
+        if not self._xy_latched and math.hypot(r.x - gx, r.y - gy) <= self.xy_goal_tolerance:
+            self._xy_latched = True
+        at_goal = self._xy_latched and abs(_wrap(r.yaw - gyaw)) <= self.yaw_goal_tolerance
+        handle.at_goal = at_goal
+        if at_goal:
+            if handle.kind == "pose" or handle.mode == "approach":
+                self._finish(handle, "succeeded", "goal reached")
+                return 0.0, 0.0
+            self._anchor = None  # holding position beside/behind a person is not "no progress"
+            return 0.0, 0.0
+        if t + eps >= self._next_plan:
+            self._next_plan = _advance(self._next_plan, self.planner_period, t)
+            self._plan(handle, t)
+            if handle.done:
+                return 0.0, 0.0
+        if self.path is None:
+            return 0.0, 0.0
+        # progress checker (Nav2 SimpleProgressChecker), not while turning on the goal spot
+        if self._anchor is None or math.hypot(r.x - self._anchor[0], r.y - self._anchor[1]) > self.required_movement_radius:
+            self._anchor, self._anchor_t = (r.x, r.y), t
+        elif not self._xy_latched and t - self._anchor_t > self.movement_time_allowance:
+            self._finish(handle, "failed", f"no progress: moved less than {self.required_movement_radius} m in {self.movement_time_allowance} s")
+            return 0.0, 0.0
+        ctrl = self.sim.controller
+        v, w = ctrl.compute_velocity(pose=r.pose, velocity=r.velocity, path=self.path, goal=handle.goal, costmap=self.sim.costmap, dt=self.sim.dt)
+        status = getattr(getattr(ctrl, "last_status", None), "value", None)
+        if status == "stuck":
+            self._finish(handle, "failed", f"local controller {getattr(ctrl, 'name', '')} is stuck")
+            return 0.0, 0.0
+        return float(v), float(w)
+
+
+def _advance(due: float, period: float, now: float) -> float:
+    """Next due time of a periodic task that just ran at ``now`` (no bursts to catch up)."""
+    due += period
+    return due if due > now + 1e-9 else now + period
+
+
+def _path_length(points) -> float:
+    if points is None or len(points) < 2:
+        return 0.0
+    d = points[1:] - points[:-1]
+    return float(((d**2).sum(axis=1) ** 0.5).sum())
