@@ -1,0 +1,304 @@
+"""Model -> PDDL text, such that reading the text back gives an equal model.
+
+Why the care about canonical forms: the knowledge base regenerates problems
+(``ProblemExpert.to_pddl``) and the planner layer hands written PDDL to external
+engines, so ``parse(write(x)) == x`` is the contract. The writer therefore mirrors the
+reader's normalisations: durative conditions are written as one ``(at ...)`` per
+conjunct, conditional/quantified durative effects push their time inside, numbers are
+written in plain decimal notation, and names use the user's spelling.
+"""
+from __future__ import annotations
+
+import math
+from decimal import Decimal
+
+from plansys.errors import PDDLSyntaxError
+from plansys.pddl.model import (
+    OBJECT,
+    ActionDecl,
+    AddEffect,
+    And,
+    Atom,
+    BinaryOp,
+    Compare,
+    ConditionalEffect,
+    DeleteEffect,
+    Domain,
+    DurationRef,
+    DurativeActionDecl,
+    Effect,
+    Equals,
+    Exists,
+    FluentExpr,
+    Forall,
+    ForallEffect,
+    Formula,
+    Imply,
+    Negate,
+    Not,
+    NumericEffect,
+    NumExpr,
+    Number,
+    Or,
+    Parameter,
+    Problem,
+    Term,
+    TimeRef,
+    Variable,
+)
+
+__all__ = ["write_domain", "write_problem", "format_number", "write_formula", "write_effect", "write_expr"]
+
+
+def format_number(v: float) -> str:
+    """Plain decimal text (``5``, ``0.5``, ``0.00001``) that reads back to the same float."""
+    if math.isnan(v) or math.isinf(v):
+        raise PDDLSyntaxError(f"the number {v} cannot be written in PDDL")
+    if v.is_integer() and abs(v) < 1e16:
+        return str(int(v))
+    text = repr(float(v))
+    if "e" in text or "E" in text:
+        text = format(Decimal(text), "f")
+    return text
+
+
+class _Writer:
+    """Holds the spelling maps; each method returns the text of one construct."""
+
+    def __init__(self, *spellings: dict[str, str]) -> None:
+        self.spellings = spellings
+
+    def d(self, name: str) -> str:
+        for sp in self.spellings:
+            s = sp.get(name)
+            if s is not None:
+                return s
+        return name
+
+    # ------------------------------------------------------------------ pieces
+    def term(self, t: Term) -> str:
+        return t.name if isinstance(t, Variable) else self.d(t.name)
+
+    def app(self, name: str, args) -> str:
+        if not args:
+            return f"({self.d(name)})"
+        return "(" + self.d(name) + " " + " ".join(self.term(a) for a in args) + ")"
+
+    def typed(self, pairs: list[tuple[str, str]]) -> str:
+        """``a b - t c - u`` keeping order, grouping consecutive names of one type."""
+        out: list[str] = []
+        i = 0
+        while i < len(pairs):
+            j = i
+            while j < len(pairs) and pairs[j][1] == pairs[i][1]:
+                j += 1
+            out.append(" ".join(p[0] for p in pairs[i:j]) + " - " + pairs[i][1])
+            i = j
+        return " ".join(out)
+
+    def type_text(self, types: tuple[str, ...]) -> str:
+        if len(types) == 1:
+            return self.d(types[0])
+        return "(either " + " ".join(self.d(t) for t in types) + ")"
+
+    def params(self, ps: tuple[Parameter, ...]) -> str:
+        return self.typed([(p.name, self.type_text(p.types)) for p in ps])
+
+    def expr(self, e: NumExpr) -> str:
+        if isinstance(e, Number):
+            return format_number(e.value)
+        if isinstance(e, FluentExpr):
+            return self.app(e.name, e.args)
+        if isinstance(e, BinaryOp):
+            return f"({e.op} {self.expr(e.left)} {self.expr(e.right)})"
+        if isinstance(e, Negate):
+            return f"(- {self.expr(e.arg)})"
+        if isinstance(e, DurationRef):
+            return "?duration"
+        if isinstance(e, TimeRef):
+            return "#t"
+        raise TypeError(f"not a numeric expression: {e!r}")
+
+    def formula(self, f: Formula) -> str:
+        if isinstance(f, Atom):
+            return self.app(f.predicate, f.args)
+        if isinstance(f, And):
+            return "(and " + " ".join(self.formula(a) for a in f.args) + ")" if f.args else "(and)"
+        if isinstance(f, Or):
+            return "(or " + " ".join(self.formula(a) for a in f.args) + ")" if f.args else "(or)"
+        if isinstance(f, Not):
+            return f"(not {self.formula(f.arg)})"
+        if isinstance(f, Equals):
+            return f"(= {self.term(f.left)} {self.term(f.right)})"
+        if isinstance(f, Compare):
+            return f"({f.op} {self.expr(f.left)} {self.expr(f.right)})"
+        if isinstance(f, Imply):
+            return f"(imply {self.formula(f.antecedent)} {self.formula(f.consequent)})"
+        if isinstance(f, Exists):
+            return f"(exists ({self.params(f.params)}) {self.formula(f.body)})"
+        if isinstance(f, Forall):
+            return f"(forall ({self.params(f.params)}) {self.formula(f.body)})"
+        raise TypeError(f"not a formula: {f!r}")
+
+    def effects(self, effs) -> str:
+        if len(effs) == 1:
+            return self.effect(effs[0])
+        return "(and " + " ".join(self.effect(e) for e in effs) + ")" if effs else "(and)"
+
+    def effect(self, e: Effect) -> str:
+        if isinstance(e, AddEffect):
+            return self.formula(e.atom)
+        if isinstance(e, DeleteEffect):
+            return f"(not {self.formula(e.atom)})"
+        if isinstance(e, NumericEffect):
+            return f"({e.op} {self.expr(e.fluent)} {self.expr(e.value)})"
+        if isinstance(e, ConditionalEffect):
+            if e.condition_time is not None:
+                raise PDDLSyntaxError("a timed conditional effect can only be written inside a durative action")
+            return f"(when {self.formula(e.condition)} {self.effects(e.effects)})"
+        if isinstance(e, ForallEffect):
+            return f"(forall ({self.params(e.params)}) {self.effects(e.effects)})"
+        raise TypeError(f"not an effect: {e!r}")
+
+    def timed_effect(self, e: Effect, when: str) -> str:
+        """One effect of a durative action at ``when`` (``start``/``end``)."""
+        if isinstance(e, ForallEffect):
+            inner = " ".join(self.timed_effect(x, when) for x in e.effects)
+            return f"(forall ({self.params(e.params)}) (and {inner}))"
+        if isinstance(e, ConditionalEffect) and e.condition_time is not None:
+            return f"(when (at {e.condition_time} {self.formula(e.condition)}) (at {when} {self.effects(e.effects)}))"
+        return f"(at {when} {self.effect(e)})"
+
+    @staticmethod
+    def conjuncts(f: Formula) -> tuple[Formula, ...]:
+        if isinstance(f, And):
+            return f.args
+        return (f,)
+
+    # ------------------------------------------------------------------ domain
+    def domain(self, dom: Domain) -> str:
+        L = [f"(define (domain {self.d(dom.name)})"]
+        if dom.requirements:
+            L.append("  (:requirements " + " ".join(dom.requirements) + ")")
+        if dom.types:
+            L.append("  (:types")
+            pairs = [(self.d(t.name), self.d(t.parent or OBJECT)) for t in dom.types.values() if t.name != OBJECT]
+            L += [f"    {self.typed([p])}" for p in pairs]
+            L.append("  )")
+        if dom.constants:
+            L.append("  (:constants")
+            L += [f"    {self.d(c.name)} - {self.d(c.type)}" for c in dom.constants.values()]
+            L.append("  )")
+        L.append("  (:predicates")
+        for p in dom.predicates.values():
+            L.append(f"    ({self.d(p.name)}{' ' + self.params(p.params) if p.params else ''})")
+        L.append("  )")
+        if dom.functions:
+            L.append("  (:functions")
+            for f in dom.functions.values():
+                L.append(f"    ({self.d(f.name)}{' ' + self.params(f.params) if f.params else ''}) - {self.d(f.type)}")
+            L.append("  )")
+        for rules in dom.derived.values():
+            for r in rules:
+                head = f"({self.d(r.predicate.name)}{' ' + self.params(r.predicate.params) if r.predicate.params else ''})"
+                L.append(f"  (:derived {head}\n    {self.formula(r.body)})")
+        for a in dom.actions.values():
+            L.append(self.action(a))
+        for a in dom.durative_actions.values():
+            L.append(self.durative(a))
+        L.append(")")
+        return "\n".join(L) + "\n"
+
+    def action(self, a: ActionDecl) -> str:
+        return (
+            f"  (:action {self.d(a.name)}\n"
+            f"    :parameters ({self.params(a.params)})\n"
+            f"    :precondition {self.formula(a.precondition)}\n"
+            f"    :effect {self.effects(a.effects) if a.effects else '(and)'}\n"
+            "  )"
+        )
+
+    def durative(self, a: DurativeActionDecl) -> str:
+        cons = []
+        for c in a.duration:
+            text = f"({c.op} ?duration {self.expr(c.value)})"
+            cons.append(f"(at {c.time} {text})" if c.time else text)
+        duration = cons[0] if len(cons) == 1 else "(and " + " ".join(cons) + ")"
+        conds = []
+        for when, f in (("at start", a.condition_start), ("over all", a.condition_overall), ("at end", a.condition_end)):
+            conds += [f"({when} {self.formula(c)})" for c in self.conjuncts(f)]
+        effs = [self.timed_effect(e, "start") for e in a.effects_start]
+        effs += [self.timed_effect(e, "end") for e in a.effects_end]
+        nl = "\n      "
+        return (
+            f"  (:durative-action {self.d(a.name)}\n"
+            f"    :parameters ({self.params(a.params)})\n"
+            f"    :duration {duration}\n"
+            f"    :condition (and{nl if conds else ''}{nl.join(conds)})\n"
+            f"    :effect (and{nl if effs else ''}{nl.join(effs)})\n"
+            "  )"
+        )
+
+    # ------------------------------------------------------------------ problem
+    def problem(self, prob: Problem, domain: Domain | None) -> str:
+        L = [f"(define (problem {self.d(prob.name)})", f"  (:domain {self.d(prob.domain_name)})"]
+        if prob.requirements:
+            L.append("  (:requirements " + " ".join(prob.requirements) + ")")
+        constants = domain.constants if domain is not None else {}
+        objs = [o for o in prob.objects.values() if o.name not in constants]
+        if objs:
+            L.append("  (:objects")
+            L += [f"    {self.d(o.name)} - {self.d(o.type)}" for o in objs]
+            L.append("  )")
+        L.append("  (:init")
+        for fact in sorted(prob.init_facts, key=lambda g: g.key()):
+            L.append("    (" + " ".join([self.d(fact.predicate), *(self.d(a) for a in fact.args)]) + ")")
+        for key, value in sorted(prob.init_fluents.items()):
+            L.append(f"    (= ({' '.join(self.d(k) for k in key)}) {format_number(value)})")
+        for til in prob.timed_literals:
+            e = til.effect
+            if isinstance(e, NumericEffect) and e.op == "assign":
+                body = f"(= {self.expr(e.fluent)} {self.expr(e.value)})"
+            elif isinstance(e, (AddEffect, DeleteEffect)):
+                body = self.effect(e)
+            else:
+                raise PDDLSyntaxError(f"a timed initial literal cannot be the effect {e!r}")
+            L.append(f"    (at {format_number(til.time)} {body})")
+        L.append("  )")
+        L.append(f"  (:goal {self.formula(prob.goal)})")
+        if prob.metric is not None:
+            m = prob.metric
+            L.append(f"  (:metric {m.direction} {'(total-time)' if m.expr is None else self.expr(m.expr)})")
+        L.append(")")
+        return "\n".join(L) + "\n"
+
+
+def write_domain(domain: Domain) -> str:
+    """PDDL text of ``domain`` (user spelling); ``parse_domain`` of it equals ``domain``."""
+    try:
+        return _Writer(domain.spelling).domain(domain)
+    except RecursionError:
+        raise PDDLSyntaxError("nesting too deep to write this domain") from None
+
+
+def write_problem(problem: Problem, domain: Domain | None = None) -> str:
+    """PDDL text of ``problem``; with ``domain``, its constants are not repeated in
+    ``:objects`` and its spelling is used for predicates, functions and types."""
+    spellings = (problem.spelling, domain.spelling) if domain is not None else (problem.spelling,)
+    try:
+        return _Writer(*spellings).problem(problem, domain)
+    except RecursionError:
+        raise PDDLSyntaxError("nesting too deep to write this problem") from None
+
+
+def write_formula(formula: Formula, spelling: dict[str, str] | None = None) -> str:
+    """One formula as PDDL text (for messages such as the evaluator's ``explain``)."""
+    return _Writer(spelling or {}).formula(formula)
+
+
+def write_effect(effect: Effect, spelling: dict[str, str] | None = None) -> str:
+    return _Writer(spelling or {}).effect(effect)
+
+
+def write_expr(expr: NumExpr, spelling: dict[str, str] | None = None) -> str:
+    return _Writer(spelling or {}).expr(expr)
