@@ -1,0 +1,632 @@
+"""ProblemExpert: the knowledge base (instances, facts, fluents, goal) of one domain.
+
+Why every update is all-or-nothing: the executor and the planner read the knowledge
+base while it changes; a half-applied update (a fact whose object was rejected, a
+cascade that stopped midway) would be a state no PDDL problem describes. So each call
+validates everything first and only then mutates, and :meth:`ProblemExpert.transaction`
+groups calls: an exception inside rolls everything back, and subscribers hear about the
+net change once, after the commit.
+
+Checks (PlanSys2 behaviour): unknown predicate / function / type / object names, wrong
+arity and wrong argument types are rejected with
+:class:`~plansys.errors.KnowledgeBaseError`; domain constants are valid arguments (and
+are never written into ``:objects``); re-declaring an instance with another type is
+rejected (the same type is a no-op); removing an instance removes every fact, fluent,
+timed literal and goal conjunct that mentions it; a problem for another domain is
+rejected.
+
+``state`` is the live :class:`~plansys.semantics.state.State` (identity never changes;
+rollback and restore update it in place), ``universe`` its objects.
+Standard library only.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import re
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Callable, Iterable, Iterator, Mapping, NamedTuple
+
+from plansys.errors import KnowledgeBaseError, PlansysError
+from plansys.pddl.model import (
+    TRUE, And, Atom, BinaryOp, Compare, Equals, Exists, FluentExpr, Forall, Formula, GroundAtom, Imply,
+    Metric, Negate, Not, ObjectDecl, ObjectRef, Or, Problem, TimedLiteral, Variable,
+)
+from plansys.semantics.effects import Changes, compile_effects
+from plansys.semantics.evaluator import Condition
+from plansys.semantics.grounding import conjuncts, mentions
+from plansys.semantics.state import State, Universe
+
+log = logging.getLogger(__name__)
+_NAME = re.compile(r"[a-z][a-z0-9_\-]*\Z")
+
+
+_NO_FLUENTS: Mapping = MappingProxyType({})
+
+
+class ChangeRecord(NamedTuple):
+    """What one committed update changed (net). ``fluents_changed`` maps a key to its
+    new value, ``None`` when it became undefined. ``kind`` is the call
+    (``add_fact``, ``remove_instance``, ..., ``transaction``, ``apply_changes``,
+    ``load_problem``, ``restore``). A named tuple: immutable and cheap to create (one is
+    made per update while anybody listens)."""
+
+    kind: str
+    added_facts: frozenset = frozenset()
+    removed_facts: frozenset = frozenset()
+    fluents_changed: Mapping = _NO_FLUENTS
+    instances_added: Mapping = _NO_FLUENTS
+    instances_removed: frozenset = frozenset()
+    goal_changed: bool = False
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """An immutable copy of the whole knowledge base (see :meth:`ProblemExpert.restore`)."""
+
+    name: str
+    objects: dict
+    facts: frozenset
+    fluents: dict
+    goal: Formula
+    timed_literals: tuple
+    metric: Metric | None
+
+
+class _Net:
+    """Accumulates records of a transaction into one net record."""
+
+    def __init__(self) -> None:
+        self.kinds: list[str] = []
+        self.added: set = set()
+        self.removed: set = set()
+        self.fluents: dict = {}
+        self.inst_added: dict = {}
+        self.inst_removed: set = set()
+        self.goal = False
+
+    def add(self, r: ChangeRecord) -> None:
+        self.kinds.append(r.kind)
+        for f in r.removed_facts:
+            if f in self.added:
+                self.added.discard(f)
+            else:
+                self.removed.add(f)
+        for f in r.added_facts:
+            if f in self.removed:
+                self.removed.discard(f)
+            else:
+                self.added.add(f)
+        self.fluents.update(r.fluents_changed)
+        for n in r.instances_removed:
+            if n in self.inst_added:
+                del self.inst_added[n]
+            else:
+                self.inst_removed.add(n)
+        for n, t in r.instances_added.items():
+            self.inst_removed.discard(n)
+            self.inst_added[n] = t
+        self.goal = self.goal or r.goal_changed
+
+    def record(self) -> ChangeRecord | None:
+        if not self.kinds:
+            return None
+        kind = self.kinds[0] if len(self.kinds) == 1 else "transaction"
+        return ChangeRecord(kind, frozenset(self.added), frozenset(self.removed), dict(self.fluents),
+                            dict(self.inst_added), frozenset(self.inst_removed), self.goal)
+
+
+def _parse_ground(text_or_key, what: str) -> tuple:
+    """``"(robot_at r2d2 kitchen)"`` / tuple / list / GroundAtom -> lower-case key tuple."""
+    if isinstance(text_or_key, GroundAtom):
+        return text_or_key.key()
+    if isinstance(text_or_key, (tuple, list)):
+        try:
+            key = tuple(map(str.lower, text_or_key))
+        except TypeError:
+            key = tuple(str(x).lower() for x in text_or_key)
+        if not key or not all(key):
+            raise KnowledgeBaseError(f"empty {what} {text_or_key!r}")
+        return key
+    if isinstance(text_or_key, str):
+        s = text_or_key.strip()
+        if not (s.startswith("(") and s.endswith(")")) or "(" in s[1:-1] or ")" in s[1:-1]:
+            raise KnowledgeBaseError(f"cannot read {what} {text_or_key!r}; expected e.g. '(robot_at r2d2 kitchen)'")
+        key = tuple(s[1:-1].lower().split())
+        if not key:
+            raise KnowledgeBaseError(f"empty {what} {text_or_key!r}")
+        return key
+    raise KnowledgeBaseError(f"a {what} is PDDL text like '(robot_at r2d2 kitchen)' or a tuple, not {type(text_or_key).__name__}")
+
+
+def _key_text(key: tuple) -> str:
+    return "(" + " ".join(key) + ")"
+
+
+class ProblemExpert:
+    """The knowledge base over a :class:`~plansys.domain_expert.DomainExpert`.
+
+    With ``bind=True`` (default) the domain expert's ``ground`` uses this knowledge
+    base's objects for type checks (:meth:`DomainExpert.bind_universe`).
+    """
+
+    def __init__(self, domain_expert, bind: bool = True) -> None:
+        self.de = domain_expert
+        d = domain_expert.domain
+        self._constants: dict[str, str] = {c.name: c.type for c in d.constants.values()}
+        self.universe = Universe(domain_expert.type_parents, self._constants)
+        self.state = State(universe=self.universe)
+        self.name = "problem"
+        self._goal: Formula = TRUE
+        self._goal_cond: Condition | None = None
+        self._tils: tuple[TimedLiteral, ...] = ()
+        self._metric: Metric | None = None
+        self._subscribers: list[Callable[[ChangeRecord], None]] = []
+        self._tx: list[tuple[Snapshot, int]] = []
+        self._pending: list[ChangeRecord] = []
+        # per predicate / function: tuple of allowed type sets (subtype closure) per argument
+        self._pred_sig: dict[str, tuple[frozenset, ...]] = {
+            n: tuple(self._allowed(p.types) for p in decl.params) for n, decl in d.predicates.items()
+        }
+        self._func_sig: dict[str, tuple[frozenset, ...]] = {
+            n: tuple(self._allowed(p.types) for p in decl.params) for n, decl in d.functions.items()
+        }
+        self._derived = frozenset(d.derived)
+        if bind:
+            domain_expert.bind_universe(self.universe)
+
+    def _allowed(self, types: Iterable[str]) -> frozenset:
+        out: set[str] = set()
+        for t in types:
+            out |= self.universe.subtypes(t)
+        return frozenset(out)
+
+    # ------------------------------------------------------------------ notify
+    def subscribe(self, callback: Callable[[ChangeRecord], None]) -> Callable[[], None]:
+        """Call ``callback(record)`` after every committed change; returns the unsubscribe
+        function. A callback that raises is logged and does not affect the others."""
+        self._subscribers.append(callback)
+
+        def unsubscribe() -> None:
+            if callback in self._subscribers:
+                self._subscribers.remove(callback)
+        return unsubscribe
+
+    def _emit(self, record: ChangeRecord) -> None:
+        if self._tx:
+            self._pending.append(record)
+            return
+        for cb in list(self._subscribers):
+            try:
+                cb(record)
+            except Exception:  # a subscriber must not break the knowledge base
+                log.exception("knowledge-base subscriber %r failed", cb)
+
+    @property
+    def _listening(self) -> bool:
+        return bool(self._subscribers) or bool(self._tx)
+
+    @contextmanager
+    def transaction(self) -> Iterator["ProblemExpert"]:
+        """All-or-nothing group of updates; nested transactions roll back to their own start.
+        Subscribers receive one net :class:`ChangeRecord` after the outermost commit."""
+        snap = self.snapshot()
+        self._tx.append((snap, len(self._pending)))
+        try:
+            yield self
+        except BaseException:
+            _, mark = self._tx.pop()
+            self._restore_silent(snap)
+            del self._pending[mark:]
+            raise
+        self._tx.pop()
+        if not self._tx:
+            net = _Net()
+            for r in self._pending:
+                net.add(r)
+            self._pending.clear()
+            rec = net.record()
+            if rec is not None:
+                self._emit(rec)
+
+    # ------------------------------------------------------------------ checks
+    def _check_args(self, key: tuple, sig: tuple[frozenset, ...], what: str) -> None:
+        if len(key) - 1 != len(sig):
+            raise KnowledgeBaseError(f"{what} {key[0]} takes {len(sig)} argument(s), got {len(key) - 1}: {_key_text(key)}")
+        objs = self.universe._objects
+        for i, (a, allowed) in enumerate(zip(key[1:], sig)):
+            t = objs.get(a)
+            if t is None:
+                raise KnowledgeBaseError(f"unknown object '{a}' in {_key_text(key)}")
+            if t not in allowed:
+                want = " or ".join(sorted(self._declared_types(key[0], i, what)))
+                raise KnowledgeBaseError(f"argument {i + 1} of {_key_text(key)}: object '{a}' has type {t}, expected {want}")
+
+    def _declared_types(self, name: str, i: int, what: str) -> tuple[str, ...]:
+        d = self.de.domain
+        decl = d.predicates.get(name) if what == "predicate" else d.functions.get(name)
+        return tuple(decl.params[i].types) if decl else ()
+
+    def _check_fact(self, key: tuple) -> None:
+        sig = self._pred_sig.get(key[0])
+        if sig is None:
+            if key[0] in self._derived:
+                raise KnowledgeBaseError(f"{key[0]} is a derived predicate; its facts follow from the rules and cannot be set")
+            raise KnowledgeBaseError(f"unknown predicate '{key[0]}' in {_key_text(key)} (domain {self.de.name})")
+        self._check_args(key, sig, "predicate")
+
+    def _check_fluent(self, key: tuple) -> None:
+        sig = self._func_sig.get(key[0])
+        if sig is None:
+            raise KnowledgeBaseError(f"unknown function '{key[0]}' in {_key_text(key)} (domain {self.de.name})")
+        self._check_args(key, sig, "function")
+
+    # ------------------------------------------------------------------ instances
+    def add_instance(self, name: str, type_: str = "object") -> bool:
+        """Declare an object; ``False`` if it already exists with that type."""
+        n, t = str(name).lower(), str(type_).lower()
+        if not _NAME.match(n):
+            raise KnowledgeBaseError(f"'{name}' is not a valid PDDL object name")
+        if not self.universe.has_type(t):
+            raise KnowledgeBaseError(f"unknown type '{type_}' for instance '{name}' (domain {self.de.name})")
+        old = self.universe.type_of(n)
+        if old is not None:
+            if old == t:
+                return False
+            where = "domain constant" if n in self._constants else "instance"
+            raise KnowledgeBaseError(f"{where} '{n}' is already declared with type {old}; cannot re-declare it as {t}")
+        self.universe.add_object(n, t)
+        self.state.touch()
+        self._emit(ChangeRecord("add_instance", instances_added={n: t}))
+        return True
+
+    def remove_instance(self, name: str) -> bool:
+        """Remove an object and every fact, fluent, timed literal and goal conjunct that
+        mentions it (one notification)."""
+        n = str(name).lower()
+        if n in self._constants:
+            raise KnowledgeBaseError(f"'{n}' is a domain constant and cannot be removed")
+        if self.universe.type_of(n) is None:
+            raise KnowledgeBaseError(f"unknown instance '{name}'")
+        gone_facts = {k for k in self.state.facts if n in k[1:]}
+        gone_fluents = [k for k in self.state.fluents if n in k[1:]]
+        new_goal = self._goal_without(n)
+        new_tils = tuple(tl for tl in self._tils if not _til_mentions(tl, n))
+        # mutate (nothing below can fail)
+        self.universe.remove_object(n)
+        for k in gone_facts:
+            self.state.remove_fact(k)
+        for k in gone_fluents:
+            self.state.set_fluent(k, None)
+        goal_changed = new_goal != self._goal
+        if goal_changed:
+            self._set_goal_formula(new_goal)
+        self._tils = new_tils
+        self.state.touch()
+        self._emit(ChangeRecord("remove_instance", removed_facts=frozenset(gone_facts),
+                                fluents_changed={k: None for k in gone_fluents},
+                                instances_removed=frozenset((n,)), goal_changed=goal_changed))
+        return True
+
+    def _goal_without(self, n: str) -> Formula:
+        if not mentions(self._goal, n):
+            return self._goal
+        kept = tuple(c for c in conjuncts(self._goal) if not mentions(c, n))
+        return kept[0] if len(kept) == 1 else And(kept)
+
+    # ------------------------------------------------------------------ facts
+    def add_fact(self, fact) -> bool:
+        """Add a ground fact (``"(robot_at r2d2 kitchen)"`` or a tuple); ``False`` if it was true."""
+        key = _parse_ground(fact, "fact")
+        self._check_fact(key)
+        if not self.state.add_fact(key):
+            return False
+        if self._listening:
+            self._emit(ChangeRecord("add_fact", added_facts=frozenset((key,))))
+        return True
+
+    def remove_fact(self, fact) -> bool:
+        """Remove a ground fact; ``False`` if it was not there (names are still checked)."""
+        key = _parse_ground(fact, "fact")
+        self._check_fact(key)
+        if not self.state.remove_fact(key):
+            return False
+        if self._listening:
+            self._emit(ChangeRecord("remove_fact", removed_facts=frozenset((key,))))
+        return True
+
+    def has_fact(self, fact) -> bool:
+        key = _parse_ground(fact, "fact")
+        if key[0] in self._derived and self.de.derived is not None:
+            return self.de.derived.holds(self.state, key)
+        return key in self.state.facts
+
+    def facts(self) -> frozenset:
+        return frozenset(self.state.facts)
+
+    # ------------------------------------------------------------------ fluents
+    def set_fluent(self, key_or_text, value: float | None) -> bool:
+        """Set a numeric fluent (``"(battery r2d2)"`` or ``("battery", "r2d2")``); ``None``
+        makes it undefined. ``False`` if nothing changed."""
+        key = _parse_ground(key_or_text, "fluent")
+        self._check_fluent(key)
+        if value is not None:
+            try:
+                value = float(value)
+            except (TypeError, ValueError):
+                raise KnowledgeBaseError(f"fluent value for {_key_text(key)} must be a number, not {value!r}") from None
+            if value != value or value in (float("inf"), float("-inf")):
+                raise KnowledgeBaseError(f"fluent value for {_key_text(key)} must be finite, not {value}")
+        if not self.state.set_fluent(key, value):
+            return False
+        if self._listening:
+            self._emit(ChangeRecord("set_fluent", fluents_changed={key: value}))
+        return True
+
+    def unset_fluent(self, key_or_text) -> bool:
+        """Make a fluent undefined (same as ``set_fluent(key, None)``)."""
+        return self.set_fluent(key_or_text, None)
+
+    def fluent_value(self, key_or_text) -> float | None:
+        return self.state.fluents.get(_parse_ground(key_or_text, "fluent"))
+
+    def fluents(self) -> dict:
+        return dict(self.state.fluents)
+
+    # ------------------------------------------------------------------ goal
+    @property
+    def goal(self) -> Formula:
+        return self._goal
+
+    def set_goal(self, goal) -> None:
+        """Set the goal from PDDL text (``"(and (robot_at r2d2 kitchen))"``, with or without
+        ``(:goal ...)``) or a model :class:`Formula`; names and types are checked."""
+        if isinstance(goal, str):
+            f = self._parse_goal_text(goal)
+        else:
+            f = goal
+            self._check_formula(f, set())
+        self._set_goal_formula(f)
+        self._emit(ChangeRecord("set_goal", goal_changed=True))
+
+    def clear_goal(self) -> None:
+        self._set_goal_formula(TRUE)
+        self._emit(ChangeRecord("clear_goal", goal_changed=True))
+
+    def _set_goal_formula(self, f: Formula) -> None:
+        self._goal = f
+        self._goal_cond = None
+
+    def goal_condition(self) -> Condition:
+        """The compiled goal (cached until the goal changes)."""
+        if self._goal_cond is None:
+            self._goal_cond = self.de.compile(self._goal)
+        return self._goal_cond
+
+    def is_goal_satisfied(self) -> bool:
+        return self.goal_condition().holds(self.state, ())
+
+    def goal_text(self) -> str:
+        """The goal as PDDL text."""
+        from plansys.semantics.grounding import formula_text
+
+        return formula_text(self._goal)
+
+    def explain_goal(self) -> str | None:
+        """The first unmet goal literal (ground PDDL) or ``None``."""
+        return self.goal_condition().explain(self.state, ())
+
+    def _parse_goal_text(self, text: str) -> Formula:
+        from plansys.pddl import parse_problem
+
+        body = text.strip()
+        if body.lower().startswith("(:goal"):
+            inner = body
+        else:
+            inner = f"(:goal {body})"
+        objs = " ".join(f"{n} - {t}" for n, t in self.universe.objects().items() if n not in self._constants)
+        src = f"(define (problem plansys-goal) (:domain {self.de.name}) (:objects {objs}) (:init) {inner})"
+        try:
+            return parse_problem(src, "<goal>", self.de.domain).goal
+        except PlansysError as err:
+            raise KnowledgeBaseError(f"bad goal {text.strip()!r}: {err.message}") from None
+
+    def _check_formula(self, f: Formula, bound: set[str]) -> None:
+        if isinstance(f, Atom):
+            d = self.de.domain
+            decl = d.predicates.get(f.predicate)
+            if decl is None and f.predicate in d.derived:
+                decl = d.derived[f.predicate][0].predicate
+            if decl is None:
+                raise KnowledgeBaseError(f"unknown predicate '{f.predicate}' in goal")
+            if len(decl.params) != len(f.args):
+                raise KnowledgeBaseError(f"predicate {f.predicate} takes {len(decl.params)} argument(s), got {len(f.args)}")
+            for a, p in zip(f.args, decl.params):
+                self._check_term(a, bound, p.types)
+        elif isinstance(f, Equals):
+            self._check_term(f.left, bound, None)
+            self._check_term(f.right, bound, None)
+        elif isinstance(f, Compare):
+            self._check_expr(f.left, bound)
+            self._check_expr(f.right, bound)
+        elif isinstance(f, Not):
+            self._check_formula(f.arg, bound)
+        elif isinstance(f, (And, Or)):
+            for a in f.args:
+                self._check_formula(a, bound)
+        elif isinstance(f, Imply):
+            self._check_formula(f.antecedent, bound)
+            self._check_formula(f.consequent, bound)
+        elif isinstance(f, (Exists, Forall)):
+            for p in f.params:
+                for t in p.types:
+                    if not self.universe.has_type(t):
+                        raise KnowledgeBaseError(f"unknown type '{t}' in goal quantifier")
+            self._check_formula(f.body, bound | {p.name for p in f.params})
+        else:
+            raise KnowledgeBaseError(f"not a goal formula: {f!r}")
+
+    def _check_term(self, t, bound: set[str], types) -> None:
+        if isinstance(t, Variable):
+            if t.name not in bound:
+                raise KnowledgeBaseError(f"free variable {t.name} in goal")
+        elif isinstance(t, ObjectRef):
+            if self.universe.type_of(t.name) is None:
+                raise KnowledgeBaseError(f"unknown object '{t.name}' in goal")
+            if types is not None and not self.universe.is_instance(t.name, types):
+                raise KnowledgeBaseError(f"object '{t.name}' has type {self.universe.type_of(t.name)}, expected {' or '.join(types)}")
+
+    def _check_expr(self, e, bound: set[str]) -> None:
+        if isinstance(e, FluentExpr):
+            decl = self.de.domain.functions.get(e.name)
+            if decl is None:
+                raise KnowledgeBaseError(f"unknown function '{e.name}' in goal")
+            if len(decl.params) != len(e.args):
+                raise KnowledgeBaseError(f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}")
+            for a, p in zip(e.args, decl.params):
+                self._check_term(a, bound, p.types)
+        elif isinstance(e, BinaryOp):
+            self._check_expr(e.left, bound)
+            self._check_expr(e.right, bound)
+        elif isinstance(e, Negate):
+            self._check_expr(e.arg, bound)
+
+    # ------------------------------------------------------------------ problems
+    def load_problem(self, source) -> None:
+        """Replace the knowledge base with a problem (path, PDDL text or :class:`Problem`)
+        of this domain; all-or-nothing, one notification."""
+        from plansys.pddl import parse_problem, read_problem
+
+        if isinstance(source, Problem):
+            prob = source
+        elif isinstance(source, os.PathLike) or (isinstance(source, str) and not _looks_like_text(source)):
+            prob = read_problem(Path(source), self.de.domain)
+        elif isinstance(source, str):
+            prob = parse_problem(source, None, self.de.domain)
+        else:
+            raise KnowledgeBaseError(f"a problem is a path, PDDL text or a Problem, not {type(source).__name__}")
+        if prob.domain_name != self.de.name:
+            raise KnowledgeBaseError(f"problem {prob.name} is for domain '{prob.domain_name}', not '{self.de.name}'")
+        objects = dict(self._constants)
+        for o in prob.objects.values():
+            old = objects.get(o.name)
+            if old is not None and old != o.type:
+                raise KnowledgeBaseError(f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}")
+            if not self.universe.has_type(o.type):
+                raise KnowledgeBaseError(f"unknown type '{o.type}' for object '{o.name}'")
+            objects[o.name] = o.type
+        snap = Snapshot(prob.name, objects, frozenset(g.key() for g in prob.init_facts), dict(prob.init_fluents),
+                        prob.goal, tuple(prob.timed_literals), prob.metric)
+        # check facts/fluents against the new objects before touching anything
+        saved = self.universe.objects()
+        self.universe.set_objects(objects)
+        try:
+            for k in snap.facts:
+                self._check_fact(k)
+            for k in snap.fluents:
+                self._check_fluent(k)
+        except PlansysError:
+            self.universe.set_objects(saved)
+            raise
+        self.universe.set_objects(saved)
+        self._restore_and_emit(snap, "load_problem")
+
+    def timed_literals(self) -> list[tuple[float, Changes]]:
+        """Timed initial literals as ``(time, Changes)`` in time order."""
+        out = []
+        empty = State(universe=self.universe)
+        for tl in sorted(self._tils, key=lambda x: x.time):
+            out.append((float(tl.time), compile_effects((tl.effect,), (), self.universe).changes(empty, ())))
+        return out
+
+    # ------------------------------------------------------------------ snapshot
+    def snapshot(self) -> Snapshot:
+        return Snapshot(self.name, self.universe.objects(), frozenset(self.state.facts), dict(self.state.fluents),
+                        self._goal, self._tils, self._metric)
+
+    def restore(self, snap: Snapshot) -> None:
+        """Return to a snapshot (one ``restore`` notification with the net difference)."""
+        self._restore_and_emit(snap, "restore")
+
+    def _restore_silent(self, snap: Snapshot) -> None:
+        self.name = snap.name
+        self.universe.set_objects(snap.objects)
+        self.state.replace(snap.facts, snap.fluents)
+        self._set_goal_formula(snap.goal)
+        self._tils = snap.timed_literals
+        self._metric = snap.metric
+
+    def _restore_and_emit(self, snap: Snapshot, kind: str) -> None:
+        old = self.snapshot()
+        self._restore_silent(snap)
+        fl = {k: v for k, v in snap.fluents.items() if old.fluents.get(k) != v}
+        fl.update({k: None for k in old.fluents if k not in snap.fluents})
+        self._emit(ChangeRecord(
+            kind, frozenset(snap.facts - old.facts), frozenset(old.facts - snap.facts), fl,
+            {n: t for n, t in snap.objects.items() if old.objects.get(n) != t},
+            frozenset(n for n in old.objects if n not in snap.objects), old.goal != snap.goal))
+
+    # ------------------------------------------------------------------ executor
+    def apply_changes(self, changes: Changes) -> ChangeRecord:
+        """Apply effects computed by an :class:`~plansys.semantics.effects.EffectProgram`
+        as one all-or-nothing update with one notification; returns the net record."""
+        for k in changes.adds | changes.deletes:
+            self._check_fact(k)
+        for k, v in changes.fluents.items():
+            self._check_fluent(k)
+            if v is None or v != v:
+                raise KnowledgeBaseError(f"bad value {v!r} for fluent {_key_text(k)}")
+        net = changes.net(self.state)
+        net.apply(self.state)
+        rec = ChangeRecord("apply_changes", frozenset(net.adds), frozenset(net.deletes), dict(net.fluents))
+        if not net.is_empty():
+            self._emit(rec)
+        return rec
+
+    def ground(self, name: str, args: Iterable[str] = ()):
+        """:meth:`DomainExpert.ground` with this knowledge base's objects."""
+        return self.de.ground(name, args, self.universe)
+
+    # ------------------------------------------------------------------ queries / export
+    def instances(self) -> dict[str, str]:
+        """Problem objects (domain constants excluded): name -> type."""
+        return {n: t for n, t in self.universe.objects().items() if n not in self._constants}
+
+    def to_problem(self) -> Problem:
+        objs = {n: ObjectDecl(n, t) for n, t in self.instances().items()}
+        return Problem(
+            name=self.name, domain_name=self.de.name, objects=objs,
+            init_facts=frozenset(GroundAtom(k[0], tuple(k[1:])) for k in self.state.facts),
+            init_fluents=dict(self.state.fluents), timed_literals=self._tils, goal=self._goal, metric=self._metric,
+        )
+
+    def to_pddl(self) -> str:
+        from plansys.pddl import write_problem
+
+        return write_problem(self.to_problem(), self.de.domain)
+
+    def __repr__(self) -> str:
+        return f"ProblemExpert({self.de.name}: {len(self.instances())} instances, {len(self.state.facts)} facts)"
+
+
+def _looks_like_text(source: str) -> bool:
+    for line in source.splitlines():
+        s = line.strip()
+        if not s or s.startswith(";"):
+            continue
+        return s.startswith("(")
+    return False
+
+
+def _til_mentions(tl: TimedLiteral, n: str) -> bool:
+    from plansys.pddl.model import AddEffect, DeleteEffect, NumericEffect
+
+    e = tl.effect
+    if isinstance(e, (AddEffect, DeleteEffect)):
+        return mentions(e.atom, n)
+    if isinstance(e, NumericEffect):
+        return any(isinstance(a, ObjectRef) and a.name == n for a in e.fluent.args)
+    return False

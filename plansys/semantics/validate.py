@@ -1,0 +1,226 @@
+"""The native plan validator: replays a (temporal) plan with the one semantics.
+
+Temporal semantics, chosen to agree with unified-planning's ``TimeTriggeredPlanValidator``
+(read in ``unified_planning/engines/plan_validator.py``):
+
+* A *happening* is the set of everything scheduled at one time point: action starts,
+  action ends, instantaneous actions and timed initial literals. Happenings are
+  processed in time order. Within one happening nothing is ordered (UP applies all
+  effects at a time together; it neither orders ends before starts nor requires an
+  epsilon separation between interfering actions):
+  1. every point condition at that time (at-start conditions and the duration
+     constraint of starting actions, at-end conditions of ending actions,
+     preconditions of instantaneous actions) is checked in the state *before* the
+     happening;
+  2. all effects of the happening are computed in that same state and applied
+     together; two different sources changing one fact, or assigning one fluent, is a
+     conflict (UP: "Double effect"); increments of one fluent add up; within one action
+     a delete and an add of the same atom leave it true.
+* Over-all conditions hold in every state from just after the start happening up to
+  (not including) the end happening. (UP skips the check at the start when the action
+  has no at-start effects and nothing else happens at that time; we always check -
+  PDDL 2.1 semantics.)
+* Durations must satisfy the duration constraints evaluated at the start (``=`` with an
+  absolute tolerance of 1e-6, since plan files round times).
+* Timed initial literals are applied at their times (also after the last action);
+  the goal must hold in the final state.
+
+Times within 1e-9 of each other are the same happening. Standard library only;
+``plansys.domain_expert`` is imported lazily to keep import cycles out.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from plansys.semantics.effects import Changes, EffectError
+from plansys.semantics.state import State
+
+DURATION_TOLERANCE = 1e-6
+_TIME_DIGITS = 9
+
+
+@dataclass
+class ValidationReport:
+    """Result of :func:`validate_plan`. ``failed_action_index`` indexes ``plan.items``."""
+
+    ok: bool
+    message: str
+    failed_action_index: int | None = None
+    time: float | None = None
+    final_state: State | None = None
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+
+@dataclass
+class _Event:
+    time: float
+    kind: str  # "start" | "end" | "instant" | "til"
+    index: int  # plan item index (-1 for a timed literal)
+    ground: Any = None  # GroundAction
+    duration: float = 0.0
+    til: Any = None  # Changes of a timed literal
+
+
+def _fmt(t: float) -> str:
+    return f"{t:.3f}"
+
+
+def validate_plan(domain_expert_or_domain, problem, plan) -> ValidationReport:
+    """Validate ``plan`` (a :class:`~plansys.planner.plan.Plan` or anything with ``items``
+    of ``start``/``name``/``args``/``duration``) for ``problem`` (a
+    :class:`~plansys.pddl.model.Problem` or a :class:`~plansys.problem_expert.ProblemExpert`)
+    in the domain (a :class:`~plansys.domain_expert.DomainExpert` or a
+    :class:`~plansys.pddl.model.Domain`)."""
+    from plansys.domain_expert import DomainExpert
+    from plansys.errors import PlansysError
+
+    de = domain_expert_or_domain if isinstance(domain_expert_or_domain, DomainExpert) else DomainExpert(domain_expert_or_domain)
+    if hasattr(problem, "to_problem") and hasattr(problem, "state"):
+        state = problem.state.copy()
+        universe = problem.universe
+        goal_cond = problem.goal_condition()
+        tils = problem.timed_literals()
+    else:
+        from plansys.problem_expert import ProblemExpert
+
+        pe = ProblemExpert(de, bind=False)
+        pe.load_problem(problem)
+        state = pe.state.copy()
+        universe = pe.universe
+        goal_cond = pe.goal_condition()
+        tils = pe.timed_literals()
+
+    items = list(getattr(plan, "items", plan))
+    events: list[_Event] = []
+    for idx, item in enumerate(items):
+        try:
+            ga = de.ground(item.name, tuple(item.args), universe)
+        except PlansysError as err:
+            return ValidationReport(False, f"action {idx} {_sig(item)} at {_fmt(item.start)}: {err.message}",
+                                    idx, float(item.start), state)
+        start = float(item.start)
+        if ga.durative:
+            dur = float(item.duration)
+            events.append(_Event(start, "start", idx, ga, dur))
+            events.append(_Event(start + dur, "end", idx, ga, dur))
+        else:
+            events.append(_Event(start, "instant", idx, ga, 0.0))
+    for t, changes in tils:
+        events.append(_Event(float(t), "til", -1, til=changes))
+    events.sort(key=lambda e: round(e.time, _TIME_DIGITS))
+
+    start_states: dict[int, State] = {}
+    active: dict[int, _Event] = {}  # index -> start event, for over-all checks
+    i = 0
+    while i < len(events):
+        t = round(events[i].time, _TIME_DIGITS)
+        group: list[_Event] = []
+        while i < len(events) and round(events[i].time, _TIME_DIGITS) == t:
+            group.append(events[i])
+            i += 1
+        now = group[0].time
+        # 1. point conditions in the state before the happening
+        for ev in group:
+            fail = _check_point(ev, state)
+            if fail is not None:
+                return ValidationReport(False, fail, ev.index, now, state)
+        # 2. effects, all computed in the state before, applied together
+        per_source: dict[int, tuple[_Event, Changes]] = {}  # start+end of one action at one time: one source
+        til_no = -1
+        try:
+            for ev in group:
+                ch = _event_changes(ev, state, start_states)
+                src = ev.index
+                if src < 0:
+                    src, til_no = til_no, til_no - 1
+                if src in per_source:
+                    ch = _same_action_union(per_source[src][1], ch, state)
+                per_source[src] = (ev, ch)
+        except EffectError as err:
+            return ValidationReport(False, f"{_who(ev)} at {_fmt(now)}: {err.message}", ev.index if ev.index >= 0 else None, now, state)
+        merged = Changes()
+        for ev, ch in per_source.values():
+            try:
+                merged = merged.merge(ch, state)
+            except EffectError as err:
+                return ValidationReport(False, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}",
+                                        ev.index if ev.index >= 0 else None, now, state)
+        before = state
+        state = state.copy()
+        merged.apply(state)
+        for ev in group:
+            if ev.kind == "start":
+                active[ev.index] = ev
+                start_states[ev.index] = before
+            elif ev.kind == "end":
+                active.pop(ev.index, None)
+        # 3. over-all conditions of running actions in the new state
+        for idx, ev in active.items():
+            if ev.time + ev.duration <= now + 10 ** -_TIME_DIGITS:
+                continue
+            cond = ev.ground.over_all
+            if not cond.holds(state, ev.duration):
+                why = cond.explain(state, ev.duration)
+                return ValidationReport(
+                    False, f"{_who(ev)}: over-all condition {why} does not hold at {_fmt(now)} "
+                           f"(action runs {_fmt(ev.time)}..{_fmt(ev.time + ev.duration)})",
+                    idx, now, state)
+    if not goal_cond.holds(state, ()):
+        why = goal_cond.explain(state, ())
+        return ValidationReport(False, f"the goal does not hold at the end of the plan: {why} is not satisfied",
+                                None, max((e.time for e in events), default=0.0), state)
+    return ValidationReport(True, f"plan valid ({len(items)} actions, makespan {_fmt(max((e.time for e in events if e.index >= 0), default=0.0))})",
+                            None, None, state)
+
+
+def _sig(item) -> str:
+    return "(" + " ".join([item.name, *item.args]) + ")"
+
+
+def _who(ev: _Event) -> str:
+    if ev.kind == "til":
+        return "timed initial literal"
+    ga = ev.ground
+    where = {"start": "start of ", "end": "end of ", "instant": ""}[ev.kind]
+    return f"{where}action {ev.index} {ga.signature}"
+
+
+def _check_point(ev: _Event, state: State) -> str | None:
+    if ev.kind == "til":
+        return None
+    ga = ev.ground
+    if ev.kind == "start":
+        if ev.duration < 0:
+            return f"{_who(ev)}: negative duration {ev.duration}"
+        bad = ga.duration_violation(state, ev.duration, DURATION_TOLERANCE)
+        if bad is not None:
+            return f"{_who(ev)} at {_fmt(ev.time)}: duration {ev.duration:g} violates {bad}"
+        cond, label = ga.at_start, "at-start condition"
+    elif ev.kind == "end":
+        cond, label = ga.at_end, "at-end condition"
+    else:
+        cond, label = ga.at_start, "precondition"
+    d = ev.duration if ga.durative else None
+    if not cond.holds(state, d):
+        return f"{_who(ev)}: {label} {cond.explain(state, d)} does not hold at {_fmt(ev.time)}"
+    return None
+
+
+def _same_action_union(a: Changes, b: Changes, base: State) -> Changes:
+    """Start and end effects of one zero-duration action: one source (a delete and an add
+    of one atom leave it true, as within one action in UP)."""
+    fl = Changes(fluents=a.fluents, increments=a.increments).merge(Changes(fluents=b.fluents, increments=b.increments), base)
+    return Changes(a.adds | b.adds, a.deletes | b.deletes, fl.fluents, fl.increments)
+
+
+def _event_changes(ev: _Event, state: State, start_states: dict[int, State]) -> Changes:
+    if ev.kind == "til":
+        return ev.til
+    ga = ev.ground
+    d = ev.duration if ga.durative else None
+    if ev.kind == "end":
+        return ga.effects_end.changes(state, d, start_states.get(ev.index))
+    return ga.effects_start.changes(state, d)
