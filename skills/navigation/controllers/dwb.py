@@ -1,0 +1,256 @@
+"""DWB: the dynamic-window local planner, with the ideas of Nav2's dwb_core + dwb_critics.
+
+Each cycle: sample (v, w) on a grid over the velocity window reachable within one control
+period (plus v = 0 and w = 0 whenever reachable), roll every sample out for ``sim_time``
+seconds at constant velocity (closed-form unicycle arcs, all samples at once in numpy),
+score each rollout with Σ scale·critic, drop the illegal ones and command the cheapest.
+Critics, with the study's scales:
+
+* BaseObstacle (1.0): costmap cost under the rollout's poses (the footprint centre
+  cells). Any pose on an inscribed (253), lethal (254) or unknown (255) cell, or off the
+  map, makes the rollout illegal. The score is the last pose's cost (Nav2's default
+  ``sum_scores: false``, and the study's description); ``obstacle_sum_scores=True`` sums
+  over the poses instead. Summing is not the default because the summed inflation cost
+  of a doorway (≈ 100 per pose, 15 poses) outweighs the progress critics at the study's
+  scales, and DWB would stop in front of every door.
+* PathDist (260) and GoalDist (20): distance, in cells, of the rollout's last pose to the
+  local plan and to the local goal (the plan's last point within ``local_path_length`` of
+  the robot). Nav2 reads both from a grid BFS (Manhattan steps) seeded with the plan /
+  local-goal cells; here they are the Euclidean distance to the plan polyline (resampled
+  every ``path_spacing``) and the straight-line distance to the local goal. They agree in
+  open space; next to obstacles between the rollout end and the plan the BFS value is
+  larger (and diagonal offsets count √2 less here than Manhattan steps do).
+* PathAlign (260): PathDist of a point ``path_align_forward_point`` (0.325 m, Nav2's
+  default) ahead of the last pose, scaled like Nav2 by resolution/2, and switched off
+  within that distance of the goal. GoalAlign (20): GoalDist of a point
+  ``goal_align_forward_point`` (0.1 m, the study's value) ahead of the last pose, towards
+  the local goal pushed forward along the robot→goal bearing, as Nav2 does.
+* RotateToGoal (32, slowing factor 5): inside the xy goal tolerance (latched), while the
+  robot is faster than ``trans_stopped_velocity`` rollouts must be slower than now and
+  score slowing_factor·v² + yaw error; once slow, any translation is illegal and the score
+  is the yaw error of the last pose. Path and goal critics are off in this phase.
+* Oscillation: a rollout that would flip the sign of v (or of w while turning in place,
+  |v| < ``x_only_threshold``) back to the sign used before the previous flip is illegal
+  until the robot has moved ``oscillation_reset_dist`` or turned
+  ``oscillation_reset_angle``.
+
+Differences from Nav2 worth knowing: rollouts hold the sampled velocity from t = 0 (Nav2
+ramps to it within the first step; a few centimetres), and are discretised by time
+(``time_granularity``), not by distance. With no admissible rollout the controller brakes
+and reports ``BLOCKED`` (Nav2 throws NoLegalTrajectories).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..grid import INSCRIBED, UNKNOWN
+from .base import CommonConfig, ControllerStatus, Limits, LocalController, brake
+from .checkers import angle_diff
+from .local_path import as_path, distance_to_polyline, local_path
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _dwb_limits() -> Limits:
+    return Limits(max_vel_x=0.3, min_vel_x=0.0, max_vel_theta=1.5, acc_lim_x=3.0, acc_lim_theta=4.0)
+
+
+@dataclass(slots=True)
+class DWBConfig(CommonConfig):
+    """DWB settings. Sample counts: the study used 40 × 80 with sim_time 2.9 s. The
+    defaults here, 12 × 24 (+ the zero samples: 12 × 25 = 300 rollouts of 15 poses,
+    sim_time 2.9 s at 0.2 s granularity), meet the ~0.7 ms-per-cycle budget of a
+    100×-real-time trial; ``make_controller("dwb", vx_samples=40, vtheta_samples=80)``
+    gives the study's grid (about 10× slower; it also passes the closed-loop tests)."""
+
+    limits: Limits = field(default_factory=_dwb_limits)
+    vx_samples: int = 12
+    vtheta_samples: int = 24
+    sim_time: float = 2.9
+    time_granularity: float = 0.2
+    local_path_length: float = 1.5
+    path_spacing: float = 0.05
+    path_align_forward_point: float = 0.325
+    goal_align_forward_point: float = 0.1
+    base_obstacle_scale: float = 1.0
+    obstacle_sum_scores: bool = False
+    path_dist_scale: float = 260.0
+    path_align_scale: float = 260.0
+    goal_dist_scale: float = 20.0
+    goal_align_scale: float = 20.0
+    rotate_to_goal_scale: float = 32.0
+    slowing_factor: float = 5.0
+    oscillation_reset_dist: float = 0.05
+    oscillation_reset_angle: float = 0.2
+    x_only_threshold: float = 0.05
+    trans_stopped_velocity: float = 0.25
+
+
+def _window_samples(v0: float, lo: float, hi: float, acc: float, dt: float, count: int) -> np.ndarray:
+    """``count`` evenly spaced values over [v0 - acc·dt, v0 + acc·dt] ∩ [lo, hi], plus 0
+    when zero is reachable (so stopping and turning in place are always candidates)."""
+    a = max(lo, v0 - acc * dt)
+    b = min(hi, v0 + acc * dt)
+    if b < a:  # current velocity outside the limits: the window collapses onto the limit
+        a = b = min(max(v0, lo), hi)
+    vals = np.linspace(a, b, max(1, int(count))) if b > a else np.array([a])
+    if a <= 0.0 <= b and not np.any(vals == 0.0):
+        vals = np.sort(np.append(vals, 0.0))
+    return vals
+
+
+class _Oscillation:
+    """State of the Oscillation critic (signs of the previous commands)."""
+
+    __slots__ = ("last_x", "last_w", "forbid_x", "forbid_w", "anchor")
+
+    def __init__(self) -> None:
+        self.last_x = 0.0
+        self.last_w = 0.0
+        self.forbid_x = 0.0
+        self.forbid_w = 0.0
+        self.anchor: tuple[float, float, float] | None = None
+
+    def illegal(self, v: np.ndarray, w: np.ndarray, x_only: float) -> np.ndarray:
+        bad = np.zeros(v.shape, dtype=bool)
+        if self.forbid_x:
+            bad |= np.sign(v) == self.forbid_x
+        if self.forbid_w:
+            bad |= (np.abs(v) < x_only) & (np.sign(w) == self.forbid_w)
+        return bad
+
+    def update(self, pose, v: float, w: float, cfg: DWBConfig) -> None:
+        if self.anchor is not None and (
+                math.hypot(pose[0] - self.anchor[0], pose[1] - self.anchor[1]) > cfg.oscillation_reset_dist
+                or abs(angle_diff(pose[2], self.anchor[2])) > cfg.oscillation_reset_angle):
+            self.forbid_x = self.forbid_w = 0.0
+            self.anchor = None
+        sx = math.copysign(1.0, v) if abs(v) > 1e-9 else 0.0
+        sw = math.copysign(1.0, w) if abs(w) > 1e-9 else 0.0
+        if sx and self.last_x and sx != self.last_x:
+            self.forbid_x, self.anchor = self.last_x, pose
+        if abs(v) < cfg.x_only_threshold and sw and self.last_w and sw != self.last_w:
+            self.forbid_w, self.anchor = self.last_w, pose
+        if sx:
+            self.last_x = sx
+        if sw and abs(v) < cfg.x_only_threshold:
+            self.last_w = sw
+
+
+class DWBController(LocalController):
+    """Dynamic-window controller; see the module docstring for the critics."""
+
+    name = "dwb"
+
+    def __init__(self, config: DWBConfig | None = None) -> None:
+        super().__init__(config or DWBConfig())
+        cfg = self.config
+        steps = max(1, int(math.ceil(cfg.sim_time / cfg.time_granularity - 1e-9)))
+        self._t = np.linspace(cfg.sim_time / steps, cfg.sim_time, steps)
+        self._osc = _Oscillation()
+        self._rotating = False
+        self.last_trajectory: np.ndarray | None = None  # (K, 3) rollout of the chosen sample
+        self.last_scores: dict[str, float] = {}
+
+    def _reset_state(self) -> None:
+        self._osc = _Oscillation()
+        self._rotating = False
+        self.last_trajectory = None
+        self.last_scores = {}
+
+    # -- rollouts ---------------------------------------------------------------------
+    def rollout(self, pose, v: np.ndarray, w: np.ndarray):
+        """Poses of constant-(v, w) arcs at the sample times: three (S, K) arrays.
+
+        Closed form x = x0 + v/w·(sin(θ0 + wt) − sin θ0), with |w| floored at 1e-6 so
+        straight lines need no branch (errors below a micrometre and 3e-6 rad).
+        """
+        x0, y0, th0 = pose
+        w_safe = np.where(np.abs(w) < 1e-6, 1e-6, w)
+        th = th0 + w_safe[:, None] * self._t[None, :]
+        k = (v / w_safe)[:, None]
+        return (x0 + k * (np.sin(th) - math.sin(th0)), y0 - k * (np.cos(th) - math.cos(th0)), th)
+
+    def _command(self, pose, velocity, path, goal, costmap, dt, at_goal):
+        cfg: DWBConfig = self.config
+        lim = cfg.limits
+        v0, w0 = velocity
+        vs = _window_samples(v0, lim.min_vel_x, lim.max_vel_x, lim.acc_lim_x, dt, cfg.vx_samples)
+        ws = _window_samples(w0, -lim.max_vel_theta, lim.max_vel_theta, lim.acc_lim_theta, dt,
+                             cfg.vtheta_samples)
+        v = np.repeat(vs, len(ws))
+        w = np.tile(ws, len(vs))
+        xs, ys, ths = self.rollout(pose, v, w)
+
+        # BaseObstacle: costs under the rollout's poses; off-map counts as unknown.
+        res = costmap.resolution
+        inv = 1.0 / res
+        col = np.floor((xs - costmap.origin_x) * inv).astype(np.intp)
+        row = np.floor((ys - costmap.origin_y) * inv).astype(np.intp)
+        rows, cols = costmap.data.shape
+        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+        cost = costmap.data[np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)]
+        cost = np.where(inside, cost, UNKNOWN)
+        illegal = (cost >= INSCRIBED).any(axis=1)
+        if cfg.obstacle_sum_scores:
+            obstacle = cost.sum(axis=1, dtype=np.float64)
+        else:
+            obstacle = cost[:, -1].astype(np.float64)
+        illegal |= self._osc.illegal(v, w, cfg.x_only_threshold)
+
+        lx, ly, lth = xs[:, -1], ys[:, -1], ths[:, -1]
+        total = cfg.base_obstacle_scale * obstacle
+        scores = {"BaseObstacle": obstacle}
+        if at_goal:
+            if not self._rotating and abs(v0) <= cfg.trans_stopped_velocity:
+                self._rotating = True
+            yaw_err = np.abs((lth - goal[2] + math.pi) % _TWO_PI - math.pi)
+            if self._rotating:
+                illegal |= np.abs(v) > 1e-9
+                rot = yaw_err
+            else:
+                illegal |= (v * v >= v0 * v0) & (v > 0.0)
+                rot = cfg.slowing_factor * v * v + yaw_err
+            total = total + cfg.rotate_to_goal_scale * rot
+            scores["RotateToGoal"] = rot
+        else:
+            self._rotating = False
+            plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length,
+                              cfg.path_spacing)
+            gx, gy = plan[-1, 0], plan[-1, 1]
+            c, s = np.cos(lth), np.sin(lth)
+            fp, fg = cfg.path_align_forward_point, cfg.goal_align_forward_point
+            use_align = math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp
+            if use_align:  # one polyline query for the last poses and their forward points
+                both = distance_to_polyline(plan, np.concatenate([lx, lx + fp * c]),
+                                            np.concatenate([ly, ly + fp * s])) * inv
+                pdist, palign = both[:len(lx)], both[len(lx):] * (res * 0.5)
+            else:
+                pdist = distance_to_polyline(plan, lx, ly) * inv
+                palign = np.zeros_like(pdist)
+            gdist = np.hypot(lx - gx, ly - gy) * inv
+            # GoalAlign's target: the local goal pushed forward along the robot->goal line.
+            bearing = math.atan2(gy - pose[1], gx - pose[0])
+            tx, ty = gx + fg * math.cos(bearing), gy + fg * math.sin(bearing)
+            galign = np.hypot(lx + fg * c - tx, ly + fg * s - ty) * inv
+            total = total + (cfg.path_dist_scale * pdist + cfg.path_align_scale * palign
+                             + cfg.goal_dist_scale * gdist + cfg.goal_align_scale * galign)
+            scores.update(PathDist=pdist, PathAlign=palign, GoalDist=gdist, GoalAlign=galign)
+
+        total = np.where(illegal, np.inf, total)
+        best = int(np.argmin(total))
+        if not math.isfinite(float(total[best])):
+            self.last_trajectory = None
+            self.last_scores = {}
+            vb, wb = brake(velocity, lim, dt)
+            self._osc.update(pose, vb, wb, cfg)
+            return vb, wb, ControllerStatus.BLOCKED
+        vb, wb = float(v[best]), float(w[best])
+        self.last_trajectory = np.column_stack([xs[best], ys[best], ths[best]])
+        self.last_scores = {k: float(s[best]) for k, s in scores.items()}
+        self._osc.update(pose, vb, wb, cfg)
+        status = ControllerStatus.ROTATING_TO_GOAL if at_goal else ControllerStatus.FOLLOWING
+        return vb, wb, status

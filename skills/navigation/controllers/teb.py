@@ -1,0 +1,505 @@
+"""TEB: a timed elastic band, optimised by a small Levenberg–Marquardt solver.
+
+The band is a sequence of poses (x, y, θ) from the robot to a local target on the global
+plan (``lookahead`` metres ahead, or the goal), with a time gap ΔT between consecutive
+poses. Poses and gaps are optimised jointly as one least-squares problem whose residuals
+are the objectives of teb_local_planner, with its default weights:
+
+* time optimality: every ΔT (weight ``weight_optimaltime``), i.e. Σ ΔT²;
+* velocity and acceleration bounds (``max_vel_x``, ``min_vel_x``, ``max_vel_theta``,
+  ``acc_lim_x``, ``acc_lim_theta``) as one-sided penalties starting ``penalty_epsilon``
+  inside the limit (0.1, TEB's default: the soft penalty and the time term balance
+  at about the limit itself); v is the chord length over ΔT, signed by the heading;
+  accelerations also from the robot's current velocity and, at the final goal, to rest;
+* non-holonomic kinematics (weight 1000): consecutive poses lie on a common arc,
+  (cos θ_i + cos θ_{i+1}) Δy − (sin θ_i + sin θ_{i+1}) Δx = 0;
+* obstacles (weight 100): every free pose at least ``min_obstacle_dist`` (0.22 m, the
+  robot radius) + ``obstacle_margin`` from the nearest **lethal** cell, from a distance
+  transform of the lethal mask (:mod:`.obstacle_field`). Like the original with costmap
+  obstacles, non-lethal cost (inflation, social) is invisible to TEB: it sees people only
+  through the global plan;
+* via points (weight ``weight_viapoint``): plan points every ``viapoint_separation``
+  metres each attract their nearest band pose, so the band keeps to the plan's side of
+  obstacles.
+
+Per cycle: prune the poses the robot has passed and move the start to the robot and the
+end to the new local target (warm start; re-initialise from the plan when the target
+jumps or the robot left the band), resize so each ΔT stays within ``dt_ref`` ±
+``dt_hysteresis``, run ``iterations`` LM steps (``init_iterations`` after a
+re-initialisation) with an analytic dense Jacobian (≈ 70 unknowns; checked against finite
+differences in the tests; measured ≈ 50× faster per iteration than
+``scipy.optimize.least_squares``, see benchmarks/bench_controllers.py). Every
+``explore_every`` cycles a band started on the straight line to the target competes with
+the warm band when that line is clear of lethal cells (a light version of TEB's
+homotopy-class exploration, which is what lets TEB cut across non-lethal regions). The
+first ``feasibility_check_no_poses`` poses are checked against the costmap
+(inscribed/lethal/unknown → brake, ``BLOCKED``, re-initialise), like TEB's
+``isTrajectoryFeasible``. The command is the first segment's (v, ω), clipped to the
+limits. Inside the xy goal tolerance TEB turns in place to the goal yaw.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..grid import INSCRIBED, UNKNOWN
+from .base import CommonConfig, ControllerStatus, Limits, LocalController, brake, rotate_in_place
+from .checkers import angle_diff
+from .local_path import as_path, local_path, path_heading
+from .obstacle_field import ObstacleField
+
+
+def _teb_limits() -> Limits:
+    return Limits(max_vel_x=0.3, min_vel_x=0.0, max_vel_theta=1.0, acc_lim_x=2.0, acc_lim_theta=3.2)
+
+
+@dataclass(slots=True)
+class TEBConfig(CommonConfig):
+    """TEB settings (names follow teb_local_planner where there is one)."""
+
+    limits: Limits = field(default_factory=_teb_limits)
+    lookahead: float = 1.5  # max_global_plan_lookahead_dist
+    dt_ref: float = 0.3
+    dt_hysteresis: float = 0.1
+    min_samples: int = 3
+    max_samples: int = 40
+    iterations: int = 3  # LM iterations per control cycle (warm-started)
+    init_iterations: int = 10  # LM iterations after (re-)initialising the band from the plan
+    weight_optimaltime: float = 1.0
+    weight_max_vel_x: float = 2.0
+    weight_max_vel_theta: float = 1.0
+    weight_acc_lim_x: float = 1.0
+    weight_acc_lim_theta: float = 1.0
+    weight_kinematics_nh: float = 1000.0
+    weight_obstacle: float = 100.0
+    weight_viapoint: float = 1.0
+    viapoint_separation: float = 0.4
+    min_obstacle_dist: float = 0.22
+    obstacle_margin: float = 0.05
+    penalty_epsilon: float = 0.1  # teb_local_planner default; offsets the soft bounds
+    feasibility_check_no_poses: int = 4
+    reinit_target_jump: float = 0.5
+    # Alternative-homotopy lite: also try a band straight to the target when that line is
+    # clear of lethal cells, and keep it if it is cheaper (TEB's parallel planning picks
+    # the cheapest of several candidate bands the same way).
+    explore_direct: bool = True
+    explore_every: int = 5  # control cycles between two attempts
+    explore_iterations: int = 6
+    selection_hysteresis: float = 0.1  # a candidate must be this fraction cheaper
+    path_spacing: float = 0.05
+
+
+class Band:
+    """The elastic band: n + 1 poses (x, y, th arrays) and n time gaps (dt). Plain arrays."""
+
+    __slots__ = ("x", "y", "th", "dt")
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, th: np.ndarray, dt: np.ndarray) -> None:
+        self.x, self.y, self.th, self.dt = x, y, th, dt
+
+    @property
+    def segments(self) -> int:
+        return len(self.dt)
+
+    def poses(self) -> np.ndarray:
+        return np.column_stack([self.x, self.y, self.th])
+
+
+# OpenBLAS multi-threads a GEMM once m·n·k exceeds 4 · 65536; on a loaded 2-core machine
+# that turned a 65 × 130 JᵀJ from 40 µs into 16 ms. Row chunks below the threshold keep
+# every product single-threaded without touching process-wide BLAS settings.
+_GEMM_SINGLE_THREAD = 4 * 65536
+
+
+def _normal_equations(J: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """JᵀJ and Jᵀr, computed in single-threaded row chunks."""
+    rows, cols = J.shape
+    chunk = max(1, _GEMM_SINGLE_THREAD // max(1, cols * cols) - 1)
+    A = J[:chunk].T @ J[:chunk]
+    g = J[:chunk].T @ r[:chunk]
+    for s in range(chunk, rows, chunk):
+        Js = J[s:s + chunk]
+        A += Js.T @ Js
+        g += Js.T @ r[s:s + chunk]
+    return A, g
+
+
+def _unwrap_near(angle: float, ref: float) -> float:
+    return ref + angle_diff(angle, ref)
+
+
+class TEBController(LocalController):
+    """Timed-elastic-band controller; see the module docstring."""
+
+    name = "teb"
+
+    def __init__(self, config: TEBConfig | None = None) -> None:
+        super().__init__(config or TEBConfig())
+        self.field = ObstacleField()
+        self.band: Band | None = None
+        self._lambda = 1.0
+        self._layouts: dict = {}
+        self._cycle = 0
+        self.last_trajectory: np.ndarray | None = None
+        self.last_cost: float = float("nan")
+
+    def _reset_state(self) -> None:
+        self.band = None
+        self._cycle = 0
+        self._lambda = 1.0
+        self.last_trajectory = None
+        self.last_cost = float("nan")
+
+    # -- band management --------------------------------------------------------------
+    def _init_band(self, pose, plan: np.ndarray, target_yaw: float) -> Band:
+        cfg: TEBConfig = self.config
+        lim = cfg.limits
+        ds = lim.max_vel_x * cfg.dt_ref
+        seg = np.hypot(np.diff(plan[:, 0]), np.diff(plan[:, 1]))
+        cum = np.concatenate([[0.0], np.cumsum(seg)])
+        length = float(cum[-1])
+        n = int(min(max(cfg.min_samples, math.ceil(length / ds)), cfg.max_samples))
+        s = np.linspace(0.0, length, n + 1)
+        x = np.interp(s, cum, plan[:, 0])
+        y = np.interp(s, cum, plan[:, 1])
+        x[0], y[0] = pose[0], pose[1]
+        heading = np.arctan2(np.diff(y), np.diff(x)) if length > 1e-9 else np.full(n, pose[2])
+        # Interior headings: the mean of the adjacent segment directions, so every
+        # segment starts close to the arc condition the kinematics term enforces.
+        heading = np.unwrap(np.concatenate([[pose[2]], heading]))[1:]
+        th = np.empty(n + 1)
+        th[0] = pose[2]
+        th[1:-1] = 0.5 * (heading[:-1] + heading[1:])
+        th[-1] = target_yaw
+        th = np.unwrap(th)
+        step = np.hypot(np.diff(x), np.diff(y))
+        dt = np.maximum(np.maximum(step / lim.max_vel_x, np.abs(np.diff(th)) / lim.max_vel_theta), 0.05)
+        return Band(x, y, th, dt)
+
+    def _warm_start(self, band: Band, pose, target, target_yaw: float) -> Band | None:
+        """Move the previous band to the new robot pose and target, or None to re-init."""
+        cfg: TEBConfig = self.config
+        look = min(len(band.x) - 1, 6)
+        d2 = (band.x[:look] - pose[0]) ** 2 + (band.y[:look] - pose[1]) ** 2
+        k = int(np.argmin(d2)) if look > 0 else 0
+        if math.sqrt(float(d2[k])) > 0.5 or len(band.x) - k < 2:
+            return None
+        x, y, th, dt = band.x[k:].copy(), band.y[k:].copy(), band.th[k:].copy(), band.dt[k:].copy()
+        x[0], y[0] = pose[0], pose[1]
+        th += 2.0 * math.pi * round((pose[2] - th[0]) / (2.0 * math.pi))
+        th[0] = _unwrap_near(pose[2], th[1] if len(th) > 1 else th[0])
+        jump = math.hypot(target[0] - x[-1], target[1] - y[-1])
+        if jump > cfg.reinit_target_jump:
+            return None
+        ds = cfg.limits.max_vel_x * cfg.dt_ref
+        if jump > ds and len(x) < cfg.max_samples:
+            # The local target slid along the plan: extend the band towards it.
+            extra = int(math.ceil(jump / ds))
+            f = np.arange(1, extra + 1) / extra
+            x = np.concatenate([x, x[-1] + f * (target[0] - x[-1])])
+            y = np.concatenate([y, y[-1] + f * (target[1] - y[-1])])
+            th = np.concatenate([th, np.full(extra, th[-1])])
+            dt = np.concatenate([dt, np.full(extra, ds / cfg.limits.max_vel_x)])
+        x[-1], y[-1] = target
+        th[-1] = _unwrap_near(target_yaw, th[-2])
+        return Band(x, y, th, dt)
+
+    def _resize(self, band: Band) -> Band:
+        """TEB's autoResize: split gaps above dt_ref + hysteresis, merge those below."""
+        cfg: TEBConfig = self.config
+        hi = cfg.dt_ref + cfg.dt_hysteresis
+        lo = cfg.dt_ref - cfg.dt_hysteresis
+        x, y, th, dt = list(band.x), list(band.y), list(band.th), list(band.dt)
+        i = 0
+        while i < len(dt):
+            if dt[i] > hi and len(dt) < cfg.max_samples:
+                half = 0.5 * dt[i]
+                x.insert(i + 1, 0.5 * (x[i] + x[i + 1]))
+                y.insert(i + 1, 0.5 * (y[i] + y[i + 1]))
+                th.insert(i + 1, 0.5 * (th[i] + th[i + 1]))
+                dt[i] = half
+                dt.insert(i + 1, half)  # re-check the first half (a long gap may need more splits)
+            elif dt[i] < lo and len(dt) > cfg.min_samples and i + 1 < len(dt):
+                # remove pose i+1 (never the fixed end pose), merging its two gaps
+                dt[i] += dt[i + 1]
+                del x[i + 1], y[i + 1], th[i + 1], dt[i + 1]
+                i += 1
+            else:
+                i += 1
+        return Band(np.array(x), np.array(y), np.array(th), np.array(dt))
+
+    # -- least squares ----------------------------------------------------------------
+    def _layout(self, n: int, final: bool):
+        """Index arrays and bound vectors for a band of ``n`` segments (cached: the
+        structure changes only when the band is resized)."""
+        key = (n, final)
+        cached = self._layouts.get(key)
+        if cached is not None:
+            return cached
+        cfg: TEBConfig = self.config
+        lim = cfg.limits
+        m = n - 1
+        V = 3 * m + n
+        idx = np.arange(n + 1)
+        interior = (idx >= 1) & (idx <= n - 1)
+        cx = np.where(interior, idx - 1, V)  # column V is a scratch column, dropped
+        cy = np.where(interior, m + idx - 1, V)
+        ct = np.where(interior, 2 * m + idx - 1, V)
+        cT = 3 * m + np.arange(n)
+        eps = cfg.penalty_epsilon
+        amax, wamax, wmax = lim.acc_lim_x, lim.acc_lim_theta, lim.max_vel_theta
+        ends = 2 if final else 1
+        lo = np.concatenate([np.full(n, lim.min_vel_x), np.full(n, -wmax), np.full(n - 1, -amax),
+                             np.full(n - 1, -wamax), np.tile([-amax, -wamax], ends)])
+        hi = np.concatenate([np.full(n, lim.max_vel_x), np.full(n, wmax), np.full(n - 1, amax),
+                             np.full(n - 1, wamax), np.tile([amax, wamax], ends)])
+        sw = math.sqrt
+        wb = np.concatenate([np.full(n, sw(cfg.weight_max_vel_x)), np.full(n, sw(cfg.weight_max_vel_theta)),
+                             np.full(n - 1, sw(cfg.weight_acc_lim_x)), np.full(n - 1, sw(cfg.weight_acc_lim_theta)),
+                             np.tile([sw(cfg.weight_acc_lim_x), sw(cfg.weight_acc_lim_theta)], ends)])
+        Jt = np.zeros((n, V + 1))
+        Jt[np.arange(n), cT] = sw(cfg.weight_optimaltime)
+        cached = (m, V, cx, cy, ct, cT, lo + eps, hi - eps, wb, Jt)
+        self._layouts[key] = cached
+        return cached
+
+    def _residuals(self, band: Band, vel0, final: bool, vias: np.ndarray, want_jac: bool = True):
+        """Residual vector and dense Jacobian over z = [x_1..x_{n-1}, y.., θ.., ΔT_0..ΔT_{n-1}].
+
+        Rows: time, the bounded quantities (v, ω, a, α, start a/α, goal a/α) as one
+        stack, kinematics, obstacles, via points.
+        """
+        cfg: TEBConfig = self.config
+        X, Y, TH, T = band.x, band.y, band.th, band.dt
+        n = len(T)
+        m, V, cx, cy, ct, cT, lo, hi, wb, Jt = self._layout(n, final)
+        sq = math.sqrt
+        wk, wo, wvia = sq(cfg.weight_kinematics_nh), sq(cfg.weight_obstacle), sq(cfg.weight_viapoint)
+
+        dx = X[1:] - X[:-1]
+        dy = Y[1:] - Y[:-1]
+        c = np.cos(TH)
+        s = np.sin(TH)
+        ci, si, c1, s1 = c[:-1], s[:-1], c[1:], s[1:]
+        invT = 1.0 / T
+        # TEB's velocity: chord length over ΔT, signed by the direction of travel
+        # relative to the heading (the sign is treated as constant in the Jacobian).
+        dist = np.sqrt(dx * dx + dy * dy + 1e-12)
+        sign = np.where(dx * ci + dy * si < 0.0, -1.0, 1.0)
+        v = sign * dist * invT
+        w = (TH[1:] - TH[:-1]) * invT
+        csum = ci + c1
+        ssum = si + s1
+        kin = csum * dy - ssum * dx
+        tsum = T[:-1] + T[1:]
+        g = 2.0 / tsum
+        acc = g * (v[1:] - v[:-1])
+        wacc = g * (w[1:] - w[:-1])
+        ends = [(v[0] - vel0[0]) * invT[0], (w[0] - vel0[1]) * invT[0]]
+        if final:
+            ends += [-v[-1] * invT[-1], -w[-1] * invT[-1]]
+        q = np.concatenate([v, w, acc, wacc, ends])
+        rb = np.where(q > hi, q - hi, np.where(q < lo, q - lo, 0.0))
+
+        px, py = X[1:-1], Y[1:-1]
+        dmin = cfg.min_obstacle_dist + cfg.obstacle_margin
+        d, ddx, ddy = self.field.distance(px, py)
+        viol = d < dmin
+        ro = np.where(viol, dmin - d, 0.0)
+        parts_r = [Jt[0, cT[0]] * T, wb * rb, wk * kin, wo * ro]
+        if len(vias) and m > 0:
+            dd = (vias[:, 0][:, None] - px) ** 2 + (vias[:, 1][:, None] - py) ** 2
+            near = np.argmin(dd, axis=1)
+            parts_r += [wvia * (px[near] - vias[:, 0]), wvia * (py[near] - vias[:, 1])]
+        else:
+            near = None
+        r = np.concatenate(parts_r)
+        if not want_jac:
+            return r, None
+
+        seg = np.arange(n)
+        Jvw = np.zeros((2 * n, V + 1))
+        Jv, Jw = Jvw[:n], Jvw[n:]
+        ux = sign * dx / dist * invT
+        uy = sign * dy / dist * invT
+        Jv[seg, cx[:-1]] = -ux
+        Jv[seg, cx[1:]] = ux
+        Jv[seg, cy[:-1]] = -uy
+        Jv[seg, cy[1:]] = uy
+        Jv[seg, cT] = -v * invT
+        Jw[seg, ct[:-1]] = -invT
+        Jw[seg, ct[1:]] = invT
+        Jw[seg, cT] = -w * invT
+        Jacc = g[:, None] * (Jvw[1:n] - Jvw[:n - 1])
+        Jwacc = g[:, None] * (Jvw[n + 1:] - Jvw[n:-1])
+        ra = np.arange(n - 1)
+        Jacc[ra, cT[:-1]] -= acc / tsum
+        Jacc[ra, cT[1:]] -= acc / tsum
+        Jwacc[ra, cT[:-1]] -= wacc / tsum
+        Jwacc[ra, cT[1:]] -= wacc / tsum
+        Jend = np.zeros((len(ends), V + 1))
+        Jend[0] = Jv[0] * invT[0]
+        Jend[0, cT[0]] -= ends[0] * invT[0]
+        Jend[1] = Jw[0] * invT[0]
+        Jend[1, cT[0]] -= ends[1] * invT[0]
+        if final:
+            Jend[2] = -Jv[-1] * invT[-1]
+            Jend[2, cT[-1]] -= ends[2] * invT[-1]
+            Jend[3] = -Jw[-1] * invT[-1]
+            Jend[3, cT[-1]] -= ends[3] * invT[-1]
+        Jb = np.concatenate([Jvw, Jacc, Jwacc, Jend])
+        Jb *= (wb * (rb != 0.0))[:, None]
+
+        Jk = np.zeros((n, V + 1))
+        Jk[seg, cx[:-1]] = wk * ssum
+        Jk[seg, cx[1:]] = -wk * ssum
+        Jk[seg, cy[:-1]] = -wk * csum
+        Jk[seg, cy[1:]] = wk * csum
+        Jk[seg, ct[:-1]] = -wk * (si * dy + ci * dx)
+        Jk[seg, ct[1:]] = -wk * (s1 * dy + c1 * dx)
+        parts_j = [Jt, Jb, Jk]
+        Jo = np.zeros((m, V + 1))
+        rm = np.arange(m)
+        Jo[rm, cx[1:-1]] = np.where(viol, -wo * ddx, 0.0)
+        Jo[rm, cy[1:-1]] = np.where(viol, -wo * ddy, 0.0)
+        parts_j.append(Jo)
+        if near is not None:
+            k = len(near)
+            Jvia = np.zeros((2 * k, V + 1))
+            rk = np.arange(k)
+            Jvia[rk, cx[1:-1][near]] = wvia
+            Jvia[k + rk, cy[1:-1][near]] = wvia
+            parts_j.append(Jvia)
+        J = np.concatenate(parts_j)[:, :V]
+        return r, J
+
+    @staticmethod
+    def _apply(band: Band, z: np.ndarray) -> Band:
+        n = len(band.dt)
+        m = n - 1
+        x = band.x.copy()
+        y = band.y.copy()
+        th = band.th.copy()
+        x[1:-1] = z[:m]
+        y[1:-1] = z[m:2 * m]
+        th[1:-1] = z[2 * m:3 * m]
+        dt = np.maximum(z[3 * m:], 0.01)
+        return Band(x, y, th, dt)
+
+    @staticmethod
+    def _vector(band: Band) -> np.ndarray:
+        return np.concatenate([band.x[1:-1], band.y[1:-1], band.th[1:-1], band.dt])
+
+    def optimise(self, band: Band, vel0, final: bool, vias: np.ndarray, iterations: int) -> Band:
+        """``iterations`` Levenberg–Marquardt steps (Marquardt scaling, adaptive λ)."""
+        r, J = self._residuals(band, vel0, final, vias)
+        cost = float(r @ r)
+        lam = self._lambda
+        for it in range(iterations):
+            A, g = _normal_equations(J, r)
+            diag = np.diag(A).copy()
+            A[np.diag_indices_from(A)] += lam * (diag + 1e-6)
+            try:
+                step = np.linalg.solve(A, -g)
+            except np.linalg.LinAlgError:
+                lam *= 10.0
+                continue
+            cand = self._apply(band, self._vector(band) + step)
+            # no Jacobian needed after the last step
+            r2, J2 = self._residuals(cand, vel0, final, vias, want_jac=it + 1 < iterations)
+            cost2 = float(r2 @ r2)
+            if cost2 < cost:
+                band, r, J, cost = cand, r2, J2, cost2
+                lam = max(lam * 0.3, 1e-7)
+            else:
+                lam = min(lam * 10.0, 1e7)
+        self._lambda = min(max(lam, 1e-5), 1e2)
+        self.last_cost = cost
+        return band
+
+    def _try_direct(self, band: Band, pose, target, target_yaw, vel0, final, vias) -> Band:
+        """Replace ``band`` by a band optimised from the straight line to the target when
+        that line keeps ``min_obstacle_dist`` from lethal cells and the result is cheaper.
+
+        Why: a warm-started band keeps the shape of the plan it was built from (a local
+        minimum: bending it straight needs large coordinated moves of all poses), while
+        the original planner, through its homotopy-class exploration, ends up on the
+        cheapest, typically straightest, collision-free band. This is what makes TEB cut
+        across regions that only carry non-lethal (e.g. social) cost.
+        """
+        cfg: TEBConfig = self.config
+        length = math.hypot(target[0] - pose[0], target[1] - pose[1])
+        if length < 1e-6:
+            return band
+        ux, uy = (target[0] - pose[0]) / length, (target[1] - pose[1]) / length
+        offset = np.abs((band.x - pose[0]) * uy - (band.y - pose[1]) * ux)
+        if float(offset.max()) < 0.05:
+            return band  # already (nearly) straight
+        count = max(2, int(length / self.field.resolution) + 1)
+        t = np.linspace(0.0, length, count)
+        d, _, _ = self.field.distance(pose[0] + t * ux, pose[1] + t * uy)
+        if float(d.min()) < cfg.min_obstacle_dist + cfg.obstacle_margin:
+            return band
+        line = np.array([[pose[0], pose[1]], [target[0], target[1]]])
+        cand = self._resize(self._init_band(pose, line, target_yaw))
+        keep_lambda = self._lambda
+        self._lambda = 1.0
+        cand = self.optimise(cand, vel0, final, vias, cfg.explore_iterations)
+        self._lambda = keep_lambda
+        r_band, _ = self._residuals(band, vel0, final, vias, want_jac=False)
+        r_cand, _ = self._residuals(cand, vel0, final, vias, want_jac=False)
+        if float(r_cand @ r_cand) < (1.0 - cfg.selection_hysteresis) * float(r_band @ r_band):
+            return cand
+        return band
+
+    # -- the cycle --------------------------------------------------------------------
+    def _command(self, pose, velocity, path, goal, costmap, dt, at_goal):
+        cfg: TEBConfig = self.config
+        lim = cfg.limits
+        if at_goal:
+            self.band = None
+            v, w = rotate_in_place(angle_diff(goal[2], pose[2]), velocity, lim, dt)
+            return v, w, ControllerStatus.ROTATING_TO_GOAL
+        full = as_path(path, goal)
+        plan = local_path(full, pose[0], pose[1], cfg.lookahead, cfg.path_spacing)
+        target = (float(plan[-1, 0]), float(plan[-1, 1]))
+        final = math.hypot(target[0] - goal[0], target[1] - goal[1]) < 1e-6
+        target_yaw = goal[2] if final else path_heading(plan, len(plan) - 1)
+
+        band = None
+        iterations = cfg.iterations
+        if self.band is not None:
+            band = self._warm_start(self.band, pose, target, target_yaw)
+        if band is None:
+            band = self._init_band(pose, plan, target_yaw)
+            iterations = max(iterations, cfg.init_iterations)
+            self._lambda = 1.0
+        band = self._resize(band)
+
+        # via points along the local plan (not the start, not the target)
+        step = max(1, int(round(cfg.viapoint_separation / cfg.path_spacing)))
+        vias = plan[step:-1:step] if cfg.weight_viapoint > 0 else plan[:0]
+
+        margin = cfg.min_obstacle_dist + cfg.obstacle_margin + 0.5
+        self.field.update(costmap, min(band.x.min(), pose[0]) - margin, min(band.y.min(), pose[1]) - margin,
+                          max(band.x.max(), pose[0]) + margin, max(band.y.max(), pose[1]) + margin)
+        band = self.optimise(band, velocity, final, vias, iterations)
+        self._cycle += 1
+        if cfg.explore_direct and self._cycle % max(1, cfg.explore_every) == 0:
+            band = self._try_direct(band, pose, target, target_yaw, velocity, final, vias)
+        self.band = band
+        self.last_trajectory = band.poses()
+
+        k = min(cfg.feasibility_check_no_poses, len(band.x) - 1)
+        cells = costmap.cost_at(band.x[1:k + 1], band.y[1:k + 1], outside=UNKNOWN)
+        if np.any(cells >= INSCRIBED):
+            self.band = None  # re-initialise from the plan next cycle
+            v, w = brake(velocity, lim, dt)
+            return v, w, ControllerStatus.BLOCKED
+        t0 = float(band.dt[0])
+        ddx, ddy = band.x[1] - band.x[0], band.y[1] - band.y[0]
+        v = math.copysign(math.hypot(ddx, ddy), ddx * math.cos(band.th[0]) + ddy * math.sin(band.th[0])) / t0
+        w = (band.th[1] - band.th[0]) / t0
+        return float(v), float(w), ControllerStatus.FOLLOWING

@@ -1,0 +1,125 @@
+"""DWB: velocity window, rollouts and the Nav2 critics, one cycle at a time."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from plansys.skills.navigation.controllers import ControllerStatus, make_controller
+from plansys.skills.navigation.controllers.dwb import _Oscillation, _window_samples
+from plansys.skills.navigation.grid import INSCRIBED, Costmap2D
+from tests.test_nav_controllers_common import (
+    assert_at_goal,
+    assert_within_limits,
+    free_map,
+    polyline,
+    simulate,
+    wall_map,
+)
+
+
+def test_velocity_samples_cover_the_reachable_window_and_include_zero():
+    vs = _window_samples(0.1, 0.0, 0.3, 3.0, 0.05, 12)  # window [0, 0.25]
+    assert vs.min() == 0.0 and vs.max() == pytest.approx(0.25) and len(vs) == 12
+    ws = _window_samples(0.2, -1.5, 1.5, 4.0, 0.1, 24)  # window [-0.2, 0.6], even count
+    assert ws.min() == pytest.approx(-0.2) and ws.max() == pytest.approx(0.6)
+    assert 0.0 in ws and len(ws) == 25
+    fast = _window_samples(0.3, 0.0, 0.3, 0.5, 0.1, 10)  # cannot stop within one period
+    assert fast.min() == pytest.approx(0.25) and 0.0 not in fast
+
+
+def test_rollouts_are_the_exact_unicycle_arcs():
+    ctrl = make_controller("dwb")
+    v = np.array([0.3, 0.2, 0.0, 0.1])
+    w = np.array([0.0, 1.2, -1.0, -0.4])
+    xs, ys, ths = ctrl.rollout((1.0, -0.5, 0.7), v, w)
+    # fine Euler integration to the same times
+    steps = 29000
+    h = ctrl.config.sim_time / steps
+    x = np.full(4, 1.0)
+    y = np.full(4, -0.5)
+    th = np.full(4, 0.7)
+    for _ in range(steps):
+        x, y, th = x + v * np.cos(th) * h, y + v * np.sin(th) * h, th + w * h
+    assert xs[:, -1] == pytest.approx(x, abs=1e-4)
+    assert ys[:, -1] == pytest.approx(y, abs=1e-4)
+    assert ths[:, -1] == pytest.approx(th, abs=1e-5)
+    assert xs.shape == (4, 15)  # sim_time 2.9 s at 0.2 s granularity
+
+
+def test_never_picks_a_trajectory_through_inscribed_or_lethal_cells():
+    cm = wall_map(gap=0.0)  # wall at x = 2.5, inscribed band from 2.28
+    ctrl = make_controller("dwb")
+    pose = (1.6, 0.0, 0.0)  # 0.9 m in front of the wall, driving at it at full speed
+    goal = (4.0, 0.0, 0.0)
+    v, w = ctrl.compute_velocity(pose, (0.3, 0.0), polyline([pose[:2], goal[:2]]), goal, cm, 0.1)
+    traj = ctrl.last_trajectory
+    assert ctrl.last_status is ControllerStatus.FOLLOWING
+    assert cm.cost_at(traj[:, 0], traj[:, 1]).max() < INSCRIBED
+    assert v < 0.3 or abs(w) > 0.0  # the straight full-speed rollout would hit the wall
+
+
+def test_blocked_when_every_trajectory_is_illegal_and_brakes():
+    cm = Costmap2D(np.full((60, 60), INSCRIBED, np.uint8), 0.05, -1.5, -1.5)  # robot already inscribed
+    ctrl = make_controller("dwb")
+    v, w = ctrl.compute_velocity((0.0, 0.0, 0.0), (0.3, 1.0), np.array([[0.0, 0.0], [1.0, 0.0]]),
+                                 (1.0, 0.0, 0.0), cm, 0.05)
+    assert ctrl.last_status is ControllerStatus.BLOCKED
+    assert (v, w) == pytest.approx((0.15, 0.8))  # decelerating at the limits
+    assert ctrl.last_trajectory is None
+
+
+def test_path_critics_steer_back_to_the_plan():
+    ctrl = make_controller("dwb")
+    path = polyline([(0.0, 0.0), (4.0, 0.0)])
+    goal = (4.0, 0.0, 0.0)
+    v, w = ctrl.compute_velocity((0.5, 0.3, 0.0), (0.2, 0.0), path, goal, free_map(), 0.1)
+    assert w < 0.0 and v > 0.0  # left of the plan: turn right, keep going
+    assert ctrl.last_trajectory[-1, 1] < 0.3
+    assert set(ctrl.last_scores) == {"BaseObstacle", "PathDist", "PathAlign", "GoalDist", "GoalAlign"}
+
+
+def test_rotate_to_goal_slows_down_first_then_only_rotates():
+    goal = (1.0, 0.0, 1.0)
+    path = polyline([(0.9, 0.0), (1.0, 0.0)])
+    ctrl = make_controller("dwb")
+    v, w = ctrl.compute_velocity((0.9, 0.0, 0.0), (0.3, 0.0), path, goal, free_map(), 0.1)
+    assert ctrl.last_status is ControllerStatus.ROTATING_TO_GOAL and 0.0 <= v < 0.3
+    v, w = ctrl.compute_velocity((0.9, 0.0, 0.0), (0.0, 0.0), path, goal, free_map(), 0.1)
+    assert v == 0.0 and w > 0.0
+    assert "RotateToGoal" in ctrl.last_scores
+
+
+def test_oscillation_critic_forbids_turning_back_until_the_robot_rotated():
+    cfg = make_controller("dwb").config
+    osc = _Oscillation()
+    osc.update((0.0, 0.0, 0.0), 0.0, 0.5, cfg)  # turning left in place
+    osc.update((0.0, 0.0, 0.05), 0.0, -0.5, cfg)  # flipped to the right
+    v = np.array([0.0, 0.0, 0.2])
+    w = np.array([0.5, -0.5, 0.5])
+    assert osc.illegal(v, w, cfg.x_only_threshold).tolist() == [True, False, False]
+    osc.update((0.0, 0.0, 0.05 - 0.25), 0.0, -0.5, cfg)  # turned 0.25 rad > reset angle
+    assert not osc.illegal(v, w, cfg.x_only_threshold).any()
+
+
+def test_base_obstacle_scores_the_last_pose_or_the_sum():
+    cm = free_map()
+    cm.data[:, :] = 10
+    goal = (3.0, 0.0, 0.0)
+    path = polyline([(0.0, 0.0), goal[:2]])
+    last = make_controller("dwb")
+    last.compute_velocity((0.0, 0.0, 0.0), (0.2, 0.0), path, goal, cm, 0.1)
+    assert last.last_scores["BaseObstacle"] == 10.0
+    summed = make_controller("dwb", obstacle_sum_scores=True)
+    summed.compute_velocity((0.0, 0.0, 0.0), (0.2, 0.0), path, goal, cm, 0.1)
+    assert summed.last_scores["BaseObstacle"] == 10.0 * len(summed.last_trajectory)
+
+
+def test_the_studys_40_by_80_grid_also_reaches_the_goal():
+    ctrl = make_controller("dwb", vx_samples=40, vtheta_samples=80)
+    goal = (1.5, 0.5, 0.5)
+    trial = simulate(ctrl, (0.0, 0.0, 0.0), goal, polyline([(0.0, 0.0), goal[:2]]), free_map(), t_max=20)
+    assert_at_goal(trial, goal)
+    assert_within_limits(trial, ctrl.limits)
+    assert math.hypot(trial.final[0] - goal[0], trial.final[1] - goal[1]) <= 0.2
