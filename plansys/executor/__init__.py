@@ -1,0 +1,78 @@
+"""plansys.executor: run temporal plans on pluggable action executors, monitor, replan.
+
+Public API (import-light: submodules load on first attribute access)::
+
+    from plansys.executor import (Executor, ExecutionResult, SimClock, RealClock,
+                                  ActionExecutor, ExecutorRegistry, ExecutionLog)
+
+    registry = ExecutorRegistry()               # or dry_run_registry(faults) for --dry-run
+    registry.register(MoveExecutor)             # class with action = "move"
+    registry.load_entry_points()                # group "plansys.executors"
+
+    ex = Executor(domain_expert, problem_expert, plan=None, registry=registry,
+                  clock=SimClock(), planner=Planner("auto"), mode="event",
+                  max_replans=0, start_wait=5.0, overrun_pct=None)
+    log = ExecutionLog(); ex.subscribe(log)
+    result = ex.run()                           # or ex.start(); clock.run_until(lambda: ex.done)
+    result.status, result.replans, result.makespan, result.actions
+
+* ``plan=None`` plans first with ``planner``; a plan (``plansys.planner.plan.Plan`` or a list
+  of items with start/name/args/duration) is checked up front: grounding, executors for
+  every action, every strict condition supported (:class:`PlanRejected` says which
+  action and literal).
+* ``mode="event"``: an action starts when what it depends on has finished (or started,
+  when the plan makes them overlap); ``mode="timed"``: additionally never earlier than its
+  planned time, keeping the plan's offsets to its predecessors.
+* ``start_wait``: seconds an at-start condition may stay false; ``overrun_pct``: fail an
+  action running longer than planned duration × (1 + pct/100); ``heartbeat_timeout``:
+  fail an executor that neither answers ``tick()`` nor reports; ``tick_period``: seconds
+  between executor ticks; ``on_failure``: ``"cancel"`` or ``"keep"`` running actions
+  when replanning; ``skills``: passed to executors as ``context.skills``.
+* Events (``ex.subscribe(cb)``): plan_accepted, action_waiting, action_started,
+  action_progress, action_succeeded, action_failed, action_cancelled, replan, finished.
+* Clocks share one API (``now``, ``call_at``, ``call_later``, ``call_every``,
+  ``call_soon_threadsafe``, ``run_until``): a world can be stepped on the same clock with
+  ``clock.call_every(dt, world.step)``.
+* Threads: everything runs on the clock thread (the one calling ``run_until``). Executors
+  report from any thread through their context; anything else (KB edits, ``cancel()``)
+  from another thread goes through ``clock.call_soon_threadsafe(...)``. Executors that
+  work in real time (remote, threads) need a :class:`RealClock`: a :class:`SimClock` jumps
+  over time nobody scheduled.
+* Helpers: :func:`build_graph` / :class:`ExecutionGraph` (plan -> dependency graph),
+  :func:`to_dot` (DOT coloured by state), :class:`JsonlLog`, :class:`ProgressView`,
+  :class:`DryRunExecutor`, :func:`dry_run_registry`, :func:`parse_fail_spec`,
+  :func:`load_entry_points` (generic plugin discovery, also used by the skills registry).
+"""
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_WHERE = {
+    "Executor": "engine", "ExecutionResult": "engine", "ActionRecord": "engine", "ActionState": "engine",
+    "SimClock": "clock", "RealClock": "clock", "Clock": "clock", "TimerHandle": "clock",
+    "ActionExecutor": "api", "ActionContext": "api", "Feedback": "api", "Status": "api",
+    "ExecutorRegistry": "registry",
+    "ExecutionLog": "log", "JsonlLog": "log",
+    "Event": "events",
+    "build_graph": "graph", "ExecutionGraph": "graph", "ActionSpec": "graph", "PlanRejected": "graph",
+    "to_dot": "dot",
+    "ProgressView": "progress",
+    "DryRunExecutor": "dryrun", "dry_run_registry": "dryrun", "parse_fail_spec": "dryrun", "FaultInjector": "dryrun",
+    "load_entry_points": "plugins",
+}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    mod = _WHERE.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'plansys.executor' has no attribute {name!r}")
+    value = getattr(import_module(f"plansys.executor.{mod}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(list(globals()) + __all__)

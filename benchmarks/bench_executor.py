@@ -1,0 +1,265 @@
+"""Executor benchmarks (medians; the machine is shared and noisy).
+
+1. graph build for 1,000 / 10,000-action plans (happening sweep), side by side with a
+   pairwise O(n²) builder like PlanSys2's (1,000 only; 10,000 would take minutes);
+2. engine overhead per dispatched action: dry run on a SimClock, real DomainExpert /
+   ProblemExpert, 1,000-action plan; with ticks every 0.1 s (default) and with ticks
+   effectively off, to separate the per-tick cost;
+3. real-time latency from an action's end to its successor's start (RealClock), for a
+   completion reported from another thread and for one on the clock thread;
+4. over-all monitoring cost per tick and per KB change with 10 / 1,000 / 100,000 facts.
+
+Run: ``python benchmarks/bench_executor.py [--quick]``.
+"""
+from __future__ import annotations
+
+import statistics
+import sys
+import threading
+import time
+from pathlib import Path
+
+from plansys.executor.graph import ActionSpec, build_graph
+
+REPO = Path(__file__).resolve().parent.parent
+CORPUS = REPO.parent / "shared" / "corpus" / "plansys2"
+SIMPLE2 = """(define (domain simple)
+(:requirements :strips :typing :adl :fluents :durative-actions)
+(:types robot room)
+(:predicates (robot_at ?r - robot ?ro - room) (connected ?ro1 ?ro2 - room) (battery_full ?r - robot)
+             (battery_low ?r - robot) (charging_point_at ?ro - room) (patrolled ?ro - room))
+(:durative-action move :parameters (?r - robot ?r1 ?r2 - room) :duration ( = ?duration 5)
+    :condition (and (at start(connected ?r1 ?r2)) (at start(robot_at ?r ?r1)) (over all(battery_full ?r)))
+    :effect (and (at start(not(robot_at ?r ?r1))) (at end(robot_at ?r ?r2)))))
+"""
+
+
+def med(xs):
+    return statistics.median(xs)
+
+
+# ---------------------------------------------------------------------------- 1. graph
+def logistics_specs(n: int, robots: int = 20, zones: int = 50) -> list[ActionSpec]:
+    """n move actions over `robots` robots in a ring of zones; robots run in parallel."""
+    specs = []
+    pos = [r % zones for r in range(robots)]
+    t = [0.0] * robots
+    for i in range(n):
+        r = i % robots
+        a, b = pos[r], (pos[r] + 1) % zones
+        ra, rb, av = ("robot_at", f"r{r}", f"z{a}"), ("robot_at", f"r{r}", f"z{b}"), ("available", f"r{r}")
+        con = ("connected", f"z{a}", f"z{b}")
+        rs = ((av, True), (ra, True), (con, True))
+        ws = ((ra, False), (av, False))
+        we = ((rb, True), (av, True))
+        specs.append(ActionSpec(i, "move", (f"r{r}", f"z{a}", f"z{b}"), t[r], 5.0, rs, (), (), ws, we,
+                                frozenset(k for k, _ in rs), frozenset(), frozenset()))
+        t[r] += 5.001
+        pos[r] = b
+    return specs
+
+
+def logistics_init(robots: int = 20, zones: int = 50) -> set:
+    facts = {("connected", f"z{z}", f"z{(z + 1) % zones}") for z in range(zones)}
+    for r in range(robots):
+        facts.add(("robot_at", f"r{r}", f"z{r % zones}"))
+        facts.add(("available", f"r{r}"))
+    return facts
+
+
+def pairwise_edges(specs: list[ActionSpec]) -> int:
+    """PlanSys2-style reference: compare every earlier action with every later one."""
+    edges = 0
+    for j, b in enumerate(specs):
+        reads = {k for k, _ in b.reads_start}
+        for a in specs[:j]:
+            writes = {k for k, _ in a.writes_start} | {k for k, _ in a.writes_end}
+            if writes & reads:
+                edges += 1
+    return edges
+
+
+def bench_graph(quick: bool) -> None:
+    init = logistics_init()
+    for n in (1_000, 10_000):
+        reps = 3 if n == 10_000 else 7
+        times, nx_times, cpu = [], [], []
+        for _ in range(reps):
+            specs = logistics_specs(n)
+            t0 = time.perf_counter()
+            c0 = time.process_time()
+            g = build_graph(specs, init)
+            t1 = time.perf_counter()
+            cpu.append(time.process_time() - c0)
+            g.to_networkx()
+            t2 = time.perf_counter()
+            times.append(t1 - t0)
+            nx_times.append(t2 - t1)
+        print(f"graph build {n:>6} actions: {med(times) * 1e3:8.1f} ms wall, {med(cpu) * 1e3:8.1f} ms CPU "
+              f"(+ networkx export {med(nx_times) * 1e3:6.1f} ms), "
+              f"{len(g.edges)} edges after reduction of {g.links} links")
+        if n == 1_000:
+            specs = logistics_specs(n)
+            pw = []
+            for _ in range(1 if quick else 3):
+                t0 = time.perf_counter()
+                pairwise_edges(specs)
+                pw.append(time.perf_counter() - t0)
+            print(f"  pairwise O(n^2) reference, {n} actions (no reduction, start reads only): {med(pw) * 1e3:8.1f} ms "
+                  f"-> sweep is {med(pw) / med(times):.1f}x faster")
+
+
+# ---------------------------------------------------------------------------- 2. overhead
+def simple_world(n_rooms: int = 2, extra_facts: int = 0):
+    from plansys.domain_expert import DomainExpert
+    from plansys.problem_expert import ProblemExpert
+
+    de = DomainExpert(SIMPLE2)
+    pe = ProblemExpert(de)
+    rooms = [f"room{i}" for i in range(n_rooms)]
+    objs = " ".join(rooms)
+    init = ["(robot_at leia room0)", "(battery_full leia)"]
+    init += [f"(connected room{i} room{(i + 1) % n_rooms}) (connected room{(i + 1) % n_rooms} room{i})" for i in range(n_rooms)]
+    pe.load_problem(f"(define (problem p) (:domain simple) (:objects leia - robot {objs} - room) (:init {' '.join(init)}) (:goal (and)))")
+    if extra_facts:
+        # filler facts of a predicate nobody's over-all condition reads: (patrolled ...) over many rooms
+        with pe.transaction():
+            for i in range(extra_facts):
+                pe.add_instance(f"x{i}", "room")
+                pe.add_fact(("patrolled", f"x{i}"))
+    return de, pe
+
+
+def shuttle_plan(n: int):
+    from plansys.planner.plan import Plan, PlanItem
+
+    items = []
+    for i in range(n):
+        a, b = ("room0", "room1") if i % 2 == 0 else ("room1", "room0")
+        items.append(PlanItem(start=i * 5.001, name="move", args=["leia", a, b], duration=5.0))
+    return Plan(items=items)
+
+
+def bench_overhead(quick: bool) -> None:
+    from plansys.executor import Executor, SimClock, dry_run_registry
+
+    n = 300 if quick else 1_000
+    for label, tick in (("ticks every 0.1 s (default)", 0.1), ("ticks every 1e6 s (tick cost excluded)", 1e6)):
+        setups, runs, cpu = [], [], []
+        for _ in range(3 if quick else 7):
+            de, pe = simple_world()
+            plan = shuttle_plan(n)
+            ex = Executor(de, pe, plan, dry_run_registry(), SimClock(), tick_period=tick, heartbeat_timeout=1e9)
+            t0 = time.perf_counter()
+            ex.start()
+            t1 = time.perf_counter()
+            c1 = time.process_time()
+            ex.clock.run_until(lambda: ex.done)
+            t2 = time.perf_counter()
+            c2 = time.process_time()
+            assert ex.result.status == "succeeded", ex.result.message
+            setups.append(t1 - t0)
+            runs.append(t2 - t1)
+            cpu.append(c2 - c1)
+        print(f"engine overhead, dry run, {n} actions, {label}: {med(runs) / n * 1e6:7.1f} us/action wall, "
+              f"{med(cpu) / n * 1e6:7.1f} us/action CPU (setup: grounding+graph {med(setups) / n * 1e6:6.1f} us/action)")
+
+
+# ---------------------------------------------------------------------------- 3. latency
+def bench_latency(quick: bool) -> None:
+    from plansys.executor import ActionExecutor, Executor, ExecutorRegistry, RealClock
+
+    n = 20 if quick else 60
+    stamps: list[tuple[str, float]] = []
+
+    class ThreadDone(ActionExecutor):
+        action = "move"
+
+        def start(self, args, context):
+            stamps.append(("start", time.perf_counter()))
+
+            def done():
+                stamps.append(("end", time.perf_counter()))
+                context.succeed()
+
+            threading.Timer(0.002, done).start()
+
+    class ClockDone(ActionExecutor):
+        action = "move"
+
+        def start(self, args, context):
+            stamps.append(("start", time.perf_counter()))
+
+            def done():
+                stamps.append(("end", time.perf_counter()))
+                context.succeed()
+
+            context.clock.call_later(0.002, done)
+
+    for label, cls in (("completion from another thread", ThreadDone), ("completion on the clock thread", ClockDone)):
+        stamps.clear()
+        de, pe = simple_world()
+        reg = ExecutorRegistry()
+        reg.register(cls)
+        ex = Executor(de, pe, shuttle_plan(n), reg, RealClock(), tick_period=0.1)
+        res = ex.run(timeout=30)
+        assert res.status == "succeeded", res.message
+        lat = [stamps[i + 1][1] - stamps[i][1] for i in range(1, len(stamps) - 1, 2) if stamps[i][0] == "end"]
+        print(f"real-time latency end -> successor start ({label}): median {med(lat) * 1e6:7.1f} us, "
+              f"max {max(lat) * 1e6:7.1f} us over {len(lat)} hand-overs (PlanSys2: up to 100 ms at 10 Hz)")
+
+
+# ---------------------------------------------------------------------------- 4. monitoring
+def bench_monitoring(quick: bool) -> None:
+    from plansys.executor import ActionExecutor, Executor, ExecutorRegistry, SimClock
+
+    class Forever(ActionExecutor):
+        action = "move"
+
+        def start(self, args, context):
+            pass
+
+        def tick(self):
+            return None
+
+    reps = 300 if quick else 2_000
+    for extra in (10, 1_000, 100_000):
+        de, pe = simple_world(extra_facts=extra)
+        reg = ExecutorRegistry()
+        reg.register(Forever)
+        ex = Executor(de, pe, shuttle_plan(1), reg, SimClock(), tick_period=1e9, heartbeat_timeout=1e18)
+        ex.start()
+        ex.clock.run_until(lambda: bool(ex._running), timeout=1.0)
+        assert ex._running, "move did not start"
+        nfacts = len(pe.state.facts)
+        tick, unrelated, related = [], [], []
+        for i in range(reps):
+            t0 = time.perf_counter()
+            ex._tick()
+            tick.append(time.perf_counter() - t0)
+            key = ("patrolled", "room0")
+            (pe.add_fact if i % 2 == 0 else pe.remove_fact)(key)
+            t0 = time.perf_counter()
+            ex._process_changes()
+            unrelated.append(time.perf_counter() - t0)
+            pe.state.touch()  # force a version change, keys unknown -> every running condition re-checked
+            ex._touched = None
+            t0 = time.perf_counter()
+            ex._process_changes()
+            related.append(time.perf_counter() - t0)
+        assert ex._running, "monitoring failed the action wrongly"
+        print(f"over-all monitoring, {nfacts:>7} facts: tick {med(tick) * 1e6:6.2f} us, "
+              f"change of an unwatched fact {med(unrelated) * 1e6:6.2f} us, "
+              f"change with unknown keys (re-check all running) {med(related) * 1e6:6.2f} us")
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    bench_graph(quick)
+    bench_overhead(quick)
+    bench_latency(quick)
+    bench_monitoring(quick)
+
+
+if __name__ == "__main__":
+    main()

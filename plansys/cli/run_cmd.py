@@ -1,0 +1,175 @@
+"""``plansys run DOMAIN... PROBLEM``: plan (or read ``--plan``) and execute.
+
+Options: ``--planner NAME|auto``, ``--plan FILE`` (text or JSON form of ``plansys plan``,
+validated against the problem first), ``--dry-run`` (every action waits its planned
+duration; ``--fail-action NAME[:N]`` makes the N-th dispatch of NAME fail),
+``--max-replans K``, ``--realtime`` (wall clock instead of simulated time), ``--mode
+event|timed``, ``--start-wait S``, ``--overrun-pct P``, ``--log FILE.jsonl``, ``--dot FILE``,
+``--json`` (one object at the end: status, replans, makespan, actions).
+
+Without ``--dry-run`` actions are bound to executors from the entry-point group
+``plansys.executors``; every action nobody can perform is listed before anything starts
+(exit 2). Exit 0 when the goal was reached, 1 when the execution failed or was cancelled.
+
+World hook (the embedded world of the social-navigation mission)::
+
+    from plansys.cli import run_cmd
+    run_cmd.register_world_provider(provider)
+
+``provider(domain_expert, problem_expert, clock, args)`` returns ``None`` when the problem is
+not its business, else the object executors receive as ``context.skills``; it may step
+its world on the same clock (``clock.call_every(dt, world.step)``). Providers can also be
+declared as entry points in group ``plansys.worlds`` (loaded only for non-dry runs). The
+first provider returning non-None wins.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any, Callable
+
+WorldProvider = Callable[[Any, Any, Any, argparse.Namespace], Any]
+_PROVIDERS: list[WorldProvider] = []
+WORLD_GROUP = "plansys.worlds"
+
+
+def register_world_provider(provider: WorldProvider) -> None:
+    """Add a world provider (see the module docstring); idempotent."""
+    if provider not in _PROVIDERS:
+        _PROVIDERS.append(provider)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file")
+    parser.add_argument("--planner", default="auto", help="'auto' (default), 'native' or an installed UP engine")
+    parser.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS", help="planner time limit per call (default 10)")
+    parser.add_argument("--plan", metavar="FILE", help="execute this plan (text or JSON) instead of planning")
+    parser.add_argument("--dry-run", action="store_true", help="perform every action by waiting its planned duration")
+    parser.add_argument("--fail-action", action="append", default=[], metavar="NAME[:N]",
+                        help="with --dry-run: make the N-th dispatch (default 1st) of action NAME fail; repeatable")
+    parser.add_argument("--max-replans", type=int, default=0, metavar="K", help="replan at most K times after failures")
+    parser.add_argument("--realtime", action="store_true", help="run on the wall clock (default: simulated time)")
+    parser.add_argument("--mode", choices=("event", "timed"), default="event",
+                        help="event: start when dependencies are done (default); timed: also keep the plan's offsets")
+    parser.add_argument("--start-wait", type=float, default=5.0, metavar="S", help="seconds an at-start condition may stay false")
+    parser.add_argument("--overrun-pct", type=float, default=None, metavar="P", help="fail actions running P%% longer than planned")
+    parser.add_argument("--time-limit", type=float, default=None, metavar="S", help="cancel the execution after S clock seconds")
+    parser.add_argument("--log", metavar="FILE.jsonl", help="write every event as one JSON object per line")
+    parser.add_argument("--dot", metavar="FILE", help="write the execution graph (coloured by final state) as DOT")
+    parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
+
+
+def _check_numbers(args: argparse.Namespace) -> None:
+    from plansys.errors import ConfigError
+
+    if args.max_replans < 0:
+        raise ConfigError(f"--max-replans must be >= 0, not {args.max_replans}")
+    if not args.start_wait >= 0:
+        raise ConfigError(f"--start-wait must be >= 0 seconds, not {args.start_wait}")
+    if args.overrun_pct is not None and not args.overrun_pct >= 0:
+        raise ConfigError(f"--overrun-pct must be >= 0, not {args.overrun_pct}")
+    if args.fail_action and not args.dry_run:
+        raise ConfigError("--fail-action injects faults into the dry-run performer; add --dry-run")
+    if not args.timeout > 0:
+        raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
+
+
+def _world(de: Any, pe: Any, clock: Any, args: argparse.Namespace) -> Any:
+    from plansys.executor.plugins import load_entry_points
+
+    providers = list(_PROVIDERS) + list(load_entry_points(WORLD_GROUP).values())
+    for p in providers:
+        skills = p(de, pe, clock, args)
+        if skills is not None:
+            return skills
+    return None
+
+
+def run(args: argparse.Namespace) -> int:
+    from plansys.cli.common import load_domain_and_problem, print_json, read_text
+    from plansys.domain_expert import DomainExpert
+    from plansys.executor import Executor, ExecutorRegistry, RealClock, SimClock
+    from plansys.executor.dryrun import dry_run_registry, parse_fail_spec
+    from plansys.executor.graph import PlanRejected
+    from plansys.executor.log import JsonlLog
+    from plansys.executor.progress import ProgressView
+    from plansys.problem_expert import ProblemExpert
+
+    _check_numbers(args)
+    faults = parse_fail_spec(args.fail_action)
+    domain, problem = load_domain_and_problem(list(args.files), need_problem=True)
+    de = DomainExpert(domain)
+    pe = ProblemExpert(de)
+    pe.load_problem(problem)
+    clock = RealClock() if args.realtime else SimClock()
+
+    planner = None
+    plan = None
+    if args.plan:
+        from plansys.planner.plan import parse_plan_text
+        from plansys.semantics.validate import validate_plan
+
+        plan = parse_plan_text(read_text(args.plan), file=args.plan)
+        report = validate_plan(de, pe, plan)
+        if not report.ok:
+            raise PlanRejected(f"{args.plan}: the plan is not valid for this problem: {report.message}")
+    if plan is None or args.max_replans > 0:
+        from plansys.planner import Planner
+
+        # a user who names the in-process search gives it the whole time limit (the
+        # portfolio's default native budget is a fraction of a second)
+        extra = {"native_budget_s": args.timeout} if args.planner == "native" else {}
+        planner = Planner(planner=args.planner, timeout=args.timeout, **extra)
+    try:
+        if plan is None:
+            res = planner.solve(domain, problem)
+            if not res.solved:
+                print(f"plansys: no plan ({res.status} by {res.planner}): {res.message}", file=sys.stderr)
+                if args.json:
+                    print_json({"status": "failed", "replans": 0, "makespan": 0.0, "actions": [],
+                                "message": f"no plan: {res.status} {res.message}".strip()})
+                return 1
+            plan = res.plan
+        if args.dry_run:
+            registry = dry_run_registry(faults)
+            skills = None
+        else:
+            registry = ExecutorRegistry()
+            registry.load_entry_points()
+            missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
+            if missing:
+                raise PlanRejected("no action executor for " + ", ".join(missing)
+                                   + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)")
+            skills = _world(de, pe, clock, args)
+        ex = Executor(de, pe, plan, registry, clock, planner, mode=args.mode, max_replans=args.max_replans,
+                      start_wait=args.start_wait, overrun_pct=args.overrun_pct, skills=skills)
+        log_stream = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
+        try:
+            if log_stream is not None:
+                ex.subscribe(JsonlLog(log_stream))
+            ex.subscribe(ProgressView(ex))
+            try:
+                result = ex.run(timeout=args.time_limit)
+            except KeyboardInterrupt:
+                ex.cancel("interrupted")  # every running executor gets its cancel() before we exit
+                raise
+        finally:
+            if log_stream is not None:
+                log_stream.close()
+        if args.dot:
+            from plansys.executor.dot import executor_dot
+
+            with open(args.dot, "w", encoding="utf-8") as fh:
+                fh.write(executor_dot(ex))
+    finally:
+        if planner is not None:
+            planner.close()
+    if args.json:
+        print_json(result.to_json_dict())
+    else:
+        for a in result.actions:
+            t = "-" if a.started is None else f"{a.started:.3f}"
+            print(f"{t:>9}: ({a.label})  [{a.duration:.3f}]  {a.state}" + (f": {a.message}" if a.state != "succeeded" and a.message else ""))
+    print(f"plansys: {result.status}, {result.replans} replan(s), makespan {result.makespan:.3f}"
+          + (f": {result.message}" if result.message and not result.succeeded else ""), file=sys.stderr)
+    return 0 if result.succeeded else 1

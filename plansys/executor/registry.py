@@ -1,0 +1,85 @@
+"""Which executor performs which ground action: explicit registration plus entry points.
+
+Selection rule (documented contract): among the bindings for the action name, keep those
+whose specialized arguments match; prefer the most specific (most pinned arguments); among
+those, the lowest ``bid(args, context)`` wins (ties: registration order). A ``fallback``
+factory (e.g. the dry-run performer) serves every action with no binding.
+"""
+from __future__ import annotations
+
+from typing import Callable, Iterable, Sequence
+
+from plansys.errors import PluginError
+from plansys.executor.api import ActionExecutor, Binding
+
+__all__ = ["ExecutorRegistry", "ENTRY_POINT_GROUP"]
+
+ENTRY_POINT_GROUP = "plansys.executors"
+
+
+class ExecutorRegistry:
+    """Bindings from PDDL action names to executor factories."""
+
+    def __init__(self, fallback: Callable[[], ActionExecutor] | None = None) -> None:
+        self._bindings: dict[str, list[Binding]] = {}
+        self.fallback = fallback
+
+    def register(
+        self,
+        factory: type[ActionExecutor] | Callable[[], ActionExecutor],
+        action: str | None = None,
+        specialized_arguments: Sequence[str | None] | None = None,
+        label: str | None = None,
+    ) -> Binding:
+        """Bind ``factory`` (an ActionExecutor subclass or a zero-argument callable) to
+        ``action`` (default: the class's ``action`` attribute)."""
+        name = (action or getattr(factory, "action", "") or "").lower()
+        if not name:
+            raise PluginError(f"executor {factory!r} names no PDDL action (set the class attribute 'action' or pass action=)")
+        spec = specialized_arguments if specialized_arguments is not None else getattr(factory, "specialized_arguments", ())
+        b = Binding(name, factory, tuple(None if s in (None, "") else str(s).lower() for s in spec), label or getattr(factory, "__name__", repr(factory)))
+        self._bindings.setdefault(name, []).append(b)
+        return b
+
+    def load_entry_points(self, group: str = ENTRY_POINT_GROUP, names: list[str] | None = None, entry_points: list | None = None) -> list[str]:
+        """Register every ActionExecutor subclass named in ``group``; returns the plugin
+        names. A broken plugin raises :class:`PluginError` naming it."""
+        from plansys.executor.plugins import load_entry_points
+
+        def check(name: str, obj: object) -> str | None:
+            if not (isinstance(obj, type) and issubclass(obj, ActionExecutor)):
+                return f"{obj!r} is not an ActionExecutor subclass"
+            if not getattr(obj, "action", ""):
+                return f"{obj.__name__} has no 'action' class attribute"
+            return None
+
+        loaded = load_entry_points(group, names=names, check=check, entry_points=entry_points)
+        for name, cls in loaded.items():
+            self.register(cls, label=f"{name} ({cls.__module__}.{cls.__name__})")  # type: ignore[arg-type]
+        return list(loaded)
+
+    def bindings(self, action: str) -> list[Binding]:
+        return list(self._bindings.get(action, ()))
+
+    def candidates(self, action: str, args: Sequence[str]) -> list[Binding]:
+        """Matching bindings, most specific first (registration order within a level)."""
+        scored = []
+        for i, b in enumerate(self._bindings.get(action, ())):
+            s = b.specificity(args)
+            if s is not None:
+                scored.append((-s, i, b))
+        scored.sort(key=lambda x: (x[0], x[1]))
+        return [b for _, _, b in scored]
+
+    def can_perform(self, action: str, args: Sequence[str]) -> bool:
+        return self.fallback is not None or bool(self.candidates(action, args))
+
+    def missing(self, actions: Iterable[tuple[str, Sequence[str]]]) -> list[str]:
+        """Printable ``(name args...)`` of every ground action nobody can perform."""
+        out: list[str] = []
+        for name, args in actions:
+            if not self.can_perform(name, args):
+                sig = "(" + " ".join([name, *args]) + ")"
+                if sig not in out:
+                    out.append(sig)
+        return out

@@ -1,0 +1,5 @@
+(define (problem lamp1)
+  (:domain lamp)
+  (:objects ann - person)
+  (:init (light_on))
+  (:goal (and (book_read ann) (dark))))

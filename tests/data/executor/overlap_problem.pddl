@@ -1,0 +1,5 @@
+(define (problem door1)
+  (:domain door)
+  (:objects r1 r2 - robot)
+  (:init (holding r1))
+  (:goal (and (passed r2))))
