@@ -1,0 +1,167 @@
+"""Turn a sequential plan of (durative) actions into the earliest-start temporal plan.
+
+Why: classical planners (Fast Downward, pyperplan, the in-process search) solve the
+sequentialised temporal problem much faster than temporal planners, but their plan runs
+one action after another. Two actions that do not interact can overlap; two that do
+must keep their order with the first one *finished* before the second starts. That is
+the causal structure this module computes, on ground read / write sets taken from the
+PDDL model:
+
+* ``i`` conflicts with a later ``j`` when ``i`` writes something ``j`` reads or writes,
+  or ``j`` writes something ``i`` reads (over-all conditions included, so invariants are
+  never broken by an overlapping action, and conflicting effects are mutually exclusive);
+* ``j`` starts ``eps`` after the latest end of the earlier actions it conflicts with, and
+  at 0 when there is none.
+
+Executing non-conflicting actions concurrently gives the same states as the sequential
+order, so the result is valid whenever the sequential plan was; callers still validate
+it. Required concurrency (one action must happen *during* another) cannot be produced
+this way: that is the temporal planners' job.
+"""
+from __future__ import annotations
+
+from plansys.pddl import model as m
+
+Key = tuple  # ("p"|"f", name, args with None as a wildcard)
+DEFAULT_EPS = 0.001
+
+
+def _t(term: m.Term, sub: dict[str, str]) -> str | None:
+    if isinstance(term, m.Variable):
+        return sub.get(term.name)
+    return term.name
+
+
+def _num_reads(e: m.NumExpr, sub: dict[str, str], out: set) -> None:
+    if isinstance(e, m.FluentExpr):
+        out.add(("f", e.name, tuple(_t(a, sub) for a in e.args)))
+    elif isinstance(e, m.BinaryOp):
+        _num_reads(e.left, sub, out)
+        _num_reads(e.right, sub, out)
+    elif isinstance(e, m.Negate):
+        _num_reads(e.arg, sub, out)
+
+
+def _formula_reads(f: m.Formula, sub: dict[str, str], domain: m.Domain, out: set, depth: int = 0) -> None:
+    if isinstance(f, m.Atom):
+        rules = domain.derived.get(f.predicate)
+        if rules:
+            if depth > 20:  # recursive derived: every predicate its rules mention, any args
+                for r in rules:
+                    _formula_reads(r.body, {}, domain, out, depth + 1) if depth < 40 else None
+                return
+            for r in rules:
+                heads = [p.name for p in r.predicate.params]
+                inner = {h: _t(a, sub) for h, a in zip(heads, f.args)}
+                inner = {k: v for k, v in inner.items() if v is not None}
+                _formula_reads(r.body, inner, domain, out, depth + 1)
+            return
+        out.add(("p", f.predicate, tuple(_t(a, sub) for a in f.args)))
+    elif isinstance(f, m.Compare):
+        _num_reads(f.left, sub, out)
+        _num_reads(f.right, sub, out)
+    elif isinstance(f, m.Not):
+        _formula_reads(f.arg, sub, domain, out, depth)
+    elif isinstance(f, (m.And, m.Or)):
+        for a in f.args:
+            _formula_reads(a, sub, domain, out, depth)
+    elif isinstance(f, m.Imply):
+        _formula_reads(f.antecedent, sub, domain, out, depth)
+        _formula_reads(f.consequent, sub, domain, out, depth)
+    elif isinstance(f, (m.Exists, m.Forall)):
+        bound = {p.name for p in f.params}
+        _formula_reads(f.body, {k: v for k, v in sub.items() if k not in bound}, domain, out, depth)
+
+
+def _effects_rw(effs, sub: dict[str, str], domain: m.Domain, reads: set, writes: set) -> None:
+    for e in effs:
+        if isinstance(e, (m.AddEffect, m.DeleteEffect)):
+            writes.add(("p", e.atom.predicate, tuple(_t(a, sub) for a in e.atom.args)))
+        elif isinstance(e, m.NumericEffect):
+            writes.add(("f", e.fluent.name, tuple(_t(a, sub) for a in e.fluent.args)))
+            _num_reads(e.value, sub, reads)
+        elif isinstance(e, m.ConditionalEffect):
+            _formula_reads(e.condition, sub, domain, reads)
+            _effects_rw(e.effects, sub, domain, reads, writes)
+        elif isinstance(e, m.ForallEffect):
+            bound = {p.name for p in e.params}
+            _effects_rw(e.effects, {k: v for k, v in sub.items() if k not in bound}, domain, reads, writes)
+
+
+def read_write_sets(domain: m.Domain, name: str, args: list[str] | tuple[str, ...]) -> tuple[frozenset, frozenset]:
+    """Ground keys an action occurrence reads (conditions, effect conditions and values,
+    duration) and writes (effect targets). ``None`` in a key's args is "any object"."""
+    act = domain.durative_actions.get(name) or domain.actions.get(name)
+    if act is None:
+        raise KeyError(f"unknown action {name}")
+    sub = {p.name: a for p, a in zip(act.params, args)}
+    reads: set = set()
+    writes: set = set()
+    if isinstance(act, m.DurativeActionDecl):
+        for f in (act.condition_start, act.condition_overall, act.condition_end):
+            _formula_reads(f, sub, domain, reads)
+        for dc in act.duration:
+            _num_reads(dc.value, sub, reads)
+        _effects_rw(act.effects_start, sub, domain, reads, writes)
+        _effects_rw(act.effects_end, sub, domain, reads, writes)
+    else:
+        _formula_reads(act.precondition, sub, domain, reads)
+        _effects_rw(act.effects, sub, domain, reads, writes)
+    return frozenset(reads), frozenset(writes)
+
+
+def _match(a: Key, b: Key) -> bool:
+    if a[0] != b[0] or a[1] != b[1] or len(a[2]) != len(b[2]):
+        return False
+    return all(x is None or y is None or x == y for x, y in zip(a[2], b[2]))
+
+
+def _index(keys) -> dict:
+    idx: dict = {}
+    for k in keys:
+        idx.setdefault((k[0], k[1]), []).append(k)
+    return idx
+
+
+def _hits(keys, idx: dict) -> bool:
+    for k in keys:
+        for other in idx.get((k[0], k[1]), ()):
+            if _match(k, other):
+                return True
+    return False
+
+
+def conflicts(rw_i: tuple[frozenset, frozenset], rw_j: tuple[frozenset, frozenset]) -> bool:
+    """True when the two occurrences must not overlap (and must keep their order)."""
+    ri, wi = rw_i
+    rj, wj = rw_j
+    idx_j = _index(rj | wj)
+    if _hits(wi, idx_j):
+        return True
+    return _hits(wj, _index(ri))
+
+
+def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_EPS):
+    """The earliest-start plan keeping the causal order of ``plan`` (items in start order).
+
+    Durations are kept from ``plan``. Timed initial literals pin time, so plans for
+    problems with them are returned unchanged (the engine's own times are kept).
+    """
+    from plansys.planner.plan import Plan, PlanItem
+
+    items = sorted(plan.items, key=lambda it: it.start)
+    if problem.timed_literals:
+        return Plan(items=[it.model_copy() for it in items])
+    rws = [read_write_sets(domain, it.name, it.args) for it in items]
+    ends: list[float] = []
+    out: list[PlanItem] = []
+    for j, it in enumerate(items):
+        start = 0.0
+        for i in range(j):
+            if conflicts(rws[i], rws[j]):
+                start = max(start, ends[i] + eps)
+        start = round(start, 6)
+        ends.append(start + it.duration)
+        out.append(PlanItem(start=start, name=it.name, args=list(it.args), duration=it.duration))
+    out.sort(key=lambda x: x.start)
+    return Plan(items=out)

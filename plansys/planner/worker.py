@@ -1,0 +1,327 @@
+"""Warm planner worker processes with real, enforced timeouts.
+
+Why processes: importing unified-planning costs ~1.4 s, so a worker imports it once and
+serves many solves; and some engines ignore ``timeout=`` (tamer can run for minutes) or
+leave children behind (aries starts an ``up-aries serve`` gRPC child that survives its
+parent). A timeout therefore kills the worker's whole *process group*: every worker is
+started with ``start_new_session=True`` so it leads its own group, and on expiry plansys
+sends ``SIGKILL`` to the group (and to any descendant that moved to another group), then
+starts a fresh worker in the background. plansys itself never waits longer than the
+deadline.
+
+Protocol: length-prefixed pickles over the worker's stdin / stdout. The worker moves its
+own ``sys.stdout`` to stderr so engine banners cannot corrupt the channel.
+
+Run as ``python -m plansys.planner.worker`` (done by :class:`Worker`).
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import select
+import signal
+import struct
+import subprocess
+import sys
+import threading
+import time
+from typing import Any
+
+_HDR = struct.Struct("!I")
+
+
+class WorkerDied(Exception):
+    """The worker process exited or sent something unreadable."""
+
+
+# ---------------------------------------------------------------------------
+# Parent side
+# ---------------------------------------------------------------------------
+class Worker:
+    """One warm worker process; not thread-safe (a :class:`WorkerPool` hands it out)."""
+
+    def __init__(self) -> None:
+        env = dict(os.environ)
+        env.setdefault("PYTHONWARNINGS", "ignore")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "plansys.planner.worker"],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,  # own process group: a timeout kills engines' children too
+            close_fds=True,
+            env=env,
+        )
+        self.pid = self.proc.pid
+        self.ready = False
+        self._buf = b""
+
+    # -- framing ---------------------------------------------------------------
+    def _send(self, obj: Any) -> None:
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        assert self.proc.stdin is not None
+        try:
+            self.proc.stdin.write(_HDR.pack(len(data)) + data)
+            self.proc.stdin.flush()
+        except (BrokenPipeError, OSError) as exc:
+            raise WorkerDied(f"worker {self.pid} is gone: {exc}") from None
+
+    def _recv(self, deadline: float | None) -> Any:
+        """One message, or ``TimeoutError`` at ``deadline`` (monotonic seconds)."""
+        assert self.proc.stdout is not None
+        try:
+            fd = self.proc.stdout.fileno()
+        except ValueError:
+            raise WorkerDied(f"worker {self.pid} was stopped") from None
+        need = None
+        while True:
+            if need is None and len(self._buf) >= _HDR.size:
+                need = _HDR.unpack(self._buf[: _HDR.size])[0]
+            if need is not None and len(self._buf) >= _HDR.size + need:
+                data = self._buf[_HDR.size : _HDR.size + need]
+                self._buf = self._buf[_HDR.size + need :]
+                try:
+                    return pickle.loads(data)
+                except Exception as exc:
+                    raise WorkerDied(f"worker {self.pid} sent an unreadable reply: {exc}") from None
+            remaining = None if deadline is None else deadline - time.monotonic()
+            if remaining is not None and remaining <= 0:
+                raise TimeoutError
+            try:
+                r, _, _ = select.select([fd], [], [], remaining)
+                chunk = os.read(fd, 1 << 20) if r else None
+            except (OSError, ValueError) as exc:  # killed (pipe closed) from another thread
+                raise WorkerDied(f"worker {self.pid} was stopped: {exc!r}") from None
+            if chunk is None:
+                raise TimeoutError
+            if not chunk:
+                raise WorkerDied(f"worker {self.pid} exited (code {self.proc.poll()})")
+            self._buf += chunk
+
+    def wait_ready(self, deadline: float | None) -> None:
+        if not self.ready:
+            msg = self._recv(deadline)
+            if not (isinstance(msg, dict) and msg.get("ready")):
+                raise WorkerDied(f"worker {self.pid} did not start: {msg!r}")
+            self.ready = True
+
+    def call(self, request: dict, deadline: float | None) -> dict:
+        """Send a request and wait for its reply until ``deadline``.
+
+        Raises ``TimeoutError`` (the caller must :meth:`kill` the worker) or
+        :class:`WorkerDied`.
+        """
+        self.wait_ready(deadline)
+        self._send(request)
+        return self._recv(deadline)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def kill(self) -> None:
+        """Kill the worker's whole process group and any descendant that left it."""
+        descendants = []
+        try:
+            import psutil
+
+            try:
+                descendants = psutil.Process(self.pid).children(recursive=True)
+            except psutil.Error:
+                descendants = []
+        except ImportError:  # pragma: no cover - psutil is a dependency
+            psutil = None  # type: ignore[assignment]
+        try:
+            os.killpg(self.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        for d in descendants:
+            try:
+                d.kill()
+            except Exception:
+                pass
+        for stream in (self.proc.stdin, self.proc.stdout):
+            try:
+                if stream:
+                    stream.close()
+            except OSError:
+                pass
+        try:
+            self.proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:  # pragma: no cover - SIGKILL does not fail
+            pass
+        # no wait on the descendants: SIGKILL cannot be ignored, and orphans are reaped by
+        # init whenever it gets to it (waiting for that can take a second in containers)
+
+    def close(self) -> None:
+        """Polite stop when idle (EOF on stdin), falling back to a group kill."""
+        if self.alive():
+            try:
+                assert self.proc.stdin is not None
+                self.proc.stdin.close()
+                self.proc.wait(timeout=0.2)
+            except Exception:
+                pass
+        self.kill()
+
+
+class WorkerPool:
+    """A fixed number of warm workers; ``acquire`` / ``release``; killed ones are replaced."""
+
+    def __init__(self, size: int = 2) -> None:
+        self.size = max(1, int(size))
+        self._idle: list[Worker] = []
+        self._busy: set[Worker] = set()
+        self._cond = threading.Condition()
+        self._closed = False
+
+    def start(self) -> None:
+        """Spawn the missing workers now (they warm up in the background)."""
+        with self._cond:
+            while len(self._idle) + len(self._busy) < self.size:
+                self._idle.append(Worker())
+
+    def acquire(self, deadline: float | None = None) -> Worker | None:
+        with self._cond:
+            while True:
+                if self._closed:
+                    return None
+                # prefer a worker that already finished warming up
+                for w in self._idle:
+                    if w.ready and w.alive():
+                        self._idle.remove(w)
+                        self._busy.add(w)
+                        return w
+                if self._idle:
+                    w = self._idle.pop(0)
+                    if not w.alive():
+                        w.kill()
+                        continue
+                    self._busy.add(w)
+                    return w
+                if len(self._busy) < self.size:
+                    w = Worker()
+                    self._busy.add(w)
+                    return w
+                remaining = None if deadline is None else deadline - time.monotonic()
+                if remaining is not None and remaining <= 0:
+                    return None
+                self._cond.wait(remaining)
+
+    def release(self, w: Worker, broken: bool = False) -> None:
+        """Return a worker; a broken (timed-out, dead) one is killed and replaced at once."""
+        if broken or not w.alive():
+            w.kill()
+        with self._cond:
+            self._busy.discard(w)
+            if self._closed:
+                if not broken:
+                    w.close()
+            elif broken or not w.alive():
+                self._idle.append(Worker())  # fresh one warms up in the background
+            else:
+                self._idle.append(w)
+            self._cond.notify_all()
+
+    def wait_ready(self, deadline: float | None = None) -> bool:
+        """Start the missing workers and wait until every one has finished warming up."""
+        self.start()
+        got: list[Worker] = []
+        ok = True
+        try:
+            for _ in range(self.size):
+                w = self.acquire(deadline)
+                if w is None:
+                    return False
+                got.append(w)
+            for w in got:
+                try:
+                    w.wait_ready(deadline)
+                except (TimeoutError, WorkerDied):
+                    ok = False
+        finally:
+            for w in got:
+                self.release(w, broken=not w.alive())
+        return ok
+
+    def pids(self) -> list[int]:
+        with self._cond:
+            return [w.pid for w in list(self._idle) + list(self._busy)]
+
+    def close(self) -> None:
+        with self._cond:
+            self._closed = True
+            workers = list(self._idle) + list(self._busy)
+            self._idle.clear()
+            self._cond.notify_all()
+        for w in workers:
+            w.kill() if w in self._busy else w.close()
+
+
+# ---------------------------------------------------------------------------
+# Child side
+# ---------------------------------------------------------------------------
+def _watch_parent(parent: int) -> None:
+    """If plansys dies (even by SIGKILL), take our whole group (engines included) with us."""
+    while True:
+        time.sleep(0.5)
+        if os.getppid() != parent:
+            os.killpg(0, signal.SIGKILL)
+
+
+def _serve() -> None:  # pragma: no cover - runs in the child process
+    import warnings
+
+    warnings.filterwarnings("ignore")
+    proto_in = os.fdopen(os.dup(0), "rb", buffering=0)
+    proto_out = os.fdopen(os.dup(1), "wb", buffering=0)
+    os.dup2(2, 1)  # engine prints go to stderr, never into the protocol
+    sys.stdout = sys.stderr
+    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+
+    def send(obj: Any) -> None:
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        proto_out.write(_HDR.pack(len(data)) + data)
+
+    def recv_exact(n: int) -> bytes | None:
+        buf = b""
+        while len(buf) < n:
+            chunk = proto_in.read(n - len(buf))
+            if not chunk:
+                return None
+            buf += chunk
+        return buf
+
+    from plansys.planner import engines
+
+    engines.warm_up()
+    send({"ready": True, "pid": os.getpid()})
+    while True:
+        hdr = recv_exact(_HDR.size)
+        if hdr is None:
+            return
+        body = recv_exact(_HDR.unpack(hdr)[0])
+        if body is None:
+            return
+        req = pickle.loads(body)
+        try:
+            op = req.get("op")
+            if op == "solve":
+                t0 = time.perf_counter()
+                reply = engines.solve_in_process(req["domain"], req["problem"], req["engine"], req.get("timeout"))
+                reply["worker_time_s"] = time.perf_counter() - t0
+            elif op == "validate":
+                from plansys.planner.up_validate import validate_with_up
+
+                ok, why = validate_with_up(req["domain"], req["problem"], req["plan"])
+                reply = {"ok": ok, "reason": why}
+            elif op == "ping":
+                reply = {"pong": True, "pid": os.getpid()}
+            else:
+                reply = {"status": "error", "message": f"unknown worker request {op!r}"}
+        except Exception as exc:  # report, keep serving
+            reply = {"status": "error", "message": f"worker: {type(exc).__name__}: {exc}", "plan": None}
+        send(reply)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    _serve()

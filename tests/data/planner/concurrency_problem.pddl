@@ -1,0 +1,6 @@
+(define (problem cross_1)
+  (:domain needs_concurrency)
+  (:objects l1 - light r1 - robot)
+  (:init (waiting r1))
+  (:goal (and (crossed r1)))
+)

@@ -1,0 +1,6 @@
+(define (problem recursive_1)
+  (:domain recursive)
+  (:objects n1 n2 n3 - node)
+  (:init (at n1) (edge n1 n2) (edge n2 n3))
+  (:goal (at n3))
+)

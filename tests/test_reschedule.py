@@ -1,0 +1,63 @@
+"""Rescheduling a sequential plan into the earliest-start temporal plan its causal
+structure allows; the result must validate."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from plansys.pddl import parse_domain, parse_problem, read_domain, read_problem
+from plansys.planner.plan import parse_plan_text
+from plansys.planner.reschedule import conflicts, read_write_sets, reschedule
+from plansys.semantics.validate import validate_plan
+
+DATA = Path(__file__).parent / "data" / "planner"
+
+TWO_ROBOTS = parse_domain((DATA / "simple_domain.pddl").read_text())
+PROBLEM = parse_problem("""(define (problem two) (:domain simple)
+  (:objects r1 r2 - robot a b c - room)
+  (:init (robot_at r1 a) (robot_at r2 b) (connected a b) (connected b c) (connected b a))
+  (:goal (and (robot_at r1 b) (robot_at r2 c))))""", domain=TWO_ROBOTS)
+
+
+def test_independent_actions_start_together():
+    seq = parse_plan_text("0: (move r2 b c) [5]\n5.01: (move r1 a b) [5]")
+    # r1 enters b, which r2 leaves: different facts (robot_at r1 b vs robot_at r2 b)
+    plan = reschedule(TWO_ROBOTS, PROBLEM, seq)
+    assert [(i.start, i.signature()) for i in plan.items] == [(0.0, "(move r2 b c)"), (0.0, "(move r1 a b)")]
+    assert validate_plan(TWO_ROBOTS, PROBLEM, plan).ok
+
+
+def test_dependent_actions_wait_for_the_end_plus_epsilon():
+    d = read_domain(DATA / "simple_domain.pddl")
+    p = read_problem(DATA / "simple_problem.pddl", d)
+    seq = parse_plan_text("0: (move r2d2 bedroom living) [5]\n7: (move r2d2 living kitchen) [5]")
+    plan = reschedule(d, p, seq)
+    assert [i.start for i in plan.items] == [0.0, 5.001]
+    assert validate_plan(d, p, plan).ok
+    assert not validate_plan(d, p, reschedule(d, p, seq, eps=0.0)).ok  # UP needs the separation
+
+
+def test_over_all_reads_conflict_with_writes():
+    d = parse_domain("""(define (domain w) (:requirements :typing :durative-actions) (:types door)
+      (:predicates (open ?d - door) (passed ?d - door))
+      (:durative-action pass :parameters (?d - door) :duration (= ?duration 3)
+        :condition (over all (open ?d)) :effect (at end (passed ?d)))
+      (:durative-action shut :parameters (?d - door) :duration (= ?duration 1)
+        :condition (at start (open ?d)) :effect (at end (not (open ?d)))))""")
+    p = parse_problem("(define (problem w1) (:domain w) (:objects d1 d2 - door) (:init (open d1) (open d2)) (:goal (and (passed d1) (not (open d1)) (not (open d2)))))", domain=d)
+    seq = parse_plan_text("0: (pass d1) [3]\n3.01: (shut d1) [1]\n4.02: (shut d2) [1]")
+    plan = reschedule(d, p, seq)
+    starts = {i.signature(): i.start for i in plan.items}
+    assert starts == {"(pass d1)": 0.0, "(shut d1)": 3.001, "(shut d2)": 0.0}
+    assert validate_plan(d, p, plan).ok
+    assert conflicts(read_write_sets(d, "pass", ["d1"]), read_write_sets(d, "shut", ["d1"]))
+    assert not conflicts(read_write_sets(d, "pass", ["d1"]), read_write_sets(d, "shut", ["d2"]))
+
+
+def test_quantified_reads_are_wildcards():
+    d = parse_domain("""(define (domain q) (:requirements :typing :universal-preconditions) (:types t)
+      (:predicates (on ?x - t) (done))
+      (:action finish :parameters () :precondition (forall (?x - t) (on ?x)) :effect (done))
+      (:action flip :parameters (?x - t) :precondition (and) :effect (on ?x)))""")
+    reads, _ = read_write_sets(d, "finish", [])
+    assert ("p", "on", (None,)) in reads
+    assert conflicts(read_write_sets(d, "flip", ["a"]), read_write_sets(d, "finish", []))
