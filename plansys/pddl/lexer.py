@@ -80,7 +80,31 @@ class Token:
     column: int
 
 
-class SAtom:
+class _Located:
+    """Line, column and location of a tree node, computed on demand from ``pos``.
+
+    Why a base with no slots of its own: both node kinds keep ``pos`` and ``src`` in
+    their own ``__slots__`` (``SList`` is a ``list``), and share only this arithmetic.
+    """
+
+    __slots__ = ()
+    pos: int
+    src: Source
+
+    @property
+    def line(self) -> int:
+        return self.src.line_col(self.pos)[0]
+
+    @property
+    def column(self) -> int:
+        return self.src.line_col(self.pos)[1]
+
+    @property
+    def loc(self) -> SourceLocation:
+        return self.src.loc(self.pos)
+
+
+class SAtom(_Located):
     """An atom of the tree: ``text`` lower-cased, ``raw`` as the user wrote it."""
 
     __slots__ = ("text", "pos", "src")
@@ -94,18 +118,6 @@ class SAtom:
     def raw(self) -> str:
         """The user's spelling (sliced from the source: no copy per atom while lexing)."""
         return self.src.text[self.pos : self.pos + len(self.text)]
-
-    @property
-    def line(self) -> int:
-        return self.src.line_col(self.pos)[0]
-
-    @property
-    def column(self) -> int:
-        return self.src.line_col(self.pos)[1]
-
-    @property
-    def loc(self) -> SourceLocation:
-        return self.src.loc(self.pos)
 
     def __eq__(self, other: object) -> bool:  # compare by text, so tests read naturally
         if isinstance(other, SAtom):
@@ -121,7 +133,7 @@ class SAtom:
         return f"SAtom({self.raw!r}@{self.line}:{self.column})"
 
 
-class SList(list):
+class SList(_Located, list):
     """A parenthesised list of :class:`SAtom` / :class:`SList`; ``pos`` is its ``(``.
 
     ``end`` is the offset of the closing ``)`` or ``-1`` when the list was never closed
@@ -131,18 +143,6 @@ class SList(list):
     __slots__ = ("pos", "end", "src")
     # No __init__ on purpose: the lexer creates millions of these for big files and
     # sets the three slots directly (list.__new__ already makes it empty).
-
-    @property
-    def line(self) -> int:
-        return self.src.line_col(self.pos)[0]
-
-    @property
-    def column(self) -> int:
-        return self.src.line_col(self.pos)[1]
-
-    @property
-    def loc(self) -> SourceLocation:
-        return self.src.loc(self.pos)
 
     def __repr__(self) -> str:  # shallow on purpose: deep trees must not recurse
         return f"SList(len={len(self)}@{self.line}:{self.column})"

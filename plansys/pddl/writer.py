@@ -96,6 +96,11 @@ class _Writer:
             i = j
         return " ".join(out)
 
+    @staticmethod
+    def nary(word: str, parts: list[str]) -> str:
+        """``(word p1 p2 ...)``, or ``(word)`` with no parts (an empty ``and`` / ``or``)."""
+        return "(" + word + " " + " ".join(parts) + ")" if parts else f"({word})"
+
     def type_text(self, types: tuple[str, ...]) -> str:
         if len(types) == 1:
             return self.d(types[0])
@@ -122,10 +127,8 @@ class _Writer:
     def formula(self, f: Formula) -> str:
         if isinstance(f, Atom):
             return self.app(f.predicate, f.args)
-        if isinstance(f, And):
-            return "(and " + " ".join(self.formula(a) for a in f.args) + ")" if f.args else "(and)"
-        if isinstance(f, Or):
-            return "(or " + " ".join(self.formula(a) for a in f.args) + ")" if f.args else "(or)"
+        if isinstance(f, (And, Or)):
+            return self.nary("and" if isinstance(f, And) else "or", [self.formula(a) for a in f.args])
         if isinstance(f, Not):
             return f"(not {self.formula(f.arg)})"
         if isinstance(f, Equals):
@@ -134,16 +137,15 @@ class _Writer:
             return f"({f.op} {self.expr(f.left)} {self.expr(f.right)})"
         if isinstance(f, Imply):
             return f"(imply {self.formula(f.antecedent)} {self.formula(f.consequent)})"
-        if isinstance(f, Exists):
-            return f"(exists ({self.params(f.params)}) {self.formula(f.body)})"
-        if isinstance(f, Forall):
-            return f"(forall ({self.params(f.params)}) {self.formula(f.body)})"
+        if isinstance(f, (Exists, Forall)):
+            word = "exists" if isinstance(f, Exists) else "forall"
+            return f"({word} ({self.params(f.params)}) {self.formula(f.body)})"
         raise TypeError(f"not a formula: {f!r}")
 
     def effects(self, effs) -> str:
         if len(effs) == 1:
             return self.effect(effs[0])
-        return "(and " + " ".join(self.effect(e) for e in effs) + ")" if effs else "(and)"
+        return self.nary("and", [self.effect(e) for e in effs])
 
     def effect(self, e: Effect) -> str:
         if isinstance(e, AddEffect):

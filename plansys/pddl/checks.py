@@ -1,0 +1,245 @@
+"""The reader's shared state and its semantic checks of names, arity, types and variables.
+
+Why checks live with the reading state: every check needs to know which predicates,
+functions, objects and types are visible at that point of the file, and every error must
+point at the exact atom that is wrong. So the leaves of the grammar (names, typed lists,
+parameters, terms, atoms) are read *and* checked here, by the base class that every
+grammar rule (:mod:`~plansys.pddl.formulas`, :mod:`~plansys.pddl.effects_reader`, the
+section readers) builds on. When a visible-name table is ``None`` (a problem read without
+its domain) the matching check is skipped and only the grammar is enforced.
+"""
+from __future__ import annotations
+
+import re
+from typing import Iterable, Iterator
+
+from plansys.errors import PDDLSemanticError, PDDLSyntaxError, SourceLocation
+from plansys.pddl.lexer import SAtom, SList, Source
+from plansys.pddl.model import OBJECT, Atom, FunctionDecl, ObjectRef, Parameter, PredicateDecl, Term, Variable
+from plansys.pddl.types import TypeHierarchy
+
+__all__ = ["CheckingReader", "MAX_NESTING", "NAME_RE", "NUM_RE", "close_matches", "did_you_mean"]
+
+#: Deepest nesting of formulas / expressions other than flattened and/or chains.
+MAX_NESTING = 200
+
+#: A PDDL number: ``5``, ``-0.5``, ``.5``, ``1e3``.
+NUM_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+#: A PDDL name: a letter (any script), then letters, digits, ``_`` or ``-``.
+NAME_RE = re.compile(r"[^\W\d][\w\-]*\Z")
+
+
+def close_matches(word: str, choices: Iterable[str], n: int = 1) -> list[str]:
+    """'Did you mean' candidates; difflib is imported only when there is an error."""
+    import difflib
+
+    return difflib.get_close_matches(word, sorted(choices), n=n)
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """The hint appended to an "unknown ..." message: ``" (did you mean 'x'?)"`` or ``""``."""
+    close = close_matches(word, choices, n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+class CheckingReader:
+    """One reading pass over one source text; holds the names visible to checks."""
+
+    def __init__(self, src: Source) -> None:
+        self.src = src
+        self.spelling: dict[str, str] = {}
+        # What checks can see; None means "do not check" (problem without domain).
+        self.preds: dict[str, PredicateDecl] | None = None
+        self.funcs: dict[str, FunctionDecl] | None = None
+        self.objs: dict[str, str] | None = None  # object / constant name -> type
+        self.th: TypeHierarchy | None = None
+        self.in_domain = True
+        self._type_ok: set[tuple[str, tuple[str, ...]]] = set()  # (object type, param types) seen fine
+
+    # ------------------------------------------------------------- utilities
+    def _syntax(self, node, msg: str) -> PDDLSyntaxError:
+        return PDDLSyntaxError(msg, node.loc if node is not None else SourceLocation(self.src.file, 1, 1))
+
+    def _semantic(self, node, msg: str) -> PDDLSemanticError:
+        return PDDLSemanticError(msg, node.loc if node is not None else None)
+
+    def _spell(self, atom: SAtom) -> str:
+        self.spelling.setdefault(atom.text, atom.raw)
+        return atom.text
+
+    def name(self, node, what: str) -> str:
+        if not isinstance(node, SAtom):
+            raise self._syntax(node, f"expected {what} but found a parenthesised list")
+        if not NAME_RE.match(node.text):
+            raise self._syntax(node, f"'{node.raw}' is not a valid name for {what}")
+        return self._spell(node)
+
+    def head(self, node: SList, what: str) -> str:
+        if not node:
+            raise self._syntax(node, f"empty list '()' where {what} was expected")
+        h = node[0]
+        if not isinstance(h, SAtom):
+            raise self._syntax(h, f"expected {what} but found a list in first position")
+        return h.text
+
+    def _depth(self, node, depth: int) -> None:
+        if depth > MAX_NESTING:
+            raise self._syntax(node, f"nesting too deep (max {MAX_NESTING} levels)")
+
+    def _flatten(self, node: SList, op: str) -> Iterator:
+        """Children of an ``op`` list with nested ``op`` lists spliced in (iteratively)."""
+        stack = [iter(node[1:])]
+        while stack:
+            for child in stack[-1]:
+                if isinstance(child, SList) and child and isinstance(child[0], SAtom) and child[0].text == op:
+                    stack.append(iter(child[1:]))
+                    break
+                yield child
+            else:
+                stack.pop()
+
+    @staticmethod
+    def _is_and(node) -> bool:
+        return isinstance(node, SList) and bool(node) and isinstance(node[0], SAtom) and node[0].text == "and"
+
+    def _conjuncts(self, node) -> Iterator:
+        """The items of a (possibly nested) ``(and ...)``, or ``node`` alone otherwise."""
+        return self._flatten(node, "and") if self._is_and(node) else iter((node,))
+
+    # ------------------------------------------------------------- typed lists
+    def typed_list(self, items, variables: bool, what: str, allow_either: bool = True) -> list[tuple[SAtom, tuple[str, ...], SAtom | SList | None]]:
+        """``a b - t c - (either u v) d`` -> [(atom, types, type_node)]; untyped -> object."""
+        out: list = []
+        pending: list[SAtom] = []
+        i, n = 0, len(items)
+        while i < n:
+            it = items[i]
+            if isinstance(it, SAtom) and it.text == "-":
+                if not pending:
+                    raise self._syntax(it, f"'-' must follow at least one {what}")
+                if i + 1 >= n:
+                    raise self._syntax(it, "missing type name after '-'")
+                tnode = items[i + 1]
+                types = self.type_ref(tnode, allow_either)
+                out.extend((p, types, tnode) for p in pending)
+                pending = []
+                i += 2
+                continue
+            if not isinstance(it, SAtom):
+                raise self._syntax(it, f"expected a {what} but found a parenthesised list")
+            if variables:
+                if not it.text.startswith("?") or not NAME_RE.match(it.text[1:]):
+                    raise self._syntax(it, f"expected a variable such as '?x' but found '{it.raw}'")
+            else:
+                self.name(it, f"a {what}")
+            pending.append(it)
+            i += 1
+        out.extend((p, (OBJECT,), None) for p in pending)
+        return out
+
+    def type_ref(self, node, allow_either: bool = True) -> tuple[str, ...]:
+        if isinstance(node, SAtom):
+            return (self.name(node, "a type"),)
+        if allow_either and node and isinstance(node[0], SAtom) and node[0].text == "either" and len(node) > 1:
+            return tuple(self.name(t, "a type") for t in node[1:])
+        raise self._syntax(node, "expected a type name or '(either TYPE ...)'")
+
+    def check_types(self, types: tuple[str, ...], node) -> None:
+        if self.th is None:
+            return
+        for t in types:
+            if t not in self.th:
+                bad = node
+                if isinstance(node, SList):
+                    bad = next((a for a in node[1:] if isinstance(a, SAtom) and a.text == t), node)
+                raise self._semantic(bad, f"unknown type '{t}'")
+
+    # ------------------------------------------------------------- parameters
+    def params(self, node, what: str = "parameter") -> tuple[Parameter, ...]:
+        """A parenthesised variable list ``(?a ?b - t ?c)``."""
+        if not isinstance(node, SList):
+            raise self._syntax(node, f"expected a parenthesised {what} list such as '(?x - type)'")
+        return self.param_items(node, what)
+
+    def param_items(self, node: list, what: str = "parameter") -> tuple[Parameter, ...]:
+        seen: dict[str, SAtom] = {}
+        out = []
+        for atom, types, tnode in self.typed_list(node, True, what):
+            if atom.text in seen:
+                raise self._semantic(atom, f"variable '{atom.raw}' is declared twice in the same list")
+            seen[atom.text] = atom
+            self.check_types(types, tnode)
+            out.append(Parameter(atom.text, types))
+        return tuple(out)
+
+    def quantified(self, node, scope: dict) -> tuple[tuple[Parameter, ...], dict]:
+        """The variables of ``(forall/exists (?x - t) ...)`` and the scope inside it."""
+        ps = self.params(node, what="quantified variable")
+        inner = dict(scope)
+        inner.update((p.name, p.types) for p in ps)
+        return ps, inner
+
+    @staticmethod
+    def scope_of(ps: tuple[Parameter, ...]) -> dict[str, tuple[str, ...]]:
+        """The variables visible in an action or rule body: its parameters."""
+        return {p.name: p.types for p in ps}
+
+    # ------------------------------------------------------------- terms
+    def term(self, node, scope: dict) -> Term:
+        if not isinstance(node, SAtom):
+            raise self._syntax(node, "expected a variable or an object name but found a parenthesised list")
+        t = node.text
+        if t[0] == "?":
+            if t not in scope:
+                raise self._semantic(node, f"undeclared variable '{node.raw}'")
+            return Variable(t)
+        objs = self.objs
+        if objs is not None and t in objs:
+            return ObjectRef(t)  # fast path: declared names were validated already
+        self.name(node, "an object")
+        if self.objs is not None and t not in self.objs:
+            if self.in_domain:
+                raise self._semantic(node, f"unknown constant '{node.raw}' (not declared in :constants)")
+            raise self._semantic(node, f"unknown object '{node.raw}'")
+        return ObjectRef(t)
+
+    def args_for(self, node: SList, decl, kind: str, scope: dict) -> tuple[Term, ...]:
+        """The arguments of a predicate/function application, checked against ``decl``."""
+        args = tuple(self.term(a, scope) for a in node[1:])
+        if decl is None:
+            return args
+        if len(args) != len(decl.params):
+            raise self._semantic(
+                node,
+                f"{kind} '{node[0].raw}' takes {len(decl.params)} argument{'s' if len(decl.params) != 1 else ''}"
+                f" but {len(args)} {'are' if len(args) != 1 else 'is'} given",
+            )
+        if self.th is not None and self.objs is not None:
+            ok = self._type_ok
+            for i, (a, p) in enumerate(zip(args, decl.params)):
+                if isinstance(a, ObjectRef):
+                    have = self.objs[a.name]
+                    key = (have, p.types)
+                    if key in ok:
+                        continue
+                    if self.th.matches(have, p.types):
+                        ok.add(key)
+                    else:
+                        want = p.types[0] if len(p.types) == 1 else "(either " + " ".join(p.types) + ")"
+                        raise self._semantic(
+                            node[i + 1],
+                            f"argument '{node[i + 1].raw}' of {kind} '{node[0].raw}' has type '{have}'"
+                            f" but parameter {i + 1} ({p.name}) expects '{want}'",
+                        )
+        return args
+
+    def atom(self, node: SList, scope: dict) -> Atom:
+        name = self.head(node, "a predicate name")
+        decl = None
+        if self.preds is not None:
+            decl = self.preds.get(name)
+            if decl is None:
+                raise self._semantic(node[0], f"undeclared predicate '{node[0].raw}'")
+        else:
+            self.name(node[0], "a predicate")
+        return Atom(name, self.args_for(node, decl, "predicate", scope))
