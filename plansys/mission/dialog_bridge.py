@@ -1,0 +1,89 @@
+"""Dialog requests -> knowledge-base facts -> replanning (the PDDL side of scenario 2).
+
+Why facts and goals instead of calling move_away directly: the point of the PDDL layer is
+that the *planner* decides what to do. A request "move away" from person1 becomes the
+fact ``(pending_move_away person1 reqN)`` and the goal conjunct ``(answered reqN)``, written
+in one KB transaction; the executor then misses its goal (or, when idle, the mission
+starts a new execution) and the planner inserts ``move_away`` because it is the only
+action that achieves ``(answered reqN)``.
+
+The non-adaptive robot of the study hears the requests and does not write them to the
+knowledge base, so nothing changes in its behaviour.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+from plansys.pddl.model import And, Atom, ObjectRef
+
+REQUEST_TYPE = "request"
+
+
+def study_script(first_delay: float = 5.0, spacing: float = 12.0) -> list[dict]:
+    """Scenario 2: twice "move away", then three times "get close".
+
+    The first request comes ``first_delay`` s after the robot reached the interaction pose,
+    every next one ``spacing`` s after the previous request, so the adaptive and the
+    ignoring robot hear the requests at the same times (the ignoring robot never reaches a
+    pose again, so a script keyed on arrivals would stall for it).
+    """
+    kinds = ["move_away", "move_away", "get_close", "get_close", "get_close"]
+    out = [{"kind": kinds[0], "after": "interaction_pose_reached", "delay": float(first_delay)}]
+    out += [{"kind": k, "after": "request", "delay": float(spacing)} for k in kinds[1:]]
+    return out
+
+
+def make_dialog_skill(world: Any, script: list[Any], registry: Any = None) -> Any:
+    """Create the ``dialog`` skill plugin for the world's person and route its requests to
+    ``world.hear`` (which feeds both the BT leaves and :class:`DialogBridge`)."""
+    from plansys.skills_api import SkillRegistry
+
+    reg = registry or SkillRegistry.discover()
+    skill = reg.create("dialog", world.sim, person_id=world.person_id("person1") if "person1" in world.people else next(iter(world.people.values())),
+                       script=script)
+    skill.subscribe(lambda req: world.hear(req.kind, req.person_id))
+    return skill
+
+
+class DialogBridge:
+    """Writes every request the world hears into a ProblemExpert (adaptive robot only)."""
+
+    def __init__(self, world: Any, problem_expert: Any, adaptive: bool = True) -> None:
+        self.world = world
+        self.pe = problem_expert
+        self.adaptive = adaptive
+        self.used: list[str] = []
+        self.written: list[tuple[str, str, str]] = []  # (kind, person, request object)
+        self._unsubscribe = world.on_request(self._heard)
+
+    def close(self) -> None:
+        self._unsubscribe()
+
+    def _free_request(self) -> str:
+        insts = self.pe.instances()
+        for name in sorted((n for n, t in insts.items() if t == REQUEST_TYPE), key=_natural):
+            if name not in self.used and not self.pe.has_fact(("answered", name)):
+                return name
+        n = len(insts) + 1
+        while f"req{n}" in insts:
+            n += 1
+        self.pe.add_instance(f"req{n}", REQUEST_TYPE)
+        return f"req{n}"
+
+    def _heard(self, kind: str, person: str) -> None:
+        if not self.adaptive:
+            return
+        with self.pe.transaction():
+            q = self._free_request()
+            self.used.append(q)
+            self.pe.add_fact((f"pending_{kind}", person, q))
+            goal = self.pe.goal
+            conj = goal.args if isinstance(goal, And) else (goal,)
+            self.pe.set_goal(And(tuple(conj) + (Atom("answered", (ObjectRef(q),)),)))
+        self.written.append((kind, person, q))
+
+
+def _natural(name: str) -> tuple:
+    import re
+
+    return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))

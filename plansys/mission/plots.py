@@ -1,0 +1,140 @@
+"""Figures of the study, redrawn from our trial rows (matplotlib, Agg backend, lazily imported).
+
+* :func:`social_cost_over_time` — accumulated social cost over a trial, mean and band per
+  configuration (the study's fig. 13);
+* :func:`psi_per_interaction` — Ψ personal / intimate per dialog interaction, adaptive robot
+  beside the one that ignores requests (fig. 14);
+* :func:`trajectories` — every trial's robot path, one panel per configuration;
+* :func:`reaction_times` — reaction-time distributions per front-end and definition.
+
+Each function writes one PNG and returns its path; nothing is shown on screen.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _label(row_or_summary: dict) -> str:
+    if "controller" in row_or_summary:
+        return f"{row_or_summary['mission'].upper()}+{row_or_summary['controller'].upper()}"
+    return f"{row_or_summary['mission'].upper()} {'adaptive' if row_or_summary['adaptive'] else 'ignores requests'}"
+
+
+def social_cost_over_time(rows: list[dict], path: Path) -> Path:
+    import numpy as np
+
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    groups: dict[str, list[dict]] = {}
+    for r in rows:
+        if r.get("series"):
+            groups.setdefault(_label(r), []).append(r)
+    for label, grp in groups.items():
+        t_end = max(r["series"]["t"][-1] for r in grp if r["series"]["t"])
+        grid = np.linspace(0.0, t_end, 200)
+        curves = []
+        for r in grp:
+            t = np.asarray(r["series"]["t"], dtype=float)
+            c = np.asarray(r["series"]["social_cost_acc"], dtype=float)
+            if len(t) == 0:
+                continue
+            curves.append(np.interp(grid, t, c, right=c[-1]))
+        arr = np.vstack(curves)
+        mean, sd = arr.mean(axis=0), arr.std(axis=0)
+        ax.plot(grid, mean, label=f"{label} (n={len(curves)})")
+        ax.fill_between(grid, mean - sd, mean + sd, alpha=0.2)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("accumulated social cost")
+    ax.set_title("Accumulated social cost over time (cf. study fig. 13)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def psi_per_interaction(summary: list[dict], path: Path) -> Path:
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), sharex=True)
+    width = 0.8 / max(1, len(summary))
+    for k, s in enumerate(summary):
+        xs = [i + k * width for i in range(len(s["per_interaction"]))]
+        for ax, key in zip(axes, ("psi_personal", "psi_intimate")):
+            ax.bar(xs, [p[key]["mean"] or 0.0 for p in s["per_interaction"]], width, label=_label(s),
+                   yerr=[p[key]["sd"] or 0.0 for p in s["per_interaction"]], capsize=2)
+    names = [p["interaction"] for p in summary[0]["per_interaction"]] if summary else []
+    for ax, title in zip(axes, ("Ψ personal (%)", "Ψ intimate (%)")):
+        ax.set_xticks([i + 0.4 - width / 2 for i in range(len(names))], names, rotation=30, ha="right", fontsize=8)
+        ax.set_title(title)
+    axes[0].legend(fontsize=8)
+    fig.suptitle("Ψ per interaction against the person's current zones (cf. study fig. 14)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def trajectories(rows: list[dict], path: Path, people: list[tuple[float, float]] | None = None) -> Path:
+    plt = _plt()
+    labels = []
+    for r in rows:
+        if _label(r) not in labels:
+            labels.append(_label(r))
+    fig, axes = plt.subplots(1, max(1, len(labels)), figsize=(4 * max(1, len(labels)), 4), squeeze=False)
+    for ax, label in zip(axes[0], labels):
+        for r in rows:
+            if _label(r) == label and r.get("trajectory"):
+                xs, ys = zip(*r["trajectory"])
+                ax.plot(xs, ys, lw=0.7, alpha=0.6)
+        for px, py in people or []:
+            ax.plot([px], [py], "ko")
+        ax.set_title(label)
+        ax.set_aspect("equal")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def reaction_times(samples: dict[str, list[float]], path: Path) -> Path:
+    """``samples``: label (e.g. 'pddl first_command') -> reaction times in seconds."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for label, xs in samples.items():
+        if xs:
+            ax.hist([x * 1000.0 for x in xs], bins=30, alpha=0.5, label=f"{label} (n={len(xs)})")
+    ax.set_xlabel("reaction time (ms)")
+    ax.set_ylabel("count")
+    ax.set_title("Reaction time: mission start -> robot base")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def approach_plots(rows: list[dict], out_dir: Path, people: list[tuple[float, float]] | None = None) -> list[Path]:
+    paths = [social_cost_over_time(rows, out_dir / "social_cost.png"),
+             trajectories(rows, out_dir / "trajectories.png", people)]
+    rt: dict[str, list[float]] = {}
+    for r in rows:
+        if r.get("reaction_first_command_s") is not None:
+            rt.setdefault(f"{r['mission']} first_command", []).append(r["reaction_first_command_s"])
+    if rt:
+        paths.append(reaction_times(rt, out_dir / "reaction_times.png"))
+    return paths
+
+
+def dialog_plots(rows: list[dict], summary: list[dict], out_dir: Path, people: Any = None) -> list[Path]:
+    return [psi_per_interaction(summary, out_dir / "psi_per_interaction.png"),
+            trajectories(rows, out_dir / "trajectories.png", people)]

@@ -1,0 +1,228 @@
+"""Build the embedded world and the skills of a social mission, on one simulated clock.
+
+Why one object (:class:`SocialWorld`): the PDDL action executors (through
+``context.skills``) and the behaviour-tree leaves both need the same things: the skills,
+the mapping from PDDL names to world ids (``person1`` -> the simulation's ``person``,
+``home`` -> a pose), the clock, the dialog requests heard so far and the reaction-time
+probe. Both decision layers get the same instance, so they drive the same code path.
+
+Stepping: ``clock.call_every(sim.dt, world.step)``; one step advances the navigation
+simulation by one control period and then every other skill's ``step(now)``.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable
+
+from plansys.errors import ConfigError
+
+HOME = (-1.0, -3.0, 0.0)
+PERSON_XY = (2.5, -3.0)
+ROBOT = "tiago"
+PERSON = "person1"  # PDDL name; the simulation calls it "person"
+SIM_PERSON = "person"
+
+
+
+@dataclass(slots=True)
+class ReactionProbe:
+    """Wall-clock marks of one mission start (``time.perf_counter()``), first value wins."""
+
+    marks: dict[str, float] = field(default_factory=dict)
+
+    def mark(self, name: str, t: float | None = None) -> None:
+        if name not in self.marks:
+            self.marks[name] = time.perf_counter() if t is None else t
+
+    def reset(self) -> None:
+        self.marks.clear()
+
+
+class SocialWorld:
+    """The skills and the embedded simulation of one mission (see module docstring)."""
+
+    def __init__(self, sim: Any, clock: Any, people: dict[str, str], waypoints: dict[str, tuple[float, float, float]],
+                 robot: str = ROBOT) -> None:
+        self.sim = sim
+        self.clock = clock
+        self.navigation = sim.navigation
+        self.dialog: Any = None
+        self.robot = robot
+        self.people = dict(people)
+        self.waypoints = dict(waypoints)
+        self.skills: dict[str, Any] = {"navigation": self.navigation}
+        self.reaction = ReactionProbe()
+        self.requests: list[tuple[float, str, str]] = []  # (sim time, kind, PDDL person name)
+        self.radius_log: list[tuple[float, str, float]] = []  # (sim time, person, delta) applied
+        self.arrivals: list[dict] = []  # robot pose when each navigation ended
+        self._request_listeners: list[Callable[[str, str], None]] = []
+        self._tick_requester: Callable[[], None] = lambda: None
+        self._timer = None
+
+    # -- names -------------------------------------------------------------------------
+    def person_id(self, name: str) -> str:
+        try:
+            return self.people[name.lower()]
+        except KeyError:
+            raise ConfigError(f"no person {name!r} in this world (people: {', '.join(self.people) or 'none'})") from None
+
+    def waypoint_pose(self, name: str) -> tuple[float, float, float]:
+        try:
+            return self.waypoints[name.lower()]
+        except KeyError:
+            raise ConfigError(f"no waypoint {name!r} in this world (waypoints: {', '.join(self.waypoints) or 'none'})") from None
+
+    def skill(self, name: str) -> Any:
+        try:
+            return self.skills[name]
+        except KeyError:
+            raise ConfigError(f"no skill {name!r} in this mission (skills: {', '.join(self.skills)})") from None
+
+    def get(self, name: str, default: Any = None) -> Any:
+        """Mapping-style access used by executors (``context.skills.get('world')``)."""
+        if name == "world":
+            return self
+        return self.skills.get(name, default)
+
+    # -- time --------------------------------------------------------------------------
+    def now(self) -> float:
+        return self.clock.now()
+
+    def start(self) -> None:
+        """Start stepping the world on the clock (idempotent)."""
+        if self._timer is None:
+            self._timer = self.clock.call_every(self.sim.dt, self.step)
+
+    def stop(self) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+            self._timer = None
+
+    def step(self) -> None:
+        self.sim.step()
+        now = self.clock.now()
+        for name, s in self.skills.items():
+            if name not in ("navigation", "dialog"):  # both are stepped by the simulation
+                fn = getattr(s, "step", None)
+                if fn is not None:
+                    fn(now)
+
+    # -- mission hooks -----------------------------------------------------------------
+    def mission_started(self, t_wall: float | None = None) -> None:
+        """Arm the reaction-time probe and the base's first-command recorder."""
+        self.reaction.reset()
+        self.sim.robot.reset_first_command()
+        self.reaction.mark("start", t_wall)
+
+    def set_tick_requester(self, fn: Callable[[], None]) -> None:
+        self._tick_requester = fn
+
+    def request_tick(self) -> None:
+        self._tick_requester()
+
+    def reaction_times(self) -> dict[str, float | None]:
+        """Seconds from mission start to the goal becoming active / the first command."""
+        m = self.reaction.marks
+        t0 = m.get("start")
+        first = self.sim.robot.first_cmd_wall
+        return {
+            "first_command_s": (first - t0) if (first is not None and t0 is not None) else None,
+            "goal_active_s": (m["goal_active"] - m["issue"]) if ("goal_active" in m and "issue" in m) else None,
+            "issue_s": (m["issue"] - t0) if ("issue" in m and t0 is not None) else None,
+        }
+
+    # -- dialog ------------------------------------------------------------------------
+    def hear(self, kind: str, person: str) -> None:
+        """A request from the dialog skill (kind 'move_away' / 'get_close')."""
+        kind = kind.lower().replace(" ", "_").replace("-", "_")
+        if kind not in ("move_away", "get_close"):
+            return
+        person = self._pddl_person(person)
+        self.requests.append((self.now(), kind, person))
+        for fn in list(self._request_listeners):
+            fn(kind, person)
+        self.request_tick()
+
+    def on_request(self, fn: Callable[[str, str], None]) -> Callable[[], None]:
+        self._request_listeners.append(fn)
+        return lambda: self._request_listeners.remove(fn) if fn in self._request_listeners else None
+
+    def dialog_finished(self) -> bool:
+        """True when no more requests will come (no dialog, or its script is over)."""
+        d = self.dialog
+        if d is None:
+            return True
+        for attr in ("finished", "done", "is_finished"):
+            v = getattr(d, attr, None)
+            if v is not None:
+                return bool(v() if callable(v) else v)
+        return False
+
+    def _pddl_person(self, person: str) -> str:
+        p = str(person).lower()
+        for name, sid in self.people.items():
+            if p in (name, sid.lower()):
+                return name
+        return p
+
+    # -- poses -------------------------------------------------------------------------
+    def record_arrival(self, kind: str, target: str, status: str) -> None:
+        r = self.sim.robot
+        pid = self.people.get(target)
+        person = self.sim.world.person(pid) if pid else None
+        self.arrivals.append({
+            "t": self.now(), "kind": kind, "target": target, "status": status,
+            "robot": (r.x, r.y, r.yaw),
+            "person": (person.x, person.y, person.yaw) if person else None,
+            "intimate_radius": person.intimate_radius if person else None,
+        })
+
+
+def build_world(controller: str = "dwb", seed: int = 0, person_yaw: float | None = None, *,
+                dialog_script: Iterable[Any] | None = None, skills: Iterable[str] = (),
+                skill_config: dict[str, dict] | None = None, clock: Any = None, dt: float = 0.1,
+                registry: Any = None, nav_config: dict | None = None,
+                controller_params: dict | None = None) -> SocialWorld:
+    """The study's scene: robot at home (−1, −3, 0), one standing person at (2.5, −3).
+
+    ``person_yaw``: the person's heading; None draws it uniformly in [0, 2π) from ``seed``
+    (scenario 1 redraws it every trial). ``dialog_script``: (time after start, request)
+    pairs for the dialog skill (scenario 2), None for no dialog. ``skills``: extra skill
+    plugins (entry-point names) to create as ``cls(world, **skill_config[name])``.
+    """
+    from plansys.executor.clock import SimClock
+    from plansys.skills.navigation.people import Person
+    from plansys.skills.navigation.simulation import Simulation
+
+    if person_yaw is None:
+        import numpy as np
+
+        person_yaw = float(np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi))
+    people = [Person(SIM_PERSON, PERSON_XY[0], PERSON_XY[1], float(person_yaw))]
+    sim = Simulation(controller, people=people, robot_pose=HOME, dt=dt, seed=int(seed) % (2**31),
+                     controller_params=controller_params)
+    if nav_config:
+        from plansys.skills.navigation.skill import NavigationSkill
+
+        NavigationSkill(sim, **nav_config)  # attaches itself as sim.navigation
+    world = SocialWorld(sim, clock if clock is not None else SimClock(), {PERSON: SIM_PERSON}, {"home": HOME})
+    if dialog_script is not None:
+        _attach_dialog(world, list(dialog_script), registry)
+    names = [n for n in skills if n not in ("navigation", "dialog")]
+    if names:
+        from plansys.skills_api import SkillRegistry
+
+        reg = registry or SkillRegistry.discover()
+        for n in names:
+            world.skills[n] = reg.create(n, world, **(skill_config or {}).get(n, {}))
+    return world
+
+
+def _attach_dialog(world: SocialWorld, script: list[tuple[float, str]], registry: Any) -> None:
+    """Create the dialog skill with the scripted requests and route them to ``world.hear``."""
+    from plansys.mission.dialog_bridge import make_dialog_skill
+
+    world.dialog = make_dialog_skill(world, script, registry)
+    world.skills["dialog"] = world.dialog

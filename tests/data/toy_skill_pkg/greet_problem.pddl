@@ -1,0 +1,5 @@
+(define (problem greet_person)
+  (:domain social_nav)
+  (:objects tiago - robot person1 - person home - waypoint)
+  (:init (robot_at tiago home))
+  (:goal (and (greeted person1) (robot_at tiago home))))

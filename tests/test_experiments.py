@@ -1,0 +1,98 @@
+"""Experiments: seeded trials, parallel workers, summaries with t-based CIs, the CLI's files."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import pytest
+
+from plansys.cli.main import main
+from plansys.mission import experiments as ex
+from plansys.mission.stats import summarize
+
+# machine measurements: they differ between any two runs, whatever the seed
+MEASURED = {"cpu_s", "wall_s", "peak_rss_mb", "reaction_first_command_s", "reaction_goal_active_s"}
+
+
+def _strip(obj):
+    if isinstance(obj, dict):
+        return {k: _strip(v) for k, v in obj.items() if k not in MEASURED}
+    if isinstance(obj, list):
+        return [_strip(v) for v in obj]
+    return obj
+
+
+def test_summary_is_mean_sd_and_a_t_distribution_interval():
+    s = summarize([1.0, 2.0, 3.0, 4.0])
+    assert s["mean"] == 2.5 and s["n"] == 4
+    assert s["sd"] == pytest.approx(1.2909944, rel=1e-6)
+    half = 3.1824463 * 1.2909944 / 2  # t(0.975, 3) * sd / sqrt(n)
+    assert s["ci95"] == pytest.approx([2.5 - half, 2.5 + half], rel=1e-6)
+    assert summarize([5.0]) == {"mean": 5.0, "sd": 0.0, "ci95": [5.0, 5.0], "n": 1}
+    assert summarize([float("nan"), 1.0, 3.0])["n"] == 2
+
+
+def test_trial_seeds_depend_on_seed_configuration_and_index_only():
+    a = ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 3)
+    assert a == ex.trial_seed(7, {"controller": "dwb", "mission": "pddl"}, 3)
+    others = {ex.trial_seed(8, {"mission": "pddl", "controller": "dwb"}, 3),
+              ex.trial_seed(7, {"mission": "bt", "controller": "dwb"}, 3),
+              ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 4)}
+    assert a not in others and len(others) == 3
+
+
+def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
+    outs = []
+    for jobs in (1, 2):
+        out = tmp_path / f"j{jobs}"
+        code = main(["experiment", "approach", "--mission", "both", "--controller", "dwb", "--trials", "2",
+                     "--seed", "11", "--jobs", str(jobs), "--out", str(out), "--quiet", "--no-plots"])
+        assert code == 0
+        outs.append(out)
+    s1, s2 = (json.loads((o / "summary.json").read_text()) for o in outs)
+    assert _strip(s1) == _strip(s2)
+    rows1, rows2 = ([{k: v for k, v in r.items() if k not in MEASURED} for r in csv.DictReader(open(o / "trials.csv"))]
+                    for o in outs)
+    assert rows1 == rows2 and len(rows1) == 4
+    assert len({r["person_yaw"] for r in rows1 if r["mission"] == "pddl"}) == 2  # redrawn per trial
+
+    entry = s1[0]
+    assert {"mission", "controller", "trials", "success_rate", "tau", "d_t", "d_min", "psi_personal",
+            "psi_intimate", "cpu_s", "peak_rss_mb"} <= set(entry)
+    assert set(entry["tau"]) >= {"mean", "sd", "ci95"}
+    assert entry["trials"] == 2 and entry["success_rate"] == 1.0
+    assert entry["cpu_s"] > 0 and entry["peak_rss_mb"] > 10
+    md = (outs[0] / "summary.md").read_text()
+    assert "89.28 (17.64)" in md and "72.52 (12.65)" in md  # the study's τ beside ours
+
+
+def test_dialog_experiment_summaries_and_plots(tmp_path):
+    rows, summary, _wall = ex.run_dialog_experiment(["pddl"], [True, False], trials=1, seed=3, jobs=1,
+                                                    out_dir=tmp_path, progress=False)
+    by = {s["adaptive"]: s for s in summary}
+    assert set(by) == {True, False}
+    for s in summary:
+        assert {"mission", "adaptive", "trials", "psi_personal", "psi_intimate", "d_min", "per_interaction"} <= set(s)
+        assert [p["interaction"] for p in s["per_interaction"]] == [
+            "approach", "move_away 1", "move_away 2", "get_close 1", "get_close 2", "get_close 3"]
+        assert set(s["per_interaction"][0]) == {"interaction", "psi_personal", "psi_intimate", "distance"}
+    assert by[False]["psi_intimate"]["mean"] > by[True]["psi_intimate"]["mean"]
+    for name in ("trials.csv", "summary.json", "summary.md", "psi_per_interaction.png", "trajectories.png"):
+        assert (tmp_path / name).stat().st_size > 0
+
+
+def test_approach_plots_are_written(tmp_path):
+    rows = [ex._run_task(t) for t in ex.make_tasks("approach", [{"mission": "bt", "controller": "dwb"}], 1, 5)]
+    from plansys.mission import plots
+
+    paths = plots.approach_plots(rows, tmp_path, [(2.5, -3.0)])
+    assert {p.name for p in paths} == {"social_cost.png", "trajectories.png", "reaction_times.png"}
+    assert all(p.stat().st_size > 1000 for p in paths)
+    assert rows[0]["series"]["social_cost_acc"] == sorted(rows[0]["series"]["social_cost_acc"])  # accumulated
+    assert not math.isnan(rows[0]["tau"])
+
+
+def test_bad_trial_count_is_a_user_error(capsys):
+    assert main(["experiment", "approach", "--trials", "0"]) == 2
+    assert "--trials must be >= 1" in capsys.readouterr().err
