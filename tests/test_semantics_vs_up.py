@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from plansys.pddl.model import (
@@ -273,7 +273,13 @@ def _up_apply_conditional(cond, eff_fact, facts, fluents):
             pb.set_initial_value(k, 100)
     if ("g",) not in fluents:
         pb.set_initial_value(up_.g(), 100)
-    sim = UPSequentialSimulator(pb, error_on_failed_checks=False)
+    try:
+        sim = UPSequentialSimulator(pb, error_on_failed_checks=False)
+    except (AssertionError, ZeroDivisionError):
+        # UP 1.3.0's simplifier crashes on a division by a fluent whose initial value is 0
+        # (it folds static fluents to constants and asserts a non-zero divisor): UP gives no
+        # answer to compare with. Division by zero is specified in test_semantics_evaluator.
+        assume(False)
     s0 = sim.get_initial_state()
     s1 = sim.apply(s0, act)
     return s1.get_value(up_.p(up_.objs["a"])).bool_constant_value()
