@@ -57,6 +57,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--log", metavar="FILE.jsonl", help="write every event as one JSON object per line")
     parser.add_argument("--dot", metavar="FILE", help="write the execution graph (coloured by final state) as DOT")
     parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    world = parser.add_argument_group("embedded world (used by world providers, e.g. the social_nav domain)")
+    world.add_argument("--controller", choices=("dwb", "teb"), default=None, help="local controller (default dwb)")
+    world.add_argument("--seed", type=int, default=0, help="seed of the simulated world (default 0)")
+    world.add_argument("--person-yaw", type=float, default=None, metavar="RAD", help="heading of the person (default: facing the robot)")
+    world.add_argument("--plot", metavar="FILE.png", help="write a picture of the trial (worlds that can draw one)")
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
@@ -130,6 +135,9 @@ def run(args: argparse.Namespace) -> int:
                                 "message": f"no plan: {res.status} {res.message}".strip()})
                 return 1
             plan = res.plan
+            if not args.json:
+                print(f"plan ({len(plan.items)} actions, {res.planner}, {res.plan_time_s * 1000:.1f} ms):")
+                print(plan.to_text())
         if args.dry_run:
             registry = dry_run_registry(faults)
             skills = None
@@ -141,6 +149,8 @@ def run(args: argparse.Namespace) -> int:
                 raise PlanRejected("no action executor for " + ", ".join(missing)
                                    + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)")
             skills = _world(de, pe, clock, args)
+            if skills is not None and callable(getattr(skills, "start_report", None)):
+                skills.start_report()
         ex = Executor(de, pe, plan, registry, clock, planner, mode=args.mode, max_replans=args.max_replans,
                       start_wait=args.start_wait, overrun_pct=args.overrun_pct, skills=skills)
         log_stream = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
@@ -164,12 +174,37 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if planner is not None:
             planner.close()
+    metrics = _world_report(skills if not args.dry_run else None, result.succeeded, args.plot)
     if args.json:
-        print_json(result.to_json_dict())
+        out = result.to_json_dict()
+        if metrics is not None:
+            out["metrics"] = metrics
+        print_json(out)
     else:
+        print("execution:")
         for a in result.actions:
             t = "-" if a.started is None else f"{a.started:.3f}"
             print(f"{t:>9}: ({a.label})  [{a.duration:.3f}]  {a.state}" + (f": {a.message}" if a.state != "succeeded" and a.message else ""))
+        if metrics is not None:
+            print("metrics: " + ", ".join(f"{k} {_fmt(v)}" for k, v in metrics.items()))
+        if args.plot and metrics is not None:
+            print(f"picture: {args.plot}")
     print(f"plansys: {result.status}, {result.replans} replan(s), makespan {result.makespan:.3f}"
           + (f": {result.message}" if result.message and not result.succeeded else ""), file=sys.stderr)
     return 0 if result.succeeded else 1
+
+
+def _world_report(world: Any, succeeded: bool, plot: str | None) -> dict | None:
+    """Metrics of the embedded world's trial (worlds with ``report()``), and its picture."""
+    if world is None or not callable(getattr(world, "report", None)):
+        if plot:
+            print("plansys: --plot needs a world that can draw (e.g. the social_nav domain); no picture written", file=sys.stderr)
+        return None
+    metrics = world.report(succeeded)
+    if plot:
+        world.plot(plot, succeeded)
+    return metrics
+
+
+def _fmt(v: Any) -> str:
+    return f"{v:.3f}" if isinstance(v, float) else str(v)

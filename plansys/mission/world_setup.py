@@ -109,6 +109,44 @@ class SocialWorld:
                 if fn is not None:
                     fn(now)
 
+    # -- trial report (used by ``plansys run``) ------------------------------------------
+    def start_report(self) -> None:
+        """Start recording the trial's metrics samples (10 Hz) from now on."""
+        import time
+
+        self._report_wall0 = time.perf_counter()
+        self.sim.start_recording()
+
+    def report(self, success: bool) -> dict:
+        """The trial's metrics, with the keys of ``plansys sim approach --json``, plus reaction times."""
+        import time
+
+        self.sim.stop_recording()
+        m = self.sim.metrics(success)
+        wall = time.perf_counter() - getattr(self, "_report_wall0", time.perf_counter())
+        out = {
+            "success": m.success, "tau": m.tau, "d_t": m.d_t, "d_min": m.d_min,
+            "psi_personal": m.psi_personal, "psi_intimate": m.psi_intimate,
+            "psi_personal_costmap": m.psi_personal_costmap, "psi_intimate_costmap": m.psi_intimate_costmap,
+            "accumulated_cost": m.accumulated_cost, "collisions": m.collisions, "wall_time_s": wall,
+        }
+        out.update({k: v for k, v in self.reaction_times().items() if k != "issue_s"})
+        return out
+
+    def plot(self, path: str, success: bool) -> str:
+        """PNG of the trial (map, costmap with zones and wedges, trajectory, goal poses)."""
+        from plansys.skills.navigation.plots import plot_trial
+        from plansys.skills.navigation.trial import TrialResult
+
+        person = self.sim.world.people[0] if self.sim.world.people else None
+        result = TrialResult(
+            controller=getattr(self.sim, "controller_name", "") or "",
+            seed=0, person_yaw=person.yaw if person else 0.0, metrics=self.sim.metrics(success),
+            sim_time=self.sim.time, wall_time_s=0.0,
+            goals=[a["robot"] for a in self.arrivals], simulation=self.sim,
+        )
+        return str(plot_trial(result, path))
+
     # -- mission hooks -----------------------------------------------------------------
     def mission_started(self, t_wall: float | None = None) -> None:
         """Arm the reaction-time probe and the base's first-command recorder."""
