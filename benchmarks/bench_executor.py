@@ -7,7 +7,9 @@
    effectively off, to separate the per-tick cost;
 3. real-time latency from an action's end to its successor's start (RealClock), for a
    completion reported from another thread and for one on the clock thread;
-4. over-all monitoring cost per tick and per KB change with 10 / 1,000 / 100,000 facts.
+4. over-all monitoring cost per tick and per KB change with 10 / 1,000 / 100,000 facts;
+5. simple temporal network of a 1,000 / 10,000-action plan: build + consistency check
+   (Bellman-Ford), event and timed variants, and with a required-concurrency pair per robot.
 
 Run: ``python benchmarks/bench_executor.py [--quick]``.
 """
@@ -162,7 +164,7 @@ def bench_overhead(quick: bool) -> None:
             runs.append(t2 - t1)
             cpu.append(c2 - c1)
         print(f"engine overhead, dry run, {n} actions, {label}: {med(runs) / n * 1e6:7.1f} us/action wall, "
-              f"{med(cpu) / n * 1e6:7.1f} us/action CPU (setup: grounding+graph {med(setups) / n * 1e6:6.1f} us/action)")
+              f"{med(cpu) / n * 1e6:7.1f} us/action CPU (setup: grounding+graph+STN {med(setups) / n * 1e6:6.1f} us/action)")
 
 
 # ---------------------------------------------------------------------------- 3. latency
@@ -253,9 +255,49 @@ def bench_monitoring(quick: bool) -> None:
               f"change with unknown keys (re-check all running) {med(related) * 1e6:6.2f} us")
 
 
+# ---------------------------------------------------------------------------- 5. STN
+def concurrency_specs(n: int, robots: int = 20) -> list[ActionSpec]:
+    """n/2 (hold, pass) pairs: pass needs over all a fact hold adds at start and deletes at
+    end (required concurrency: an end dependency per pair), pairs chained per robot."""
+    specs = []
+    t = [0.0] * robots
+    for k in range(n // 2):
+        r = k % robots
+        door, ready, nxt = (f"open{k}",), (f"ready{r}", k // robots), (f"ready{r}", k // robots + 1)
+        specs.append(ActionSpec(2 * k, "hold", (f"r{r}",), t[r], 10.0, ((ready, True),), (), (),
+                                ((door, True),), ((door, False),), frozenset({ready}), frozenset(), frozenset()))
+        specs.append(ActionSpec(2 * k + 1, "pass", (f"r{r}",), t[r] + 2.0, 4.0, (), ((door, True),), (),
+                                (), ((nxt, True),), frozenset(), frozenset({door}), frozenset()))
+        t[r] += 10.001
+    return specs
+
+
+def bench_stn(quick: bool) -> None:
+    from plansys.executor.stn import build_stn
+
+    for label, make, init in (("logistics", logistics_specs, logistics_init()),
+                              ("hold/pass pairs", concurrency_specs, {(f"ready{r}", 0) for r in range(20)})):
+        for n in (1_000, 10_000):
+            g = build_graph(make(n), init)
+            n_end = sum(len(d) for d in g.end_deps)
+            for timed in (False, True):
+                build_t, check_t = [], []
+                for _ in range(3 if (quick or n == 10_000) else 7):
+                    t0 = time.perf_counter()
+                    stn = build_stn(g, timed=timed)
+                    t1 = time.perf_counter()
+                    stn.check()
+                    t2 = time.perf_counter()
+                    build_t.append(t1 - t0)
+                    check_t.append(t2 - t1)
+                print(f"STN {label:<15} {n:>6} actions ({'timed' if timed else 'event'}): build {med(build_t) * 1e3:7.1f} ms, "
+                      f"consistency check {med(check_t) * 1e3:7.1f} ms ({len(stn.ew)} constraints, {n_end} end dependencies)")
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     bench_graph(quick)
+    bench_stn(quick)
     bench_overhead(quick)
     bench_latency(quick)
     bench_monitoring(quick)

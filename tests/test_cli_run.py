@@ -135,3 +135,15 @@ def test_world_provider_hook_supplies_context_skills(monkeypatch, capsys):
     rc = main(["run", *files(), "--planner", "native", "--time-limit", "100"])
     assert rc == 0, capsys.readouterr().err
     assert len(calls) == 1 and seen and all(s is world for s in seen) and len(seen) == 6
+
+
+def test_timed_mode_rejects_a_plan_with_inconsistent_temporal_constraints(capsys):
+    door = [str(DATA / "overlap.pddl"), str(DATA / "overlap_problem.pddl")]
+    plan = str(DATA / "overlap_tight.plan")
+    rc = main(["run", *door, "--dry-run", "--plan", plan, "--mode", "timed"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "temporal constraints are inconsistent" in err
+    assert "(hold_door r1) must end after (pass_door r2) ends" in err
+    rc = main(["run", *door, "--dry-run", "--plan", plan, "--mode", "event", "--json"])  # may start earlier
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0 and out["status"] == "succeeded"

@@ -21,15 +21,23 @@ Public API (import-light: submodules load on first attribute access)::
   every action, every strict condition supported (:class:`PlanRejected` says which
   action and literal).
 * ``mode="event"``: an action starts when what it depends on has finished (or started,
-  when the plan makes them overlap); ``mode="timed"``: additionally never earlier than its
-  planned time, keeping the plan's offsets to its predecessors.
+  when the plan makes them overlap); ``mode="timed"``: the plan's simple temporal network
+  (:func:`build_stn`): additionally never earlier than its planned time, keeping the plan's
+  offsets to its predecessors. In both modes the network (durations from the domain, the
+  orderings with separation ``epsilon``, required concurrency; in timed mode the planned
+  times too) must be consistent, or the plan is rejected naming the actions involved. An
+  action whose end the plan puts after another happening (e.g. it deletes at end a fact
+  another action needs until its own end) is held in state ``succeeded-pending-end`` when
+  its executor finishes early (event ``action_held``); its at-end effects come once that
+  happening has occurred.
 * ``start_wait``: seconds an at-start condition may stay false; ``overrun_pct``: fail an
   action running longer than planned duration × (1 + pct/100); ``heartbeat_timeout``:
   fail an executor that neither answers ``tick()`` nor reports; ``tick_period``: seconds
   between executor ticks; ``on_failure``: ``"cancel"`` or ``"keep"`` running actions
-  when replanning; ``skills``: passed to executors as ``context.skills``.
+  when replanning; ``skills``: passed to executors as ``context.skills``; ``epsilon``
+  (0.001): separation of ordered happenings in the temporal network.
 * Events (``ex.subscribe(cb)``): plan_accepted, action_waiting, action_started,
-  action_progress, action_succeeded, action_failed, action_cancelled, replan, finished.
+  action_progress, action_held, action_succeeded, action_failed, action_cancelled, replan, finished.
 * Clocks share one API (``now``, ``call_at``, ``call_later``, ``call_every``,
   ``call_soon_threadsafe``, ``run_until``): a world can be stepped on the same clock with
   ``clock.call_every(dt, world.step)``.
@@ -39,6 +47,7 @@ Public API (import-light: submodules load on first attribute access)::
   work in real time (remote, threads) need a :class:`RealClock`: a :class:`SimClock` jumps
   over time nobody scheduled.
 * Helpers: :func:`build_graph` / :class:`ExecutionGraph` (plan -> dependency graph),
+  :func:`build_stn` / :class:`STN` (its simple temporal network: ``check()``),
   :func:`to_dot` (DOT coloured by state), :class:`JsonlLog`, :class:`ProgressView`,
   :class:`DryRunExecutor`, :func:`dry_run_registry`, :func:`parse_fail_spec`,
   :func:`load_entry_points` (generic plugin discovery, also used by the skills registry).
@@ -56,6 +65,7 @@ _WHERE = {
     "ExecutionLog": "log", "JsonlLog": "log",
     "Event": "events",
     "build_graph": "graph", "ExecutionGraph": "graph", "ActionSpec": "graph", "PlanRejected": "graph",
+    "STN": "stn", "build_stn": "stn",
     "to_dot": "dot",
     "ProgressView": "progress",
     "DryRunExecutor": "dryrun", "dry_run_registry": "dryrun", "parse_fail_spec": "dryrun", "FaultInjector": "dryrun",

@@ -11,7 +11,7 @@ from typing import Any
 __all__ = ["to_dot", "STATE_COLOURS"]
 
 STATE_COLOURS = {
-    "waiting": "white", "dispatching": "lightyellow", "running": "gold", "succeeded": "palegreen",
+    "waiting": "white", "dispatching": "lightyellow", "running": "gold", "succeeded-pending-end": "khaki", "succeeded": "palegreen",
     "failed": "tomato", "cancelled": "lightgrey",
 }
 

@@ -9,7 +9,24 @@ Per action (the PDDL semantics, checked with the team's evaluator, never by a se
        the change touched; executor ticked every ``tick_period``; heartbeat and overrun
        limits enforced)
     running --executor reports success--> at-end checked --> at-end effects --> succeeded
+    running --executor reports success, but the plan puts another happening first-->
+        succeeded-pending-end (over-all still watched) --that happening occurred--> at-end ... succeeded
     any step --problem--> failed (message names the literal or the executor's fault)
+
+Temporal constraints (:mod:`plansys.executor.stn`): when the plan is installed, its simple
+temporal network (durations from the domain, the graph's orderings, required concurrency and,
+in timed mode, the planned times and gaps) is checked for consistency. A contradiction
+rejects the plan up front and names the actions and constraints involved. At run time
+every start waits for its predecessors. In timed mode it also waits for the lower bound
+propagated from the observed times (never before its planned time, keeping the planned gap
+after each predecessor). Durations are contingent: executors decide when the work is done.
+The upper bounds the engine controls are enforced in both modes. An action's *end* must not
+come before a happening the plan puts first. The classic case: B needs over all a fact that
+A adds at start and deletes at end, so B must end before A ends. When A's executor reports
+completion too early, A is held in ``succeeded-pending-end`` (event ``action_held``) and its
+at-end effects are applied as soon as B has ended. If the awaited action fails, or the
+execution stops or replans, the held end is applied then: its executor is done. Its over-all
+condition is monitored while it is held.
 
 An at-start condition that does not hold is re-checked on every KB change for at most
 ``start_wait`` seconds, then the action fails naming the unmet literal (PlanSys2 waits
@@ -32,9 +49,10 @@ from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
 from plansys.executor.clock import Clock, SimClock, TimerHandle
 from plansys.executor.events import Event, EventBus
 from plansys.executor.graph import ActionSpec, ExecutionGraph, PlanRejected, build_graph
-from plansys.executor.kb import KB, Footprint, footprint, prior_values
+from plansys.executor.kb import KB, Footprint, duration_bounds, footprint, prior_values
 from plansys.executor.monitor import ANY as _ANY, Monitoring
 from plansys.executor.registry import ExecutorRegistry
+from plansys.executor.stn import DEFAULT_EPSILON, STN, build_stn
 
 __all__ = ["Executor", "ExecutionResult", "ActionRecord", "ActionState"]
 
@@ -47,6 +65,9 @@ class ActionState:
     SUCCEEDED = "succeeded"
     FAILED = "failed"
     CANCELLED = "cancelled"
+    HELD = "succeeded-pending-end"
+    """The executor reported success, but the action's end (at-end condition and effects)
+    is held until the happenings it must follow have happened (required concurrency)."""
     TERMINAL = frozenset({"succeeded", "failed", "cancelled"})
 
 
@@ -66,6 +87,8 @@ class ActionRecord:
     message: str = ""
     executor: str = ""
     plan_revision: int = 0
+    executor_done: float | None = None
+    """When the executor reported success, if the engine then held the action's end."""
 
     @property
     def label(self) -> str:
@@ -75,7 +98,8 @@ class ActionRecord:
         r = lambda x: None if x is None else round(x, 6)  # noqa: E731
         return {"id": self.id, "name": self.name, "args": list(self.args), "state": self.state,
                 "planned_start": r(self.planned_start), "duration": r(self.duration),
-                "started": r(self.started), "finished": r(self.finished), "message": self.message}
+                "started": r(self.started), "finished": r(self.finished), "message": self.message,
+                **({} if self.executor_done is None else {"executor_done": r(self.executor_done)})}
 
 
 @dataclass
@@ -140,6 +164,7 @@ class Executor(Monitoring):
         skills: Any = None,
         replan_on_change: bool = True,
         rollback: bool = True,
+        epsilon: float = DEFAULT_EPSILON,
     ) -> None:
         if mode not in ("event", "timed"):
             raise PlansysError(f"unknown dispatch mode {mode!r}; use 'event' or 'timed'")
@@ -162,17 +187,21 @@ class Executor(Monitoring):
         self.skills = skills
         self.replan_on_change = replan_on_change
         self.rollback = rollback
+        self.epsilon = float(epsilon)
 
         self.bus = EventBus()
         self.records: list[ActionRecord] = []
         self.replans = 0
         self.graph: ExecutionGraph | None = None
+        self.stn: STN | None = None
         self.result: ExecutionResult | None = None
         self.done = False
         self._runs: list[_Run] = []
         self._by_id: dict[int, _Run] = {}
         self._running: dict[int, _Run] = {}
         self._cond_wait: dict[int, _Run] = {}
+        self._held: dict[int, _Run] = {}  # succeeded-pending-end
+        self._hold_on: dict[int, list[_Run]] = {}  # happening (2i / 2i+1) -> held runs waiting for it
         self._watch: dict[tuple, set[int]] = {}
         self._started_at: dict[int, float] = {}
         self._ended_at: dict[int, float] = {}
@@ -309,6 +338,10 @@ class Executor(Monitoring):
         graph = build_graph(specs, self.kb.state.facts, volatile=self._volatile())  # raises PlanRejected
         # build_graph re-sorts by start; map specs back to their ground actions
         by_obj = {id(s): (g, f) for s, g, f in zip(specs, grounds, fps)}
+        st = self.kb.state
+        bounds = [duration_bounds(by_obj[id(s)][0], st, s.duration) for s in graph.specs]
+        stn = build_stn(graph, bounds, self.epsilon, timed=self.mode == "timed")
+        stn.check()  # raises PlanRejected naming the actions of a contradiction
         self._revision += 1
         runs: list[_Run] = []
         base = 0.0  # plan times are relative to the moment the plan is installed
@@ -323,13 +356,18 @@ class Executor(Monitoring):
             self._by_id[rec.id] = r
         self._unfinished = len(runs)
         self.graph = graph
+        self.stn = stn
         self._runs = runs
+        self._hold_on = {}
         self._started_at = {}
         self._ended_at = {}
         self._plan_t0 = self.clock.now() - 0.0
         self._plan_base = base
-        self._emit("plan_accepted", None, message=f"{len(runs)} actions, {len(graph.edges)} dependencies",
-                   data={"revision": self._revision, "actions": len(runs), "dependencies": len(graph.edges)})
+        n_end = sum(len(d) for d in graph.end_deps)
+        self._emit("plan_accepted", None, message=f"{len(runs)} actions, {len(graph.edges)} dependencies"
+                   + (f", {n_end} end dependencies" if n_end else ""),
+                   data={"revision": self._revision, "actions": len(runs), "dependencies": len(graph.edges),
+                         "end_dependencies": n_end, "temporal_constraints": len(stn.ew)})
 
     def _start_ready(self) -> None:
         if not self._runs:
@@ -345,10 +383,8 @@ class Executor(Monitoring):
             return
         r.ready = True
         if self.mode == "timed":
-            assert self.graph is not None
-            started = self._started_at
-            ended = self._ended_at
-            t = self.graph.earliest_start(r.i, started, ended, self._plan_t0 - self._plan_base)
+            assert self.stn is not None
+            t = self.stn.earliest_start(r.i, self._started_at, self._ended_at, self._plan_t0 - self._plan_base)
             if t is not None and t > self.clock.now() + 1e-12:
                 r.timer = self.clock.call_at(t, lambda: self._begin(r))
                 return
@@ -448,6 +484,7 @@ class Executor(Monitoring):
             return
         if rec.state == ActionState.RUNNING:
             self._release(r, "ss")
+            self._happened(2 * r.i)
 
     def _choose(self, r: _Run) -> tuple[ActionExecutor, str]:
         cands = self.registry.candidates(r.rec.name, r.rec.args)
@@ -505,34 +542,128 @@ class Executor(Monitoring):
             self._fail(r, fb.message or f"executor {r.label} reported failure", fb.facts_true, fb.facts_false, cancel=False)
 
     def _complete(self, r: _Run, message: str) -> None:
-        rec = r.rec
-        st = self.kb.state
+        """The executor reported success: end the action now, or hold its end (state
+        ``succeeded-pending-end``) while a happening it must follow has not happened."""
         self._stop_running(r)
+        unmet = self._unmet_end_deps(r)
+        if unmet:
+            self._hold(r, message, unmet)
+            if self._halted:  # recovering: what it waits for may never come
+                self._settle_holds(False, f"recovering after: {self._halt_reason}")
+                self._check_done()
+            return
+        self._end(r, message)
+
+    def _unmet_end_deps(self, r: _Run) -> list[int]:
+        g = self.graph
+        deps = g.end_deps[r.i] if g is not None and r.i < len(g.end_deps) else ()
+        if not deps:
+            return []
+        started, ended = self._started_at, self._ended_at
+        return [h for h, *_ in deps if (h >> 1) not in (ended if h & 1 else started)]
+
+    def _hold(self, r: _Run, message: str, unmet: list[int]) -> None:
+        """Required concurrency: the at-end effects of ``r`` would come before a happening
+        that the plan puts first (e.g. they delete a fact another running action needs until
+        its end). The executor is done; keep the action's end pending, watch its over-all
+        condition, and end it when the last of ``unmet`` happened (:meth:`_happened`)."""
+        rec = r.rec
+        now = self.clock.now()
+        rec.state = ActionState.HELD
+        rec.executor_done = now
+        rec.message = message
+        self._held[rec.id] = r
+        for h in unmet:
+            self._hold_on.setdefault(h, []).append(r)
+        for key in r.fp.overall_keys:
+            self._watch.setdefault(key, set()).add(rec.id)
+        if r.fp.overall_unindexed:
+            self._watch.setdefault(_ANY, set()).add(rec.id)
+        specs = self.graph.specs  # type: ignore[union-attr]
+        until = [f"({specs[h >> 1].label}) {'ends' if h & 1 else 'starts'}" for h in unmet]
+        self._emit("action_held", r, message="executor done; its end is held until " + " and ".join(until)
+                   + " (required concurrency)", data={"until": until})
+
+    def _happened(self, h: int) -> None:
+        """Happening ``h`` (2i: start of action i, 2i+1: its end) occurred: end the held
+        actions that were waiting only for it."""
+        waiting = self._hold_on.pop(h, None)
+        if not waiting:
+            return
+        for r in waiting:
+            if self._held.get(r.rec.id) is r and not self._unmet_end_deps(r):
+                self._end(r, r.rec.message)
+
+    def _settle_holds(self, everything: bool = True, why: str = "the execution stops") -> None:
+        """Apply the pending ends now (their executors are done): all of them, or only those
+        waiting for a happening that can no longer come (its action failed, was cancelled,
+        or will not start because the engine is recovering)."""
+        changed = True
+        while changed and self._held:
+            changed = False
+            for r in list(self._held.values()):
+                if self._held.get(r.rec.id) is not r:
+                    continue
+                unmet = self._unmet_end_deps(r)
+                if not everything and unmet and not any(self._orphan(h) for h in unmet):
+                    continue
+                self._end(r, r.rec.message, settling=why if unmet else "")
+                changed = True
+
+    def _orphan(self, h: int) -> bool:
+        st = self._runs[h >> 1].rec.state
+        return st in ActionState.TERMINAL or (self._halted and st == ActionState.WAITING)
+
+    def _end(self, r: _Run, message: str, settling: str | None = None) -> None:
+        """The end happening of ``r``: at-end and over-all checks, at-end effects. With
+        ``settling`` (the execution is stopping or recovering) nothing else is started and
+        a check that fails cancels the action instead of failing the plan."""
+        rec = r.rec
+        if self._held.pop(rec.id, None) is not None:
+            self._unwatch(r)
+        st = self.kb.state
+        problem = ""
         end_cond = getattr(r.ground, "at_end", None)
         if end_cond is not None and not self._holds(end_cond, r.rec.duration):
-            self._fail(r, f"at-end condition {self._explain(end_cond, st, r.rec.duration)} does not hold", cancel=False)
-            return
-        ov = getattr(r.ground, "over_all", None)
-        if ov is not None and not self._holds(ov, r.rec.duration):
-            self._fail(r, f"over-all condition {self._explain(ov, st, r.rec.duration)} does not hold at its end", cancel=False)
-            return
-        eff = getattr(r.ground, "effects_end", None)
-        try:
-            if eff is not None:
-                self._apply(eff.changes(self.kb.state, r.rec.duration), r.fp.writes_end)
-        except Exception as exc:
-            self._fail(r, f"cannot apply its at-end effects: {type(exc).__name__}: {exc}", cancel=False)
+            problem = f"at-end condition {self._explain(end_cond, st, r.rec.duration)} does not hold"
+        else:
+            ov = getattr(r.ground, "over_all", None)
+            if ov is not None and not self._holds(ov, r.rec.duration):
+                problem = f"over-all condition {self._explain(ov, st, r.rec.duration)} does not hold at its end"
+        if not problem:
+            eff = getattr(r.ground, "effects_end", None)
+            try:
+                if eff is not None:
+                    self._apply(eff.changes(self.kb.state, r.rec.duration), r.fp.writes_end)
+            except Exception as exc:
+                problem = f"cannot apply its at-end effects: {type(exc).__name__}: {exc}"
+        if problem:
+            if settling is None:
+                self._fail(r, problem, cancel=False)
+            else:
+                self._settle_cancel(r, f"its held end could not be applied: {problem}")
             return
         now = self.clock.now()
         rec.state = ActionState.SUCCEEDED
         rec.finished = now
         rec.completion = 1.0
-        rec.message = message
+        rec.message = " ".join(filter(None, (message, f"(held end applied early: {settling})" if settling else "")))
         self._ended_at[r.i] = now
         self._unfinished -= 1
-        self._emit("action_succeeded", r, message=message)
+        self._emit("action_succeeded", r, message=rec.message)
+        if settling is not None:
+            return
+        self._happened(2 * r.i + 1)
         self._release(r, "es")
         self._check_done()
+
+    def _settle_cancel(self, r: _Run, message: str) -> None:
+        rec = r.rec
+        rec.state = ActionState.CANCELLED
+        rec.finished = self.clock.now()
+        rec.message = message
+        self._emit("action_cancelled", r, message=message)
+        self._repair(r)
 
     def _release(self, r: _Run, dep: str) -> None:
         """Tell successors that ``r`` started ("ss") or ended ("es")."""
@@ -553,6 +684,7 @@ class Executor(Monitoring):
         if cancel and rec.state == ActionState.RUNNING:
             self._cancel_executor(r)
         self._cond_wait.pop(rec.id, None)
+        self._held.pop(rec.id, None)
         self._stop_running(r)
         rec.state = ActionState.FAILED
         rec.message = message
@@ -586,6 +718,7 @@ class Executor(Monitoring):
             r.rec.message = (r.rec.message + f" (cancel() raised {type(exc).__name__}: {exc})").strip()
 
     def _cancel_all(self, reason: str) -> None:
+        self._settle_holds(True, reason)
         for r in list(self._running.values()):
             self._cancel_executor(r)
             self._stop_running(r)
@@ -649,6 +782,7 @@ class Executor(Monitoring):
     def _finish(self, status: str, message: str) -> None:
         if self.done:
             return
+        self._settle_holds(True, message)
         self.done = True
         if self._tick_handle is not None:
             self._tick_handle.cancel()

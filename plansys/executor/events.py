@@ -14,7 +14,7 @@ from typing import Callable
 __all__ = ["Event", "EventBus", "EVENT_NAMES"]
 
 EVENT_NAMES = (
-    "plan_accepted", "action_waiting", "action_started", "action_progress", "action_succeeded",
+    "plan_accepted", "action_waiting", "action_started", "action_progress", "action_held", "action_succeeded",
     "action_failed", "action_cancelled", "replan", "finished",
 )
 

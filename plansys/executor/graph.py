@@ -18,16 +18,22 @@ The action-level graph orients every link from the action that starts first in t
 the later one, labels it ``dep="es"`` (the successor may start once the predecessor *ended*:
 they do not overlap in the plan) or ``dep="ss"`` (they overlap in the plan: the successor may
 start once the predecessor *started*, so required concurrency survives event dispatch), and is
-transitively reduced respecting that strength. ``offset`` keeps the planned time between the
-predecessor's happening and the successor's start, which the timed mode preserves (a simple
-temporal network whose constraints are all lower bounds on starts; it is solved incrementally
-at run time, see :meth:`ExecutionGraph.earliest_start`).
+transitively reduced respecting that strength. The planned time between the predecessor's
+happening and the successor's start is what the timed mode preserves.
+
+Links are found between *happenings*. One whose target is an action's end, and that
+dispatching the action's start after its predecessors does not imply, is kept as an end
+dependency (:attr:`ExecutionGraph.end_deps`). That is required concurrency: A adds a fact
+at start and deletes it at end while B, started during A, needs it over all, so A's end
+must come after B's end. :mod:`plansys.executor.stn` builds the plan's simple temporal
+network from both and checks it; the engine holds an end until its end dependencies have
+happened.
 
 Only the standard library at import time; networkx is imported by :meth:`ExecutionGraph.to_networkx`.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
 from plansys.errors import PlansysError
@@ -37,6 +43,9 @@ __all__ = ["ActionSpec", "ExecutionGraph", "PlanRejected", "build_graph", "liter
 # A read or write of a fact: (key, value). value True/False for facts; None for a fluent
 # (any write of a fluent conflicts with any other access to it).
 Access = tuple[tuple, "bool | None"]
+# An end dependency of action b: (happening, kind, key, value); happening = 2*a (start of a)
+# or 2*a + 1 (end of a): b's end must come after it (see ExecutionGraph.end_deps).
+EndDep = tuple[int, str, tuple, "bool | None"]
 
 
 class PlanRejected(PlansysError):
@@ -100,6 +109,14 @@ class ExecutionGraph:
     edges: dict[tuple[int, int], Edge]
     links: int = 0
     """Number of happening-level links found before reduction."""
+    end_deps: list[list[EndDep]] = field(default_factory=list)
+    """Per node b: the happenings of other actions that must precede b's *end* although
+    dispatching b's start after its predecessors does not imply it (required concurrency:
+    b adds a fact at start and deletes it at end while another action needs it over all or
+    at end, or starts during b and needs it at start). Entries are
+    ``(happening, kind, key, value)`` with happening ``2*a`` (a's start) or ``2*a + 1``
+    (a's end). The engine holds b's end until they happened; :mod:`plansys.executor.stn`
+    turns them into ``end_b - t(happening) >= epsilon``."""
 
     def __len__(self) -> int:
         return len(self.specs)
@@ -120,7 +137,9 @@ class ExecutionGraph:
         """Timed mode: the earliest start of action ``i`` given the actual start/end times
         of its predecessors (None while a needed happening has not occurred). Each edge keeps
         the plan's offset between the predecessor's happening and ``i``'s start; the plan's
-        own start time (relative to ``t0``) is a lower bound too."""
+        own start time (relative to ``t0``) is a lower bound too. The same bound as
+        :meth:`plansys.executor.stn.STN.earliest_start` of a timed network (which the engine
+        uses); kept for callers without an STN."""
         s = self.specs[i]
         t = t0 + s.start
         for p, dep in self.preds[i]:
@@ -174,17 +193,29 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
     starts = [s.start for s in specs]
     ends = [s.end for s in specs]
 
-    def link(a: int, b: int, kind: str, key: tuple, val: bool | None) -> None:
+    end_deps: list[list[EndDep]] = [[] for _ in range(n)]
+    seen_end: set[tuple[int, int]] = set()
+
+    def link(ha: int, hb: int, kind: str, key: tuple, val: bool | None) -> None:
+        """Happening ``ha`` (2*action + 0 start / 1 end) must precede happening ``hb``."""
         nonlocal nlinks
+        a, b = ha >> 1, hb >> 1
         if a == b:
             return
         nlinks += 1
         pq = (a, b) if a < b else (b, a)  # orient by plan start order
-        if pq not in links:
+        e = links.get(pq)
+        if e is None:
             p, q = pq
-            links[pq] = Edge(p, q, "es" if ends[p] <= starts[q] + 1e-9 else "ss", kind, key, val)
+            e = links[pq] = Edge(p, q, "es" if ends[p] <= starts[q] + 1e-9 else "ss", kind, key, val)
+        if hb & 1 and (a > b or (ha & 1 and e.dep == "ss")) and (ha, b) not in seen_end:
+            # b's END must follow ha, and dispatching b's start after its predecessors does
+            # not imply it: the engine holds b's end until ha happened (required concurrency)
+            seen_end.add((ha, b))
+            end_deps[b].append((ha, kind, key, val))
 
-    def read(i: int, acc: tuple, when: str, strict: frozenset, at_time: float) -> None:
+    def read(h: int, acc: tuple, when: str, strict: frozenset, at_time: float) -> None:
+        i = h >> 1
         key, val = acc
         if val is not None and key in strict and key not in volatile:
             holds = cur.get(key, key in facts)
@@ -192,6 +223,8 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
                 s = specs[i]
                 lit = literal_text(key, val)
                 culprit = wlast.get(key)
+                if culprit is not None:
+                    culprit >>= 1
                 if culprit is None:
                     why = "neither the initial state nor any earlier action provides it"
                 else:
@@ -200,20 +233,21 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
                 raise PlanRejected(f"plan rejected: action {i} ({s.label}) at {at_time:g} needs {lit} {when}, but {why}")
         ws = writers.get(key)
         if ws and (val is None or wval.get(key) == val or wval.get(key) is None):
-            link(ws[-1], i, "causal", key, val)
+            link(ws[-1], h, "causal", key, val)
         rl = readers.get(key)
         if rl is None:
-            readers[key] = [(i, val)]
+            readers[key] = [(h, val)]
         else:
-            rl.append((i, val))
+            rl.append((h, val))
 
     holding: dict[tuple, dict[int, bool]] = {}  # strict over-all literals of running actions
 
-    def write(i: int, acc: tuple, at_time: float) -> None:
+    def write(h: int, acc: tuple, at_time: float) -> None:
+        i = h >> 1
         key, val = acc
-        h = holding.get(key)
-        if h and val is not None:
-            for j, need in h.items():
+        held = holding.get(key)
+        if held and val is not None:
+            for j, need in held.items():
                 if j != i and need != val:
                     a, b = specs[i], specs[j]
                     raise PlanRejected(
@@ -225,51 +259,52 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
         rl = readers.get(key)
         if rl:
             for r, rv in rl:
-                if r != i and (val is None or rv is None or rv != val):
-                    link(r, i, "interference", key, rv)
+                if (r >> 1) != i and (val is None or rv is None or rv != val):
+                    link(r, h, "interference", key, rv)
         if conflicting:
             for w in ws:  # type: ignore[union-attr]
-                if w != i:
-                    link(w, i, "interference", key, val)
-            writers[key] = [i]
+                if (w >> 1) != i:
+                    link(w, h, "interference", key, val)
+            writers[key] = [h]
             # readers consistent with the new value stay: a later conflicting write must
             # follow them too
             readers[key] = [(r, rv) for r, rv in rl if val is not None and rv == val] if rl else []
         elif ws is None:
-            writers[key] = [i]
+            writers[key] = [h]
         else:
-            ws.append(i)
+            ws.append(h)
         wval[key] = val
-        wlast[key] = i
+        wlast[key] = h
 
     for t, _phase, i, which in hap:
         s = specs[i]
+        h = 2 * i + which
         if which == 0:
             for acc in s.reads_start:
-                read(i, acc, "at start", s.strict_start, t)
+                read(h, acc, "at start", s.strict_start, t)
             ws_ = s.writes_start
             for acc in ws_:
-                write(i, acc, t)
+                write(h, acc, t)
             for k, v in ws_:
                 if v is not None:
                     cur[k] = v
             for acc in s.reads_overall:
-                read(i, acc, "over all", s.strict_overall, t)
+                read(h, acc, "over all", s.strict_overall, t)
                 if acc[1] is not None and acc[0] in s.strict_overall:
                     holding.setdefault(acc[0], {})[i] = acc[1]
         else:
             for acc in s.reads_overall:
-                read(i, acc, "over all (until its end)", s.strict_overall, t)
-                h = holding.get(acc[0])
-                if h is not None:
-                    h.pop(i, None)
-                    if not h:
+                read(h, acc, "over all (until its end)", s.strict_overall, t)
+                held = holding.get(acc[0])
+                if held is not None:
+                    held.pop(i, None)
+                    if not held:
                         del holding[acc[0]]
             for acc in s.reads_end:
-                read(i, acc, "at end", s.strict_end, t)
+                read(h, acc, "at end", s.strict_end, t)
             ws_ = s.writes_end
             for acc in ws_:
-                write(i, acc, t)
+                write(h, acc, t)
             for k, v in ws_:
                 if v is not None:
                     cur[k] = v
@@ -280,7 +315,11 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
     for (a, b), e in edges.items():
         preds[b].append((a, e.dep))
         succs[a].append((b, e.dep))
-    return ExecutionGraph(list(specs), preds, succs, edges, nlinks)
+    for b, deps in enumerate(end_deps):
+        if len(deps) > 1:  # "after a's end" makes "after a's start" redundant
+            have = {d[0] for d in deps}
+            end_deps[b] = [d for d in deps if d[0] & 1 or (d[0] | 1) not in have]
+    return ExecutionGraph(list(specs), preds, succs, edges, nlinks, end_deps)
 
 
 def _reduce(n: int, links: dict[tuple[int, int], Edge]) -> dict[tuple[int, int], Edge]:

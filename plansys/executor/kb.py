@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any, Callable, Iterable
 
-__all__ = ["KB", "Footprint", "footprint"]
+__all__ = ["KB", "Footprint", "footprint", "duration_bounds"]
 
 
 class KB:
@@ -233,3 +233,33 @@ def prior_values(state: Any, writes: Iterable[tuple]) -> tuple[dict, dict]:
         else:
             facts[key] = key in state.facts
     return facts, fluents
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def duration_bounds(ground: Any, state: Any, planned: float) -> tuple[float, float]:
+    """``(dmin, dmax)`` of a ground action for the plan's STN: its ``:duration`` constraints
+    evaluated in ``state`` (``dmax`` may be ``inf``); ``(0, 0)`` for an instantaneous action.
+    A constraint over fluents may evaluate differently when the action really starts, so
+    the interval is then widened to include the ``planned`` duration; one that cannot be
+    evaluated (or a ground action without duration constraints API) gives
+    ``(planned, planned)``."""
+    if not getattr(ground, "durative", True):
+        return (0.0, 0.0)
+    fb = getattr(ground, "duration_bounds", None)
+    if not callable(fb):
+        return (planned, planned)
+    try:
+        lo, _lo_strict, hi, _hi_strict = fb(state)
+        texts = [t for _, t in ground.duration_constraints]
+    except Exception:
+        return (planned, planned)
+    if not all(_is_number(t) for t in texts):
+        lo, hi = min(lo, planned), max(hi, planned)
+    return (float(lo), float(hi))

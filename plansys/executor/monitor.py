@@ -17,6 +17,7 @@ from typing import Any
 
 __all__ = ["Monitoring", "ANY"]
 
+HELD = "succeeded-pending-end"  # ActionState.HELD (engine imports this module)
 ANY = ("*",)  # watch key of over-all conditions whose keys are not known exactly
 
 
@@ -99,7 +100,7 @@ class Monitoring:
         self._touched, self._external = set(), False
         st = self.kb.state
         if touched is None:
-            ids = list(self._running)
+            ids = list(self._running) + list(self._held)
         else:
             ids_set: set[int] = set(self._watch.get(ANY, ()))
             for k in touched:
@@ -109,11 +110,16 @@ class Monitoring:
             ids = sorted(ids_set)
         for aid in ids:
             r = self._running.get(aid)
-            if r is None or r.rec.state != "running":
+            if r is None:
+                r = self._held.get(aid)  # executor done, end held: over all still applies
+                if r is None or r.rec.state != HELD:
+                    continue
+            elif r.rec.state != "running":
                 continue
             ov = r.ground.over_all
             if not self._holds(ov, r.rec.duration):
-                self._fail(r, f"over-all condition {self._explain(ov, st, r.rec.duration)} was violated while running")
+                where = "running" if r.rec.state == "running" else "its end was held"
+                self._fail(r, f"over-all condition {self._explain(ov, st, r.rec.duration)} was violated while {where}")
         for r in list(self._cond_wait.values()):
             if r.rec.state == "waiting" and self._start_blocker(r) is None:
                 self._dispatch(r)

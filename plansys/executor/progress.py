@@ -13,7 +13,7 @@ from plansys.executor.events import Event
 
 __all__ = ["ProgressView"]
 
-_MARK = {"waiting": " ", "dispatching": ">", "running": "*", "succeeded": "+", "failed": "!", "cancelled": "x"}
+_MARK = {"waiting": " ", "dispatching": ">", "running": "*", "succeeded-pending-end": "~", "succeeded": "+", "failed": "!", "cancelled": "x"}
 
 
 class ProgressView:

@@ -57,6 +57,8 @@ def _halt(ex: "Executor", reason: str) -> None:
     ex._cond_wait.clear()
     if ex.on_failure == "cancel":
         ex._cancel_all(f"cancelled for replanning after: {reason}")
+    else:  # held ends waiting for something that will not happen now: apply them
+        ex._settle_holds(False, f"recovering after: {reason}")
     if not ex._running:
         # defer: we may be deep inside a callback of the failed action
         ex.clock.call_soon_threadsafe(lambda: replan(ex, reason))
@@ -72,6 +74,7 @@ def replan(ex: "Executor", reason: str) -> None:
         if r.rec.state == "waiting":
             r.rec.state = "cancelled"
             r.rec.message = f"dropped by replan {ex.replans}"
+    ex._settle_holds(True, f"replanning after: {reason}")  # ends held for the old plan
     plan = solve(ex, reason)
     if plan is None:
         ex._finish("failed", f"{reason}; replan {ex.replans} found no plan")
@@ -133,7 +136,7 @@ def remaining_plan_problem(ex: "Executor") -> str | None:
             specs.append(ActionSpec(len(specs), s.name, s.args, s.start, s.duration, s.reads_start, s.reads_overall,
                                     s.reads_end, s.writes_start, s.writes_end, s.strict_start, s.strict_overall,
                                     s.strict_end))
-        elif st in ("running", "dispatching"):
+        elif st in ("running", "dispatching", "succeeded-pending-end"):
             specs.append(ActionSpec(len(specs), s.name, s.args, s.start, s.duration, (), s.reads_overall, s.reads_end,
                                     (), s.writes_end, frozenset(), s.strict_overall, s.strict_end))
     if not specs:
