@@ -1,13 +1,17 @@
 """Benchmarks of the navigation skill (prints medians; the machine is shared and noisy).
 
 1. social layer update, 10 people (all moved) on the house map       target <= 2 ms
+   global planner per plan: A* (now) vs the previous full Dijkstra, first plan after a
+   zone change (what a mission start pays) and random pairs
 2. one control cycle (costmap update + local controller), DWB / TEB  targets <= 5 / 15 ms
    plus the rest of the step (goal updater, planner, world, metrics)
 3. one approach-and-return trial: simulated seconds per wall second    targets >= 100x / 30x
    and tau against the kinematic floor (d_t / 0.3 m/s, ~27 s for 8 m)
-4. DWB and TEB on the same seeds, side by side: tau, d_t, d_min, Psi, accumulated cost
+4. DWB and TEB on the same seeds, side by side: tau, d_t, d_min, Psi, accumulated cost,
+   and where tau goes (rotating in place, stopped, accelerating, cruising, slow)
 
-Usage: python benchmarks/bench_nav.py [--trials N] [--controllers dwb,teb]
+Usage: python benchmarks/bench_nav.py [--trials N] [--controllers dwb,teb] [--planner-only]
+       (a controller may carry boolean settings: --controllers teb,teb:warm_start_retime)
 """
 from __future__ import annotations
 
@@ -41,6 +45,63 @@ def bench_social_layer(repeats: int = 200) -> float:
     print(f"social layer, 10 people moved : median {statistics.median(times) * 1e3:.3f} ms per update (target <= 2 ms)")
     print(f"social layer, nobody moved    : median {statistics.median(unchanged) * 1e6:.1f} us per update (cached)")
     return statistics.median(times)
+
+
+def bench_global_planner(repeats: int = 30) -> dict:
+    """Per-plan time of the A* planner against the previous full Dijkstra (DijkstraPlanner).
+
+    "first plan": the study's approach (home -> interaction pose) right after the person's
+    zone changed (default -> approaching), i.e. what a mission start pays: a new costmap
+    version, so no cached field (the A* planner updates its edge weights in the changed
+    window only). "random": random start/goal pairs on the house map with the zone drawn
+    (no cache between plans). Medians in ms; both planners must find the same optimum.
+    """
+    import numpy as np
+
+    from plansys.skills.navigation.global_planner import DijkstraPlanner, GlobalPlanner, PlanningError
+    from plansys.skills.navigation.simulation import Simulation, default_people
+    from plansys.skills.navigation.trial import draw_person_yaw
+
+    out = {}
+    for name, cls in (("dijkstra (before)", DijkstraPlanner), ("A* (after)", GlobalPlanner)):
+        first, rand = [], []
+        costs = []
+        for seed in range(5):
+            sim = Simulation("dwb", people=default_people(draw_person_yaw(seed)), seed=seed)
+            planner = cls()
+            person = sim.world.person("person")
+            goal = None
+            for k in range(repeats):
+                person.activity = "default"
+                sim.refresh_costmap()
+                planner.plan(sim.costmap, (-1.0, -3.0), (-1.0, -2.5), version=sim.layers.version)
+                person.activity = "approaching"
+                sim.refresh_costmap()
+                if goal is None:
+                    choice = sim.navigation.goal_updater.update(sim.costmap, person.x, person.y, person.yaw,
+                                                                person.intimate_radius, "approach")
+                    goal = choice.pose[:2]
+                t = time.perf_counter()
+                planned = planner.plan(sim.costmap, (-1.0, -3.0), goal, version=sim.layers.version)
+                first.append(time.perf_counter() - t)
+            costs.append(planned.search_cost)
+            cm = sim.costmap
+            free = np.argwhere(cm.data < 253)
+            rng = np.random.default_rng(seed)
+            for _ in range(repeats):
+                a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
+                t = time.perf_counter()
+                try:
+                    planner.plan(cm, cm.map_to_world(a[0], a[1]), cm.map_to_world(b[0], b[1]))
+                except PlanningError:
+                    continue
+                rand.append(time.perf_counter() - t)
+        out[name] = (statistics.median(first) * 1e3, statistics.median(rand) * 1e3, costs)
+        print(f"global planner {name:<18}: first plan after a zone change {out[name][0]:.2f} ms, "
+              f"random pairs {out[name][1]:.2f} ms (medians)")
+    a, b = out["dijkstra (before)"][2], out["A* (after)"][2]
+    print(f"global planner: same optimal costs on the 5 approach plans: {all(abs(x - y) <= 1e-6 * x for x, y in zip(a, b))}")
+    return out
 
 
 class _Timed:
@@ -78,7 +139,8 @@ def timed_trial(controller: str, seed: int):
 
     yaw = draw_person_yaw(seed)
     wall0 = time.perf_counter()
-    ctrl = _Timed(make_controller(controller))
+    name, _, opts = controller.partition(":")  # e.g. "teb:warm_start_retime" switches a bool setting on
+    ctrl = _Timed(make_controller(name, **{o: True for o in opts.split("+") if o}))
     sim = Simulation(ctrl, people=default_people(yaw), seed=seed)
     setup = time.perf_counter() - wall0
     costmap_t: list[float] = []
@@ -125,8 +187,12 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--controllers", default="dwb,teb")
+    ap.add_argument("--planner-only", action="store_true", help="only the costmap and global-planner parts")
     args = ap.parse_args()
     bench_social_layer()
+    bench_global_planner()
+    if args.planner_only:
+        return
     rows: dict[str, list[dict]] = {}
     for c in args.controllers.split(","):
         timed_trial(c, 999)  # warm-up (imports, caches)
@@ -162,6 +228,16 @@ def main() -> None:
                          f"{m.psi_personal_costmap:6.1f} {m.accumulated_cost:8.1f} {'y' if m.success else 'N':>2}")
         r0 = next(iter(rows.values()))[i]
         print(f"  {r0['seed']:>4} {r0['yaw']:5.2f} | " + " | ".join(cells))
+    print()
+    print("where tau goes (s; lost = time above the floor d_t / v_max, the lost times sum to tau - floor)")
+    from plansys.skills.navigation.metrics import PHASES
+
+    for c, rs in rows.items():
+        for r in rs:
+            b = r["m"].tau_breakdown
+            parts = "  ".join(f"{k} {b['time'][k]:5.1f} ({b['lost'][k]:4.1f})" for k in PHASES)
+            print(f"  {c} seed {r['seed']}: tau {b['tau']:5.1f} floor {b['floor']:5.1f} | {parts} | "
+                  f"{b['rotations']} rotations, {b['stops']} stops")
     for c, rs in rows.items():
         ms = [r["m"] for r in rs]
         print(f"  {c} median: tau {med(m.tau for m in ms):.1f} s (floor {med(m.d_t / 0.3 for m in ms):.1f} s), d_t {med(m.d_t for m in ms):.2f} m, "

@@ -257,19 +257,35 @@ def test_is_deterministic(kind):
     assert simulate(ctrl, (0.0, -2.0, 0.0), WALL_GOAL, WALL_PATH, cm, t_max=8.0).commands == runs[0].commands
 
 
-def test_dwb_keeps_out_of_a_costly_blob_that_teb_cuts_through():
-    """The mechanism the study discusses: the global plan goes around a non-lethal
-    high-cost region (a social zone); DWB follows the plan and pays cost directly, TEB is
-    time-optimal and only sees lethal cells, so it shortens the detour across the zone."""
+def test_dwb_pays_non_lethal_cost_and_teb_does_not_see_it():
+    """The mechanism the study discusses, stated as what each controller *sees*: the global
+    plan goes straight through a non-lethal high-cost region (a social zone). DWB pays the
+    cost directly (BaseObstacle), so the blob changes what it does; TEB only treats lethal
+    cells as obstacles, so its commands are exactly those it gives in free space."""
+    cm = blob_map(cost=200, radius=0.45, centre=(2.0, 0.0))
+    goal = (4.0, 0.0, 0.0)
+    path = polyline([(0.0, 0.0), goal[:2]])
+    dwb_blob = simulate(make_controller("dwb"), (0.0, 0.0, 0.0), goal, path, cm)
+    dwb_free = simulate(make_controller("dwb"), (0.0, 0.0, 0.0), goal, path, free_map())
+    teb_blob = simulate(make_controller("teb"), (0.0, 0.0, 0.0), goal, path, cm)
+    teb_free = simulate(make_controller("teb"), (0.0, 0.0, 0.0), goal, path, free_map())
+    for trial in (dwb_blob, dwb_free, teb_blob, teb_free):
+        assert_at_goal(trial, goal)
+    assert teb_blob.commands == teb_free.commands
+    assert teb_blob.max_cost(cm) == 200  # it drives straight through the zone
+    assert dwb_blob.commands != dwb_free.commands
+
+
+def test_both_follow_a_plan_that_goes_around_a_costly_blob():
+    """With the plan around the zone (as the global planner, which pays 0.8 x cost, makes
+    it), both controllers stay on it well enough to keep out of the zone's core."""
     cm = blob_map(cost=200, radius=0.45, centre=(2.0, 0.0))
     goal = (4.0, 0.0, 0.0)
     path = polyline([(0.0, 0.0), (1.3, 0.0), (1.6, 0.7), (2.4, 0.7), (2.7, 0.0), goal[:2]])
-    dwb = simulate(make_controller("dwb"), (0.0, 0.0, 0.0), goal, path, cm)
-    teb = simulate(make_controller("teb"), (0.0, 0.0, 0.0), goal, path, cm)
-    assert_at_goal(dwb, goal)
-    assert_at_goal(teb, goal)
-    assert dwb.max_cost(cm) < 200
-    assert teb.max_cost(cm) == 200
+    for kind in KINDS:
+        trial = simulate(make_controller(kind), (0.0, 0.0, 0.0), goal, path, cm)
+        assert_at_goal(trial, goal)
+        assert trial.max_cost(cm) < 200, kind
 
 
 @pytest.mark.parametrize("kind", KINDS)

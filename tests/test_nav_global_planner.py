@@ -85,3 +85,101 @@ def test_every_room_of_the_house_is_reachable_from_home():
         planned = planner.plan(layers.costmap, (-1.0, -3.0), goal)
         assert planned.cells > 0, name
         assert layers.costmap.cost_at(planned.points[:, 0], planned.points[:, 1]).max() < INSCRIBED, name
+
+
+# -- A* against the reference Dijkstra ----------------------------------------------------
+def _edge_cost(costmap, cells) -> float:
+    """NavFn cost of a cell chain, recomputed independently: mean cell cost × step length."""
+    c = navfn_cell_costs(costmap.data[cells[:, 0], cells[:, 1]])
+    steps = np.hypot(*np.diff(cells, axis=0).T)
+    assert steps.max() <= math.sqrt(2) + 1e-9  # 8-connected
+    return float((0.5 * (c[:-1] + c[1:]) * steps).sum())
+
+
+def _maps():
+    from plansys.skills.navigation.map_io import house_map
+
+    house = LayeredCostmap(house_map())
+    social = LayeredCostmap(house_map())
+    social.update([PersonZone(2.5, -3.0, math.pi, zone_params("approaching"), 0.45),
+                   PersonZone(0.5, 1.5, 0.3, zone_params("default"), 0.45)])
+    rng = np.random.default_rng(7)
+    clutter = np.zeros((80, 120), dtype=np.int8)
+    clutter[0, :] = clutter[-1, :] = clutter[:, 0] = clutter[:, -1] = 100
+    for _ in range(25):
+        r, c = rng.integers(5, 75), rng.integers(5, 115)
+        clutter[r:r + rng.integers(1, 8), c:c + rng.integers(1, 8)] = 100
+    return {"house": house.costmap, "house+people": social.costmap, "walled": walled_room().costmap,
+            "clutter": LayeredCostmap(OccupancyMap(clutter, 0.05, 0.0, 0.0)).costmap}
+
+
+@pytest.mark.parametrize("name", ["house", "house+people", "walled", "clutter"])
+def test_astar_finds_the_same_optimal_cost_as_the_reference_dijkstra(name):
+    from plansys.skills.navigation.global_planner import DijkstraPlanner
+
+    cm = _maps()[name]
+    free = np.argwhere(cm.data < 200)
+    rng = np.random.default_rng(len(name))
+    fast, ref = GlobalPlanner(), DijkstraPlanner()
+    checked = 0
+    for _ in range(40):
+        s, g = free[rng.integers(len(free))], free[rng.integers(len(free))]
+        start, goal = cm.map_to_world(s[0], s[1]), cm.map_to_world(g[0], g[1])
+        try:
+            want = ref.plan(cm, start, goal)
+        except PlanningError:
+            with pytest.raises(PlanningError):
+                fast.plan(cm, start, goal)
+            continue
+        got = fast.plan(cm, start, goal, version=1)  # version: keeps the field to inspect
+        assert got.search_cost == pytest.approx(want.search_cost, rel=1e-9, abs=1e-6)
+        # the returned cell chain really costs that much
+        cells = fast._walk(fast._cache, (int(s[0]), int(s[1])))
+        assert _edge_cost(cm, cells) == pytest.approx(want.search_cost, rel=1e-9, abs=1e-6)
+        assert tuple(cells[-1]) == (int(g[0]), int(g[1]))
+        fast.invalidate()
+        checked += 1
+    assert checked >= 20
+
+
+def test_astar_on_the_studys_approach_matches_dijkstra_and_searches_less():
+    from plansys.skills.navigation.global_planner import DijkstraPlanner
+
+    cm = _maps()["house+people"]
+    start, goal = (-1.0, -3.0), (2.5 - 0.67, -3.0)
+    fast, ref = GlobalPlanner(), DijkstraPlanner()
+    got, want = fast.plan(cm, start, goal, version=1), ref.plan(cm, start, goal, version=1)
+    assert got.search_cost == pytest.approx(want.search_cost, rel=1e-9)
+    assert got.cost == pytest.approx(want.cost, rel=0.02)  # ties may pick another chain
+    settled = np.isfinite(fast._cache.dist).sum()
+    assert settled < 0.25 * np.isfinite(ref._cache.dist).sum()  # A*, not a flood fill
+    # the robot moving along the plan keeps reusing the field
+    for p in got.points[::5]:
+        fast.plan(cm, tuple(p), goal, version=1)
+    assert fast.solves == 1
+
+
+def test_edge_weights_follow_costmap_changes_incrementally():
+    from plansys.skills.navigation.global_planner import DijkstraPlanner
+    from plansys.skills.navigation.map_io import house_map
+
+    layers = LayeredCostmap(house_map())
+    fast, ref = GlobalPlanner(), DijkstraPlanner()
+    start, goal = (-1.0, -3.0), (3.5, -3.0)
+    for k, x in enumerate([2.0, 2.3, 0.5, 1.0]):  # a person walking through the plan
+        layers.update([PersonZone(x, -3.1, 0.0, zone_params("default"), 0.45)])
+        got = fast.plan(layers.costmap, start, goal, version=layers.version)
+        want = ref.plan(layers.costmap, start, goal, version=layers.version)
+        assert got.search_cost == pytest.approx(want.search_cost, rel=1e-9), k
+    assert fast._weights.full_updates == 1 and fast._weights.partial_updates >= 3
+    full = navfn_cell_costs(layers.costmap.data)
+    assert np.array_equal(fast._weights.cc[1:-1, 1:-1], full)
+
+
+def test_astar_escapes_from_an_inscribed_start_like_the_reference():
+    from plansys.skills.navigation.global_planner import DijkstraPlanner
+
+    cm = walled_room().costmap
+    got = GlobalPlanner().plan(cm, (2.9, 1.0), (1.0, 1.0))
+    want = DijkstraPlanner().plan(cm, (2.9, 1.0), (1.0, 1.0))
+    assert got.search_cost == pytest.approx(want.search_cost, rel=1e-9)

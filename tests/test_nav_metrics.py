@@ -78,3 +78,64 @@ def test_closest_approach_is_not_interpolated_between_different_people():
     # the nearest person switches from "a" (far) to "b" (far): no phantom close pass in between
     s = [Sample(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, person_id="a"), Sample(0.1, 0.0, 0.0, 0.0, 0.0, -1.0, person_id="b")]
     assert min_distance(s) == pytest.approx(1.0)
+
+
+def _profile():
+    """Hand-made trial at 10 Hz: 1 s stopped, a 1 rad turn in place at 1 rad/s, 1 s speeding
+    up 0 -> 0.3 m/s, 2 s cruising at 0.3, 1 s slowing to 0, 0.5 s stopped, then 1 s at a
+    steady 0.1 m/s (a slow arc)."""
+    dt = 0.1
+    out = [Sample(0.0, 0.0, 0.0, 0.0)]
+    x, yaw, t = 0.0, 0.0, 0.0
+
+    def go(steps, v_of, w=0.0):
+        nonlocal x, yaw, t
+        for k in range(steps):
+            v = v_of(k)
+            x += v * dt
+            yaw += w * dt
+            t += dt
+            out.append(Sample(round(t, 10), x, 0.0, yaw))
+
+    go(10, lambda k: 0.0)  # stopped
+    go(10, lambda k: 0.0, w=1.0)  # rotating in place
+    go(10, lambda k: 0.03 * (k + 0.5))  # accelerating (mean speed of each interval)
+    go(20, lambda k: 0.3)  # cruising
+    go(10, lambda k: 0.3 - 0.03 * (k + 0.5))  # decelerating
+    go(5, lambda k: 0.0)  # stopped
+    go(10, lambda k: 0.1, w=0.2)  # slow arc
+    return out
+
+
+def test_tau_breakdown_on_a_hand_made_trajectory():
+    from plansys.skills.navigation.metrics import tau_breakdown
+
+    s = _profile()
+    b = tau_breakdown(s, v_max=0.3)
+    t = b["time"]
+    assert b["tau"] == pytest.approx(7.5)
+    assert sum(t.values()) == pytest.approx(7.5)
+    # 1.5 s standing, plus the first and last ramp intervals (0.015 m/s < 0.02)
+    assert t["stopped"] == pytest.approx(1.7)
+    assert t["rotating"] == pytest.approx(1.0)
+    # the ramps: 2 s minus those two and minus the two intervals at 0.285 m/s (>= 0.9
+    # v_max, cruising), plus the slow arc's first interval (it jumps from rest to 0.1)
+    assert t["accelerating"] == pytest.approx(1.6 + 0.1)
+    assert t["cruising"] == pytest.approx(2.0 + 0.2)
+    assert t["slow"] == pytest.approx(0.9)
+    d_t = distance_travelled(s)
+    assert d_t == pytest.approx(0.15 + 0.6 + 0.15 + 0.1)
+    assert b["floor"] == pytest.approx(d_t / 0.3)
+    assert sum(b["lost"].values()) == pytest.approx(7.5 - d_t / 0.3)
+    assert b["lost"]["rotating"] == pytest.approx(1.0) and b["lost"]["cruising"] == pytest.approx(0.0, abs=0.02)
+    assert b["lost"]["slow"] == pytest.approx(0.9 - 0.09 / 0.3)
+    assert b["rotations"] == 1 and b["stops"] == 1  # the initial wait is not a stop
+    assert compute_metrics(s).tau_breakdown == b
+
+
+def test_tau_breakdown_of_an_empty_or_single_sample_trial():
+    from plansys.skills.navigation.metrics import PHASES, tau_breakdown
+
+    for s in ([], [Sample(0.0, 0.0, 0.0, 0.0)]):
+        b = tau_breakdown(s)
+        assert b["tau"] == 0.0 and set(b["time"]) == set(PHASES) and sum(b["time"].values()) == 0.0

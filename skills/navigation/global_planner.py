@@ -1,12 +1,22 @@
-"""Global planner: NavFn's cost model, solved with scipy's Dijkstra on a cropped window.
+"""Global planner: NavFn's cost model, solved with A* (scipy's C Dijkstra on reduced costs).
 
-Why this design: a pure-Python Dijkstra over the ~77k-cell house map costs ~1 s, and the
-simulation must replan at 2 Hz and still run a trial 100x faster than real time. Like
-NavFn we propagate from the *goal* over the whole reachable window once, using
-``scipy.sparse.csgraph.dijkstra`` (C code) on a window around start and goal (widened to
-the full map when the window holds no path). The distance field is cached on
-(costmap version, goal cell, window): while the costmap and goal are unchanged, a replan
-only walks the predecessor chain from the robot's current cell (microseconds).
+Why this design: a pure-Python search over the ~77k-cell house map costs ~1 s, and the
+simulation must replan at 2 Hz and still run a trial 100x faster than real time; the
+first plan after a new goal also sits on the mission's reaction time. Like NavFn we
+search from the *goal*, on a window around start and goal (widened to the full map when
+the window holds no path), but goal-directed: A* towards the start, run as
+``scipy.sparse.csgraph.dijkstra`` (C code) on the *reduced* edge costs
+w'(u→v) = w(u, v) + h(v) − h(u) with the admissible, consistent heuristic
+h = 50 · octile distance to the start in cells (every step costs at least 50 per cell of
+length). Dijkstra on reduced costs is A*: it settles exactly the nodes A* expands, and
+the ``limit`` argument stops it there, so it never floods the whole window; the limit
+starts small and grows ×4 until the start is settled (the result is the exact optimum
+whatever the limit). The graph's structure (8 neighbours per cell, CSR) is built once
+per window shape, the NavFn edge weights of the whole map once per costmap version and
+refreshed only where cells changed (the social layer only changes near people). The
+field is cached on (costmap version, goal cell): while the costmap and goal are
+unchanged, a replan only walks the predecessor chain from the robot's current cell
+(microseconds) when that cell was settled, and searches again otherwise.
 
 Cost model (NavFn): cell cost 50 + 0.8 * cost for cost < 253; inscribed (253), lethal
 (254) and unknown (255) cells are impassable. The edge between neighbouring cells costs
@@ -36,6 +46,7 @@ class PlannedPath:
     points: np.ndarray  # (N, 2) world xy, smoothed, from the start to the goal
     cost: float  # NavFn path cost (sum of traversal costs)
     cells: int  # number of grid cells in the raw path
+    search_cost: float = math.nan  # the optimum the search found (sum of NavFn edge costs)
 
 
 def navfn_cell_costs(data: np.ndarray) -> np.ndarray:
@@ -87,16 +98,123 @@ def smooth_path(points: np.ndarray, window: int = 5, step: int = 2) -> np.ndarra
     return sm[keep]
 
 
+# neighbour offsets (d_row, d_col, length in cells) in row-major order, so that each node's
+# CSR entries come out sorted by column index
+_DIRS = tuple((dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc)
+_SQRT2M1 = math.sqrt(2.0) - 1.0
+_H_SCALE = NEUTRAL_COST * (1.0 - 1e-9)  # heuristic per cell of octile distance
+_LIMIT0 = 1000.0  # first A* limit (reduced cost = excess over the straight-line bound) ...
+_FRAC = 0.25  # ... plus this share of the straight-line bound
+_GROWTH = 4.0  # limit growth when the start was not reached
+# largest reduced edge cost: the highest passable cell cost times sqrt 2, plus two
+# heuristic steps of 50 · sqrt 2
+_MAX_REDUCED_EDGE = (NEUTRAL_COST + COST_FACTOR * 252) * math.sqrt(2.0) + 2 * NEUTRAL_COST * math.sqrt(2.0) + 1.0
+
+
+def _edge_block(cc: np.ndarray, r0: int, r1: int, c0: int, c1: int, out: np.ndarray) -> None:
+    """NavFn weights of the 8 out-edges of the nodes [r0:r1, c0:c1] of the padded cell-cost
+    array ``cc`` (one impassable ring around the map), written to ``out`` (8, r1-r0, c1-c0)."""
+    a = cc[r0:r1, c0:c1]
+    for k, (dr, dc, length) in enumerate(_DIRS):
+        o = out[k]
+        np.add(a, cc[r0 + dr:r1 + dr, c0 + dc:c1 + dc], out=o)
+        o *= 0.5 * length
+
+
+class _MapWeights:
+    """NavFn cell costs and 8-neighbour edge weights of the whole map, kept in step with a
+    costmap: recomputed in full once, then only around the cells that changed."""
+
+    def __init__(self) -> None:
+        self.cells: np.ndarray | None = None  # copy of the costmap data they were built from
+        self.cc: np.ndarray | None = None  # (rows + 2, cols + 2) cell costs, inf ring
+        self.w: np.ndarray | None = None  # (8, rows + 2, cols + 2) edge weights, inf on the ring
+        self.version = None
+        self.full_updates = 0
+        self.partial_updates = 0
+
+    def sync(self, costmap: Costmap2D, version) -> None:
+        data = costmap.data
+        if version is not None and version == self.version and self.cells is not None:
+            return
+        if self.cells is None or self.cells.shape != data.shape:
+            rows, cols = data.shape
+            self.cells = data.copy()
+            self.cc = np.full((rows + 2, cols + 2), np.inf)
+            self.cc[1:-1, 1:-1] = navfn_cell_costs(data)
+            self.w = np.full((8, rows + 2, cols + 2), np.inf)
+            _edge_block(self.cc, 1, rows + 1, 1, cols + 1, self.w[:, 1:-1, 1:-1])
+            self.full_updates += 1
+        else:
+            changed = self.cells != data
+            rows_any = np.flatnonzero(changed.any(axis=1))
+            if len(rows_any):
+                cols_any = np.flatnonzero(changed[rows_any[0]:rows_any[-1] + 1].any(axis=0))
+                r0, r1 = int(rows_any[0]), int(rows_any[-1]) + 1
+                c0, c1 = int(cols_any[0]), int(cols_any[-1]) + 1
+                self.cells[r0:r1, c0:c1] = data[r0:r1, c0:c1]
+                self.cc[r0 + 1:r1 + 1, c0 + 1:c1 + 1] = navfn_cell_costs(data[r0:r1, c0:c1])
+                # the changed cells' own edges and their neighbours' edges into them
+                rows, cols = data.shape
+                a0, a1 = max(r0, 1), min(r1 + 2, rows + 1)
+                b0, b1 = max(c0, 1), min(c1 + 2, cols + 1)
+                _edge_block(self.cc, a0, a1, b0, b1, self.w[:, a0:a1, b0:b1])
+                self.partial_updates += 1
+        self.version = version
+
+
+def _line_clear(costmap: Costmap2D, a, b) -> bool:
+    """No inscribed/lethal/unknown cell on the straight line between two cells (then the
+    optimum usually stays near it, and the tight window is worth trying first)."""
+    n = int(max(abs(a[0] - b[0]), abs(a[1] - b[1]))) + 1
+    rr = np.rint(np.linspace(a[0], b[0], n)).astype(np.intp)
+    cc = np.rint(np.linspace(a[1], b[1], n)).astype(np.intp)
+    on = costmap.data[rr, cc]
+    return bool((on[1:-1] < INSCRIBED).all()) if n > 2 else True
+
+
+class _Field:
+    """A search result over a window: reduced distances, predecessors, the heuristic's origin."""
+
+    __slots__ = ("window", "dist", "pred", "origin", "h_goal", "limit")
+
+    def __init__(self, window, dist, pred, origin, h_goal) -> None:
+        self.window, self.dist, self.pred, self.origin, self.h_goal = window, dist, pred, origin, h_goal
+        self.limit = math.inf
+
+    def cost(self, cell) -> float:
+        """True NavFn cost from ``cell`` (settled) to the goal: d' − h(cell) + h(goal)."""
+        (r0, r1, c0, c1) = self.window
+        i = (cell[0] - r0) * (c1 - c0) + (cell[1] - c0)
+        if self.origin is None:  # plain Dijkstra: no heuristic
+            return float(self.dist[i])
+        return float(self.dist[i]) - _octile(cell, self.origin) * _H_SCALE + self.h_goal
+
+
+def _octile(a, b) -> float:
+    dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return max(dr, dc) + _SQRT2M1 * min(dr, dc)
+
+
 class GlobalPlanner:
     """Plans over a :class:`Costmap2D`; call :meth:`plan` as often as you like (it caches)."""
 
-    def __init__(self, margin: float = 2.5, smoothing_window: int = 5, downsample: int = 2) -> None:
+    def __init__(self, margin: float = 2.5, smoothing_window: int = 5, downsample: int = 2,
+                 tight_margin: float | None = 0.75) -> None:
+        """``margin``: the search window around start and goal (then the whole map);
+        ``tight_margin``: a smaller window searched first, whose result is kept only when
+        no path leaving it could be cheaper (:meth:`_sealed`), so the optimum is the
+        ``margin`` window's; None skips it."""
         self.margin = margin
+        self.tight_margin = tight_margin
         self.smoothing_window = smoothing_window
         self.downsample = downsample
         self._cache_key = None
-        self._cache = None  # (window origin r0, c0, shape, dist, pred)
-        self.solves = 0  # number of Dijkstra runs (for tests and benchmarks)
+        self._cache: _Field | None = None
+        self._weights = _MapWeights()
+        self._structures: dict = {}
+        self.solves = 0  # plans that had to search, i.e. did not reuse the cached field
+        self.searches = 0  # Dijkstra calls (windows tried, retries with a larger A* limit)
 
     def invalidate(self) -> None:
         self._cache_key = None
@@ -118,17 +236,24 @@ class GlobalPlanner:
                 f"goal ({goal[0]:.2f}, {goal[1]:.2f}) is in an obstacle or its inscribed radius (cost {int(costmap.data[gr, gc])})"
             )
         cells = None
+        field = None
         if version is not None and self._cache_key == (version, (gr, gc)):
-            cells = self._walk(self._cache, (sr, sc))  # same field, robot still inside it
+            field = self._cache
+            cells = self._walk(field, (sr, sc))  # same field, robot cell settled in it
         if cells is None:
-            m = int(math.ceil(self.margin / costmap.resolution))
-            r0, r1 = max(min(sr, gr) - m, 0), min(max(sr, gr) + m + 1, costmap.rows)
-            c0, c1 = max(min(sc, gc) - m, 0), min(max(sc, gc) + m + 1, costmap.cols)
-            for window in ((r0, r1, c0, c1), (0, costmap.rows, 0, costmap.cols)):
-                field = self._solve(costmap, window, (sr, sc), (gr, gc), version)
+            windows = [self._window(costmap, sr, sc, gr, gc, self.margin), (0, costmap.rows, 0, costmap.cols)]
+            if self.tight_margin is not None and self.tight_margin < self.margin and _line_clear(costmap, (sr, sc), (gr, gc)):
+                windows.insert(0, self._window(costmap, sr, sc, gr, gc, self.tight_margin))
+            # first A* limit: a share of the straight-line bound (house paths cost ~1.3-2x it)
+            limit = _LIMIT0 + _FRAC * _H_SCALE * _octile((sr, sc), (gr, gc))
+            self.solves += 1
+            for i, window in enumerate(windows):
+                field = self._solve(costmap, window, (sr, sc), (gr, gc), version, limit)
+                limit = max(limit, field.limit)  # a wider window needs at least that much
                 cells = self._walk(field, (sr, sc))
-                if cells is not None:
+                if cells is not None and (len(windows) == 2 or i > 0 or self._sealed(field, (sr, sc), costmap)):
                     break
+                cells = None
         if cells is None:
             raise PlanningError(f"no path from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f})")
         rows, cols = cells[:, 0], cells[:, 1]
@@ -137,36 +262,124 @@ class GlobalPlanner:
         raw[0] = start
         raw[-1] = goal
         cost = float(navfn_cell_costs(costmap.data[rows, cols]).sum()) if len(cells) else 0.0
-        return PlannedPath(smooth_path(raw, self.smoothing_window, self.downsample), cost, len(cells))
+        return PlannedPath(smooth_path(raw, self.smoothing_window, self.downsample), cost, len(cells),
+                           field.cost((sr, sc)))
 
-    def _solve(self, costmap, window, start, goal, version):
-        """Dijkstra from the goal over ``window``: (window, dist, predecessors)."""
+    @staticmethod
+    def _window(costmap, sr, sc, gr, gc, margin):
+        m = int(math.ceil(margin / costmap.resolution))
+        return (max(min(sr, gr) - m, 0), min(max(sr, gr) + m + 1, costmap.rows),
+                max(min(sc, gc) - m, 0), min(max(sc, gc) + m + 1, costmap.cols))
+
+    @staticmethod
+    def _sealed(field: "_Field", start, costmap) -> bool:
+        """True when no path that leaves ``field``'s window can be cheaper than the one found.
+
+        A cheaper path from the goal would leave through a border cell b; its part up to
+        b lies inside the window and, reduced costs being non-negative, costs no more
+        (reduced) than the whole path, so b's reduced distance would be below the start's.
+        Hence: every border cell not on the map's edge has a reduced distance above the
+        start's (unreached cells count as infinite).
+        """
+        r0, r1, c0, c1 = field.window
+        h, w = r1 - r0, c1 - c0
+        d = field.dist.reshape(h, w)
+        ds = d[start[0] - r0, start[1] - c0]
+        sides = []
+        if r0 > 0:
+            sides.append(d[0])
+        if r1 < costmap.rows:
+            sides.append(d[-1])
+        if c0 > 0:
+            sides.append(d[:, 0])
+        if c1 < costmap.cols:
+            sides.append(d[:, -1])
+        return all(float(side.min()) > ds for side in sides)
+
+    def _structure(self, h: int, w: int):
+        """CSR index arrays of the 8-neighbour graph over an (h, w) node grid (cached per
+        shape). Out-of-grid neighbours become self-loops (their weight is set to inf)."""
+        key = (h, w)
+        st = self._structures.get(key)
+        if st is None:
+            if len(self._structures) > 64:
+                self._structures.clear()
+            n = h * w
+            idx = np.arange(n, dtype=np.int32).reshape(h, w)
+            rr, cc = np.divmod(np.arange(n, dtype=np.int32), w)
+            ind = np.empty((h, w, 8), dtype=np.int32)
+            for k, (dr, dc, _l) in enumerate(_DIRS):
+                ok = (rr + dr >= 0) & (rr + dr < h) & (cc + dc >= 0) & (cc + dc < w)
+                ind[:, :, k] = np.where(ok.reshape(h, w), idx + (dr * w + dc), idx)
+            st = (ind.reshape(-1), np.arange(0, 8 * n + 1, 8, dtype=np.int32))
+            self._structures[key] = st
+        return st
+
+    def _solve(self, costmap, window, start, goal, version, limit: float = _LIMIT0) -> _Field:
+        """A* from the goal towards ``start`` over ``window`` (Dijkstra on reduced costs)."""
+        from scipy.sparse import csr_matrix
         from scipy.sparse.csgraph import dijkstra
 
+        self._weights.sync(costmap, version)
+        mw = self._weights
         r0, r1, c0, c1 = window
-        sub = costmap.data[r0:r1, c0:c1]
-        cell_cost = navfn_cell_costs(sub)
+        h, w = r1 - r0, c1 - c0
+        # window nodes are padded rows r0+1 .. r1 (the map has an inf ring at padded index 0)
+        src = mw.w[:, r0 + 1:r1 + 1, c0 + 1:c1 + 1]
         patched = False
-        if r0 <= start[0] < r1 and c0 <= start[1] < c1:
-            sr, sc = start[0] - r0, start[1] - c0
+        if r0 <= start[0] < r1 and c0 <= start[1] < c1 and not np.isfinite(mw.cc[start[0] + 1, start[1] + 1]):
             # the robot may stand in an inscribed zone (after a close pass): let it leave
             # through the inscribed (never lethal) cells within one robot radius of it, at
             # the highest passable price
-            if not np.isfinite(cell_cost[sr, sc]):
-                k = int(math.ceil(ESCAPE_RADIUS / costmap.resolution))
-                rs = slice(max(sr - k, 0), sr + k + 1)
-                cs = slice(max(sc - k, 0), sc + k + 1)
-                rr, cc = np.mgrid[rs, cs]
-                near = (rr - sr) ** 2 + (cc - sc) ** 2 <= k * k
-                escape = near & (sub[rs, cs] == INSCRIBED)
-                escape[sr - rs.start, sc - cs.start] = True
-                cell_cost[rs, cs][escape] = NEUTRAL_COST + COST_FACTOR * 252
-                patched = True
-        graph = _window_graph(cell_cost)
-        g = (goal[0] - r0) * (c1 - c0) + (goal[1] - c0)
-        dist, pred = dijkstra(graph, directed=False, indices=g, return_predecessors=True)
-        self.solves += 1
-        field = (window, dist, pred)
+            sr, sc = start
+            k = int(math.ceil(ESCAPE_RADIUS / costmap.resolution))
+            pr0, pr1 = max(sr - k, r0), min(sr + k + 1, r1)
+            pc0, pc1 = max(sc - k, c0), min(sc + k + 1, c1)
+            rr, cq = np.mgrid[pr0:pr1, pc0:pc1]
+            near = (rr - sr) ** 2 + (cq - sc) ** 2 <= k * k
+            escape = near & (costmap.data[pr0:pr1, pc0:pc1] == INSCRIBED)
+            escape[sr - pr0, sc - pc0] = True
+            # recompute the out-edges of the block and of its ring (edges into patched cells)
+            a0, a1 = max(pr0 - 1, r0), min(pr1 + 1, r1)
+            b0, b1 = max(pc0 - 1, c0), min(pc1 + 1, c1)
+            big = mw.cc[a0:a1 + 2, b0:b1 + 2].copy()  # padded block with a one-cell ring
+            big[pr0 - a0 + 1:pr1 - a0 + 1, pc0 - b0 + 1:pc1 - b0 + 1][escape] = NEUTRAL_COST + COST_FACTOR * 252
+            src = src.copy()
+            _edge_block(big, 1, a1 - a0 + 1, 1, b1 - b0 + 1, src[:, a0 - r0:a1 - r0, b0 - c0:b1 - c0])
+            patched = True
+        # A* as Dijkstra on reduced costs w + h(v) - h(u), h = 50 · octile distance (cells)
+        # to the start, shrunk by 1e-9 so rounding can never make a reduced cost negative
+        sr, sc = start
+        hr = np.abs(np.arange(r0 - 1, r1 + 1) - sr)[:, None]
+        hc = np.abs(np.arange(c0 - 1, c1 + 1) - sc)[None, :]
+        hp = _H_SCALE * (np.maximum(hr, hc) + _SQRT2M1 * np.minimum(hr, hc))  # (h+2, w+2)
+        hin = hp[1:-1, 1:-1]
+        W = np.empty((h, w, 8))  # node-major, as CSR wants it
+        tmp = np.empty((h, w))
+        for k, (dr, dc, _l) in enumerate(_DIRS):
+            np.subtract(hp[1 + dr:h + 1 + dr, 1 + dc:w + 1 + dc], hin, out=tmp)
+            np.add(src[k], tmp, out=W[:, :, k])
+        # no edges out of the window
+        W[0, :, 0:3] = np.inf
+        W[-1, :, 5:8] = np.inf
+        W[:, 0, [0, 3, 5]] = np.inf
+        W[:, -1, [2, 4, 7]] = np.inf
+        ind, ptr = self._structure(h, w)
+        graph = csr_matrix((W.reshape(-1), ind, ptr), shape=(h * w, h * w))
+        g = (goal[0] - r0) * w + (goal[1] - c0)
+        s = (sr - r0) * w + (sc - c0) if (r0 <= sr < r1 and c0 <= sc < c1) else None
+        h_goal = float(hin[goal[0] - r0, goal[1] - c0])
+        while True:
+            dist, pred = dijkstra(graph, directed=True, indices=g, return_predecessors=True, limit=limit)
+            self.searches += 1
+            if s is None or np.isfinite(dist[s]) or not np.isfinite(limit):
+                break
+            reached = dist[np.isfinite(dist)]
+            if reached.max() < limit - _MAX_REDUCED_EDGE:
+                break  # nothing was cut off by the limit: the start is unreachable here
+            limit = limit * _GROWTH if limit < 1e6 else np.inf
+        field = _Field(window, dist, pred, start, h_goal)
+        field.limit = limit
         if version is not None and not patched:  # a start-specific patch is not reusable
             self._cache_key, self._cache = (version, goal), field
         else:
@@ -176,7 +389,7 @@ class GlobalPlanner:
     @staticmethod
     def _walk(field, start):
         """Predecessor chain from ``start`` to the goal in cell indices, or None."""
-        (r0, r1, c0, c1), dist, pred = field
+        (r0, r1, c0, c1), dist, pred = field.window, field.dist, field.pred
         if not (r0 <= start[0] < r1 and c0 <= start[1] < c1):
             return None
         width = c1 - c0
@@ -191,3 +404,41 @@ class GlobalPlanner:
             chain.append(nxt)
         arr = np.array(chain)
         return np.stack([arr // width + r0, arr % width + c0], axis=1)
+
+
+class DijkstraPlanner(GlobalPlanner):
+    """The previous planner, kept as the reference: a full Dijkstra from the goal over the
+    window on a graph rebuilt for every search (NavFn's algorithm; same costs, slower)."""
+
+    def __init__(self, margin: float = 2.5, smoothing_window: int = 5, downsample: int = 2) -> None:
+        super().__init__(margin, smoothing_window, downsample, tight_margin=None)
+
+    def _solve(self, costmap, window, start, goal, version, limit=None):
+        from scipy.sparse.csgraph import dijkstra
+
+        r0, r1, c0, c1 = window
+        sub = costmap.data[r0:r1, c0:c1]
+        cell_cost = navfn_cell_costs(sub)
+        patched = False
+        if r0 <= start[0] < r1 and c0 <= start[1] < c1:
+            sr, sc = start[0] - r0, start[1] - c0
+            if not np.isfinite(cell_cost[sr, sc]):
+                k = int(math.ceil(ESCAPE_RADIUS / costmap.resolution))
+                rs = slice(max(sr - k, 0), sr + k + 1)
+                cs = slice(max(sc - k, 0), sc + k + 1)
+                rr, cc = np.mgrid[rs, cs]
+                near = (rr - sr) ** 2 + (cc - sc) ** 2 <= k * k
+                escape = near & (sub[rs, cs] == INSCRIBED)
+                escape[sr - rs.start, sc - cs.start] = True
+                cell_cost[rs, cs][escape] = NEUTRAL_COST + COST_FACTOR * 252
+                patched = True
+        graph = _window_graph(cell_cost)
+        g = (goal[0] - r0) * (c1 - c0) + (goal[1] - c0)
+        dist, pred = dijkstra(graph, directed=False, indices=g, return_predecessors=True)
+        self.searches += 1
+        field = _Field(window, dist, pred, None, 0.0)
+        if version is not None and not patched:
+            self._cache_key, self._cache = (version, goal), field
+        else:
+            self.invalidate()
+        return field

@@ -18,7 +18,15 @@ Definitions (the correct ones, plus the authors' costmap variants):
 * accumulated social cost: running sum of c * dt (a time series and its total);
 * time not moving: sampled time during which the robot's speed was below 0.01 m/s;
 * path irregularity: total absolute heading change per metre travelled (rad/m);
-* collisions: number of contact onsets; success: the navigation's verdict.
+* collisions: number of contact onsets; success: the navigation's verdict;
+* tau breakdown (:func:`tau_breakdown`): tau split by what the robot did in each sample
+  interval (speed v = |dp|/dt, turn rate w = d yaw/dt): ``rotating`` in place (|v| < 0.02
+  and |w| > 0.05), ``stopped`` (|v| < 0.02 otherwise), ``cruising`` (v >= 0.9 v_max),
+  ``accelerating`` (moving slower than that with |dv/dt| >= 0.1 m/s²) and ``slow`` (the
+  rest: moving steadily below cruise speed, e.g. on tight arcs); the parts sum to tau.
+  Each part also has its *lost* time, dt − |dp|/v_max summed over its intervals: what
+  it adds to tau above the kinematic floor d_t / v_max (the lost times sum to
+  tau − d_t / v_max).
 """
 from __future__ import annotations
 
@@ -141,6 +149,66 @@ def path_irregularity(samples: Sequence[Sample]) -> float:
     return turn / d
 
 
+V_MAX = 0.3
+STOPPED_SPEED = 0.02  # m/s
+TURNING_RATE = 0.05  # rad/s
+CRUISE_FRACTION = 0.9
+ACCEL_THRESHOLD = 0.1  # m/s²
+PHASES = ("rotating", "stopped", "accelerating", "cruising", "slow")
+
+
+def tau_breakdown(samples: Sequence[Sample], v_max: float = V_MAX) -> dict:
+    """Where tau goes: seconds per phase, their lost time over the floor, and the floor.
+
+    Returns ``{"time": {phase: s}, "lost": {phase: s}, "floor": d_t / v_max, "tau": tau,
+    "rotations": number of in-place rotation episodes, "stops": number of stop episodes
+    after the robot first moved}`` (phases in :data:`PHASES`). The acceleration of an
+    interval is the speed difference to its neighbours (central where both exist).
+    """
+    time = {k: 0.0 for k in PHASES}
+    lost = {k: 0.0 for k in PHASES}
+    n = len(samples)
+    iv = []  # (dt, dist, v, w)
+    for a, b in zip(samples, samples[1:]):
+        dt = b.t - a.t
+        if dt <= 0:
+            continue
+        d = math.hypot(b.x - a.x, b.y - a.y)
+        dyaw = math.atan2(math.sin(b.yaw - a.yaw), math.cos(b.yaw - a.yaw))
+        iv.append((dt, d, d / dt, dyaw / dt))
+    kinds = []
+    for i, (dt, d, v, w) in enumerate(iv):
+        if v < STOPPED_SPEED:
+            kind = "rotating" if abs(w) > TURNING_RATE else "stopped"
+        elif v >= CRUISE_FRACTION * v_max:
+            kind = "cruising"
+        else:
+            prev = iv[i - 1] if i > 0 else None
+            nxt = iv[i + 1] if i + 1 < len(iv) else None
+            if prev is not None and nxt is not None:
+                acc = (nxt[2] - prev[2]) / (0.5 * prev[0] + dt + 0.5 * nxt[0])
+            elif prev is not None:
+                acc = (v - prev[2]) / (0.5 * (prev[0] + dt))
+            elif nxt is not None:
+                acc = (nxt[2] - v) / (0.5 * (nxt[0] + dt))
+            else:
+                acc = 0.0
+            kind = "accelerating" if abs(acc) >= ACCEL_THRESHOLD else "slow"
+        kinds.append(kind)
+        time[kind] += dt
+        lost[kind] += dt - d / v_max
+    rotations = sum(1 for i, k in enumerate(kinds) if k == "rotating" and (i == 0 or kinds[i - 1] != "rotating"))
+    moved = False
+    stops = 0
+    for i, k in enumerate(kinds):
+        if k == "stopped" and moved and kinds[i - 1] != "stopped":
+            stops += 1
+        moved = moved or k in ("accelerating", "cruising", "slow")
+    d_t = sum(d for _, d, _, _ in iv)
+    return {"time": time, "lost": lost, "floor": d_t / v_max if v_max > 0 else math.inf,
+            "tau": navigation_time(samples) if n >= 2 else 0.0, "rotations": rotations, "stops": stops}
+
+
 @dataclass(slots=True)
 class TrialMetrics:
     success: bool
@@ -156,6 +224,7 @@ class TrialMetrics:
     path_irregularity: float
     collisions: int
     cost_series: list[tuple[float, float]] = field(default_factory=list, repr=False)
+    tau_breakdown: dict = field(default_factory=dict, repr=False)  # see :func:`tau_breakdown`
 
     def to_dict(self, series: bool = False) -> dict:
         d = asdict(self)
@@ -164,7 +233,8 @@ class TrialMetrics:
         return d
 
 
-def compute_metrics(samples: Sequence[Sample], collisions: int = 0, success: bool = True) -> TrialMetrics:
+def compute_metrics(samples: Sequence[Sample], collisions: int = 0, success: bool = True,
+                    v_max: float = V_MAX) -> TrialMetrics:
     pp, pi = psi_euclidean(samples)
     cp, ci = psi_costmap(samples)
     series = accumulated_cost_series(samples)
@@ -182,4 +252,5 @@ def compute_metrics(samples: Sequence[Sample], collisions: int = 0, success: boo
         path_irregularity=path_irregularity(samples),
         collisions=collisions,
         cost_series=series,
+        tau_breakdown=tau_breakdown(samples, v_max),
     )

@@ -170,4 +170,4 @@ class Simulation:
         return len(self.world.collisions) - getattr(self, "_collisions0", 0)
 
     def metrics(self, success: bool) -> TrialMetrics:
-        return compute_metrics(self.samples, self.trial_collisions(), success)
+        return compute_metrics(self.samples, self.trial_collisions(), success, v_max=self.world.robot.limits.max_vel_x)

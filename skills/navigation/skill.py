@@ -6,11 +6,12 @@ polls ``status``/``progress`` or registers ``on_done``. All the work happens ins
 ``Simulation.step()``, which calls :meth:`NavigationSkill._control` once per control
 period; the skill runs the goal updater (5 Hz), the global planner (2 Hz) and the local
 controller (every period) at their own rates and judges the outcome with Nav2's goal
-checker (xy 0.2 m latched, yaw 0.3 rad) and progress checker (0.5 m within 10 s).
+checker (xy 0.2 m latched, yaw 0.3 rad) and progress checker (0.5 m within 10 s), plus a stall watchdog that also covers the
+rotate-to-goal phase (the robot must move 2 cm or turn 0.05 rad within the same 10 s).
 
 Outcomes: ``succeeded`` (goal reached; escort/follow never end by themselves: they track
 until cancelled, ``at_goal`` says whether the robot is in position), ``failed`` (no path
-for ``planning_patience`` seconds, no progress, or the controller reported STUCK),
+for ``planning_patience`` seconds, no progress, a stall, or the controller reported STUCK),
 ``cancelled`` (``cancel()`` or a newer goal preempted it).
 """
 from __future__ import annotations
@@ -25,6 +26,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from plansys.skills.navigation.simulation import Simulation
 
 STATUSES = ("active", "succeeded", "failed", "cancelled")
+STALL_DISTANCE = 0.02  # m: the stall watchdog's "moved" ...
+STALL_ANGLE = 0.05  # rad: ... and "turned" thresholds (over movement_time_allowance)
 
 
 def _wrap(a: float) -> float:
@@ -176,6 +179,9 @@ class NavigationSkill:
         self._xy_latched = False
         self._anchor: tuple[float, float] | None = None
         self._anchor_t = 0.0
+        self._still: tuple[float, float, float] | None = None  # stall watchdog anchor pose
+        self._still_t = 0.0
+        self._last_cmd = (0.0, 0.0)
         self._goal_version = 0
         self.goal_updater.reset()
 
@@ -264,6 +270,7 @@ class NavigationSkill:
                 self._finish(handle, "succeeded", "goal reached")
                 return 0.0, 0.0
             self._anchor = None  # holding position beside/behind a person is not "no progress"
+            self._still = None
             return 0.0, 0.0
         if t + eps >= self._next_plan:
             self._next_plan = _advance(self._next_plan, self.planner_period, t)
@@ -278,12 +285,27 @@ class NavigationSkill:
         elif not self._xy_latched and t - self._anchor_t > self.movement_time_allowance:
             self._finish(handle, "failed", f"no progress: moved less than {self.required_movement_radius} m in {self.movement_time_allowance} s")
             return 0.0, 0.0
+        # stall watchdog, in every phase (the progress checker above is off while rotating
+        # to the goal yaw): a robot that neither moves nor turns, e.g. because the
+        # controller keeps commanding (0, 0), must end the navigation, never hang it
+        if (self._still is None or math.hypot(r.x - self._still[0], r.y - self._still[1]) > STALL_DISTANCE
+                or abs(_wrap(r.yaw - self._still[2])) > STALL_ANGLE):
+            self._still, self._still_t = r.pose, t
+        elif t - self._still_t > self.movement_time_allowance:
+            phase = "rotating to the goal yaw" if self._xy_latched else "driving to the goal"
+            v0, w0 = self._last_cmd
+            self._finish(handle, "failed",
+                         f"stalled while {phase}: the robot neither moved {STALL_DISTANCE} m nor turned {STALL_ANGLE} rad"
+                         f" in {self.movement_time_allowance} s (last command v={v0:.3f} m/s, w={w0:.3f} rad/s,"
+                         f" yaw error {abs(_wrap(r.yaw - gyaw)):.2f} rad)")
+            return 0.0, 0.0
         ctrl = self.sim.controller
         v, w = ctrl.compute_velocity(pose=r.pose, velocity=r.velocity, path=self.path, goal=handle.goal, costmap=self.sim.costmap, dt=self.sim.dt)
         status = getattr(getattr(ctrl, "last_status", None), "value", None)
         if status == "stuck":
             self._finish(handle, "failed", f"local controller {getattr(ctrl, 'name', '')} is stuck")
             return 0.0, 0.0
+        self._last_cmd = (float(v), float(w))
         return float(v), float(w)
 
 

@@ -49,6 +49,7 @@ class TrialResult:
             "psi_intimate_costmap": m.psi_intimate_costmap,
             "accumulated_cost": m.accumulated_cost,
             "collisions": m.collisions,
+            "tau_breakdown": m.tau_breakdown,
             "wall_time_s": self.wall_time_s,
         }
 

@@ -32,7 +32,10 @@ Critics, with the study's scales:
 * Oscillation: a rollout that would flip the sign of v (or of w while turning in place,
   |v| < ``x_only_threshold``) back to the sign used before the previous flip is illegal
   until the robot has moved ``oscillation_reset_dist`` or turned
-  ``oscillation_reset_angle``.
+  ``oscillation_reset_angle``. Entering the in-place rotation of RotateToGoal clears the
+  flags (Nav2 resets its critics on every new plan), and a flag that leaves a robot at
+  rest short of the goal yaw with nothing better than (0, 0) is released: otherwise a
+  turn direction forbidden while creeping up to the goal deadlocked the rotation.
 
 Differences from Nav2 worth knowing: rollouts hold the sampled velocity from t = 0 (Nav2
 ramps to it within the first step; a few centimetres), and are discretised by time
@@ -114,6 +117,11 @@ class _Oscillation:
         self.forbid_w = 0.0
         self.anchor: tuple[float, float, float] | None = None
 
+    def reset_flags(self) -> None:
+        """Lift both restrictions (the command history is kept)."""
+        self.forbid_x = self.forbid_w = 0.0
+        self.anchor = None
+
     def illegal(self, v: np.ndarray, w: np.ndarray, x_only: float) -> np.ndarray:
         bad = np.zeros(v.shape, dtype=bool)
         if self.forbid_x:
@@ -194,12 +202,12 @@ class DWBController(LocalController):
         inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
         cost = costmap.data[np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)]
         cost = np.where(inside, cost, UNKNOWN)
-        illegal = (cost >= INSCRIBED).any(axis=1)
+        base_illegal = (cost >= INSCRIBED).any(axis=1)
         if cfg.obstacle_sum_scores:
             obstacle = cost.sum(axis=1, dtype=np.float64)
         else:
             obstacle = cost[:, -1].astype(np.float64)
-        illegal |= self._osc.illegal(v, w, cfg.x_only_threshold)
+        illegal = base_illegal | self._osc.illegal(v, w, cfg.x_only_threshold)
 
         lx, ly, lth = xs[:, -1], ys[:, -1], ths[:, -1]
         total = cfg.base_obstacle_scale * obstacle
@@ -207,6 +215,12 @@ class DWBController(LocalController):
         if at_goal:
             if not self._rotating and abs(v0) <= cfg.trans_stopped_velocity:
                 self._rotating = True
+                # A new manoeuvre: forget the turn direction the Oscillation critic
+                # forbade while creeping up to the goal (Nav2 resets its critics on every
+                # new plan). Kept, it could forbid the only useful turn, and a robot
+                # standing still never meets the flag's reset distance or angle.
+                self._osc.reset_flags()
+                illegal = base_illegal.copy()
             yaw_err = np.abs((lth - goal[2] + math.pi) % _TWO_PI - math.pi)
             if self._rotating:
                 illegal |= np.abs(v) > 1e-9
@@ -240,8 +254,18 @@ class DWBController(LocalController):
                              + cfg.goal_dist_scale * gdist + cfg.goal_align_scale * galign)
             scores.update(PathDist=pdist, PathAlign=palign, GoalDist=gdist, GoalAlign=galign)
 
-        total = np.where(illegal, np.inf, total)
-        best = int(np.argmin(total))
+        masked = np.where(illegal, np.inf, total)
+        best = int(np.argmin(masked))
+        if (self._rotating and at_goal and v[best] == 0.0 and w[best] == 0.0 and abs(v0) < 1e-6
+                and abs(w0) < 1e-6 and abs(angle_diff(pose[2], goal[2])) > cfg.yaw_goal_tolerance
+                and (self._osc.forbid_w or self._osc.forbid_x)):
+            # Standing still short of the goal yaw only because the Oscillation critic
+            # forbids the useful turn: a stop from rest cannot oscillate, release the flags.
+            self._osc.reset_flags()
+            illegal = base_illegal | (np.abs(v) > 1e-9)
+            masked = np.where(illegal, np.inf, total)
+            best = int(np.argmin(masked))
+        total = masked
         if not math.isfinite(float(total[best])):
             self.last_trajectory = None
             self.last_scores = {}

@@ -89,6 +89,10 @@ class TEBConfig(CommonConfig):
     explore_iterations: int = 6
     selection_hysteresis: float = 0.1  # a candidate must be this fraction cheaper
     path_spacing: float = 0.05
+    # Warm start: re-time the first gap to the robot's new chord (see ``_warm_start``).
+    # Measured on run_trial seeds 0-4: removes a 0.3/0.19/0.25 m/s speed sawtooth and
+    # shortens tau by 11-14 %. On by default: the sawtooth was a bug, not a TEB trait.
+    warm_start_retime: bool = True
 
 
 class Band:
@@ -187,6 +191,18 @@ class TEBController(LocalController):
         if math.sqrt(float(d2[k])) > 0.5 or len(band.x) - k < 2:
             return None
         x, y, th, dt = band.x[k:].copy(), band.y[k:].copy(), band.th[k:].copy(), band.dt[k:].copy()
+        # The robot replaces pose k as the band's start: give the first gap the time its new
+        # chord needs at the band's speed there. Left at pose k's full gap, the first
+        # segment (whose v = chord / ΔT is the command) was slower the farther the robot
+        # had got towards pose k+1, and the few warm-started LM steps did not undo it: a
+        # 0.3 → 0.19 → 0.25 m/s sawtooth with the period of the band spacing.
+        # (Before this fix the straight-line candidate of ``_try_direct`` won only on the
+        # cost spikes the sawtooth caused, which made TEB look as if it cut corners.)
+        if cfg.warm_start_retime and len(x) > 1:
+            old = math.hypot(x[1] - x[0], y[1] - y[0])
+            new = math.hypot(x[1] - pose[0], y[1] - pose[1])
+            if old > 1e-6:
+                dt[0] = max(dt[0] * new / old, 0.01)
         x[0], y[0] = pose[0], pose[1]
         th += 2.0 * math.pi * round((pose[2] - th[0]) / (2.0 * math.pi))
         th[0] = _unwrap_near(pose[2], th[1] if len(th) > 1 else th[0])
