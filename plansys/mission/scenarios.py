@@ -109,9 +109,8 @@ def _downsample_series(series: list[tuple[float, float]], period: float = 1.0) -
 DIALOG_NAV = {"xy_goal_tolerance": 0.1}
 """Re-positioning steps are 0.2 m / 0.1 m; Nav2's default 0.2 m goal tolerance would call
 the robot "arrived" before it moved, so the dialog scenario uses a finer tolerance (skill
-and controller). Scenario 2 defaults to TEB: with this tolerance the DWB controller
-sometimes stops in rotate-to-goal without turning (the skill then never ends the
-navigation), which TEB does not do; the study's real-robot runs used TEB as well."""
+and controller). Scenario 2 defaults to TEB, as the study's real-robot runs did (DWB also
+works at this tolerance since its rotate-to-goal deadlock was fixed)."""
 
 
 def preferred_radius(t: float, requests: list[tuple[float, str, str]]) -> float:
