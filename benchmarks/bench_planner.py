@@ -1,8 +1,16 @@
 """Planner benchmarks (medians, measured side by side in one run).
 
-(a) overhead of plansys' warm-worker path (convert + compile + solve + map back + UP
-    validation + IPC) over a direct, warm, in-process UP call of the same engine with the
-    same compilations but no validation (target ≤ 10 %);
+(a) overhead of plansys' warm-worker path (a full ``Planner.solve`` round trip: IPC,
+    cached conversion + compilation, solve, map back, rescheduling, validation of the
+    returned plan by the native validator; the ``up-val`` column adds UP's validator,
+    ``validate="up"``) over a direct, warm, in-process UP call of the same engine on an
+    already-built and already-compiled UP problem, with no validation (target ≤ 10 %).
+    Two direct baselines: ``direct`` is plain UP, what a UP user writes (``with
+    OneshotPlanner(name=...)`` per call, UP recomputing ``problem.kind`` as it does, UP's
+    own plan-back conversion); ``held`` is exactly the engine work plansys does inside its
+    worker (one engine instance made beforehand, memoised kinds, plansys' map back), so
+    ``plansys / held`` is the pure wrapper overhead (IPC, rescheduling, validation, plan
+    conversion);
 (b) time to a *validated* plan: the ``auto`` portfolio vs each single UP engine through
     plansys, on PlanSys2 corpus problems and on factory problems (target: no worse than
     the best single engine, < 1 s where any strategy can do it).
@@ -52,29 +60,50 @@ def _factory_cases():
 
 
 def _direct(engine: str, domain, problem):
-    """A warm direct UP call: conversion and compilations done beforehand, solve only."""
-    from unified_planning.shortcuts import OneshotPlanner
+    """Warm direct UP calls: conversion and compilations done beforehand, solve (+ map back) only.
 
-    from plansys.planner.engines import compile_for
+    Returns ``(run_direct, run_held)``: plain UP (engine made per call by UP's factory), or
+    the engine work plansys does in its worker (see the module docstring)."""
+    from unified_planning.shortcuts import OneshotPlanner, get_environment
+
+    from plansys.planner.engines import _map_back, compile_for, memo_kind
     from plansys.planner.up_convert import to_up
 
     up_problem, _ = to_up(domain, problem)
     compiled, results, _, reason = compile_for(engine, up_problem)
     if reason:
         return None
+    held_compiled, held_results, _, _ = compile_for(engine, memo_kind(to_up(domain, problem)[0]))
+    for r in results:  # plain UP: no memoised kinds on the problems the direct call sees
+        r.problem.__dict__.pop("_plansys_memo_kind", None)
+        r.problem.__dict__.pop("_plansys_kind", None)
+    compiled.__dict__.pop("_plansys_memo_kind", None)
+    compiled.__dict__.pop("_plansys_kind", None)
 
-    def run():
-        t = time.perf_counter()
-        with OneshotPlanner(name=engine) as p:
-            res = p.solve(compiled)
-        plan = res.plan
-        for r in reversed(results):  # map back, as plansys does
+    def map_back(plan):
+        for r in reversed(results):  # UP's own map back, as a UP user does it
             if plan is not None:
                 plan = (r.plan_back_conversion(plan) if r.plan_back_conversion
                         else plan.replace_action_instances(r.map_back_action_instance))
+        return plan
+
+    def run_factory():
+        t = time.perf_counter()
+        with OneshotPlanner(name=engine) as p:
+            res = p.solve(compiled)
+        map_back(res.plan)
         return time.perf_counter() - t
 
-    return run
+    held = get_environment().factory.engine(engine)()
+    held.skip_checks = True
+
+    def run_held():
+        t = time.perf_counter()
+        res = held.solve(held_compiled)
+        _map_back(res.plan, held_results)
+        return time.perf_counter() - t
+
+    return run_factory, run_held
 
 
 def overhead(planner, repeats: int) -> None:
@@ -90,27 +119,33 @@ def overhead(planner, repeats: int) -> None:
     d = read_domain(ROOT / "domains" / "simple.pddl")
     cases = [("simple", d, read_problem(ROOT / "problems" / "simple.pddl", d)), ("factory 1 car", *factory(1, 3)),
              ("factory 2 cars", *factory(2, 3))]
-    print("\n(a) overhead: plansys warm worker (convert+compile+solve+validate+IPC) vs direct warm UP solve")
-    print(f"{'problem':16s} {'engine':14s} {'direct s':>9s} {'plansys s':>9s} {'ratio':>7s}")
+    print("\n(a) overhead: warm Planner.solve (IPC+cached convert/compile+solve+map back+validate) vs direct warm UP solve")
+    print(f"{'problem':16s} {'engine':14s} {'direct s':>9s} {'held s':>9s} {'plansys s':>9s} {'up-val s':>9s}"
+          f" {'ratio':>7s} {'r(held)':>7s} {'r(upval)':>8s}")
     for cname, dom, prob in cases:
         for engine in ENGINES:
             if cname != "simple" and engine in ("tamer", "pyperplan"):
                 continue  # tamer does not finish factory 2; pyperplan is slow there
-            direct = _direct(engine, dom, prob)
-            if direct is None:
+            runs = _direct(engine, dom, prob)
+            if runs is None:
                 continue
-            direct()
+            direct, held = runs
+            direct(), held()
             planner.solve(dom, prob, planner=engine, timeout=60)
-            ds, ps = [], []
+            ds, hs, ps, us = [], [], [], []
             planner.warm_up()
             for _ in range(repeats):  # interleaved, side by side
                 ds.append(direct())
-                t = time.perf_counter()
-                r = planner.solve(dom, prob, planner=engine, timeout=60)
-                ps.append(time.perf_counter() - t)
-                assert r.solved, r.message
-            dm, pm = statistics.median(ds), statistics.median(ps)
-            print(f"{cname:16s} {engine:14s} {dm:9.4f} {pm:9.4f} {pm / dm:7.2f}")
+                hs.append(held())
+                for v, acc in (("native", ps), ("up", us)):
+                    planner.validate = v
+                    t = time.perf_counter()
+                    r = planner.solve(dom, prob, planner=engine, timeout=60)
+                    acc.append(time.perf_counter() - t)
+                    assert r.solved, r.message
+                planner.validate = "native"
+            dm, hm, pm, um = (statistics.median(x) for x in (ds, hs, ps, us))
+            print(f"{cname:16s} {engine:14s} {dm:9.4f} {hm:9.4f} {pm:9.4f} {um:9.4f} {pm / dm:7.2f} {pm / hm:7.2f} {um / dm:8.2f}")
 
 
 def portfolio(planner, repeats: int, timeout: float) -> None:

@@ -99,3 +99,96 @@ def test_tamer_plans_multi_level_types_through_flattening(planner):
     from plansys.semantics.validate import validate_plan
 
     assert validate_plan(d, p, res.plan).ok  # the team's validator agrees with UP's
+
+
+# ---------------------------------------------------------------------------
+# The native validator is the default for UP engines' plans: it must agree with UP's
+# on what the engines actually return (raw and rescheduled), on simple and factory.
+# ---------------------------------------------------------------------------
+def _factory(cars):
+    import sys
+
+    bench = str(Path(__file__).resolve().parent.parent / "benchmarks")
+    if bench not in sys.path:
+        sys.path.insert(0, bench)
+    from factory_problems import factory
+
+    return factory(cars, 3)
+
+
+@pytest.mark.parametrize("case,engine", [
+    ("simple", "tamer"), ("simple", "aries"), ("simple", "pyperplan"), ("simple", "fast-downward"),
+    ("factory1", "tamer"), ("factory1", "aries"), ("factory1", "pyperplan"), ("factory1", "fast-downward"),
+    ("factory2", "fast-downward"),
+])
+def test_native_and_up_validators_agree_on_the_engines_plans(simple, case, engine):
+    from plansys.planner.engines import solve_in_process
+    from plansys.planner.plan import Plan, PlanItem
+    from plansys.planner.up_validate import validate_with_up
+    from plansys.semantics.validate import validate_plan
+
+    d, p = simple if case == "simple" else _factory(int(case[-1]))
+    for resched in (False, True):  # the engine's own plan, and the rescheduled one
+        out = solve_in_process(d, p, engine, timeout=60, reschedule=resched, validate="up")
+        assert out["status"] == "solved", out["message"]
+        assert "validators_disagree" not in out
+        assert out["validated_by"] == ["native", "up"]
+        plan = Plan(items=[PlanItem(**it) for it in out["plan"]])
+        assert validate_plan(d, p, plan).ok
+        assert validate_with_up(d, p, plan) == (True, "")
+
+
+def test_both_validators_reject_a_broken_engine_plan_and_agree(simple):
+    from plansys.planner.engines import _check_plan, prepare
+    from plansys.planner.plan import Plan, PlanItem
+
+    d, p = simple
+    prep = prepare(None, d, p)
+    bad = Plan(items=[PlanItem(start=0, name="move", args=["r2d2", "living", "kitchen"], duration=5)])
+    v = _check_plan(prep, bad, "native")
+    assert not v["ok"] and v["by"] == ["native", "up"] and v["disagree"] is None
+
+
+def test_worker_cache_reuses_conversion_pipeline_and_kind(simple):
+    from plansys.planner import engines
+
+    d, p = simple
+    key, _ = engines.model_key(d, p)
+    prep = engines.prepare(key, d, p)
+    assert engines.prepare(key, d, p) is prep
+    pl = prep.pipeline("pyperplan")
+    assert prep.pipeline("pyperplan") is pl and pl.steps == ["timed_to_sequential"]
+    up_problem, _ = prep.up()
+    # memoised kind == a fresh computation; a clone is not memoised
+    assert up_problem.kind is up_problem.kind
+    fresh = up_problem.clone()
+    assert fresh.kind == up_problem.kind and fresh.kind is not fresh.kind
+    assert pl.compiled.kind is pl.compiled.kind
+    # another model is another key
+    import dataclasses
+
+    p2 = dataclasses.replace(p, name=p.name + "_2")
+    assert engines.model_key(d, p2)[0] != key
+    out1 = engines.solve_in_process(d, p, "pyperplan", key=key)
+    out2 = engines.solve_in_process(d, p, "pyperplan", key=key)
+    assert out1["status"] == out2["status"] == "solved" and out1["plan"] == out2["plan"]
+
+
+def test_worker_asks_for_the_model_only_on_a_cache_miss(simple):
+    import time
+
+    from plansys.planner import engines
+    from plansys.planner.worker import Worker
+
+    d, p = simple
+    key, blob = engines.model_key(d, p)
+    w = Worker()
+    try:
+        deadline = time.monotonic() + 60
+        assert w.call({"op": "solve", "key": key, "engine": "pyperplan"}, deadline) == {"need_model": True}
+        r = w.solve(key, blob, {"engine": "pyperplan", "timeout": 30}, deadline)
+        assert r["status"] == "solved"
+        r2 = w.call({"op": "solve", "key": key, "engine": "pyperplan", "timeout": 30}, deadline)  # no model: cached
+        assert r2["status"] == "solved" and r2["plan"] == r["plan"]
+    finally:
+        w.close()

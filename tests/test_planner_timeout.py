@@ -29,11 +29,18 @@ def _watch(planner: Planner, seen: dict, stop: threading.Event) -> None:
     while not stop.is_set():
         for pid in planner.worker_pids():
             try:
-                for c in psutil.Process(pid).children(recursive=True):
-                    seen[c.pid] = (c.create_time(), " ".join(c.cmdline()[:3]))
+                children = psutil.Process(pid).children(recursive=True)
             except psutil.Error:
-                pass
-        time.sleep(0.05)
+                continue
+            for c in children:  # one child vanishing or not yet exec'd must not hide the others
+                try:
+                    created, cmd = c.create_time(), " ".join(c.cmdline()[:3])
+                except psutil.Error:
+                    continue
+                before = seen.get(c.pid, (created, ""))[1]
+                # keep every command line a pid had (fork, then exec of the aries server)
+                seen[c.pid] = (created, cmd if cmd in before else f"{before} {cmd}".strip())
+        time.sleep(0.02)
 
 
 def _alive(pid: int, created: float) -> bool:

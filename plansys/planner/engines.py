@@ -4,17 +4,41 @@ Why compile per engine: every UP engine supports a different problem kind (Fast 
 has no durative actions, tamer no disjunctions of some shapes, ...). Instead of refusing,
 plansys applies UP's own compilers (timed-to-sequential, quantifiers / conditional
 effects / disjunctions / negative conditions removal) until the engine supports the
-problem, solves, maps the plan back through the compilers, and validates it with UP on the
-*original* problem (engines have returned invalid plans). When a feature is still missing
-the result is ``unsupported`` with a one-line reason.
+problem, solves, maps the plan back through the compilers, and validates the plan that
+is returned against the *original* model (engines have returned invalid plans). When a
+feature is still missing the result is ``unsupported`` with a one-line reason.
+
+Validation (why native by default): every returned plan is checked by the team's
+validator :func:`plansys.semantics.validate.validate_plan` on our own, original
+``Domain`` / ``Problem`` (the engine's plan is mapped back through the compilers and the
+name map first, so it is exactly the plan that is returned, and no UP conversion is
+trusted). It takes ~0.2-0.8 ms; UP's own validators take ~3-22 ms per call on the same
+plans, more than the engine itself on small problems, and the two are property-tested to
+agree (tests/test_semantics_vs_up.py, tests/test_plan_validator.py, and
+tests/test_planner_engines.py on the engines' plans). ``validate="up"`` adds UP's
+validator on top (a plan must pass both). When the native validator rejects a plan, UP's
+is asked too and a disagreement is reported (``validators_disagree``); the plan is still
+rejected. If the native validator cannot handle the model (raises), UP's verdict is used.
+
+Caching (why): a warm worker sees the same (domain, problem) many times (benchmarks, a
+mission replanning with several engines). The UP conversion, the per-engine compiled
+pipeline and the problem kinds are kept in a small LRU keyed by a content digest
+(BLAKE2b of the pickled models, which the parent computes anyway to send them; the
+worker only unpickles on a miss). ``problem.kind`` walks the whole problem and UP
+recomputes it several times per solve (the solve mixin, tamer, the PDDL writer of Fast
+Downward / pyperplan, every compiler and validator): problems held in the cache are never
+mutated, so their kind is memoised per instance (:func:`memo_kind`).
 
 :func:`solve_in_process` runs inside a warm worker (see :mod:`plansys.planner.worker`);
 this module imports UP only inside functions, so :func:`available_engines` is cheap.
 """
 from __future__ import annotations
 
+import hashlib
 import importlib.util
+import pickle
 import time
+from collections import OrderedDict
 from typing import Any
 
 # engine name -> python module that provides it (a cheap "is it installed" check)
@@ -63,13 +87,19 @@ def canonical_name(name: str) -> str:
     return ALIASES.get(n, n)
 
 
+_INSTALLED: tuple[str, ...] | None = None
+
+
 def available_engines(full: bool = False) -> list[str]:
     """Installed UP oneshot engines by name, without importing UP (unless ``full``).
 
     ``full=True`` asks UP's factory, which also lists engines from other installed UP
     integrations (costs the ~1.4 s UP import).
     """
-    names = [n for n, mod in _KNOWN.items() if importlib.util.find_spec(mod) is not None]
+    global _INSTALLED
+    if _INSTALLED is None:  # find_spec stats the file system (~0.3 ms): once per process
+        _INSTALLED = tuple(n for n, mod in _KNOWN.items() if importlib.util.find_spec(mod) is not None)
+    names = list(_INSTALLED)
     if full:
         names = sorted(set(names) | set(_factory_oneshot_names()))
     return sorted(names)
@@ -109,6 +139,13 @@ def warm_up() -> None:
             env.factory.engine(n)
         except Exception:
             pass
+    # what every solve needs, so a fresh worker's first solve does not pay ~0.15 s for it
+    import plansys.domain_expert  # noqa: F401
+    import plansys.planner.plan  # noqa: F401  (pydantic)
+    import plansys.planner.reschedule  # noqa: F401
+    import plansys.planner.up_convert  # noqa: F401
+    import plansys.problem_expert  # noqa: F401
+    import plansys.semantics.validate  # noqa: F401
 
 
 # ---------------------------------------------------------------------------
@@ -137,11 +174,49 @@ def _missing(engine_cls, kind) -> set[str]:
     return set(kind.features) - set(engine_cls.supported_kind().features)
 
 
+# ---------------------------------------------------------------------------
+# problem.kind, computed once per problem instance
+# ---------------------------------------------------------------------------
+_PATCHED: set[type] = set()
+
+
+def memo_kind(problem: Any) -> Any:
+    """Make ``problem.kind`` compute once for this instance (returns ``problem``).
+
+    Only for problems plansys owns and never mutates after this call (the cached UP
+    conversion and the compilers' results). The problem's class keeps its identity
+    (aries' protobuf writer dispatches on the exact class): its ``kind`` property is
+    wrapped once so that instances marked here store their first kind; every other
+    instance computes it as before. ``clone()`` makes an unmarked problem.
+    """
+    cls = type(problem)
+    if cls not in _PATCHED:
+        prop = getattr(cls, "kind", None)
+        if not isinstance(prop, property) or not hasattr(problem, "__dict__"):
+            return problem
+        base = prop.fget
+
+        def kind(self, _base=base):
+            d = self.__dict__
+            if d.get("_plansys_memo_kind"):
+                k = d.get("_plansys_kind")
+                if k is None:
+                    k = d["_plansys_kind"] = _base(self)
+                return k
+            return _base(self)
+
+        cls.kind = property(kind, doc=prop.__doc__)
+        _PATCHED.add(cls)
+    problem.__dict__["_plansys_memo_kind"] = True
+    return problem
+
+
 def compile_for(engine_name: str, up_problem: Any, kind: Any = None) -> tuple[Any, list[Any], list[str], str]:
     """Compile ``up_problem`` until ``engine_name`` supports it.
 
     Returns ``(problem, compiler_results, steps, unsupported_reason)``; the reason is ''
-    when the engine supports the final problem.
+    when the engine supports the final problem. Every problem it produces has its kind
+    memoised (:func:`memo_kind`); ``up_problem`` itself is left as it is.
     """
     from unified_planning.shortcuts import get_environment
 
@@ -155,6 +230,7 @@ def compile_for(engine_name: str, up_problem: Any, kind: Any = None) -> tuple[An
         # A satisficing answer beats 'unsupported': drop metrics the engine cannot optimise.
         problem = problem.clone()
         problem.clear_quality_metrics()
+        memo_kind(problem)
         steps.append("drop-metric")
         kind = problem.kind
         missing = _missing(cls, kind)
@@ -166,10 +242,11 @@ def compile_for(engine_name: str, up_problem: Any, kind: Any = None) -> tuple[An
         comp = comp_cls()
         if not comp.supports(kind):
             continue
+        comp.skip_checks = True  # supports(kind) was just checked on the memoised kind
         res = comp.compile(problem, ck)
         results.append(res)
         steps.append("timed_to_sequential" if comp_cls.__name__ == "TimedToSequential" else comp.name)
-        problem = res.problem
+        problem = memo_kind(res.problem)
         kind = problem.kind
         missing = _missing(cls, kind)
     reason = ""
@@ -178,75 +255,298 @@ def compile_for(engine_name: str, up_problem: Any, kind: Any = None) -> tuple[An
     return problem, results, steps, reason
 
 
+def _timed_to_sequential_back(plan: Any, res: Any) -> Any:
+    """UP's TimedToSequential plan-back conversion without its simulator, or None.
+
+    UP's version replays the sequential plan in a ``UPSequentialSimulator`` (built anew
+    per call: 3-18 ms here) only to evaluate durations that depend on fluents. When every
+    duration's lower bound is a constant the times are the same arithmetic without it
+    (this function mirrors it: start 0, then ``+ duration + step``); applicability is
+    not lost, the returned plan is validated on the original problem anyway.
+    """
+    import functools
+    from fractions import Fraction
+
+    from unified_planning.engines.compilers.timed_to_sequential import plan_back_conversion_callable
+    from unified_planning.model import DurativeAction, InstantaneousAction
+    from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
+
+    pb = res.plan_back_conversion
+    if not (isinstance(pb, functools.partial) and pb.func is plan_back_conversion_callable and not pb.args):
+        return None
+    if not isinstance(plan, SequentialPlan):
+        return None
+    problem, new_to_old = pb.keywords.get("problem"), pb.keywords.get("new_to_old")
+    if problem is None or new_to_old is None:
+        return None
+    step = problem.epsilon if problem.epsilon is not None else Fraction(1, 100)
+    now = Fraction(0)
+    out = []
+    for ai in plan.actions:
+        old = new_to_old.get(ai.action)
+        if old is None:
+            return None
+        nai = ActionInstance(action=old, params=ai.actual_parameters, agent=ai.agent, motion_paths=ai.motion_paths)
+        if isinstance(old, DurativeAction):
+            ti = old.duration
+            if ti.is_left_open():
+                d = step
+            elif ti.lower.is_constant():
+                d = Fraction(ti.lower.constant_value())
+            else:
+                return None  # needs the simulator's state: UP's own conversion
+            out.append((now, nai, d))
+            now = now + d + step
+        elif isinstance(old, InstantaneousAction):
+            out.append((now, nai, None))
+            now = now + step
+        else:
+            return None
+    return TimeTriggeredPlan(out)
+
+
 def _map_back(plan: Any, results: list[Any]) -> Any:
     for res in reversed(results):
         if res.plan_back_conversion is not None:
-            plan = res.plan_back_conversion(plan)
+            fast = _timed_to_sequential_back(plan, res)
+            plan = fast if fast is not None else res.plan_back_conversion(plan)
         else:
             plan = plan.replace_action_instances(res.map_back_action_instance)
     return plan
 
 
 # ---------------------------------------------------------------------------
+# Per-worker cache of prepared models and engine pipelines
+# ---------------------------------------------------------------------------
+CACHE_SIZE = 8
+
+
+def model_key(domain, problem) -> tuple[bytes, bytes]:
+    """``(digest, pickled models)``: the cache key and what a cache miss must transfer."""
+    blob = pickle.dumps((domain, problem), protocol=pickle.HIGHEST_PROTOCOL)
+    return hashlib.blake2b(blob, digest_size=16).digest(), blob
+
+
+class _Pipeline:
+    """One engine's view of a prepared model: compiled problem, compiler results, steps."""
+
+    __slots__ = ("unsupported", "solve_problem", "solve_names", "compiled", "results", "steps")
+
+    def __init__(self) -> None:
+        self.unsupported = ""
+        self.solve_problem = self.solve_names = self.compiled = None
+        self.results: list[Any] = []
+        self.steps: list[str] = []
+
+
+class Prepared:
+    """A (domain, problem) with its UP conversion(s), kinds and engine pipelines, built lazily."""
+
+    def __init__(self, domain, problem) -> None:
+        self.domain, self.problem = domain, problem
+        self._up: dict[bool, Any] = {}  # flat_types -> (up_problem, names) or UnsupportedFeature
+        self._pipelines: dict[str, _Pipeline] = {}
+        self._de = None
+        self.temporal = bool(domain.durative_actions) or bool(problem.timed_literals)
+
+    def up(self, flat_types: bool = False):
+        """``(up_problem, names)``; raises UnsupportedFeature (remembered)."""
+        from plansys.planner.up_convert import UnsupportedFeature, to_up
+
+        got = self._up.get(flat_types)
+        if got is None:
+            try:
+                up_problem, names = to_up(self.domain, self.problem, flat_types=flat_types)
+                got = (memo_kind(up_problem), names)
+            except UnsupportedFeature as exc:
+                got = exc
+            self._up[flat_types] = got
+        if isinstance(got, Exception):
+            raise got
+        return got
+
+    def domain_expert(self):
+        if self._de is None:
+            from plansys.domain_expert import DomainExpert
+
+            self._de = DomainExpert(self.domain)
+        return self._de
+
+    def pipeline(self, engine: str) -> _Pipeline:
+        pl = self._pipelines.get(engine)
+        if pl is not None:
+            return pl
+        from unified_planning.shortcuts import get_environment
+
+        from plansys.planner.up_convert import UnsupportedFeature
+
+        pl = _Pipeline()
+        try:
+            up_problem, names = self.up()
+            pl.solve_problem, pl.solve_names = up_problem, names
+            cls = get_environment().factory.engine(engine)
+            if "HIERARCHICAL_TYPING" in _missing(cls, up_problem.kind):
+                pl.solve_problem, pl.solve_names = self.up(flat_types=True)
+                pl.steps = ["flatten_types"]
+        except UnsupportedFeature as exc:
+            pl.unsupported = str(exc)
+        if not pl.unsupported:
+            try:
+                pl.compiled, pl.results, steps, reason = compile_for(engine, pl.solve_problem)
+                pl.steps = pl.steps + steps
+                pl.unsupported = reason
+            except Exception as exc:  # UP compilers raise on kinds they cannot handle
+                pl.unsupported = f"{engine}: compilation failed: {type(exc).__name__}: {exc}"
+        self._pipelines[engine] = pl
+        return pl
+
+
+_CACHE: "OrderedDict[bytes, Prepared]" = OrderedDict()
+
+
+def cached(key: bytes) -> Prepared | None:
+    got = _CACHE.get(key)
+    if got is not None:
+        _CACHE.move_to_end(key)
+    return got
+
+
+def prepare(key: bytes | None, domain, problem) -> Prepared:
+    """The cached :class:`Prepared` for ``key``, made from ``domain`` / ``problem`` on a miss."""
+    if key is None:
+        key, _ = model_key(domain, problem)
+    got = cached(key)
+    if got is None:
+        got = Prepared(domain, problem)
+        _CACHE[key] = got
+        while len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    return got
+
+
+def clear_cache() -> None:
+    _CACHE.clear()
+
+
+# ---------------------------------------------------------------------------
+# Validation of an engine's plan (see the module docstring)
+# ---------------------------------------------------------------------------
+def _check_plan(prep: Prepared, plan, validate: str) -> dict:
+    """``{"ok", "why", "by": [...], "disagree": {...} | None}`` for our Plan on the original model."""
+    from plansys.planner.up_convert import UnsupportedFeature, to_up_plan
+    from plansys.planner.up_validate import validate_up_plan
+
+    native = None
+    try:
+        from plansys.semantics.validate import validate_plan
+
+        rep = validate_plan(prep.domain_expert(), prep.problem, plan)
+        native = (bool(rep.ok), str(rep.message or ""))
+    except Exception as exc:  # the native validator cannot handle this model: UP decides
+        native_err = f"{type(exc).__name__}: {exc}"
+    out = {"ok": False, "why": "", "by": [], "disagree": None}
+    if native is not None:
+        out["by"].append("native")
+        out.update(ok=native[0], why=native[1])
+    if native is None or validate == "up" or not native[0]:
+        try:
+            up_problem, names = prep.up()
+            up_v = validate_up_plan(up_problem, to_up_plan(plan, up_problem, names, prep.temporal))
+        except UnsupportedFeature as exc:
+            up_v = None if native is not None else (False, f"no validator can check it: {native_err}; UP: {exc}")
+        if up_v is not None:
+            out["by"].append("up")
+            if native is None:
+                out.update(ok=up_v[0], why=up_v[1])
+            else:
+                if up_v[0] != native[0]:
+                    out["disagree"] = {"native": list(native), "up": list(up_v)}
+                out.update(ok=native[0] and up_v[0], why=native[1] or up_v[1])
+    return out
+
+
+# ---------------------------------------------------------------------------
 # One solve
 # ---------------------------------------------------------------------------
-def solve_in_process(domain, problem, engine: str, timeout: float | None = None, reschedule: bool = True) -> dict:
+_ENGINES: dict[str, Any] = {}  # engine name -> reusable instance (tamer: 0.3 ms to make)
+_REUSABLE = ("tamer",)
+_REUSE_LIMIT = 200  # solves per instance before a fresh one (bounds what an engine keeps)
+_USES: dict[str, int] = {}
+
+
+def _engine_instance(engine: str):
+    from unified_planning.shortcuts import get_environment
+
+    if engine in _REUSABLE:
+        inst = _ENGINES.get(engine)
+        if inst is not None and _USES.get(engine, 0) < _REUSE_LIMIT:
+            _USES[engine] += 1
+            return inst, False
+        _drop_engine(engine)
+    # The engine class is instantiated directly: UP's OneshotPlanner(name=...) factory
+    # inspects the call stack for its credits banner (~13 ms per call, even silenced).
+    inst = get_environment().factory.engine(engine)()
+    inst.skip_checks = True  # the pipeline checked the kind; solve() would recompute it
+    if engine in _REUSABLE:
+        _ENGINES[engine], _USES[engine] = inst, 1
+        return inst, False
+    return inst, True
+
+
+def _drop_engine(engine: str) -> None:
+    inst = _ENGINES.pop(engine, None)
+    _USES.pop(engine, None)
+    if inst is not None:
+        try:
+            inst.destroy()
+        except Exception:
+            pass
+
+
+def solve_in_process(domain, problem, engine: str, timeout: float | None = None, reschedule: bool = True,
+                     validate: str = "native", key: bytes | None = None, prepared: Prepared | None = None) -> dict:
     """Solve with one named UP engine in this process; returns a plain dict (picklable).
 
     Keys: ``status`` (solved / unsolvable / timeout / unsupported / error), ``message``,
-    ``plan`` (list of PlanItem dicts, validated by UP on the original problem, or None),
+    ``plan`` (list of PlanItem dicts, validated on the original model, or None),
     ``proof`` (an ``unsolvable`` that holds for the temporal problem too), ``steps``
-    (compilations applied), ``engine_time_s``.
+    (compilations applied), ``engine_time_s``, ``validated_by`` (validators that
+    accepted the plan) and, when they differ, ``validators_disagree``.
+    ``validate``: ``"native"`` (default) or ``"up"`` (UP's validator as well).
+    ``prepared`` / ``key``: a cached :class:`Prepared` (see :func:`prepare`).
     """
     from unified_planning.engines import PlanGenerationResultStatus as S
     from unified_planning.shortcuts import get_environment
 
-    from plansys.planner.up_convert import UnsupportedFeature, from_up_plan, to_up, to_up_plan
-    from plansys.planner.up_validate import is_temporal_up, validate_up_plan
+    from plansys.planner.up_convert import UnsupportedFeature, from_up_plan
 
     get_environment().credits_stream = None
     engine = canonical_name(engine)
     out: dict = {"status": "error", "message": "", "plan": None, "proof": False, "steps": [], "engine_time_s": 0.0}
-    try:
-        up_problem, names = to_up(domain, problem)
-    except UnsupportedFeature as exc:
-        out.update(status="unsupported", message=str(exc))
+    prep = prepared if prepared is not None else prepare(key, domain, problem)
+    domain, problem = prep.domain, prep.problem
+    pl = prep.pipeline(engine)
+    out["steps"] = list(pl.steps)
+    if pl.unsupported:
+        out.update(status="unsupported", message=pl.unsupported)
         return out
-    solve_problem, solve_names = up_problem, names
-    try:
-        cls = get_environment().factory.engine(engine)
-        kind = up_problem.kind
-        if "HIERARCHICAL_TYPING" in _missing(cls, kind):
-            solve_problem, solve_names = to_up(domain, problem, flat_types=True)
-            out["steps"] = ["flatten_types"]
-            kind = None
-    except UnsupportedFeature as exc:
-        out.update(status="unsupported", message=str(exc))
-        return out
-    try:
-        compiled, results, steps, reason = compile_for(engine, solve_problem, kind)
-        steps = out["steps"] + steps
-    except Exception as exc:  # UP compilers raise on kinds they cannot handle
-        out.update(status="unsupported", message=f"{engine}: compilation failed: {type(exc).__name__}: {exc}")
-        return out
-    out["steps"] = steps
-    if reason:
-        out.update(status="unsupported", message=reason)
-        return out
+    steps = list(pl.steps)
     sequentialised = "timed_to_sequential" in steps
     t0 = time.perf_counter()
     try:
-        # The engine class is instantiated directly: UP's OneshotPlanner(name=...) factory
-        # inspects the call stack for its credits banner (~13 ms per call, even silenced).
-        planner = get_environment().factory.engine(engine)()
+        planner, destroy = _engine_instance(engine)
         try:
             kwargs = {"timeout": timeout} if timeout and engine not in _NO_TIMEOUT else {}
-            res = planner.solve(compiled, **kwargs)
+            res = planner.solve(pl.compiled, **kwargs)
+        except Exception:
+            _drop_engine(engine)
+            raise
         finally:
-            try:
-                planner.destroy()
-            except Exception:
-                pass
+            if destroy:
+                try:
+                    planner.destroy()
+                except Exception:
+                    pass
     except Exception as exc:
         out.update(status="error", message=f"{engine} failed: {type(exc).__name__}: {exc}", engine_time_s=time.perf_counter() - t0)
         return out
@@ -254,42 +554,44 @@ def solve_in_process(domain, problem, engine: str, timeout: float | None = None,
     st = res.status
     if st in (S.SOLVED_SATISFICING, S.SOLVED_OPTIMALLY) and res.plan is not None:
         try:
-            up_plan = _map_back(res.plan, results)
-        except Exception as exc:
+            up_plan = _map_back(res.plan, pl.results)
+            plan = from_up_plan(up_plan, pl.solve_names)
+        except (Exception, UnsupportedFeature) as exc:
             out.update(status="error", message=f"{engine}: cannot map the plan back: {type(exc).__name__}: {exc}")
             return out
-        plan = from_up_plan(up_plan, solve_names)
-        if solve_problem is not up_problem:  # validate on the original, hierarchical problem
-            try:
-                up_plan = to_up_plan(plan, up_problem, names, is_temporal_up(up_problem))
-            except UnsupportedFeature as exc:
-                out.update(status="error", message=f"{engine}: plan does not map back: {exc}")
-                return out
-        ok, why, tried_tight = False, "", False
+        verdict, tried_tight, twhy = None, False, ""
         if sequentialised and reschedule:
             # the rescheduled plan is what we want to return: validate it first, and the
             # engine's own (sequential) timing only when rescheduling did not work out
             from plansys.planner.reschedule import reschedule as do_reschedule
 
+            tried_tight = True
             try:
                 tight = do_reschedule(domain, problem, plan)
-                ok, why = validate_up_plan(up_problem, to_up_plan(tight, up_problem, names, True))
-            except UnsupportedFeature as exc:
-                ok, why = False, str(exc)
-            tried_tight = True
-            if ok:
-                plan = tight
-                out["steps"] = steps + ["reschedule"]
-        if not ok:
-            twhy = why
-            ok, why = validate_up_plan(up_problem, up_plan)
-            if not ok and tried_tight:
-                why = f"{why}; rescheduled plan also invalid: {twhy}"
-        if not ok:
-            kind = "sequentialised plan" if sequentialised else "plan"
-            out.update(status="error", message=f"{engine} returned a {kind} that UP's validator rejects: {why}")
+            except Exception as exc:
+                twhy = f"rescheduling failed: {type(exc).__name__}: {exc}"
+            else:
+                verdict = _check_plan(prep, tight, validate)
+                if verdict["ok"]:
+                    plan = tight
+                    out["steps"] = steps + ["reschedule"]
+                else:
+                    twhy = verdict["why"]
+                    if verdict["disagree"]:
+                        out["validators_disagree"] = verdict["disagree"]
+        if verdict is None or not verdict["ok"]:
+            verdict = _check_plan(prep, plan, validate)
+            if verdict["disagree"]:
+                out["validators_disagree"] = verdict["disagree"]
+            if not verdict["ok"] and tried_tight:
+                verdict["why"] = f"{verdict['why']}; rescheduled plan also invalid: {twhy}"
+        if not verdict["ok"]:
+            what = "sequentialised plan" if sequentialised else "plan"
+            by = " and ".join(verdict["by"]) or "no"
+            extra = " (the validators disagree)" if out.get("validators_disagree") else ""
+            out.update(status="error", message=f"{engine} returned a {what} that the {by} validator(s) reject{extra}: {verdict['why']}")
             return out
-        out.update(status="solved", plan=[it.model_dump() for it in plan.items])
+        out.update(status="solved", plan=[it.model_dump() for it in plan.items], validated_by=verdict["by"])
         return out
     if st == S.UNSOLVABLE_PROVEN:
         out.update(status="unsolvable", proof=not sequentialised,

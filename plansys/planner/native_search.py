@@ -340,8 +340,11 @@ def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_b
     """Greedy best-first search (h_add) over the sequentialised problem.
 
     ``on_grounded(n_ops)`` is called once grounding is done (the portfolio uses it to
-    start its UP strategies in parallel when the problem looks big); ``stop()`` is polled
-    every 32 expansions and ends the search early (another strategy won)."""
+    start its UP strategies in parallel when the problem looks big); when it returns a
+    positive int ``k``, the search also gives up (status ``budget``) after ``k``
+    expansions without a new best heuristic value - a plateau - so that it stops
+    competing for the CPU with the strategies running in parallel. ``stop()`` is polled
+    before every expansion and ends the search early (another strategy won)."""
     from plansys.semantics.evaluator import compile_condition
 
     t_end = time.perf_counter() + time_budget
@@ -358,8 +361,10 @@ def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_b
         missing = sorted(" ".join(g) for g in goal_atoms - reach)
         return SearchResult("unsolvable", proof=True, message=f"goal atom(s) unreachable even ignoring deletes: ({'), ('.join(missing)})")
     ops = useful
+    plateau = 0
     if on_grounded is not None:
-        on_grounded(len(ops))
+        got = on_grounded(len(ops))
+        plateau = got if isinstance(got, int) and not isinstance(got, bool) and got > 0 else 0
     h = _HAdd(ops, goal_atoms)
     temporal = any(op.durative for op in ops) or bool(domain.durative_actions)
 
@@ -374,14 +379,22 @@ def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_b
     # computed once per expanded node (FD's "lazy" search; far fewer h_add calls)
     frontier = [(0.0, next(counter), init)]
     expanded = 0
+    best_h, since_best = float("inf"), 0
     while frontier:
-        if expanded >= max_nodes or time.perf_counter() > t_end or (stop is not None and expanded % 32 == 0 and stop()):
+        if expanded >= max_nodes or time.perf_counter() > t_end or (stop is not None and stop()):
             return SearchResult("budget", expanded=expanded, message=f"search budget exhausted after {expanded} nodes")
+        if plateau and since_best >= plateau:
+            return SearchResult("budget", expanded=expanded,
+                                message=f"plateau: no heuristic progress in {plateau} expansions ({expanded} nodes)")
         _, _, s = heapq.heappop(frontier)
         hs = h(s.facts)
         if hs == float("inf"):
             continue
         expanded += 1
+        if hs < best_h:
+            best_h, since_best = hs, 0
+        else:
+            since_best += 1
         sk = key(s)
         for op in ops:
             if not op.pre <= s.facts:

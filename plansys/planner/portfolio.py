@@ -14,6 +14,13 @@ required concurrency. ``auto`` therefore tries, in order:
    ``aries``, ``tamer``, ``pyperplan``; classical ones ``fast-downward``, ``tamer``,
    ``aries``, ``pyperplan``. The first *validated* plan wins; the others are killed.
 
+On a big problem (more than ``BIG_PROBLEM_OPS`` useful ground operators) step 2 starts
+as soon as grounding is done, in parallel with step 1, and the in-process search then
+also gives up on a heuristic plateau (``AUTO_PLATEAU_NODES`` expansions without a new
+best h) instead of running out its 0.3 s budget: on a 2-core machine it would otherwise
+hold the core the first UP strategy needs (measured: the 2-car factory took 0.50 s under
+``auto`` against 0.43 s for Fast Downward alone).
+
 Unsolvable / unsupported / timeout are results, never exceptions; only a bad planner
 name or configuration raises :class:`~plansys.errors.PlannerError`.
 """
@@ -70,8 +77,10 @@ class Planner:
     ``native_budget_s``: time for the in-process search (default 0.3 s inside ``auto``,
     the whole timeout for ``"native"``); ``native_max_nodes``: its node budget (20 000
     inside ``auto``, unbounded for ``"native"``).
-    ``validate``: ``"native"`` (native plans checked by plansys.semantics; UP plans by UP)
-    or ``"up"`` (native plans are checked by UP as well). ``prestart``: spawn the workers
+    ``validate``: ``"native"`` (every plan, native or from a UP engine, is checked by
+    plansys.semantics on the original model; UP's validator is consulted only to report a
+    disagreement when that check fails) or ``"up"`` (every plan must pass UP's validator
+    as well). ``prestart``: spawn the workers
     now so they are warm by the first solve that needs them.
     """
 
@@ -171,19 +180,24 @@ class Planner:
             if why:
                 attempts.append({"strategy": name, "status": "unsupported", "time_s": 0.0, "message": why})
                 return done("unsupported", name, message=why)
-            race = _Race(self._get_pool(), domain, problem, [name], deadline, attempts, stagger_s=0.0)
-            race.start()
-            return done(*race.wait())
+            race = _Race(self._get_pool(), domain, problem, [name], deadline, attempts, stagger_s=0.0,
+                         validate=self.validate)
+            return done(*race.run_inline())  # one strategy: no scheduler / runner threads
         race: _Race | None = None
 
-        def on_grounded(n_ops: int) -> None:
+        def on_grounded(n_ops: int) -> int | None:
             # A big problem: the UP strategies start now, in their processes, while the
-            # in-process search goes on; whichever validates first wins.
+            # in-process search goes on; whichever validates first wins. The search then
+            # gives up on a heuristic plateau instead of holding a core for its whole
+            # budget (on 2 cores it would slow the UP strategy down; PlanSys2's 2- and 3-car
+            # factories plateau after ~25 expansions and never recover within the budget).
             nonlocal race
             if name == AUTO and n_ops > self.BIG_PROBLEM_OPS and not _precheck(domain, problem):
                 race = _Race(self._get_pool(), domain, problem, self._order(domain, problem), deadline, attempts,
-                             self.stagger_s)
+                             self.stagger_s, validate=self.validate)
                 race.start()
+                return self.AUTO_PLATEAU_NODES
+            return None
 
         res = self._native(domain, problem, deadline, attempts, on_grounded,
                            stop=lambda: race is not None and race.finished(), name=name)
@@ -202,11 +216,12 @@ class Planner:
                 attempts.append({"strategy": "up", "status": "unsupported", "time_s": 0.0, "message": why})
                 return done("unsupported", AUTO, message=why)
             race = _Race(self._get_pool(), domain, problem, self._order(domain, problem), deadline, attempts,
-                         self.stagger_s)
+                         self.stagger_s, validate=self.validate)
             race.start()
         return done(*race.wait())
 
     BIG_PROBLEM_OPS = 150
+    AUTO_PLATEAU_NODES = 32  # expansions without heuristic progress, once UP strategies race
     AUTO_NATIVE_BUDGET_S = 0.3
     AUTO_NATIVE_MAX_NODES = 20_000
     stagger_s = 1.0
@@ -288,26 +303,44 @@ class _Race:
     """
 
     def __init__(self, pool, domain, problem, order: list[str], deadline: float, attempts: list[dict],
-                 stagger_s: float = 1.0) -> None:
+                 stagger_s: float = 1.0, validate: str = "native") -> None:
         self.pool, self.domain, self.problem = pool, domain, problem
         self.order, self.deadline, self.attempts = list(order), deadline, attempts
         self.stagger_s = stagger_s
+        self.validate = validate
+        self._key: tuple[bytes, bytes] | None = None
+        self._key_lock = threading.Lock()
         self.results: queue.Queue = queue.Queue()
         self.cancelled = threading.Event()
         self.running: dict[str, Any] = {}
         self.lock = threading.Lock()
         self.final: tuple | None = None
+        self.won_elsewhere = False
+        self._inline = False
         self._done = threading.Event()
         self._thread = threading.Thread(target=self._schedule, daemon=True)
 
     def start(self) -> None:
         self._thread.start()
 
+    def run_inline(self) -> tuple:
+        """Run a one-strategy race in the calling thread and return its result.
+
+        Same scheduling, deadline and attempt records as :meth:`start` + :meth:`wait`,
+        without the two threads (starting them costs ~1 ms, a fifth of a warm small solve).
+        """
+        assert len(self.order) == 1, "inline races run one strategy"
+        self._inline = True
+        self._schedule()
+        assert self.final is not None
+        return self.final
+
     def finished(self) -> bool:
         return self._done.is_set() and self.final is not None and self.final[0] == "solved"
 
     def cancel(self) -> None:
         """Another strategy won: stop everything (called from the solving thread)."""
+        self.won_elsewhere = True
         self.cancelled.set()
         self._thread.join(timeout=5.0)
 
@@ -329,10 +362,16 @@ class _Race:
                 self.pool.release(w)
                 return
             self.running[strategy] = w
+        with self._key_lock:  # one digest (and pickle) per race, shared by its strategies
+            if self._key is None:
+                from plansys.planner.engines import model_key
+
+                self._key = model_key(self.domain, self.problem)
+        key, blob = self._key
         remaining = max(0.01, self.deadline - time.monotonic())
-        req = {"op": "solve", "domain": self.domain, "problem": self.problem, "engine": strategy, "timeout": remaining}
+        req = {"engine": strategy, "timeout": remaining, "validate": self.validate}
         try:
-            reply, broken = w.call(req, self.deadline), False
+            reply, broken = w.solve(key, blob, req, self.deadline), False
         except TimeoutError:
             reply, broken = {"status": "timeout", "message": f"{strategy} did not finish in time; worker killed"}, True
         except WorkerDied as exc:
@@ -354,10 +393,16 @@ class _Race:
         final = None
         while (todo or active) and final is None and not self.cancelled.is_set():
             now = time.monotonic()
-            if now >= self.deadline:
+            if now >= self.deadline and self.results.empty():  # a reply already queued arrived in time
                 break
             if todo and active < self.pool.size and (active == 0 or now - last_launch >= self.stagger_s):
                 s = todo.pop(0)
+                if self._inline:
+                    launched.append(s)
+                    self._run_one(s)  # its result is in self.results when it returns
+                    active += 1
+                    last_launch = now
+                    continue
                 th = threading.Thread(target=self._run_one, args=(s,), daemon=True)
                 th.start()
                 threads.append(th)
@@ -376,8 +421,9 @@ class _Race:
             finished.add(strategy)
             att = {"strategy": strategy, "status": reply.get("status", "error"), "time_s": time.monotonic() - t,
                    "message": reply.get("message", ""), "steps": reply.get("steps", [])}
-            if "engine_time_s" in reply:
-                att["engine_time_s"] = reply["engine_time_s"]
+            for k in ("engine_time_s", "validated_by", "validators_disagree"):
+                if k in reply:
+                    att[k] = reply[k]
             self.attempts.append(att)
             st = att["status"]
             if st == "solved" and reply.get("plan") is not None:
@@ -398,12 +444,14 @@ class _Race:
             except queue.Empty:
                 break
             finished.add(strategy)
-            self.attempts.append({"strategy": strategy, "status": "cancelled" if final else reply.get("status", "error"),
+            stopped = final is not None or self.won_elsewhere
+            self.attempts.append({"strategy": strategy, "status": "cancelled" if stopped else reply.get("status", "error"),
                                   "time_s": time.monotonic() - t, "message": reply.get("message", "")})
+        stopped = final is not None or self.won_elsewhere
         for s in launched:
             if s not in finished:
-                self.attempts.append({"strategy": s, "status": "cancelled" if final else "timeout", "time_s": None,
-                                      "message": "stopped: another strategy won" if final else "deadline reached; worker killed"})
+                self.attempts.append({"strategy": s, "status": "cancelled" if stopped else "timeout", "time_s": None,
+                                      "message": "stopped: another strategy won" if stopped else "deadline reached; worker killed"})
         for s in todo:
             self.attempts.append({"strategy": s, "status": "not-run", "time_s": None, "message": ""})
         self.final = final if final is not None else _summarise(self.attempts, self.order)

@@ -1,8 +1,10 @@
 """Validate a plan with unified-planning's own validators.
 
-Why a second validator beside :mod:`plansys.semantics.validate`: engines have returned
-plans that UP rejects (tamer), so every UP plan is checked by UP before plansys returns
-it; and the team's native validator is property-tested against this one.
+Why a second validator beside :mod:`plansys.semantics.validate`: the team's native
+validator is property-tested against this one, ``validate="up"`` makes every returned
+plan pass both, and when the native validator rejects an engine's plan (engines have
+returned invalid plans) UP's verdict is recorded next to it, so a disagreement is
+visible (see :mod:`plansys.planner.engines` for why native is the default).
 """
 from __future__ import annotations
 
@@ -51,6 +53,9 @@ def validate_with_up(domain, problem, plan) -> tuple[bool, str]:
 
     try:
         up_problem, names = to_up(domain, problem)
+        from plansys.planner.engines import memo_kind
+
+        memo_kind(up_problem)  # the validator asks for the kind more than once
         temporal = bool(domain.durative_actions) or bool(problem.timed_literals)
         up_plan = to_up_plan(plan, up_problem, names, temporal)
     except UnsupportedFeature as exc:

@@ -10,7 +10,12 @@ starts a fresh worker in the background. plansys itself never waits longer than 
 deadline.
 
 Protocol: length-prefixed pickles over the worker's stdin / stdout. The worker moves its
-own ``sys.stdout`` to stderr so engine banners cannot corrupt the channel.
+own ``sys.stdout`` to stderr so engine banners cannot corrupt the channel. A solve
+request carries the models' content digest (``key``, see
+:func:`plansys.planner.engines.model_key`); the pickled models (``model``) go along only
+when the worker answers ``{"need_model": True}`` (its cache of prepared models missed),
+so a repeated solve transfers and unpickles nothing but the request
+(:meth:`Worker.solve`).
 
 Run as ``python -m plansys.planner.worker`` (done by :class:`Worker`).
 """
@@ -114,6 +119,13 @@ class Worker:
         self.wait_ready(deadline)
         self._send(request)
         return self._recv(deadline)
+
+    def solve(self, key: bytes, blob: bytes, request: dict, deadline: float | None) -> dict:
+        """A solve request by content digest; sends the pickled models only on a cache miss."""
+        reply = self.call(dict(request, op="solve", key=key), deadline)
+        if isinstance(reply, dict) and reply.get("need_model"):
+            reply = self.call(dict(request, op="solve", key=key, model=blob), deadline)
+        return reply
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -307,8 +319,19 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
             op = req.get("op")
             if op == "solve":
                 t0 = time.perf_counter()
-                reply = engines.solve_in_process(req["domain"], req["problem"], req["engine"], req.get("timeout"))
-                reply["worker_time_s"] = time.perf_counter() - t0
+                key = req.get("key")
+                prep = engines.cached(key) if key is not None else None
+                if prep is None and "model" in req:
+                    domain, problem = pickle.loads(req["model"])
+                    prep = engines.prepare(key, domain, problem)
+                elif prep is None and "domain" in req:
+                    prep = engines.prepare(key, req["domain"], req["problem"])
+                if prep is None:  # hash first, the model only on a miss
+                    reply = {"need_model": True}
+                else:
+                    reply = engines.solve_in_process(None, None, req["engine"], req.get("timeout"),
+                                                     validate=req.get("validate", "native"), prepared=prep)
+                    reply["worker_time_s"] = time.perf_counter() - t0
             elif op == "validate":
                 from plansys.planner.up_validate import validate_with_up
 
