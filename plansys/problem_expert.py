@@ -30,6 +30,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, Iterable, Iterator, Mapping, NamedTuple
 
+from plansys.domain_expert import _looks_like_text  # noqa: F401  (one text-or-path test for both experts)
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import (
     TRUE, And, Atom, BinaryOp, Compare, Equals, Exists, FluentExpr, Forall, Formula, GroundAtom, Imply,
@@ -610,15 +611,6 @@ class ProblemExpert:
 
     def __repr__(self) -> str:
         return f"ProblemExpert({self.de.name}: {len(self.instances())} instances, {len(self.state.facts)} facts)"
-
-
-def _looks_like_text(source: str) -> bool:
-    for line in source.splitlines():
-        s = line.strip()
-        if not s or s.startswith(";"):
-            continue
-        return s.startswith("(")
-    return False
 
 
 def _til_mentions(tl: TimedLiteral, n: str) -> bool:

@@ -9,13 +9,7 @@ py_trees = pytest.importorskip("py_trees")
 
 from plansys.bt import missions, runner  # noqa: E402
 from plansys.mission.world_setup import build_world  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _clean_blackboard():
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+from tests.blackboard import _clean_blackboard  # noqa: E402,F401  (autouse: an empty blackboard per test)
 
 
 def _run(rate):

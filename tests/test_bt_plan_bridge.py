@@ -13,17 +13,11 @@ from plansys.executor.dryrun import dry_run_registry  # noqa: E402
 from plansys.executor.engine import Executor  # noqa: E402
 from plansys.planner.plan import parse_plan_text  # noqa: E402
 from plansys.problem_expert import ProblemExpert  # noqa: E402
+from tests.blackboard import _clean_blackboard  # noqa: E402,F401  (autouse: an empty blackboard per test)
 
 # The executor's corpus dry-run cases (pairs and replayed terminal scripts), so the bridge
 # is checked on exactly the problems the executor is.
-from tests.test_executor_dryrun_corpus import CASES, replay_commands  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _clean_blackboard():
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+from tests.corpus import CASES, load_case  # noqa: E402
 
 
 def _kb(domain, problem):
@@ -44,21 +38,9 @@ def _plan(de, pe):  # the study's problems: the in-process search
 
 @pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
 def test_corpus_dry_run_problem_runs_as_a_tree_to_the_executors_final_state(case):
-    from plansys.errors import PlansysError
     from plansys.planner import Planner
-    from tests.corpus import corpus_dir
 
-    root = corpus_dir()
-    _, dfiles, pfile = case
-    try:
-        de = DomainExpert(*[str(root / d) for d in dfiles])
-        pe = ProblemExpert(de)
-        if pfile.endswith("commands"):
-            replay_commands(pe, (root / pfile).read_text())
-        else:
-            pe.load_problem(str(root / pfile))
-    except PlansysError as err:
-        pytest.skip(f"not loadable (reader's business): {err}")
+    de, pe = load_case(case)
     with Planner("native", timeout=5.0) as p:
         res = p.solve(de.domain, pe.to_problem())
     if not res.solved:  # tamer finds none of these either (tried: +30 s for nothing)

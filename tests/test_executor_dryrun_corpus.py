@@ -8,82 +8,13 @@ against the domain(s) of the example's ``pddl`` folder(s). Unsolvable pairs are 
 """
 from __future__ import annotations
 
-import re
-from collections import defaultdict
-from pathlib import Path
-
 import pytest
 
-from tests.corpus import CORPUS, corpus_dir
-
-PROBLEM = re.compile(r"\(\s*define\s*\(\s*problem", re.I)
-DOMAIN = re.compile(r"\(\s*define\s*\(\s*domain\s+([^\s()]+)", re.I)
-DOMAIN_OF_PROBLEM = re.compile(r"\(\s*:domain\s+([^\s()]+)", re.I)
-
-
-def _cases() -> list[tuple[str, tuple[str, ...], str]]:
-    """(case id, domain file names, problem file name or commands file name)."""
-    if not CORPUS.is_dir():
-        return []
-    domains: dict[str, list[tuple[str, str]]] = defaultdict(list)
-    problems: dict[str, list[tuple[str, str]]] = defaultdict(list)
-    for f in sorted(CORPUS.glob("*.pddl")):
-        text = f.read_text(errors="replace")
-        folder = f.name.rsplit("__", 1)[0]
-        if PROBLEM.search(text):
-            m = DOMAIN_OF_PROBLEM.search(text)
-            problems[folder].append((f.name, m.group(1).lower() if m else ""))
-        elif not f.name.endswith("_processed.pddl"):
-            m = DOMAIN.search(text)
-            if m:
-                domains[folder].append((f.name, m.group(1).lower()))
-    cases = []
-    for folder, probs in problems.items():
-        for pname, dname in probs:
-            for dfile, name in domains.get(folder, ()):
-                if name == dname:
-                    cases.append((f"{dfile}+{pname}", (dfile,), pname))
-    for cmd in sorted(CORPUS.glob("*__launch__commands")):
-        example = cmd.name.split("__launch__")[0]
-        dfiles = tuple(sorted(f.name for f in CORPUS.glob(f"{example}__pddl*__*.pddl")))
-        if dfiles:
-            cases.append((cmd.name, dfiles, cmd.name))
-    term = "plansys2_terminal__test__pddl__commands"
-    if (CORPUS / term).exists():
-        cases.append((f"executor_domain_simple_2+{term}", ("plansys2_executor__test__pddl__domain_simple_2.pddl",), term))
-    return cases
-
-
-CASES = _cases()
-
-
-def replay_commands(pe, text: str) -> None:
-    """Apply PlanSys2 terminal commands up to the first planning/execution command; a
-    command the KB rejects is skipped, as the terminal prints an error and goes on."""
-    from plansys.errors import PlansysError
-
-    for raw in text.splitlines():
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith(("get plan", "run", "quit")):
-            break
-        words = line.split(None, 2)
-        try:
-            if line.startswith("set instance"):
-                pe.add_instance(words[2].split()[0], words[2].split()[1])
-            elif line.startswith("set predicate"):
-                pe.add_fact(words[2])
-            elif line.startswith("remove predicate"):
-                pe.remove_fact(words[2])
-            elif line.startswith("set function"):
-                m = re.match(r"\(\s*=\s*(\(.*\))\s*([-+.\d]+)\s*\)", words[2])
-                if m:
-                    pe.set_fluent(m.group(1), float(m.group(2)))
-            elif line.startswith("set goal"):
-                pe.set_goal(words[2])
-        except PlansysError:
-            continue
+# The cases and the terminal-script replay live in tests/corpus.py (the py_trees bridge runs
+# the same cases); re-exported here under their old names.
+from tests.corpus import CASES, corpus_dir, load_case, replay_commands  # noqa: F401
+from tests.corpus import DOMAIN, DOMAIN_OF_PROBLEM, PROBLEM  # noqa: F401
+from tests.corpus import dry_run_cases as _cases  # noqa: F401
 
 
 def test_corpus_has_cases():
@@ -93,22 +24,10 @@ def test_corpus_has_cases():
 
 @pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
 def test_dry_run_reaches_the_goal(case, planner):
-    from plansys.domain_expert import DomainExpert
-    from plansys.errors import PlansysError
     from plansys.executor import Executor, SimClock, dry_run_registry
-    from plansys.problem_expert import ProblemExpert
 
-    root = corpus_dir()
     _, dfiles, pfile = case
-    try:
-        de = DomainExpert(*[str(root / d) for d in dfiles])
-        pe = ProblemExpert(de)
-        if pfile.endswith("commands"):
-            replay_commands(pe, (root / pfile).read_text())
-        else:
-            pe.load_problem(str(root / pfile))
-    except PlansysError as exc:
-        pytest.skip(f"not loadable (reader's business): {exc}")
+    de, pe = load_case(case)
     res = planner.solve(de.domain, pe.to_problem())
     if res.status == "unsolvable" and "concurrency" in res.message:
         res = _temporal_plan(de, pe, dfiles, pfile)

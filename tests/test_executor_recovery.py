@@ -7,18 +7,10 @@ import pytest
 
 from plansys.executor import ActionExecutor, ExecutionLog, Executor, SimClock, dry_run_registry, parse_fail_spec
 from plansys.planner.plan import parse_plan_text
-from tests.corpus import corpus_file
+# SIMPLE2 / SIMPLE2_PLAN / simple2(): PlanSys2's executor test case, shared with the runtime tests
+from tests.corpus import SIMPLE2, SIMPLE2_PLAN, corpus_file, simple2  # noqa: F401
 
 DATA = Path(__file__).parent / "data" / "executor"
-SIMPLE2 = "plansys2_executor__test__pddl__domain_simple_2.pddl"
-SIMPLE2_PLAN = """
-0.000: (askcharge leia entrance chargingroom)  [5.000]
-5.001: (charge leia chargingroom)  [5.000]
-10.002: (move leia chargingroom kitchen)  [5.000]
-15.003: (move leia kitchen dinning)  [5.000]
-20.004: (move leia dinning bedroom)  [5.000]
-25.005: (move leia bedroom bathroom)  [5.000]
-"""
 
 
 @pytest.fixture(scope="module")
@@ -28,16 +20,6 @@ def planner():
     p = Planner("native", timeout=10.0, native_budget_s=10.0)
     yield p
     p.close()
-
-
-def simple2():
-    from plansys.domain_expert import DomainExpert
-    from plansys.problem_expert import ProblemExpert
-
-    de = DomainExpert(str(corpus_file(SIMPLE2)))
-    pe = ProblemExpert(de)
-    pe.load_problem(str(DATA / "simple2_bathroom.pddl"))
-    return de, pe
 
 
 def execute(de, pe, planner, plan=SIMPLE2_PLAN, faults=(), clock=None, registry=None, **kw):

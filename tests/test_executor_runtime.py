@@ -6,20 +6,11 @@ from pathlib import Path
 from plansys.executor import (ActionExecutor, ExecutionLog, Executor, ExecutorRegistry, Feedback, SimClock,
                               Status, dry_run_registry)
 from plansys.planner.plan import parse_plan_text
-from tests.corpus import corpus_file
+# SIMPLE2 / SIMPLE2_PLAN / simple2(): PlanSys2's executor test case, shared with the recovery tests
+from tests.corpus import SIMPLE2, SIMPLE2_PLAN, corpus_file, simple2  # noqa: F401
 
 DATA = Path(__file__).parent / "data" / "executor"
-SIMPLE2 = "plansys2_executor__test__pddl__domain_simple_2.pddl"
 FACTORY = "plansys2_domain_expert__test__pddl__factory.pddl"
-# The 6-action plan PlanSys2's executor test expects for domain_simple_2 (valid: checked up front)
-SIMPLE2_PLAN = """
-0.000: (askcharge leia entrance chargingroom)  [5.000]
-5.001: (charge leia chargingroom)  [5.000]
-10.002: (move leia chargingroom kitchen)  [5.000]
-15.003: (move leia kitchen dinning)  [5.000]
-20.004: (move leia dinning bedroom)  [5.000]
-25.005: (move leia bedroom bathroom)  [5.000]
-"""
 
 
 def load(domain: Path, problem: Path):
@@ -30,10 +21,6 @@ def load(domain: Path, problem: Path):
     pe = ProblemExpert(de)
     pe.load_problem(str(problem))
     return de, pe
-
-
-def simple2():
-    return load(corpus_file(SIMPLE2), DATA / "simple2_bathroom.pddl")
 
 
 def run(de, pe, plan_text, registry=None, **kw):

@@ -7,19 +7,11 @@ import pytest
 
 from plansys.mission.scenarios import approach_trial
 from plansys.mission.world_setup import HOME
+from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 ROBOT_RADIUS = 0.22
 XY_TOLERANCE = 0.2  # the navigation skill's goal tolerance
 YAW_TOLERANCE = 0.3
-
-
-@pytest.fixture(autouse=True)
-def _clean_blackboard():
-    import py_trees
-
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
 
 
 @pytest.mark.parametrize("controller", ["dwb", "teb"])

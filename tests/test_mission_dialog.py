@@ -11,17 +11,9 @@ import math
 import pytest
 
 from plansys.mission.scenarios import dialog_trial
+from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 SEED = 3
-
-
-@pytest.fixture(autouse=True)
-def _clean_blackboard():
-    import py_trees
-
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
 
 
 _cache: dict = {}

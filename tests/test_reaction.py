@@ -7,15 +7,7 @@ import pytest
 
 from plansys.cli.main import main
 from plansys.mission import reaction
-
-
-@pytest.fixture(autouse=True)
-def _clean_blackboard():
-    import py_trees
-
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
+from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 
 @pytest.mark.parametrize("mission", ["pddl", "bt"])

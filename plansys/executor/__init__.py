@@ -54,8 +54,7 @@ Public API (import-light: submodules load on first attribute access)::
 """
 from __future__ import annotations
 
-from importlib import import_module
-from typing import Any
+from plansys._lazy import lazy_getattr
 
 _WHERE = {
     "Executor": "engine", "ExecutionResult": "engine", "ActionRecord": "engine", "ActionState": "engine",
@@ -75,13 +74,7 @@ _WHERE = {
 __all__ = sorted(_WHERE)
 
 
-def __getattr__(name: str) -> Any:
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'plansys.executor' has no attribute {name!r}")
-    value = getattr(import_module(f"plansys.executor.{mod}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _WHERE, globals())
 
 
 def __dir__() -> list[str]:

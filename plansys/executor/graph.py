@@ -276,18 +276,21 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
         wval[key] = val
         wlast[key] = h
 
+    def write_all(h: int, accs, t: float) -> None:
+        """Happening ``h``'s writes: each linked as a write, then the values they set."""
+        for acc in accs:
+            write(h, acc, t)
+        for k, v in accs:
+            if v is not None:
+                cur[k] = v
+
     for t, _phase, i, which in hap:
         s = specs[i]
         h = 2 * i + which
         if which == 0:
             for acc in s.reads_start:
                 read(h, acc, "at start", s.strict_start, t)
-            ws_ = s.writes_start
-            for acc in ws_:
-                write(h, acc, t)
-            for k, v in ws_:
-                if v is not None:
-                    cur[k] = v
+            write_all(h, s.writes_start, t)
             for acc in s.reads_overall:
                 read(h, acc, "over all", s.strict_overall, t)
                 if acc[1] is not None and acc[0] in s.strict_overall:
@@ -302,12 +305,7 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
                         del holding[acc[0]]
             for acc in s.reads_end:
                 read(h, acc, "at end", s.strict_end, t)
-            ws_ = s.writes_end
-            for acc in ws_:
-                write(h, acc, t)
-            for k, v in ws_:
-                if v is not None:
-                    cur[k] = v
+            write_all(h, s.writes_end, t)
 
     edges = _reduce(n, links) if reduce else links
     preds: list[list[tuple[int, str]]] = [[] for _ in range(n)]

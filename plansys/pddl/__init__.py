@@ -9,8 +9,9 @@ Public API: :func:`parse_domain`, :func:`parse_problem`, :func:`read_domain`,
 """
 from __future__ import annotations
 
-from importlib import import_module
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from plansys._lazy import lazy_getattr
 
 __all__ = [
     "parse_domain",
@@ -41,13 +42,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from plansys.pddl.writer import write_domain, write_problem
 
 
-def __getattr__(name: str) -> Any:
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'plansys.pddl' has no attribute {name!r}")
-    value = getattr(import_module(f"plansys.pddl.{mod}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy_getattr(__name__, _WHERE, globals())
 
 
 def __dir__() -> list[str]:
