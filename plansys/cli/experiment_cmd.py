@@ -30,6 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         p.add_argument("--out", default=None, metavar="DIR", help="output folder (default results/<scenario>)")
         p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
         p.add_argument("--quiet", action="store_true", help="no progress bar")
+        p.add_argument("--bt-rate", default="1", metavar="HZ|event",
+                       help="tick rate of the behavior tree: 1 (the study's, default), any rate in Hz, or 'event'")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,20 +43,37 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs if args.jobs is not None else ex.default_jobs()
     if jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, not {jobs}")
+    bt_rate = _bt_rate(args.bt_rate)
     out = Path(args.out or f"results/{args.scenario}")
     missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
     if args.scenario == "approach":
         controllers = ["dwb", "teb"] if args.controller == "both" else [args.controller]
         _rows, summary, wall = ex.run_approach_experiment(missions, controllers, args.trials, args.seed, jobs, out,
-                                                          plots=not args.no_plots, progress=not args.quiet)
+                                                          plots=not args.no_plots, progress=not args.quiet,
+                                                          bt_rate=bt_rate)
         table = ex.approach_table_md(summary)
     else:
         adaptive = [True, False] if args.adaptive is None else [bool(args.adaptive)]
         _rows, summary, wall = ex.run_dialog_experiment(missions, adaptive, args.trials, args.seed, jobs, out,
                                                         plots=not args.no_plots, progress=not args.quiet,
-                                                        controller=args.controller)
+                                                        controller=args.controller, bt_rate=bt_rate)
         table = ex.dialog_table_md(summary)
     print(table)
     print(f"plansys: {sum(s['trials'] for s in summary)} trials in {wall:.1f} s on {jobs} worker(s); results in {out}/",
           file=sys.stderr)
     return 0
+
+
+def _bt_rate(text: str) -> float | str:
+    """``event`` or a positive number of ticks per second."""
+    from plansys.errors import ConfigError
+
+    if text.strip().lower() == "event":
+        return "event"
+    try:
+        rate = float(text)
+    except ValueError:
+        rate = float("nan")
+    if not rate > 0 or rate == float("inf"):
+        raise ConfigError(f"--bt-rate must be a positive number of ticks per second or 'event', not {text!r}")
+    return rate

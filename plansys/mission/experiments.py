@@ -275,17 +275,29 @@ def default_jobs() -> int:
 # ---------------------------------------------------------------------------
 # Whole experiments (what the CLI runs)
 # ---------------------------------------------------------------------------
+def with_bt_rate(configs: list[dict], bt_rate: float | str) -> list[dict]:
+    """Give BT configurations a tick rate other than the study's 1 Hz.
+
+    The rate enters a configuration (and so its trial seeds) only when it differs from the
+    default, so results with the default stay identical to runs made before the option.
+    """
+    if bt_rate == 1.0:
+        return configs
+    return [dict(c, rate=bt_rate) if c.get("mission") == "bt" else c for c in configs]
+
+
 def run_approach_experiment(missions: list[str], controllers: list[str], trials: int, seed: int = 0,
                             jobs: int = 1, out_dir: Path | None = None, plots: bool = True,
-                            progress: bool = True) -> tuple[list[dict], list[dict], float]:
+                            progress: bool = True, bt_rate: float | str = 1.0) -> tuple[list[dict], list[dict], float]:
     """Scenario 1 for every mission x controller; returns (rows, summary, wall seconds)."""
     t0 = time.perf_counter()
-    tasks = make_tasks("approach", approach_configs(missions, controllers), trials, seed)
+    tasks = make_tasks("approach", with_bt_rate(approach_configs(missions, controllers), bt_rate), trials, seed)
     rows = run_tasks(tasks, jobs, progress)
     summary = summarize_approach(rows)
     wall = time.perf_counter() - t0
     if out_dir is not None:
-        title = f"Scenario 1 (approach and return): {trials} trials per configuration, seed {seed}"
+        title = (f"Scenario 1 (approach and return): {trials} trials per configuration, seed {seed}, "
+                 f"BT ticked at {bt_rate if bt_rate == 'event' else f'{float(bt_rate):g} Hz'}")
         write_results(out_dir, rows, summary, approach_table_md(summary), title)
         if plots:
             from plansys.mission import plots as _plots
@@ -297,10 +309,11 @@ def run_approach_experiment(missions: list[str], controllers: list[str], trials:
 
 def run_dialog_experiment(missions: list[str], adaptive: list[bool], trials: int, seed: int = 0, jobs: int = 1,
                           out_dir: Path | None = None, plots: bool = True, progress: bool = True,
-                          controller: str = "teb") -> tuple[list[dict], list[dict], float]:
+                          controller: str = "teb", bt_rate: float | str = 1.0) -> tuple[list[dict], list[dict], float]:
     """Scenario 2 for every mission x (adaptive, ignoring); returns (rows, summary, wall seconds)."""
     t0 = time.perf_counter()
-    configs = [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive]
+    configs = with_bt_rate([{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive],
+                           bt_rate)
     rows = run_tasks(make_tasks("dialog", configs, trials, seed), jobs, progress)
     summary = summarize_dialog(rows)
     wall = time.perf_counter() - t0
