@@ -26,7 +26,7 @@ def test_event_driven_tree_runs_and_is_recorded(tmp_path, capsys):
                  "--bt-rate", "event", "--out", str(out), "--quiet", "--no-plots"]) == 0
     (row,) = list(csv.DictReader(open(out / "trials.csv")))
     assert row["rate"] == "event" and row["success"] == "True"
-    assert "BT ticked at event" in (out / "summary.md").read_text()
+    assert "BT ticked at event-driven" in (out / "summary.md").read_text()
     assert json.loads((out / "summary.json").read_text())[0]["success_rate"] == 1.0
 
 

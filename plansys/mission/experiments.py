@@ -286,6 +286,10 @@ def with_bt_rate(configs: list[dict], bt_rate: float | str) -> list[dict]:
     return [dict(c, rate=bt_rate) if c.get("mission") == "bt" else c for c in configs]
 
 
+def _bt_rate_label(bt_rate: float | str) -> str:
+    return "event-driven" if bt_rate == "event" else f"{float(bt_rate):g} Hz"
+
+
 def run_approach_experiment(missions: list[str], controllers: list[str], trials: int, seed: int = 0,
                             jobs: int = 1, out_dir: Path | None = None, plots: bool = True,
                             progress: bool = True, bt_rate: float | str = 1.0) -> tuple[list[dict], list[dict], float]:
@@ -297,7 +301,7 @@ def run_approach_experiment(missions: list[str], controllers: list[str], trials:
     wall = time.perf_counter() - t0
     if out_dir is not None:
         title = (f"Scenario 1 (approach and return): {trials} trials per configuration, seed {seed}, "
-                 f"BT ticked at {bt_rate if bt_rate == 'event' else f'{float(bt_rate):g} Hz'}")
+                 f"BT ticked at {_bt_rate_label(bt_rate)}")
         write_results(out_dir, rows, summary, approach_table_md(summary), title)
         if plots:
             from plansys.mission import plots as _plots
@@ -319,7 +323,7 @@ def run_dialog_experiment(missions: list[str], adaptive: list[bool], trials: int
     wall = time.perf_counter() - t0
     if out_dir is not None:
         title = (f"Scenario 2 (dialog: 2x move away, 3x get close): {trials} trials per configuration, "
-                 f"seed {seed}, controller {controller}")
+                 f"seed {seed}, controller {controller}, BT ticked at {_bt_rate_label(bt_rate)}")
         write_results(out_dir, rows, summary, dialog_table_md(summary), title)
         if plots:
             from plansys.mission import plots as _plots
