@@ -4,6 +4,7 @@ skills/ installs as ``plansys.skills`` and executors/ as ``plansys.executors``, 
 ``skills`` or ``executors`` package lands in site-packages. Everything else is in
 pyproject.toml.
 """
+
 from setuptools import find_packages, setup
 
 MAPPED = {"plansys": "plansys", "plansys.skills": "skills", "plansys.executors": "executors"}

@@ -11,6 +11,7 @@ alone, DWB with the study's 40 × 80 grid beside the default one, and TEB's
 hand-written Levenberg–Marquardt beside ``scipy.optimize.least_squares`` on the same band
 problem. Run: ``python benchmarks/bench_controllers.py [--repeat 3]``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -45,7 +46,7 @@ def house() -> Costmap2D:
     cost[lethal] = LETHAL
     # a person at (10, 9): social zone, max-merged
     y, x = (np.indices((rows, cols)) + 0.5) * RES
-    g = np.floor(254 * np.exp(-((x - 10.0) ** 2 + (y - 9.0) ** 2) / (2 * 0.45 ** 2)))
+    g = np.floor(254 * np.exp(-((x - 10.0) ** 2 + (y - 9.0) ** 2) / (2 * 0.45**2)))
     social = np.where(g > 20, np.minimum(g, 252), 0).astype(np.uint8)
     np.maximum(cost, social, out=cost, where=cost < INSCRIBED)
     return Costmap2D(cost, RES, 0.0, 0.0)
@@ -88,9 +89,11 @@ def summary(name, wall, cpu, status, cycles_sim_s):
     p95 = lambda xs: float(np.percentile(xs, 95)) * 1e3  # noqa: E731
     rtf_wall = cycles_sim_s / sum(wall)
     rtf_cpu = cycles_sim_s / max(sum(cpu), 1e-9)
-    print(f"  {name:<22} cycles {len(wall):4d} ({status.value}), wall median {ms(wall):6.3f} ms "
-          f"mean {np.mean(wall) * 1e3:6.3f} p95 {p95(wall):6.3f} | cpu median {ms(cpu):6.3f} ms "
-          f"mean {np.mean(cpu) * 1e3:6.3f} | real-time factor wall {rtf_wall:6.1f}x cpu {rtf_cpu:6.1f}x")
+    print(
+        f"  {name:<22} cycles {len(wall):4d} ({status.value}), wall median {ms(wall):6.3f} ms "
+        f"mean {np.mean(wall) * 1e3:6.3f} p95 {p95(wall):6.3f} | cpu median {ms(cpu):6.3f} ms "
+        f"mean {np.mean(cpu) * 1e3:6.3f} | real-time factor wall {rtf_wall:6.1f}x cpu {rtf_cpu:6.1f}x"
+    )
 
 
 def solver_comparison(costmap, repeat: int) -> None:
@@ -116,6 +119,7 @@ def solver_comparison(costmap, repeat: int) -> None:
     warm.y[0] += 0.03 * math.sin(warm.th[0])
 
     for label, band0, iters in (("cold", cold, 10), ("warm", warm, 3)):
+
         def fun(z, band0=band0):
             return ctrl._residuals(ctrl._apply(band0, z), vel, False, vias, want_jac=False)[0]
 
@@ -136,14 +140,18 @@ def solver_comparison(costmap, repeat: int) -> None:
         c_lm = float(fun(ctrl._vector(b)) @ fun(ctrl._vector(b)))
         c_ls = float(res.fun @ res.fun)
         m_lm, m_ls = statistics.median(t_lm), statistics.median(t_ls)
-        print(f"  {label}: {len(z0)} unknowns, {iters} iterations, cost {c0:.3f} -> own LM {c_lm:.3f} "
-              f"in {m_lm * 1e3:.3f} ms | least_squares(trf) {c_ls:.3f} in {m_ls * 1e3:.3f} ms | "
-              f"time ratio {m_ls / m_lm:.1f}x")
+        print(
+            f"  {label}: {len(z0)} unknowns, {iters} iterations, cost {c0:.3f} -> own LM {c_lm:.3f} "
+            f"in {m_lm * 1e3:.3f} ms | least_squares(trf) {c_ls:.3f} in {m_ls * 1e3:.3f} ms | "
+            f"time ratio {m_ls / m_lm:.1f}x"
+        )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3, help="trials per configuration (medians over all cycles)")
+    ap.add_argument(
+        "--repeat", type=int, default=3, help="trials per configuration (medians over all cycles)"
+    )
     args = ap.parse_args()
     cm = house()
     configs = [

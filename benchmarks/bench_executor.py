@@ -13,6 +13,7 @@
 
 Run: ``python benchmarks/bench_executor.py [--quick]``.
 """
+
 from __future__ import annotations
 
 import statistics
@@ -54,8 +55,23 @@ def logistics_specs(n: int, robots: int = 20, zones: int = 50) -> list[ActionSpe
         rs = ((av, True), (ra, True), (con, True))
         ws = ((ra, False), (av, False))
         we = ((rb, True), (av, True))
-        specs.append(ActionSpec(i, "move", (f"r{r}", f"z{a}", f"z{b}"), t[r], 5.0, rs, (), (), ws, we,
-                                frozenset(k for k, _ in rs), frozenset(), frozenset()))
+        specs.append(
+            ActionSpec(
+                i,
+                "move",
+                (f"r{r}", f"z{a}", f"z{b}"),
+                t[r],
+                5.0,
+                rs,
+                (),
+                (),
+                ws,
+                we,
+                frozenset(k for k, _ in rs),
+                frozenset(),
+                frozenset(),
+            )
+        )
         t[r] += 5.001
         pos[r] = b
     return specs
@@ -97,9 +113,11 @@ def bench_graph(quick: bool) -> None:
             t2 = time.perf_counter()
             times.append(t1 - t0)
             nx_times.append(t2 - t1)
-        print(f"graph build {n:>6} actions: {med(times) * 1e3:8.1f} ms wall, {med(cpu) * 1e3:8.1f} ms CPU "
-              f"(+ networkx export {med(nx_times) * 1e3:6.1f} ms), "
-              f"{len(g.edges)} edges after reduction of {g.links} links")
+        print(
+            f"graph build {n:>6} actions: {med(times) * 1e3:8.1f} ms wall, {med(cpu) * 1e3:8.1f} ms CPU "
+            f"(+ networkx export {med(nx_times) * 1e3:6.1f} ms), "
+            f"{len(g.edges)} edges after reduction of {g.links} links"
+        )
         if n == 1_000:
             specs = logistics_specs(n)
             pw = []
@@ -107,8 +125,10 @@ def bench_graph(quick: bool) -> None:
                 t0 = time.perf_counter()
                 pairwise_edges(specs)
                 pw.append(time.perf_counter() - t0)
-            print(f"  pairwise O(n^2) reference, {n} actions (no reduction, start reads only): {med(pw) * 1e3:8.1f} ms "
-                  f"-> sweep is {med(pw) / med(times):.1f}x faster")
+            print(
+                f"  pairwise O(n^2) reference, {n} actions (no reduction, start reads only): {med(pw) * 1e3:8.1f} ms "
+                f"-> sweep is {med(pw) / med(times):.1f}x faster"
+            )
 
 
 # ---------------------------------------------------------------------------- 2. overhead
@@ -121,8 +141,13 @@ def simple_world(n_rooms: int = 2, extra_facts: int = 0):
     rooms = [f"room{i}" for i in range(n_rooms)]
     objs = " ".join(rooms)
     init = ["(robot_at leia room0)", "(battery_full leia)"]
-    init += [f"(connected room{i} room{(i + 1) % n_rooms}) (connected room{(i + 1) % n_rooms} room{i})" for i in range(n_rooms)]
-    pe.load_problem(f"(define (problem p) (:domain simple) (:objects leia - robot {objs} - room) (:init {' '.join(init)}) (:goal (and)))")
+    init += [
+        f"(connected room{i} room{(i + 1) % n_rooms}) (connected room{(i + 1) % n_rooms} room{i})"
+        for i in range(n_rooms)
+    ]
+    pe.load_problem(
+        f"(define (problem p) (:domain simple) (:objects leia - robot {objs} - room) (:init {' '.join(init)}) (:goal (and)))"
+    )
     if extra_facts:
         # filler facts of a predicate nobody's over-all condition reads: (patrolled ...) over many rooms
         with pe.transaction():
@@ -146,25 +171,32 @@ def bench_overhead(quick: bool) -> None:
     from plansys.executor import Executor, SimClock, dry_run_registry
 
     n = 300 if quick else 1_000
-    for label, tick in (("ticks every 0.1 s (default)", 0.1), ("ticks every 1e6 s (tick cost excluded)", 1e6)):
+    for label, tick in (
+        ("ticks every 0.1 s (default)", 0.1),
+        ("ticks every 1e6 s (tick cost excluded)", 1e6),
+    ):
         setups, runs, cpu = [], [], []
         for _ in range(3 if quick else 7):
             de, pe = simple_world()
             plan = shuttle_plan(n)
-            ex = Executor(de, pe, plan, dry_run_registry(), SimClock(), tick_period=tick, heartbeat_timeout=1e9)
+            ex = Executor(
+                de, pe, plan, dry_run_registry(), SimClock(), tick_period=tick, heartbeat_timeout=1e9
+            )
             t0 = time.perf_counter()
             ex.start()
             t1 = time.perf_counter()
             c1 = time.process_time()
-            ex.clock.run_until(lambda: ex.done)
+            ex.clock.run_until(lambda: ex.done)  # noqa: B023 (called at once)
             t2 = time.perf_counter()
             c2 = time.process_time()
             assert ex.result.status == "succeeded", ex.result.message
             setups.append(t1 - t0)
             runs.append(t2 - t1)
             cpu.append(c2 - c1)
-        print(f"engine overhead, dry run, {n} actions, {label}: {med(runs) / n * 1e6:7.1f} us/action wall, "
-              f"{med(cpu) / n * 1e6:7.1f} us/action CPU (setup: grounding+graph+STN {med(setups) / n * 1e6:6.1f} us/action)")
+        print(
+            f"engine overhead, dry run, {n} actions, {label}: {med(runs) / n * 1e6:7.1f} us/action wall, "
+            f"{med(cpu) / n * 1e6:7.1f} us/action CPU (setup: grounding+graph+STN {med(setups) / n * 1e6:6.1f} us/action)"
+        )
 
 
 # ---------------------------------------------------------------------------- 3. latency
@@ -198,7 +230,10 @@ def bench_latency(quick: bool) -> None:
 
             context.clock.call_later(0.002, done)
 
-    for label, cls in (("completion from another thread", ThreadDone), ("completion on the clock thread", ClockDone)):
+    for label, cls in (
+        ("completion from another thread", ThreadDone),
+        ("completion on the clock thread", ClockDone),
+    ):
         stamps.clear()
         de, pe = simple_world()
         reg = ExecutorRegistry()
@@ -207,8 +242,10 @@ def bench_latency(quick: bool) -> None:
         res = ex.run(timeout=30)
         assert res.status == "succeeded", res.message
         lat = [stamps[i + 1][1] - stamps[i][1] for i in range(1, len(stamps) - 1, 2) if stamps[i][0] == "end"]
-        print(f"real-time latency end -> successor start ({label}): median {med(lat) * 1e6:7.1f} us, "
-              f"max {max(lat) * 1e6:7.1f} us over {len(lat)} hand-overs (PlanSys2: up to 100 ms at 10 Hz)")
+        print(
+            f"real-time latency end -> successor start ({label}): median {med(lat) * 1e6:7.1f} us, "
+            f"max {max(lat) * 1e6:7.1f} us over {len(lat)} hand-overs (PlanSys2: up to 100 ms at 10 Hz)"
+        )
 
 
 # ---------------------------------------------------------------------------- 4. monitoring
@@ -231,7 +268,7 @@ def bench_monitoring(quick: bool) -> None:
         reg.register(Forever)
         ex = Executor(de, pe, shuttle_plan(1), reg, SimClock(), tick_period=1e9, heartbeat_timeout=1e18)
         ex.start()
-        ex.clock.run_until(lambda: bool(ex._running), timeout=1.0)
+        ex.clock.run_until(lambda: bool(ex._running), timeout=1.0)  # noqa: B023 (called at once)
         assert ex._running, "move did not start"
         nfacts = len(pe.state.facts)
         tick, unrelated, related = [], [], []
@@ -250,9 +287,11 @@ def bench_monitoring(quick: bool) -> None:
             ex._process_changes()
             related.append(time.perf_counter() - t0)
         assert ex._running, "monitoring failed the action wrongly"
-        print(f"over-all monitoring, {nfacts:>7} facts: tick {med(tick) * 1e6:6.2f} us, "
-              f"change of an unwatched fact {med(unrelated) * 1e6:6.2f} us, "
-              f"change with unknown keys (re-check all running) {med(related) * 1e6:6.2f} us")
+        print(
+            f"over-all monitoring, {nfacts:>7} facts: tick {med(tick) * 1e6:6.2f} us, "
+            f"change of an unwatched fact {med(unrelated) * 1e6:6.2f} us, "
+            f"change with unknown keys (re-check all running) {med(related) * 1e6:6.2f} us"
+        )
 
 
 # ---------------------------------------------------------------------------- 5. STN
@@ -264,10 +303,40 @@ def concurrency_specs(n: int, robots: int = 20) -> list[ActionSpec]:
     for k in range(n // 2):
         r = k % robots
         door, ready, nxt = (f"open{k}",), (f"ready{r}", k // robots), (f"ready{r}", k // robots + 1)
-        specs.append(ActionSpec(2 * k, "hold", (f"r{r}",), t[r], 10.0, ((ready, True),), (), (),
-                                ((door, True),), ((door, False),), frozenset({ready}), frozenset(), frozenset()))
-        specs.append(ActionSpec(2 * k + 1, "pass", (f"r{r}",), t[r] + 2.0, 4.0, (), ((door, True),), (),
-                                (), ((nxt, True),), frozenset(), frozenset({door}), frozenset()))
+        specs.append(
+            ActionSpec(
+                2 * k,
+                "hold",
+                (f"r{r}",),
+                t[r],
+                10.0,
+                ((ready, True),),
+                (),
+                (),
+                ((door, True),),
+                ((door, False),),
+                frozenset({ready}),
+                frozenset(),
+                frozenset(),
+            )
+        )
+        specs.append(
+            ActionSpec(
+                2 * k + 1,
+                "pass",
+                (f"r{r}",),
+                t[r] + 2.0,
+                4.0,
+                (),
+                ((door, True),),
+                (),
+                (),
+                ((nxt, True),),
+                frozenset(),
+                frozenset({door}),
+                frozenset(),
+            )
+        )
         t[r] += 10.001
     return specs
 
@@ -275,8 +344,10 @@ def concurrency_specs(n: int, robots: int = 20) -> list[ActionSpec]:
 def bench_stn(quick: bool) -> None:
     from plansys.executor.stn import build_stn
 
-    for label, make, init in (("logistics", logistics_specs, logistics_init()),
-                              ("hold/pass pairs", concurrency_specs, {(f"ready{r}", 0) for r in range(20)})):
+    for label, make, init in (
+        ("logistics", logistics_specs, logistics_init()),
+        ("hold/pass pairs", concurrency_specs, {(f"ready{r}", 0) for r in range(20)}),
+    ):
         for n in (1_000, 10_000):
             g = build_graph(make(n), init)
             n_end = sum(len(d) for d in g.end_deps)
@@ -290,8 +361,10 @@ def bench_stn(quick: bool) -> None:
                     t2 = time.perf_counter()
                     build_t.append(t1 - t0)
                     check_t.append(t2 - t1)
-                print(f"STN {label:<15} {n:>6} actions ({'timed' if timed else 'event'}): build {med(build_t) * 1e3:7.1f} ms, "
-                      f"consistency check {med(check_t) * 1e3:7.1f} ms ({len(stn.ew)} constraints, {n_end} end dependencies)")
+                print(
+                    f"STN {label:<15} {n:>6} actions ({'timed' if timed else 'event'}): build {med(build_t) * 1e3:7.1f} ms, "
+                    f"consistency check {med(check_t) * 1e3:7.1f} ms ({len(stn.ew)} constraints, {n_end} end dependencies)"
+                )
 
 
 def main() -> None:

@@ -10,6 +10,7 @@ Prints, in microseconds per operation:
 
 Usage: ``python benchmarks/bench_knowledge_base.py [--repeats 15]``
 """
+
 from __future__ import annotations
 
 import argparse
@@ -100,8 +101,13 @@ def up_baseline(pe, n: int, repeats: int) -> float:
         values[battery(objs[key[1]])] = up.Real(Fraction(v))
     state = UPState(values, pb)
     r, a, b = objs["robot0"], objs["room0"], objs["room1"]
-    cond = up.And(fl["robot_at"](r, a), fl["connected"](a, b), fl["door_open"](a, b), fl["free"](r),
-                  up.GE(battery(r), 10))
+    cond = up.And(
+        fl["robot_at"](r, a),
+        fl["connected"](a, b),
+        fl["door_open"](a, b),
+        fl["free"](r),
+        up.GE(battery(r), 10),
+    )
     se = StateEvaluator(pb)
     assert se.evaluate(cond, state).bool_constant_value()
     return timed(lambda: se.evaluate(cond, state), n, repeats)
@@ -138,9 +144,15 @@ def main() -> None:
     rows.append(("5-literal ground condition, holds (true)", timed(lambda: cond.holds(s), 20000, R)))
     gb = de.ground("move", ("robot0", "room1", "room2"))  # first literal false
     assert not gb.at_start.holds(s)
-    rows.append(("5-literal ground condition, holds (false at 1st)", timed(lambda: gb.at_start.holds(s), 20000, R)))
-    rows.append(("5-literal ground condition, explain (false)", timed(lambda: gb.at_start.explain(s), 2000, R)))
-    rows.append(("ground('move', 3 args)", timed(lambda: de.ground("move", ("robot0", "room0", "room1")), 5000, R)))
+    rows.append(
+        ("5-literal ground condition, holds (false at 1st)", timed(lambda: gb.at_start.holds(s), 20000, R))
+    )
+    rows.append(
+        ("5-literal ground condition, explain (false)", timed(lambda: gb.at_start.explain(s), 2000, R))
+    )
+    rows.append(
+        ("ground('move', 3 args)", timed(lambda: de.ground("move", ("robot0", "room0", "room1")), 5000, R))
+    )
     assert pe.is_goal_satisfied()
     rows.append(("goal check (10 conjuncts)", timed(pe.is_goal_satisfied, 20000, R)))
     ours = rows[3][1]

@@ -13,6 +13,7 @@
 Usage: python benchmarks/bench_nav.py [--trials N] [--controllers dwb,teb] [--planner-only]
        (a controller may carry boolean settings: --controllers teb,teb:warm_start_retime)
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,7 +31,10 @@ def bench_social_layer(repeats: int = 200) -> float:
     layers = LayeredCostmap(house_map())
     rng = np.random.default_rng(0)
     acts = ["default", "approaching", "escorting", "following", "standing", "running"]
-    base = [(rng.uniform(-4, 4), rng.uniform(-5, -1), rng.uniform(0, 6.28), acts[i % len(acts)]) for i in range(10)]
+    base = [
+        (rng.uniform(-4, 4), rng.uniform(-5, -1), rng.uniform(0, 6.28), acts[i % len(acts)])
+        for i in range(10)
+    ]
     times = []
     for k in range(repeats):
         zones = [PersonZone(x + 0.01 * (k % 50), y, yaw, zone_params(a), speed=0.0) for x, y, yaw, a in base]
@@ -42,8 +46,12 @@ def bench_social_layer(repeats: int = 200) -> float:
         t = time.perf_counter()
         layers.update(zones)
         unchanged.append(time.perf_counter() - t)
-    print(f"social layer, 10 people moved : median {statistics.median(times) * 1e3:.3f} ms per update (target <= 2 ms)")
-    print(f"social layer, nobody moved    : median {statistics.median(unchanged) * 1e6:.1f} us per update (cached)")
+    print(
+        f"social layer, 10 people moved : median {statistics.median(times) * 1e3:.3f} ms per update (target <= 2 ms)"
+    )
+    print(
+        f"social layer, nobody moved    : median {statistics.median(unchanged) * 1e6:.1f} us per update (cached)"
+    )
     return statistics.median(times)
 
 
@@ -71,15 +79,16 @@ def bench_global_planner(repeats: int = 30) -> dict:
             planner = cls()
             person = sim.world.person("person")
             goal = None
-            for k in range(repeats):
+            for _k in range(repeats):
                 person.activity = "default"
                 sim.refresh_costmap()
                 planner.plan(sim.costmap, (-1.0, -3.0), (-1.0, -2.5), version=sim.layers.version)
                 person.activity = "approaching"
                 sim.refresh_costmap()
                 if goal is None:
-                    choice = sim.navigation.goal_updater.update(sim.costmap, person.x, person.y, person.yaw,
-                                                                person.intimate_radius, "approach")
+                    choice = sim.navigation.goal_updater.update(
+                        sim.costmap, person.x, person.y, person.yaw, person.intimate_radius, "approach"
+                    )
                     goal = choice.pose[:2]
                 t = time.perf_counter()
                 planned = planner.plan(sim.costmap, (-1.0, -3.0), goal, version=sim.layers.version)
@@ -97,10 +106,14 @@ def bench_global_planner(repeats: int = 30) -> dict:
                     continue
                 rand.append(time.perf_counter() - t)
         out[name] = (statistics.median(first) * 1e3, statistics.median(rand) * 1e3, costs)
-        print(f"global planner {name:<18}: first plan after a zone change {out[name][0]:.2f} ms, "
-              f"random pairs {out[name][1]:.2f} ms (medians)")
+        print(
+            f"global planner {name:<18}: first plan after a zone change {out[name][0]:.2f} ms, "
+            f"random pairs {out[name][1]:.2f} ms (medians)"
+        )
     a, b = out["dijkstra (before)"][2], out["A* (after)"][2]
-    print(f"global planner: same optimal costs on the 5 approach plans: {all(abs(x - y) <= 1e-6 * x for x, y in zip(a, b))}")
+    print(
+        f"global planner: same optimal costs on the 5 approach plans: {all(abs(x - y) <= 1e-6 * x for x, y in zip(a, b))}"
+    )
     return out
 
 
@@ -159,7 +172,11 @@ def timed_trial(controller: str, seed: int):
     cpu0 = time.process_time()
     ok = True
     for leg in ("person", "home"):
-        h = sim.navigation.navigate_to_person("person") if leg == "person" else sim.navigation.navigate_to_pose(*HOME_POSE)
+        h = (
+            sim.navigation.navigate_to_person("person")
+            if leg == "person"
+            else sim.navigation.navigate_to_pose(*HOME_POSE)
+        )
         while not h.done and sim.time < 600:
             t = time.perf_counter()
             sim.step()
@@ -172,7 +189,14 @@ def timed_trial(controller: str, seed: int):
     n = min(len(costmap_t), len(ctrl.times))
     cycle = [costmap_t[i] + ctrl.times[i] for i in range(n)]
     return {
-        "seed": seed, "yaw": yaw, "m": m, "sim_time": sim.time, "wall": loop + setup, "loop": loop, "cpu": cpu, "setup": setup,
+        "seed": seed,
+        "yaw": yaw,
+        "m": m,
+        "sim_time": sim.time,
+        "wall": loop + setup,
+        "loop": loop,
+        "cpu": cpu,
+        "setup": setup,
         "cycle_ms": statistics.median(cycle) * 1e3 if cycle else float("nan"),
         "ctrl_ms": statistics.median(ctrl.times) * 1e3 if ctrl.times else float("nan"),
         "ctrl_mean_ms": statistics.fmean(ctrl.times) * 1e3 if ctrl.times else float("nan"),
@@ -199,33 +223,45 @@ def main() -> None:
         rows[c] = [timed_trial(c, seed) for seed in range(args.trials)]
     med = statistics.median
     print()
-    print("control cycle = costmap update + local controller (median over all cycles of each trial, then median of trials)")
+    print(
+        "control cycle = costmap update + local controller (median over all cycles of each trial, then median of trials)"
+    )
     for c, rs in rows.items():
-        print(f"  {c}: cycle {med(r['cycle_ms'] for r in rs):.2f} ms (controller alone {med(r['ctrl_ms'] for r in rs):.2f} ms, "
-              f"mean {med(r['ctrl_mean_ms'] for r in rs):.2f} ms, p90 {med(r['ctrl_p90_ms'] for r in rs):.2f} ms); "
-              f"rest of the step (goal updater, planner, world, metrics) {med(r['rest_ms'] for r in rs):.3f} ms mean; "
-              f"Dijkstra solves per trial {med(r['solves'] for r in rs):.0f}")
+        print(
+            f"  {c}: cycle {med(r['cycle_ms'] for r in rs):.2f} ms (controller alone {med(r['ctrl_ms'] for r in rs):.2f} ms, "
+            f"mean {med(r['ctrl_mean_ms'] for r in rs):.2f} ms, p90 {med(r['ctrl_p90_ms'] for r in rs):.2f} ms); "
+            f"rest of the step (goal updater, planner, world, metrics) {med(r['rest_ms'] for r in rs):.3f} ms mean; "
+            f"Dijkstra solves per trial {med(r['solves'] for r in rs):.0f}"
+        )
     print()
     print("throughput: simulated seconds per wall second (whole trial incl. set-up; loop only in brackets;")
-    print("            per CPU second of this process in braces, which the other users of the machine do not disturb)")
+    print(
+        "            per CPU second of this process in braces, which the other users of the machine do not disturb)"
+    )
     for c, rs in rows.items():
         rtf = [r["sim_time"] / r["wall"] for r in rs]
         rtf_loop = [r["sim_time"] / r["loop"] for r in rs]
         rtf_cpu = [r["sim_time"] / r["cpu"] for r in rs]
-        print(f"  {c}: median {med(rtf):.0f}x [{med(rtf_loop):.0f}x] {{{med(rtf_cpu):.0f}x}}  (min {min(rtf):.0f}x, max {max(rtf):.0f}x), "
-              f"set-up {med(r['setup'] for r in rs) * 1e3:.0f} ms")
+        print(
+            f"  {c}: median {med(rtf):.0f}x [{med(rtf_loop):.0f}x] {{{med(rtf_cpu):.0f}x}}  (min {min(rtf):.0f}x, max {max(rtf):.0f}x), "
+            f"set-up {med(r['setup'] for r in rs) * 1e3:.0f} ms"
+        )
     print()
     print("same seeds side by side (person yaw drawn from the seed); floor = d_t / 0.3 m/s")
     hdr = f"  {'seed':>4} {'yaw':>5} | " + " | ".join(
-        f"{c + ' tau':>9} {'floor':>6} {'d_t':>5} {'d_min':>5} {'Psi_p':>5} {'Psi_pc':>6} {'acc.cost':>8} {'ok':>2}" for c in rows)
+        f"{c + ' tau':>9} {'floor':>6} {'d_t':>5} {'d_min':>5} {'Psi_p':>5} {'Psi_pc':>6} {'acc.cost':>8} {'ok':>2}"
+        for c in rows
+    )
     print(hdr)
     n = min(len(rs) for rs in rows.values())
     for i in range(n):
         cells = []
-        for c, rs in rows.items():
+        for rs in rows.values():
             m = rs[i]["m"]
-            cells.append(f"{m.tau:9.1f} {m.d_t / 0.3:6.1f} {m.d_t:5.2f} {m.d_min:5.2f} {m.psi_personal:5.1f} "
-                         f"{m.psi_personal_costmap:6.1f} {m.accumulated_cost:8.1f} {'y' if m.success else 'N':>2}")
+            cells.append(
+                f"{m.tau:9.1f} {m.d_t / 0.3:6.1f} {m.d_t:5.2f} {m.d_min:5.2f} {m.psi_personal:5.1f} "
+                f"{m.psi_personal_costmap:6.1f} {m.accumulated_cost:8.1f} {'y' if m.success else 'N':>2}"
+            )
         r0 = next(iter(rows.values()))[i]
         print(f"  {r0['seed']:>4} {r0['yaw']:5.2f} | " + " | ".join(cells))
     print()
@@ -236,15 +272,19 @@ def main() -> None:
         for r in rs:
             b = r["m"].tau_breakdown
             parts = "  ".join(f"{k} {b['time'][k]:5.1f} ({b['lost'][k]:4.1f})" for k in PHASES)
-            print(f"  {c} seed {r['seed']}: tau {b['tau']:5.1f} floor {b['floor']:5.1f} | {parts} | "
-                  f"{b['rotations']} rotations, {b['stops']} stops")
+            print(
+                f"  {c} seed {r['seed']}: tau {b['tau']:5.1f} floor {b['floor']:5.1f} | {parts} | "
+                f"{b['rotations']} rotations, {b['stops']} stops"
+            )
     for c, rs in rows.items():
         ms = [r["m"] for r in rs]
-        print(f"  {c} median: tau {med(m.tau for m in ms):.1f} s (floor {med(m.d_t / 0.3 for m in ms):.1f} s), d_t {med(m.d_t for m in ms):.2f} m, "
-              f"d_min {med(m.d_min for m in ms):.2f} m, Psi personal {med(m.psi_personal for m in ms):.1f} % "
-              f"(costmap {med(m.psi_personal_costmap for m in ms):.1f} %), Psi intimate {med(m.psi_intimate for m in ms):.1f} %, "
-              f"accumulated cost {med(m.accumulated_cost for m in ms):.0f}, time not moving {med(m.time_not_moving for m in ms):.1f} s, "
-              f"success {sum(m.success for m in ms)}/{len(ms)}")
+        print(
+            f"  {c} median: tau {med(m.tau for m in ms):.1f} s (floor {med(m.d_t / 0.3 for m in ms):.1f} s), d_t {med(m.d_t for m in ms):.2f} m, "
+            f"d_min {med(m.d_min for m in ms):.2f} m, Psi personal {med(m.psi_personal for m in ms):.1f} % "
+            f"(costmap {med(m.psi_personal_costmap for m in ms):.1f} %), Psi intimate {med(m.psi_intimate for m in ms):.1f} %, "
+            f"accumulated cost {med(m.accumulated_cost for m in ms):.0f}, time not moving {med(m.time_not_moving for m in ms):.1f} s, "
+            f"success {sum(m.success for m in ms)}/{len(ms)}"
+        )
 
 
 if __name__ == "__main__":

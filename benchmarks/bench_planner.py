@@ -17,6 +17,7 @@
 
 Usage: ``python benchmarks/bench_planner.py [repeats]`` (default 5).
 """
+
 from __future__ import annotations
 
 import statistics
@@ -37,12 +38,36 @@ def _corpus_cases():
     from plansys.pddl import read_domain, read_problem
 
     pairs = [
-        ("planner simple_1", "plansys2_planner__test__pddl__domain_simple.pddl", "plansys2_planner__test__pddl__problem_simple_1.pddl"),
-        ("planner constants_1", "plansys2_planner__test__pddl__domain_simple_constants.pddl", "plansys2_planner__test__pddl__problem_simple_constants_1.pddl"),
-        ("executor simple_1", "plansys2_executor__test__pddl__domain_simple.pddl", "plansys2_executor__test__pddl__problem_simple_1.pddl"),
-        ("domain_expert charging", "plansys2_domain_expert__test__pddl__domain_charging.pddl", "plansys2_domain_expert__test__pddl__problem_charging.pddl"),
-        ("terminal charging", "plansys2_terminal__test__pddl__simple_example.pddl", "plansys2_terminal__test__pddl__problem_charging.pddl"),
-        ("pddl_parser prob1", "plansys2_pddl_parser__test__pddl__dom1.pddl", "plansys2_pddl_parser__test__pddl__prob1.pddl"),
+        (
+            "planner simple_1",
+            "plansys2_planner__test__pddl__domain_simple.pddl",
+            "plansys2_planner__test__pddl__problem_simple_1.pddl",
+        ),
+        (
+            "planner constants_1",
+            "plansys2_planner__test__pddl__domain_simple_constants.pddl",
+            "plansys2_planner__test__pddl__problem_simple_constants_1.pddl",
+        ),
+        (
+            "executor simple_1",
+            "plansys2_executor__test__pddl__domain_simple.pddl",
+            "plansys2_executor__test__pddl__problem_simple_1.pddl",
+        ),
+        (
+            "domain_expert charging",
+            "plansys2_domain_expert__test__pddl__domain_charging.pddl",
+            "plansys2_domain_expert__test__pddl__problem_charging.pddl",
+        ),
+        (
+            "terminal charging",
+            "plansys2_terminal__test__pddl__simple_example.pddl",
+            "plansys2_terminal__test__pddl__problem_charging.pddl",
+        ),
+        (
+            "pddl_parser prob1",
+            "plansys2_pddl_parser__test__pddl__dom1.pddl",
+            "plansys2_pddl_parser__test__pddl__prob1.pddl",
+        ),
     ]
     out = []
     if not CORPUS.is_dir():
@@ -83,8 +108,11 @@ def _direct(engine: str, domain, problem):
     def map_back(plan):
         for r in reversed(results):  # UP's own map back, as a UP user does it
             if plan is not None:
-                plan = (r.plan_back_conversion(plan) if r.plan_back_conversion
-                        else plan.replace_action_instances(r.map_back_action_instance))
+                plan = (
+                    r.plan_back_conversion(plan)
+                    if r.plan_back_conversion
+                    else plan.replace_action_instances(r.map_back_action_instance)
+                )
         return plan
 
     def run_factory():
@@ -113,15 +141,23 @@ def overhead(planner, repeats: int) -> None:
 
     warm_up()
     get_environment().credits_stream = None
-    from plansys.pddl import read_domain, read_problem
     from factory_problems import factory
 
+    from plansys.pddl import read_domain, read_problem
+
     d = read_domain(ROOT / "domains" / "simple.pddl")
-    cases = [("simple", d, read_problem(ROOT / "problems" / "simple.pddl", d)), ("factory 1 car", *factory(1, 3)),
-             ("factory 2 cars", *factory(2, 3))]
-    print("\n(a) overhead: warm Planner.solve (IPC+cached convert/compile+solve+map back+validate) vs direct warm UP solve")
-    print(f"{'problem':16s} {'engine':14s} {'direct s':>9s} {'held s':>9s} {'plansys s':>9s} {'up-val s':>9s}"
-          f" {'ratio':>7s} {'r(held)':>7s} {'r(upval)':>8s}")
+    cases = [
+        ("simple", d, read_problem(ROOT / "problems" / "simple.pddl", d)),
+        ("factory 1 car", *factory(1, 3)),
+        ("factory 2 cars", *factory(2, 3)),
+    ]
+    print(
+        "\n(a) overhead: warm Planner.solve (IPC+cached convert/compile+solve+map back+validate) vs direct warm UP solve"
+    )
+    print(
+        f"{'problem':16s} {'engine':14s} {'direct s':>9s} {'held s':>9s} {'plansys s':>9s} {'up-val s':>9s}"
+        f" {'ratio':>7s} {'r(held)':>7s} {'r(upval)':>8s}"
+    )
     for cname, dom, prob in cases:
         for engine in ENGINES:
             if cname != "simple" and engine in ("tamer", "pyperplan"):
@@ -145,7 +181,9 @@ def overhead(planner, repeats: int) -> None:
                     assert r.solved, r.message
                 planner.validate = "native"
             dm, hm, pm, um = (statistics.median(x) for x in (ds, hs, ps, us))
-            print(f"{cname:16s} {engine:14s} {dm:9.4f} {hm:9.4f} {pm:9.4f} {um:9.4f} {pm / dm:7.2f} {pm / hm:7.2f} {um / dm:8.2f}")
+            print(
+                f"{cname:16s} {engine:14s} {dm:9.4f} {hm:9.4f} {pm:9.4f} {um:9.4f} {pm / dm:7.2f} {pm / hm:7.2f} {um / dm:8.2f}"
+            )
 
 
 def portfolio(planner, repeats: int, timeout: float) -> None:

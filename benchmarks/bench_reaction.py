@@ -6,6 +6,7 @@ ratio measured side by side in this run, and the study's numbers.
 
     python benchmarks/bench_reaction.py [--repeats 100] [--cold 10]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -25,17 +26,24 @@ def main() -> None:
         if n <= 0:
             continue
         for mission in ("pddl", "bt"):
-            samples = (reaction.measure_warm(mission, n, a.controller) if mode == "warm"
-                       else reaction.measure_cold(mission, n, a.controller))
+            samples = (
+                reaction.measure_warm(mission, n, a.controller)
+                if mode == "warm"
+                else reaction.measure_cold(mission, n, a.controller)
+            )
             for r in reaction.summarize_samples(mission, samples, mode):
                 medians[(mode, mission, r["definition"])] = r["median_s"]
                 parts = ", ".join(f"{k} {v * 1e3:.2f}" for k, v in r["breakdown"].items())
                 extra = ""
                 if mode == "cold":
-                    extra = (f" | setup {r['setup_median_s']:.2f} s, process start -> first command "
-                             f"{r['process_to_first_command_median_s']:.2f} s")
-                print(f"{mode} {mission:>4} {r['definition']:<13} n={r['n']:<4} median {r['median_s'] * 1e3:8.2f} ms"
-                      f"  p95 {r['p95_s'] * 1e3:8.2f} ms  [{parts}]{extra}")
+                    extra = (
+                        f" | setup {r['setup_median_s']:.2f} s, process start -> first command "
+                        f"{r['process_to_first_command_median_s']:.2f} s"
+                    )
+                print(
+                    f"{mode} {mission:>4} {r['definition']:<13} n={r['n']:<4} median {r['median_s'] * 1e3:8.2f} ms"
+                    f"  p95 {r['p95_s'] * 1e3:8.2f} ms  [{parts}]{extra}"
+                )
         for d in ("first_command", "goal_active"):
             p, b = medians[(mode, "pddl", d)], medians[(mode, "bt", d)]
             print(f"{mode} ratio BT/PDDL {d}: {b / p:.2f}")
@@ -43,7 +51,9 @@ def main() -> None:
         samples = reaction.measure_warm(mission, a.repeats, a.controller, fresh_zone=False)
         r = reaction.summarize_samples(mission, samples)[0]
         parts = ", ".join(f"{k} {v * 1e3:.2f}" for k, v in r["breakdown"].items())
-        print(f"warm, unchanged costmap {mission:>4} first_command median {r['median_s'] * 1e3:.2f} ms [{parts}]")
+        print(
+            f"warm, unchanged costmap {mission:>4} first_command median {r['median_s'] * 1e3:.2f} ms [{parts}]"
+        )
     print(f"study (mean): PDDL {REACTION_S['pddl'][0]:.4f} s, BT {REACTION_S['bt'][0]:.4f} s")
 
 

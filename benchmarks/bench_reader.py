@@ -8,6 +8,7 @@ ratio, and whether each file stays within the 5 ms target.
 
 Usage: python benchmarks/bench_reader.py [--repeat N] [--up-repeat M]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -50,12 +51,25 @@ def main() -> int:
 
     cases: list[tuple[str, Path, Path | None]] = []
     for prob, dom in sorted(PAIRS.items()):
-        cases.append((prob.split("__pddl__")[-1].removesuffix(".pddl") + " (" + prob.split("__")[0] + ")", CORPUS / dom, CORPUS / prob))
+        cases.append(
+            (
+                prob.split("__pddl__")[-1].removesuffix(".pddl") + " (" + prob.split("__")[0] + ")",
+                CORPUS / dom,
+                CORPUS / prob,
+            )
+        )
     for dom in DOMAINS:
-        cases.append((dom.split("__")[-1].removesuffix(".pddl") + " [domain] (" + dom.split("__")[0] + ")", CORPUS / dom, None))
+        cases.append(
+            (
+                dom.split("__")[-1].removesuffix(".pddl") + " [domain] (" + dom.split("__")[0] + ")",
+                CORPUS / dom,
+                None,
+            )
+        )
 
     rows = []
     for label, dom, prob in cases:
+
         def ours(dom=dom, prob=prob):
             d = read_domain(dom)
             if prob is not None:
@@ -87,11 +101,15 @@ def main() -> int:
     ours_all = [r[1] for r in rows]
     print()
     print(f"cases: {len(rows)}; read by UP too: {len(ratios)}")
-    print(f"plansys median {statistics.median(ours_all):.3f} ms, max {max(ours_all):.3f} ms; "
-          f"within {TARGET_MS} ms: {sum(t <= TARGET_MS for t in ours_all)}/{len(ours_all)}")
+    print(
+        f"plansys median {statistics.median(ours_all):.3f} ms, max {max(ours_all):.3f} ms; "
+        f"within {TARGET_MS} ms: {sum(t <= TARGET_MS for t in ours_all)}/{len(ours_all)}"
+    )
     if ratios:
-        print(f"median speed-up vs UP on files both read: {statistics.median(ratios):.1f}x "
-              f"(min {min(ratios):.1f}x, max {max(ratios):.1f}x)")
+        print(
+            f"median speed-up vs UP on files both read: {statistics.median(ratios):.1f}x "
+            f"(min {min(ratios):.1f}x, max {max(ratios):.1f}x)"
+        )
     if not args.no_big:
         _big(read_domain, read_problem)
     return 0
@@ -108,10 +126,14 @@ def _big(read_domain, read_problem) -> None:
         prob = Path(tmp) / "p.pddl"
         objs = " ".join(f"room_number_{i:07d}" for i in range(n))
         init = "\n".join(f"(free room_number_{i:07d})" for i in range(n))
-        prob.write_text(f"(define (problem big) (:domain d)\n(:objects {objs} - room)\n(:init {init})\n(:goal (free room_number_0000001)))")
+        prob.write_text(
+            f"(define (problem big) (:domain d)\n(:objects {objs} - room)\n(:init {init})\n(:goal (free room_number_0000001)))"
+        )
         d = read_domain(dom)
         ms = _median_ms(lambda: read_problem(prob, d), 3)
-        print(f"synthetic {prob.stat().st_size / 1e6:.1f} MB problem ({n} objects, {n} facts): median {ms / 1000:.2f} s")
+        print(
+            f"synthetic {prob.stat().st_size / 1e6:.1f} MB problem ({n} objects, {n} facts): median {ms / 1000:.2f} s"
+        )
 
 
 if __name__ == "__main__":

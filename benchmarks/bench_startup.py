@@ -4,6 +4,7 @@ Targets: ``plansys --help`` ≤ 0.3 s; ``plansys plan domains/simple.pddl
 problems/simple.pddl`` ≤ 1.5 s cold (the in-process strategy answers, UP is not imported).
 Usage: ``python benchmarks/bench_startup.py [runs]``.
 """
+
 from __future__ import annotations
 
 import os
@@ -35,8 +36,11 @@ def main() -> None:
         ("python -c pass (floor)", [sys.executable, "-c", "pass"], None),
         ("plansys --help", [plansys, "--help"], 0.3),
         ("plansys plan simple (cold)", [plansys, "plan", "domains/simple.pddl", "problems/simple.pddl"], 1.5),
-        ("plansys plan simple --planner aries (cold)", [plansys, "plan", "domains/simple.pddl", "problems/simple.pddl",
-                                                        "--planner", "aries"], None),
+        (
+            "plansys plan simple --planner aries (cold)",
+            [plansys, "plan", "domains/simple.pddl", "problems/simple.pddl", "--planner", "aries"],
+            None,
+        ),
     ]
     print(f"cold wall time, {runs} runs each, os.cpu_count()={os.cpu_count()}")
     print(f"{'command':46s} {'median':>8s} {'min':>8s} {'max':>8s}  target")

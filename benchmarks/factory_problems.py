@@ -11,6 +11,7 @@ for ``n`` cars has about ``7 n`` actions (3 cars: 20+).
 ``factory(cars, robots) -> (Domain, Problem)`` (needs the plansys reader).
 Run as a script to write ``factory_<cars>cars_<robots>robots.pddl`` files.
 """
+
 from __future__ import annotations
 
 import sys
@@ -77,19 +78,23 @@ def factory_problem_text(cars: int = 3, robots: int = 3) -> str:
     init += [f"(robot_at {r} recharge_zone)" for i, r in enumerate(rs)]
     init += ["(is_assembly_zone assembly_zone)"]
     for w, b, s in zip(wheels, bodies, steer):
-        init += [f"(piece_at {w} wheels_zone)", f"(piece_at {b} body_car_zone)", f"(piece_at {s} steering_wheels_zone)"]
+        init += [
+            f"(piece_at {w} wheels_zone)",
+            f"(piece_at {b} body_car_zone)",
+            f"(piece_at {s} steering_wheels_zone)",
+        ]
         init += [f"(piece_is_wheel {w})", f"(piece_is_body_car {b})", f"(piece_is_steering_wheel {s})"]
         init += [f"(piece_not_used {w})", f"(piece_not_used {b})", f"(piece_not_used {s})"]
     goal = " ".join(f"(car_assembled {c})" for c in cs)
     return f"""(define (problem factory_{cars}cars_{robots}robots)
   (:domain factory)
   (:objects
-    {' '.join(rs)} - robot
-    {' '.join(ZONES)} - zone
-    {' '.join(wheels + bodies + steer)} - piece
-    {' '.join(cs)} - car)
+    {" ".join(rs)} - robot
+    {" ".join(ZONES)} - zone
+    {" ".join(wheels + bodies + steer)} - piece
+    {" ".join(cs)} - car)
   (:init
-    {chr(10).join('    ' + x for x in init).strip()})
+    {chr(10).join("    " + x for x in init).strip()})
   (:goal (and {goal}))
 )
 """

@@ -10,6 +10,7 @@ The skills reach an executor through ``context.skills``: the mission layer passe
 :class:`plansys.mission.world_setup.SocialWorld` (which has ``navigation``, ``dialog``,
 ``person_id``, ``waypoint_pose``, ...), or a mapping holding it under ``"world"``.
 """
+
 from __future__ import annotations
 
 import time

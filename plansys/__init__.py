@@ -1,2 +1,3 @@
 """plansys: PDDL planning and acting for robots, without ROS."""
+
 __version__ = "0.1.0"

@@ -1,9 +1,11 @@
 """Lazy re-exports for a package's ``__init__`` (PEP 562): a public name loads its
 submodule on first access and is then cached in the package. Standard library only."""
+
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from importlib import import_module
-from typing import Any, Callable, Mapping
+from typing import Any
 
 
 def lazy_getattr(package: str, where: Mapping[str, str], namespace: dict) -> Callable[[str], Any]:

@@ -11,19 +11,34 @@ duration 0 whose precondition is ``at_start`` and whose effects are ``effects_st
 
 Standard library only at import time (the reader is imported on construction).
 """
+
 from __future__ import annotations
 
 import os
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Iterable
 
 from plansys.errors import PDDLSemanticError
 from plansys.pddl.model import (
-    OBJECT, TRUE, ActionDecl, Domain, DurativeActionDecl, Formula,
+    OBJECT,
+    TRUE,
+    ActionDecl,
+    Domain,
+    DurativeActionDecl,
+    Formula,
 )
 from plansys.semantics.derived import DerivedPredicates
 from plansys.semantics.effects import Changes, EffectProgram, compile_effects
-from plansys.semantics.evaluator import EvaluationError, _Scope, _div, _dur, _read_fluent, compile_condition, expr_src, Condition
+from plansys.semantics.evaluator import (
+    Condition,
+    EvaluationError,
+    _div,
+    _dur,
+    _read_fluent,
+    _Scope,
+    compile_condition,
+    expr_src,
+)
 from plansys.semantics.grounding import expr_text, substitute
 from plansys.semantics.state import State, Universe
 
@@ -78,7 +93,9 @@ class GroundCondition:
     @property
     def formula(self) -> Formula:
         if self._formula is None:
-            self._formula = substitute(self.condition.formula, dict(zip(self.condition.param_names, self.args)))
+            self._formula = substitute(
+                self.condition.formula, dict(zip(self.condition.param_names, self.args))
+            )
         return self._formula
 
     @property
@@ -116,7 +133,9 @@ class GroundEffects:
         self.args = args
         self.universe = universe
 
-    def changes(self, state: State, duration: float | None = None, start_state: State | None = None) -> Changes:
+    def changes(
+        self, state: State, duration: float | None = None, start_state: State | None = None
+    ) -> Changes:
         return self.program.changes(state, self.args, duration, start_state)
 
     def adds(self) -> list[tuple]:
@@ -135,8 +154,18 @@ class GroundEffects:
 class _Compiled:
     """Per-action compiled pieces (shared by all groundings)."""
 
-    __slots__ = ("decl", "durative", "params", "at_start", "over_all", "at_end", "eff_start", "eff_end",
-                 "durations", "param_types")
+    __slots__ = (
+        "decl",
+        "durative",
+        "params",
+        "at_start",
+        "over_all",
+        "at_end",
+        "eff_start",
+        "eff_end",
+        "durations",
+        "param_types",
+    )
 
     def __init__(self, decl, universe: Universe, derived) -> None:
         self.decl = decl
@@ -146,12 +175,22 @@ class _Compiled:
         cc = lambda f: compile_condition(f, self.params, universe, derived)  # noqa: E731
         ce = lambda e: compile_effects(e, self.params, universe, derived)  # noqa: E731
         if self.durative:
-            self.at_start, self.over_all, self.at_end = cc(decl.condition_start), cc(decl.condition_overall), cc(decl.condition_end)
+            self.at_start, self.over_all, self.at_end = (
+                cc(decl.condition_start),
+                cc(decl.condition_overall),
+                cc(decl.condition_end),
+            )
             self.eff_start, self.eff_end = ce(decl.effects_start), ce(decl.effects_end)
             scope = _Scope(self.params)
             ns = {"_f": _read_fluent, "_div": _div, "_dur": _dur}
             self.durations = [
-                (c, eval(compile("lambda s, e, d: " + expr_src(c.value, scope), "<plansys-duration>", "eval"), ns))  # noqa: S307
+                (
+                    c,
+                    eval(
+                        compile("lambda s, e, d: " + expr_src(c.value, scope), "<plansys-duration>", "eval"),
+                        ns,
+                    ),
+                )  # noqa: S307
                 for c in decl.duration
             ]
         else:
@@ -169,8 +208,18 @@ class GroundAction:
     ``duration_constraints`` lists ``(op, ground_value_text)``.
     """
 
-    __slots__ = ("name", "args", "decl", "durative", "at_start", "over_all", "at_end",
-                 "effects_start", "effects_end", "_c")
+    __slots__ = (
+        "name",
+        "args",
+        "decl",
+        "durative",
+        "at_start",
+        "over_all",
+        "at_end",
+        "effects_start",
+        "effects_end",
+        "_c",
+    )
 
     def __init__(self, compiled: _Compiled, args: tuple[str, ...], universe: Universe | None) -> None:
         self._c = compiled
@@ -236,7 +285,9 @@ class GroundAction:
                 v = float(fn(state, self.args, None))
             except EvaluationError as err:
                 return f"(duration constraint: {err})"
-            ok = {"=": abs(d - v) <= tol, "<=": d <= v + tol, ">=": d >= v - tol, "<": d < v, ">": d > v}[c.op]
+            ok = {"=": abs(d - v) <= tol, "<=": d <= v + tol, ">=": d >= v - tol, "<": d < v, ">": d > v}[
+                c.op
+            ]
             if not ok:
                 return f"({c.op} ?duration {expr_text(c.value, binding)}) (= {v:g})"
         return None
@@ -354,7 +405,8 @@ class DomainExpert:
         if len(args) != len(c.params):
             raise PDDLSemanticError(
                 f"action {c.decl.name} takes {len(c.params)} argument(s) ({' '.join(c.params) or 'none'}), got {len(args)}: "
-                f"({' '.join([c.decl.name, *args])})")
+                f"({' '.join([c.decl.name, *args])})"
+            )
         for a, p, types in zip(args, c.params, c.param_types):
             t = u.type_of(a)
             if t is None:
@@ -362,7 +414,8 @@ class DomainExpert:
             if not u.is_instance(a, types):
                 want = types[0] if len(types) == 1 else "(either " + " ".join(types) + ")"
                 raise PDDLSemanticError(
-                    f"object '{a}' has type {t}, but parameter {p} of action {c.decl.name} needs {want}")
+                    f"object '{a}' has type {t}, but parameter {p} of action {c.decl.name} needs {want}"
+                )
         ga = GroundAction(c, args, u)
         if len(self._grounded) > 4096:  # a bounded memo: grounding is cheap, just not free
             self._grounded.clear()

@@ -4,6 +4,7 @@ Every user-facing failure is a :class:`PlansysError`: it carries an optional sou
 location so the CLI can print one paragraph naming file, line and column instead of a
 Python traceback.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass

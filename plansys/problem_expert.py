@@ -19,22 +19,43 @@ rejected.
 rollback and restore update it in place), ``universe`` its objects.
 Standard library only.
 """
+
 from __future__ import annotations
 
 import logging
 import os
 import re
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Callable, Iterable, Iterator, Mapping, NamedTuple
+from typing import NamedTuple
 
 from plansys.domain_expert import _looks_like_text  # noqa: F401  (one text-or-path test for both experts)
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import (
-    TRUE, And, Atom, BinaryOp, Compare, Equals, Exists, FluentExpr, Forall, Formula, GroundAtom, Imply,
-    Metric, Negate, Not, ObjectDecl, ObjectRef, Or, Problem, TimedLiteral, Variable,
+    TRUE,
+    And,
+    Atom,
+    BinaryOp,
+    Compare,
+    Equals,
+    Exists,
+    FluentExpr,
+    Forall,
+    Formula,
+    GroundAtom,
+    Imply,
+    Metric,
+    Negate,
+    Not,
+    ObjectDecl,
+    ObjectRef,
+    Or,
+    Problem,
+    TimedLiteral,
+    Variable,
 )
 from plansys.semantics.effects import Changes, compile_effects
 from plansys.semantics.evaluator import Condition
@@ -116,8 +137,15 @@ class _Net:
         if not self.kinds:
             return None
         kind = self.kinds[0] if len(self.kinds) == 1 else "transaction"
-        return ChangeRecord(kind, frozenset(self.added), frozenset(self.removed), dict(self.fluents),
-                            dict(self.inst_added), frozenset(self.inst_removed), self.goal)
+        return ChangeRecord(
+            kind,
+            frozenset(self.added),
+            frozenset(self.removed),
+            dict(self.fluents),
+            dict(self.inst_added),
+            frozenset(self.inst_removed),
+            self.goal,
+        )
 
 
 def _parse_ground(text_or_key, what: str) -> tuple:
@@ -135,12 +163,16 @@ def _parse_ground(text_or_key, what: str) -> tuple:
     if isinstance(text_or_key, str):
         s = text_or_key.strip()
         if not (s.startswith("(") and s.endswith(")")) or "(" in s[1:-1] or ")" in s[1:-1]:
-            raise KnowledgeBaseError(f"cannot read {what} {text_or_key!r}; expected e.g. '(robot_at r2d2 kitchen)'")
+            raise KnowledgeBaseError(
+                f"cannot read {what} {text_or_key!r}; expected e.g. '(robot_at r2d2 kitchen)'"
+            )
         key = tuple(s[1:-1].lower().split())
         if not key:
             raise KnowledgeBaseError(f"empty {what} {text_or_key!r}")
         return key
-    raise KnowledgeBaseError(f"a {what} is PDDL text like '(robot_at r2d2 kitchen)' or a tuple, not {type(text_or_key).__name__}")
+    raise KnowledgeBaseError(
+        f"a {what} is PDDL text like '(robot_at r2d2 kitchen)' or a tuple, not {type(text_or_key).__name__}"
+    )
 
 
 def _key_text(key: tuple) -> str:
@@ -194,6 +226,7 @@ class ProblemExpert:
         def unsubscribe() -> None:
             if callback in self._subscribers:
                 self._subscribers.remove(callback)
+
         return unsubscribe
 
     def _emit(self, record: ChangeRecord) -> None:
@@ -211,7 +244,7 @@ class ProblemExpert:
         return bool(self._subscribers) or bool(self._tx)
 
     @contextmanager
-    def transaction(self) -> Iterator["ProblemExpert"]:
+    def transaction(self) -> Iterator[ProblemExpert]:
         """All-or-nothing group of updates; nested transactions roll back to their own start.
         Subscribers receive one net :class:`ChangeRecord` after the outermost commit."""
         snap = self.snapshot()
@@ -236,7 +269,9 @@ class ProblemExpert:
     # ------------------------------------------------------------------ checks
     def _check_args(self, key: tuple, sig: tuple[frozenset, ...], what: str) -> None:
         if len(key) - 1 != len(sig):
-            raise KnowledgeBaseError(f"{what} {key[0]} takes {len(sig)} argument(s), got {len(key) - 1}: {_key_text(key)}")
+            raise KnowledgeBaseError(
+                f"{what} {key[0]} takes {len(sig)} argument(s), got {len(key) - 1}: {_key_text(key)}"
+            )
         objs = self.universe._objects
         for i, (a, allowed) in enumerate(zip(key[1:], sig)):
             t = objs.get(a)
@@ -244,7 +279,9 @@ class ProblemExpert:
                 raise KnowledgeBaseError(f"unknown object '{a}' in {_key_text(key)}")
             if t not in allowed:
                 want = " or ".join(sorted(self._declared_types(key[0], i, what)))
-                raise KnowledgeBaseError(f"argument {i + 1} of {_key_text(key)}: object '{a}' has type {t}, expected {want}")
+                raise KnowledgeBaseError(
+                    f"argument {i + 1} of {_key_text(key)}: object '{a}' has type {t}, expected {want}"
+                )
 
     def _declared_types(self, name: str, i: int, what: str) -> tuple[str, ...]:
         d = self.de.domain
@@ -255,14 +292,20 @@ class ProblemExpert:
         sig = self._pred_sig.get(key[0])
         if sig is None:
             if key[0] in self._derived:
-                raise KnowledgeBaseError(f"{key[0]} is a derived predicate; its facts follow from the rules and cannot be set")
-            raise KnowledgeBaseError(f"unknown predicate '{key[0]}' in {_key_text(key)} (domain {self.de.name})")
+                raise KnowledgeBaseError(
+                    f"{key[0]} is a derived predicate; its facts follow from the rules and cannot be set"
+                )
+            raise KnowledgeBaseError(
+                f"unknown predicate '{key[0]}' in {_key_text(key)} (domain {self.de.name})"
+            )
         self._check_args(key, sig, "predicate")
 
     def _check_fluent(self, key: tuple) -> None:
         sig = self._func_sig.get(key[0])
         if sig is None:
-            raise KnowledgeBaseError(f"unknown function '{key[0]}' in {_key_text(key)} (domain {self.de.name})")
+            raise KnowledgeBaseError(
+                f"unknown function '{key[0]}' in {_key_text(key)} (domain {self.de.name})"
+            )
         self._check_args(key, sig, "function")
 
     # ------------------------------------------------------------------ instances
@@ -278,7 +321,9 @@ class ProblemExpert:
             if old == t:
                 return False
             where = "domain constant" if n in self._constants else "instance"
-            raise KnowledgeBaseError(f"{where} '{n}' is already declared with type {old}; cannot re-declare it as {t}")
+            raise KnowledgeBaseError(
+                f"{where} '{n}' is already declared with type {old}; cannot re-declare it as {t}"
+            )
         self.universe.add_object(n, t)
         self.state.touch()
         self._emit(ChangeRecord("add_instance", instances_added={n: t}))
@@ -307,9 +352,15 @@ class ProblemExpert:
             self._set_goal_formula(new_goal)
         self._tils = new_tils
         self.state.touch()
-        self._emit(ChangeRecord("remove_instance", removed_facts=frozenset(gone_facts),
-                                fluents_changed={k: None for k in gone_fluents},
-                                instances_removed=frozenset((n,)), goal_changed=goal_changed))
+        self._emit(
+            ChangeRecord(
+                "remove_instance",
+                removed_facts=frozenset(gone_facts),
+                fluents_changed={k: None for k in gone_fluents},
+                instances_removed=frozenset((n,)),
+                goal_changed=goal_changed,
+            )
+        )
         return True
 
     def _goal_without(self, n: str) -> Formula:
@@ -358,7 +409,9 @@ class ProblemExpert:
             try:
                 value = float(value)
             except (TypeError, ValueError):
-                raise KnowledgeBaseError(f"fluent value for {_key_text(key)} must be a number, not {value!r}") from None
+                raise KnowledgeBaseError(
+                    f"fluent value for {_key_text(key)} must be a number, not {value!r}"
+                ) from None
             if value != value or value in (float("inf"), float("-inf")):
                 raise KnowledgeBaseError(f"fluent value for {_key_text(key)} must be finite, not {value}")
         if not self.state.set_fluent(key, value):
@@ -444,7 +497,9 @@ class ProblemExpert:
             if decl is None:
                 raise KnowledgeBaseError(f"unknown predicate '{f.predicate}' in goal")
             if len(decl.params) != len(f.args):
-                raise KnowledgeBaseError(f"predicate {f.predicate} takes {len(decl.params)} argument(s), got {len(f.args)}")
+                raise KnowledgeBaseError(
+                    f"predicate {f.predicate} takes {len(decl.params)} argument(s), got {len(f.args)}"
+                )
             for a, p in zip(f.args, decl.params):
                 self._check_term(a, bound, p.types)
         elif isinstance(f, Equals):
@@ -478,7 +533,9 @@ class ProblemExpert:
             if self.universe.type_of(t.name) is None:
                 raise KnowledgeBaseError(f"unknown object '{t.name}' in goal")
             if types is not None and not self.universe.is_instance(t.name, types):
-                raise KnowledgeBaseError(f"object '{t.name}' has type {self.universe.type_of(t.name)}, expected {' or '.join(types)}")
+                raise KnowledgeBaseError(
+                    f"object '{t.name}' has type {self.universe.type_of(t.name)}, expected {' or '.join(types)}"
+                )
 
     def _check_expr(self, e, bound: set[str]) -> None:
         if isinstance(e, FluentExpr):
@@ -486,7 +543,9 @@ class ProblemExpert:
             if decl is None:
                 raise KnowledgeBaseError(f"unknown function '{e.name}' in goal")
             if len(decl.params) != len(e.args):
-                raise KnowledgeBaseError(f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}")
+                raise KnowledgeBaseError(
+                    f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}"
+                )
             for a, p in zip(e.args, decl.params):
                 self._check_term(a, bound, p.types)
         elif isinstance(e, BinaryOp):
@@ -508,19 +567,32 @@ class ProblemExpert:
         elif isinstance(source, str):
             prob = parse_problem(source, None, self.de.domain)
         else:
-            raise KnowledgeBaseError(f"a problem is a path, PDDL text or a Problem, not {type(source).__name__}")
+            raise KnowledgeBaseError(
+                f"a problem is a path, PDDL text or a Problem, not {type(source).__name__}"
+            )
         if prob.domain_name != self.de.name:
-            raise KnowledgeBaseError(f"problem {prob.name} is for domain '{prob.domain_name}', not '{self.de.name}'")
+            raise KnowledgeBaseError(
+                f"problem {prob.name} is for domain '{prob.domain_name}', not '{self.de.name}'"
+            )
         objects = dict(self._constants)
         for o in prob.objects.values():
             old = objects.get(o.name)
             if old is not None and old != o.type:
-                raise KnowledgeBaseError(f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}")
+                raise KnowledgeBaseError(
+                    f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}"
+                )
             if not self.universe.has_type(o.type):
                 raise KnowledgeBaseError(f"unknown type '{o.type}' for object '{o.name}'")
             objects[o.name] = o.type
-        snap = Snapshot(prob.name, objects, frozenset(g.key() for g in prob.init_facts), dict(prob.init_fluents),
-                        prob.goal, tuple(prob.timed_literals), prob.metric)
+        snap = Snapshot(
+            prob.name,
+            objects,
+            frozenset(g.key() for g in prob.init_facts),
+            dict(prob.init_fluents),
+            prob.goal,
+            tuple(prob.timed_literals),
+            prob.metric,
+        )
         # check facts/fluents against the new objects before touching anything
         saved = self.universe.objects()
         self.universe.set_objects(objects)
@@ -545,8 +617,15 @@ class ProblemExpert:
 
     # ------------------------------------------------------------------ snapshot
     def snapshot(self) -> Snapshot:
-        return Snapshot(self.name, self.universe.objects(), frozenset(self.state.facts), dict(self.state.fluents),
-                        self._goal, self._tils, self._metric)
+        return Snapshot(
+            self.name,
+            self.universe.objects(),
+            frozenset(self.state.facts),
+            dict(self.state.fluents),
+            self._goal,
+            self._tils,
+            self._metric,
+        )
 
     def restore(self, snap: Snapshot) -> None:
         """Return to a snapshot (one ``restore`` notification with the net difference)."""
@@ -565,10 +644,17 @@ class ProblemExpert:
         self._restore_silent(snap)
         fl = {k: v for k, v in snap.fluents.items() if old.fluents.get(k) != v}
         fl.update({k: None for k in old.fluents if k not in snap.fluents})
-        self._emit(ChangeRecord(
-            kind, frozenset(snap.facts - old.facts), frozenset(old.facts - snap.facts), fl,
-            {n: t for n, t in snap.objects.items() if old.objects.get(n) != t},
-            frozenset(n for n in old.objects if n not in snap.objects), old.goal != snap.goal))
+        self._emit(
+            ChangeRecord(
+                kind,
+                frozenset(snap.facts - old.facts),
+                frozenset(old.facts - snap.facts),
+                fl,
+                {n: t for n, t in snap.objects.items() if old.objects.get(n) != t},
+                frozenset(n for n in old.objects if n not in snap.objects),
+                old.goal != snap.goal,
+            )
+        )
 
     # ------------------------------------------------------------------ executor
     def apply_changes(self, changes: Changes) -> ChangeRecord:
@@ -599,9 +685,14 @@ class ProblemExpert:
     def to_problem(self) -> Problem:
         objs = {n: ObjectDecl(n, t) for n, t in self.instances().items()}
         return Problem(
-            name=self.name, domain_name=self.de.name, objects=objs,
+            name=self.name,
+            domain_name=self.de.name,
+            objects=objs,
             init_facts=frozenset(GroundAtom(k[0], tuple(k[1:])) for k in self.state.facts),
-            init_fluents=dict(self.state.fluents), timed_literals=self._tils, goal=self._goal, metric=self._metric,
+            init_fluents=dict(self.state.fluents),
+            timed_literals=self._tils,
+            goal=self._goal,
+            metric=self._metric,
         )
 
     def to_pddl(self) -> str:
@@ -610,7 +701,9 @@ class ProblemExpert:
         return write_problem(self.to_problem(), self.de.domain)
 
     def __repr__(self) -> str:
-        return f"ProblemExpert({self.de.name}: {len(self.instances())} instances, {len(self.state.facts)} facts)"
+        return (
+            f"ProblemExpert({self.de.name}: {len(self.instances())} instances, {len(self.state.facts)} facts)"
+        )
 
 
 def _til_mentions(tl: TimedLiteral, n: str) -> bool:

@@ -17,6 +17,7 @@ Contract of a skill (duck-typed; :class:`Skill` is the convenient base class):
 
 This module imports only the standard library.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -66,8 +67,10 @@ def _describe(entry: SkillEntry) -> str:
 def skill_class_problem(obj: Any) -> str | None:
     """Why ``obj`` is not a usable skill class, or None (the duck-typed contract above)."""
     if not isinstance(obj, type):
-        return (f"it must name a class (a Skill subclass or a class constructible as cls(world, **config)), "
-                f"but it names {type(obj).__name__} {obj!r}")
+        return (
+            f"it must name a class (a Skill subclass or a class constructible as cls(world, **config)), "
+            f"but it names {type(obj).__name__} {obj!r}"
+        )
     for hook in ("step", "close"):
         attr = getattr(obj, hook, None)
         if attr is not None and not callable(attr):
@@ -93,7 +96,7 @@ class SkillRegistry:
 
     # -- discovery ---------------------------------------------------------------
     @classmethod
-    def discover(cls, group: str = SKILL_GROUP) -> "SkillRegistry":
+    def discover(cls, group: str = SKILL_GROUP) -> SkillRegistry:
         reg = cls(group)
         for ep in metadata.entry_points(group=group):
             dist = getattr(getattr(ep, "dist", None), "name", None)
@@ -135,8 +138,9 @@ class SkillRegistry:
         from plansys.executor.plugins import load_entry_points
 
         try:
-            loaded = load_entry_points(self.group, entry_points=[entry.entry_point],
-                                       check=lambda _n, obj: skill_class_problem(obj))
+            loaded = load_entry_points(
+                self.group, entry_points=[entry.entry_point], check=lambda _n, obj: skill_class_problem(obj)
+            )
         except PluginError as err:
             where = f" (distribution {entry.distribution!r})" if entry.distribution else ""
             raise PluginError(f"skill {err.message}{where}") from None
@@ -151,7 +155,9 @@ class SkillRegistry:
         except PluginError:
             raise
         except Exception as exc:  # noqa: BLE001 - any plugin bug becomes a named user error
-            raise PluginError(f"{_describe(self._entries[name.lower()])} failed to start: {type(exc).__name__}: {exc}") from exc
+            raise PluginError(
+                f"{_describe(self._entries[name.lower()])} failed to start: {type(exc).__name__}: {exc}"
+            ) from exc
 
     def load_all(self) -> dict[str, type]:
         """Import every discovered skill (``plansys`` diagnostics); first failure raises."""

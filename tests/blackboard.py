@@ -1,5 +1,6 @@
 """The py_trees blackboard is process-wide: every test of a module that imports this
 fixture (``from tests.blackboard import _clean_blackboard``) starts and ends with it empty."""
+
 from __future__ import annotations
 
 import pytest

@@ -4,6 +4,7 @@ Under CI (``CI`` set in the environment) hypothesis runs derandomized, so a red 
 always reproducible and never a roll of the dice; locally it explores new examples on
 every run.
 """
+
 from __future__ import annotations
 
 import os

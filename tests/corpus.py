@@ -1,5 +1,6 @@
 """Locating the shared PlanSys2 corpus (../shared/corpus/plansys2 beside the checkout), and
 the executor's dry-run cases over it."""
+
 from __future__ import annotations
 
 import re
@@ -64,7 +65,13 @@ def dry_run_cases() -> list[tuple[str, tuple[str, ...], str]]:
             cases.append((cmd.name, dfiles, cmd.name))
     term = "plansys2_terminal__test__pddl__commands"
     if (CORPUS / term).exists():
-        cases.append((f"executor_domain_simple_2+{term}", ("plansys2_executor__test__pddl__domain_simple_2.pddl",), term))
+        cases.append(
+            (
+                f"executor_domain_simple_2+{term}",
+                ("plansys2_executor__test__pddl__domain_simple_2.pddl",),
+                term,
+            )
+        )
     return cases
 
 

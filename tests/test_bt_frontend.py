@@ -1,4 +1,5 @@
 """The py_trees front-end: the study's trees, tick rates, and the printed tree."""
+
 from __future__ import annotations
 
 import math

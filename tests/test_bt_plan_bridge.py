@@ -1,5 +1,6 @@
 """Plan -> py_trees bridge: any plan runs as PlanSys2's per-action tree pattern and reaches
 the same final state as the executor."""
+
 from __future__ import annotations
 
 import pytest
@@ -70,19 +71,29 @@ def test_social_nav_plan_as_tree_matches_the_executor():
     pe.restore(start)
     status, failures, _ = execute_plan_tree(de, pe, plan)
     assert status == "succeeded", failures
-    assert set(pe.state.facts) == expected == {("robot_at", "tiago", "home"), ("approached", "tiago", "person1")}
+    assert (
+        set(pe.state.facts) == expected == {("robot_at", "tiago", "home"), ("approached", "tiago", "person1")}
+    )
 
 
 def test_each_action_follows_the_plansys2_pattern_and_waits_for_its_dependencies():
     from plansys.mission.pddl_mission import APPROACH_PROBLEM, DOMAIN
 
     de, pe = _kb(DOMAIN, APPROACH_PROBLEM)
-    plan = parse_plan_text("0.000: (approach tiago home person1)  [15.000]\n15.001: (return tiago person1 home)  [15.000]")
+    plan = parse_plan_text(
+        "0.000: (approach tiago home person1)  [15.000]\n15.001: (return tiago person1 home)  [15.000]"
+    )
     root, _shared = plan_to_tree(de, pe, plan, SimClock(), dry_run_registry())
     branch = root.children[1]
     assert branch.name == "(return tiago person1 home)"
     assert [type(c).__name__ for c in branch.children] == [
-        "WaitForDependencies", "CheckCondition", "ApplyEffects", "Parallel", "CheckCondition", "ApplyEffects"]
+        "WaitForDependencies",
+        "CheckCondition",
+        "ApplyEffects",
+        "Parallel",
+        "CheckCondition",
+        "ApplyEffects",
+    ]
     assert [type(c).__name__ for c in branch.children[3].children] == ["CheckOverAll", "ExecuteAction"]
     assert branch.children[0].preds == [(0, "es")]  # return waits for approach to end
 
@@ -103,5 +114,7 @@ def test_an_over_all_violation_fails_the_tree_naming_the_literal():
     clock.call_at(2.0, lambda: pe.remove_fact(("attending", "tiago", "person1")))
     status, failures, _ = execute_plan_tree(de, pe, plan, clock=clock)
     assert status == "failed"
-    assert any("over all (move_away tiago person1 req1)" in f and "attending tiago person1" in f for f in failures)
+    assert any(
+        "over all (move_away tiago person1 req1)" in f and "attending tiago person1" in f for f in failures
+    )
     assert not pe.has_fact(("answered", "req1"))

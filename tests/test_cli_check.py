@@ -1,4 +1,5 @@
 """`plansys check`: summaries, JSON shape, and one-paragraph errors with file:line:column."""
+
 from __future__ import annotations
 
 import json
@@ -55,8 +56,18 @@ def _write(tmp_path: Path, name: str, content: str | bytes) -> str:
 
 BAD_INPUTS = {
     # kind: (domain text, problem text or None, expected line, words the message must contain)
-    "unbalanced parentheses": ("(define (domain d)\n  (:requirements :strips)\n  (:predicates (p)\n", None, 1, ["("]),
-    "unknown requirement": ("(define (domain d)\n  (:requirements :strips :teleport))", None, 2, [":teleport"]),
+    "unbalanced parentheses": (
+        "(define (domain d)\n  (:requirements :strips)\n  (:predicates (p)\n",
+        None,
+        1,
+        ["("],
+    ),
+    "unknown requirement": (
+        "(define (domain d)\n  (:requirements :strips :teleport))",
+        None,
+        2,
+        [":teleport"],
+    ),
     "unknown type": (GOOD_DOMAIN.replace("(free ?x - room)", "(free ?x - garage)"), None, 4, ["garage"]),
     "undeclared predicate in an action": (GOOD_DOMAIN.replace("(free ?b))", "(open ?b))"), None, 6, ["open"]),
     "wrong arity": (GOOD_DOMAIN.replace("(free ?b))", "(free ?b ?a))"), None, 6, ["free"]),
@@ -129,6 +140,8 @@ def test_json_errors_carry_file_line_column(tmp_path, capsys):
 
 def test_console_script_prints_no_traceback(tmp_path):
     path = _write(tmp_path, "d.pddl", "(define (domain d) (:predicates (p ?x))")
-    proc = subprocess.run([sys.executable, "-m", "plansys.cli.main", "check", path], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "plansys.cli.main", "check", path], capture_output=True, text=True
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and path in proc.stderr

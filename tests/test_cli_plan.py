@@ -1,4 +1,5 @@
 """`plansys plan DOMAIN... PROBLEM`: text and JSON output, exit codes 0 / 1 / 2."""
+
 from __future__ import annotations
 
 import json
@@ -14,7 +15,10 @@ DOM, PROB = str(DATA / "simple_domain.pddl"), str(DATA / "simple_problem.pddl")
 def test_text_output_one_line_per_action_and_status_on_stderr(capsys):
     assert main(["plan", DOM, PROB]) == 0
     out, err = capsys.readouterr()
-    assert out.splitlines() == ["0.000: (move r2d2 bedroom living)  [5.000]", "5.001: (move r2d2 living kitchen)  [5.000]"]
+    assert out.splitlines() == [
+        "0.000: (move r2d2 bedroom living)  [5.000]",
+        "5.001: (move r2d2 living kitchen)  [5.000]",
+    ]
     assert err.startswith("plansys: solved by native")
 
 
@@ -23,13 +27,20 @@ def test_json_shape(capsys):
     data = json.loads(capsys.readouterr().out)
     assert {"status", "planner", "plan_time_s", "makespan", "actions"} <= set(data)
     assert data["status"] == "solved" and data["makespan"] == 10.001
-    assert data["actions"][0] == {"start": 0.0, "name": "move", "args": ["r2d2", "bedroom", "living"], "duration": 5.0}
+    assert data["actions"][0] == {
+        "start": 0.0,
+        "name": "move",
+        "args": ["r2d2", "bedroom", "living"],
+        "duration": 5.0,
+    }
 
 
 def test_several_domain_files_are_merged(capsys, tmp_path):
     extra = tmp_path / "extra.pddl"
-    extra.write_text("(define (domain simple) (:requirements :strips :typing) (:types robot room - object)"
-                     " (:predicates (lights_on ?ro - room)))")
+    extra.write_text(
+        "(define (domain simple) (:requirements :strips :typing) (:types robot room - object)"
+        " (:predicates (lights_on ?ro - room)))"
+    )
     assert main(["plan", DOM, str(extra), PROB]) == 0
     assert len(capsys.readouterr().out.splitlines()) == 2
 

@@ -1,4 +1,5 @@
 """``plansys run``: exit codes, JSON shape, plan files, fault injection, logs, world hook."""
+
 from __future__ import annotations
 
 import json
@@ -28,8 +29,22 @@ def test_dry_run_succeeds_with_exit_0_and_the_documented_json(capsys):
     assert out["status"] == "succeeded" and out["replans"] == 0 and out["makespan"] == pytest.approx(30.0)
     assert len(out["actions"]) == 6
     a = out["actions"][0]
-    assert set(a) >= {"id", "name", "args", "state", "planned_start", "duration", "started", "finished", "message"}
-    assert (a["name"], a["args"], a["state"]) == ("askcharge", ["leia", "entrance", "chargingroom"], "succeeded")
+    assert set(a) >= {
+        "id",
+        "name",
+        "args",
+        "state",
+        "planned_start",
+        "duration",
+        "started",
+        "finished",
+        "message",
+    }
+    assert (a["name"], a["args"], a["state"]) == (
+        "askcharge",
+        ["leia", "entrance", "chargingroom"],
+        "succeeded",
+    )
 
 
 def test_injected_fault_fails_with_exit_1(capsys):
@@ -81,7 +96,11 @@ def test_actions_without_executor_are_all_listed_before_anything_starts(capsys):
     err = capsys.readouterr().err
     assert rc == 2
     assert "no action executor for" in err
-    for sig in ("(askcharge leia entrance chargingroom)", "(charge leia chargingroom)", "(move leia bedroom bathroom)"):
+    for sig in (
+        "(askcharge leia entrance chargingroom)",
+        "(charge leia chargingroom)",
+        "(move leia bedroom bathroom)",
+    ):
         assert sig in err
 
 

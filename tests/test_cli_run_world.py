@@ -1,4 +1,5 @@
 """`plansys run` on the social_nav domain: the README's main command, in the embedded world."""
+
 from __future__ import annotations
 
 import json
@@ -8,8 +9,20 @@ from plansys.cli.main import main
 
 REPO = Path(__file__).resolve().parent.parent
 FILES = [str(REPO / "domains" / "social_nav.pddl"), str(REPO / "problems" / "approach.pddl")]
-METRIC_KEYS = {"success", "tau", "d_t", "d_min", "psi_personal", "psi_intimate", "psi_personal_costmap",
-               "psi_intimate_costmap", "accumulated_cost", "collisions", "wall_time_s", "first_command_s"}
+METRIC_KEYS = {
+    "success",
+    "tau",
+    "d_t",
+    "d_min",
+    "psi_personal",
+    "psi_intimate",
+    "psi_personal_costmap",
+    "psi_intimate_costmap",
+    "accumulated_cost",
+    "collisions",
+    "wall_time_s",
+    "first_command_s",
+}
 
 
 def test_main_command_prints_plan_then_execution_then_metrics(capsys):

@@ -1,4 +1,5 @@
 """``plansys sim approach``: JSON output, exit codes, pictures, usage errors."""
+
 import json
 
 import pytest
@@ -8,7 +9,9 @@ from plansys.cli.sim_cmd import JSON_KEYS
 
 
 def test_json_output_and_success_exit_code(capsys):
-    code = main(["sim", "approach", "--controller", "dwb", "--person-yaw", "3.14159", "--seed", "2", "--json"])
+    code = main(
+        ["sim", "approach", "--controller", "dwb", "--person-yaw", "3.14159", "--seed", "2", "--json"]
+    )
     out = json.loads(capsys.readouterr().out)
     assert code == 0
     assert list(out) == list(JSON_KEYS)
@@ -23,8 +26,14 @@ def test_plot_writes_a_png(tmp_path, capsys):
     assert "succeeded" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("argv", [["sim", "approach", "--dt", "0"], ["sim", "approach", "--plot", "x.jpg"],
-                                  ["sim", "approach", "--person-yaw", "nan"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sim", "approach", "--dt", "0"],
+        ["sim", "approach", "--plot", "x.jpg"],
+        ["sim", "approach", "--person-yaw", "nan"],
+    ],
+)
 def test_bad_values_are_usage_errors(argv, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err

@@ -1,4 +1,5 @@
 """`plansys validate`: valid plans exit 0; invalid ones exit 1 and say which action, condition and time."""
+
 from __future__ import annotations
 
 import json
@@ -43,10 +44,12 @@ def test_goal_not_reached_is_invalid(tmp_path, capsys):
 
 
 def test_json_plan_form_and_agreement_with_unified_planning(tmp_path, capsys):
-    plan = {"actions": [
-        {"start": 0.0, "name": "move", "args": ["r2d2", "bedroom", "living"], "duration": 5.0},
-        {"start": 5.001, "name": "move", "args": ["r2d2", "living", "kitchen"], "duration": 5.0},
-    ]}
+    plan = {
+        "actions": [
+            {"start": 0.0, "name": "move", "args": ["r2d2", "bedroom", "living"], "duration": 5.0},
+            {"start": 5.001, "name": "move", "args": ["r2d2", "living", "kitchen"], "duration": 5.0},
+        ]
+    }
     path = tmp_path / "plan.json"
     path.write_text(json.dumps(plan))
     assert main(["validate", "--up", "--json", *FILES, str(path)]) == 0

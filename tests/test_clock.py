@@ -1,4 +1,5 @@
 """Clocks: one API, simulated (deterministic jumps) and real (condition variable, no polling)."""
+
 from __future__ import annotations
 
 import threading

@@ -1,4 +1,5 @@
 """The dialog skill: a scripted person whose requests are events the mission layer subscribes to."""
+
 import math
 
 import pytest
@@ -15,8 +16,11 @@ class Clock:
 
 def test_requests_fire_at_sim_times_and_after_previous_requests():
     world = Clock()
-    dialog = DialogSkill(world, person_id="ann", script=[ScriptEntry("move_away", at=2.0),
-                                                         ScriptEntry("get_close", after="request", delay=1.5)])
+    dialog = DialogSkill(
+        world,
+        person_id="ann",
+        script=[ScriptEntry("move_away", at=2.0), ScriptEntry("get_close", after="request", delay=1.5)],
+    )
     got = []
     dialog.subscribe(got.append)
     for t in (1.0, 1.9):

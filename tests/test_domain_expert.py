@@ -1,4 +1,5 @@
 """DomainExpert: sources, queries, grounding, durations, causal views."""
+
 from __future__ import annotations
 
 import pytest
@@ -71,7 +72,11 @@ def test_ground_checks_arity_and_types(kb):
         de.ground("move", ("kitchen", "kitchen", "hall"))
     with pytest.raises(PDDLSemanticError, match="unknown object 'mars'"):
         de.ground("move", ("r2d2", "kitchen", "mars"))
-    assert de.ground("move", ("r2d2", "kitchen", "atrium")).args == ("r2d2", "kitchen", "atrium")  # subtype ok
+    assert de.ground("move", ("r2d2", "kitchen", "atrium")).args == (
+        "r2d2",
+        "kitchen",
+        "atrium",
+    )  # subtype ok
     assert de.ground("move", ("r2d2", "dock", "hall")).args[1] == "dock"  # constants are valid arguments
 
 

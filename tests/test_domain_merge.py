@@ -1,4 +1,5 @@
 """Specification of merge_domains: union of fragments, identical repeats fine, conflicts name both places."""
+
 from __future__ import annotations
 
 import pytest
@@ -41,7 +42,13 @@ def test_union_of_everything():
 
 def test_identical_redefinitions_are_fine_and_parameter_names_may_differ():
     a = parse_domain(BASE)
-    m = merge_domains([a, parse_domain(BASE), parse_domain(BASE.replace("?r - robot ?ro - room))", "?x - robot ?y - room))"))])
+    m = merge_domains(
+        [
+            a,
+            parse_domain(BASE),
+            parse_domain(BASE.replace("?r - robot ?ro - room))", "?x - robot ?y - room))")),
+        ]
+    )
     assert m == a
 
 

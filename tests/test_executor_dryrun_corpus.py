@@ -6,14 +6,14 @@ instance / predicate / function / goal, up to the first ``get plan`` / ``run`` /
 against the domain(s) of the example's ``pddl`` folder(s). Unsolvable pairs are skipped
 (the planner proves them unsolvable); everything solvable must execute to its goal.
 """
+
 from __future__ import annotations
 
 import pytest
 
 # The cases and the terminal-script replay live in tests/corpus.py (the py_trees bridge runs
 # the same cases); re-exported here under their old names.
-from tests.corpus import CASES, corpus_dir, load_case, replay_commands  # noqa: F401
-from tests.corpus import DOMAIN, DOMAIN_OF_PROBLEM, PROBLEM  # noqa: F401
+from tests.corpus import CASES, DOMAIN, DOMAIN_OF_PROBLEM, PROBLEM, corpus_dir, load_case, replay_commands  # noqa: F401  # noqa: F401
 from tests.corpus import dry_run_cases as _cases  # noqa: F401
 
 

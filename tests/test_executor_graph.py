@@ -1,4 +1,5 @@
 """Plan -> execution graph: causal links, interference (at-end effects too), rejection."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -24,9 +25,23 @@ def _graph_for(domain: Path, problem: Path, plan: Path):
     specs = []
     for i, it in enumerate(items):
         fp = footprint(pe.ground(it.name, it.args))
-        specs.append(ActionSpec(i, it.name, tuple(it.args), it.start, it.duration, fp.reads_start, fp.reads_overall,
-                                fp.reads_end, fp.writes_start, fp.writes_end, fp.strict_start, fp.strict_overall,
-                                fp.strict_end))
+        specs.append(
+            ActionSpec(
+                i,
+                it.name,
+                tuple(it.args),
+                it.start,
+                it.duration,
+                fp.reads_start,
+                fp.reads_overall,
+                fp.reads_end,
+                fp.writes_start,
+                fp.writes_end,
+                fp.strict_start,
+                fp.strict_overall,
+                fp.strict_end,
+            )
+        )
     return build_graph(specs, pe.state.facts)
 
 
@@ -56,8 +71,11 @@ def test_factory_transports_feed_the_assemble_that_uses_their_piece():
 
 
 def test_interference_through_an_at_end_effect_orders_the_two_actions():
-    g = _graph_for(DATA / "at_end_interference.pddl", DATA / "at_end_interference_problem.pddl",
-                   DATA / "at_end_interference_valid.plan")
+    g = _graph_for(
+        DATA / "at_end_interference.pddl",
+        DATA / "at_end_interference_problem.pddl",
+        DATA / "at_end_interference_valid.plan",
+    )
     assert _edges(g) == {("read_book ann", "dim")}
     edge = next(iter(g.edges.values()))
     assert edge.kind == "interference" and edge.dep == "es" and edge.reason == "(light_on)"
@@ -65,8 +83,11 @@ def test_interference_through_an_at_end_effect_orders_the_two_actions():
 
 def test_plan_whose_condition_an_at_end_effect_destroys_is_rejected_naming_both():
     with pytest.raises(PlanRejected) as err:
-        _graph_for(DATA / "at_end_interference.pddl", DATA / "at_end_interference_problem.pddl",
-                   DATA / "at_end_interference.plan")
+        _graph_for(
+            DATA / "at_end_interference.pddl",
+            DATA / "at_end_interference_problem.pddl",
+            DATA / "at_end_interference.plan",
+        )
     msg = str(err.value)
     assert "(read_book ann)" in msg and "(light_on)" in msg and "over all" in msg and "(dim)" in msg
 
@@ -136,13 +157,18 @@ def test_timed_earliest_start_keeps_the_plans_offsets():
     specs = [_spec(0, "a", 0, 5, we=((k, True),)), _spec(1, "b", 7, 1, rs=((k, True),))]
     g = build_graph(specs, set())
     assert g.earliest_start(1, {0: 0.0}, {}, 0.0) is None  # a has not ended
-    assert g.earliest_start(1, {0: 0.0}, {0: 9.0}, 0.0) == pytest.approx(11.0)  # 2 s after a's end, as planned
+    assert g.earliest_start(1, {0: 0.0}, {0: 9.0}, 0.0) == pytest.approx(
+        11.0
+    )  # 2 s after a's end, as planned
     assert g.earliest_start(1, {0: 0.0}, {0: 4.0}, 0.0) == pytest.approx(7.0)  # never before its planned time
 
 
 def test_ten_thousand_action_chain_builds():
     n = 10_000
-    specs = [_spec(i, f"a{i}", float(i), 1.0, rs=(((f"f{i}",), True),), we=(((f"f{i+1}",), True),)) for i in range(n)]
+    specs = [
+        _spec(i, f"a{i}", float(i), 1.0, rs=(((f"f{i}",), True),), we=(((f"f{i + 1}",), True),))
+        for i in range(n)
+    ]
     g = build_graph(specs, {("f0",)})
     assert len(g.edges) == n - 1
 
@@ -154,5 +180,8 @@ def test_effect_that_breaks_a_running_actions_over_all_condition_is_rejected():
         _spec(1, "flick_off", 2, 1, ws=((k, False),)),
         _spec(2, "flick_on", 4, 1, ws=((k, True),)),  # restored before read ends: still broken in between
     ]
-    with pytest.raises(PlanRejected, match=r"\(flick_off\) at 2 makes \(light\) false while action 0 \(read\) needs it over all"):
+    with pytest.raises(
+        PlanRejected,
+        match=r"\(flick_off\) at 2 makes \(light\) false while action 0 \(read\) needs it over all",
+    ):
         build_graph(specs, {k})

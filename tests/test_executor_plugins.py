@@ -1,7 +1,7 @@
 """Executor plugins: entry-point discovery with clear errors, registry selection."""
+
 from __future__ import annotations
 
-import sys
 from importlib.metadata import EntryPoint
 from pathlib import Path
 
@@ -33,7 +33,9 @@ def test_good_entry_point_registers_the_class_under_its_action():
 
 
 def test_missing_module_names_the_plugin_and_the_module():
-    with pytest.raises(PluginError, match=r"plugin 'nav' of group 'plansys.executors' \(no_such_pkg.mod:X\).*'no_such_pkg'"):
+    with pytest.raises(
+        PluginError, match=r"plugin 'nav' of group 'plansys.executors' \(no_such_pkg.mod:X\).*'no_such_pkg'"
+    ):
         ExecutorRegistry().load_entry_points(entry_points=[ep("nav", "no_such_pkg.mod:X")])
 
 
@@ -43,25 +45,34 @@ def test_missing_attribute_names_the_plugin():
 
 
 def test_crash_at_import_names_the_plugin_and_the_cause():
-    with pytest.raises(PluginError, match=r"plugin 'boom'.*failed while importing: RuntimeError: plugin import exploded"):
+    with pytest.raises(
+        PluginError, match=r"plugin 'boom'.*failed while importing: RuntimeError: plugin import exploded"
+    ):
         ExecutorRegistry().load_entry_points(entry_points=[ep("boom", "executor_plugin_crashes:X")])
 
 
 def test_target_that_is_not_an_action_executor_is_rejected():
     with pytest.raises(PluginError, match=r"plugin 'odd'.*is malformed.*not an ActionExecutor subclass"):
-        ExecutorRegistry().load_entry_points(entry_points=[ep("odd", "executor_plugin_samples:NotAnExecutor")])
+        ExecutorRegistry().load_entry_points(
+            entry_points=[ep("odd", "executor_plugin_samples:NotAnExecutor")]
+        )
     with pytest.raises(PluginError, match=r"has no 'action' class attribute"):
         ExecutorRegistry().load_entry_points(entry_points=[ep("anon", "executor_plugin_samples:NoAction")])
 
 
 def test_asking_for_an_unknown_plugin_lists_the_known_ones():
     with pytest.raises(PluginError, match=r"no plugin named ghost.*known: mover"):
-        load_entry_points(GROUP, names=["ghost"], entry_points=[ep("mover", "executor_plugin_samples:GoodMove")])
+        load_entry_points(
+            GROUP, names=["ghost"], entry_points=[ep("mover", "executor_plugin_samples:GoodMove")]
+        )
 
 
 def test_generic_loader_works_for_any_group_and_check():
-    got = load_entry_points("plansys.skills", entry_points=[EntryPoint("x", "executor_plugin_samples:GoodMove", "plansys.skills")],
-                            check=lambda name, obj: None)
+    got = load_entry_points(
+        "plansys.skills",
+        entry_points=[EntryPoint("x", "executor_plugin_samples:GoodMove", "plansys.skills")],
+        check=lambda name, obj: None,
+    )
     assert got["x"].__name__ == "GoodMove"
 
 

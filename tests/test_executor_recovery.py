@@ -1,12 +1,21 @@
 """Recovery: roll back, replan from the knowledge base, report every replan."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
 
-from plansys.executor import ActionExecutor, ExecutionLog, Executor, SimClock, dry_run_registry, parse_fail_spec
+from plansys.executor import (
+    ActionExecutor,
+    ExecutionLog,
+    Executor,
+    SimClock,
+    dry_run_registry,
+    parse_fail_spec,
+)
 from plansys.planner.plan import parse_plan_text
+
 # SIMPLE2 / SIMPLE2_PLAN / simple2(): PlanSys2's executor test case, shared with the runtime tests
 from tests.corpus import SIMPLE2, SIMPLE2_PLAN, corpus_file, simple2  # noqa: F401
 
@@ -23,8 +32,15 @@ def planner():
 
 
 def execute(de, pe, planner, plan=SIMPLE2_PLAN, faults=(), clock=None, registry=None, **kw):
-    ex = Executor(de, pe, parse_plan_text(plan) if plan else None, registry or dry_run_registry(parse_fail_spec(faults)),
-                  clock or SimClock(), planner, **kw)
+    ex = Executor(
+        de,
+        pe,
+        parse_plan_text(plan) if plan else None,
+        registry or dry_run_registry(parse_fail_spec(faults)),
+        clock or SimClock(),
+        planner,
+        **kw,
+    )
     log = ExecutionLog()
     ex.subscribe(log)
     return ex, log, ex.run(timeout=1000.0)
@@ -95,11 +111,19 @@ def test_external_change_that_invalidates_the_remaining_plan_triggers_a_replan(p
     de, pe = simple2()
     clock = SimClock()
     # while askcharge runs, someone closes the dinning-bedroom door
-    clock.call_at(2.0, lambda: (pe.remove_fact(("connected", "dinning", "bedroom")),
-                                pe.remove_fact(("connected", "bedroom", "dinning"))))
+    clock.call_at(
+        2.0,
+        lambda: (
+            pe.remove_fact(("connected", "dinning", "bedroom")),
+            pe.remove_fact(("connected", "bedroom", "dinning")),
+        ),
+    )
     ex, log, res = execute(de, pe, planner, clock=clock, max_replans=1)
     assert res.replans == 1
-    assert "external change" in log.of("replan")[0].message and "(connected dinning bedroom)" in log.of("replan")[0].message
+    assert (
+        "external change" in log.of("replan")[0].message
+        and "(connected dinning bedroom)" in log.of("replan")[0].message
+    )
     # no path to the bathroom any more
     assert res.status == "failed" and "found no plan" in res.message
 
@@ -120,15 +144,25 @@ def test_keep_policy_lets_running_actions_finish_before_replanning(planner):
     pe = ProblemExpert(de)
     pe.load_problem(str(DATA / "factory_3robots.pddl"))
     plan = (DATA / "factory_3robots.plan").read_text()
-    ex, log, res = execute(de, pe, None, plan=plan, faults=["transport:1"], max_replans=0, on_failure="cancel")
+    ex, log, res = execute(
+        de, pe, None, plan=plan, faults=["transport:1"], max_replans=0, on_failure="cancel"
+    )
     assert res.status == "failed"
     assert len(log.of("action_cancelled")) == 2  # the two other running transports
 
     pe2 = ProblemExpert(de)
     pe2.load_problem(str(DATA / "factory_3robots.pddl"))
     calls = []
-    ex = Executor(de, pe2, parse_plan_text(plan), dry_run_registry(parse_fail_spec(["transport:1"])), SimClock(),
-                  lambda d, p: calls.append(sorted(p.state.facts)) or None, max_replans=1, on_failure="keep")
+    ex = Executor(
+        de,
+        pe2,
+        parse_plan_text(plan),
+        dry_run_registry(parse_fail_spec(["transport:1"])),
+        SimClock(),
+        lambda d, p: calls.append(sorted(p.state.facts)) or None,
+        max_replans=1,
+        on_failure="keep",
+    )
     log = ExecutionLog()
     ex.subscribe(log)
     res = ex.run(timeout=100)

@@ -1,11 +1,20 @@
 """Runtime semantics: dependency order, parallelism, condition checks, executor faults."""
+
 from __future__ import annotations
 
 from pathlib import Path
 
-from plansys.executor import (ActionExecutor, ExecutionLog, Executor, ExecutorRegistry, Feedback, SimClock,
-                              Status, dry_run_registry)
+from plansys.executor import (
+    ActionExecutor,
+    ExecutionLog,
+    Executor,
+    Feedback,
+    SimClock,
+    Status,
+    dry_run_registry,
+)
 from plansys.planner.plan import parse_plan_text
+
 # SIMPLE2 / SIMPLE2_PLAN / simple2(): PlanSys2's executor test case, shared with the recovery tests
 from tests.corpus import SIMPLE2, SIMPLE2_PLAN, corpus_file, simple2  # noqa: F401
 
@@ -38,7 +47,11 @@ def test_factory_runs_in_dependency_order_with_real_parallelism():
     assert log.before("transport robot1 wheel_1", "assemble robot1 assembly_zone wheel_1")
     assert log.before("transport robot2 body_car_1", "assemble robot1 assembly_zone wheel_1")
     assert log.before("transport robot3 steering_wheel_1", "assemble robot1 assembly_zone wheel_1")
-    for transport in ("transport robot1 wheel_2", "transport robot2 body_car_2", "transport robot3 steering_wheel_2"):
+    for transport in (
+        "transport robot1 wheel_2",
+        "transport robot2 body_car_2",
+        "transport robot3 steering_wheel_2",
+    ):
         assert log.before(transport, "assemble robot2")
     # independent robots overlap in time
     assert log.overlap("transport robot1 wheel_1", "transport robot2 body_car_1")
@@ -215,7 +228,9 @@ def test_asynchronous_completion_from_another_thread_is_accepted():
         action = "charge"
 
         def start(self, args, context):
-            threading.Timer(0.01, lambda: (context.report_progress(0.5), context.succeed("remote done"))).start()
+            threading.Timer(
+                0.01, lambda: (context.report_progress(0.5), context.succeed("remote done"))
+            ).start()
 
     from plansys.executor import RealClock
 
@@ -223,7 +238,9 @@ def test_asynchronous_completion_from_another_thread_is_accepted():
     pe.set_goal("(and (battery_full leia))")
     reg = dry_run_registry()
     reg.register(Remote)
-    plan = "0.000: (askcharge leia entrance chargingroom)  [0.010]\n0.011: (charge leia chargingroom)  [5.000]\n"
+    plan = (
+        "0.000: (askcharge leia entrance chargingroom)  [0.010]\n0.011: (charge leia chargingroom)  [5.000]\n"
+    )
     ex = Executor(de, pe, parse_plan_text(plan), reg, RealClock(), tick_period=0.005)
     res = ex.run(timeout=5.0)
     assert res.status == "succeeded"
@@ -273,6 +290,7 @@ def test_bid_chooses_the_cheapest_and_specialized_arguments_win():
             def start(self, args, context):
                 chosen.append((tag, args[1]))
                 context.clock.call_later(context.planned_duration, context.succeed)
+
         E.__name__ = tag
         return E
 
@@ -283,7 +301,12 @@ def test_bid_chooses_the_cheapest_and_specialized_arguments_win():
     reg.register(make("leia_only", 99.0, ("leia", "bedroom")))
     ex, log, res = run(de, pe, SIMPLE2_PLAN, registry=reg)
     assert res.status == "succeeded"
-    assert chosen == [("cheap", "chargingroom"), ("cheap", "kitchen"), ("cheap", "dinning"), ("leia_only", "bedroom")]
+    assert chosen == [
+        ("cheap", "chargingroom"),
+        ("cheap", "kitchen"),
+        ("cheap", "dinning"),
+        ("leia_only", "bedroom"),
+    ]
 
 
 def test_at_end_interference_is_respected_at_run_time():

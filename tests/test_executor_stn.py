@@ -1,5 +1,6 @@
 """Timed mode as a simple temporal network: consistency up front, required concurrency
 enforced at run time (held ends), planned start offsets honoured."""
+
 from __future__ import annotations
 
 import time
@@ -23,7 +24,9 @@ def door():
 
 
 def run(de, pe, plan_text, registry=None, **kw):
-    ex = Executor(de, pe, parse_plan_text(plan_text), registry or dry_run_registry(), kw.pop("clock", SimClock()), **kw)
+    ex = Executor(
+        de, pe, parse_plan_text(plan_text), registry or dry_run_registry(), kw.pop("clock", SimClock()), **kw
+    )
     log = ExecutionLog()
     ex.subscribe(log)
     return ex, log, ex.run(timeout=1000.0)
@@ -48,8 +51,10 @@ def quick(action_name, seconds, fail=False):
 
 # ---------------------------------------------------------------------------- graph / STN units
 def _door_specs(pass_start=2.0, pass_dur=4.0):
-    return [_spec(0, "hold", 0, 10, ws=((DOOR, True),), we=((DOOR, False),)),
-            _spec(1, "pass", pass_start, pass_dur, ro=((DOOR, True),))]
+    return [
+        _spec(0, "hold", 0, 10, ws=((DOOR, True),), we=((DOOR, False),)),
+        _spec(1, "pass", pass_start, pass_dur, ro=((DOOR, True),)),
+    ]
 
 
 def test_required_concurrency_becomes_an_end_dependency():
@@ -127,11 +132,20 @@ def test_stn_of_a_thousand_action_plan_is_checked_quickly():
 def test_executor_rejects_a_plan_whose_stn_is_inconsistent():
     de, pe = load(DATA / "overlap_short_hold.pddl", DATA / "overlap_problem.pddl")
     for mode in ("event", "timed"):
-        ex = Executor(de, pe, parse_plan_text((DATA / "overlap.plan").read_text()), dry_run_registry(), SimClock(), mode=mode)
+        ex = Executor(
+            de,
+            pe,
+            parse_plan_text((DATA / "overlap.plan").read_text()),
+            dry_run_registry(),
+            SimClock(),
+            mode=mode,
+        )
         with pytest.raises(PlanRejected) as err:
             ex.start()
         msg = str(err.value)
-        assert "inconsistent" in msg and "(hold_door r1) lasts 3 s" in msg and "(pass_door r2) lasts 4 s" in msg
+        assert (
+            "inconsistent" in msg and "(hold_door r1) lasts 3 s" in msg and "(pass_door r2) lasts 4 s" in msg
+        )
         assert "(hold_door r1) must end after (pass_door r2) ends" in msg
         assert not ex.records or all(r.started is None for r in ex.records)
 
@@ -140,7 +154,9 @@ def test_timed_mode_rejects_a_planned_offset_that_cannot_work_event_mode_runs_it
     plan = "0.000: (hold_door r1)  [10.000]\n7.000: (pass_door r2)  [2.000]\n"  # pass_door really lasts 4
     de, pe = door()
     ex = Executor(de, pe, parse_plan_text(plan), dry_run_registry(), SimClock(), mode="timed")
-    with pytest.raises(PlanRejected, match=r"\(pass_door r2\) starts 7 s or more after \(hold_door r1\) starts"):
+    with pytest.raises(
+        PlanRejected, match=r"\(pass_door r2\) starts 7 s or more after \(hold_door r1\) starts"
+    ):
         ex.start()
     de, pe = door()
     ex, log, res = run(de, pe, plan, mode="event")
@@ -189,7 +205,9 @@ def test_the_engine_knows_which_end_to_hold_in_event_mode_too():
     """What the hold prevents: applying hold_door's end when its executor finished (t=1)
     would close the door while pass_door (started at 0 in event mode) still needs it."""
     de, pe = door()
-    ex = Executor(de, pe, parse_plan_text((DATA / "overlap.plan").read_text()), dry_run_registry(), SimClock())
+    ex = Executor(
+        de, pe, parse_plan_text((DATA / "overlap.plan").read_text()), dry_run_registry(), SimClock()
+    )
     ex.start()
     assert [h for h, *_ in ex.graph.end_deps[0]] == [3]  # hold_door's end waits for pass_door's end
 
@@ -218,7 +236,9 @@ def test_over_all_violation_while_the_end_is_held_fails_the_action():
     assert pas.state == "failed" and "(door_open)" in pas.message and pas.finished == 2.5
     hold = next(a for a in res.actions if a.name == "hold_door")
     # the failure stops the plan: hold_door's executor is done, so its held end is applied
-    assert hold.state == "succeeded" and hold.executor_done == 1.0 and "held end applied early" in hold.message
+    assert (
+        hold.state == "succeeded" and hold.executor_done == 1.0 and "held end applied early" in hold.message
+    )
 
 
 # ---------------------------------------------------------------------------- planned offsets
@@ -285,8 +305,16 @@ def test_held_end_is_settled_before_replanning_and_the_new_plan_holds_again(poli
 
     reg.register(FlakyPass)
     plan_text = (DATA / "overlap.plan").read_text()
-    ex = Executor(de, pe, parse_plan_text(plan_text), reg, SimClock(), lambda d, p: parse_plan_text(plan_text),
-                  max_replans=1, on_failure=policy)
+    ex = Executor(
+        de,
+        pe,
+        parse_plan_text(plan_text),
+        reg,
+        SimClock(),
+        lambda d, p: parse_plan_text(plan_text),
+        max_replans=1,
+        on_failure=policy,
+    )
     log = ExecutionLog()
     ex.subscribe(log)
     res = ex.run(timeout=100.0)
@@ -308,8 +336,17 @@ def test_end_held_while_recovering_for_an_action_that_will_not_start_is_settled(
     clock = SimClock()
     clock.call_at(0.5, lambda: pe.remove_fact(("door_open",)))
     plan_text = (DATA / "overlap.plan").read_text()
-    ex = Executor(de, pe, parse_plan_text(plan_text), reg, clock, lambda d, p: parse_plan_text(plan_text),
-                  mode="timed", max_replans=1, on_failure="keep")
+    ex = Executor(
+        de,
+        pe,
+        parse_plan_text(plan_text),
+        reg,
+        clock,
+        lambda d, p: parse_plan_text(plan_text),
+        mode="timed",
+        max_replans=1,
+        on_failure="keep",
+    )
     log = ExecutionLog()
     ex.subscribe(log)
     res = ex.run(timeout=100.0)

@@ -1,4 +1,5 @@
 """`plansys experiment --bt-rate`: the behavior tree's tick rate is a user option."""
+
 from __future__ import annotations
 
 import csv
@@ -22,8 +23,27 @@ def test_other_rates_only_touch_bt_configurations():
 
 def test_event_driven_tree_runs_and_is_recorded(tmp_path, capsys):
     out = tmp_path / "exp"
-    assert main(["experiment", "approach", "--mission", "bt", "--controller", "teb", "--trials", "1",
-                 "--bt-rate", "event", "--out", str(out), "--quiet", "--no-plots"]) == 0
+    assert (
+        main(
+            [
+                "experiment",
+                "approach",
+                "--mission",
+                "bt",
+                "--controller",
+                "teb",
+                "--trials",
+                "1",
+                "--bt-rate",
+                "event",
+                "--out",
+                str(out),
+                "--quiet",
+                "--no-plots",
+            ]
+        )
+        == 0
+    )
     (row,) = list(csv.DictReader(open(out / "trials.csv")))
     assert row["rate"] == "event" and row["success"] == "True"
     assert "BT ticked at event-driven" in (out / "summary.md").read_text()

@@ -1,4 +1,5 @@
 """Experiments: seeded trials, parallel workers, summaries with t-based CIs, the CLI's files."""
+
 from __future__ import annotations
 
 import csv
@@ -36,9 +37,11 @@ def test_summary_is_mean_sd_and_a_t_distribution_interval():
 def test_trial_seeds_depend_on_seed_configuration_and_index_only():
     a = ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 3)
     assert a == ex.trial_seed(7, {"controller": "dwb", "mission": "pddl"}, 3)
-    others = {ex.trial_seed(8, {"mission": "pddl", "controller": "dwb"}, 3),
-              ex.trial_seed(7, {"mission": "bt", "controller": "dwb"}, 3),
-              ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 4)}
+    others = {
+        ex.trial_seed(8, {"mission": "pddl", "controller": "dwb"}, 3),
+        ex.trial_seed(7, {"mission": "bt", "controller": "dwb"}, 3),
+        ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 4),
+    }
     assert a not in others and len(others) == 3
 
 
@@ -46,20 +49,51 @@ def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
     outs = []
     for jobs in (1, 2):
         out = tmp_path / f"j{jobs}"
-        code = main(["experiment", "approach", "--mission", "both", "--controller", "dwb", "--trials", "2",
-                     "--seed", "11", "--jobs", str(jobs), "--out", str(out), "--quiet", "--no-plots"])
+        code = main(
+            [
+                "experiment",
+                "approach",
+                "--mission",
+                "both",
+                "--controller",
+                "dwb",
+                "--trials",
+                "2",
+                "--seed",
+                "11",
+                "--jobs",
+                str(jobs),
+                "--out",
+                str(out),
+                "--quiet",
+                "--no-plots",
+            ]
+        )
         assert code == 0
         outs.append(out)
     s1, s2 = (json.loads((o / "summary.json").read_text()) for o in outs)
     assert _strip(s1) == _strip(s2)
-    rows1, rows2 = ([{k: v for k, v in r.items() if k not in MEASURED} for r in csv.DictReader(open(o / "trials.csv"))]
-                    for o in outs)
+    rows1, rows2 = (
+        [{k: v for k, v in r.items() if k not in MEASURED} for r in csv.DictReader(open(o / "trials.csv"))]
+        for o in outs
+    )
     assert rows1 == rows2 and len(rows1) == 4
     assert len({r["person_yaw"] for r in rows1 if r["mission"] == "pddl"}) == 2  # redrawn per trial
 
     entry = s1[0]
-    assert {"mission", "controller", "trials", "success_rate", "tau", "d_t", "d_min", "psi_personal",
-            "psi_intimate", "cpu_s", "peak_rss_mb"} <= set(entry)
+    assert {
+        "mission",
+        "controller",
+        "trials",
+        "success_rate",
+        "tau",
+        "d_t",
+        "d_min",
+        "psi_personal",
+        "psi_intimate",
+        "cpu_s",
+        "peak_rss_mb",
+    } <= set(entry)
     assert set(entry["tau"]) >= {"mean", "sd", "ci95"}
     assert entry["trials"] == 2 and entry["success_rate"] == 1.0
     assert entry["cpu_s"] > 0 and entry["peak_rss_mb"] > 10
@@ -68,14 +102,29 @@ def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
 
 
 def test_dialog_experiment_summaries_and_plots(tmp_path):
-    rows, summary, _wall = ex.run_dialog_experiment(["pddl"], [True, False], trials=1, seed=3, jobs=1,
-                                                    out_dir=tmp_path, progress=False)
+    rows, summary, _wall = ex.run_dialog_experiment(
+        ["pddl"], [True, False], trials=1, seed=3, jobs=1, out_dir=tmp_path, progress=False
+    )
     by = {s["adaptive"]: s for s in summary}
     assert set(by) == {True, False}
     for s in summary:
-        assert {"mission", "adaptive", "trials", "psi_personal", "psi_intimate", "d_min", "per_interaction"} <= set(s)
+        assert {
+            "mission",
+            "adaptive",
+            "trials",
+            "psi_personal",
+            "psi_intimate",
+            "d_min",
+            "per_interaction",
+        } <= set(s)
         assert [p["interaction"] for p in s["per_interaction"]] == [
-            "approach", "move_away 1", "move_away 2", "get_close 1", "get_close 2", "get_close 3"]
+            "approach",
+            "move_away 1",
+            "move_away 2",
+            "get_close 1",
+            "get_close 2",
+            "get_close 3",
+        ]
         assert set(s["per_interaction"][0]) == {"interaction", "psi_personal", "psi_intimate", "distance"}
     assert by[False]["psi_intimate"]["mean"] > by[True]["psi_intimate"]["mean"]
     for name in ("trials.csv", "summary.json", "summary.md", "psi_per_interaction.png", "trajectories.png"):
@@ -83,7 +132,9 @@ def test_dialog_experiment_summaries_and_plots(tmp_path):
 
 
 def test_approach_plots_are_written(tmp_path):
-    rows = [ex._run_task(t) for t in ex.make_tasks("approach", [{"mission": "bt", "controller": "dwb"}], 1, 5)]
+    rows = [
+        ex._run_task(t) for t in ex.make_tasks("approach", [{"mission": "bt", "controller": "dwb"}], 1, 5)
+    ]
     from plansys.mission import plots
 
     paths = plots.approach_plots(rows, tmp_path, [(2.5, -3.0)])

@@ -1,4 +1,5 @@
 """ProblemExpert (the knowledge base): checks, all-or-nothing updates, cascade, notifications."""
+
 from __future__ import annotations
 
 import pytest
@@ -46,13 +47,16 @@ def test_facts_as_text_or_tuples(kb):
     assert kb.facts() == frozenset()
 
 
-@pytest.mark.parametrize("fact, why", [
-    ("(robot_at r2d2)", "takes 2 argument"),
-    ("(robot_at kitchen r2d2)", "has type room, expected robot"),
-    ("(robot_at r2d2 mars)", "unknown object 'mars'"),
-    ("(flying r2d2)", "unknown predicate 'flying'"),
-    ("robot_at r2d2 kitchen", "cannot read fact"),
-])
+@pytest.mark.parametrize(
+    "fact, why",
+    [
+        ("(robot_at r2d2)", "takes 2 argument"),
+        ("(robot_at kitchen r2d2)", "has type room, expected robot"),
+        ("(robot_at r2d2 mars)", "unknown object 'mars'"),
+        ("(flying r2d2)", "unknown predicate 'flying'"),
+        ("robot_at r2d2 kitchen", "cannot read fact"),
+    ],
+)
 def test_bad_facts_are_rejected_and_change_nothing(kb, fact, why):
     before = kb.snapshot()
     with pytest.raises(KnowledgeBaseError, match=why):
@@ -104,6 +108,7 @@ def test_removing_an_instance_cascades_to_facts_fluents_and_goal_conjuncts(kb):
     assert kb.fluents() == {("battery", "r2d2"): 3.0}
     assert kb.to_problem().goal == kb.goal
     from plansys.semantics.grounding import formula_text
+
     assert formula_text(kb.goal) == "(and (robot_at r2d2 hall) (person_at jack hall))"
     kb.remove_instance("r2d2")
     assert kb.fluents() == {} and formula_text(kb.goal) == "(person_at jack hall)"
@@ -184,8 +189,13 @@ def test_apply_changes_is_one_checked_update_with_one_notification(kb):
     kb.subscribe(records.append)
     ga = kb.ground("noop")
     assert ga.name == "noop"
-    rec = kb.apply_changes(Changes(adds={("robot_at", "r2d2", "hall")}, deletes={("robot_at", "r2d2", "kitchen")},
-                                   fluents={("battery", "r2d2"): 4.0}))
+    rec = kb.apply_changes(
+        Changes(
+            adds={("robot_at", "r2d2", "hall")},
+            deletes={("robot_at", "r2d2", "kitchen")},
+            fluents={("battery", "r2d2"): 4.0},
+        )
+    )
     assert kb.facts() == {("robot_at", "r2d2", "hall")} and kb.fluent_value("(battery r2d2)") == 4.0
     assert records == [rec] and rec.removed_facts == {("robot_at", "r2d2", "kitchen")}
     before = kb.snapshot()
@@ -210,10 +220,21 @@ def test_load_problem_replaces_the_content_and_checks_the_domain():
 
 NAMES = ("r2d2", "kitchen", "hall", "jack", "dock", "leia", "mars")
 OPS = st.one_of(
-    st.tuples(st.just("add_fact"), st.sampled_from(["robot_at", "person_at", "clean", "nope"]),
-              st.lists(st.sampled_from(NAMES), min_size=1, max_size=3)),
-    st.tuples(st.just("remove_fact"), st.sampled_from(["robot_at", "clean"]), st.lists(st.sampled_from(NAMES), min_size=1, max_size=2)),
-    st.tuples(st.just("add_instance"), st.sampled_from(NAMES + ("bath",)), st.sampled_from(["room", "robot", "planet"])),
+    st.tuples(
+        st.just("add_fact"),
+        st.sampled_from(["robot_at", "person_at", "clean", "nope"]),
+        st.lists(st.sampled_from(NAMES), min_size=1, max_size=3),
+    ),
+    st.tuples(
+        st.just("remove_fact"),
+        st.sampled_from(["robot_at", "clean"]),
+        st.lists(st.sampled_from(NAMES), min_size=1, max_size=2),
+    ),
+    st.tuples(
+        st.just("add_instance"),
+        st.sampled_from(NAMES + ("bath",)),
+        st.sampled_from(["room", "robot", "planet"]),
+    ),
     st.tuples(st.just("remove_instance"), st.sampled_from(NAMES + ("bath",)), st.none()),
     st.tuples(st.just("set_fluent"), st.sampled_from(NAMES), st.sampled_from([1.0, None, "x"])),
 )

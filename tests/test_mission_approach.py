@@ -1,4 +1,5 @@
 """Scenario 1: approach the person, then return home, with both front-ends and controllers."""
+
 from __future__ import annotations
 
 import math
@@ -97,6 +98,8 @@ def test_social_executors_without_the_embedded_world_fail_with_a_clear_message()
     from plansys.executor.clock import SimClock
     from plansys.executors.social_nav import ApproachExecutor
 
-    ctx = ActionContext(1, "approach", ("tiago", "home", "person1"), 15.0, SimClock(), None, None, lambda *_: None)
+    ctx = ActionContext(
+        1, "approach", ("tiago", "home", "person1"), 15.0, SimClock(), None, None, lambda *_: None
+    )
     with pytest.raises(PluginError, match="needs the social-navigation world"):
         ApproachExecutor().start(("tiago", "home", "person1"), ctx)

@@ -4,6 +4,7 @@ PDDL: a request becomes a KB fact and a goal, and the *planner* inserts move_awa
 get_close (asserted in the execution log). BT: the dialog branch runs in parallel with the
 approach. The robot that ignores requests intrudes more into the person's current zones.
 """
+
 from __future__ import annotations
 
 import math

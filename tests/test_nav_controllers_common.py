@@ -6,6 +6,7 @@ study's: 254 on the obstacle, 253 within the 0.22 m inscribed radius, then
 252·exp(−3·(d − 0.22)) up to 0.55 m). The helpers are imported by test_nav_dwb.py and
 test_nav_teb.py.
 """
+
 from __future__ import annotations
 
 import math
@@ -45,9 +46,9 @@ def wall_map(gap: float = 1.0) -> Costmap2D:
     """The free map with a 0.1 m wall at x = 2.5 and a ``gap`` wide opening centred on y = 0."""
     lethal = np.zeros((120, 160), bool)
     col = int(round((2.5 + 1.0) / RES))
-    lethal[:, col:col + 2] = True
+    lethal[:, col : col + 2] = True
     if gap > 0:
-        lethal[int(round((3.0 - gap / 2) / RES)):int(round((3.0 + gap / 2) / RES)), col:col + 2] = False
+        lethal[int(round((3.0 - gap / 2) / RES)) : int(round((3.0 + gap / 2) / RES)), col : col + 2] = False
     return Costmap2D(inflated(lethal), RES, -1.0, -3.0)
 
 
@@ -151,10 +152,18 @@ def test_unknown_controller_or_setting_is_a_config_error():
 
 def test_limits_are_the_studys_and_overridable():
     dwb, teb = make_controller("dwb"), make_controller("teb")
-    assert (dwb.limits.max_vel_x, dwb.limits.max_vel_theta, dwb.limits.acc_lim_x, dwb.limits.acc_lim_theta) == (
-        0.3, 1.5, 3.0, 4.0)
-    assert (teb.limits.max_vel_x, teb.limits.max_vel_theta, teb.limits.acc_lim_x, teb.limits.acc_lim_theta) == (
-        0.3, 1.0, 2.0, 3.2)
+    assert (
+        dwb.limits.max_vel_x,
+        dwb.limits.max_vel_theta,
+        dwb.limits.acc_lim_x,
+        dwb.limits.acc_lim_theta,
+    ) == (0.3, 1.5, 3.0, 4.0)
+    assert (
+        teb.limits.max_vel_x,
+        teb.limits.max_vel_theta,
+        teb.limits.acc_lim_x,
+        teb.limits.acc_lim_theta,
+    ) == (0.3, 1.0, 2.0, 3.2)
     assert dwb.limits.min_vel_x == teb.limits.min_vel_x == 0.0
     assert make_controller("DWB", max_vel_x=0.25).limits.max_vel_x == 0.25
     assert make_controller("dwb").limits.max_vel_x == 0.3  # overrides do not leak between controllers
@@ -239,8 +248,9 @@ def test_unreachable_goal_ends_stuck_without_touching_the_wall(kind):
     assert trial.max_cost(cm) < LETHAL
     assert trial.final[0] < 2.5 - 0.22 + RES  # stopped in front of the wall
     # Stuck is final until reset(): the controller keeps braking.
-    assert ctrl.compute_velocity(trial.final, (0.0, 0.0), polyline([trial.final[:2], goal[:2]]), goal, cm, 0.1) == (
-        0.0, 0.0)
+    assert ctrl.compute_velocity(
+        trial.final, (0.0, 0.0), polyline([trial.final[:2], goal[:2]]), goal, cm, 0.1
+    ) == (0.0, 0.0)
     assert ctrl.last_status is ControllerStatus.STUCK
     ctrl.reset()
     assert ctrl.last_status is ControllerStatus.IDLE
@@ -249,7 +259,10 @@ def test_unreachable_goal_ends_stuck_without_touching_the_wall(kind):
 @pytest.mark.parametrize("kind", KINDS)
 def test_is_deterministic(kind):
     cm = wall_map(gap=1.0)
-    runs = [simulate(make_controller(kind), (0.0, -2.0, 0.0), WALL_GOAL, WALL_PATH, cm, t_max=8.0) for _ in range(2)]
+    runs = [
+        simulate(make_controller(kind), (0.0, -2.0, 0.0), WALL_GOAL, WALL_PATH, cm, t_max=8.0)
+        for _ in range(2)
+    ]
     assert runs[0].commands == runs[1].commands
     # reset() really forgets the previous goal: the same controller object replays it too
     ctrl = make_controller(kind)

@@ -1,8 +1,8 @@
 """The layered costmap: Nav2 inflation, people filter, social layer, caching."""
+
 import math
 
 import numpy as np
-import pytest
 
 from plansys.skills.navigation.costmap import Body, LayeredCostmap, inflation_cost
 from plansys.skills.navigation.grid import INSCRIBED, LETHAL, UNKNOWN

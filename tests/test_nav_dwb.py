@@ -1,4 +1,5 @@
 """DWB: velocity window, rollouts and the Nav2 critics, one cycle at a time."""
+
 from __future__ import annotations
 
 import math
@@ -63,8 +64,9 @@ def test_never_picks_a_trajectory_through_inscribed_or_lethal_cells():
 def test_blocked_when_every_trajectory_is_illegal_and_brakes():
     cm = Costmap2D(np.full((60, 60), INSCRIBED, np.uint8), 0.05, -1.5, -1.5)  # robot already inscribed
     ctrl = make_controller("dwb")
-    v, w = ctrl.compute_velocity((0.0, 0.0, 0.0), (0.3, 1.0), np.array([[0.0, 0.0], [1.0, 0.0]]),
-                                 (1.0, 0.0, 0.0), cm, 0.05)
+    v, w = ctrl.compute_velocity(
+        (0.0, 0.0, 0.0), (0.3, 1.0), np.array([[0.0, 0.0], [1.0, 0.0]]), (1.0, 0.0, 0.0), cm, 0.05
+    )
     assert ctrl.last_status is ControllerStatus.BLOCKED
     assert (v, w) == pytest.approx((0.15, 0.8))  # decelerating at the limits
     assert ctrl.last_trajectory is None

@@ -1,4 +1,5 @@
 """The global planner: NavFn's cost transform, paths around walls, clean failures, caching."""
+
 import math
 
 import numpy as np
@@ -6,7 +7,7 @@ import pytest
 
 from plansys.skills.navigation.costmap import LayeredCostmap
 from plansys.skills.navigation.global_planner import GlobalPlanner, PlanningError, navfn_cell_costs
-from plansys.skills.navigation.grid import INSCRIBED, Costmap2D
+from plansys.skills.navigation.grid import INSCRIBED
 from plansys.skills.navigation.map_io import OccupancyMap
 from plansys.skills.navigation.proxemics import PersonZone, zone_params
 
@@ -80,7 +81,13 @@ def test_every_room_of_the_house_is_reachable_from_home():
 
     layers = LayeredCostmap(house_map())
     planner = GlobalPlanner()
-    rooms = {"kitchen": (7.5, -4.8), "bedroom 1": (-3.0, 1.5), "corridor": (1.2, 2.0), "bedroom 2": (5.0, 1.0), "bathroom": (8.0, 2.0)}
+    rooms = {
+        "kitchen": (7.5, -4.8),
+        "bedroom 1": (-3.0, 1.5),
+        "corridor": (1.2, 2.0),
+        "bedroom 2": (5.0, 1.0),
+        "bathroom": (8.0, 2.0),
+    }
     for name, goal in rooms.items():
         planned = planner.plan(layers.costmap, (-1.0, -3.0), goal)
         assert planned.cells > 0, name
@@ -101,16 +108,24 @@ def _maps():
 
     house = LayeredCostmap(house_map())
     social = LayeredCostmap(house_map())
-    social.update([PersonZone(2.5, -3.0, math.pi, zone_params("approaching"), 0.45),
-                   PersonZone(0.5, 1.5, 0.3, zone_params("default"), 0.45)])
+    social.update(
+        [
+            PersonZone(2.5, -3.0, math.pi, zone_params("approaching"), 0.45),
+            PersonZone(0.5, 1.5, 0.3, zone_params("default"), 0.45),
+        ]
+    )
     rng = np.random.default_rng(7)
     clutter = np.zeros((80, 120), dtype=np.int8)
     clutter[0, :] = clutter[-1, :] = clutter[:, 0] = clutter[:, -1] = 100
     for _ in range(25):
         r, c = rng.integers(5, 75), rng.integers(5, 115)
-        clutter[r:r + rng.integers(1, 8), c:c + rng.integers(1, 8)] = 100
-    return {"house": house.costmap, "house+people": social.costmap, "walled": walled_room().costmap,
-            "clutter": LayeredCostmap(OccupancyMap(clutter, 0.05, 0.0, 0.0)).costmap}
+        clutter[r : r + rng.integers(1, 8), c : c + rng.integers(1, 8)] = 100
+    return {
+        "house": house.costmap,
+        "house+people": social.costmap,
+        "walled": walled_room().costmap,
+        "clutter": LayeredCostmap(OccupancyMap(clutter, 0.05, 0.0, 0.0)).costmap,
+    }
 
 
 @pytest.mark.parametrize("name", ["house", "house+people", "walled", "clutter"])

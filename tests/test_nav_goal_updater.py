@@ -1,4 +1,5 @@
 """The goal updater: interaction poses in front / beside / behind a person."""
+
 import math
 
 import numpy as np

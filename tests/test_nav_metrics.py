@@ -1,4 +1,5 @@
 """Trial metrics on hand-made trajectories with known answers."""
+
 import math
 
 import pytest
@@ -53,7 +54,11 @@ def test_psi_costmap_variant_uses_the_authors_thresholds():
 
 
 def test_accumulated_cost_is_a_time_series():
-    s = [Sample(0.0, 0, 0, 0, social_cost=100), Sample(0.5, 0, 0, 0, social_cost=50), Sample(1.5, 0, 0, 0, social_cost=0)]
+    s = [
+        Sample(0.0, 0, 0, 0, social_cost=100),
+        Sample(0.5, 0, 0, 0, social_cost=50),
+        Sample(1.5, 0, 0, 0, social_cost=0),
+    ]
     assert accumulated_cost_series(s) == [(0.0, 0.0), (0.5, pytest.approx(50.0)), (1.5, pytest.approx(100.0))]
 
 
@@ -62,7 +67,12 @@ def test_time_not_moving_and_path_irregularity():
     assert time_not_moving(s) == pytest.approx(1.0)
     assert path_irregularity(line()) == 0.0
     # a square of side 1 with three 90-degree corners: 3 * pi/2 over 3 m (final leg excluded)
-    sq = [Sample(0, 0, 0, 0), Sample(1, 1, 0, math.pi / 2), Sample(2, 1, 1, math.pi), Sample(3, 0, 1, -math.pi / 2)]
+    sq = [
+        Sample(0, 0, 0, 0),
+        Sample(1, 1, 0, math.pi / 2),
+        Sample(2, 1, 1, math.pi),
+        Sample(3, 0, 1, -math.pi / 2),
+    ]
     assert path_irregularity(sq) == pytest.approx((3 * math.pi / 2) / 3.0)
 
 
@@ -76,7 +86,10 @@ def test_compute_metrics_bundles_everything():
 
 def test_closest_approach_is_not_interpolated_between_different_people():
     # the nearest person switches from "a" (far) to "b" (far): no phantom close pass in between
-    s = [Sample(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, person_id="a"), Sample(0.1, 0.0, 0.0, 0.0, 0.0, -1.0, person_id="b")]
+    s = [
+        Sample(0.0, 0.0, 0.0, 0.0, 0.0, 1.0, person_id="a"),
+        Sample(0.1, 0.0, 0.0, 0.0, 0.0, -1.0, person_id="b"),
+    ]
     assert min_distance(s) == pytest.approx(1.0)
 
 
@@ -127,7 +140,9 @@ def test_tau_breakdown_on_a_hand_made_trajectory():
     assert d_t == pytest.approx(0.15 + 0.6 + 0.15 + 0.1)
     assert b["floor"] == pytest.approx(d_t / 0.3)
     assert sum(b["lost"].values()) == pytest.approx(7.5 - d_t / 0.3)
-    assert b["lost"]["rotating"] == pytest.approx(1.0) and b["lost"]["cruising"] == pytest.approx(0.0, abs=0.02)
+    assert b["lost"]["rotating"] == pytest.approx(1.0) and b["lost"]["cruising"] == pytest.approx(
+        0.0, abs=0.02
+    )
     assert b["lost"]["slow"] == pytest.approx(0.9 - 0.09 / 0.3)
     assert b["rotations"] == 1 and b["stops"] == 1  # the initial wait is not a stop
     assert compute_metrics(s).tau_breakdown == b

@@ -1,4 +1,5 @@
 """Proxemic zones: Kirby's asymmetric Gaussian as the study's social layer draws it."""
+
 import math
 
 import numpy as np

@@ -6,6 +6,7 @@ turn direction it had flipped away from while creeping up to the goal, and a rob
 standing still never meets the flag's reset distance or angle), while the skill's
 progress checker was off (xy latched) and the goal checker waited for the yaw.
 """
+
 from __future__ import annotations
 
 import math
@@ -32,18 +33,38 @@ def _yaw_err(a: float, b: float) -> float:
 
 
 # Seeds 5 and 18 hung DWB at 0.1 m before the fix (person headings 4.26 and 1.83 rad).
-@pytest.mark.parametrize("seed, tol, kind", [
-    (5, 0.1, "dwb"), (18, 0.1, "dwb"), (5, 0.2, "dwb"), (18, 0.2, "dwb"),
-    (5, 0.1, "teb"), (10, 0.1, "teb"), (15, 0.1, "teb"), (17, 0.1, "teb"), (18, 0.1, "teb"), (7, 0.1, "teb"),
-    (5, 0.2, "teb"), (18, 0.2, "teb"),
-])
+@pytest.mark.parametrize(
+    "seed, tol, kind",
+    [
+        (5, 0.1, "dwb"),
+        (18, 0.1, "dwb"),
+        (5, 0.2, "dwb"),
+        (18, 0.2, "dwb"),
+        (5, 0.1, "teb"),
+        (10, 0.1, "teb"),
+        (15, 0.1, "teb"),
+        (17, 0.1, "teb"),
+        (18, 0.1, "teb"),
+        (7, 0.1, "teb"),
+        (5, 0.2, "teb"),
+        (18, 0.2, "teb"),
+    ],
+)
 def test_approach_and_return_end_at_the_goal_with_small_xy_tolerances(seed, tol, kind):
-    sim = Simulation(kind, people=default_people(draw_person_yaw(seed)), seed=seed,
-                     controller_params={"xy_goal_tolerance": tol})
+    sim = Simulation(
+        kind,
+        people=default_people(draw_person_yaw(seed)),
+        seed=seed,
+        controller_params={"xy_goal_tolerance": tol},
+    )
     nav = NavigationSkill(sim, xy_goal_tolerance=tol)
     for leg in ("approach", "return"):
-        h = nav.navigate_to_person("person", "approach") if leg == "approach" else nav.navigate_to_pose(*HOME_POSE)
-        sim.run_until(lambda: h.done, 90.0)
+        h = (
+            nav.navigate_to_person("person", "approach")
+            if leg == "approach"
+            else nav.navigate_to_pose(*HOME_POSE)
+        )
+        sim.run_until(lambda: h.done, 90.0)  # noqa: B023 (called at once)
         assert h.status == "succeeded", (leg, h.status, h.message, sim.robot.pose, h.goal)
         r = sim.robot
         gx, gy, gyaw = h.goal
@@ -56,7 +77,9 @@ def test_approach_and_return_end_at_the_goal_with_small_xy_tolerances(seed, tol,
 @pytest.mark.parametrize("kind", ["dwb", "teb"])
 @pytest.mark.parametrize("tol", [0.1, 0.2])
 def test_turns_in_place_to_a_far_goal_yaw_with_small_xy_tolerances(kind, tol):
-    sim = Simulation(kind, people=[], robot_pose=(0.0, -3.0, 0.0), controller_params={"xy_goal_tolerance": tol})
+    sim = Simulation(
+        kind, people=[], robot_pose=(0.0, -3.0, 0.0), controller_params={"xy_goal_tolerance": tol}
+    )
     nav = NavigationSkill(sim, xy_goal_tolerance=tol)
     h = nav.navigate_to_pose(0.03, -3.02, 2.8)
     sim.run_until(lambda: h.done, 30.0)

@@ -1,4 +1,5 @@
 """TEB: the band, its least-squares problem, the lethal-only obstacle field."""
+
 from __future__ import annotations
 
 import math
@@ -36,7 +37,7 @@ def test_analytic_jacobian_matches_finite_differences(final):
         r_hi = ctrl._residuals(ctrl._apply(band, hi), (0.2, 0.1), final, vias, want_jac=False)[0]
         r_lo = ctrl._residuals(ctrl._apply(band, lo), (0.2, 0.1), final, vias, want_jac=False)[0]
         numeric[:, k] = (r_hi - r_lo) / 2e-6
-    assert np.abs(r[len(band.dt) * 5:]).max() > 0  # kinematics/obstacle rows are not trivially zero
+    assert np.abs(r[len(band.dt) * 5 :]).max() > 0  # kinematics/obstacle rows are not trivially zero
     assert J == pytest.approx(numeric, abs=1e-5)
 
 
@@ -65,7 +66,9 @@ def test_optimised_band_respects_the_kinematics_and_roughly_the_limits():
         x, y, th = x + v * 0.1 * math.cos(th), y + v * 0.1 * math.sin(th), th + w * 0.1
     band = ctrl.band
     dx, dy = np.diff(band.x), np.diff(band.y)
-    kin = (np.cos(band.th[:-1]) + np.cos(band.th[1:])) * dy - (np.sin(band.th[:-1]) + np.sin(band.th[1:])) * dx
+    kin = (np.cos(band.th[:-1]) + np.cos(band.th[1:])) * dy - (
+        np.sin(band.th[:-1]) + np.sin(band.th[1:])
+    ) * dx
     assert np.abs(kin[:4]).max() < 1e-3  # the segments the robot executes next: on arcs
     assert np.abs(kin).max() < 0.05  # the far end is still converging (warm start continues)
     # Bounds are soft penalties (as in teb_local_planner): the far end of the band may
@@ -152,7 +155,9 @@ def test_blocked_when_the_first_band_poses_are_not_admissible():
     cm.data[30, 30] = 0  # the robot's own cell
     ctrl = make_controller("teb")
     goal = (1.0, 0.0, 0.0)
-    v, w = ctrl.compute_velocity((0.025, 0.025, 0.0), (0.2, 0.5), polyline([(0.025, 0.025), goal[:2]]), goal, cm, 0.1)
+    v, w = ctrl.compute_velocity(
+        (0.025, 0.025, 0.0), (0.2, 0.5), polyline([(0.025, 0.025), goal[:2]]), goal, cm, 0.1
+    )
     assert ctrl.last_status is ControllerStatus.BLOCKED
     assert (v, w) == pytest.approx((0.0, 0.18))  # braking at the acceleration limits
     assert ctrl.band is None  # re-initialised from the plan next cycle

@@ -1,11 +1,11 @@
 """The navigation skill end to end: NavHandle API, rates, checkers, full trials, determinism."""
+
 import importlib.util
 import math
 
 import numpy as np
 import pytest
 
-from plansys.skills.navigation.people import Person
 from plansys.skills.navigation.simulation import Simulation, default_people
 from plansys.skills.navigation.trial import draw_person_yaw, run_trial
 from plansys.skills.navigation.world import HOME_POSE
@@ -57,7 +57,7 @@ def test_navigate_to_pose_succeeds_with_progress_and_callback():
     h = sim.navigation.navigate_to_pose(0.5, -4.0, -math.pi / 2)
     h.on_done(seen.append)
     progress = []
-    sim.run_until(lambda: (progress.append(h.progress) or h.done), 60.0)
+    sim.run_until(lambda: progress.append(h.progress) or h.done, 60.0)
     assert h.status == "succeeded" and seen == [h] and h.progress == 1.0
     assert max(progress[:-1]) > 0.5 and progress == sorted(progress)
     r = sim.robot
@@ -182,7 +182,10 @@ def test_dwb_trial_succeeds_and_is_deterministic():
     assert [(s.x, s.y) for s in a.simulation.samples] == [(s.x, s.y) for s in b.simulation.samples]
 
 
-@pytest.mark.skipif(importlib.util.find_spec("plansys.skills.navigation.controllers.teb") is None, reason="TEB not written yet")
+@pytest.mark.skipif(
+    importlib.util.find_spec("plansys.skills.navigation.controllers.teb") is None,
+    reason="TEB not written yet",
+)
 def test_teb_trial_succeeds():
     r = run_trial("teb", seed=1)
     assert r.success, [h.message for h in r.legs]

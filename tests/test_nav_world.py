@@ -1,4 +1,5 @@
 """The embedded world: map files, the house map, the robot base, people, collisions."""
+
 import math
 
 import numpy as np
@@ -13,8 +14,14 @@ from plansys.skills.navigation.world import HOME_POSE, PERSON_POSITION, World
 
 def write_map(tmp_path, image, **meta):
     write_pgm(tmp_path / "m.pgm", image)
-    fields = {"image": "m.pgm", "resolution": 0.1, "origin": "[-1.0, -2.0, 0.0]", "negate": 0,
-              "occupied_thresh": 0.65, "free_thresh": 0.196}
+    fields = {
+        "image": "m.pgm",
+        "resolution": 0.1,
+        "origin": "[-1.0, -2.0, 0.0]",
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
     fields.update(meta)
     (tmp_path / "m.yaml").write_text("".join(f"{k}: {v}\n" for k, v in fields.items()))
     return tmp_path / "m.yaml"

@@ -1,10 +1,19 @@
 """Conformance on PlanSys2's own PDDL files (../shared/corpus/plansys2; skipped when absent)."""
+
 from __future__ import annotations
 
 import pytest
 
 from plansys.errors import PDDLSemanticError, PDDLSyntaxError
-from plansys.pddl import merge_domains, parse_domain, parse_problem, read_domain, read_problem, write_domain, write_problem
+from plansys.pddl import (
+    merge_domains,
+    parse_domain,
+    parse_problem,
+    read_domain,
+    read_problem,
+    write_domain,
+    write_problem,
+)
 from tests.corpus import corpus_file
 
 P = "plansys2_"
@@ -54,21 +63,31 @@ DOMAINS = [
 # problem -> the domain of the same origin folder it is meant for
 PAIRS = {
     P + "domain_expert__test__pddl__problem_0.pddl": P + "domain_expert__test__pddl__domain_simple.pddl",
-    P + "domain_expert__test__pddl__problem_charging.pddl": P + "domain_expert__test__pddl__domain_charging.pddl",
-    P + "domain_expert__test__pddl__problem_simple_1.pddl": P + "domain_expert__test__pddl__domain_simple.pddl",
+    P + "domain_expert__test__pddl__problem_charging.pddl": P
+    + "domain_expert__test__pddl__domain_charging.pddl",
+    P + "domain_expert__test__pddl__problem_simple_1.pddl": P
+    + "domain_expert__test__pddl__domain_simple.pddl",
     P + "executor__test__pddl__problem_simple_1.pddl": P + "executor__test__pddl__domain_simple.pddl",
     P + "executor__test__pddl__problem_simple_2.pddl": P + "executor__test__pddl__domain_simple.pddl",
     P + "pddl_parser__test__pddl__prob1.pddl": P + "pddl_parser__test__pddl__dom1.pddl",
     P + "planner__test__pddl__problem_simple_1.pddl": P + "planner__test__pddl__domain_simple.pddl",
     P + "planner__test__pddl__problem_simple_2.pddl": P + "planner__test__pddl__domain_simple.pddl",
-    P + "planner__test__pddl__problem_simple_constants_1.pddl": P + "planner__test__pddl__domain_simple_constants.pddl",
-    P + "planner__test__pddl__problem_simple_constants_2.pddl": P + "planner__test__pddl__domain_simple_constants.pddl",
-    P + "popf_plan_solver__test__pddl__problem_simple_1.pddl": P + "popf_plan_solver__test__pddl__domain_simple.pddl",
-    P + "popf_plan_solver__test__pddl__problem_simple_2.pddl": P + "popf_plan_solver__test__pddl__domain_simple.pddl",
-    P + "problem_expert__test__pddl__problem_charging.pddl": P + "problem_expert__test__pddl__domain_charging.pddl",
-    P + "problem_expert__test__pddl__problem_simple_1.pddl": P + "problem_expert__test__pddl__domain_simple.pddl",
-    P + "problem_expert__test__pddl__problem_simple_constants_1.pddl": P + "problem_expert__test__pddl__domain_simple_constants.pddl",
-    P + "problem_expert__test__pddl__problem_simple_constants_2.pddl": P + "problem_expert__test__pddl__domain_simple_constants.pddl",
+    P + "planner__test__pddl__problem_simple_constants_1.pddl": P
+    + "planner__test__pddl__domain_simple_constants.pddl",
+    P + "planner__test__pddl__problem_simple_constants_2.pddl": P
+    + "planner__test__pddl__domain_simple_constants.pddl",
+    P + "popf_plan_solver__test__pddl__problem_simple_1.pddl": P
+    + "popf_plan_solver__test__pddl__domain_simple.pddl",
+    P + "popf_plan_solver__test__pddl__problem_simple_2.pddl": P
+    + "popf_plan_solver__test__pddl__domain_simple.pddl",
+    P + "problem_expert__test__pddl__problem_charging.pddl": P
+    + "problem_expert__test__pddl__domain_charging.pddl",
+    P + "problem_expert__test__pddl__problem_simple_1.pddl": P
+    + "problem_expert__test__pddl__domain_simple.pddl",
+    P + "problem_expert__test__pddl__problem_simple_constants_1.pddl": P
+    + "problem_expert__test__pddl__domain_simple_constants.pddl",
+    P + "problem_expert__test__pddl__problem_simple_constants_2.pddl": P
+    + "problem_expert__test__pddl__domain_simple_constants.pddl",
     P + "terminal__test__pddl__problem_charging.pddl": P + "terminal__test__pddl__simple_example.pddl",
 }
 GOA = [

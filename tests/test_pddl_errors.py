@@ -1,4 +1,5 @@
 """Specification of the reader's errors: class, line, column and a message naming the culprit."""
+
 from __future__ import annotations
 
 import time
@@ -45,7 +46,13 @@ def raises(cls, text: str, *, line: int, column: int, words: tuple[str, ...], do
 
 # ---------------------------------------------------------------- lexical
 def test_unbalanced_parentheses_names_where_the_unclosed_list_opened():
-    err = raises(PDDLSyntaxError, "(define (domain d)\n  (:predicates (p)\n", line=1, column=1, words=("never closed", "line 1"))
+    err = raises(
+        PDDLSyntaxError,
+        "(define (domain d)\n  (:predicates (p)\n",
+        line=1,
+        column=1,
+        words=("never closed", "line 1"),
+    )
     assert "'(define'" in err.message
     with pytest.raises(PDDLSyntaxError) as info:
         parse_sexprs("(a\n  (b (c))")
@@ -67,7 +74,9 @@ def test_missing_define():
 
 
 def test_binary_junk_and_nul_bytes(tmp_path):
-    raises(PDDLSyntaxError, "(define (domain d)\n (:predicates (p\x00)))", line=2, column=17, words=("U+0000",))
+    raises(
+        PDDLSyntaxError, "(define (domain d)\n (:predicates (p\x00)))", line=2, column=17, words=("U+0000",)
+    )
     f = tmp_path / "junk.pddl"
     f.write_bytes(b"(define (domain d)\n  \xff\xfe\x00junk")
     with pytest.raises(PDDLSyntaxError) as info:
@@ -95,7 +104,9 @@ def test_ten_megabyte_problem_is_read(tmp_path):
     f = tmp_path / "big_problem.pddl"
     objs = " ".join(f"room_number_{i:07d}" for i in range(n))
     init = "\n".join(f"(free room_number_{i:07d})" for i in range(n))
-    f.write_text(f"(define (problem big) (:domain simple)\n(:objects {objs} - room)\n(:init {init})\n(:goal (free base)))")
+    f.write_text(
+        f"(define (problem big) (:domain simple)\n(:objects {objs} - room)\n(:init {init})\n(:goal (free base)))"
+    )
     assert f.stat().st_size > 9_000_000
     start = time.perf_counter()
     p = read_problem(f, domain())
@@ -105,14 +116,32 @@ def test_ten_megabyte_problem_is_read(tmp_path):
 
 def test_ten_thousand_nested_and_left_unclosed_is_a_located_syntax_error():
     n = 10_000
-    text = "(define (domain d) (:predicates (p))\n (:action a :parameters () :precondition " + "(and " * n + "(p)" + ")" * (n - 1) + " :effect (p)))"
+    text = (
+        "(define (domain d) (:predicates (p))\n (:action a :parameters () :precondition "
+        + "(and " * n
+        + "(p)"
+        + ")" * (n - 1)
+        + " :effect (p)))"
+    )
     # the outer 'and' swallows ':effect', which is where reading fails; a note adds the imbalance
-    raises(PDDLSyntaxError, text, line=2, column=42 + 5 * n + 3 + (n - 1) + 1, words=("':effect'", "'(define' opened at line 1, column 1 is never closed"))
+    raises(
+        PDDLSyntaxError,
+        text,
+        line=2,
+        column=42 + 5 * n + 3 + (n - 1) + 1,
+        words=("':effect'", "'(define' opened at line 1, column 1 is never closed"),
+    )
 
 
 def test_ten_thousand_nested_non_flattenable_formulas_give_a_clean_error():
     n = 10_000
-    text = "(define (domain d) (:predicates (p))\n (:action a :parameters () :precondition " + "(not " * n + "(p)" + ")" * n + " :effect (p)))"
+    text = (
+        "(define (domain d) (:predicates (p))\n (:action a :parameters () :precondition "
+        + "(not " * n
+        + "(p)"
+        + ")" * n
+        + " :effect (p)))"
+    )
     err = raises(PDDLSyntaxError, text, line=2, column=42 + 5 * 201, words=("nesting too deep", "max 200"))
     assert err.location.file == "d.pddl"
 
@@ -125,12 +154,31 @@ def test_missing_file_is_a_user_error(tmp_path):
 
 # ---------------------------------------------------------------- grammar
 def test_unknown_requirement():
-    raises(PDDLSyntaxError, "(define (domain d)\n  (:requirements :strips :typeing))", line=2, column=26, words=(":typeing", "did you mean ':typing'"))
+    raises(
+        PDDLSyntaxError,
+        "(define (domain d)\n  (:requirements :strips :typeing))",
+        line=2,
+        column=26,
+        words=(":typeing", "did you mean ':typing'"),
+    )
 
 
 def test_unknown_section_keyword():
-    raises(PDDLSyntaxError, "(define (domain d)\n  (:predicate (p)))", line=2, column=4, words=(":predicate", "did you mean ':predicates'"))
-    raises(PDDLSyntaxError, problem("", "", "(p)").replace(":goal", ":goa"), line=5, column=4, words=(":goa", "':goal'"), problem_text=True)
+    raises(
+        PDDLSyntaxError,
+        "(define (domain d)\n  (:predicate (p)))",
+        line=2,
+        column=4,
+        words=(":predicate", "did you mean ':predicates'"),
+    )
+    raises(
+        PDDLSyntaxError,
+        problem("", "", "(p)").replace(":goal", ":goa"),
+        line=5,
+        column=4,
+        words=(":goa", "':goal'"),
+        problem_text=True,
+    )
 
 
 def test_unknown_keyword_in_action():
@@ -155,8 +203,20 @@ def test_duration_outside_durative_action():
 
 # ---------------------------------------------------------------- domain semantics
 def test_unknown_type():
-    raises(PDDLSemanticError, "(define (domain d) (:types robot)\n (:predicates (p ?r - robto)))", line=2, column=23, words=("unknown type 'robto'",))
-    raises(PDDLSemanticError, "(define (domain d) (:types robot)\n (:predicates (p ?r - (either robot ghost))))", line=2, column=37, words=("unknown type 'ghost'",))
+    raises(
+        PDDLSemanticError,
+        "(define (domain d) (:types robot)\n (:predicates (p ?r - robto)))",
+        line=2,
+        column=23,
+        words=("unknown type 'robto'",),
+    )
+    raises(
+        PDDLSemanticError,
+        "(define (domain d) (:types robot)\n (:predicates (p ?r - (either robot ghost))))",
+        line=2,
+        column=37,
+        words=("unknown type 'ghost'",),
+    )
 
 
 def test_undeclared_predicate_in_action():
@@ -171,7 +231,9 @@ def test_undeclared_function_in_action():
 
 def test_wrong_arity_in_action():
     text = DOMAIN.replace(":precondition (robot_at ?r ?a)", ":precondition (robot_at ?r ?a ?b)")
-    raises(PDDLSemanticError, text, line=8, column=19, words=("'robot_at'", "takes 2 arguments but 3 are given"))
+    raises(
+        PDDLSemanticError, text, line=8, column=19, words=("'robot_at'", "takes 2 arguments but 3 are given")
+    )
 
 
 def test_undeclared_variable_in_action_body():
@@ -190,8 +252,20 @@ def test_unknown_constant_in_action():
 
 
 def test_duplicate_declarations_in_domain():
-    raises(PDDLSemanticError, "(define (domain d)\n (:predicates (p) (q)\n  (p ?x)))", line=3, column=4, words=("'p'", "twice", "line 2"))
-    raises(PDDLSemanticError, "(define (domain d) (:predicates (p))\n (:action a :effect (p))\n (:action A :effect (p)))", line=3, column=11, words=("'A'", "twice", "line 2"))
+    raises(
+        PDDLSemanticError,
+        "(define (domain d)\n (:predicates (p) (q)\n  (p ?x)))",
+        line=3,
+        column=4,
+        words=("'p'", "twice", "line 2"),
+    )
+    raises(
+        PDDLSemanticError,
+        "(define (domain d) (:predicates (p))\n (:action a :effect (p))\n (:action A :effect (p)))",
+        line=3,
+        column=11,
+        words=("'A'", "twice", "line 2"),
+    )
 
 
 def test_type_cycle():
@@ -202,49 +276,149 @@ def test_type_cycle():
 
 # ---------------------------------------------------------------- problem semantics
 def test_wrong_arity_in_init():
-    raises(PDDLSemanticError, problem("r - robot k - room", "\n   (robot_at r)"), line=5, column=4, words=("'robot_at'", "takes 2 arguments but 1 is given"), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot k - room", "\n   (robot_at r)"),
+        line=5,
+        column=4,
+        words=("'robot_at'", "takes 2 arguments but 1 is given"),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_object_of_the_wrong_type_in_init():
-    raises(PDDLSemanticError, problem("r - robot k - room", "\n   (robot_at k k)"), line=5, column=14, words=("'k'", "type 'room'", "expects 'robot'"), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot k - room", "\n   (robot_at k k)"),
+        line=5,
+        column=14,
+        words=("'k'", "type 'room'", "expects 'robot'"),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_function_argument_of_the_wrong_type_in_init():
-    raises(PDDLSemanticError, problem("r - robot k - room", "(= (battery k) 3)"), line=4, column=22, words=("'k'", "'battery'"), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot k - room", "(= (battery k) 3)"),
+        line=4,
+        column=22,
+        words=("'k'", "'battery'"),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_undeclared_predicate_in_init():
-    raises(PDDLSemanticError, problem("r - robot", "(robot_near r)"), line=4, column=11, words=("undeclared predicate 'robot_near'",), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot", "(robot_near r)"),
+        line=4,
+        column=11,
+        words=("undeclared predicate 'robot_near'",),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_duplicate_object():
-    raises(PDDLSemanticError, problem("r - robot\n  k r - robot", ""), line=4, column=5, words=("'r'", "twice", "line 3"), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot\n  k r - robot", ""),
+        line=4,
+        column=5,
+        words=("'r'", "twice", "line 3"),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_object_redeclared_with_another_type():
-    raises(PDDLSemanticError, problem("r - robot\n  r - room", ""), line=4, column=3, words=("'r'", "'room'", "'robot'"), dom=domain(), problem_text=True)
-    raises(PDDLSemanticError, problem("base - robot", ""), line=3, column=13, words=("'base'", "constant"), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot\n  r - room", ""),
+        line=4,
+        column=3,
+        words=("'r'", "'room'", "'robot'"),
+        dom=domain(),
+        problem_text=True,
+    )
+    raises(
+        PDDLSemanticError,
+        problem("base - robot", ""),
+        line=3,
+        column=13,
+        words=("'base'", "constant"),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_unknown_type_of_object():
-    raises(PDDLSemanticError, problem("r - droid", ""), line=3, column=17, words=("unknown type 'droid'",), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - droid", ""),
+        line=3,
+        column=17,
+        words=("unknown type 'droid'",),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_goal_over_an_unknown_object():
-    raises(PDDLSemanticError, problem("r - robot", "", "\n  (and (robot_at r kitchen))"), line=6, column=20, words=("unknown object 'kitchen'",), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("r - robot", "", "\n  (and (robot_at r kitchen))"),
+        line=6,
+        column=20,
+        words=("unknown object 'kitchen'",),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_problem_for_another_domain():
-    raises(PDDLSemanticError, problem("", "", name="other"), line=2, column=12, words=("'other'", "'simple'"), dom=domain(), problem_text=True)
+    raises(
+        PDDLSemanticError,
+        problem("", "", name="other"),
+        line=2,
+        column=12,
+        words=("'other'", "'simple'"),
+        dom=domain(),
+        problem_text=True,
+    )
 
 
 def test_empty_domain_name_in_problem():
-    raises(PDDLSyntaxError, "(define (problem p)\n  (:domain ))", line=2, column=3, words=("(:domain NAME)",), problem_text=True)
+    raises(
+        PDDLSyntaxError,
+        "(define (problem p)\n  (:domain ))",
+        line=2,
+        column=3,
+        words=("(:domain NAME)",),
+        problem_text=True,
+    )
 
 
 def test_domain_given_where_problem_expected_and_vice_versa():
-    raises(PDDLSyntaxError, DOMAIN, line=1, column=9, words=("domain definition", "problem was expected"), problem_text=True)
-    raises(PDDLSyntaxError, problem("", ""), line=1, column=9, words=("problem definition", "domain was expected"))
+    raises(
+        PDDLSyntaxError,
+        DOMAIN,
+        line=1,
+        column=9,
+        words=("domain definition", "problem was expected"),
+        problem_text=True,
+    )
+    raises(
+        PDDLSyntaxError,
+        problem("", ""),
+        line=1,
+        column=9,
+        words=("problem definition", "domain was expected"),
+    )
 
 
 def test_error_string_is_one_line_with_file_line_and_column():
@@ -260,10 +434,51 @@ from hypothesis import strategies as st  # noqa: E402
 
 from plansys.errors import PlansysError  # noqa: E402
 
-_PIECES = ["(", ")", " ", "\n", "define", "domain", "problem", ":action", ":durative-action", ":parameters",
-           ":precondition", ":effect", ":duration", ":condition", "and", "or", "not", "at", "start", "end",
-           "over", "all", "=", ">=", "-", "+", "?x", "?duration", "robot_at", "free", "base", "robot", "5",
-           ":types", ":predicates", ":objects", ":init", ":goal", ";c\n", "forall", "when", "\x00", "é"]
+_PIECES = [
+    "(",
+    ")",
+    " ",
+    "\n",
+    "define",
+    "domain",
+    "problem",
+    ":action",
+    ":durative-action",
+    ":parameters",
+    ":precondition",
+    ":effect",
+    ":duration",
+    ":condition",
+    "and",
+    "or",
+    "not",
+    "at",
+    "start",
+    "end",
+    "over",
+    "all",
+    "=",
+    ">=",
+    "-",
+    "+",
+    "?x",
+    "?duration",
+    "robot_at",
+    "free",
+    "base",
+    "robot",
+    "5",
+    ":types",
+    ":predicates",
+    ":objects",
+    ":init",
+    ":goal",
+    ";c\n",
+    "forall",
+    "when",
+    "\x00",
+    "é",
+]
 
 
 _DOMAIN = domain()
@@ -281,9 +496,11 @@ def test_random_token_soup_only_ever_raises_plansys_errors(pieces):
 
 
 @settings(max_examples=200, deadline=None, database=None)
-@given(st.integers(0, len(DOMAIN)), st.integers(1, 40), st.sampled_from(["", "(", ")", " ?z", " (p)", ":goal"]))
+@given(
+    st.integers(0, len(DOMAIN)), st.integers(1, 40), st.sampled_from(["", "(", ")", " ?z", " (p)", ":goal"])
+)
 def test_damaged_domain_only_ever_raises_plansys_errors(at, length, insert):
-    text = DOMAIN[:at] + insert + DOMAIN[at + length:]
+    text = DOMAIN[:at] + insert + DOMAIN[at + length :]
     try:
         parse_domain(text, "x")
     except PlansysError as err:
@@ -291,9 +508,22 @@ def test_damaged_domain_only_ever_raises_plansys_errors(at, length, insert):
 
 
 def test_valid_but_unsupported_section_says_so():
-    raises(PDDLSyntaxError, "(define (problem p) (:domain d)\n (:constraints (and)))", line=2, column=3, words=("':constraints'", "not supported"), problem_text=True)
+    raises(
+        PDDLSyntaxError,
+        "(define (problem p) (:domain d)\n (:constraints (and)))",
+        line=2,
+        column=3,
+        words=("':constraints'", "not supported"),
+        problem_text=True,
+    )
 
 
 def test_unclosed_section_swallowing_the_next_names_where_the_paren_is_missing():
     text = "(define (domain d)\n (:predicates (p)\n (:action a :parameters () :effect (p)))"
-    raises(PDDLSyntaxError, text, line=2, column=18, words=("'(:predicates' opened at line 2 is not closed", "'(:action a' at line 3"))
+    raises(
+        PDDLSyntaxError,
+        text,
+        line=2,
+        column=18,
+        words=("'(:predicates' opened at line 2 is not closed", "'(:action a' at line 3"),
+    )

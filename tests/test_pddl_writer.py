@@ -1,11 +1,12 @@
 """Specification of the PDDL writer: parse(write(x)) == x, user spelling, no repeated constants."""
+
 from __future__ import annotations
 
 from dataclasses import replace
 
-from plansys.pddl import parse_domain, parse_problem, write_domain, write_problem
 from plansys.errors import PDDLSyntaxError
-from plansys.pddl.model import Not, And, Atom, ConditionalEffect, Number, NumericEffect, FluentExpr, ObjectRef
+from plansys.pddl import parse_domain, parse_problem, write_domain, write_problem
+from plansys.pddl.model import And, Atom, ConditionalEffect, FluentExpr, Not, Number, NumericEffect, ObjectRef
 from plansys.pddl.writer import format_number, write_formula
 
 RICH_DOMAIN = """
@@ -82,10 +83,22 @@ def test_domain_constants_are_not_repeated_in_objects():
 
 
 def test_model_built_in_code_round_trips():
-    d = parse_domain("(define (domain d) (:types r) (:constants k - r) (:predicates (p ?x - r)) (:functions (f ?x - r)))")
-    act = parse_domain("(define (domain d) (:types r) (:constants k - r) (:predicates (p ?x - r)) (:functions (f ?x - r))"
-                       " (:action a :parameters (?x - r) :precondition (p ?x) :effect (p k)))").actions["a"]
-    act = replace(act, effects=(ConditionalEffect(And((Atom("p", (ObjectRef("k"),)),)), (NumericEffect("assign", FluentExpr("f", (ObjectRef("k"),)), Number(-0.125)),)),))
+    d = parse_domain(
+        "(define (domain d) (:types r) (:constants k - r) (:predicates (p ?x - r)) (:functions (f ?x - r)))"
+    )
+    act = parse_domain(
+        "(define (domain d) (:types r) (:constants k - r) (:predicates (p ?x - r)) (:functions (f ?x - r))"
+        " (:action a :parameters (?x - r) :precondition (p ?x) :effect (p k)))"
+    ).actions["a"]
+    act = replace(
+        act,
+        effects=(
+            ConditionalEffect(
+                And((Atom("p", (ObjectRef("k"),)),)),
+                (NumericEffect("assign", FluentExpr("f", (ObjectRef("k"),)), Number(-0.125)),),
+            ),
+        ),
+    )
     d.actions["a"] = act
     assert parse_domain(write_domain(d)) == d
 
@@ -105,7 +118,9 @@ def test_write_formula_for_messages():
 def test_writing_an_absurdly_deep_model_is_a_clean_error():
     import pytest
 
-    d = parse_domain("(define (domain d) (:predicates (p)) (:action a :parameters () :precondition (p) :effect (p)))")
+    d = parse_domain(
+        "(define (domain d) (:predicates (p)) (:action a :parameters () :precondition (p) :effect (p)))"
+    )
     deep = Atom("p")
     for _ in range(5000):
         deep = Not(deep)

@@ -1,4 +1,5 @@
 """The native plan validator: temporal semantics, messages, and agreement with UP's validators."""
+
 from __future__ import annotations
 
 import random
@@ -67,7 +68,10 @@ def test_a_valid_temporal_plan_is_accepted_with_the_final_state(model):
 def test_an_unmet_at_start_condition_names_action_condition_and_time(model):
     r = check(model, "0.000: (move r1 hall bath)  [5.000]")
     assert not r.ok and r.failed_action_index == 0 and r.time == 0.0
-    assert r.message == "start of action 0 (move r1 hall bath): at-start condition (at r1 hall) does not hold at 0.000"
+    assert (
+        r.message
+        == "start of action 0 (move r1 hall bath): at-start condition (at r1 hall) does not hold at 0.000"
+    )
 
 
 def test_an_over_all_condition_broken_in_the_middle_is_reported(model):
@@ -86,7 +90,10 @@ def test_a_wrong_duration_is_rejected(model):
     r = check(model, VALID.replace("[2.000]", "[4.000]"))
     assert not r.ok and r.failed_action_index == 2
     assert "duration 4 violates (<= ?duration 3)" in r.message
-    assert not check(model, VALID.replace("0.000: (move r1 kitchen hall)  [5.000]", "0.000: (move r1 kitchen hall)  [4.000]")).ok
+    assert not check(
+        model,
+        VALID.replace("0.000: (move r1 kitchen hall)  [5.000]", "0.000: (move r1 kitchen hall)  [4.000]"),
+    ).ok
 
 
 def test_an_unmet_goal_is_reported(model):
@@ -106,7 +113,10 @@ def test_timed_initial_literals_are_applied_at_their_time(model):
     r = check(model, late)
     assert not r.ok and r.failed_action_index == 1 and "(door_open hall bath)" in r.message
     # the TIL at 30 falls inside the second move of this plan
-    r = check(model, "20.000: (move r1 kitchen hall)  [5.000]\n26.000: (move r1 hall bath)  [5.000]\n31.000: (deliver r1 bath)  [1.000]")
+    r = check(
+        model,
+        "20.000: (move r1 kitchen hall)  [5.000]\n26.000: (move r1 hall bath)  [5.000]\n31.000: (deliver r1 bath)  [1.000]",
+    )
     assert not r.ok and r.time == 30.0 and "over-all condition (door_open hall bath)" in r.message
 
 
@@ -148,7 +158,9 @@ def _mutations(rng: random.Random, base: list[PlanItem]) -> Plan:
                 it.args = [rng.choice(["r1", "r2"]), *it.args[1:]]
         elif kind == "add_close":
             a, b = rng.choice([("kitchen", "hall"), ("hall", "bath"), ("hall", "kitchen")])
-            items.append(PlanItem(start=rng.choice([0.0, 2.0, 5.0, 7.0, 10.0, 11.0]), name="close", args=[a, b]))
+            items.append(
+                PlanItem(start=rng.choice([0.0, 2.0, 5.0, 7.0, 10.0, 11.0]), name="close", args=[a, b])
+            )
     items.sort(key=lambda i: i.start)
     return Plan(items=items)
 
@@ -172,16 +184,18 @@ def test_agrees_with_unified_planning_time_triggered_validator_on_mutated_plans(
 
 
 def test_agrees_with_unified_planning_on_a_sequential_corpus_plan():
-    from plansys.planner.up_validate import validate_with_up
-
-    from tests.corpus import corpus_file
     from plansys.pddl import read_domain
+    from plansys.planner.up_validate import validate_with_up
+    from tests.corpus import corpus_file
 
     domain = read_domain(corpus_file("plansys2_problem_expert__test__pddl__domain_simple_derived.pddl"))
-    problem = parse_problem("""(define (problem t) (:domain simple)
+    problem = parse_problem(
+        """(define (problem t) (:domain simple)
       (:objects r2d2 - robot hall - room tp - room_with_teleporter)
       (:init (robot_at r2d2 tp) (is_teleporter_enabled tp) (is_teleporter_destination hall))
-      (:goal (and (inferred-robot_at r2d2 hall))))""", domain=domain)
+      (:goal (and (inferred-robot_at r2d2 hall))))""",
+        domain=domain,
+    )
     de = DomainExpert(domain)
     good = Plan(items=[PlanItem(start=0, name="teleport", args=["r2d2", "tp", "hall"])])
     bad = Plan(items=[PlanItem(start=0, name="teleport", args=["r2d2", "tp", "tp"])])
@@ -199,7 +213,9 @@ def test_a_zero_duration_action_is_one_source_of_effects():
       (:durative-action blink :parameters () :duration (>= ?duration 0)
         :condition (at start (on))
         :effect (and (at start (not (on))) (at end (on)) (at end (blinked)))))""")
-    problem = parse_problem("(define (problem p) (:domain lamp) (:init (on)) (:goal (and (on) (blinked))))", domain=domain)
+    problem = parse_problem(
+        "(define (problem p) (:domain lamp) (:init (on)) (:goal (and (on) (blinked))))", domain=domain
+    )
     r = validate_plan(domain, problem, parse_plan_text("0.000: (blink)  [0.000]"))
     assert r.ok, r.message
     assert validate_plan(domain, problem, parse_plan_text("0.000: (blink)  [1.000]")).ok

@@ -1,5 +1,6 @@
 """Named engines: each UP engine plans the simple problem (classical ones through
 TimedToSequential + rescheduling), results are validated, failures are reported."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -56,7 +57,10 @@ def test_corpus_planner_fact_three_actions(planner):
         assert res.status == "solved", res.message
         # PlanSys2's README writes '(talk leia jack jack m1)'; talk has 3 parameters in this domain
         assert [i.signature() for i in res.plan.items] == [
-            "(move leia kitchen bedroom)", "(approach leia bedroom jack)", "(talk leia jack m1)"]
+            "(move leia kitchen bedroom)",
+            "(approach leia bedroom jack)",
+            "(talk leia jack m1)",
+        ]
 
 
 def test_unsolvable_is_reported_not_raised(planner):
@@ -70,7 +74,10 @@ def test_numeric_problem_is_unsupported_by_fast_downward(planner):
     d = parse_domain("""(define (domain n) (:requirements :typing :fluents) (:types r)
       (:functions (battery ?r - r))
       (:action charge :parameters (?r - r) :precondition (< (battery ?r) 10) :effect (increase (battery ?r) 5)))""")
-    p = parse_problem("(define (problem n1) (:domain n) (:objects r1 - r) (:init (= (battery r1) 0)) (:goal (>= (battery r1) 10)))", domain=d)
+    p = parse_problem(
+        "(define (problem n1) (:domain n) (:objects r1 - r) (:init (= (battery r1) 0)) (:goal (>= (battery r1) 10)))",
+        domain=d,
+    )
     res = planner.solve(d, p, planner="fast-downward")
     assert res.status == "unsupported"
     assert "fast-downward does not support" in res.message and "numeric" in res.message
@@ -116,11 +123,20 @@ def _factory(cars):
     return factory(cars, 3)
 
 
-@pytest.mark.parametrize("case,engine", [
-    ("simple", "tamer"), ("simple", "aries"), ("simple", "pyperplan"), ("simple", "fast-downward"),
-    ("factory1", "tamer"), ("factory1", "aries"), ("factory1", "pyperplan"), ("factory1", "fast-downward"),
-    ("factory2", "fast-downward"),
-])
+@pytest.mark.parametrize(
+    "case,engine",
+    [
+        ("simple", "tamer"),
+        ("simple", "aries"),
+        ("simple", "pyperplan"),
+        ("simple", "fast-downward"),
+        ("factory1", "tamer"),
+        ("factory1", "aries"),
+        ("factory1", "pyperplan"),
+        ("factory1", "fast-downward"),
+        ("factory2", "fast-downward"),
+    ],
+)
 def test_native_and_up_validators_agree_on_the_engines_plans(simple, case, engine):
     from plansys.planner.engines import solve_in_process
     from plansys.planner.plan import Plan, PlanItem
@@ -188,7 +204,9 @@ def test_worker_asks_for_the_model_only_on_a_cache_miss(simple):
         assert w.call({"op": "solve", "key": key, "engine": "pyperplan"}, deadline) == {"need_model": True}
         r = w.solve(key, blob, {"engine": "pyperplan", "timeout": 30}, deadline)
         assert r["status"] == "solved"
-        r2 = w.call({"op": "solve", "key": key, "engine": "pyperplan", "timeout": 30}, deadline)  # no model: cached
+        r2 = w.call(
+            {"op": "solve", "key": key, "engine": "pyperplan", "timeout": 30}, deadline
+        )  # no model: cached
         assert r2["status"] == "solved" and r2["plan"] == r["plan"]
     finally:
         w.close()

@@ -1,5 +1,6 @@
 """The auto portfolio: cheap in-process strategy first, UP strategies with real timeouts,
 first validated plan wins, attempts are recorded."""
+
 from __future__ import annotations
 
 import sys
@@ -35,7 +36,9 @@ def test_small_problem_is_solved_in_process_without_workers():
         assert res.status == "solved" and res.planner == "native"
         assert fresh.worker_pids() == []  # no UP process was needed
     assert [i.to_text() for i in res.plan.items] == [
-        "0.000: (move r2d2 bedroom living)  [5.000]", "5.001: (move r2d2 living kitchen)  [5.000]"]
+        "0.000: (move r2d2 bedroom living)  [5.000]",
+        "5.001: (move r2d2 living kitchen)  [5.000]",
+    ]
     assert validate_plan(d, p, res.plan).ok
     assert [a["strategy"] for a in res.attempts] == ["native"]
 

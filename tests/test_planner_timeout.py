@@ -1,5 +1,6 @@
 """Real timeouts: an engine that ignores timeout= is killed with its whole process group,
 the result is 'timeout' within the limit + 1 s, and no child process of ours survives."""
+
 from __future__ import annotations
 
 import sys
@@ -74,7 +75,9 @@ def test_engine_that_cannot_finish_is_killed_at_the_deadline(planner, engine):
     th.join()
     assert res.status == "timeout", res
     assert elapsed <= 3.0
-    assert all(not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE for pid in old)
+    assert all(
+        not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE for pid in old
+    )
     if engine == "aries":
         assert any("aries" in cmd for _, cmd in seen.values()), seen  # the gRPC child existed...
     time.sleep(0.2)
@@ -89,6 +92,8 @@ def test_close_leaves_no_process_behind(planner):
     assert pids
     planner.close()
     time.sleep(0.1)
-    assert [pid for pid in pids if psutil.pid_exists(pid) and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE] == []
+    assert [
+        pid for pid in pids if psutil.pid_exists(pid) and psutil.Process(pid).status() != psutil.STATUS_ZOMBIE
+    ] == []
     ours = [c for c in psutil.Process().children(recursive=True) if c.status() != psutil.STATUS_ZOMBIE]
     assert [c.cmdline() for c in ours if "plansys.planner.worker" in " ".join(c.cmdline())] == []

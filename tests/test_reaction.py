@@ -1,4 +1,5 @@
 """Reaction time: mission start -> first non-zero command at the base, with its breakdown."""
+
 from __future__ import annotations
 
 import json
@@ -38,7 +39,11 @@ def test_bench_reaction_json_lists_each_mission_and_definition(capsys):
     assert main(["bench", "reaction", "--mission", "both", "--repeats", "3", "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)
     assert [(r["mission"], r["definition"]) for r in rows] == [
-        ("pddl", "first_command"), ("pddl", "goal_active"), ("bt", "first_command"), ("bt", "goal_active")]
+        ("pddl", "first_command"),
+        ("pddl", "goal_active"),
+        ("bt", "first_command"),
+        ("bt", "goal_active"),
+    ]
     for r in rows:
         assert {"mission", "definition", "n", "median_s", "p95_s", "breakdown"} <= set(r)
         assert r["n"] == 3 and 0 < r["median_s"] <= r["p95_s"]

@@ -1,5 +1,6 @@
 """Rescheduling a sequential plan into the earliest-start temporal plan its causal
 structure allows; the result must validate."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -12,10 +13,13 @@ from plansys.semantics.validate import validate_plan
 DATA = Path(__file__).parent / "data" / "planner"
 
 TWO_ROBOTS = parse_domain((DATA / "simple_domain.pddl").read_text())
-PROBLEM = parse_problem("""(define (problem two) (:domain simple)
+PROBLEM = parse_problem(
+    """(define (problem two) (:domain simple)
   (:objects r1 r2 - robot a b c - room)
   (:init (robot_at r1 a) (robot_at r2 b) (connected a b) (connected b c) (connected b a))
-  (:goal (and (robot_at r1 b) (robot_at r2 c))))""", domain=TWO_ROBOTS)
+  (:goal (and (robot_at r1 b) (robot_at r2 c))))""",
+    domain=TWO_ROBOTS,
+)
 
 
 def test_independent_actions_start_together():
@@ -43,7 +47,10 @@ def test_over_all_reads_conflict_with_writes():
         :condition (over all (open ?d)) :effect (at end (passed ?d)))
       (:durative-action shut :parameters (?d - door) :duration (= ?duration 1)
         :condition (at start (open ?d)) :effect (at end (not (open ?d)))))""")
-    p = parse_problem("(define (problem w1) (:domain w) (:objects d1 d2 - door) (:init (open d1) (open d2)) (:goal (and (passed d1) (not (open d1)) (not (open d2)))))", domain=d)
+    p = parse_problem(
+        "(define (problem w1) (:domain w) (:objects d1 d2 - door) (:init (open d1) (open d2)) (:goal (and (passed d1) (not (open d1)) (not (open d2)))))",
+        domain=d,
+    )
     seq = parse_plan_text("0: (pass d1) [3]\n3.01: (shut d1) [1]\n4.02: (shut d2) [1]")
     plan = reschedule(d, p, seq)
     starts = {i.signature(): i.start for i in plan.items}

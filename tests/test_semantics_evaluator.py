@@ -1,4 +1,5 @@
 """The evaluator, effects and derived predicates, as specifications on hand-built models."""
+
 from __future__ import annotations
 
 import pytest
@@ -7,16 +8,46 @@ from hypothesis import strategies as st
 
 from plansys.errors import PDDLSemanticError
 from plansys.pddl.model import (
-    AddEffect, And, Atom, BinaryOp, Compare, ConditionalEffect, DeleteEffect, DerivedDecl, DurationRef, Equals,
-    Exists, FluentExpr, Forall, ForallEffect, Imply, Not, Number, NumericEffect, ObjectRef, Or, Parameter,
-    PredicateDecl, Variable,
+    AddEffect,
+    And,
+    Atom,
+    BinaryOp,
+    Compare,
+    ConditionalEffect,
+    DeleteEffect,
+    DerivedDecl,
+    DurationRef,
+    Equals,
+    Exists,
+    FluentExpr,
+    Forall,
+    ForallEffect,
+    Imply,
+    Not,
+    Number,
+    NumericEffect,
+    ObjectRef,
+    Or,
+    Parameter,
+    PredicateDecl,
+    Variable,
 )
-from plansys.semantics import Changes, ConflictingEffectsError, DerivedPredicates, EffectError, State, Universe
-from plansys.semantics import compile_condition, compile_effects
+from plansys.semantics import (
+    Changes,
+    ConflictingEffectsError,
+    DerivedPredicates,
+    EffectError,
+    State,
+    Universe,
+    compile_condition,
+    compile_effects,
+)
 
 V, O = Variable, ObjectRef
-U = Universe({"robot": "object", "room": "object", "bigroom": "room"},
-             {"r2d2": "robot", "kitchen": "room", "hall": "room", "atrium": "bigroom"})
+U = Universe(
+    {"robot": "object", "room": "object", "bigroom": "room"},
+    {"r2d2": "robot", "kitchen": "room", "hall": "room", "atrium": "bigroom"},
+)
 
 
 def at(r, l):
@@ -59,8 +90,9 @@ def test_imply_and_object_equality():
 
 
 def test_explain_names_the_first_unmet_literal_in_ground_pddl():
-    f = And((at(V("?r"), V("?l")), Not(Atom("door_open", (O("d1"),))),
-             Compare(">", battery(V("?r")), Number(10))))
+    f = And(
+        (at(V("?r"), V("?l")), Not(Atom("door_open", (O("d1"),))), Compare(">", battery(V("?r")), Number(10)))
+    )
     c = compile_condition(f, ("?r", "?l"), U)
     assert c.explain(state(), ("r2d2", "kitchen")) == "(robot_at r2d2 kitchen)"
     s = state(("robot_at", "r2d2", "kitchen"), ("door_open", "d1"))
@@ -129,16 +161,34 @@ def test_unknown_variables_are_rejected_at_compile_time():
 
 
 def test_literals_lists_atoms_with_polarity_and_fluents_read():
-    f = And((at(V("?r"), O("kitchen")), Not(And((Atom("a"), Atom("b")))), Compare(">", battery(V("?r")), Number(1))))
+    f = And(
+        (
+            at(V("?r"), O("kitchen")),
+            Not(And((Atom("a"), Atom("b")))),
+            Compare(">", battery(V("?r")), Number(1)),
+        )
+    )
     c = compile_condition(f, ("?r",), U)
-    assert c.literals(("r2d2",)) == [(("robot_at", "r2d2", "kitchen"), True), (("a",), False), (("b",), False)]
+    assert c.literals(("r2d2",)) == [
+        (("robot_at", "r2d2", "kitchen"), True),
+        (("a",), False),
+        (("b",), False),
+    ]
     assert c.fluents_read(("r2d2",)) == [("battery", "r2d2")]
 
 
 # ---------------------------------------------------------------------------- effects
 def test_effects_are_computed_in_the_state_before_and_deletes_come_before_adds():
-    prog = compile_effects((DeleteEffect(at(V("?r"), V("?a"))), AddEffect(at(V("?r"), V("?b"))),
-                            DeleteEffect(Atom("x")), AddEffect(Atom("x"))), ("?r", "?a", "?b"), U)
+    prog = compile_effects(
+        (
+            DeleteEffect(at(V("?r"), V("?a"))),
+            AddEffect(at(V("?r"), V("?b"))),
+            DeleteEffect(Atom("x")),
+            AddEffect(Atom("x")),
+        ),
+        ("?r", "?a", "?b"),
+        U,
+    )
     s = state(("robot_at", "r2d2", "kitchen"))
     ch = prog.changes(s, ("r2d2", "kitchen", "hall"))
     assert s.facts == {("robot_at", "r2d2", "kitchen")}  # changes() does not mutate
@@ -147,12 +197,16 @@ def test_effects_are_computed_in_the_state_before_and_deletes_come_before_adds()
 
 
 def test_numeric_effects_read_the_old_values_and_increases_accumulate():
-    prog = compile_effects((
-        NumericEffect("decrease", battery(V("?r")), Number(5)),
-        NumericEffect("decrease", battery(V("?r")), Number(5)),
-        NumericEffect("assign", FluentExpr("copy"), battery(V("?r"))),  # old value: 50
-        NumericEffect("scale-up", FluentExpr("k"), Number(3)),
-    ), ("?r",), U)
+    prog = compile_effects(
+        (
+            NumericEffect("decrease", battery(V("?r")), Number(5)),
+            NumericEffect("decrease", battery(V("?r")), Number(5)),
+            NumericEffect("assign", FluentExpr("copy"), battery(V("?r"))),  # old value: 50
+            NumericEffect("scale-up", FluentExpr("k"), Number(3)),
+        ),
+        ("?r",),
+        U,
+    )
     s = state()
     s.set_fluent(("battery", "r2d2"), 50)
     s.set_fluent(("k",), 2)
@@ -161,8 +215,14 @@ def test_numeric_effects_read_the_old_values_and_increases_accumulate():
 
 
 def test_conflicting_assignments_and_undefined_reads_are_errors():
-    two = compile_effects((NumericEffect("assign", FluentExpr("k"), Number(1)),
-                           NumericEffect("assign", FluentExpr("k"), Number(2))), (), U)
+    two = compile_effects(
+        (
+            NumericEffect("assign", FluentExpr("k"), Number(1)),
+            NumericEffect("assign", FluentExpr("k"), Number(2)),
+        ),
+        (),
+        U,
+    )
     with pytest.raises(ConflictingEffectsError):
         two.changes(state(), ())
     inc = compile_effects((NumericEffect("increase", FluentExpr("k"), Number(1)),), (), U)
@@ -172,9 +232,21 @@ def test_conflicting_assignments_and_undefined_reads_are_errors():
 
 def test_conditional_and_forall_effects():
     room = Parameter("?x", ("room",))
-    prog = compile_effects((ForallEffect((room,), (ConditionalEffect(Atom("dirty", (V("?x"),)),
-                                                                    (DeleteEffect(Atom("dirty", (V("?x"),))),
-                                                                     AddEffect(Atom("clean", (V("?x"),))))),)),), (), U)
+    prog = compile_effects(
+        (
+            ForallEffect(
+                (room,),
+                (
+                    ConditionalEffect(
+                        Atom("dirty", (V("?x"),)),
+                        (DeleteEffect(Atom("dirty", (V("?x"),))), AddEffect(Atom("clean", (V("?x"),)))),
+                    ),
+                ),
+            ),
+        ),
+        (),
+        U,
+    )
     s = state(("dirty", "kitchen"), ("dirty", "atrium"))
     prog.changes(s, ()).apply(s)
     assert s.facts == {("clean", "kitchen"), ("clean", "atrium")}
@@ -195,15 +267,25 @@ def test_changes_merge_detects_simultaneous_conflicts_and_adds_increments():
 # ---------------------------------------------------------------------------- derived
 ROOMS = ("r0", "r1", "r2", "r3", "r4")
 ROOM_A, ROOM_B, ROOM_C = (Parameter(n, ("room",)) for n in ("?a", "?b", "?c"))
-REACH = DerivedDecl(PredicateDecl("reach", (ROOM_A, ROOM_B)),
-                    Or((Atom("conn", (V("?a"), V("?b"))),
-                        Exists((ROOM_C,), And((Atom("conn", (V("?a"), V("?c"))), Atom("reach", (V("?c"), V("?b")))))))))
+REACH = DerivedDecl(
+    PredicateDecl("reach", (ROOM_A, ROOM_B)),
+    Or(
+        (
+            Atom("conn", (V("?a"), V("?b"))),
+            Exists((ROOM_C,), And((Atom("conn", (V("?a"), V("?c"))), Atom("reach", (V("?c"), V("?b")))))),
+        )
+    ),
+)
 
 
 def test_recursive_derived_predicates_compute_the_transitive_closure():
     d = DerivedPredicates({"reach": (REACH,)}, U)
     s = state(("conn", "kitchen", "hall"), ("conn", "hall", "atrium"))
-    assert d.facts(s) == {("reach", "kitchen", "hall"), ("reach", "hall", "atrium"), ("reach", "kitchen", "atrium")}
+    assert d.facts(s) == {
+        ("reach", "kitchen", "hall"),
+        ("reach", "hall", "atrium"),
+        ("reach", "kitchen", "atrium"),
+    }
     c = compile_condition(Atom("reach", (V("?x"), O("atrium"))), ("?x",), U, derived=d)
     assert c.holds(s, ("kitchen",))
     s.remove_fact(("conn", "hall", "atrium"))  # the cache follows the state version
@@ -212,8 +294,9 @@ def test_recursive_derived_predicates_compute_the_transitive_closure():
 
 
 def test_derived_predicates_with_negation_are_stratified():
-    isolated = DerivedDecl(PredicateDecl("isolated", (ROOM_A,)),
-                           Not(Exists((ROOM_B,), Atom("reach", (V("?a"), V("?b"))))))
+    isolated = DerivedDecl(
+        PredicateDecl("isolated", (ROOM_A,)), Not(Exists((ROOM_B,), Atom("reach", (V("?a"), V("?b")))))
+    )
     d = DerivedPredicates({"isolated": (isolated,), "reach": (REACH,)}, U)
     assert d.strata.index(("reach",)) < d.strata.index(("isolated",))
     s = state(("conn", "kitchen", "hall"))
@@ -222,8 +305,9 @@ def test_derived_predicates_with_negation_are_stratified():
 
 
 def test_derived_strata_are_computed_on_demand():
-    isolated = DerivedDecl(PredicateDecl("isolated", (ROOM_A,)),
-                           Not(Exists((ROOM_B,), Atom("reach", (V("?a"), V("?b"))))))
+    isolated = DerivedDecl(
+        PredicateDecl("isolated", (ROOM_A,)), Not(Exists((ROOM_B,), Atom("reach", (V("?a"), V("?b")))))
+    )
     d = DerivedPredicates({"isolated": (isolated,), "reach": (REACH,)}, U)
     s = state(("conn", "kitchen", "hall"))
     only_reach = set(d.facts(s, "reach"))

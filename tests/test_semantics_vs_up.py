@@ -9,6 +9,7 @@ exception there (undefined fluent, division by zero) counts as "not satisfied", 
 is the documented plansys semantics. Values are dyadic (…, 0.5, 1, 2, 4) so float and
 Fraction arithmetic agree exactly.
 """
+
 from __future__ import annotations
 
 from fractions import Fraction
@@ -17,8 +18,22 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from plansys.pddl.model import (
-    And, Atom, BinaryOp, Compare, Equals, Exists, FluentExpr, Forall, Imply, Negate, Not, Number, ObjectRef, Or,
-    Parameter, Variable,
+    And,
+    Atom,
+    BinaryOp,
+    Compare,
+    Equals,
+    Exists,
+    FluentExpr,
+    Forall,
+    Imply,
+    Negate,
+    Not,
+    Number,
+    ObjectRef,
+    Or,
+    Parameter,
+    Variable,
 )
 from plansys.semantics.effects import compile_effects
 from plansys.semantics.evaluator import compile_condition
@@ -154,8 +169,11 @@ def num_exprs(vars_: tuple[str, ...], depth: int = 2):
     if depth == 0:
         return leaf
     sub = num_exprs(vars_, depth - 1)
-    divisor = st.one_of(st.sampled_from([Number(2.0), Number(4.0)]), st.just(FluentExpr("g")),
-                        terms(vars_).map(lambda t: FluentExpr("f", (t,))))
+    divisor = st.one_of(
+        st.sampled_from([Number(2.0), Number(4.0)]),
+        st.just(FluentExpr("g")),
+        terms(vars_).map(lambda t: FluentExpr("f", (t,))),
+    )
     return st.one_of(
         leaf,
         st.tuples(st.sampled_from("+-*"), sub, sub).map(lambda x: BinaryOp(*x)),
@@ -170,8 +188,9 @@ def formulas(vars_: tuple[str, ...] = (), depth: int = 3):
         terms(vars_).map(lambda t: Atom("p", (t,))),
         st.tuples(terms(vars_), terms(vars_)).map(lambda x: Atom("q", x)),
         st.tuples(terms(vars_), terms(vars_)).map(lambda x: Equals(*x)),
-        st.tuples(st.sampled_from(["<", "<=", "=", ">=", ">"]), num_exprs(vars_, 1), num_exprs(vars_, 1))
-        .map(lambda x: Compare(*x)),
+        st.tuples(st.sampled_from(["<", "<=", "=", ">=", ">"]), num_exprs(vars_, 1), num_exprs(vars_, 1)).map(
+            lambda x: Compare(*x)
+        ),
     )
     if depth == 0:
         return atoms
@@ -297,7 +316,13 @@ def test_conditional_effect_with_delete_and_add_matches_up_simulator(cond, st_):
     for key in [("g",)] + [("f", o) for o in OBJS]:
         fluents.setdefault(key, 100.0)
     state = State(facts, fluents, UNIVERSE)
-    prog = compile_effects((DeleteEffect(Atom("p", (ObjectRef("a"),))),
-                            ConditionalEffect(cond, (AddEffect(Atom("p", (ObjectRef("a"),))),))), (), UNIVERSE)
+    prog = compile_effects(
+        (
+            DeleteEffect(Atom("p", (ObjectRef("a"),))),
+            ConditionalEffect(cond, (AddEffect(Atom("p", (ObjectRef("a"),))),)),
+        ),
+        (),
+        UNIVERSE,
+    )
     prog.changes(state, ()).apply(state)
     assert (("p", "a") in state.facts) == _up_apply_conditional(cond, ("p", "a"), facts, fluents)

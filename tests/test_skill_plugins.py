@@ -1,4 +1,5 @@
 """Skills are plugins: discovered through entry points, loaded lazily, errors name the plugin."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -26,10 +27,16 @@ def test_installed_skills_are_discovered_without_importing_them():
 
 
 def test_a_skill_registered_by_a_distribution_is_found_and_instantiated(tmp_path, monkeypatch):
-    _dist(tmp_path, "hello_skill", "hello = hello_mod:HelloSkill\n", {
-        "hello_mod": "from plansys.skills_api import Skill\n"
-                     "class HelloSkill(Skill):\n    name = 'hello'\n"
-                     "    def greet(self):\n        return 'hi ' + self.config['who']\n"})
+    _dist(
+        tmp_path,
+        "hello_skill",
+        "hello = hello_mod:HelloSkill\n",
+        {
+            "hello_mod": "from plansys.skills_api import Skill\n"
+            "class HelloSkill(Skill):\n    name = 'hello'\n"
+            "    def greet(self):\n        return 'hi ' + self.config['who']\n"
+        },
+    )
     monkeypatch.syspath_prepend(str(tmp_path))
     reg = SkillRegistry.discover()
     skill = reg.create("hello", None, who="jack")

@@ -1,9 +1,9 @@
 """docs/tutorial-new-skill.md, step by step: a toy skill and executor registered from a test
 package (install-free: its *.dist-info is put on sys.path) run in a mission."""
+
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
 import pytest
@@ -32,12 +32,18 @@ def test_step5_the_toy_skill_runs_in_a_mission(toy_package):
     from plansys.mission.world_setup import build_world
 
     world = build_world("dwb", seed=1, person_yaw=3.14159, skills=["speaker"])
-    mission = PddlMission(world, toy_package / "greet_problem.pddl", domains=[DOMAIN, toy_package / "greet.pddl"])
+    mission = PddlMission(
+        world, toy_package / "greet_problem.pddl", domains=[DOMAIN, toy_package / "greet.pddl"]
+    )
     result = mission.run(timeout_s=300)
     mission.close()
 
     assert result.status == "succeeded", result.message
-    assert result.executed() == ["approach tiago home person1", "greet tiago person1", "return tiago person1 home"]
+    assert result.executed() == [
+        "approach tiago home person1",
+        "greet tiago person1",
+        "return tiago person1 home",
+    ]
     said = world.skill("speaker").said
     assert [text for _t, text in said] == ["hello person1, how can I help you?"]
     # it spoke while standing at the interaction pose, after the approach and before the return
@@ -50,8 +56,17 @@ def test_step5_the_same_mission_from_plansys_run(toy_package, capsys):
     from plansys.cli.main import main
     from plansys.mission.pddl_mission import DOMAIN
 
-    code = main(["run", str(DOMAIN), str(toy_package / "greet.pddl"), str(toy_package / "greet_problem.pddl"),
-                 "--planner", "native", "--json"])
+    code = main(
+        [
+            "run",
+            str(DOMAIN),
+            str(toy_package / "greet.pddl"),
+            str(toy_package / "greet_problem.pddl"),
+            "--planner",
+            "native",
+            "--json",
+        ]
+    )
     out = json.loads(capsys.readouterr().out)
     assert code == 0, out
     assert [a["name"] for a in out["actions"]] == ["approach", "greet", "return"]
@@ -60,10 +75,18 @@ def test_step5_the_same_mission_from_plansys_run(toy_package, capsys):
 def test_the_tutorial_shows_the_code_the_toy_package_ships():
     doc = (Path(__file__).resolve().parents[1] / "docs" / "tutorial-new-skill.md").read_text()
     src = (TOY / "toy_speaker" / "__init__.py").read_text()
-    for snippet in ('class SpeakerSkill(Skill):', 'action = "greet"', 'context.skills.skill("speaker")',
-                    'speaker = "toy_speaker:SpeakerSkill"', 'greet = "toy_speaker:GreetExecutor"'):
+    for snippet in (
+        "class SpeakerSkill(Skill):",
+        'action = "greet"',
+        'context.skills.skill("speaker")',
+        'speaker = "toy_speaker:SpeakerSkill"',
+        'greet = "toy_speaker:GreetExecutor"',
+    ):
         assert snippet in doc
-    for snippet in ('class SpeakerSkill(Skill):', 'action = "greet"', 'context.skills.skill("speaker")'):
+    for snippet in ("class SpeakerSkill(Skill):", 'action = "greet"', 'context.skills.skill("speaker")'):
         assert snippet in src
     entry_points = (TOY / "toy_speaker-0.1.dist-info" / "entry_points.txt").read_text()
-    assert "speaker = toy_speaker:SpeakerSkill" in entry_points and "greet = toy_speaker:GreetExecutor" in entry_points
+    assert (
+        "speaker = toy_speaker:SpeakerSkill" in entry_points
+        and "greet = toy_speaker:GreetExecutor" in entry_points
+    )

@@ -1,4 +1,5 @@
 """up_convert: our PDDL model -> unified-planning, and UP plans -> our Plan (no PDDL text)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -64,7 +65,11 @@ def test_quantifiers_imply_conditional_and_scale_effects():
 def test_derived_predicates_are_inlined_into_conditions():
     up, _ = to_up(*_features())
     assert "reachable" not in {f.name for f in up.fluents}
-    start_cond = str(up.action("drive").conditions[next(i for i in up.action("drive").conditions if str(i.upper) == "start")][0])
+    start_cond = str(
+        up.action("drive").conditions[
+            next(i for i in up.action("drive").conditions if str(i.upper) == "start")
+        ][0]
+    )
     assert "Exists (place q_q) (at(v, q_q) and road(q_q, b))" in start_cond
 
 
@@ -84,7 +89,9 @@ def test_recursive_derived_predicates_are_unsupported():
 def test_either_types_are_unsupported_with_a_reason():
     d = parse_domain("""(define (domain e) (:requirements :typing) (:types a b)
       (:predicates (p ?x - (either a b))) (:action act :parameters (?x - (either a b)) :precondition (p ?x) :effect (not (p ?x))))""")
-    p = parse_problem("(define (problem e1) (:domain e) (:objects x - a) (:init (p x)) (:goal (not (p x))))", domain=d)
+    p = parse_problem(
+        "(define (problem e1) (:domain e) (:objects x - a) (:init (p x)) (:goal (not (p x))))", domain=d
+    )
     with pytest.raises(UnsupportedFeature, match="either"):
         to_up(d, p)
 
@@ -94,14 +101,19 @@ def test_name_clashes_are_renamed_and_mapped_back():
     d = parse_domain("""(define (domain clash) (:requirements :typing) (:types car)
       (:predicates (car ?c - car) (done ?c - car))
       (:action car :parameters (?c - car) :precondition (car ?c) :effect (done ?c)))""")
-    p = parse_problem("(define (problem c1) (:domain clash) (:objects done - car) (:init (car done)) (:goal (done done)))", domain=d)
+    p = parse_problem(
+        "(define (problem c1) (:domain clash) (:objects done - car) (:init (car done)) (:goal (done done)))",
+        domain=d,
+    )
     up, names = to_up(d, p)
     from unified_planning.plans import ActionInstance, SequentialPlan
 
     act = up.actions[0]
     plan = from_up_plan(SequentialPlan([ActionInstance(act, [up.all_objects[0]])]), names)
     assert [(i.name, i.args) for i in plan.items] == [("car", ["done"])]
-    up_names = {up.user_types[0].name, act.name} | {f.name for f in up.fluents if names.fluents[f.name] == "car"}
+    up_names = {up.user_types[0].name, act.name} | {
+        f.name for f in up.fluents if names.fluents[f.name] == "car"
+    }
     assert len(up_names) == 3 and names.action(act.name) == "car"
 
 
@@ -112,12 +124,16 @@ def test_plans_round_trip_through_up_and_validate():
     d = parse_domain((Path(__file__).parent / "data" / "planner" / "simple_domain.pddl").read_text())
     p = parse_problem((DATA / "simple_problem.pddl").read_text(), domain=d)
     up, names = to_up(d, p)
-    plan = parse_plan_text("0.000: (move r2d2 bedroom living)  [5.000]\n5.001: (move r2d2 living kitchen)  [5.000]")
+    plan = parse_plan_text(
+        "0.000: (move r2d2 bedroom living)  [5.000]\n5.001: (move r2d2 living kitchen)  [5.000]"
+    )
     up_plan = to_up_plan(plan, up, names, temporal=True)
     assert validate_up_plan(up, up_plan) == (True, "")
     back = from_up_plan(up_plan, names)
     assert back.to_text() == plan.to_text()
-    too_early = parse_plan_text("0.000: (move r2d2 bedroom living)  [5.000]\n5.000: (move r2d2 living kitchen)  [5.000]")
+    too_early = parse_plan_text(
+        "0.000: (move r2d2 bedroom living)  [5.000]\n5.000: (move r2d2 living kitchen)  [5.000]"
+    )
     ok, why = validate_up_plan(up, to_up_plan(too_early, up, names, temporal=True))
     assert not ok and "move" in why
 
@@ -131,7 +147,9 @@ def test_conditional_effect_evaluated_at_the_other_end_is_unsupported():
     p = read_problem(DATA / "simple_problem.pddl", d)
     move = d.durative_actions["move"]
     r, r2 = m.Variable("?r"), m.Variable("?r2")
-    late = m.ConditionalEffect(m.Atom("robot_at", (r, r2)), (m.AddEffect(m.Atom("robot_at", (r, r2))),), condition_time="start")
+    late = m.ConditionalEffect(
+        m.Atom("robot_at", (r, r2)), (m.AddEffect(m.Atom("robot_at", (r, r2))),), condition_time="start"
+    )
     d.durative_actions["move"] = replace(move, effects_end=move.effects_end + (late,))
     with pytest.raises(UnsupportedFeature, match="evaluated at start"):
         to_up(d, p)

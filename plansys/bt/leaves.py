@@ -5,11 +5,13 @@ front-ends must reach the navigation skill through one code path. A leaf starts 
 call in ``initialise`` (first tick), maps the handle's status in ``update`` and cancels it in
 ``terminate`` when the tree pre-empts it.
 """
+
 from __future__ import annotations
 
 import time
 from collections import deque
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import py_trees
 

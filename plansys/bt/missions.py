@@ -5,6 +5,7 @@
   study's trees, so a request heard while the robot is still approaching is served as soon
   as it arrives: ``Sequence[Parallel(all)[Approach person, ServeRequests], Return home?]``.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -14,14 +15,19 @@ import py_trees
 from plansys.bt import leaves
 
 
-def approach_and_return(world: Any, person: str = "person1", home: str = "home") -> py_trees.behaviour.Behaviour:
+def approach_and_return(
+    world: Any, person: str = "person1", home: str = "home"
+) -> py_trees.behaviour.Behaviour:
     return py_trees.composites.Sequence(
-        "Approach and return", memory=True,
+        "Approach and return",
+        memory=True,
         children=[leaves.approach(world, person), leaves.return_to(world, home)],
     )
 
 
-def dialog(world: Any, person: str = "person1", adaptive: bool = True, home: str | None = None) -> py_trees.behaviour.Behaviour:
+def dialog(
+    world: Any, person: str = "person1", adaptive: bool = True, home: str | None = None
+) -> py_trees.behaviour.Behaviour:
     interact = py_trees.composites.Parallel(
         "Interact",
         policy=py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True),

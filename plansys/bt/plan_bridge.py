@@ -21,13 +21,16 @@ failing branch). Dependencies come from :func:`plansys.executor.graph.build_grap
 same footprints the executor uses, and conditions/effects are the domain expert's compiled
 ones: one semantics for both paths.
 """
+
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import py_trees
 
-from plansys.executor.api import ActionContext, Feedback, Status as ExStatus
+from plansys.executor.api import ActionContext, Feedback
+from plansys.executor.api import Status as ExStatus
 
 Status = py_trees.common.Status
 
@@ -85,7 +88,9 @@ class CheckOverAll(CheckCondition):
 
 
 class ApplyEffects(py_trees.behaviour.Behaviour):
-    def __init__(self, shared: _Shared, effects: Any, duration: float, name: str, on_done: Callable[[], None]) -> None:
+    def __init__(
+        self, shared: _Shared, effects: Any, duration: float, name: str, on_done: Callable[[], None]
+    ) -> None:
         super().__init__(name)
         self.shared, self.effects, self.duration, self._on_done = shared, effects, duration, on_done
 
@@ -115,7 +120,9 @@ class ExecuteAction(py_trees.behaviour.Behaviour):
             self.outcome = Feedback(ExStatus.FAILED, None, f"no executor for {self.name}")
             return
         self.executor = factory()
-        ctx = ActionContext(s.new_id(), self.action, self.args, self.duration, s.clock, s.pe, s.skills, self._report)
+        ctx = ActionContext(
+            s.new_id(), self.action, self.args, self.duration, s.clock, s.pe, s.skills, self._report
+        )
         self.executor.start(self.args, ctx)
 
     def _report(self, _aid: int, fb: Feedback) -> None:
@@ -143,7 +150,9 @@ class ExecuteAction(py_trees.behaviour.Behaviour):
             self.executor.cancel()
 
 
-def plan_to_tree(de: Any, pe: Any, plan: Any, clock: Any, registry: Any, skills: Any = None) -> tuple[py_trees.behaviour.Behaviour, _Shared]:
+def plan_to_tree(
+    de: Any, pe: Any, plan: Any, clock: Any, registry: Any, skills: Any = None
+) -> tuple[py_trees.behaviour.Behaviour, _Shared]:
     """Build the tree for ``plan`` against the live KB ``pe`` (see module docstring)."""
     from plansys.executor.graph import ActionSpec, build_graph
     from plansys.executor.kb import footprint
@@ -155,8 +164,21 @@ def plan_to_tree(de: Any, pe: Any, plan: Any, clock: Any, registry: Any, skills:
         name, args = it.name.lower(), tuple(a.lower() for a in it.args)
         g = de.ground(name, list(args))
         fp = footprint(g)
-        spec = ActionSpec(i, name, args, float(it.start), float(it.duration), fp.reads_start, fp.reads_overall,
-                          fp.reads_end, fp.writes_start, fp.writes_end, fp.strict_start, fp.strict_overall, fp.strict_end)
+        spec = ActionSpec(
+            i,
+            name,
+            args,
+            float(it.start),
+            float(it.duration),
+            fp.reads_start,
+            fp.reads_overall,
+            fp.reads_end,
+            fp.writes_start,
+            fp.writes_end,
+            fp.strict_start,
+            fp.strict_overall,
+            fp.strict_end,
+        )
         specs.append(spec)
         grounds[id(spec)] = g
     graph = build_graph(specs, pe.state.facts)
@@ -167,23 +189,48 @@ def plan_to_tree(de: Any, pe: Any, plan: Any, clock: Any, registry: Any, skills:
         label = s.label
         execute = ExecuteAction(shared, s.name, s.args, d)
         run = py_trees.composites.Parallel(
-            f"run ({label})", policy=py_trees.common.ParallelPolicy.SuccessOnSelected(children=[execute], synchronise=False),
-            children=[CheckOverAll(shared, g.over_all, d, f"over all ({label})"), execute])
-        branches.append(py_trees.composites.Sequence(f"({label})", memory=True, children=[
-            WaitForDependencies(shared, list(graph.preds[i]), label),
-            CheckCondition(shared, g.at_start, d, f"at start ({label})"),
-            ApplyEffects(shared, g.effects_start, d, f"apply at start ({label})", lambda i=i: shared.started.add(i)),
-            run,
-            CheckCondition(shared, g.at_end, d, f"at end ({label})"),
-            ApplyEffects(shared, g.effects_end, d, f"apply at end ({label})", lambda i=i: shared.ended.add(i)),
-        ]))
-    root = py_trees.composites.Parallel("plan", policy=py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True),
-                                        children=branches)
+            f"run ({label})",
+            policy=py_trees.common.ParallelPolicy.SuccessOnSelected(children=[execute], synchronise=False),
+            children=[CheckOverAll(shared, g.over_all, d, f"over all ({label})"), execute],
+        )
+        branches.append(
+            py_trees.composites.Sequence(
+                f"({label})",
+                memory=True,
+                children=[
+                    WaitForDependencies(shared, list(graph.preds[i]), label),
+                    CheckCondition(shared, g.at_start, d, f"at start ({label})"),
+                    ApplyEffects(
+                        shared,
+                        g.effects_start,
+                        d,
+                        f"apply at start ({label})",
+                        lambda i=i: shared.started.add(i),
+                    ),
+                    run,
+                    CheckCondition(shared, g.at_end, d, f"at end ({label})"),
+                    ApplyEffects(
+                        shared, g.effects_end, d, f"apply at end ({label})", lambda i=i: shared.ended.add(i)
+                    ),
+                ],
+            )
+        )
+    root = py_trees.composites.Parallel(
+        "plan", policy=py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True), children=branches
+    )
     return root, shared
 
 
-def execute_plan_tree(de: Any, pe: Any, plan: Any, clock: Any = None, registry: Any = None, skills: Any = None,
-                      tick_period: float = 0.1, timeout_s: float = 3600.0) -> tuple[str, list[str], Any]:
+def execute_plan_tree(
+    de: Any,
+    pe: Any,
+    plan: Any,
+    clock: Any = None,
+    registry: Any = None,
+    skills: Any = None,
+    tick_period: float = 0.1,
+    timeout_s: float = 3600.0,
+) -> tuple[str, list[str], Any]:
     """Build and tick the plan's tree on ``clock`` until it ends; returns (status, failures, root).
 
     ``registry`` defaults to dry-run executors (every action succeeds after its planned
@@ -206,7 +253,13 @@ def execute_plan_tree(de: Any, pe: Any, plan: Any, clock: Any = None, registry: 
     tick()
     clock.run_until(done, timeout=timeout_s)
     timer.cancel()
-    status = "succeeded" if root.status == Status.SUCCESS else "failed" if root.status == Status.FAILURE else "timeout"
+    status = (
+        "succeeded"
+        if root.status == Status.SUCCESS
+        else "failed"
+        if root.status == Status.FAILURE
+        else "timeout"
+    )
     if status == "timeout":
         root.stop(Status.INVALID)
     return status, shared.failures, root

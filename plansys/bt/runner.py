@@ -6,6 +6,7 @@ real time. Event-driven ticking ticks once at start and again whenever a leaf's 
 finishes or a dialog request arrives (``world.request_tick()``), plus a slow heartbeat so a
 skill without ``on_done`` cannot stall the tree.
 """
+
 from __future__ import annotations
 
 import time
@@ -40,8 +41,14 @@ def parse_rate(value: str | float | None) -> float | str:
     return float(v.removesuffix("hz"))
 
 
-def run_tree(root: py_trees.behaviour.Behaviour, world: Any, rate: float | str = 1.0,
-             timeout_s: float = 600.0, heartbeat_s: float = 1.0, show: bool = False) -> TreeRun:
+def run_tree(
+    root: py_trees.behaviour.Behaviour,
+    world: Any,
+    rate: float | str = 1.0,
+    timeout_s: float = 600.0,
+    heartbeat_s: float = 1.0,
+    show: bool = False,
+) -> TreeRun:
     """Tick ``root`` until it succeeds or fails (or ``timeout_s`` of clock time passes)."""
     tree = py_trees.trees.BehaviourTree(root)
     clock = world.clock
@@ -79,7 +86,13 @@ def run_tree(root: py_trees.behaviour.Behaviour, world: Any, rate: float | str =
     world.set_tick_requester(lambda: None)
     if show:
         print(py_trees.display.unicode_tree(root, show_status=True))
-    status = "success" if root.status == Status.SUCCESS else "failure" if root.status == Status.FAILURE else "timeout"
+    status = (
+        "success"
+        if root.status == Status.SUCCESS
+        else "failure"
+        if root.status == Status.FAILURE
+        else "timeout"
+    )
     if status == "timeout":
         root.stop(Status.INVALID)
     return TreeRun(status, state["ticks"], clock.now() - t0, start_wall, tick_log)

@@ -2,6 +2,7 @@
 
 Exit 0 when everything reads, 2 otherwise (with file, line and column of the error).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -10,7 +11,9 @@ from plansys.errors import PlansysError
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("files", nargs="+", metavar="FILE", help="domain file(s), then optionally a problem file")
+    parser.add_argument(
+        "files", nargs="+", metavar="FILE", help="domain file(s), then optionally a problem file"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -1,4 +1,5 @@
 """Helpers shared by the CLI commands: reading DOMAIN... PROBLEM argument lists."""
+
 from __future__ import annotations
 
 import json

@@ -5,6 +5,7 @@ Writes ``DIR/trials.csv`` (one row per trial), ``DIR/summary.json``, ``DIR/summa
 each trial's seed comes from (``--seed``, configuration, trial index), so results do not
 depend on the number of workers.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,19 +20,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     a.add_argument("--controller", choices=("dwb", "teb", "both"), default="both")
     d = sub.add_parser("dialog", help="scenario 2: two 'move away' then three 'get close' requests")
     d.add_argument("--mission", choices=("pddl", "bt", "both"), default="pddl")
-    d.add_argument("--adaptive", action=argparse.BooleanOptionalAction, default=None,
-                   help="only the adaptive robot (--adaptive) or only the one that ignores requests "
-                        "(--no-adaptive); default: both")
-    d.add_argument("--controller", choices=("dwb", "teb"), default="teb", help="local controller (default teb)")
+    d.add_argument(
+        "--adaptive",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="only the adaptive robot (--adaptive) or only the one that ignores requests "
+        "(--no-adaptive); default: both",
+    )
+    d.add_argument(
+        "--controller", choices=("dwb", "teb"), default="teb", help="local controller (default teb)"
+    )
     for p in (a, d):
-        p.add_argument("--trials", type=int, default=10, metavar="N", help="trials per configuration (default 10)")
+        p.add_argument(
+            "--trials", type=int, default=10, metavar="N", help="trials per configuration (default 10)"
+        )
         p.add_argument("--seed", type=int, default=0, metavar="S", help="experiment seed (default 0)")
-        p.add_argument("--jobs", type=int, default=None, metavar="J", help="worker processes (default: available cores)")
-        p.add_argument("--out", default=None, metavar="DIR", help="output folder (default results/<scenario>)")
+        p.add_argument(
+            "--jobs", type=int, default=None, metavar="J", help="worker processes (default: available cores)"
+        )
+        p.add_argument(
+            "--out", default=None, metavar="DIR", help="output folder (default results/<scenario>)"
+        )
         p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
         p.add_argument("--quiet", action="store_true", help="no progress bar")
-        p.add_argument("--bt-rate", default="1", metavar="HZ|event",
-                       help="tick rate of the behavior tree: 1 (the study's, default), any rate in Hz, or 'event'")
+        p.add_argument(
+            "--bt-rate",
+            default="1",
+            metavar="HZ|event",
+            help="tick rate of the behavior tree: 1 (the study's, default), any rate in Hz, or 'event'",
+        )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -48,19 +65,38 @@ def run(args: argparse.Namespace) -> int:
     missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
     if args.scenario == "approach":
         controllers = ["dwb", "teb"] if args.controller == "both" else [args.controller]
-        _rows, summary, wall = ex.run_approach_experiment(missions, controllers, args.trials, args.seed, jobs, out,
-                                                          plots=not args.no_plots, progress=not args.quiet,
-                                                          bt_rate=bt_rate)
+        _rows, summary, wall = ex.run_approach_experiment(
+            missions,
+            controllers,
+            args.trials,
+            args.seed,
+            jobs,
+            out,
+            plots=not args.no_plots,
+            progress=not args.quiet,
+            bt_rate=bt_rate,
+        )
         table = ex.approach_table_md(summary)
     else:
         adaptive = [True, False] if args.adaptive is None else [bool(args.adaptive)]
-        _rows, summary, wall = ex.run_dialog_experiment(missions, adaptive, args.trials, args.seed, jobs, out,
-                                                        plots=not args.no_plots, progress=not args.quiet,
-                                                        controller=args.controller, bt_rate=bt_rate)
+        _rows, summary, wall = ex.run_dialog_experiment(
+            missions,
+            adaptive,
+            args.trials,
+            args.seed,
+            jobs,
+            out,
+            plots=not args.no_plots,
+            progress=not args.quiet,
+            controller=args.controller,
+            bt_rate=bt_rate,
+        )
         table = ex.dialog_table_md(summary)
     print(table)
-    print(f"plansys: {sum(s['trials'] for s in summary)} trials in {wall:.1f} s on {jobs} worker(s); results in {out}/",
-          file=sys.stderr)
+    print(
+        f"plansys: {sum(s['trials'] for s in summary)} trials in {wall:.1f} s on {jobs} worker(s); results in {out}/",
+        file=sys.stderr,
+    )
     return 0
 
 

@@ -5,6 +5,7 @@ modules (which import unified-planning, numpy, ...) are imported only when their
 runs. Every :class:`~plansys.errors.PlansysError` becomes a one-paragraph message on
 stderr and exit code 2, never a traceback.
 """
+
 from __future__ import annotations
 
 import argparse

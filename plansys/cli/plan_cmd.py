@@ -6,6 +6,7 @@ Exit codes: 0 solved, 1 no plan (unsolvable / timeout / unsupported / error), 2 
 Imports stay light: unified-planning is only loaded when the in-process search did not
 already return a validated plan.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -13,14 +14,25 @@ import sys
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file")
-    parser.add_argument("--planner", default="auto",
-                        help="'auto' (default portfolio), 'native' (in-process search) or an installed UP engine "
-                             "(tamer, aries, fast-downward, pyperplan, ...)")
-    parser.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS", help="wall-clock limit (default 10)")
+    parser.add_argument(
+        "files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file"
+    )
+    parser.add_argument(
+        "--planner",
+        default="auto",
+        help="'auto' (default portfolio), 'native' (in-process search) or an installed UP engine "
+        "(tamer, aries, fast-downward, pyperplan, ...)",
+    )
+    parser.add_argument(
+        "--timeout", type=float, default=10.0, metavar="SECONDS", help="wall-clock limit (default 10)"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the text plan")
-    parser.add_argument("--validate", choices=("native", "up"), default="native",
-                        help="also check in-process plans with UP's validator ('up')")
+    parser.add_argument(
+        "--validate",
+        choices=("native", "up"),
+        default="native",
+        help="also check in-process plans with UP's validator ('up')",
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -22,11 +22,13 @@ its world on the same clock (``clock.call_every(dt, world.step)``). Providers ca
 declared as entry points in group ``plansys.worlds`` (loaded only for non-dry runs). The
 first provider returning non-None wins.
 """
+
 from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 WorldProvider = Callable[[Any, Any, Any, argparse.Namespace], Any]
 _PROVIDERS: list[WorldProvider] = []
@@ -40,28 +42,83 @@ def register_world_provider(provider: WorldProvider) -> None:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file")
-    parser.add_argument("--planner", default="auto", help="'auto' (default), 'native' or an installed UP engine")
-    parser.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS", help="planner time limit per call (default 10)")
+    parser.add_argument(
+        "files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file"
+    )
+    parser.add_argument(
+        "--planner", default="auto", help="'auto' (default), 'native' or an installed UP engine"
+    )
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=10.0,
+        metavar="SECONDS",
+        help="planner time limit per call (default 10)",
+    )
     parser.add_argument("--plan", metavar="FILE", help="execute this plan (text or JSON) instead of planning")
-    parser.add_argument("--dry-run", action="store_true", help="perform every action by waiting its planned duration")
-    parser.add_argument("--fail-action", action="append", default=[], metavar="NAME[:N]",
-                        help="with --dry-run: make the N-th dispatch (default 1st) of action NAME fail; repeatable")
-    parser.add_argument("--max-replans", type=int, default=0, metavar="K", help="replan at most K times after failures")
-    parser.add_argument("--realtime", action="store_true", help="run on the wall clock (default: simulated time)")
-    parser.add_argument("--mode", choices=("event", "timed"), default="event",
-                        help="event: start when dependencies are done (default); timed: also keep the plan's offsets")
-    parser.add_argument("--start-wait", type=float, default=5.0, metavar="S", help="seconds an at-start condition may stay false")
-    parser.add_argument("--overrun-pct", type=float, default=None, metavar="P", help="fail actions running P%% longer than planned")
-    parser.add_argument("--time-limit", type=float, default=None, metavar="S", help="cancel the execution after S clock seconds")
+    parser.add_argument(
+        "--dry-run", action="store_true", help="perform every action by waiting its planned duration"
+    )
+    parser.add_argument(
+        "--fail-action",
+        action="append",
+        default=[],
+        metavar="NAME[:N]",
+        help="with --dry-run: make the N-th dispatch (default 1st) of action NAME fail; repeatable",
+    )
+    parser.add_argument(
+        "--max-replans", type=int, default=0, metavar="K", help="replan at most K times after failures"
+    )
+    parser.add_argument(
+        "--realtime", action="store_true", help="run on the wall clock (default: simulated time)"
+    )
+    parser.add_argument(
+        "--mode",
+        choices=("event", "timed"),
+        default="event",
+        help="event: start when dependencies are done (default); timed: also keep the plan's offsets",
+    )
+    parser.add_argument(
+        "--start-wait",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="seconds an at-start condition may stay false",
+    )
+    parser.add_argument(
+        "--overrun-pct",
+        type=float,
+        default=None,
+        metavar="P",
+        help="fail actions running P%% longer than planned",
+    )
+    parser.add_argument(
+        "--time-limit",
+        type=float,
+        default=None,
+        metavar="S",
+        help="cancel the execution after S clock seconds",
+    )
     parser.add_argument("--log", metavar="FILE.jsonl", help="write every event as one JSON object per line")
-    parser.add_argument("--dot", metavar="FILE", help="write the execution graph (coloured by final state) as DOT")
+    parser.add_argument(
+        "--dot", metavar="FILE", help="write the execution graph (coloured by final state) as DOT"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
     world = parser.add_argument_group("embedded world (used by world providers, e.g. the social_nav domain)")
-    world.add_argument("--controller", choices=("dwb", "teb"), default=None, help="local controller (default dwb)")
+    world.add_argument(
+        "--controller", choices=("dwb", "teb"), default=None, help="local controller (default dwb)"
+    )
     world.add_argument("--seed", type=int, default=0, help="seed of the simulated world (default 0)")
-    world.add_argument("--person-yaw", type=float, default=None, metavar="RAD", help="heading of the person (default: facing the robot)")
-    world.add_argument("--plot", metavar="FILE.png", help="write a picture of the trial (worlds that can draw one)")
+    world.add_argument(
+        "--person-yaw",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="heading of the person (default: facing the robot)",
+    )
+    world.add_argument(
+        "--plot", metavar="FILE.png", help="write a picture of the trial (worlds that can draw one)"
+    )
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
@@ -131,8 +188,15 @@ def run(args: argparse.Namespace) -> int:
             if not res.solved:
                 print(f"plansys: no plan ({res.status} by {res.planner}): {res.message}", file=sys.stderr)
                 if args.json:
-                    print_json({"status": "failed", "replans": 0, "makespan": 0.0, "actions": [],
-                                "message": f"no plan: {res.status} {res.message}".strip()})
+                    print_json(
+                        {
+                            "status": "failed",
+                            "replans": 0,
+                            "makespan": 0.0,
+                            "actions": [],
+                            "message": f"no plan: {res.status} {res.message}".strip(),
+                        }
+                    )
                 return 1
             plan = res.plan
             if not args.json:
@@ -146,13 +210,27 @@ def run(args: argparse.Namespace) -> int:
             registry.load_entry_points()
             missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
             if missing:
-                raise PlanRejected("no action executor for " + ", ".join(missing)
-                                   + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)")
+                raise PlanRejected(
+                    "no action executor for "
+                    + ", ".join(missing)
+                    + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)"
+                )
             skills = _world(de, pe, clock, args)
             if skills is not None and callable(getattr(skills, "start_report", None)):
                 skills.start_report()
-        ex = Executor(de, pe, plan, registry, clock, planner, mode=args.mode, max_replans=args.max_replans,
-                      start_wait=args.start_wait, overrun_pct=args.overrun_pct, skills=skills)
+        ex = Executor(
+            de,
+            pe,
+            plan,
+            registry,
+            clock,
+            planner,
+            mode=args.mode,
+            max_replans=args.max_replans,
+            start_wait=args.start_wait,
+            overrun_pct=args.overrun_pct,
+            skills=skills,
+        )
         log_stream = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
         try:
             if log_stream is not None:
@@ -184,13 +262,19 @@ def run(args: argparse.Namespace) -> int:
         print("execution:")
         for a in result.actions:
             t = "-" if a.started is None else f"{a.started:.3f}"
-            print(f"{t:>9}: ({a.label})  [{a.duration:.3f}]  {a.state}" + (f": {a.message}" if a.state != "succeeded" and a.message else ""))
+            print(
+                f"{t:>9}: ({a.label})  [{a.duration:.3f}]  {a.state}"
+                + (f": {a.message}" if a.state != "succeeded" and a.message else "")
+            )
         if metrics is not None:
             print("metrics: " + ", ".join(f"{k} {_fmt(v)}" for k, v in metrics.items()))
         if args.plot and metrics is not None:
             print(f"picture: {args.plot}")
-    print(f"plansys: {result.status}, {result.replans} replan(s), makespan {result.makespan:.3f}"
-          + (f": {result.message}" if result.message and not result.succeeded else ""), file=sys.stderr)
+    print(
+        f"plansys: {result.status}, {result.replans} replan(s), makespan {result.makespan:.3f}"
+        + (f": {result.message}" if result.message and not result.succeeded else ""),
+        file=sys.stderr,
+    )
     return 0 if result.succeeded else 1
 
 
@@ -198,7 +282,10 @@ def _world_report(world: Any, succeeded: bool, plot: str | None) -> dict | None:
     """Metrics of the embedded world's trial (worlds with ``report()``), and its picture."""
     if world is None or not callable(getattr(world, "report", None)):
         if plot:
-            print("plansys: --plot needs a world that can draw (e.g. the social_nav domain); no picture written", file=sys.stderr)
+            print(
+                "plansys: --plot needs a world that can draw (e.g. the social_nav domain); no picture written",
+                file=sys.stderr,
+            )
         return None
     metrics = world.report(succeeded)
     if plot:

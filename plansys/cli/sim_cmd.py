@@ -4,6 +4,7 @@ Why a CLI for it: it is the quickest way to see the navigation skill work (and f
 without any mission layer: ``--json`` for scripts, ``--plot`` for a picture. Exit 0 when
 the trial succeeded, 1 when the navigation failed, 2 on a usage error.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -11,15 +12,33 @@ import json
 import math
 import sys
 
-JSON_KEYS = ("success", "tau", "d_t", "d_min", "psi_personal", "psi_intimate", "psi_personal_costmap",
-             "psi_intimate_costmap", "accumulated_cost", "collisions", "wall_time_s")
+JSON_KEYS = (
+    "success",
+    "tau",
+    "d_t",
+    "d_min",
+    "psi_personal",
+    "psi_intimate",
+    "psi_personal_costmap",
+    "psi_intimate_costmap",
+    "accumulated_cost",
+    "collisions",
+    "wall_time_s",
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", choices=["approach"], help="approach the person, then return home")
-    parser.add_argument("--controller", choices=["dwb", "teb"], default="dwb", help="local controller (default dwb)")
-    parser.add_argument("--person-yaw", type=float, default=None, metavar="RAD",
-                        help="the person's heading in radians (default: drawn uniformly from the seed)")
+    parser.add_argument(
+        "--controller", choices=["dwb", "teb"], default="dwb", help="local controller (default dwb)"
+    )
+    parser.add_argument(
+        "--person-yaw",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="the person's heading in radians (default: drawn uniformly from the seed)",
+    )
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     parser.add_argument("--dt", type=float, default=0.1, metavar="SEC", help="control period (default 0.1 s)")
     parser.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
@@ -37,21 +56,31 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--plot expects a .png file name, got {args.plot!r}")
     from plansys.skills.navigation.trial import run_trial
 
-    result = run_trial(args.controller, person_yaw=args.person_yaw, seed=args.seed, plot=args.plot, dt=args.dt)
+    result = run_trial(
+        args.controller, person_yaw=args.person_yaw, seed=args.seed, plot=args.plot, dt=args.dt
+    )
     summary = result.summary()
     if args.json:
         print(json.dumps({k: summary[k] for k in JSON_KEYS}))
     else:
         m = result.metrics
-        legs = "; ".join(f"{h.kind} {h.status}" + (f" ({h.message})" if h.message else "") for h in result.legs)
-        print(f"{result.controller} trial, seed {result.seed}, person yaw {result.person_yaw:.3f} rad: "
-              f"{'succeeded' if m.success else 'FAILED'} [{legs}]")
-        print(f"  tau {m.tau:.1f} s  d_t {m.d_t:.2f} m  d_min {m.d_min:.2f} m  "
-              f"Psi personal {m.psi_personal:.1f} %  intimate {m.psi_intimate:.1f} %  "
-              f"(costmap {m.psi_personal_costmap:.1f} / {m.psi_intimate_costmap:.1f} %)")
-        print(f"  accumulated social cost {m.accumulated_cost:.1f}  collisions {m.collisions}  "
-              f"time not moving {m.time_not_moving:.1f} s  "
-              f"{result.sim_time:.1f} sim s in {result.wall_time_s:.2f} wall s ({result.real_time_factor:.0f}x real time)")
+        legs = "; ".join(
+            f"{h.kind} {h.status}" + (f" ({h.message})" if h.message else "") for h in result.legs
+        )
+        print(
+            f"{result.controller} trial, seed {result.seed}, person yaw {result.person_yaw:.3f} rad: "
+            f"{'succeeded' if m.success else 'FAILED'} [{legs}]"
+        )
+        print(
+            f"  tau {m.tau:.1f} s  d_t {m.d_t:.2f} m  d_min {m.d_min:.2f} m  "
+            f"Psi personal {m.psi_personal:.1f} %  intimate {m.psi_intimate:.1f} %  "
+            f"(costmap {m.psi_personal_costmap:.1f} / {m.psi_intimate_costmap:.1f} %)"
+        )
+        print(
+            f"  accumulated social cost {m.accumulated_cost:.1f}  collisions {m.collisions}  "
+            f"time not moving {m.time_not_moving:.1f} s  "
+            f"{result.sim_time:.1f} sim s in {result.wall_time_s:.2f} wall s ({result.real_time_factor:.0f}x real time)"
+        )
         if args.plot:
             print(f"  picture: {args.plot}")
     sys.stdout.flush()

@@ -4,6 +4,7 @@ The native validator (the same semantics as the knowledge base and the executor)
 which action, which condition and at what time; ``--up`` also asks unified-planning's
 validator and reports whether the two agree. Exit 0 valid, 1 invalid, 2 bad input.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -40,5 +41,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(("valid" if report.ok else "invalid") + (f": {report.message}" if report.message else ""))
         if args.up:
-            print(f"unified-planning: {'valid' if out['up_valid'] else 'invalid'}" + (f" ({out['up_message']})" if out["up_message"] else ""))
+            print(
+                f"unified-planning: {'valid' if out['up_valid'] else 'invalid'}"
+                + (f" ({out['up_message']})" if out["up_message"] else "")
+            )
     return 0 if report.ok else 1

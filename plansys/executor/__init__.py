@@ -52,22 +52,40 @@ Public API (import-light: submodules load on first attribute access)::
   :class:`DryRunExecutor`, :func:`dry_run_registry`, :func:`parse_fail_spec`,
   :func:`load_entry_points` (generic plugin discovery, also used by the skills registry).
 """
+
 from __future__ import annotations
 
 from plansys._lazy import lazy_getattr
 
 _WHERE = {
-    "Executor": "engine", "ExecutionResult": "engine", "ActionRecord": "engine", "ActionState": "engine",
-    "SimClock": "clock", "RealClock": "clock", "Clock": "clock", "TimerHandle": "clock",
-    "ActionExecutor": "api", "ActionContext": "api", "Feedback": "api", "Status": "api",
+    "Executor": "engine",
+    "ExecutionResult": "engine",
+    "ActionRecord": "engine",
+    "ActionState": "engine",
+    "SimClock": "clock",
+    "RealClock": "clock",
+    "Clock": "clock",
+    "TimerHandle": "clock",
+    "ActionExecutor": "api",
+    "ActionContext": "api",
+    "Feedback": "api",
+    "Status": "api",
     "ExecutorRegistry": "registry",
-    "ExecutionLog": "log", "JsonlLog": "log",
+    "ExecutionLog": "log",
+    "JsonlLog": "log",
     "Event": "events",
-    "build_graph": "graph", "ExecutionGraph": "graph", "ActionSpec": "graph", "PlanRejected": "graph",
-    "STN": "stn", "build_stn": "stn",
+    "build_graph": "graph",
+    "ExecutionGraph": "graph",
+    "ActionSpec": "graph",
+    "PlanRejected": "graph",
+    "STN": "stn",
+    "build_stn": "stn",
     "to_dot": "dot",
     "ProgressView": "progress",
-    "DryRunExecutor": "dryrun", "dry_run_registry": "dryrun", "parse_fail_spec": "dryrun", "FaultInjector": "dryrun",
+    "DryRunExecutor": "dryrun",
+    "dry_run_registry": "dryrun",
+    "parse_fail_spec": "dryrun",
+    "FaultInjector": "dryrun",
     "load_entry_points": "plugins",
 }
 

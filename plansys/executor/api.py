@@ -28,11 +28,13 @@ answer; I report asynchronously"). Anything else is treated as garbage and fails
 An executor that neither answers ``tick()`` nor reports through its context within the
 engine's ``heartbeat_timeout`` is declared dead and its action fails; the engine survives.
 """
+
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, ClassVar, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar
 
 if TYPE_CHECKING:  # pragma: no cover
     from plansys.executor.clock import Clock
@@ -74,7 +76,7 @@ class ActionContext:
         name: str,
         args: tuple[str, ...],
         planned_duration: float,
-        clock: "Clock",
+        clock: Clock,
         kb: Any,
         skills: Any,
         report: Callable[[int, Feedback], None],
@@ -97,7 +99,7 @@ class ActionContext:
         self.report(Feedback(Status.RUNNING, progress, message))
 
     def heartbeat(self) -> None:
-        """"Still alive" without new progress (remote executors)."""
+        """ "Still alive" without new progress (remote executors)."""
         self.report(Feedback(Status.RUNNING, None, ""))
 
     def succeed(self, message: str = "") -> None:
@@ -144,7 +146,7 @@ class ActionExecutor:
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:  # pragma: no cover - abstract
         raise NotImplementedError(f"{type(self).__name__}.start")
 
-    def tick(self) -> "Feedback | Status | None":
+    def tick(self) -> Feedback | Status | None:
         """Called on every engine tick while running. Must not block."""
         return None
 

@@ -22,6 +22,7 @@ scheduled "now" from another thread runs within microseconds.
 All callbacks run on the thread that calls ``run_until`` (the "clock thread"); only
 ``call_soon_threadsafe`` (and ``TimerHandle.cancel``) may be called from other threads.
 """
+
 from __future__ import annotations
 
 import heapq
@@ -29,7 +30,7 @@ import itertools
 import logging
 import threading
 import time
-from typing import Callable
+from collections.abc import Callable
 
 __all__ = ["Clock", "SimClock", "RealClock", "TimerHandle"]
 
@@ -49,7 +50,7 @@ class TimerHandle:
     def cancel(self) -> None:
         self.cancelled = True
 
-    def __lt__(self, other: "TimerHandle") -> bool:  # heap order: time, then scheduling order
+    def __lt__(self, other: TimerHandle) -> bool:  # heap order: time, then scheduling order
         return (self.when, self._seq) < (other.when, other._seq)
 
 

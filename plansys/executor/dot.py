@@ -4,6 +4,7 @@ Why DOT and not an image: it is plain text (diffable, viewable with ``dot -Tsvg`
 graphviz needed to produce it). Solid edges: the successor starts after the predecessor
 ended; dashed: after it started (the plan makes them overlap).
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -11,8 +12,13 @@ from typing import Any
 __all__ = ["to_dot", "STATE_COLOURS"]
 
 STATE_COLOURS = {
-    "waiting": "white", "dispatching": "lightyellow", "running": "gold", "succeeded-pending-end": "khaki", "succeeded": "palegreen",
-    "failed": "tomato", "cancelled": "lightgrey",
+    "waiting": "white",
+    "dispatching": "lightyellow",
+    "running": "gold",
+    "succeeded-pending-end": "khaki",
+    "succeeded": "palegreen",
+    "failed": "tomato",
+    "cancelled": "lightgrey",
 }
 
 
@@ -24,7 +30,11 @@ def to_dot(graph: Any, states: dict[int, str] | None = None, title: str = "plan"
     """``graph`` is an :class:`~plansys.executor.graph.ExecutionGraph`; ``states`` maps node
     index to state name (default: all waiting)."""
     states = states or {}
-    lines = [f"digraph {_q(title)} {{", "  rankdir=LR;", '  node [shape=box, style="rounded,filled", fontname="Helvetica"];']
+    lines = [
+        f"digraph {_q(title)} {{",
+        "  rankdir=LR;",
+        '  node [shape=box, style="rounded,filled", fontname="Helvetica"];',
+    ]
     for s in graph.specs:
         st = states.get(s.index, "waiting")
         label = f"{s.index}: ({s.label})\\n[{s.start:g}, {s.end:g}] {st}"

@@ -9,9 +9,10 @@ Fault injection (``--fail-action NAME[:N]``): the N-th dispatch (1-based, defaul
 action NAME fails half-way through its duration, after its at-start effects, so rollback and
 replanning are exercised exactly as with a real fault.
 """
+
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 from plansys.errors import ConfigError
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
@@ -71,7 +72,9 @@ class DryRunExecutor(ActionExecutor):
         self._fail = self.faults is not None and self.faults.next_fails(context.name)
         d = max(0.0, context.planned_duration)
         if self._fail:
-            self._timer = clock.call_later(d / 2, lambda: context.fail(f"injected fault in ({' '.join((context.name, *args))})"))
+            self._timer = clock.call_later(
+                d / 2, lambda: context.fail(f"injected fault in ({' '.join((context.name, *args))})")
+            )
         else:
             self._timer = clock.call_later(d, context.succeed)
 
@@ -87,7 +90,9 @@ class DryRunExecutor(ActionExecutor):
             self._timer.cancel()
 
 
-def dry_run_registry(faults: FaultInjector | None = None, registry: ExecutorRegistry | None = None) -> ExecutorRegistry:
+def dry_run_registry(
+    faults: FaultInjector | None = None, registry: ExecutorRegistry | None = None
+) -> ExecutorRegistry:
     """A registry whose fallback performs every action as a dry run (explicit bindings in
     ``registry``, if given, still win)."""
     reg = registry if registry is not None else ExecutorRegistry()

@@ -38,11 +38,13 @@ cancelled (``on_failure="cancel"``) or allowed to finish (``"keep"``), and the p
 asked for a new plan from the knowledge base, up to ``max_replans`` times. An external KB
 change that invalidates the remaining plan triggers the same replanning.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
@@ -50,12 +52,12 @@ from plansys.executor.clock import Clock, SimClock, TimerHandle
 from plansys.executor.events import Event, EventBus
 from plansys.executor.graph import ActionSpec, ExecutionGraph, PlanRejected, build_graph
 from plansys.executor.kb import KB, Footprint, duration_bounds, footprint, prior_values
-from plansys.executor.monitor import ANY as _ANY, Monitoring
+from plansys.executor.monitor import ANY as _ANY
+from plansys.executor.monitor import Monitoring
 from plansys.executor.registry import ExecutorRegistry
 from plansys.executor.stn import DEFAULT_EPSILON, STN, build_stn
 
 __all__ = ["Executor", "ExecutionResult", "ActionRecord", "ActionState"]
-
 
 
 class ActionState:
@@ -96,10 +98,18 @@ class ActionRecord:
 
     def to_dict(self) -> dict:
         r = lambda x: None if x is None else round(x, 6)  # noqa: E731
-        return {"id": self.id, "name": self.name, "args": list(self.args), "state": self.state,
-                "planned_start": r(self.planned_start), "duration": r(self.duration),
-                "started": r(self.started), "finished": r(self.finished), "message": self.message,
-                **({} if self.executor_done is None else {"executor_done": r(self.executor_done)})}
+        return {
+            "id": self.id,
+            "name": self.name,
+            "args": list(self.args),
+            "state": self.state,
+            "planned_start": r(self.planned_start),
+            "duration": r(self.duration),
+            "started": r(self.started),
+            "finished": r(self.finished),
+            "message": self.message,
+            **({} if self.executor_done is None else {"executor_done": r(self.executor_done)}),
+        }
 
 
 @dataclass
@@ -115,15 +125,34 @@ class ExecutionResult:
         return self.status == "succeeded"
 
     def to_json_dict(self) -> dict:
-        return {"status": self.status, "replans": self.replans, "makespan": round(self.makespan, 6),
-                "message": self.message, "actions": [a.to_dict() for a in self.actions]}
+        return {
+            "status": self.status,
+            "replans": self.replans,
+            "makespan": round(self.makespan, 6),
+            "message": self.message,
+            "actions": [a.to_dict() for a in self.actions],
+        }
 
 
 class _Run:
     """Runtime bookkeeping of one action of the current plan (plain slots: hot path)."""
 
-    __slots__ = ("i", "rec", "spec", "ground", "fp", "deps_left", "executor", "label", "timer",
-                 "last_heard", "applied_start", "prior", "cancel_sent", "ready")
+    __slots__ = (
+        "i",
+        "rec",
+        "spec",
+        "ground",
+        "fp",
+        "deps_left",
+        "executor",
+        "label",
+        "timer",
+        "last_heard",
+        "applied_start",
+        "prior",
+        "cancel_sent",
+        "ready",
+    )
 
     def __init__(self, i: int, rec: ActionRecord, spec: ActionSpec, ground: Any, fp: Footprint) -> None:
         self.i = i
@@ -246,7 +275,10 @@ class Executor(Monitoring):
             plan = self._solve("initial plan")
             if plan is None:
                 # not a user error in the plan: the execution simply fails, with the reason
-                why = getattr(self, "_last_planner_error", "") or "the planner found no plan for the current knowledge base"
+                why = (
+                    getattr(self, "_last_planner_error", "")
+                    or "the planner found no plan for the current knowledge base"
+                )
                 self._finish("failed", f"no initial plan: {why}")
                 return
         self._install(plan)  # may raise PlanRejected: nothing has started yet
@@ -270,10 +302,16 @@ class Executor(Monitoring):
         if not callable(tl):
             return
         for t, changes in tl():
+
             def fire(ch=changes) -> None:
                 if not self.done:
-                    keys = tuple((k, True) for k in ch.adds) + tuple((k, False) for k in ch.deletes) + tuple((k, None) for k in ch.fluents)
+                    keys = (
+                        tuple((k, True) for k in ch.adds)
+                        + tuple((k, False) for k in ch.deletes)
+                        + tuple((k, None) for k in ch.fluents)
+                    )
                     self._apply(ch, keys)
+
             self.clock.call_at(self._t0 + float(t), fire)
 
     def run(self, timeout: float | None = None) -> ExecutionResult:
@@ -311,7 +349,9 @@ class Executor(Monitoring):
     def _install(self, plan: Any) -> None:
         if hasattr(plan, "status") and hasattr(plan, "plan"):  # a PlanResult
             if plan.plan is None:
-                raise PlanRejected(f"no plan to execute: the planner said {plan.status}: {getattr(plan, 'message', '')}")
+                raise PlanRejected(
+                    f"no plan to execute: the planner said {plan.status}: {getattr(plan, 'message', '')}"
+                )
             plan = plan.plan
         items = list(getattr(plan, "items", plan))
         items.sort(key=lambda it: it.start)
@@ -323,18 +363,40 @@ class Executor(Monitoring):
             try:
                 g = self._ground(name, args)
             except PlansysError as exc:
-                raise PlanRejected(f"plan rejected: action {i} ({' '.join((name, *args))}): {exc.message}") from None
+                raise PlanRejected(
+                    f"plan rejected: action {i} ({' '.join((name, *args))}): {exc.message}"
+                ) from None
             except Exception as exc:
-                raise PlanRejected(f"plan rejected: action {i} ({' '.join((name, *args))}) cannot be grounded: {type(exc).__name__}: {exc}") from None
+                raise PlanRejected(
+                    f"plan rejected: action {i} ({' '.join((name, *args))}) cannot be grounded: {type(exc).__name__}: {exc}"
+                ) from None
             fp = footprint(g, self._derived)
-            specs.append(ActionSpec(i, name, args, float(it.start), float(it.duration), fp.reads_start, fp.reads_overall,
-                                    fp.reads_end, fp.writes_start, fp.writes_end, fp.strict_start, fp.strict_overall,
-                                    fp.strict_end))
+            specs.append(
+                ActionSpec(
+                    i,
+                    name,
+                    args,
+                    float(it.start),
+                    float(it.duration),
+                    fp.reads_start,
+                    fp.reads_overall,
+                    fp.reads_end,
+                    fp.writes_start,
+                    fp.writes_end,
+                    fp.strict_start,
+                    fp.strict_overall,
+                    fp.strict_end,
+                )
+            )
             grounds.append(g)
             fps.append(fp)
         missing = self.registry.missing((s.name, s.args) for s in specs)
         if missing:
-            raise PlanRejected("no action executor for " + ", ".join(missing) + " (register one, install its plugin, or use a dry run)")
+            raise PlanRejected(
+                "no action executor for "
+                + ", ".join(missing)
+                + " (register one, install its plugin, or use a dry run)"
+            )
         graph = build_graph(specs, self.kb.state.facts, volatile=self._volatile())  # raises PlanRejected
         # build_graph re-sorts by start; map specs back to their ground actions
         by_obj = {id(s): (g, f) for s, g, f in zip(specs, grounds, fps)}
@@ -347,7 +409,9 @@ class Executor(Monitoring):
         base = 0.0  # plan times are relative to the moment the plan is installed
         for s in graph.specs:
             g, f = by_obj[id(s)]
-            rec = ActionRecord(self._next_id, s.name, s.args, s.start - base, s.duration, plan_revision=self._revision)
+            rec = ActionRecord(
+                self._next_id, s.name, s.args, s.start - base, s.duration, plan_revision=self._revision
+            )
             self._next_id += 1
             self.records.append(rec)
             r = _Run(s.index, rec, s, g, f)
@@ -364,10 +428,19 @@ class Executor(Monitoring):
         self._plan_t0 = self.clock.now() - 0.0
         self._plan_base = base
         n_end = sum(len(d) for d in graph.end_deps)
-        self._emit("plan_accepted", None, message=f"{len(runs)} actions, {len(graph.edges)} dependencies"
-                   + (f", {n_end} end dependencies" if n_end else ""),
-                   data={"revision": self._revision, "actions": len(runs), "dependencies": len(graph.edges),
-                         "end_dependencies": n_end, "temporal_constraints": len(stn.ew)})
+        self._emit(
+            "plan_accepted",
+            None,
+            message=f"{len(runs)} actions, {len(graph.edges)} dependencies"
+            + (f", {n_end} end dependencies" if n_end else ""),
+            data={
+                "revision": self._revision,
+                "actions": len(runs),
+                "dependencies": len(graph.edges),
+                "end_dependencies": n_end,
+                "temporal_constraints": len(stn.ew),
+            },
+        )
 
     def _start_ready(self) -> None:
         if not self._runs:
@@ -384,7 +457,9 @@ class Executor(Monitoring):
         r.ready = True
         if self.mode == "timed":
             assert self.stn is not None
-            t = self.stn.earliest_start(r.i, self._started_at, self._ended_at, self._plan_t0 - self._plan_base)
+            t = self.stn.earliest_start(
+                r.i, self._started_at, self._ended_at, self._plan_t0 - self._plan_base
+            )
             if t is not None and t > self.clock.now() + 1e-12:
                 r.timer = self.clock.call_at(t, lambda: self._begin(r))
                 return
@@ -428,7 +503,10 @@ class Executor(Monitoring):
             self._dispatch(r)
             return
         which = "at-start" if unmet is getattr(r.ground, "at_start", None) else "over-all"
-        self._fail(r, f"{which} condition {self._explain(unmet, self.kb.state, r.rec.duration)} did not hold within {self.start_wait:g} s")
+        self._fail(
+            r,
+            f"{which} condition {self._explain(unmet, self.kb.state, r.rec.duration)} did not hold within {self.start_wait:g} s",
+        )
 
     def _dispatch(self, r: _Run) -> None:
         rec = r.rec
@@ -449,7 +527,10 @@ class Executor(Monitoring):
             return
         ov = getattr(r.ground, "over_all", None)
         if ov is not None and not self._holds(ov, r.rec.duration):
-            self._fail(r, f"over-all condition {self._explain(ov, self.kb.state, r.rec.duration)} does not hold when it starts")
+            self._fail(
+                r,
+                f"over-all condition {self._explain(ov, self.kb.state, r.rec.duration)} does not hold when it starts",
+            )
             return
         try:
             executor, label = self._choose(r)
@@ -476,7 +557,9 @@ class Executor(Monitoring):
             self._watch.setdefault(_ANY, set()).add(rec.id)
         self._started_at[r.i] = now
         self._emit("action_started", r, message=label)
-        ctx = ActionContext(rec.id, rec.name, rec.args, rec.duration, self.clock, self.pe, self.skills, self._report)
+        ctx = ActionContext(
+            rec.id, rec.name, rec.args, rec.duration, self.clock, self.pe, self.skills, self._report
+        )
         try:
             executor.start(rec.args, ctx)
         except Exception as exc:
@@ -497,7 +580,9 @@ class Executor(Monitoring):
         best = [b for b in cands if b.specificity(r.rec.args) == top]
         if len(best) == 1:
             return best[0].factory(), best[0].label
-        ctx = ActionContext(r.rec.id, r.rec.name, r.rec.args, r.rec.duration, self.clock, self.pe, self.skills, self._report)
+        ctx = ActionContext(
+            r.rec.id, r.rec.name, r.rec.args, r.rec.duration, self.clock, self.pe, self.skills, self._report
+        )
         scored = []
         for k, b in enumerate(best):
             inst = b.factory()
@@ -539,7 +624,13 @@ class Executor(Monitoring):
         elif fb.status is Status.SUCCEEDED:
             self._complete(r, fb.message)
         else:
-            self._fail(r, fb.message or f"executor {r.label} reported failure", fb.facts_true, fb.facts_false, cancel=False)
+            self._fail(
+                r,
+                fb.message or f"executor {r.label} reported failure",
+                fb.facts_true,
+                fb.facts_false,
+                cancel=False,
+            )
 
     def _complete(self, r: _Run, message: str) -> None:
         """The executor reported success: end the action now, or hold its end (state
@@ -581,8 +672,12 @@ class Executor(Monitoring):
             self._watch.setdefault(_ANY, set()).add(rec.id)
         specs = self.graph.specs  # type: ignore[union-attr]
         until = [f"({specs[h >> 1].label}) {'ends' if h & 1 else 'starts'}" for h in unmet]
-        self._emit("action_held", r, message="executor done; its end is held until " + " and ".join(until)
-                   + " (required concurrency)", data={"until": until})
+        self._emit(
+            "action_held",
+            r,
+            message="executor done; its end is held until " + " and ".join(until) + " (required concurrency)",
+            data={"until": until},
+        )
 
     def _happened(self, h: int) -> None:
         """Happening ``h`` (2i: start of action i, 2i+1: its end) occurred: end the held
@@ -629,7 +724,9 @@ class Executor(Monitoring):
         else:
             ov = getattr(r.ground, "over_all", None)
             if ov is not None and not self._holds(ov, r.rec.duration):
-                problem = f"over-all condition {self._explain(ov, st, r.rec.duration)} does not hold at its end"
+                problem = (
+                    f"over-all condition {self._explain(ov, st, r.rec.duration)} does not hold at its end"
+                )
         if not problem:
             eff = getattr(r.ground, "effects_end", None)
             try:
@@ -647,7 +744,9 @@ class Executor(Monitoring):
         rec.state = ActionState.SUCCEEDED
         rec.finished = now
         rec.completion = 1.0
-        rec.message = " ".join(filter(None, (message, f"(held end applied early: {settling})" if settling else "")))
+        rec.message = " ".join(
+            filter(None, (message, f"(held end applied early: {settling})" if settling else ""))
+        )
         self._ended_at[r.i] = now
         self._unfinished -= 1
         self._emit("action_succeeded", r, message=rec.message)
@@ -750,7 +849,10 @@ class Executor(Monitoring):
         if r.rec.state != ActionState.RUNNING or r.rec.started is None:
             return
         ran = self.clock.now() - r.rec.started
-        self._fail(r, f"overran its planned duration {r.rec.duration:g} s by more than {self.overrun_pct:g}% (running {ran:.3g} s)")
+        self._fail(
+            r,
+            f"overran its planned duration {r.rec.duration:g} s by more than {self.overrun_pct:g}% (running {ran:.3g} s)",
+        )
 
     def _unwatch(self, r: _Run) -> None:
         for key in (*r.fp.overall_keys, _ANY):
@@ -800,14 +902,20 @@ class Executor(Monitoring):
         ends = [r.finished for r in self.records if r.finished is not None and r.started is not None]
         makespan = (max(ends) - self._t0) if ends else 0.0
         self.result = ExecutionResult(status, self.replans, makespan, list(self.records), message)
-        self._emit("finished", None, message=message, data={"status": status, "replans": self.replans,
-                                                            "makespan": round(makespan, 6)})
+        self._emit(
+            "finished",
+            None,
+            message=message,
+            data={"status": status, "replans": self.replans, "makespan": round(makespan, 6)},
+        )
 
     def _emit(self, event: str, r: _Run | None, message: str = "", data: dict | None = None) -> None:
         if r is None:
             self.bus.emit(Event(self.clock.now(), event, None, None, (), message, data or {}))
         else:
-            self.bus.emit(Event(self.clock.now(), event, r.rec.id, r.rec.name, r.rec.args, message, data or {}))
+            self.bus.emit(
+                Event(self.clock.now(), event, r.rec.id, r.rec.name, r.rec.args, message, data or {})
+            )
 
     # ------------------------------------------------------------------ planning
     def _solve(self, why: str):

@@ -5,17 +5,26 @@ the hot path (one per state change of an action); subscribers (JSON-lines log, p
 tests' :class:`~plansys.executor.log.ExecutionLog`) must see them in order and cheaply.
 A subscriber that raises is unsubscribed and reported on stderr once; it never stops the engine.
 """
+
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 __all__ = ["Event", "EventBus", "EVENT_NAMES"]
 
 EVENT_NAMES = (
-    "plan_accepted", "action_waiting", "action_started", "action_progress", "action_held", "action_succeeded",
-    "action_failed", "action_cancelled", "replan", "finished",
+    "plan_accepted",
+    "action_waiting",
+    "action_started",
+    "action_progress",
+    "action_held",
+    "action_succeeded",
+    "action_failed",
+    "action_cancelled",
+    "replan",
+    "finished",
 )
 
 
@@ -34,8 +43,14 @@ class Event:
         return " ".join((self.name or "", *self.args)).strip()
 
     def to_dict(self) -> dict:
-        d = {"t": round(self.t, 6), "event": self.event, "action_id": self.action_id,
-             "name": self.name, "args": list(self.args), "message": self.message}
+        d = {
+            "t": round(self.t, 6),
+            "event": self.event,
+            "action_id": self.action_id,
+            "name": self.name,
+            "args": list(self.args),
+            "message": self.message,
+        }
         if self.data:
             d.update(self.data)
         return d
@@ -59,6 +74,9 @@ class EventBus:
             try:
                 cb(ev)
             except Exception as exc:  # a broken observer must not stop execution
-                print(f"plansys: event subscriber {cb!r} raised {type(exc).__name__}: {exc}; unsubscribed", file=sys.stderr)
+                print(
+                    f"plansys: event subscriber {cb!r} raised {type(exc).__name__}: {exc}; unsubscribed",
+                    file=sys.stderr,
+                )
                 if cb in self._subs:
                     self._subs.remove(cb)

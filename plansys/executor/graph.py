@@ -31,10 +31,11 @@ happened.
 
 Only the standard library at import time; networkx is imported by :meth:`ExecutionGraph.to_networkx`.
 """
+
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Iterable, Sequence
 
 from plansys.errors import PlansysError
 
@@ -91,7 +92,7 @@ class Edge:
     dep: str  # "es" | "ss"
     kind: str  # "causal" | "interference"
     key: tuple  # the fact (or fluent) key of the first link found between the two
-    value: "bool | None"
+    value: bool | None
 
     @property
     def reason(self) -> str:
@@ -133,7 +134,9 @@ class ExecutionGraph:
             g.add_edge(a, b, dep=e.dep, kind=e.kind, reason=e.reason)
         return g
 
-    def earliest_start(self, i: int, started: dict[int, float], ended: dict[int, float], t0: float) -> float | None:
+    def earliest_start(
+        self, i: int, started: dict[int, float], ended: dict[int, float], t0: float
+    ) -> float | None:
         """Timed mode: the earliest start of action ``i`` given the actual start/end times
         of its predecessors (None while a needed happening has not occurred). Each edge keeps
         the plan's offset between the predecessor's happening and ``i``'s start; the plan's
@@ -162,8 +165,12 @@ def literal_text(key: tuple, value: bool | None) -> str:
     return body if value else f"(not {body})"
 
 
-def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, reduce: bool = True,
-                volatile: frozenset = frozenset()) -> ExecutionGraph:
+def build_graph(
+    specs: Sequence[ActionSpec],
+    init_facts: Iterable[tuple] | set,
+    reduce: bool = True,
+    volatile: frozenset = frozenset(),
+) -> ExecutionGraph:
     """Build the execution graph of ``specs`` (plan order = index order after sorting by
     start) against the initial facts. Raises :class:`PlanRejected` naming the first
     condition that cannot hold. ``volatile`` keys change outside the plan (timed initial
@@ -230,7 +237,9 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
                 else:
                     c = specs[culprit]
                     why = f"({c.label}) started at {c.start:g} makes it {'true' if cur.get(key) else 'false'}"
-                raise PlanRejected(f"plan rejected: action {i} ({s.label}) at {at_time:g} needs {lit} {when}, but {why}")
+                raise PlanRejected(
+                    f"plan rejected: action {i} ({s.label}) at {at_time:g} needs {lit} {when}, but {why}"
+                )
         ws = writers.get(key)
         if ws and (val is None or wval.get(key) == val or wval.get(key) is None):
             link(ws[-1], h, "causal", key, val)
@@ -252,7 +261,8 @@ def build_graph(specs: Sequence[ActionSpec], init_facts: Iterable[tuple] | set, 
                     a, b = specs[i], specs[j]
                     raise PlanRejected(
                         f"plan rejected: ({a.label}) at {at_time:g} makes {literal_text(key, need)} "
-                        f"{'true' if val else 'false'} while action {j} ({b.label}) needs it over all")
+                        f"{'true' if val else 'false'} while action {j} ({b.label}) needs it over all"
+                    )
         prev = wval.get(key, "unset")
         ws = writers.get(key)
         conflicting = ws is not None and (val is None or prev is None or prev != val)

@@ -5,9 +5,11 @@ effect's changes atomically, set facts back, listen to changes, test the goal). 
 every call to the other team's API in this one module makes the engine testable with small
 fakes and keeps a contract change a one-file fix.
 """
+
 from __future__ import annotations
 
-from typing import Any, Callable, Iterable
+from collections.abc import Callable, Iterable
+from typing import Any
 
 __all__ = ["KB", "Footprint", "footprint", "duration_bounds"]
 
@@ -84,8 +86,19 @@ class KB:
 class Footprint:
     """What a ground action reads and writes, extracted once per plan action."""
 
-    __slots__ = ("reads_start", "reads_overall", "reads_end", "writes_start", "writes_end",
-                 "strict_start", "strict_overall", "strict_end", "overall_keys", "overall_unindexed", "overall_self_supported")
+    __slots__ = (
+        "reads_start",
+        "reads_overall",
+        "reads_end",
+        "writes_start",
+        "writes_end",
+        "strict_start",
+        "strict_overall",
+        "strict_end",
+        "overall_keys",
+        "overall_unindexed",
+        "overall_self_supported",
+    )
 
     def __init__(self) -> None:
         self.reads_start: tuple = ()
@@ -219,7 +232,9 @@ def footprint(ground: Any, derived: frozenset = frozenset()) -> Footprint:
     fp.writes_end = _writes(getattr(ground, "effects_end", None))
     fp.overall_keys = frozenset(k for k, _ in fp.reads_overall)
     fp.overall_self_supported = bool(fp.overall_keys & {k for k, _ in fp.writes_start})
-    fp.overall_unindexed = any(k and k[0] in derived for k in fp.overall_keys) or _quantified(getattr(ground, "over_all", None))
+    fp.overall_unindexed = any(k and k[0] in derived for k in fp.overall_keys) or _quantified(
+        getattr(ground, "over_all", None)
+    )
     return fp
 
 

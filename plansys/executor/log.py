@@ -6,6 +6,7 @@ of it (``"move r2d2"``, ``"transport"``); a prefix matches whole words. When a n
 several executed actions, ``before(a, b)`` means *every* matching ``a`` finished before
 *every* matching ``b`` started (the strict reading a specification wants).
 """
+
 from __future__ import annotations
 
 import json
@@ -62,7 +63,9 @@ class ExecutionLog:
     def _need(self, query: str, table: dict[int, float]) -> list[float]:
         got = [table[i] for i in self.ids(query) if i in table]
         if not got:
-            raise AssertionError(f"no action matching {query!r} in the log (known: {sorted(set(self.labels.values()))})")
+            raise AssertionError(
+                f"no action matching {query!r} in the log (known: {sorted(set(self.labels.values()))})"
+            )
         return got
 
     def is_executed(self, a: str) -> bool:

@@ -11,6 +11,7 @@ under :data:`ANY` and re-checked on every change.
 This is a mixin of :class:`plansys.executor.engine.Executor` (it uses its state); it is a
 module of its own so the dispatcher's life cycle and the monitoring read separately.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -46,7 +47,10 @@ class Monitoring:
             if r.rec.state != "running":
                 continue
             if now - r.last_heard > self.heartbeat_timeout:
-                self._fail(r, f"executor {r.label} stopped answering (no tick answer or report for {now - r.last_heard:.3g} s)")
+                self._fail(
+                    r,
+                    f"executor {r.label} stopped answering (no tick answer or report for {now - r.last_heard:.3g} s)",
+                )
 
     def _on_kb_change(self, *args: Any, **kwargs: Any) -> None:
         """KB subscription callback (any thread): remember what changed, process on the clock."""
@@ -119,7 +123,10 @@ class Monitoring:
             ov = r.ground.over_all
             if not self._holds(ov, r.rec.duration):
                 where = "running" if r.rec.state == "running" else "its end was held"
-                self._fail(r, f"over-all condition {self._explain(ov, st, r.rec.duration)} was violated while {where}")
+                self._fail(
+                    r,
+                    f"over-all condition {self._explain(ov, st, r.rec.duration)} was violated while {where}",
+                )
         for r in list(self._cond_wait.values()):
             if r.rec.state == "waiting" and self._start_blocker(r) is None:
                 self._dispatch(r)
@@ -146,7 +153,6 @@ class Monitoring:
             return e
         text = getattr(cond, "text", None)
         return str(text() if callable(text) else (text or cond))
-
 
 
 def _changed_keys(args: tuple, kwargs: dict) -> set | None:

@@ -5,10 +5,11 @@ Why here and generic: both ``plansys.executors`` (action executors) and ``plansy
 attribute, import-time crash); one loader gives one kind of error message, a
 :class:`~plansys.errors.PluginError` that names the broken plugin and its target.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import metadata
-from typing import Callable
 
 from plansys.errors import PluginError
 
@@ -47,11 +48,17 @@ def load_entry_points(
         try:
             obj = ep.load()
         except ModuleNotFoundError as exc:
-            raise PluginError(f"plugin {ep.name!r} of group {group!r} ({target}) cannot be loaded: module {exc.name!r} not found") from None
+            raise PluginError(
+                f"plugin {ep.name!r} of group {group!r} ({target}) cannot be loaded: module {exc.name!r} not found"
+            ) from None
         except AttributeError as exc:
-            raise PluginError(f"plugin {ep.name!r} of group {group!r} ({target}) cannot be loaded: {exc}") from None
+            raise PluginError(
+                f"plugin {ep.name!r} of group {group!r} ({target}) cannot be loaded: {exc}"
+            ) from None
         except Exception as exc:  # import-time crash inside the plugin
-            raise PluginError(f"plugin {ep.name!r} of group {group!r} ({target}) failed while importing: {type(exc).__name__}: {exc}") from None
+            raise PluginError(
+                f"plugin {ep.name!r} of group {group!r} ({target}) failed while importing: {type(exc).__name__}: {exc}"
+            ) from None
         if check is not None:
             problem = check(ep.name, obj)
             if problem:
@@ -60,5 +67,7 @@ def load_entry_points(
     if wanted is not None:
         missing = sorted(wanted - set(found))
         if missing:
-            raise PluginError(f"no plugin named {', '.join(missing)} in group {group!r}; known: {', '.join(ep.name for ep in eps) or 'none'}")
+            raise PluginError(
+                f"no plugin named {', '.join(missing)} in group {group!r}; known: {', '.join(ep.name for ep in eps) or 'none'}"
+            )
     return found

@@ -4,6 +4,7 @@ Why a redraw on events rather than a timer: the view costs nothing while nothing
 and never slows the clock thread with periodic work. A plain ANSI cursor-up redraw (no
 dependency); progress events are rate-limited to ``min_interval`` seconds.
 """
+
 from __future__ import annotations
 
 import sys
@@ -13,14 +14,24 @@ from plansys.executor.events import Event
 
 __all__ = ["ProgressView"]
 
-_MARK = {"waiting": " ", "dispatching": ">", "running": "*", "succeeded-pending-end": "~", "succeeded": "+", "failed": "!", "cancelled": "x"}
+_MARK = {
+    "waiting": " ",
+    "dispatching": ">",
+    "running": "*",
+    "succeeded-pending-end": "~",
+    "succeeded": "+",
+    "failed": "!",
+    "cancelled": "x",
+}
 
 
 class ProgressView:
     """Subscribe to an executor: ``ex.subscribe(ProgressView(ex))``. Disabled (does nothing)
     when ``stream`` is not a TTY unless ``force=True``."""
 
-    def __init__(self, executor: Any, stream: IO[str] | None = None, force: bool = False, min_interval: float = 0.05) -> None:
+    def __init__(
+        self, executor: Any, stream: IO[str] | None = None, force: bool = False, min_interval: float = 0.05
+    ) -> None:
         self.ex = executor
         self.stream = stream or sys.stderr
         self.enabled = force or bool(getattr(self.stream, "isatty", lambda: False)())
@@ -34,7 +45,9 @@ class ProgressView:
             if rec.plan_revision != self.ex._revision:
                 continue
             bar = "#" * int(round(rec.completion * 10))
-            rows.append(f" [{_MARK.get(rec.state, '?')}] {rec.label:<48.48} {rec.state:<11} |{bar:<10}| {rec.message[:40]}")
+            rows.append(
+                f" [{_MARK.get(rec.state, '?')}] {rec.label:<48.48} {rec.state:<11} |{bar:<10}| {rec.message[:40]}"
+            )
         head = f"plansys run  t={self.ex.clock.now():8.2f}s  replans={self.ex.replans}"
         return "\n".join([head, *rows])
 

@@ -15,6 +15,7 @@ The planner is either an object with ``solve(domain, problem) -> PlanResult`` (t
 :class:`plansys.planner.Planner`) or a callable ``(domain_expert, problem_expert) -> Plan |
 PlanResult | None``.
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
@@ -27,11 +28,11 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["on_failure", "on_external_change", "on_goal_missed", "replan", "solve", "remaining_plan_problem"]
 
 
-def _can_replan(ex: "Executor") -> bool:
+def _can_replan(ex: Executor) -> bool:
     return ex.planner is not None and ex.replans < ex.max_replans
 
 
-def on_failure(ex: "Executor", reason: str) -> None:
+def on_failure(ex: Executor, reason: str) -> None:
     """An action failed (its KB footprint is already repaired)."""
     if ex.done:
         return
@@ -40,14 +41,18 @@ def on_failure(ex: "Executor", reason: str) -> None:
             ex.clock.call_soon_threadsafe(lambda: replan(ex, ex._halt_reason))
         return
     if not _can_replan(ex):
-        budget = "" if ex.planner is None or ex.max_replans == 0 else f" (replanning budget of {ex.max_replans} spent)"
+        budget = (
+            ""
+            if ex.planner is None or ex.max_replans == 0
+            else f" (replanning budget of {ex.max_replans} spent)"
+        )
         ex._cancel_all(f"plan failed: {reason}")
         ex._finish("failed", reason + budget)
         return
     _halt(ex, reason)
 
 
-def _halt(ex: "Executor", reason: str) -> None:
+def _halt(ex: Executor, reason: str) -> None:
     ex._halted = True
     ex._halt_reason = reason
     for r in ex._runs:
@@ -64,7 +69,7 @@ def _halt(ex: "Executor", reason: str) -> None:
         ex.clock.call_soon_threadsafe(lambda: replan(ex, reason))
 
 
-def replan(ex: "Executor", reason: str) -> None:
+def replan(ex: Executor, reason: str) -> None:
     """Drop what is left of the current plan and install a new one from the KB."""
     if ex.done or not ex._halted or ex._running:
         return
@@ -88,7 +93,7 @@ def replan(ex: "Executor", reason: str) -> None:
     ex._start_ready()
 
 
-def solve(ex: "Executor", why: str):
+def solve(ex: Executor, why: str):
     """Ask the planner for a plan from the current KB; None when there is none."""
     planner = ex.planner
     if planner is None:
@@ -124,7 +129,7 @@ def _domain_of(de: Any) -> Any:
     raise AttributeError("the domain expert exposes no merged domain (domain / to_domain())")
 
 
-def remaining_plan_problem(ex: "Executor") -> str | None:
+def remaining_plan_problem(ex: Executor) -> str | None:
     """Why the rest of the current plan can no longer work from the KB as it is, or None.
 
     The not-started actions (whole footprint) and the running ones (their over-all and
@@ -133,12 +138,41 @@ def remaining_plan_problem(ex: "Executor") -> str | None:
     for r in ex._runs:
         s, st = r.spec, r.rec.state
         if st == "waiting":
-            specs.append(ActionSpec(len(specs), s.name, s.args, s.start, s.duration, s.reads_start, s.reads_overall,
-                                    s.reads_end, s.writes_start, s.writes_end, s.strict_start, s.strict_overall,
-                                    s.strict_end))
+            specs.append(
+                ActionSpec(
+                    len(specs),
+                    s.name,
+                    s.args,
+                    s.start,
+                    s.duration,
+                    s.reads_start,
+                    s.reads_overall,
+                    s.reads_end,
+                    s.writes_start,
+                    s.writes_end,
+                    s.strict_start,
+                    s.strict_overall,
+                    s.strict_end,
+                )
+            )
         elif st in ("running", "dispatching", "succeeded-pending-end"):
-            specs.append(ActionSpec(len(specs), s.name, s.args, s.start, s.duration, (), s.reads_overall, s.reads_end,
-                                    (), s.writes_end, frozenset(), s.strict_overall, s.strict_end))
+            specs.append(
+                ActionSpec(
+                    len(specs),
+                    s.name,
+                    s.args,
+                    s.start,
+                    s.duration,
+                    (),
+                    s.reads_overall,
+                    s.reads_end,
+                    (),
+                    s.writes_end,
+                    frozenset(),
+                    s.strict_overall,
+                    s.strict_end,
+                )
+            )
     if not specs:
         return None
     try:
@@ -148,7 +182,7 @@ def remaining_plan_problem(ex: "Executor") -> str | None:
     return None
 
 
-def on_external_change(ex: "Executor") -> None:
+def on_external_change(ex: Executor) -> None:
     """The KB was changed by someone else: replan when the remaining plan broke."""
     if not _can_replan(ex) or ex._halted:
         return
@@ -158,7 +192,7 @@ def on_external_change(ex: "Executor") -> None:
     _halt(ex, f"an external change to the knowledge base invalidated the plan: {problem}")
 
 
-def on_goal_missed(ex: "Executor") -> None:
+def on_goal_missed(ex: Executor) -> None:
     """Every action succeeded but the goal does not hold (e.g. the world drifted)."""
     unmet = ex.kb.unmet_goal()
     reason = "all actions succeeded but the goal does not hold" + (f": {unmet}" if unmet else "")

@@ -5,9 +5,10 @@ whose specialized arguments match; prefer the most specific (most pinned argumen
 those, the lowest ``bid(args, context)`` wins (ties: registration order). A ``fallback``
 factory (e.g. the dry-run performer) serves every action with no binding.
 """
+
 from __future__ import annotations
 
-from typing import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from plansys.errors import PluginError
 from plansys.executor.api import ActionExecutor, Binding
@@ -35,13 +36,26 @@ class ExecutorRegistry:
         ``action`` (default: the class's ``action`` attribute)."""
         name = (action or getattr(factory, "action", "") or "").lower()
         if not name:
-            raise PluginError(f"executor {factory!r} names no PDDL action (set the class attribute 'action' or pass action=)")
-        spec = specialized_arguments if specialized_arguments is not None else getattr(factory, "specialized_arguments", ())
-        b = Binding(name, factory, tuple(None if s in (None, "") else str(s).lower() for s in spec), label or getattr(factory, "__name__", repr(factory)))
+            raise PluginError(
+                f"executor {factory!r} names no PDDL action (set the class attribute 'action' or pass action=)"
+            )
+        spec = (
+            specialized_arguments
+            if specialized_arguments is not None
+            else getattr(factory, "specialized_arguments", ())
+        )
+        b = Binding(
+            name,
+            factory,
+            tuple(None if s in (None, "") else str(s).lower() for s in spec),
+            label or getattr(factory, "__name__", repr(factory)),
+        )
         self._bindings.setdefault(name, []).append(b)
         return b
 
-    def load_entry_points(self, group: str = ENTRY_POINT_GROUP, names: list[str] | None = None, entry_points: list | None = None) -> list[str]:
+    def load_entry_points(
+        self, group: str = ENTRY_POINT_GROUP, names: list[str] | None = None, entry_points: list | None = None
+    ) -> list[str]:
         """Register every ActionExecutor subclass named in ``group``; returns the plugin
         names. A broken plugin raises :class:`PluginError` naming it."""
         from plansys.executor.plugins import load_entry_points

@@ -45,9 +45,10 @@ happenings it must follow have happened (see :mod:`plansys.executor.engine`).
 
 Only the standard library; n is a few thousand actions at most.
 """
+
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from plansys.executor.graph import ExecutionGraph, PlanRejected, literal_text
 
@@ -112,7 +113,7 @@ class STN:
         d = [0.0] * nv
         pred = [-1] * nv
         eu = self.eu
-        for rnd in range(nv + 1):
+        for _round in range(nv + 1):
             changed = False
             for u in order:
                 du = d[u]
@@ -161,22 +162,30 @@ class STN:
                 _, a, b, dep, gap, edge = info
                 what = "ends" if dep == "es" else "starts"
                 extra = f" {gap:g} s or more" if gap > self.epsilon + _TOL else ""
-                parts.append(f"({specs[b].label}) starts{extra} after ({specs[a].label}) {what}"
-                             f" ({edge.kind} on {edge.reason})")
+                parts.append(
+                    f"({specs[b].label}) starts{extra} after ({specs[a].label}) {what}"
+                    f" ({edge.kind} on {edge.reason})"
+                )
             elif kind == "end":
                 _, h, b, lkind, key, val = info
                 a = h >> 1
                 what = "ends" if h & 1 else "starts"
-                parts.append(f"({specs[b].label}) must end after ({specs[a].label}) {what}"
-                             f" (required concurrency: {lkind} on {literal_text(key, val)})")
+                parts.append(
+                    f"({specs[b].label}) must end after ({specs[a].label}) {what}"
+                    f" (required concurrency: {lkind} on {literal_text(key, val)})"
+                )
             elif kind == "origin":
                 i = info[1]
                 parts.append(f"({specs[i].label}) starts no earlier than its planned time {specs[i].start:g}")
-        return ("plan rejected: the plan's temporal constraints are inconsistent, no schedule satisfies "
-                f"all of them (they contradict each other by {slack:.6g} s): " + "; ".join(parts))
+        return (
+            "plan rejected: the plan's temporal constraints are inconsistent, no schedule satisfies "
+            f"all of them (they contradict each other by {slack:.6g} s): " + "; ".join(parts)
+        )
 
     # -- run time ---------------------------------------------------------------------
-    def earliest_start(self, i: int, started: dict[int, float], ended: dict[int, float], t0: float) -> float | None:
+    def earliest_start(
+        self, i: int, started: dict[int, float], ended: dict[int, float], t0: float
+    ) -> float | None:
         """The lower bound of ``start_i`` propagated from the observed times of its
         predecessors (None while one has not happened): the run-time network has the
         contingent durations relaxed, so the bound comes from ``i``'s own in-edges only.
@@ -235,8 +244,12 @@ def _pred_cycle(pred: list[int], eu: list[int], nv: int) -> list[int] | None:
     return None
 
 
-def build_stn(graph: ExecutionGraph, bounds: Sequence[tuple[float, float]] | None = None,
-              epsilon: float = DEFAULT_EPSILON, timed: bool = False) -> STN:
+def build_stn(
+    graph: ExecutionGraph,
+    bounds: Sequence[tuple[float, float]] | None = None,
+    epsilon: float = DEFAULT_EPSILON,
+    timed: bool = False,
+) -> STN:
     """The STN of ``graph``. ``bounds[i]`` = ``(dmin, dmax)`` of action ``i`` (graph index;
     ``dmax`` may be ``inf``); default: the planned duration, fixed."""
     stn = STN(graph, float(epsilon), timed)

@@ -9,9 +9,11 @@ dialog skills through their public API (``navigate_to_person``, ``navigate_to_po
 
 Everything here is plain Python on the hot path of the reaction-time measurement.
 """
+
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 RUNNING = "running"
 SUCCEEDED = "succeeded"
@@ -22,7 +24,9 @@ MOVE_AWAY_DELTA = 0.2
 GET_CLOSE_DELTA = -0.1
 
 _SUCCESS_WORDS = frozenset({"succeeded", "success", "done", "reached", "completed", "finished"})
-_FAILURE_WORDS = frozenset({"failed", "failure", "aborted", "canceled", "cancelled", "error", "timeout", "rejected"})
+_FAILURE_WORDS = frozenset(
+    {"failed", "failure", "aborted", "canceled", "cancelled", "error", "timeout", "rejected"}
+)
 
 
 def status_of(handle: Any) -> str:
@@ -61,7 +65,9 @@ def on_done(handle: Any, fn: Callable[[], None]) -> None:
 
 def start_approach(world: Any, person: str) -> Any:
     """Navigate to ``person``'s interaction pose (in front, facing them), tracking them."""
-    return _tracked(world, "approach", person, world.navigation.navigate_to_person(world.person_id(person), "approach"))
+    return _tracked(
+        world, "approach", person, world.navigation.navigate_to_person(world.person_id(person), "approach")
+    )
 
 
 def start_return(world: Any, waypoint: str) -> Any:

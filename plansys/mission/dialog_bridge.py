@@ -10,6 +10,7 @@ action that achieves ``(answered reqN)``.
 The non-adaptive robot of the study hears the requests and does not write them to the
 knowledge base, so nothing changes in its behaviour.
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -39,8 +40,14 @@ def make_dialog_skill(world: Any, script: list[Any], registry: Any = None) -> An
     from plansys.skills_api import SkillRegistry
 
     reg = registry or SkillRegistry.discover()
-    skill = reg.create("dialog", world.sim, person_id=world.person_id("person1") if "person1" in world.people else next(iter(world.people.values())),
-                       script=script)
+    skill = reg.create(
+        "dialog",
+        world.sim,
+        person_id=world.person_id("person1")
+        if "person1" in world.people
+        else next(iter(world.people.values())),
+        script=script,
+    )
     skill.subscribe(lambda req: world.hear(req.kind, req.person_id))
     return skill
 

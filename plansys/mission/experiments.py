@@ -12,6 +12,7 @@ Why this design:
   worker can run any trial; the parent only collects results and draws the progress bar.
 * The study's numbers (:mod:`study_values`) are written beside ours in ``summary.md``.
 """
+
 from __future__ import annotations
 
 import csv
@@ -20,9 +21,10 @@ import json
 import os
 import sys
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from plansys.mission import study_values
 from plansys.mission.stats import summarize
@@ -150,8 +152,12 @@ def summarize_approach(rows: list[dict]) -> list[dict]:
     for key in _config_keys(rows, ("mission", "controller")):
         group = [r for r in rows if (r["mission"], r["controller"]) == key]
         ok = [r for r in group if r["success"]]
-        entry: dict[str, Any] = {"mission": key[0], "controller": key[1], "trials": len(group),
-                                 "success_rate": round(len(ok) / len(group), 6) if group else 0.0}
+        entry: dict[str, Any] = {
+            "mission": key[0],
+            "controller": key[1],
+            "trials": len(group),
+            "success_rate": round(len(ok) / len(group), 6) if group else 0.0,
+        }
         for m in (*APPROACH_METRICS, *AUTHORS_VARIANTS):
             entry[m] = summarize(r[m] for r in ok)
         entry["reaction_first_command_s"] = summarize(r.get("reaction_first_command_s") for r in group)
@@ -164,8 +170,12 @@ def summarize_approach(rows: list[dict]) -> list[dict]:
 
 def approach_table_md(summary: list[dict]) -> str:
     """Table-1-style markdown: ours as mean (sd) [95 % CI] beside the study's mean (sd)."""
-    lines = ["| metric | " + " | ".join(f"{s['mission'].upper()}+{s['controller'].upper()} ours | study" for s in summary) + " |",
-             "|---" * (1 + 2 * len(summary)) + "|"]
+    lines = [
+        "| metric | "
+        + " | ".join(f"{s['mission'].upper()}+{s['controller'].upper()} ours | study" for s in summary)
+        + " |",
+        "|---" * (1 + 2 * len(summary)) + "|",
+    ]
     for m in APPROACH_METRICS:
         cells = []
         for s in summary:
@@ -177,10 +187,14 @@ def approach_table_md(summary: list[dict]) -> str:
         for s in summary:
             st = study_values.TABLE1.get((s["mission"], s["controller"]), {}).get(base)
             cells += [_fmt(s[m]), f"{st[0]:g} ({st[1]:g})" if st else "–"]
-        lines.append(f"| {study_values.METRIC_LABELS[base]}, authors' costmap variant | " + " | ".join(cells) + " |")
+        lines.append(
+            f"| {study_values.METRIC_LABELS[base]}, authors' costmap variant | " + " | ".join(cells) + " |"
+        )
     lines.append("| success rate | " + " | ".join(f"{s['success_rate']:.2f} | –" for s in summary) + " |")
     lines.append("| CPU s (all trials) | " + " | ".join(f"{s['cpu_s']:.1f} | –" for s in summary) + " |")
-    lines.append("| peak RSS MB (worker) | " + " | ".join(f"{s['peak_rss_mb']:.0f} | –" for s in summary) + " |")
+    lines.append(
+        "| peak RSS MB (worker) | " + " | ".join(f"{s['peak_rss_mb']:.0f} | –" for s in summary) + " |"
+    )
     return "\n".join(lines) + "\n"
 
 
@@ -192,19 +206,27 @@ def summarize_dialog(rows: list[dict]) -> list[dict]:
     for key in _config_keys(rows, ("mission", "adaptive")):
         all_trials = [r for r in rows if (r["mission"], r["adaptive"]) == key]
         group = [r for r in all_trials if r["success"]]  # metrics over completed trials only
-        entry: dict[str, Any] = {"mission": key[0], "adaptive": bool(key[1]), "trials": len(all_trials),
-                                 "success_rate": round(len(group) / len(all_trials), 6) if all_trials else 0.0,
-                                 "controller": all_trials[0].get("controller", "teb") if all_trials else None}
+        entry: dict[str, Any] = {
+            "mission": key[0],
+            "adaptive": bool(key[1]),
+            "trials": len(all_trials),
+            "success_rate": round(len(group) / len(all_trials), 6) if all_trials else 0.0,
+            "controller": all_trials[0].get("controller", "teb") if all_trials else None,
+        }
         for m in DIALOG_METRICS:
             entry[m] = summarize(r[m] for r in group)
         n_inter = max((len(r["per_interaction"]) for r in group), default=0)
         per = []
         for i in range(n_inter):
             vals = [r["per_interaction"][i] for r in group if i < len(r["per_interaction"])]
-            per.append({"interaction": vals[0]["interaction"],
-                        "psi_personal": summarize(v["psi_personal"] for v in vals),
-                        "psi_intimate": summarize(v["psi_intimate"] for v in vals),
-                        "distance": summarize(v["distance"] for v in vals)})
+            per.append(
+                {
+                    "interaction": vals[0]["interaction"],
+                    "psi_personal": summarize(v["psi_personal"] for v in vals),
+                    "psi_intimate": summarize(v["psi_intimate"] for v in vals),
+                    "distance": summarize(v["distance"] for v in vals),
+                }
+            )
         entry["per_interaction"] = per
         entry["cpu_s"] = round(sum(r["cpu_s"] for r in all_trials), 3)
         entry["peak_rss_mb"] = round(max(r["peak_rss_mb"] for r in all_trials), 1)
@@ -213,18 +235,30 @@ def summarize_dialog(rows: list[dict]) -> list[dict]:
 
 
 def dialog_table_md(summary: list[dict]) -> str:
-    lines = ["| configuration | Ψ personal (%) | Ψ intimate (%) | d_min (m) | success rate |", "|---|---|---|---|---|"]
+    lines = [
+        "| configuration | Ψ personal (%) | Ψ intimate (%) | d_min (m) | success rate |",
+        "|---|---|---|---|---|",
+    ]
     for s in summary:
         name = f"{s['mission'].upper()} {'adaptive' if s['adaptive'] else 'ignores requests'}"
-        lines.append(f"| {name} | {_fmt(s['psi_personal'])} | {_fmt(s['psi_intimate'])} | {_fmt(s['d_min'])} "
-                     f"| {s['success_rate']:.2f} |")
+        lines.append(
+            f"| {name} | {_fmt(s['psi_personal'])} | {_fmt(s['psi_intimate'])} | {_fmt(s['d_min'])} "
+            f"| {s['success_rate']:.2f} |"
+        )
     lines += ["", "The study reports scenario 2 as a figure (fig. 14), without a table of numbers.", ""]
-    lines += ["", "Per interaction (Ψ against the person's current zones; distance = mean robot-person distance):", "",
-              "| configuration | interaction | Ψ personal (%) | Ψ intimate (%) | distance (m) |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        "Per interaction (Ψ against the person's current zones; distance = mean robot-person distance):",
+        "",
+        "| configuration | interaction | Ψ personal (%) | Ψ intimate (%) | distance (m) |",
+        "|---|---|---|---|---|",
+    ]
     for s in summary:
         name = f"{s['mission'].upper()} {'adaptive' if s['adaptive'] else 'ignores'}"
         for p in s["per_interaction"]:
-            lines.append(f"| {name} | {p['interaction']} | {_fmt(p['psi_personal'])} | {_fmt(p['psi_intimate'])} | {_fmt(p['distance'])} |")
+            lines.append(
+                f"| {name} | {p['interaction']} | {_fmt(p['psi_personal'])} | {_fmt(p['psi_intimate'])} | {_fmt(p['distance'])} |"
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -290,18 +324,30 @@ def _bt_rate_label(bt_rate: float | str) -> str:
     return "event-driven" if bt_rate == "event" else f"{float(bt_rate):g} Hz"
 
 
-def run_approach_experiment(missions: list[str], controllers: list[str], trials: int, seed: int = 0,
-                            jobs: int = 1, out_dir: Path | None = None, plots: bool = True,
-                            progress: bool = True, bt_rate: float | str = 1.0) -> tuple[list[dict], list[dict], float]:
+def run_approach_experiment(
+    missions: list[str],
+    controllers: list[str],
+    trials: int,
+    seed: int = 0,
+    jobs: int = 1,
+    out_dir: Path | None = None,
+    plots: bool = True,
+    progress: bool = True,
+    bt_rate: float | str = 1.0,
+) -> tuple[list[dict], list[dict], float]:
     """Scenario 1 for every mission x controller; returns (rows, summary, wall seconds)."""
     t0 = time.perf_counter()
-    tasks = make_tasks("approach", with_bt_rate(approach_configs(missions, controllers), bt_rate), trials, seed)
+    tasks = make_tasks(
+        "approach", with_bt_rate(approach_configs(missions, controllers), bt_rate), trials, seed
+    )
     rows = run_tasks(tasks, jobs, progress)
     summary = summarize_approach(rows)
     wall = time.perf_counter() - t0
     if out_dir is not None:
-        title = (f"Scenario 1 (approach and return): {trials} trials per configuration, seed {seed}, "
-                 f"BT ticked at {_bt_rate_label(bt_rate)}")
+        title = (
+            f"Scenario 1 (approach and return): {trials} trials per configuration, seed {seed}, "
+            f"BT ticked at {_bt_rate_label(bt_rate)}"
+        )
         write_results(out_dir, rows, summary, approach_table_md(summary), title)
         if plots:
             from plansys.mission import plots as _plots
@@ -311,19 +357,31 @@ def run_approach_experiment(missions: list[str], controllers: list[str], trials:
     return rows, summary, wall
 
 
-def run_dialog_experiment(missions: list[str], adaptive: list[bool], trials: int, seed: int = 0, jobs: int = 1,
-                          out_dir: Path | None = None, plots: bool = True, progress: bool = True,
-                          controller: str = "teb", bt_rate: float | str = 1.0) -> tuple[list[dict], list[dict], float]:
+def run_dialog_experiment(
+    missions: list[str],
+    adaptive: list[bool],
+    trials: int,
+    seed: int = 0,
+    jobs: int = 1,
+    out_dir: Path | None = None,
+    plots: bool = True,
+    progress: bool = True,
+    controller: str = "teb",
+    bt_rate: float | str = 1.0,
+) -> tuple[list[dict], list[dict], float]:
     """Scenario 2 for every mission x (adaptive, ignoring); returns (rows, summary, wall seconds)."""
     t0 = time.perf_counter()
-    configs = with_bt_rate([{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive],
-                           bt_rate)
+    configs = with_bt_rate(
+        [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive], bt_rate
+    )
     rows = run_tasks(make_tasks("dialog", configs, trials, seed), jobs, progress)
     summary = summarize_dialog(rows)
     wall = time.perf_counter() - t0
     if out_dir is not None:
-        title = (f"Scenario 2 (dialog: 2x move away, 3x get close): {trials} trials per configuration, "
-                 f"seed {seed}, controller {controller}, BT ticked at {_bt_rate_label(bt_rate)}")
+        title = (
+            f"Scenario 2 (dialog: 2x move away, 3x get close): {trials} trials per configuration, "
+            f"seed {seed}, controller {controller}, BT ticked at {_bt_rate_label(bt_rate)}"
+        )
         write_results(out_dir, rows, summary, dialog_table_md(summary), title)
         if plots:
             from plansys.mission import plots as _plots

@@ -17,12 +17,14 @@ Reaction-time breakdown (wall clock, ``time.perf_counter``): ``start`` (goal set
 checked) → ``issue`` (first executor's ``start``) → ``goal_active`` (navigation goal
 accepted by the skill) → first non-zero velocity command at the robot base.
 """
+
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[2]
 DOMAIN = REPO / "domains" / "social_nav.pddl"
@@ -40,7 +42,11 @@ class TimedPlanner:
 
     def solve(self, domain: Any, problem: Any, timeout: float | None = None) -> Any:
         t0 = time.perf_counter()
-        res = self.planner.solve(domain, problem) if timeout is None else self.planner.solve(domain, problem, timeout=timeout)
+        res = (
+            self.planner.solve(domain, problem)
+            if timeout is None
+            else self.planner.solve(domain, problem, timeout=timeout)
+        )
         t1 = time.perf_counter()
         self.world.reaction.mark("planned", t1)
         self.calls.append((t1 - t0, t1, getattr(res, "status", "?")))
@@ -69,7 +75,9 @@ class MissionResult:
         """Labels of the actions that succeeded, in the order they finished."""
         out = []
         for ex in self.executions:
-            for rec in sorted(ex.actions, key=lambda r: (r.finished if r.finished is not None else float("inf"))):
+            for rec in sorted(
+                ex.actions, key=lambda r: r.finished if r.finished is not None else float("inf")
+            ):
                 if rec.state == "succeeded":
                     out.append(rec.label)
         return out
@@ -78,9 +86,17 @@ class MissionResult:
 class PddlMission:
     """One PDDL mission over a :class:`~plansys.mission.world_setup.SocialWorld`."""
 
-    def __init__(self, world: Any, problem: str | Path = APPROACH_PROBLEM, domains: Iterable[str | Path] = (DOMAIN,),
-                 planner: Any = "native", max_replans: int = 20, tick_period: float = 0.1,
-                 registry: Any = None, executor_names: Iterable[str] | None = None) -> None:
+    def __init__(
+        self,
+        world: Any,
+        problem: str | Path = APPROACH_PROBLEM,
+        domains: Iterable[str | Path] = (DOMAIN,),
+        planner: Any = "native",
+        max_replans: int = 20,
+        tick_period: float = 0.1,
+        registry: Any = None,
+        executor_names: Iterable[str] | None = None,
+    ) -> None:
         from plansys.domain_expert import DomainExpert
         from plansys.executor.log import ExecutionLog
         from plansys.problem_expert import ProblemExpert
@@ -113,9 +129,20 @@ class PddlMission:
     def _new_executor(self) -> Any:
         from plansys.executor.engine import Executor
 
-        ex = Executor(self.de, self.pe, None, self.registry, self.world.clock, self.planner,
-                      max_replans=self.max_replans, tick_period=self.tick_period, skills=self.world)
-        offset = 1_000_000 * len(self.executions)  # action ids restart per execution: keep them unique in one log
+        ex = Executor(
+            self.de,
+            self.pe,
+            None,
+            self.registry,
+            self.world.clock,
+            self.planner,
+            max_replans=self.max_replans,
+            tick_period=self.tick_period,
+            skills=self.world,
+        )
+        offset = 1_000_000 * len(
+            self.executions
+        )  # action ids restart per execution: keep them unique in one log
         ex.subscribe(lambda ev: self.log(_renumber(ev, offset)))
         ex.subscribe(self._on_event)
         self._executor = ex
@@ -144,7 +171,7 @@ class PddlMission:
         ex = self.begin()
         status, message = "timeout", "mission timed out"
         while clock.now() < t_end:
-            clock.run_until(lambda: ex.done, timeout=t_end - clock.now())
+            clock.run_until(lambda: ex.done, timeout=t_end - clock.now())  # noqa: B023 (called at once)
             if not ex.done:
                 ex.cancel("mission timed out")
                 break
@@ -152,7 +179,9 @@ class PddlMission:
                 status, message = "failed", ex.result.message
                 break
             # goal reached: wait while the interaction goes on and the goal still holds
-            clock.run_until(lambda: not self.pe.is_goal_satisfied() or not alive(), timeout=max(0.0, t_end - clock.now()))
+            clock.run_until(
+                lambda: not self.pe.is_goal_satisfied() or not alive(), timeout=max(0.0, t_end - clock.now())
+            )
             if self.pe.is_goal_satisfied():
                 if not alive():
                     status, message = "succeeded", "goal reached"
@@ -160,8 +189,14 @@ class PddlMission:
             ex = self._new_executor()
             ex.start()
         self.world.stop()
-        return MissionResult(status, clock.now(), [e.result for e in self.executions if e.result is not None],
-                             self.log, self.world.reaction_times(), message)
+        return MissionResult(
+            status,
+            clock.now(),
+            [e.result for e in self.executions if e.result is not None],
+            self.log,
+            self.world.reaction_times(),
+            message,
+        )
 
     def close(self) -> None:
         self.planner.close()

@@ -9,6 +9,7 @@
 
 Each function writes one PNG and returns its path; nothing is shown on screen.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -70,11 +71,19 @@ def psi_per_interaction(summary: list[dict], path: Path) -> Path:
     for k, s in enumerate(summary):
         xs = [i + k * width for i in range(len(s["per_interaction"]))]
         for ax, key in zip(axes, ("psi_personal", "psi_intimate")):
-            ax.bar(xs, [p[key]["mean"] or 0.0 for p in s["per_interaction"]], width, label=_label(s),
-                   yerr=[p[key]["sd"] or 0.0 for p in s["per_interaction"]], capsize=2)
+            ax.bar(
+                xs,
+                [p[key]["mean"] or 0.0 for p in s["per_interaction"]],
+                width,
+                label=_label(s),
+                yerr=[p[key]["sd"] or 0.0 for p in s["per_interaction"]],
+                capsize=2,
+            )
     names = [p["interaction"] for p in summary[0]["per_interaction"]] if summary else []
     for ax, title in zip(axes, ("Ψ personal (%)", "Ψ intimate (%)")):
-        ax.set_xticks([i + 0.4 - width / 2 for i in range(len(names))], names, rotation=30, ha="right", fontsize=8)
+        ax.set_xticks(
+            [i + 0.4 - width / 2 for i in range(len(names))], names, rotation=30, ha="right", fontsize=8
+        )
         ax.set_title(title)
     axes[0].legend(fontsize=8)
     fig.suptitle("Ψ per interaction against the person's current zones (cf. study fig. 14)")
@@ -123,9 +132,13 @@ def reaction_times(samples: dict[str, list[float]], path: Path) -> Path:
     return path
 
 
-def approach_plots(rows: list[dict], out_dir: Path, people: list[tuple[float, float]] | None = None) -> list[Path]:
-    paths = [social_cost_over_time(rows, out_dir / "social_cost.png"),
-             trajectories(rows, out_dir / "trajectories.png", people)]
+def approach_plots(
+    rows: list[dict], out_dir: Path, people: list[tuple[float, float]] | None = None
+) -> list[Path]:
+    paths = [
+        social_cost_over_time(rows, out_dir / "social_cost.png"),
+        trajectories(rows, out_dir / "trajectories.png", people),
+    ]
     rt: dict[str, list[float]] = {}
     for r in rows:
         if r.get("reaction_first_command_s") is not None:
@@ -136,5 +149,7 @@ def approach_plots(rows: list[dict], out_dir: Path, people: list[tuple[float, fl
 
 
 def dialog_plots(rows: list[dict], summary: list[dict], out_dir: Path, people: Any = None) -> list[Path]:
-    return [psi_per_interaction(summary, out_dir / "psi_per_interaction.png"),
-            trajectories(rows, out_dir / "trajectories.png", people)]
+    return [
+        psi_per_interaction(summary, out_dir / "psi_per_interaction.png"),
+        trajectories(rows, out_dir / "trajectories.png", people),
+    ]

@@ -20,6 +20,7 @@ the costmap redraw an approach causes) and starts the mission again. *Cold*: eve
 repetition is a fresh ``python`` process (imports, world construction and first-call
 costs included; those are reported separately).
 """
+
 from __future__ import annotations
 
 import json
@@ -64,8 +65,13 @@ def _sample(world: Any) -> dict:
     return {
         "first_command_s": first - t0,
         "goal_active_s": active - issue,
-        "breakdown": {"planning": planned - t0, "graph": graph - planned, "dispatch": issue - graph,
-                      "skill_start": active - issue, "first_command": first - active},
+        "breakdown": {
+            "planning": planned - t0,
+            "graph": graph - planned,
+            "dispatch": issue - graph,
+            "skill_start": active - issue,
+            "first_command": first - active,
+        },
     }
 
 
@@ -88,7 +94,17 @@ class PddlReaction:
         _reset_world(w, self.fresh_zone)
         m.pe.restore(self.snapshot)
         w.start()
-        ex = Executor(m.de, m.pe, None, m.registry, w.clock, m.planner, max_replans=0, tick_period=m.tick_period, skills=w)
+        ex = Executor(
+            m.de,
+            m.pe,
+            None,
+            m.registry,
+            w.clock,
+            m.planner,
+            max_replans=0,
+            tick_period=m.tick_period,
+            skills=w,
+        )
         ex.subscribe(m._on_event)
         t0 = time.perf_counter()
         w.mission_started(t0)
@@ -137,11 +153,16 @@ class BtReaction:
         pass
 
 
-def measure_warm(mission: str, repeats: int = 100, controller: str = "dwb", warmup: int = 3,
-                 fresh_zone: bool = True) -> list[dict]:
+def measure_warm(
+    mission: str, repeats: int = 100, controller: str = "dwb", warmup: int = 3, fresh_zone: bool = True
+) -> list[dict]:
     """``fresh_zone=False`` measures a repeat approach to a person whose zone the costmap
     already shows (the global planner's cached search is reused): the skill's best case."""
-    runner = PddlReaction(controller, fresh_zone=fresh_zone) if mission == "pddl" else BtReaction(controller, fresh_zone)
+    runner = (
+        PddlReaction(controller, fresh_zone=fresh_zone)
+        if mission == "pddl"
+        else BtReaction(controller, fresh_zone)
+    )
     try:
         for _ in range(warmup):
             runner.once()
@@ -169,13 +190,17 @@ def cold_once(mission: str, spawned_at: float | None = None, controller: str = "
 def measure_cold(mission: str, repeats: int = 10, controller: str = "dwb") -> list[dict]:
     out = []
     for _ in range(repeats):
-        code = ("import json,sys; from plansys.mission.reaction import cold_once; "
-                f"print(json.dumps(cold_once({mission!r}, {time.time()!r}, {controller!r})))")
+        code = (
+            "import json,sys; from plansys.mission.reaction import cold_once; "
+            f"print(json.dumps(cold_once({mission!r}, {time.time()!r}, {controller!r})))"
+        )
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
         if proc.returncode != 0:
             from plansys.errors import PlansysError
 
-            raise PlansysError(f"cold reaction run failed: {proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else proc.returncode}")
+            raise PlansysError(
+                f"cold reaction run failed: {proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else proc.returncode}"
+            )
         out.append(json.loads(proc.stdout.strip().splitlines()[-1]))
     return out
 
@@ -189,11 +214,21 @@ def summarize_samples(mission: str, samples: list[dict], mode: str = "warm") -> 
     rows = []
     for definition in ("first_command", "goal_active"):
         xs = [s[f"{definition}_s"] for s in samples]
-        row = {"mission": mission, "definition": definition, "mode": mode, "n": len(xs),
-               "median_s": median(xs), "p95_s": percentile(xs, 95.0),
-               "breakdown": breakdown if definition == "first_command" else {"skill_start": breakdown["skill_start"]}}
+        row = {
+            "mission": mission,
+            "definition": definition,
+            "mode": mode,
+            "n": len(xs),
+            "median_s": median(xs),
+            "p95_s": percentile(xs, 95.0),
+            "breakdown": breakdown
+            if definition == "first_command"
+            else {"skill_start": breakdown["skill_start"]},
+        }
         if mode == "cold":
             row["setup_median_s"] = median(s["setup_s"] for s in samples)
-            row["process_to_first_command_median_s"] = median(s.get("process_to_first_command_s", math.nan) for s in samples)
+            row["process_to_first_command_median_s"] = median(
+                s.get("process_to_first_command_s", math.nan) for s in samples
+            )
         rows.append(row)
     return rows

@@ -11,6 +11,7 @@ skill is then available to its executor). Any other domain is not its business (
 Registration: entry point ``social_nav = "plansys.mission.run_hook:social_world_provider"``
 in group ``plansys.worlds``, or ``run_cmd.register_world_provider(social_world_provider)``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -32,15 +33,23 @@ def social_world_provider(de: Any, pe: Any, clock: Any, args: argparse.Namespace
     from plansys.skills_api import SkillRegistry
 
     registry = SkillRegistry.discover()  # every installed skill plugin, e.g. a user's "speaker"
-    world = build_world(controller, seed=seed, person_yaw=math.pi if yaw is None else float(yaw), clock=clock,
-                        skills=registry.names(), registry=registry)
+    world = build_world(
+        controller,
+        seed=seed,
+        person_yaw=math.pi if yaw is None else float(yaw),
+        clock=clock,
+        skills=registry.names(),
+        registry=registry,
+    )
     insts = pe.instances()
     people = sorted(n for n, t in insts.items() if t == "person")
     if len(people) != 1:
         from plansys.errors import ConfigError
 
-        raise ConfigError(f"the embedded social world has exactly one person; the problem declares {len(people)} "
-                          f"({', '.join(people) or 'none'})")
+        raise ConfigError(
+            f"the embedded social world has exactly one person; the problem declares {len(people)} "
+            f"({', '.join(people) or 'none'})"
+        )
     world.people = {people[0]: SIM_PERSON}
     robots = sorted(n for n, t in insts.items() if t == "robot")
     if robots:

@@ -9,6 +9,7 @@ A trial is a pure function of its arguments (the seed fixes the person and the w
 the experiment runner can run it in any worker. Rows are flat dicts (plus short series
 for plots) ready for ``trials.csv``.
 """
+
 from __future__ import annotations
 
 import math
@@ -21,13 +22,23 @@ INTIMATE0 = 0.45
 PERSONAL = 1.2
 
 
-def run_mission(world: Any, mission: str, scenario: str, adaptive: bool = True, rate: Any = 1.0,
-                timeout_s: float = TIMEOUT_S, keep_alive: Any = None, planner: Any = "native") -> dict:
+def run_mission(
+    world: Any,
+    mission: str,
+    scenario: str,
+    adaptive: bool = True,
+    rate: Any = 1.0,
+    timeout_s: float = TIMEOUT_S,
+    keep_alive: Any = None,
+    planner: Any = "native",
+) -> dict:
     """Run one mission with the PDDL or the BT front-end; returns status and log bits."""
     if mission == "pddl":
         from plansys.mission.pddl_mission import APPROACH_PROBLEM, DIALOG_PROBLEM, PddlMission
 
-        m = PddlMission(world, APPROACH_PROBLEM if scenario == "approach" else DIALOG_PROBLEM, planner=planner)
+        m = PddlMission(
+            world, APPROACH_PROBLEM if scenario == "approach" else DIALOG_PROBLEM, planner=planner
+        )
         bridge = None
         if scenario == "dialog":
             from plansys.mission.dialog_bridge import DialogBridge
@@ -37,30 +48,54 @@ def run_mission(world: Any, mission: str, scenario: str, adaptive: bool = True, 
             res = m.run(timeout_s=timeout_s, keep_alive=keep_alive)
         finally:
             m.close()
-        return {"status": res.status, "message": res.message, "executed": res.executed(), "log": res.log,
-                "replans": sum(e.replans for e in res.executions), "executions": len(res.executions),
-                "bridge": bridge}
+        return {
+            "status": res.status,
+            "message": res.message,
+            "executed": res.executed(),
+            "log": res.log,
+            "replans": sum(e.replans for e in res.executions),
+            "executions": len(res.executions),
+            "bridge": bridge,
+        }
     if mission == "bt":
         import py_trees
 
         from plansys.bt import missions, runner
 
         py_trees.blackboard.Blackboard.clear()
-        root = missions.approach_and_return(world) if scenario == "approach" else missions.dialog(world, PERSON, adaptive)
+        root = (
+            missions.approach_and_return(world)
+            if scenario == "approach"
+            else missions.dialog(world, PERSON, adaptive)
+        )
         world.start()
         run = runner.run_tree(root, world, rate=rate, timeout_s=timeout_s)
         status = {"success": "succeeded", "failure": "failed"}.get(run.status, run.status)
         if status == "succeeded" and keep_alive is not None:
             world.clock.run_until(lambda: not keep_alive(), timeout=timeout_s)
         world.stop()
-        return {"status": status, "message": run.status, "executed": [], "log": None, "ticks": run.ticks, "root": root}
+        return {
+            "status": status,
+            "message": run.status,
+            "executed": [],
+            "log": None,
+            "ticks": run.ticks,
+            "root": root,
+        }
     from plansys.errors import ConfigError
 
     raise ConfigError(f"unknown mission front-end {mission!r}; use 'pddl' or 'bt'")
 
 
-def approach_trial(mission: str = "pddl", controller: str = "dwb", seed: int = 0, person_yaw: float | None = None,
-                   rate: Any = 1.0, series: bool = True, details: bool = False) -> dict:
+def approach_trial(
+    mission: str = "pddl",
+    controller: str = "dwb",
+    seed: int = 0,
+    person_yaw: float | None = None,
+    rate: Any = 1.0,
+    series: bool = True,
+    details: bool = False,
+) -> dict:
     world = build_world(controller, seed=seed, person_yaw=person_yaw)
     world.start()
     world.sim.start_recording()
@@ -70,13 +105,24 @@ def approach_trial(mission: str = "pddl", controller: str = "dwb", seed: int = 0
     m = world.sim.metrics(ok)
     rt = world.reaction_times()
     person = world.sim.world.person(world.person_id(PERSON))
-    row = {"success": ok, "status": out["status"], "tau": m.tau, "d_t": m.d_t, "d_min": m.d_min,
-           "psi_personal": m.psi_personal, "psi_intimate": m.psi_intimate,
-           "psi_personal_costmap": m.psi_personal_costmap, "psi_intimate_costmap": m.psi_intimate_costmap,
-           "accumulated_cost": m.accumulated_cost, "time_not_moving": m.time_not_moving,
-           "collisions": m.collisions, "person_yaw": person.yaw,
-           "reaction_first_command_s": rt["first_command_s"], "reaction_goal_active_s": rt["goal_active_s"],
-           "approach_end_s": next((a["t"] for a in world.arrivals if a["kind"] == "approach"), None)}
+    row = {
+        "success": ok,
+        "status": out["status"],
+        "tau": m.tau,
+        "d_t": m.d_t,
+        "d_min": m.d_min,
+        "psi_personal": m.psi_personal,
+        "psi_intimate": m.psi_intimate,
+        "psi_personal_costmap": m.psi_personal_costmap,
+        "psi_intimate_costmap": m.psi_intimate_costmap,
+        "accumulated_cost": m.accumulated_cost,
+        "time_not_moving": m.time_not_moving,
+        "collisions": m.collisions,
+        "person_yaw": person.yaw,
+        "reaction_first_command_s": rt["first_command_s"],
+        "reaction_goal_active_s": rt["goal_active_s"],
+        "approach_end_s": next((a["t"] for a in world.arrivals if a["kind"] == "approach"), None),
+    }
     if series:
         row["series"] = _downsample_series(m.cost_series)
         row["trajectory"] = [(round(s.x, 3), round(s.y, 3)) for s in samples[::10]]
@@ -122,9 +168,17 @@ def preferred_radius(t: float, requests: list[tuple[float, str, str]]) -> float:
     return max(r, 0.05)
 
 
-def dialog_trial(mission: str = "pddl", adaptive: bool = True, seed: int = 0, controller: str = "teb",
-                 first_delay: float = 5.0, spacing: float = 15.0, rate: Any = 1.0, person_yaw: float | None = None,
-                 details: bool = False) -> dict:
+def dialog_trial(
+    mission: str = "pddl",
+    adaptive: bool = True,
+    seed: int = 0,
+    controller: str = "teb",
+    first_delay: float = 5.0,
+    spacing: float = 15.0,
+    rate: Any = 1.0,
+    person_yaw: float | None = None,
+    details: bool = False,
+) -> dict:
     """Scenario 2. The person roughly faces the robot's home (heading π ± π/4, from the seed)."""
     from plansys.mission.dialog_bridge import study_script
 
@@ -132,8 +186,14 @@ def dialog_trial(mission: str = "pddl", adaptive: bool = True, seed: int = 0, co
         import numpy as np
 
         person_yaw = math.pi + float(np.random.default_rng(seed).uniform(-math.pi / 4, math.pi / 4))
-    world = build_world(controller, seed=seed, person_yaw=person_yaw, dialog_script=study_script(first_delay, spacing),
-                        nav_config=DIALOG_NAV, controller_params=DIALOG_NAV)
+    world = build_world(
+        controller,
+        seed=seed,
+        person_yaw=person_yaw,
+        dialog_script=study_script(first_delay, spacing),
+        nav_config=DIALOG_NAV,
+        controller_params=DIALOG_NAV,
+    )
     n_requests = len(world.dialog.script)
 
     def keep_alive() -> bool:
@@ -147,9 +207,17 @@ def dialog_trial(mission: str = "pddl", adaptive: bool = True, seed: int = 0, co
     samples = world.sim.stop_recording()
     m = world.sim.metrics(out["status"] == "succeeded")
     reqs = list(world.requests)
-    t_reach = next((a["t"] for a in world.arrivals if a["kind"] == "approach" and a["status"] == "succeeded"), None)
-    bounds = ([t_reach] if t_reach is not None else []) + [t for t, _, _ in reqs] + [samples[-1].t if samples else 0.0]
-    names = ["approach"] + [f"{k} {sum(1 for _, k2, _ in reqs[:i + 1] if k2 == k)}" for i, (_, k, _) in enumerate(reqs)]
+    t_reach = next(
+        (a["t"] for a in world.arrivals if a["kind"] == "approach" and a["status"] == "succeeded"), None
+    )
+    bounds = (
+        ([t_reach] if t_reach is not None else [])
+        + [t for t, _, _ in reqs]
+        + [samples[-1].t if samples else 0.0]
+    )
+    names = ["approach"] + [
+        f"{k} {sum(1 for _, k2, _ in reqs[: i + 1] if k2 == k)}" for i, (_, k, _) in enumerate(reqs)
+    ]
     per = []
     for i in range(len(bounds) - 1):
         win = [s for s in samples if bounds[i] - 1e-9 <= s.t < bounds[i + 1] - 1e-9]
@@ -157,12 +225,20 @@ def dialog_trial(mission: str = "pddl", adaptive: bool = True, seed: int = 0, co
         per.append({"interaction": names[i], "psi_personal": pp, "psi_intimate": pi, "distance": dist})
     inter = [s for s in samples if t_reach is not None and s.t >= t_reach - 1e-9]
     pp, pi, _ = _psi_against(inter, reqs)
-    row = {"success": out["status"] == "succeeded" and len(reqs) == n_requests, "status": out["status"],
-           "psi_personal": pp, "psi_intimate": pi, "d_min": m.d_min, "tau": m.tau, "requests": len(reqs),
-           "person_yaw": person_yaw, "executed": " | ".join(out["executed"]),
-           "final_radius": world.navigation.intimate_radius(world.person_id(PERSON)),
-           "per_interaction": per,
-           "trajectory": [(round(s.x, 3), round(s.y, 3)) for s in samples[::10]]}
+    row = {
+        "success": out["status"] == "succeeded" and len(reqs) == n_requests,
+        "status": out["status"],
+        "psi_personal": pp,
+        "psi_intimate": pi,
+        "d_min": m.d_min,
+        "tau": m.tau,
+        "requests": len(reqs),
+        "person_yaw": person_yaw,
+        "executed": " | ".join(out["executed"]),
+        "final_radius": world.navigation.intimate_radius(world.person_id(PERSON)),
+        "per_interaction": per,
+        "trajectory": [(round(s.x, 3), round(s.y, 3)) for s in samples[::10]],
+    }
     if details:  # tests: the mission's log and the world (not picklable, not for CSV)
         row["_out"], row["_world"] = out, world
     return row

@@ -3,10 +3,11 @@
 Why a separate module: experiments, reaction-time benchmarks and plots all summarise lists
 of floats the same way, and scipy (heavy) must only be imported when a summary is made.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Iterable
+from collections.abc import Iterable
 
 
 def summarize(values: Iterable[float]) -> dict:

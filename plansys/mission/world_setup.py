@@ -9,12 +9,14 @@ probe. Both decision layers get the same instance, so they drive the same code p
 Stepping: ``clock.call_every(sim.dt, world.step)``; one step advances the navigation
 simulation by one control period and then every other skill's ``step(now)``.
 """
+
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from plansys.errors import ConfigError
 
@@ -23,7 +25,6 @@ PERSON_XY = (2.5, -3.0)
 ROBOT = "tiago"
 PERSON = "person1"  # PDDL name; the simulation calls it "person"
 SIM_PERSON = "person"
-
 
 
 @dataclass(slots=True)
@@ -43,8 +44,14 @@ class ReactionProbe:
 class SocialWorld:
     """The skills and the embedded simulation of one mission (see module docstring)."""
 
-    def __init__(self, sim: Any, clock: Any, people: dict[str, str], waypoints: dict[str, tuple[float, float, float]],
-                 robot: str = ROBOT) -> None:
+    def __init__(
+        self,
+        sim: Any,
+        clock: Any,
+        people: dict[str, str],
+        waypoints: dict[str, tuple[float, float, float]],
+        robot: str = ROBOT,
+    ) -> None:
         self.sim = sim
         self.clock = clock
         self.navigation = sim.navigation
@@ -66,19 +73,25 @@ class SocialWorld:
         try:
             return self.people[name.lower()]
         except KeyError:
-            raise ConfigError(f"no person {name!r} in this world (people: {', '.join(self.people) or 'none'})") from None
+            raise ConfigError(
+                f"no person {name!r} in this world (people: {', '.join(self.people) or 'none'})"
+            ) from None
 
     def waypoint_pose(self, name: str) -> tuple[float, float, float]:
         try:
             return self.waypoints[name.lower()]
         except KeyError:
-            raise ConfigError(f"no waypoint {name!r} in this world (waypoints: {', '.join(self.waypoints) or 'none'})") from None
+            raise ConfigError(
+                f"no waypoint {name!r} in this world (waypoints: {', '.join(self.waypoints) or 'none'})"
+            ) from None
 
     def skill(self, name: str) -> Any:
         try:
             return self.skills[name]
         except KeyError:
-            raise ConfigError(f"no skill {name!r} in this mission (skills: {', '.join(self.skills)})") from None
+            raise ConfigError(
+                f"no skill {name!r} in this mission (skills: {', '.join(self.skills)})"
+            ) from None
 
     def get(self, name: str, default: Any = None) -> Any:
         """Mapping-style access used by executors (``context.skills.get('world')``)."""
@@ -125,10 +138,17 @@ class SocialWorld:
         m = self.sim.metrics(success)
         wall = time.perf_counter() - getattr(self, "_report_wall0", time.perf_counter())
         out = {
-            "success": m.success, "tau": m.tau, "d_t": m.d_t, "d_min": m.d_min,
-            "psi_personal": m.psi_personal, "psi_intimate": m.psi_intimate,
-            "psi_personal_costmap": m.psi_personal_costmap, "psi_intimate_costmap": m.psi_intimate_costmap,
-            "accumulated_cost": m.accumulated_cost, "collisions": m.collisions, "wall_time_s": wall,
+            "success": m.success,
+            "tau": m.tau,
+            "d_t": m.d_t,
+            "d_min": m.d_min,
+            "psi_personal": m.psi_personal,
+            "psi_intimate": m.psi_intimate,
+            "psi_personal_costmap": m.psi_personal_costmap,
+            "psi_intimate_costmap": m.psi_intimate_costmap,
+            "accumulated_cost": m.accumulated_cost,
+            "collisions": m.collisions,
+            "wall_time_s": wall,
         }
         out.update({k: v for k, v in self.reaction_times().items() if k != "issue_s"})
         return out
@@ -141,9 +161,13 @@ class SocialWorld:
         person = self.sim.world.people[0] if self.sim.world.people else None
         result = TrialResult(
             controller=getattr(self.sim, "controller_name", "") or "",
-            seed=0, person_yaw=person.yaw if person else 0.0, metrics=self.sim.metrics(success),
-            sim_time=self.sim.time, wall_time_s=0.0,
-            goals=[a["robot"] for a in self.arrivals], simulation=self.sim,
+            seed=0,
+            person_yaw=person.yaw if person else 0.0,
+            metrics=self.sim.metrics(success),
+            sim_time=self.sim.time,
+            wall_time_s=0.0,
+            goals=[a["robot"] for a in self.arrivals],
+            simulation=self.sim,
         )
         return str(plot_trial(result, path))
 
@@ -167,7 +191,9 @@ class SocialWorld:
         first = self.sim.robot.first_cmd_wall
         return {
             "first_command_s": (first - t0) if (first is not None and t0 is not None) else None,
-            "goal_active_s": (m["goal_active"] - m["issue"]) if ("goal_active" in m and "issue" in m) else None,
+            "goal_active_s": (m["goal_active"] - m["issue"])
+            if ("goal_active" in m and "issue" in m)
+            else None,
             "issue_s": (m["issue"] - t0) if ("issue" in m and t0 is not None) else None,
         }
 
@@ -210,19 +236,33 @@ class SocialWorld:
         r = self.sim.robot
         pid = self.people.get(target)
         person = self.sim.world.person(pid) if pid else None
-        self.arrivals.append({
-            "t": self.now(), "kind": kind, "target": target, "status": status,
-            "robot": (r.x, r.y, r.yaw),
-            "person": (person.x, person.y, person.yaw) if person else None,
-            "intimate_radius": person.intimate_radius if person else None,
-        })
+        self.arrivals.append(
+            {
+                "t": self.now(),
+                "kind": kind,
+                "target": target,
+                "status": status,
+                "robot": (r.x, r.y, r.yaw),
+                "person": (person.x, person.y, person.yaw) if person else None,
+                "intimate_radius": person.intimate_radius if person else None,
+            }
+        )
 
 
-def build_world(controller: str = "dwb", seed: int = 0, person_yaw: float | None = None, *,
-                dialog_script: Iterable[Any] | None = None, skills: Iterable[str] = (),
-                skill_config: dict[str, dict] | None = None, clock: Any = None, dt: float = 0.1,
-                registry: Any = None, nav_config: dict | None = None,
-                controller_params: dict | None = None) -> SocialWorld:
+def build_world(
+    controller: str = "dwb",
+    seed: int = 0,
+    person_yaw: float | None = None,
+    *,
+    dialog_script: Iterable[Any] | None = None,
+    skills: Iterable[str] = (),
+    skill_config: dict[str, dict] | None = None,
+    clock: Any = None,
+    dt: float = 0.1,
+    registry: Any = None,
+    nav_config: dict | None = None,
+    controller_params: dict | None = None,
+) -> SocialWorld:
     """The study's scene: robot at home (−1, −3, 0), one standing person at (2.5, −3).
 
     ``person_yaw``: the person's heading; None draws it uniformly in [0, 2π) from ``seed``
@@ -239,8 +279,14 @@ def build_world(controller: str = "dwb", seed: int = 0, person_yaw: float | None
 
         person_yaw = float(np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi))
     people = [Person(SIM_PERSON, PERSON_XY[0], PERSON_XY[1], float(person_yaw))]
-    sim = Simulation(controller, people=people, robot_pose=HOME, dt=dt, seed=int(seed) % (2**31),
-                     controller_params=controller_params)
+    sim = Simulation(
+        controller,
+        people=people,
+        robot_pose=HOME,
+        dt=dt,
+        seed=int(seed) % (2**31),
+        controller_params=controller_params,
+    )
     if nav_config:
         from plansys.skills.navigation.skill import NavigationSkill
 

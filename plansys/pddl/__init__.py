@@ -7,6 +7,7 @@ Public API: :func:`parse_domain`, :func:`parse_problem`, :func:`read_domain`,
 :func:`read_problem`, :func:`write_domain`, :func:`write_problem`,
 :func:`merge_domains`, :class:`TypeHierarchy`.
 """
+
 from __future__ import annotations
 
 from typing import TYPE_CHECKING

@@ -5,13 +5,21 @@ Why together: each is a ``:keyword value`` list (or a head and a body) whose par
 open the variable scope of its condition and effect bodies, which the formula and effect
 readers then read.
 """
+
 from __future__ import annotations
 
 from plansys.pddl.checks import did_you_mean
 from plansys.pddl.effects_reader import EffectReader
 from plansys.pddl.formulas import COMPARE_OPS
 from plansys.pddl.lexer import SAtom, SList
-from plansys.pddl.model import TRUE, ActionDecl, DerivedDecl, DurationConstraint, DurativeActionDecl, PredicateDecl
+from plansys.pddl.model import (
+    TRUE,
+    ActionDecl,
+    DerivedDecl,
+    DurationConstraint,
+    DurativeActionDecl,
+    PredicateDecl,
+)
 
 __all__ = ["ActionReader"]
 
@@ -32,7 +40,9 @@ class ActionReader(EffectReader):
             if not isinstance(k, SAtom) or not k.text.startswith(":"):
                 raise self._syntax(k, f"expected one of {', '.join(allowed)} in {what} '{sec[1].raw}'")
             if k.text not in allowed:
-                raise self._syntax(k, f"unknown keyword '{k.raw}' in {what} '{sec[1].raw}'{did_you_mean(k.text, allowed)}")
+                raise self._syntax(
+                    k, f"unknown keyword '{k.raw}' in {what} '{sec[1].raw}'{did_you_mean(k.text, allowed)}"
+                )
             if k.text in out:
                 raise self._syntax(k, f"'{k.raw}' appears twice in {what} '{sec[1].raw}'")
             if i + 1 >= len(items) or (isinstance(items[i + 1], SAtom) and items[i + 1].text.startswith(":")):
@@ -46,7 +56,9 @@ class ActionReader(EffectReader):
         ps = self.params(kv[":parameters"]) if ":parameters" in kv else ()
         scope = self.scope_of(ps)
         pre = kv.get(":precondition")
-        precondition = TRUE if pre is None or (isinstance(pre, SList) and not pre) else self.formula(pre, scope)
+        precondition = (
+            TRUE if pre is None or (isinstance(pre, SList) and not pre) else self.formula(pre, scope)
+        )
         eff = kv.get(":effect")
         effects = tuple(self.effects(eff, scope)) if eff is not None else ()
         return ActionDecl(name, ps, precondition, effects, sec.loc)
@@ -56,7 +68,9 @@ class ActionReader(EffectReader):
         ps = self.params(kv[":parameters"]) if ":parameters" in kv else ()
         scope = self.scope_of(ps)
         duration = self.duration(kv[":duration"], scope) if ":duration" in kv else ()
-        cs, co, ce = self.timed_condition(kv[":condition"], scope) if ":condition" in kv else (TRUE, TRUE, TRUE)
+        cs, co, ce = (
+            self.timed_condition(kv[":condition"], scope) if ":condition" in kv else (TRUE, TRUE, TRUE)
+        )
         es, ee = self.timed_effects(kv[":effect"], scope) if ":effect" in kv else ([], [])
         return DurativeActionDecl(name, ps, duration, cs, co, ce, tuple(es), tuple(ee), sec.loc)
 
@@ -71,12 +85,27 @@ class ActionReader(EffectReader):
             tc = self._timed(item)
             if tc is not None:
                 if tc[0] == "all":
-                    raise self._syntax(item, "a duration constraint can be '(at start ...)' or '(at end ...)', not '(over all ...)'")
+                    raise self._syntax(
+                        item,
+                        "a duration constraint can be '(at start ...)' or '(at end ...)', not '(over all ...)'",
+                    )
                 time, item = tc
-            if not isinstance(item, SList) or len(item) != 3 or not isinstance(item[0], SAtom) or item[0].text not in COMPARE_OPS:
-                raise self._syntax(item, "expected a duration constraint such as '(= ?duration 5)' or '(<= ?duration (f ?x))'")
+            if (
+                not isinstance(item, SList)
+                or len(item) != 3
+                or not isinstance(item[0], SAtom)
+                or item[0].text not in COMPARE_OPS
+            ):
+                raise self._syntax(
+                    item,
+                    "expected a duration constraint such as '(= ?duration 5)' or '(<= ?duration (f ?x))'",
+                )
             op, a, b = item[0].text, item[1], item[2]
-            if isinstance(b, SAtom) and b.text == "?duration" and not (isinstance(a, SAtom) and a.text == "?duration"):
+            if (
+                isinstance(b, SAtom)
+                and b.text == "?duration"
+                and not (isinstance(a, SAtom) and a.text == "?duration")
+            ):
                 op, a, b = _FLIP[op], b, a
             if not (isinstance(a, SAtom) and a.text == "?duration"):
                 raise self._syntax(item, "a duration constraint must compare '?duration' with a value")
@@ -94,6 +123,9 @@ class ActionReader(EffectReader):
         if decl is None:
             raise self._semantic(head[0], f"derived predicate '{head[0].raw}' is not declared in :predicates")
         if len(ps) != len(decl.params):
-            raise self._semantic(head, f"derived predicate '{head[0].raw}' is declared with {len(decl.params)} parameters but this rule has {len(ps)}")
+            raise self._semantic(
+                head,
+                f"derived predicate '{head[0].raw}' is declared with {len(decl.params)} parameters but this rule has {len(ps)}",
+            )
         body = self.formula(sec[2], self.scope_of(ps))
         return DerivedDecl(PredicateDecl(name, ps, head.loc), body, sec.loc)

@@ -8,10 +8,11 @@ grammar rule (:mod:`~plansys.pddl.formulas`, :mod:`~plansys.pddl.effects_reader`
 section readers) builds on. When a visible-name table is ``None`` (a problem read without
 its domain) the matching check is skipped and only the grammar is enforced.
 """
+
 from __future__ import annotations
 
 import re
-from typing import Iterable, Iterator
+from collections.abc import Iterable, Iterator
 
 from plansys.errors import PDDLSemanticError, PDDLSyntaxError, SourceLocation
 from plansys.pddl.lexer import SAtom, SList, Source
@@ -107,7 +108,9 @@ class CheckingReader:
         return self._flatten(node, "and") if self._is_and(node) else iter((node,))
 
     # ------------------------------------------------------------- typed lists
-    def typed_list(self, items, variables: bool, what: str, allow_either: bool = True) -> list[tuple[SAtom, tuple[str, ...], SAtom | SList | None]]:
+    def typed_list(
+        self, items, variables: bool, what: str, allow_either: bool = True
+    ) -> list[tuple[SAtom, tuple[str, ...], SAtom | SList | None]]:
         """``a b - t c - (either u v) d`` -> [(atom, types, type_node)]; untyped -> object."""
         out: list = []
         pending: list[SAtom] = []
@@ -140,7 +143,13 @@ class CheckingReader:
     def type_ref(self, node, allow_either: bool = True) -> tuple[str, ...]:
         if isinstance(node, SAtom):
             return (self.name(node, "a type"),)
-        if allow_either and node and isinstance(node[0], SAtom) and node[0].text == "either" and len(node) > 1:
+        if (
+            allow_either
+            and node
+            and isinstance(node[0], SAtom)
+            and node[0].text == "either"
+            and len(node) > 1
+        ):
             return tuple(self.name(t, "a type") for t in node[1:])
         raise self._syntax(node, "expected a type name or '(either TYPE ...)'")
 

@@ -6,6 +6,7 @@ normalised here: each ``(at start ...)`` / ``(at end ...)`` lands in its own lis
 ``forall`` or ``when`` that mixes both time points is split into one effect per point, so
 the model only ever holds effects of a single time.
 """
+
 from __future__ import annotations
 
 from plansys.pddl.formulas import COMPARE_OPS, FormulaReader
@@ -46,7 +47,9 @@ class EffectReader(FormulaReader):
                 raise self._syntax(node, "'(not ...)' in an effect takes exactly one atom")
             inner = node[1]
             if inner and isinstance(inner[0], SAtom) and inner[0].text in ("=", "and", "not", "or"):
-                raise self._syntax(inner, f"'(not ({inner[0].raw} ...))' is not a valid effect; only an atom can be deleted")
+                raise self._syntax(
+                    inner, f"'(not ({inner[0].raw} ...))' is not a valid effect; only an atom can be deleted"
+                )
             return [DeleteEffect(self.atom(inner, scope))]
         if h in NUM_EFFECT_OPS:
             if len(node) != 3:
@@ -80,7 +83,10 @@ class EffectReader(FormulaReader):
             if tc is not None:
                 when, body = tc
                 if when == "all":
-                    raise self._syntax(item, "'(over all ...)' is not allowed in an effect (continuous effects are not supported)")
+                    raise self._syntax(
+                        item,
+                        "'(over all ...)' is not allowed in an effect (continuous effects are not supported)",
+                    )
                 (start if when == "start" else end).extend(self.effects(body, scope, depth + 1, dur=True))
                 continue
             h = self.head(item, "an effect") if isinstance(item, SList) else ""
@@ -96,21 +102,30 @@ class EffectReader(FormulaReader):
                 cond_time, cond = self._when_condition(item[1], scope, depth)
                 s, e = self.timed_effects(item[2], scope, depth + 1)
                 if s:
-                    start.append(ConditionalEffect(cond, tuple(s), None if cond_time == "start" else cond_time))
+                    start.append(
+                        ConditionalEffect(cond, tuple(s), None if cond_time == "start" else cond_time)
+                    )
                 if e:
                     end.append(ConditionalEffect(cond, tuple(e), None if cond_time == "end" else cond_time))
                 continue
-            raise self._syntax(item if isinstance(item, SList) else node, "an effect of a durative action must be wrapped in '(at start ...)' or '(at end ...)'")
+            raise self._syntax(
+                item if isinstance(item, SList) else node,
+                "an effect of a durative action must be wrapped in '(at start ...)' or '(at end ...)'",
+            )
         return start, end
 
     def _when_condition(self, node, scope: dict, depth: int) -> tuple[str, Formula]:
         parts = self._timed_parts(
-            node, scope, depth + 2,
+            node,
+            scope,
+            depth + 2,
             "the condition of a durative '(when ...)' must be wrapped in '(at start ...)' or '(at end ...)'",
         )
         used = [k for k in parts if parts[k]]
         if parts["all"] or len(used) > 1:
-            raise self._syntax(node, "a durative '(when ...)' condition must be at one time point ('at start' or 'at end')")
+            raise self._syntax(
+                node, "a durative '(when ...)' condition must be at one time point ('at start' or 'at end')"
+            )
         if not used:
             return "start", TRUE
         return used[0], self._conj(parts[used[0]])

@@ -6,6 +6,7 @@ expressions, a durative condition holds formulas) and share the depth limit and 
 chains are flattened iteratively so any depth of them is fine; every other nesting is
 limited to :data:`~plansys.pddl.checks.MAX_NESTING` levels.
 """
+
 from __future__ import annotations
 
 from plansys.pddl.checks import NUM_RE, CheckingReader
@@ -24,8 +25,8 @@ from plansys.pddl.model import (
     Imply,
     Negate,
     Not,
-    NumExpr,
     Number,
+    NumExpr,
     Or,
     TimeRef,
 )
@@ -56,7 +57,9 @@ class FormulaReader(CheckingReader):
                 if t == "?duration":
                     raise self._semantic(node, "'?duration' is only allowed inside a durative action")
                 raise self._syntax(node, f"expected a numeric expression but found the variable '{node.raw}'")
-            raise self._syntax(node, f"expected a number or a function application such as '(f ...)' but found '{node.raw}'")
+            raise self._syntax(
+                node, f"expected a number or a function application such as '(f ...)' but found '{node.raw}'"
+            )
         h = self.head(node, "a numeric expression")
         if h in ARITH_OPS:
             if len(node) < 2:
@@ -80,7 +83,9 @@ class FormulaReader(CheckingReader):
 
     def fluent(self, node, scope: dict) -> FluentExpr:
         if not isinstance(node, SList):
-            raise self._syntax(node, f"expected a function application such as '(f ...)' but found '{node.raw}'")
+            raise self._syntax(
+                node, f"expected a function application such as '(f ...)' but found '{node.raw}'"
+            )
         name = self.head(node, "a function name")
         decl = None
         if self.funcs is not None:
@@ -116,7 +121,9 @@ class FormulaReader(CheckingReader):
         if h == "imply":
             if n != 3:
                 raise self._syntax(node, "'(imply A B)' takes exactly two formulas")
-            return Imply(self.formula(node[1], scope, depth + 1, dur), self.formula(node[2], scope, depth + 1, dur))
+            return Imply(
+                self.formula(node[1], scope, depth + 1, dur), self.formula(node[2], scope, depth + 1, dur)
+            )
         if h == "exists" or h == "forall":
             if n != 3:
                 raise self._syntax(node, f"'({h} (?x - type) FORMULA)' takes a variable list and one formula")
@@ -131,7 +138,10 @@ class FormulaReader(CheckingReader):
                 return Equals(self.term(a, scope), self.term(b, scope))
             return Compare(h, self.num(a, scope, depth + 1, dur), self.num(b, scope, depth + 1, dur))
         if self._is_timed(node, ("at", "over")):
-            raise self._syntax(node, f"'({h} {node[1].raw} ...)' is only allowed in a durative action's :condition or :effect")
+            raise self._syntax(
+                node,
+                f"'({h} {node[1].raw} ...)' is only allowed in a durative action's :condition or :effect",
+            )
         if h in ("when", "assign", "increase", "decrease", "scale-up", "scale-down"):
             raise self._syntax(node, f"'({h} ...)' is an effect, not a condition")
         return self.atom(node, scope)
@@ -159,7 +169,9 @@ class FormulaReader(CheckingReader):
         if isinstance(node, SList) and len(node) == 0:
             return TRUE, TRUE, TRUE
         parts = self._timed_parts(
-            node, scope, 1,
+            node,
+            scope,
+            1,
             "a durative action's condition must be wrapped in '(at start ...)', '(over all ...)' or '(at end ...)'",
         )
         return tuple(self._conj(parts[k]) for k in ("start", "all", "end"))  # type: ignore[return-value]

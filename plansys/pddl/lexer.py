@@ -10,6 +10,7 @@ Positions are byte-cheap: every node stores its character offset and a shared
 :class:`Source` converts it to ``line``/``column`` on demand (by binary search over the
 line starts), so we pay for positions only where an error or a ``loc`` needs them.
 """
+
 from __future__ import annotations
 
 import re
@@ -235,20 +236,24 @@ def _build(text: str, file: str | None, single: bool = False) -> tuple[list[SExp
             append(node)
             push(node)
             if len(stack) > max_depth:
-                raise PDDLSyntaxError(f"nesting too deep (max {max_depth} levels of parentheses)", src.loc(m.start()))
+                raise PDDLSyntaxError(
+                    f"nesting too deep (max {max_depth} levels of parentheses)", src.loc(m.start())
+                )
             append = node.append
         elif tok == ")":
             if not stack:
-                raise PDDLSyntaxError(
-                    "unbalanced parentheses: this ')' closes nothing", src.loc(m.start())
-                )
+                raise PDDLSyntaxError("unbalanced parentheses: this ')' closes nothing", src.loc(m.start()))
             pop().end = m.start()
             append = stack[-1].append if stack else top.append
         else:
             if not stack and single:
-                what = "unexpected text after the end of '(define ...)'" if top else (
-                    "missing '(define': a PDDL file must start with '(define (domain NAME) ...)'"
-                    " or '(define (problem NAME) ...)'"
+                what = (
+                    "unexpected text after the end of '(define ...)'"
+                    if top
+                    else (
+                        "missing '(define': a PDDL file must start with '(define (domain NAME) ...)'"
+                        " or '(define (problem NAME) ...)'"
+                    )
                 )
                 raise PDDLSyntaxError(what, src.loc(m.start()))
             append(SAtom(tok, m.start(), src))

@@ -5,9 +5,10 @@ silent "last one wins" would let one fragment change another's action behind its
 So identical redefinitions are accepted (fragments often repeat shared types and
 predicates) and any *different* redefinition is an error naming both places.
 """
+
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 from plansys.errors import PDDLSemanticError, SourceLocation
 from plansys.pddl.model import OBJECT, Domain
@@ -63,12 +64,23 @@ def merge_domains(domains: Iterable[Domain]) -> Domain:
     owners: dict[str, dict] = {k: {} for k in ("type", "constant", "predicate", "function", "action")}
 
     def sig(a, b) -> bool:
-        return tuple(p.types for p in a.params) == tuple(p.types for p in b.params) and getattr(a, "type", None) == getattr(b, "type", None)
+        return tuple(p.types for p in a.params) == tuple(p.types for p in b.params) and getattr(
+            a, "type", None
+        ) == getattr(b, "type", None)
 
     for dom in doms:
         reqs += [r for r in dom.requirements if r not in reqs]
-        _merge_table("type", types, owners["type"], dom, dom.types, lambda a, b: (a.parent or OBJECT) == (b.parent or OBJECT))
-        _merge_table("constant", constants, owners["constant"], dom, dom.constants, lambda a, b: a.type == b.type)
+        _merge_table(
+            "type",
+            types,
+            owners["type"],
+            dom,
+            dom.types,
+            lambda a, b: (a.parent or OBJECT) == (b.parent or OBJECT),
+        )
+        _merge_table(
+            "constant", constants, owners["constant"], dom, dom.constants, lambda a, b: a.type == b.type
+        )
         _merge_table("predicate", predicates, owners["predicate"], dom, dom.predicates, sig)
         _merge_table("function", functions, owners["function"], dom, dom.functions, sig)
         # one namespace for both action kinds: a name cannot be both
@@ -110,5 +122,7 @@ def merge_domains(domains: Iterable[Domain]) -> Domain:
     TypeHierarchy(merged)  # a cycle can only appear across fragments: fail here, not later
     for name, rules in merged.derived.items():
         if name not in predicates:
-            raise PDDLSemanticError(f"derived predicate '{name}' is not declared in any merged domain", rules[0].loc)
+            raise PDDLSemanticError(
+                f"derived predicate '{name}' is not declared in any merged domain", rules[0].loc
+            )
     return merged

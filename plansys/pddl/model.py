@@ -15,10 +15,10 @@ Conventions
   and ground fluents are keys of the same shape mapped to floats (see
   :mod:`plansys.semantics.state`). This module also offers helpers to build those.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
 
 from plansys.errors import SourceLocation
 
@@ -47,7 +47,7 @@ class ObjectRef:
     name: str
 
 
-Term = Union[Variable, ObjectRef]
+Term = Variable | ObjectRef
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,15 +79,15 @@ class BinaryOp:
     """``(+ a b)``, ``(- a b)``, ``(* a b)``, ``(/ a b)``. n-ary ``+``/``*`` are folded left."""
 
     op: str
-    left: "NumExpr"
-    right: "NumExpr"
+    left: NumExpr
+    right: NumExpr
 
 
 @dataclass(frozen=True, slots=True)
 class Negate:
     """Unary minus ``(- a)``."""
 
-    arg: "NumExpr"
+    arg: NumExpr
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,7 +100,7 @@ class TimeRef:
     """``#t`` (continuous effects); read and written, not planned with."""
 
 
-NumExpr = Union[Number, FluentExpr, BinaryOp, Negate, DurationRef, TimeRef]
+NumExpr = Number | FluentExpr | BinaryOp | Negate | DurationRef | TimeRef
 
 
 # ---------------------------------------------------------------------------
@@ -133,42 +133,42 @@ class Compare:
 
 @dataclass(frozen=True, slots=True)
 class Not:
-    arg: "Formula"
+    arg: Formula
 
 
 @dataclass(frozen=True, slots=True)
 class And:
     """Conjunction; ``And(())`` is *true* (the empty ``(and)``)."""
 
-    args: tuple["Formula", ...] = ()
+    args: tuple[Formula, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
 class Or:
     """Disjunction; ``Or(())`` is *false*."""
 
-    args: tuple["Formula", ...] = ()
+    args: tuple[Formula, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
 class Imply:
-    antecedent: "Formula"
-    consequent: "Formula"
+    antecedent: Formula
+    consequent: Formula
 
 
 @dataclass(frozen=True, slots=True)
 class Exists:
     params: tuple[Parameter, ...]
-    body: "Formula"
+    body: Formula
 
 
 @dataclass(frozen=True, slots=True)
 class Forall:
     params: tuple[Parameter, ...]
-    body: "Formula"
+    body: Formula
 
 
-Formula = Union[Atom, Equals, Compare, Not, And, Or, Imply, Exists, Forall]
+Formula = Atom | Equals | Compare | Not | And | Or | Imply | Exists | Forall
 TRUE = And(())
 FALSE = Or(())
 
@@ -201,17 +201,17 @@ class ConditionalEffect:
     time of the effect unless ``condition_time`` names another (``"start"`` / ``"end"``)."""
 
     condition: Formula
-    effects: tuple["Effect", ...]
+    effects: tuple[Effect, ...]
     condition_time: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
 class ForallEffect:
     params: tuple[Parameter, ...]
-    effects: tuple["Effect", ...]
+    effects: tuple[Effect, ...]
 
 
-Effect = Union[AddEffect, DeleteEffect, NumericEffect, ConditionalEffect, ForallEffect]
+Effect = AddEffect | DeleteEffect | NumericEffect | ConditionalEffect | ForallEffect
 
 
 # ---------------------------------------------------------------------------
@@ -371,4 +371,4 @@ class Problem:
         return self.spelling.get(name, name)
 
 
-AnyAction = Union[ActionDecl, DurativeActionDecl]
+AnyAction = ActionDecl | DurativeActionDecl

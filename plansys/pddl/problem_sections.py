@@ -6,6 +6,7 @@ almost all facts), so a ground atom over known objects whose argument types were
 accepted skips the general checked path; anything unusual falls through to that path,
 which reports the exact error.
 """
+
 from __future__ import annotations
 
 from plansys.errors import SourceLocation
@@ -52,14 +53,23 @@ class ProblemSectionReader(FormulaReader):
                 ):
                     facts.add(GroundAtom(h, tuple(args)))
                     continue
-            if h == "at" and len(item) == 3 and isinstance(item[1], SAtom) and NUM_RE.match(item[1].text) and isinstance(item[2], SList):
+            if (
+                h == "at"
+                and len(item) == 3
+                and isinstance(item[1], SAtom)
+                and NUM_RE.match(item[1].text)
+                and isinstance(item[2], SList)
+            ):
                 time = float(item[1].text)
                 tils.append(TimedLiteral(time, self.init_effect(item[2])))
                 continue
             if h == "=":
                 key, value = self.init_fluent(item)
                 if key in fluents and fluents[key] != value:
-                    raise self._semantic(item, f"function value {item[1].raw if isinstance(item[1], SAtom) else '(' + item[1][0].raw + ' ...)'} is given twice with different values")
+                    raise self._semantic(
+                        item,
+                        f"function value {item[1].raw if isinstance(item[1], SAtom) else '(' + item[1][0].raw + ' ...)'} is given twice with different values",
+                    )
                 fluents[key] = value
                 continue
             if h == "not":
@@ -102,7 +112,9 @@ class ProblemSectionReader(FormulaReader):
 
     def metric(self, sec: SList) -> Metric:
         if len(sec) != 3 or not isinstance(sec[1], SAtom) or sec[1].text not in ("minimize", "maximize"):
-            raise self._syntax(sec, "expected '(:metric minimize EXPRESSION)' or '(:metric maximize EXPRESSION)'")
+            raise self._syntax(
+                sec, "expected '(:metric minimize EXPRESSION)' or '(:metric maximize EXPRESSION)'"
+            )
         direction = sec[1].text
         e = sec[2]
         if (isinstance(e, SAtom) and e.text == "total-time") or (

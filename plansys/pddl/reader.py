@@ -22,12 +22,14 @@ header and the dispatch of its sections). The grammar rules live in one module p
 * :mod:`~plansys.pddl.problem_sections` - ``:init``, ``:goal``, ``:metric``
 * :mod:`~plansys.pddl.requirements` - the known requirement flags
 """
+
 from __future__ import annotations
 
 import gc
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable, TypeVar
+from typing import TypeVar
 
 from plansys.errors import ConfigError, PDDLSyntaxError, PlansysError, SourceLocation
 from plansys.pddl.actions import _FLIP, ActionReader  # noqa: F401  (_FLIP: see the old names below)
@@ -67,12 +69,20 @@ __all__ = [
 MAX_FILE_BYTES = 64 * 1024 * 1024
 
 _DOMAIN_SECTIONS = (
-    ":requirements", ":types", ":constants", ":predicates", ":functions",
-    ":action", ":durative-action", ":derived",
+    ":requirements",
+    ":types",
+    ":constants",
+    ":predicates",
+    ":functions",
+    ":action",
+    ":durative-action",
+    ":derived",
 )
 _PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
 _ALL_SECTIONS = frozenset(_DOMAIN_SECTIONS + _PROBLEM_SECTIONS)
-_UNSUPPORTED_SECTIONS = frozenset((":constraints", ":extends", ":timeless", ":safety", ":length", ":situation"))
+_UNSUPPORTED_SECTIONS = frozenset(
+    (":constraints", ":extends", ":timeless", ":safety", ":length", ":situation")
+)
 
 # The names these helpers had when they all lived in this module, for code importing them.
 _close = close_matches
@@ -177,8 +187,16 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
                 SourceLocation(self.src.file, 1, 1),
             )
         first = top[0]
-        if not isinstance(first, SList) or not first or not isinstance(first[0], SAtom) or first[0].text != "define":
-            raise self._syntax(first, "missing '(define': a PDDL file must start with '(define (domain NAME) ...)' or '(define (problem NAME) ...)'")
+        if (
+            not isinstance(first, SList)
+            or not first
+            or not isinstance(first[0], SAtom)
+            or first[0].text != "define"
+        ):
+            raise self._syntax(
+                first,
+                "missing '(define': a PDDL file must start with '(define (domain NAME) ...)' or '(define (problem NAME) ...)'",
+            )
         if len(top) > 1:
             raise self._syntax(top[1], "unexpected text after the end of '(define ...)'")
         return first
@@ -201,12 +219,18 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         out = []
         for sec in root[2:]:
             if not isinstance(sec, SList):
-                raise self._syntax(sec, f"unexpected '{sec.raw}': expected a section such as '({known[0]} ...)'")
+                raise self._syntax(
+                    sec, f"unexpected '{sec.raw}': expected a section such as '({known[0]} ...)'"
+                )
             key = self.head(sec, "a section keyword")
             if key in _UNSUPPORTED_SECTIONS:
-                raise self._syntax(sec[0], f"section '{sec[0].raw}' is valid PDDL but not supported by plansys")
+                raise self._syntax(
+                    sec[0], f"section '{sec[0].raw}' is valid PDDL but not supported by plansys"
+                )
             if key not in known:
-                raise self._syntax(sec[0], f"unknown section keyword '{sec[0].raw}'{did_you_mean(key, known)}")
+                raise self._syntax(
+                    sec[0], f"unknown section keyword '{sec[0].raw}'{did_you_mean(key, known)}"
+                )
             self._check_not_swallowing(sec)
             out.append((key, sec))
         return out
@@ -278,7 +302,9 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
                 aname = self.name(sec[1], "an action name")
                 prev = actions.get(aname) or durative.get(aname)
                 if prev is not None:
-                    raise self._semantic(sec[1], f"action '{sec[1].raw}' is declared twice (first at line {prev.loc.line})")
+                    raise self._semantic(
+                        sec[1], f"action '{sec[1].raw}' is declared twice (first at line {prev.loc.line})"
+                    )
                 if key == ":action":
                     actions[aname] = self.action(sec, aname)
                 else:
@@ -308,7 +334,9 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         by_kind = self._by_kind(self._sections(root, _PROBLEM_SECTIONS))
         for key, secs in by_kind.items():
             if len(secs) > 1:
-                raise self._syntax(secs[1][0], f"section '{key}' appears twice (first at line {secs[0].line})")
+                raise self._syntax(
+                    secs[1][0], f"section '{key}' appears twice (first at line {secs[0].line})"
+                )
 
         dsec = by_kind.get(":domain")
         if not dsec:
@@ -322,7 +350,10 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         constants: dict[str, ObjectDecl] = {}
         if domain is not None:
             if dname != domain.name:
-                raise self._semantic(dname_atom, f"problem '{pname}' is for domain '{dname_atom.raw}' but the domain given is '{domain.display(domain.name)}'")
+                raise self._semantic(
+                    dname_atom,
+                    f"problem '{pname}' is for domain '{dname_atom.raw}' but the domain given is '{domain.display(domain.name)}'",
+                )
             self.th = TypeHierarchy(domain)
             constants = domain.constants
             self.preds = dict(domain.predicates)

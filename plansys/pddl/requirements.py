@@ -4,6 +4,7 @@ Why a module of its own: the list is data shared by whoever checks or offers
 requirement names (the reader rejects unknown ones with a "did you mean" hint), and it
 changes with PDDL versions, not with the grammar.
 """
+
 from __future__ import annotations
 
 __all__ = ["REQUIREMENTS"]

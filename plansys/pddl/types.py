@@ -7,9 +7,10 @@ and every query is a set membership test.
 Conventions: ``object`` is the implicit root; it is never stored in
 ``Domain.types`` but every hierarchy knows it. ``is_subtype`` is reflexive.
 """
+
 from __future__ import annotations
 
-from typing import Iterable
+from collections.abc import Iterable
 
 from plansys.errors import PDDLSemanticError
 from plansys.pddl.model import OBJECT, Domain, TypeDecl

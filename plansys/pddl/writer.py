@@ -7,6 +7,7 @@ reader's normalisations: durative conditions are written as one ``(at ...)`` per
 conjunct, conditional/quantified durative effects push their time inside, numbers are
 written in plain decimal notation, and names use the user's spelling.
 """
+
 from __future__ import annotations
 
 import math
@@ -36,9 +37,9 @@ from plansys.pddl.model import (
     Imply,
     Negate,
     Not,
+    Number,
     NumericEffect,
     NumExpr,
-    Number,
     Or,
     Parameter,
     Problem,
@@ -156,7 +157,9 @@ class _Writer:
             return f"({e.op} {self.expr(e.fluent)} {self.expr(e.value)})"
         if isinstance(e, ConditionalEffect):
             if e.condition_time is not None:
-                raise PDDLSyntaxError("a timed conditional effect can only be written inside a durative action")
+                raise PDDLSyntaxError(
+                    "a timed conditional effect can only be written inside a durative action"
+                )
             return f"(when {self.formula(e.condition)} {self.effects(e.effects)})"
         if isinstance(e, ForallEffect):
             return f"(forall ({self.params(e.params)}) {self.effects(e.effects)})"
@@ -184,7 +187,9 @@ class _Writer:
             L.append("  (:requirements " + " ".join(dom.requirements) + ")")
         if dom.types:
             L.append("  (:types")
-            pairs = [(self.d(t.name), self.d(t.parent or OBJECT)) for t in dom.types.values() if t.name != OBJECT]
+            pairs = [
+                (self.d(t.name), self.d(t.parent or OBJECT)) for t in dom.types.values() if t.name != OBJECT
+            ]
             L += [f"    {self.typed([p])}" for p in pairs]
             L.append("  )")
         if dom.constants:
@@ -198,7 +203,9 @@ class _Writer:
         if dom.functions:
             L.append("  (:functions")
             for f in dom.functions.values():
-                L.append(f"    ({self.d(f.name)}{' ' + self.params(f.params) if f.params else ''}) - {self.d(f.type)}")
+                L.append(
+                    f"    ({self.d(f.name)}{' ' + self.params(f.params) if f.params else ''}) - {self.d(f.type)}"
+                )
             L.append("  )")
         for rules in dom.derived.values():
             for r in rules:
@@ -227,7 +234,11 @@ class _Writer:
             cons.append(f"(at {c.time} {text})" if c.time else text)
         duration = cons[0] if len(cons) == 1 else "(and " + " ".join(cons) + ")"
         conds = []
-        for when, f in (("at start", a.condition_start), ("over all", a.condition_overall), ("at end", a.condition_end)):
+        for when, f in (
+            ("at start", a.condition_start),
+            ("over all", a.condition_overall),
+            ("at end", a.condition_end),
+        ):
             conds += [f"({when} {self.formula(c)})" for c in self.conjuncts(f)]
         effs = [self.timed_effect(e, "start") for e in a.effects_start]
         effs += [self.timed_effect(e, "end") for e in a.effects_end]

@@ -8,6 +8,7 @@ Public API::
 
 Import-light: nothing here imports unified-planning (or pydantic) until it is used.
 """
+
 from __future__ import annotations
 
 from typing import Any

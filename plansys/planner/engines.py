@@ -32,6 +32,7 @@ mutated, so their kind is memoised per instance (:func:`memo_kind`).
 :func:`solve_in_process` runs inside a warm worker (see :mod:`plansys.planner.worker`);
 this module imports UP only inside functions, so :func:`available_engines` is cheap.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -163,7 +164,11 @@ def _compilers():
 
     return [
         (TimedToSequential, CK.TIMED_TO_SEQUENTIAL, _TEMPORAL_FEATURES),
-        (QuantifiersRemover, CK.QUANTIFIERS_REMOVING, {"EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS", "FORALL_EFFECTS"}),
+        (
+            QuantifiersRemover,
+            CK.QUANTIFIERS_REMOVING,
+            {"EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS", "FORALL_EFFECTS"},
+        ),
         (ConditionalEffectsRemover, CK.CONDITIONAL_EFFECTS_REMOVING, {"CONDITIONAL_EFFECTS"}),
         (DisjunctiveConditionsRemover, CK.DISJUNCTIVE_CONDITIONS_REMOVING, {"DISJUNCTIVE_CONDITIONS"}),
         (NegativeConditionsRemover, CK.NEGATIVE_CONDITIONS_REMOVING, {"NEGATIVE_CONDITIONS"}),
@@ -286,7 +291,9 @@ def _timed_to_sequential_back(plan: Any, res: Any) -> Any:
         old = new_to_old.get(ai.action)
         if old is None:
             return None
-        nai = ActionInstance(action=old, params=ai.actual_parameters, agent=ai.agent, motion_paths=ai.motion_paths)
+        nai = ActionInstance(
+            action=old, params=ai.actual_parameters, agent=ai.agent, motion_paths=ai.motion_paths
+        )
         if isinstance(old, DurativeAction):
             ti = old.duration
             if ti.is_left_open():
@@ -401,7 +408,7 @@ class Prepared:
         return pl
 
 
-_CACHE: "OrderedDict[bytes, Prepared]" = OrderedDict()
+_CACHE: OrderedDict[bytes, Prepared] = OrderedDict()
 
 
 def cached(key: bytes) -> Prepared | None:
@@ -453,7 +460,9 @@ def _check_plan(prep: Prepared, plan, validate: str) -> dict:
             up_problem, names = prep.up()
             up_v = validate_up_plan(up_problem, to_up_plan(plan, up_problem, names, prep.temporal))
         except UnsupportedFeature as exc:
-            up_v = None if native is not None else (False, f"no validator can check it: {native_err}; UP: {exc}")
+            up_v = (
+                None if native is not None else (False, f"no validator can check it: {native_err}; UP: {exc}")
+            )
         if up_v is not None:
             out["by"].append("up")
             if native is None:
@@ -503,8 +512,16 @@ def _drop_engine(engine: str) -> None:
             pass
 
 
-def solve_in_process(domain, problem, engine: str, timeout: float | None = None, reschedule: bool = True,
-                     validate: str = "native", key: bytes | None = None, prepared: Prepared | None = None) -> dict:
+def solve_in_process(
+    domain,
+    problem,
+    engine: str,
+    timeout: float | None = None,
+    reschedule: bool = True,
+    validate: str = "native",
+    key: bytes | None = None,
+    prepared: Prepared | None = None,
+) -> dict:
     """Solve with one named UP engine in this process; returns a plain dict (picklable).
 
     Keys: ``status`` (solved / unsolvable / timeout / unsupported / error), ``message``,
@@ -522,7 +539,14 @@ def solve_in_process(domain, problem, engine: str, timeout: float | None = None,
 
     get_environment().credits_stream = None
     engine = canonical_name(engine)
-    out: dict = {"status": "error", "message": "", "plan": None, "proof": False, "steps": [], "engine_time_s": 0.0}
+    out: dict = {
+        "status": "error",
+        "message": "",
+        "plan": None,
+        "proof": False,
+        "steps": [],
+        "engine_time_s": 0.0,
+    }
     prep = prepared if prepared is not None else prepare(key, domain, problem)
     domain, problem = prep.domain, prep.problem
     pl = prep.pipeline(engine)
@@ -548,7 +572,11 @@ def solve_in_process(domain, problem, engine: str, timeout: float | None = None,
                 except Exception:
                     pass
     except Exception as exc:
-        out.update(status="error", message=f"{engine} failed: {type(exc).__name__}: {exc}", engine_time_s=time.perf_counter() - t0)
+        out.update(
+            status="error",
+            message=f"{engine} failed: {type(exc).__name__}: {exc}",
+            engine_time_s=time.perf_counter() - t0,
+        )
         return out
     out["engine_time_s"] = time.perf_counter() - t0
     st = res.status
@@ -557,7 +585,9 @@ def solve_in_process(domain, problem, engine: str, timeout: float | None = None,
             up_plan = _map_back(res.plan, pl.results)
             plan = from_up_plan(up_plan, pl.solve_names)
         except (Exception, UnsupportedFeature) as exc:
-            out.update(status="error", message=f"{engine}: cannot map the plan back: {type(exc).__name__}: {exc}")
+            out.update(
+                status="error", message=f"{engine}: cannot map the plan back: {type(exc).__name__}: {exc}"
+            )
             return out
         verdict, tried_tight, twhy = None, False, ""
         if sequentialised and reschedule:
@@ -589,13 +619,24 @@ def solve_in_process(domain, problem, engine: str, timeout: float | None = None,
             what = "sequentialised plan" if sequentialised else "plan"
             by = " and ".join(verdict["by"]) or "no"
             extra = " (the validators disagree)" if out.get("validators_disagree") else ""
-            out.update(status="error", message=f"{engine} returned a {what} that the {by} validator(s) reject{extra}: {verdict['why']}")
+            out.update(
+                status="error",
+                message=f"{engine} returned a {what} that the {by} validator(s) reject{extra}: {verdict['why']}",
+            )
             return out
         out.update(status="solved", plan=[it.model_dump() for it in plan.items], validated_by=verdict["by"])
         return out
     if st == S.UNSOLVABLE_PROVEN:
-        out.update(status="unsolvable", proof=not sequentialised,
-                   message="no plan exists" + (" for the sequentialised problem (required concurrency may still allow one)" if sequentialised else ""))
+        out.update(
+            status="unsolvable",
+            proof=not sequentialised,
+            message="no plan exists"
+            + (
+                " for the sequentialised problem (required concurrency may still allow one)"
+                if sequentialised
+                else ""
+            ),
+        )
     elif st == S.UNSOLVABLE_INCOMPLETELY:
         out.update(status="unsolvable", proof=False, message=f"{engine} found no plan (incomplete search)")
     elif st == S.TIMEOUT:

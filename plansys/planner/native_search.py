@@ -21,6 +21,7 @@ for problems without durative actions.
 
 Standard library only (plus plansys.semantics).
 """
+
 from __future__ import annotations
 
 import heapq
@@ -117,7 +118,11 @@ class _Schema:
         cc = lambda f: compile_condition(f, names, universe, derived)  # noqa: E731
         ce = lambda e: compile_effects(e, names, universe, derived)  # noqa: E731
         if self.durative:
-            self.c_start, self.c_all, self.c_end = cc(act.condition_start), cc(act.condition_overall), cc(act.condition_end)
+            self.c_start, self.c_all, self.c_end = (
+                cc(act.condition_start),
+                cc(act.condition_overall),
+                cc(act.condition_end),
+            )
             self.e_start, self.e_end = ce(act.effects_start), ce(act.effects_end)
             self.dur = self._duration_rule(act)
             self.pos_start = _top_atoms(act.condition_start)
@@ -207,13 +212,16 @@ def ground(domain: m.Domain, problem: m.Problem, max_ops: int = 50_000):
     for a in domain.durative_actions.values():
         _effect_predicates(a.effects_start + a.effects_end, changed)
     static_facts = {k for k in init.facts if k[0] not in changed}
-    schemas = [_Schema(a, universe, derived) for a in list(domain.actions.values()) + list(domain.durative_actions.values())]
+    schemas = [
+        _Schema(a, universe, derived)
+        for a in list(domain.actions.values()) + list(domain.durative_actions.values())
+    ]
     ops: list[GroundOp] = []
     for sc in schemas:
         for args in _bindings(sc, universe, static_facts, changed, domain):
             env = dict(zip(sc.param_names, args))
             inst = lambda atoms: frozenset(  # noqa: E731
-                (a.predicate, *[env[t.name] if isinstance(t, m.Variable) else t.name for t in a.args])
+                (a.predicate, *[env[t.name] if isinstance(t, m.Variable) else t.name for t in a.args])  # noqa: B023 (called at once)
                 for a in atoms
                 if a.predicate not in domain.derived
             )
@@ -221,7 +229,11 @@ def ground(domain: m.Domain, problem: m.Problem, max_ops: int = 50_000):
             progs = (sc.e_start, sc.e_end) if sc.durative else (sc.e_start,)
             for prog in progs:
                 adds.update(prog.adds(args, universe))
-            ops.append(GroundOp(sc.name, args, sc.durative, sc, inst(sc.pos_start) | inst(sc.pos_later), frozenset(adds)))
+            ops.append(
+                GroundOp(
+                    sc.name, args, sc.durative, sc, inst(sc.pos_start) | inst(sc.pos_later), frozenset(adds)
+                )
+            )
             if len(ops) > max_ops:
                 raise NotGroundable(f"more than {max_ops} ground actions; leaving it to the UP engines")
     return schemas, ops, init, universe, derived
@@ -251,7 +263,10 @@ def _bindings(sc: _Schema, universe, static_facts: set, changed: set[str], domai
             env[names[i]] = o
             ok = True
             for atom in checks[i]:
-                key = (atom.predicate, *[env[t.name] if isinstance(t, m.Variable) else t.name for t in atom.args])
+                key = (
+                    atom.predicate,
+                    *[env[t.name] if isinstance(t, m.Variable) else t.name for t in atom.args],
+                )
                 if key not in static_facts:
                     ok = False
                     break
@@ -335,8 +350,14 @@ class _HAdd:
 # ---------------------------------------------------------------------------
 # search
 # ---------------------------------------------------------------------------
-def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_budget: float = 0.5,
-           on_grounded=None, stop=None) -> SearchResult:
+def search(
+    domain: m.Domain,
+    problem: m.Problem,
+    max_nodes: int = 20_000,
+    time_budget: float = 0.5,
+    on_grounded=None,
+    stop=None,
+) -> SearchResult:
     """Greedy best-first search (h_add) over the sequentialised problem.
 
     ``on_grounded(n_ops)`` is called once grounding is done (the portfolio uses it to
@@ -354,12 +375,18 @@ def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_b
         return SearchResult("unsupported", message=str(exc))
     goal = compile_condition(problem.goal, (), universe, derived)
     goal_atoms = frozenset(
-        (a.predicate, *[t.name for t in a.args]) for a in _top_atoms(problem.goal) if a.predicate not in domain.derived
+        (a.predicate, *[t.name for t in a.args])
+        for a in _top_atoms(problem.goal)
+        if a.predicate not in domain.derived
     )
     reach, useful = _relaxed_reachable(ops, init.facts)
     if not goal_atoms <= reach:
         missing = sorted(" ".join(g) for g in goal_atoms - reach)
-        return SearchResult("unsolvable", proof=True, message=f"goal atom(s) unreachable even ignoring deletes: ({'), ('.join(missing)})")
+        return SearchResult(
+            "unsolvable",
+            proof=True,
+            message=f"goal atom(s) unreachable even ignoring deletes: ({'), ('.join(missing)})",
+        )
     ops = useful
     plateau = 0
     if on_grounded is not None:
@@ -382,10 +409,15 @@ def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_b
     best_h, since_best = float("inf"), 0
     while frontier:
         if expanded >= max_nodes or time.perf_counter() > t_end or (stop is not None and stop()):
-            return SearchResult("budget", expanded=expanded, message=f"search budget exhausted after {expanded} nodes")
+            return SearchResult(
+                "budget", expanded=expanded, message=f"search budget exhausted after {expanded} nodes"
+            )
         if plateau and since_best >= plateau:
-            return SearchResult("budget", expanded=expanded,
-                                message=f"plateau: no heuristic progress in {plateau} expansions ({expanded} nodes)")
+            return SearchResult(
+                "budget",
+                expanded=expanded,
+                message=f"plateau: no heuristic progress in {plateau} expansions ({expanded} nodes)",
+            )
         _, _, s = heapq.heappop(frontier)
         hs = h(s.facts)
         if hs == float("inf"):
@@ -417,13 +449,26 @@ def search(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_b
                 return SearchResult("solved", items=items, expanded=expanded)
             heapq.heappush(frontier, (hs, next(counter), s2))
     if temporal:
-        return SearchResult("unsolvable", proof=False, expanded=expanded,
-                            message="no sequential plan exists (a plan needing concurrency may still exist)")
-    return SearchResult("unsolvable", proof=True, expanded=expanded, message="search space exhausted: no plan exists")
+        return SearchResult(
+            "unsolvable",
+            proof=False,
+            expanded=expanded,
+            message="no sequential plan exists (a plan needing concurrency may still exist)",
+        )
+    return SearchResult(
+        "unsolvable", proof=True, expanded=expanded, message="search space exhausted: no plan exists"
+    )
 
 
-def plan_natively(domain: m.Domain, problem: m.Problem, max_nodes: int = 20_000, time_budget: float = 0.5,
-                  eps: float = 0.001, on_grounded=None, stop=None):
+def plan_natively(
+    domain: m.Domain,
+    problem: m.Problem,
+    max_nodes: int = 20_000,
+    time_budget: float = 0.5,
+    eps: float = 0.001,
+    on_grounded=None,
+    stop=None,
+):
     """Search, then reschedule: ``(SearchResult, Plan | None)`` (plan not yet validated)."""
     from plansys.planner.plan import Plan, PlanItem
     from plansys.planner.reschedule import reschedule

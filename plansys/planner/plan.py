@@ -6,6 +6,7 @@ Text form, as PlanSys2 and POPF print it, one action per line::
 
 Instantaneous actions have duration 0 (``[0.000]`` may be omitted when reading).
 """
+
 from __future__ import annotations
 
 import json
@@ -55,7 +56,12 @@ class Plan(BaseModel):
 
     def actions_json(self) -> list[dict]:
         return [
-            {"start": round(i.start, 6), "name": i.name, "args": list(i.args), "duration": round(i.duration, 6)}
+            {
+                "start": round(i.start, 6),
+                "name": i.name,
+                "args": list(i.args),
+                "duration": round(i.duration, 6),
+            }
             for i in self.items
         ]
 
@@ -122,10 +128,15 @@ def _parse_plan_json(text: str, file: str | None) -> Plan:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
-        raise PlanFormatError(f"plan is not valid JSON: {exc.msg}", SourceLocation(file, exc.lineno, exc.colno)) from None
+        raise PlanFormatError(
+            f"plan is not valid JSON: {exc.msg}", SourceLocation(file, exc.lineno, exc.colno)
+        ) from None
     actions = data.get("actions") if isinstance(data, dict) else data
     if not isinstance(actions, list):
-        raise PlanFormatError("JSON plan must be an object with an 'actions' list (the form 'plansys plan --json' prints)", SourceLocation(file, 1, 1))
+        raise PlanFormatError(
+            "JSON plan must be an object with an 'actions' list (the form 'plansys plan --json' prints)",
+            SourceLocation(file, 1, 1),
+        )
     try:
         items = [
             PlanItem(

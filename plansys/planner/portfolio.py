@@ -24,6 +24,7 @@ hold the core the first UP strategy needs (measured: the 2-car factory took 0.50
 Unsolvable / unsupported / timeout are results, never exceptions; only a bad planner
 name or configuration raises :class:`~plansys.errors.PlannerError`.
 """
+
 from __future__ import annotations
 
 import atexit
@@ -40,7 +41,7 @@ AUTO = "auto"
 _TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 
-_LIVE: "weakref.WeakSet[Planner]" = weakref.WeakSet()
+_LIVE: weakref.WeakSet[Planner] = weakref.WeakSet()
 
 
 @atexit.register
@@ -84,8 +85,16 @@ class Planner:
     now so they are warm by the first solve that needs them.
     """
 
-    def __init__(self, planner: str = AUTO, timeout: float = 10.0, workers: int = 2, validate: str = "native",
-                 native_budget_s: float | None = None, native_max_nodes: int | None = None, prestart: bool = False) -> None:
+    def __init__(
+        self,
+        planner: str = AUTO,
+        timeout: float = 10.0,
+        workers: int = 2,
+        validate: str = "native",
+        native_budget_s: float | None = None,
+        native_max_nodes: int | None = None,
+        prestart: bool = False,
+    ) -> None:
         name = self._check_name(planner)
         if validate not in ("native", "up"):
             raise PlannerError(f"validate must be 'native' or 'up', not {validate!r}")
@@ -144,7 +153,7 @@ class Planner:
         if pool is not None:
             pool.close()
 
-    def __enter__(self) -> "Planner":
+    def __enter__(self) -> Planner:
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -172,16 +181,30 @@ class Planner:
         attempts: list[dict] = []
 
         def done(status, planner, plan=None, message=""):
-            return PlanResult(status=status, planner=planner, plan_time_s=time.monotonic() - t0, plan=plan,
-                              message=message, attempts=attempts)
+            return PlanResult(
+                status=status,
+                planner=planner,
+                plan_time_s=time.monotonic() - t0,
+                plan=plan,
+                message=message,
+                attempts=attempts,
+            )
 
         if name not in (AUTO, NATIVE):
             why = _precheck(domain, problem)
             if why:
                 attempts.append({"strategy": name, "status": "unsupported", "time_s": 0.0, "message": why})
                 return done("unsupported", name, message=why)
-            race = _Race(self._get_pool(), domain, problem, [name], deadline, attempts, stagger_s=0.0,
-                         validate=self.validate)
+            race = _Race(
+                self._get_pool(),
+                domain,
+                problem,
+                [name],
+                deadline,
+                attempts,
+                stagger_s=0.0,
+                validate=self.validate,
+            )
             return done(*race.run_inline())  # one strategy: no scheduler / runner threads
         race: _Race | None = None
 
@@ -193,14 +216,29 @@ class Planner:
             # factories plateau after ~25 expansions and never recover within the budget).
             nonlocal race
             if name == AUTO and n_ops > self.BIG_PROBLEM_OPS and not _precheck(domain, problem):
-                race = _Race(self._get_pool(), domain, problem, self._order(domain, problem), deadline, attempts,
-                             self.stagger_s, validate=self.validate)
+                race = _Race(
+                    self._get_pool(),
+                    domain,
+                    problem,
+                    self._order(domain, problem),
+                    deadline,
+                    attempts,
+                    self.stagger_s,
+                    validate=self.validate,
+                )
                 race.start()
                 return self.AUTO_PLATEAU_NODES
             return None
 
-        res = self._native(domain, problem, deadline, attempts, on_grounded,
-                           stop=lambda: race is not None and race.finished(), name=name)
+        res = self._native(
+            domain,
+            problem,
+            deadline,
+            attempts,
+            on_grounded,
+            stop=lambda: race is not None and race.finished(),
+            name=name,
+        )
         if res is not None:
             if race is not None:
                 race.cancel()
@@ -208,15 +246,26 @@ class Planner:
         if name == NATIVE:
             last = attempts[-1]
             status = {"budget": "timeout"}.get(last["status"], last["status"])
-            return done(status if status in ("unsolvable", "unsupported", "timeout", "error") else "error",
-                        NATIVE, message=last["message"])
+            return done(
+                status if status in ("unsolvable", "unsupported", "timeout", "error") else "error",
+                NATIVE,
+                message=last["message"],
+            )
         if race is None:
             why = _precheck(domain, problem)
             if why:
                 attempts.append({"strategy": "up", "status": "unsupported", "time_s": 0.0, "message": why})
                 return done("unsupported", AUTO, message=why)
-            race = _Race(self._get_pool(), domain, problem, self._order(domain, problem), deadline, attempts,
-                         self.stagger_s, validate=self.validate)
+            race = _Race(
+                self._get_pool(),
+                domain,
+                problem,
+                self._order(domain, problem),
+                deadline,
+                attempts,
+                self.stagger_s,
+                validate=self.validate,
+            )
             race.start()
         return done(*race.wait())
 
@@ -239,23 +288,41 @@ class Planner:
         t = time.monotonic()
         # 'native' alone gets the whole time limit; inside 'auto' it is the cheap first try
         default = self.AUTO_NATIVE_BUDGET_S if name == AUTO else float("inf")
-        budget = max(0.0, min(self.native_budget_s if self.native_budget_s is not None else default, deadline - t))
+        budget = max(
+            0.0, min(self.native_budget_s if self.native_budget_s is not None else default, deadline - t)
+        )
         try:
             from plansys.planner.native_search import plan_natively
 
             nodes = self.native_max_nodes or (self.AUTO_NATIVE_MAX_NODES if name == AUTO else 10**9)
-            res, plan = plan_natively(domain, problem, nodes, budget, on_grounded=on_grounded,
-                                      stop=stop)
+            res, plan = plan_natively(domain, problem, nodes, budget, on_grounded=on_grounded, stop=stop)
         except ImportError as exc:  # the semantics package is not complete yet
-            attempts.append({"strategy": NATIVE, "status": "unsupported", "time_s": time.monotonic() - t,
-                             "message": f"in-process search unavailable: {exc}"})
+            attempts.append(
+                {
+                    "strategy": NATIVE,
+                    "status": "unsupported",
+                    "time_s": time.monotonic() - t,
+                    "message": f"in-process search unavailable: {exc}",
+                }
+            )
             return None
         except Exception as exc:
-            attempts.append({"strategy": NATIVE, "status": "error", "time_s": time.monotonic() - t,
-                             "message": f"{type(exc).__name__}: {exc}"})
+            attempts.append(
+                {
+                    "strategy": NATIVE,
+                    "status": "error",
+                    "time_s": time.monotonic() - t,
+                    "message": f"{type(exc).__name__}: {exc}",
+                }
+            )
             return None
-        att = {"strategy": NATIVE, "status": res.status, "time_s": time.monotonic() - t, "message": res.message,
-               "expanded": res.expanded}
+        att = {
+            "strategy": NATIVE,
+            "status": res.status,
+            "time_s": time.monotonic() - t,
+            "message": res.message,
+            "expanded": res.expanded,
+        }
         attempts.insert(0, att)
         if res.status == "unsolvable" and res.proof:
             return ("unsolvable", NATIVE, None, res.message)
@@ -265,11 +332,15 @@ class Planner:
         if verdict is None or self.validate == "up":
             up_verdict = self._validate_up(domain, problem, plan, deadline)
             if up_verdict is None:
-                att.update(status="error", message="plan found but no validator available before the deadline")
+                att.update(
+                    status="error", message="plan found but no validator available before the deadline"
+                )
                 return None
             if verdict is not None and verdict[0] != up_verdict[0]:
                 att["validators_disagree"] = {"native": verdict, "up": up_verdict}
-            verdict = up_verdict if verdict is None else (verdict[0] and up_verdict[0], verdict[1] or up_verdict[1])
+            verdict = (
+                up_verdict if verdict is None else (verdict[0] and up_verdict[0], verdict[1] or up_verdict[1])
+            )
         ok, why = verdict
         att["time_s"] = time.monotonic() - t
         if not ok:
@@ -302,8 +373,17 @@ class _Race:
     process group; the pool replaces them in the background.
     """
 
-    def __init__(self, pool, domain, problem, order: list[str], deadline: float, attempts: list[dict],
-                 stagger_s: float = 1.0, validate: str = "native") -> None:
+    def __init__(
+        self,
+        pool,
+        domain,
+        problem,
+        order: list[str],
+        deadline: float,
+        attempts: list[dict],
+        stagger_s: float = 1.0,
+        validate: str = "native",
+    ) -> None:
         self.pool, self.domain, self.problem = pool, domain, problem
         self.order, self.deadline, self.attempts = list(order), deadline, attempts
         self.stagger_s = stagger_s
@@ -355,7 +435,9 @@ class _Race:
         t = time.monotonic()
         w = self.pool.acquire(self.deadline)
         if w is None:
-            self.results.put((strategy, {"status": "timeout", "message": "no free worker before the deadline"}, t))
+            self.results.put(
+                (strategy, {"status": "timeout", "message": "no free worker before the deadline"}, t)
+            )
             return
         with self.lock:
             if self.cancelled.is_set():
@@ -373,7 +455,10 @@ class _Race:
         try:
             reply, broken = w.solve(key, blob, req, self.deadline), False
         except TimeoutError:
-            reply, broken = {"status": "timeout", "message": f"{strategy} did not finish in time; worker killed"}, True
+            reply, broken = (
+                {"status": "timeout", "message": f"{strategy} did not finish in time; worker killed"},
+                True,
+            )
         except WorkerDied as exc:
             reply, broken = {"status": "error", "message": str(exc)}, True
         with self.lock:
@@ -419,8 +504,13 @@ class _Race:
                 continue
             active -= 1
             finished.add(strategy)
-            att = {"strategy": strategy, "status": reply.get("status", "error"), "time_s": time.monotonic() - t,
-                   "message": reply.get("message", ""), "steps": reply.get("steps", [])}
+            att = {
+                "strategy": strategy,
+                "status": reply.get("status", "error"),
+                "time_s": time.monotonic() - t,
+                "message": reply.get("message", ""),
+                "steps": reply.get("steps", []),
+            }
             for k in ("engine_time_s", "validated_by", "validators_disagree"):
                 if k in reply:
                     att[k] = reply[k]
@@ -445,13 +535,27 @@ class _Race:
                 break
             finished.add(strategy)
             stopped = final is not None or self.won_elsewhere
-            self.attempts.append({"strategy": strategy, "status": "cancelled" if stopped else reply.get("status", "error"),
-                                  "time_s": time.monotonic() - t, "message": reply.get("message", "")})
+            self.attempts.append(
+                {
+                    "strategy": strategy,
+                    "status": "cancelled" if stopped else reply.get("status", "error"),
+                    "time_s": time.monotonic() - t,
+                    "message": reply.get("message", ""),
+                }
+            )
         stopped = final is not None or self.won_elsewhere
         for s in launched:
             if s not in finished:
-                self.attempts.append({"strategy": s, "status": "cancelled" if stopped else "timeout", "time_s": None,
-                                      "message": "stopped: another strategy won" if stopped else "deadline reached; worker killed"})
+                self.attempts.append(
+                    {
+                        "strategy": s,
+                        "status": "cancelled" if stopped else "timeout",
+                        "time_s": None,
+                        "message": "stopped: another strategy won"
+                        if stopped
+                        else "deadline reached; worker killed",
+                    }
+                )
         for s in todo:
             self.attempts.append({"strategy": s, "status": "not-run", "time_s": None, "message": ""})
         self.final = final if final is not None else _summarise(self.attempts, self.order)
@@ -460,8 +564,10 @@ class _Race:
 
 def _summarise(attempts: list[dict], order: list[str]) -> tuple:
     sts = [a["status"] for a in attempts if a["strategy"] != NATIVE]
-    msgs = "; ".join(f"{a['strategy']}: {a['status']}" + (f" ({a['message']})" if a.get("message") else "")
-                     for a in attempts)
+    msgs = "; ".join(
+        f"{a['strategy']}: {a['status']}" + (f" ({a['message']})" if a.get("message") else "")
+        for a in attempts
+    )
     name = order[0] if len(order) == 1 else AUTO
     if any(s == "timeout" for s in sts):
         return ("timeout", name, None, msgs)

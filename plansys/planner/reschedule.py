@@ -18,6 +18,7 @@ order, so the result is valid whenever the sequential plan was; callers still va
 it. Required concurrency (one action must happen *during* another) cannot be produced
 this way: that is the temporal planners' job.
 """
+
 from __future__ import annotations
 
 from plansys.pddl import model as m
@@ -88,7 +89,9 @@ def _effects_rw(effs, sub: dict[str, str], domain: m.Domain, reads: set, writes:
             _effects_rw(e.effects, {k: v for k, v in sub.items() if k not in bound}, domain, reads, writes)
 
 
-def read_write_sets(domain: m.Domain, name: str, args: list[str] | tuple[str, ...]) -> tuple[frozenset, frozenset]:
+def read_write_sets(
+    domain: m.Domain, name: str, args: list[str] | tuple[str, ...]
+) -> tuple[frozenset, frozenset]:
     """Ground keys an action occurrence reads (conditions, effect conditions and values,
     duration) and writes (effect targets). ``None`` in a key's args is "any object"."""
     act = domain.durative_actions.get(name) or domain.actions.get(name)

@@ -10,6 +10,7 @@ callers turn it into a ``PlanResult(status="unsupported")``.
 UP is imported inside the functions only: this module is imported by the portfolio,
 which must stay light when the in-process strategy already solved the problem.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -258,13 +259,15 @@ class _Converter:
         """When objects are declared of type 'object' itself, 'object' must be the root type."""
         if not hasattr(self, "_obj_root"):
             decls = list(self.d.constants.values()) + list(self.p.objects.values())
-            params = [
-                p
-                for a in list(self.d.actions.values()) + list(self.d.durative_actions.values())
-                for p in a.params
-            ] + [p for pr in self.d.predicates.values() for p in pr.params] + [
-                p for fn in self.d.functions.values() for p in fn.params
-            ]
+            params = (
+                [
+                    p
+                    for a in list(self.d.actions.values()) + list(self.d.durative_actions.values())
+                    for p in a.params
+                ]
+                + [p for pr in self.d.predicates.values() for p in pr.params]
+                + [p for fn in self.d.functions.values() for p in fn.params]
+            )
             self._obj_root = any(o.type == m.OBJECT for o in decls) or any(
                 m.OBJECT in p.types for p in params
             )
@@ -272,10 +275,12 @@ class _Converter:
 
     def _param_type(self, p: m.Parameter):
         if len(p.types) != 1:
-            raise UnsupportedFeature(f"parameter {p.name} has an 'either' type {p.types}; UP has no union types")
+            raise UnsupportedFeature(
+                f"parameter {p.name} has an 'either' type {p.types}; UP has no union types"
+            )
         return self._type(p.types[0])
 
-    def _params(self, params: tuple[m.Parameter, ...]) -> "dict[str, Any]":
+    def _params(self, params: tuple[m.Parameter, ...]) -> dict[str, Any]:
         from collections import OrderedDict
 
         out = OrderedDict()
@@ -293,14 +298,20 @@ class _Converter:
         if self.flat:
             for t in self.d.types:
                 if t != m.OBJECT:
-                    f = upm.Fluent(self._unique(f"is_{t}", self.names.fluents), self.tm.BoolType(),
-                                   self._params((m.Parameter("?x", (m.OBJECT,)),)), self.env)
+                    f = upm.Fluent(
+                        self._unique(f"is_{t}", self.names.fluents),
+                        self.tm.BoolType(),
+                        self._params((m.Parameter("?x", (m.OBJECT,)),)),
+                        self.env,
+                    )
                     self.member[t] = f
                     prob.add_fluent(f, default_initial_value=False)
         for name, pr in self.d.predicates.items():
             if name in self.d.derived:
                 continue
-            f = upm.Fluent(self._unique(name, self.names.fluents), self.tm.BoolType(), self._params(pr.params), self.env)
+            f = upm.Fluent(
+                self._unique(name, self.names.fluents), self.tm.BoolType(), self._params(pr.params), self.env
+            )
             self.fluents[name] = f
             prob.add_fluent(f, default_initial_value=False)
         used = _used_functions(self.d, self.p)
@@ -311,7 +322,9 @@ class _Converter:
                 continue
             if fn.type != m.NUMBER:
                 raise UnsupportedFeature(f"object-valued function {name} is not supported")
-            f = upm.Fluent(self._unique(name, self.names.fluents), self.tm.RealType(), self._params(fn.params), self.env)
+            f = upm.Fluent(
+                self._unique(name, self.names.fluents), self.tm.RealType(), self._params(fn.params), self.env
+            )
             self.fluents[name] = f
             # PDDL leaves unset fluents undefined; UP needs a value: 0 is the conventional default.
             prob.add_fluent(f, default_initial_value=0)
@@ -375,7 +388,9 @@ class _Converter:
             return em.Minus(em.Int(0), self.num(e.arg, scope))
         if isinstance(e, m.DurationRef):
             if "?duration" not in scope:
-                raise UnsupportedFeature("?duration is only supported when the duration is fixed (= ?duration expr)")
+                raise UnsupportedFeature(
+                    "?duration is only supported when the duration is fixed (= ?duration expr)"
+                )
             return scope["?duration"]
         raise UnsupportedFeature(f"numeric expression {e!r} (#t / continuous effects) is not supported")
 
@@ -401,7 +416,9 @@ class _Converter:
         if isinstance(f, m.Imply):
             return em.Implies(self.cond(f.antecedent, scope), self.cond(f.consequent, scope))
         if isinstance(f, (m.Exists, m.Forall)):
-            vs = [self.upm.Variable(p.name.lstrip("?") + "_q", self._param_type(p), self.env) for p in f.params]
+            vs = [
+                self.upm.Variable(p.name.lstrip("?") + "_q", self._param_type(p), self.env) for p in f.params
+            ]
             inner = dict(scope)
             for p, v in zip(f.params, vs):
                 inner[p.name] = em.VariableExp(v)
@@ -446,11 +463,17 @@ class _Converter:
                 if e.condition_time is not None and when is not None and e.condition_time != when:
                     raise UnsupportedFeature(
                         f"an at-{when} conditional effect whose condition is evaluated at {e.condition_time} "
-                        "cannot be expressed in UP")
+                        "cannot be expressed in UP"
+                    )
                 c = self.cond(e.condition, scope)
-                self.effects(e.effects, scope, add, em.And(cnd, c) if condition is not None else c, forall, when)
+                self.effects(
+                    e.effects, scope, add, em.And(cnd, c) if condition is not None else c, forall, when
+                )
             elif isinstance(e, m.ForallEffect):
-                vs = [self.upm.Variable(p.name.lstrip("?") + "_f", self._param_type(p), self.env) for p in e.params]
+                vs = [
+                    self.upm.Variable(p.name.lstrip("?") + "_f", self._param_type(p), self.env)
+                    for p in e.params
+                ]
                 inner = dict(scope)
                 for p, v in zip(e.params, vs):
                     inner[p.name] = self.em.VariableExp(v)
@@ -462,7 +485,9 @@ class _Converter:
 
     # -- actions --------------------------------------------------------------
     def instantaneous(self, a: m.ActionDecl):
-        act = self.upm.InstantaneousAction(self._unique(a.name, self.names.actions), self._params(a.params), self.env)
+        act = self.upm.InstantaneousAction(
+            self._unique(a.name, self.names.actions), self._params(a.params), self.env
+        )
         scope = {p.name: act.parameter(p.name.lstrip("?")) for p in a.params}
         pre = self.em.And(self.guard(a.params, scope), self.cond(a.precondition, scope)).simplify()
         if not pre.is_true():
@@ -482,7 +507,9 @@ class _Converter:
     def durative(self, a: m.DurativeActionDecl):
         from unified_planning.model.timing import ClosedTimeInterval, DurationInterval, EndTiming, StartTiming
 
-        act = self.upm.DurativeAction(self._unique(a.name, self.names.actions), self._params(a.params), self.env)
+        act = self.upm.DurativeAction(
+            self._unique(a.name, self.names.actions), self._params(a.params), self.env
+        )
         scope: dict[str, Any] = {p.name: act.parameter(p.name.lstrip("?")) for p in a.params}
         lower = upper = None
         lopen = ropen = False
@@ -509,17 +536,22 @@ class _Converter:
             act.set_fixed_duration(lower)
         else:
             act.set_duration_constraint(DurationInterval(lower, upper, lopen, ropen))
-        for k, (timing, f) in enumerate((
-            (StartTiming(), a.condition_start),
-            (ClosedTimeInterval(StartTiming(), EndTiming()), a.condition_overall),
-            (EndTiming(), a.condition_end),
-        )):
+        for k, (timing, f) in enumerate(
+            (
+                (StartTiming(), a.condition_start),
+                (ClosedTimeInterval(StartTiming(), EndTiming()), a.condition_overall),
+                (EndTiming(), a.condition_end),
+            )
+        ):
             c = self.cond(f, scope)
             if k == 0:
                 c = self.em.And(self.guard(a.params, scope), c).simplify()
             if not c.is_true():
                 act.add_condition(timing, c)
-        for when, timing, effs in (("start", StartTiming(), a.effects_start), ("end", EndTiming(), a.effects_end)):
+        for when, timing, effs in (
+            ("start", StartTiming(), a.effects_start),
+            ("end", EndTiming(), a.effects_end),
+        ):
 
             def add(kind, fl, val, c, fa, _t=timing):
                 if kind == "assign":
@@ -547,7 +579,9 @@ class _Converter:
                 continue  # an unused function (see declare)
             if name not in self.fluents:
                 raise UnsupportedFeature(f"init value of unknown function {name}")
-            prob.set_initial_value(self.fluents[name](*[self._obj(x) for x in args]), self.num(m.Number(val), {}))
+            prob.set_initial_value(
+                self.fluents[name](*[self._obj(x) for x in args]), self.num(m.Number(val), {})
+            )
         for tl in self.p.timed_literals:
             t = GlobalStartTiming(_fraction(tl.time))
 
@@ -581,7 +615,11 @@ class _Converter:
                 raise UnsupportedFeature("metrics mixing total-time with other terms are not supported")
             else:
                 e = self.num(met.expr, {})
-                cls = MinimizeExpressionOnFinalState if met.direction == "minimize" else MaximizeExpressionOnFinalState
+                cls = (
+                    MinimizeExpressionOnFinalState
+                    if met.direction == "minimize"
+                    else MaximizeExpressionOnFinalState
+                )
                 prob.add_quality_metric(cls(e, self.env))
 
     def _obj(self, name: str):
@@ -660,7 +698,9 @@ def to_up(domain: m.Domain, problem: m.Problem, flat_types: bool = False) -> tup
     """
     rec = recursive_derived(domain)
     if rec:
-        raise UnsupportedFeature(f"recursive derived predicates {', '.join(rec)} cannot be inlined (UP 1.3 has no axioms)")
+        raise UnsupportedFeature(
+            f"recursive derived predicates {', '.join(rec)} cannot be inlined (UP 1.3 has no axioms)"
+        )
     from unified_planning.exceptions import UPException
 
     try:
@@ -699,7 +739,11 @@ def from_up_plan(up_plan: Any, names: NameMap):
     items: list[PlanItem] = []
     if isinstance(up_plan, SequentialPlan):
         for i, ai in enumerate(up_plan.actions):
-            items.append(PlanItem(start=float(i), name=names.action(ai.action.name), args=_args(ai, names), duration=0.0))
+            items.append(
+                PlanItem(
+                    start=float(i), name=names.action(ai.action.name), args=_args(ai, names), duration=0.0
+                )
+            )
     elif isinstance(up_plan, TimeTriggeredPlan):
         for start, ai, dur in up_plan.timed_actions:
             items.append(
@@ -734,13 +778,19 @@ def to_up_plan(plan, up_problem: Any, names: NameMap, temporal: bool):
             act = up_problem.action(rev_a.get(it.name, it.name))
             objs = [up_problem.object(rev_o.get(x, x)) for x in it.args]
         except Exception as exc:  # UP raises UPValueError for unknown names
-            raise UnsupportedFeature(f"plan mentions unknown action or object in {it.signature()}: {exc}") from None
+            raise UnsupportedFeature(
+                f"plan mentions unknown action or object in {it.signature()}: {exc}"
+            ) from None
         ais.append((it, ActionInstance(act, objs)))
     if not temporal:
         return SequentialPlan([ai for _, ai in ais], up_problem.environment)
     return TimeTriggeredPlan(
         [
-            (Fraction(str(round(it.start, 6))), ai, Fraction(str(round(it.duration, 6))) if hasattr(ai.action, "duration") else None)
+            (
+                Fraction(str(round(it.start, 6))),
+                ai,
+                Fraction(str(round(it.duration, 6))) if hasattr(ai.action, "duration") else None,
+            )
             for it, ai in ais
         ],
         up_problem.environment,

@@ -6,6 +6,7 @@ plan pass both, and when the native validator rejects an engine's plan (engines 
 returned invalid plans) UP's verdict is recorded next to it, so a disagreement is
 visible (see :mod:`plansys.planner.engines` for why native is the default).
 """
+
 from __future__ import annotations
 
 from typing import Any
@@ -13,8 +14,10 @@ from typing import Any
 
 def is_temporal_up(up_problem: Any) -> bool:
     kind = up_problem.kind
-    return kind.has_continuous_time() or kind.has_discrete_time() or any(
-        hasattr(a, "duration") for a in up_problem.actions
+    return (
+        kind.has_continuous_time()
+        or kind.has_discrete_time()
+        or any(hasattr(a, "duration") for a in up_problem.actions)
     )
 
 

@@ -19,6 +19,7 @@ so a repeated solve transfers and unpickles nothing but the request
 
 Run as ``python -m plansys.planner.worker`` (done by :class:`Worker`).
 """
+
 from __future__ import annotations
 
 import os
@@ -329,8 +330,14 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
                 if prep is None:  # hash first, the model only on a miss
                     reply = {"need_model": True}
                 else:
-                    reply = engines.solve_in_process(None, None, req["engine"], req.get("timeout"),
-                                                     validate=req.get("validate", "native"), prepared=prep)
+                    reply = engines.solve_in_process(
+                        None,
+                        None,
+                        req["engine"],
+                        req.get("timeout"),
+                        validate=req.get("validate", "native"),
+                        prepared=prep,
+                    )
                     reply["worker_time_s"] = time.perf_counter() - t0
             elif op == "validate":
                 from plansys.planner.up_validate import validate_with_up

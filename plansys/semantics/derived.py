@@ -14,10 +14,11 @@ universe's) version, so repeated checks in an unchanged state are dictionary loo
 A rule body that reads an undefined fluent simply does not fire for that grounding.
 Standard library only.
 """
+
 from __future__ import annotations
 
+from collections.abc import Mapping
 from itertools import product
-from typing import Mapping
 
 from plansys.errors import PDDLSemanticError
 from plansys.pddl.model import And, Atom, Compare, DerivedDecl, Equals, Exists, Forall, Formula, Not, Or
@@ -56,7 +57,9 @@ class DerivedPredicates:
     order.
     """
 
-    def __init__(self, rules: Mapping[str, tuple[DerivedDecl, ...]], universe: Universe | None = None) -> None:
+    def __init__(
+        self, rules: Mapping[str, tuple[DerivedDecl, ...]], universe: Universe | None = None
+    ) -> None:
         from plansys.semantics.evaluator import compile_condition
 
         self.universe = universe
@@ -84,7 +87,8 @@ class DerivedPredicates:
                     if q in members and not pos:
                         raise PDDLSemanticError(
                             f"derived predicates are not stratified: {p} depends negatively on {q} "
-                            "in the same recursive group")
+                            "in the same recursive group"
+                        )
             self.strata.append(tuple(comp))
             self._recursive.append(len(comp) > 1 or any(q == comp[0] for q, _ in graph[comp[0]]))
         self._stratum_of = {p: i for i, comp in enumerate(self.strata) for p in comp}

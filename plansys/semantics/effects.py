@@ -15,17 +15,32 @@ multiply / divide (UP's PDDL reader turns them into an assignment; we count them
 
 Standard library only.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from itertools import product
-from typing import Callable, Iterable
 
 from plansys.errors import PlansysError
 from plansys.pddl.model import (
-    AddEffect, ConditionalEffect, DeleteEffect, Effect, ForallEffect, NumericEffect,
+    AddEffect,
+    ConditionalEffect,
+    DeleteEffect,
+    Effect,
+    ForallEffect,
+    NumericEffect,
 )
-from plansys.semantics.evaluator import EvaluationError, _Scope, _div, _dur, _read_fluent, compile_condition, expr_src, key_src
+from plansys.semantics.evaluator import (
+    EvaluationError,
+    _div,
+    _dur,
+    _read_fluent,
+    _Scope,
+    compile_condition,
+    expr_src,
+    key_src,
+)
 from plansys.semantics.state import State, Universe
 
 
@@ -63,7 +78,7 @@ class Changes:
         for k, v in self.fluents.items():
             state.set_fluent(k, v)
 
-    def net(self, state: State) -> "Changes":
+    def net(self, state: State) -> Changes:
         """Only what really changes ``state`` (facts already true/false, equal values dropped)."""
         return Changes(
             adds={k for k in self.adds if k not in state.facts},
@@ -72,7 +87,7 @@ class Changes:
             increments={},
         )
 
-    def merge(self, other: "Changes", base: State) -> "Changes":
+    def merge(self, other: Changes, base: State) -> Changes:
         """Combine two *simultaneous* change sets of different sources (two actions' happenings at one
         time), as UP's time-triggered validator does: writing the same fact twice, or
         assigning the same fluent twice, is a conflict; increments of one fluent add up
@@ -137,8 +152,13 @@ class EffectProgram:
     over the universe, conditional effects included as *possible* changes).
     """
 
-    def __init__(self, effects: tuple[Effect, ...], param_names: tuple[str, ...],
-                 universe: Universe | None, derived=None) -> None:
+    def __init__(
+        self,
+        effects: tuple[Effect, ...],
+        param_names: tuple[str, ...],
+        universe: Universe | None,
+        derived=None,
+    ) -> None:
         self.effects = tuple(effects)
         self.param_names = param_names
         self.universe = universe
@@ -171,8 +191,9 @@ class EffectProgram:
         raise TypeError(f"not an effect: {e!r}")
 
     # -- dynamic ---------------------------------------------------------------
-    def changes(self, state: State, args: tuple = (), duration: float | None = None,
-                start_state: State | None = None) -> Changes:
+    def changes(
+        self, state: State, args: tuple = (), duration: float | None = None, start_state: State | None = None
+    ) -> Changes:
         ch = Changes()
         assigned: set = set()
         try:
@@ -210,15 +231,21 @@ class EffectProgram:
         if op == "assign":
             if key in assigned:
                 if ch.fluents[key] != v:
-                    raise ConflictingEffectsError(f"({' '.join(key)}) is assigned two different values by one action")
+                    raise ConflictingEffectsError(
+                        f"({' '.join(key)}) is assigned two different values by one action"
+                    )
                 return
             if key in ch.increments:
-                raise ConflictingEffectsError(f"({' '.join(key)}) is both assigned and increased/decreased by one action")
+                raise ConflictingEffectsError(
+                    f"({' '.join(key)}) is both assigned and increased/decreased by one action"
+                )
             assigned.add(key)
             ch.fluents[key] = v
             return
         if key in assigned:
-            raise ConflictingEffectsError(f"({' '.join(key)}) is both assigned and increased/decreased by one action")
+            raise ConflictingEffectsError(
+                f"({' '.join(key)}) is both assigned and increased/decreased by one action"
+            )
         cur = ch.fluents[key] if key in ch.fluents else s.fluents.get(key)
         if cur is None:
             raise EvaluationError("(" + " ".join(key) + ") is undefined")
@@ -251,6 +278,7 @@ class EffectProgram:
                     doms = [u.objects_of_type(t) if u is not None else () for t in it.types]
                     for combo in product(*doms):
                         walk(it.children, env + combo)
+
         walk(self._items, tuple(args))
         return list(out)
 
@@ -267,8 +295,9 @@ class EffectProgram:
         return not self._items
 
 
-def compile_effects(effects: Iterable[Effect], param_names: Iterable[str] = (), universe: Universe | None = None,
-                    derived=None) -> EffectProgram:
+def compile_effects(
+    effects: Iterable[Effect], param_names: Iterable[str] = (), universe: Universe | None = None, derived=None
+) -> EffectProgram:
     """Compile ``effects`` with the variables ``param_names`` bound, in order, to the args."""
     names = tuple(n.lower() if n.startswith("?") else "?" + n.lower() for n in param_names)
     return EffectProgram(tuple(effects), names, universe, derived)

@@ -26,15 +26,32 @@ check):
 
 Standard library only.
 """
+
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Mapping
 from itertools import product
-from typing import Callable, Iterable, Mapping
 
 from plansys.errors import PDDLSemanticError
 from plansys.pddl.model import (
-    And, Atom, BinaryOp, Compare, DurationRef, Equals, Exists, FluentExpr, Forall, Formula,
-    Negate, Not, Number, NumExpr, ObjectRef, Or, TimeRef, Variable,
+    And,
+    Atom,
+    BinaryOp,
+    Compare,
+    DurationRef,
+    Equals,
+    Exists,
+    FluentExpr,
+    Forall,
+    Formula,
+    Negate,
+    Not,
+    Number,
+    NumExpr,
+    ObjectRef,
+    Or,
+    TimeRef,
+    Variable,
 )
 from plansys.semantics.grounding import formula_text, nnf
 from plansys.semantics.state import State, Universe
@@ -78,7 +95,7 @@ class _Scope:
             self.index[n.lower() if n.startswith("?") else "?" + n.lower()] = self.size
             self.size += 1
 
-    def extend(self, names: Iterable[str]) -> "_Scope":
+    def extend(self, names: Iterable[str]) -> _Scope:
         s = _Scope(())
         s.index = dict(self.index)
         s.size = self.size
@@ -104,7 +121,9 @@ def term_src(t: object, scope: _Scope) -> str:
 
 
 def key_src(name: str, args: tuple, scope: _Scope) -> str:
-    return "(" + ", ".join([repr(name), *(term_src(a, scope) for a in args)]) + ("," if not args else "") + ")"
+    return (
+        "(" + ", ".join([repr(name), *(term_src(a, scope) for a in args)]) + ("," if not args else "") + ")"
+    )
 
 
 def expr_src(e: NumExpr, scope: _Scope) -> str:
@@ -212,7 +231,9 @@ class _Compiler:
                 if len(n.children) == 1:
                     n.src = n.children[0].src
                 elif n.strict:  # evaluate everything so undefined reads always surface
-                    n.src = ("all((" if kind == "and" else "any((") + ", ".join(c.src for c in n.children) + "))"
+                    n.src = (
+                        ("all((" if kind == "and" else "any((") + ", ".join(c.src for c in n.children) + "))"
+                    )
                 else:
                     n.src = "(" + f" {kind} ".join(c.src for c in n.children) + ")"
             else:
@@ -235,6 +256,7 @@ class _Compiler:
 
 def _and_fn(fns: list[Callable], strict: bool) -> Callable:
     if strict:
+
         def fn(s, e, d):
             ok = True
             for f in fns:
@@ -242,16 +264,19 @@ def _and_fn(fns: list[Callable], strict: bool) -> Callable:
                     ok = False
             return ok
     else:
+
         def fn(s, e, d):
             for f in fns:
                 if not f(s, e, d):
                     return False
             return True
+
     return fn
 
 
 def _or_fn(fns: list[Callable], strict: bool) -> Callable:
     if strict:
+
         def fn(s, e, d):
             ok = False
             for f in fns:
@@ -259,15 +284,19 @@ def _or_fn(fns: list[Callable], strict: bool) -> Callable:
                     ok = True
             return ok
     else:
+
         def fn(s, e, d):
             for f in fns:
                 if f(s, e, d):
                     return True
             return False
+
     return fn
 
 
-def _domains(s: State, universe: Universe | None, types: tuple[tuple[str, ...], ...]) -> list[tuple[str, ...]]:
+def _domains(
+    s: State, universe: Universe | None, types: tuple[tuple[str, ...], ...]
+) -> list[tuple[str, ...]]:
     u = s.universe if s.universe is not None else universe
     if u is None:
         return [() for _ in types]
@@ -291,6 +320,7 @@ def _quant_fn(kind: str, body: Callable, types, universe: Universe | None, stric
                     if bool(body(s, e + (o,), d)) is want:
                         return want
             return not want
+
         return fn
 
     def fn(s, e, d):
@@ -298,6 +328,7 @@ def _quant_fn(kind: str, body: Callable, types, universe: Universe | None, stric
             if bool(body(s, e + combo, d)) is want:
                 return want
         return not want
+
     return fn
 
 
@@ -313,8 +344,9 @@ class Condition:
 
     __slots__ = ("formula", "nnf", "param_names", "_root", "_fn", "_universe", "_derived")
 
-    def __init__(self, formula: Formula, param_names: tuple[str, ...], root: _Node,
-                 universe: Universe | None, derived) -> None:
+    def __init__(
+        self, formula: Formula, param_names: tuple[str, ...], root: _Node, universe: Universe | None, derived
+    ) -> None:
         self.formula = formula
         self.nnf = root.formula
         self.param_names = param_names
@@ -364,8 +396,9 @@ class Condition:
         return f"Condition({formula_text(self.formula)})"
 
 
-def compile_condition(formula: Formula, param_names: Iterable[str] = (), universe: Universe | None = None,
-                      derived=None) -> Condition:
+def compile_condition(
+    formula: Formula, param_names: Iterable[str] = (), universe: Universe | None = None, derived=None
+) -> Condition:
     """Compile ``formula`` with the variables ``param_names`` (``"?r"`` or ``"r"``) bound,
     in that order, to the ``args`` tuple passed to ``holds``.
 
@@ -447,8 +480,14 @@ def _expr_fluents(e: NumExpr, binding, out: dict | None) -> None:
         _expr_fluents(e.arg, binding, out)
 
 
-def _collect(f: Formula, binding: dict, universe: Universe | None, facts: dict | None, fluents: dict | None,
-             positive: bool = True) -> None:
+def _collect(
+    f: Formula,
+    binding: dict,
+    universe: Universe | None,
+    facts: dict | None,
+    fluents: dict | None,
+    positive: bool = True,
+) -> None:
     if isinstance(f, Atom):
         if facts is not None:
             facts[((f.predicate, *(_term(a, binding) for a in f.args)), positive)] = None

@@ -11,13 +11,32 @@
 
 Standard library only.
 """
+
 from __future__ import annotations
 
-from typing import Mapping
+from collections.abc import Mapping
 
 from plansys.pddl.model import (
-    And, Atom, BinaryOp, Compare, DurationRef, Equals, Exists, FluentExpr, Forall, Formula,
-    Imply, Negate, Not, Number, NumExpr, ObjectRef, Or, Parameter, TimeRef, Variable,
+    And,
+    Atom,
+    BinaryOp,
+    Compare,
+    DurationRef,
+    Equals,
+    Exists,
+    FluentExpr,
+    Forall,
+    Formula,
+    Imply,
+    Negate,
+    Not,
+    Number,
+    NumExpr,
+    ObjectRef,
+    Or,
+    Parameter,
+    TimeRef,
+    Variable,
 )
 
 Binding = Mapping[str, str]  # "?r" -> "r2d2"

@@ -10,9 +10,10 @@ The :class:`Universe` holds the typed objects (problem objects *and* domain cons
 with the subtype closure of the domain's type hierarchy; quantifiers iterate it.
 Standard library only (imported by the reader-side code and the CLI).
 """
+
 from __future__ import annotations
 
-from typing import Iterable, Mapping
+from collections.abc import Iterable, Mapping
 
 OBJECT = "object"
 
@@ -31,8 +32,9 @@ class Universe:
 
     __slots__ = ("_parents", "_ancestors", "_subtypes", "_objects", "_by_type", "version")
 
-    def __init__(self, type_parents: Mapping[str, str | None] | None = None,
-                 objects: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self, type_parents: Mapping[str, str | None] | None = None, objects: Mapping[str, str] | None = None
+    ) -> None:
         parents: dict[str, str | None] = {OBJECT: None}
         for t, p in (type_parents or {}).items():
             if t != OBJECT:
@@ -132,7 +134,7 @@ class Universe:
             self._by_type[key] = got
         return got
 
-    def copy(self) -> "Universe":
+    def copy(self) -> Universe:
         u = Universe.__new__(Universe)
         u._parents = self._parents
         u._ancestors = self._ancestors
@@ -154,8 +156,12 @@ class State:
 
     __slots__ = ("facts", "fluents", "version", "universe", "cache")
 
-    def __init__(self, facts: Iterable[tuple] = (), fluents: Mapping[tuple, float] | None = None,
-                 universe: Universe | None = None) -> None:
+    def __init__(
+        self,
+        facts: Iterable[tuple] = (),
+        fluents: Mapping[tuple, float] | None = None,
+        universe: Universe | None = None,
+    ) -> None:
         self.facts: set[tuple] = set(facts)
         self.fluents: dict[tuple, float] = dict(fluents or {})
         self.version = 0
@@ -214,7 +220,7 @@ class State:
         """Bump the version without a change (e.g. after the universe changed)."""
         self.version += 1
 
-    def copy(self) -> "State":
+    def copy(self) -> State:
         """An independent copy sharing the universe (it is the problem's, not the state's)."""
         s = State.__new__(State)
         s.facts = set(self.facts)

@@ -28,6 +28,7 @@ Temporal semantics, chosen to agree with unified-planning's ``TimeTriggeredPlanV
 Times within 1e-9 of each other are the same happening. Standard library only;
 ``plansys.domain_expert`` is imported lazily to keep import cycles out.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -77,7 +78,11 @@ def validate_plan(domain_expert_or_domain, problem, plan) -> ValidationReport:
     from plansys.domain_expert import DomainExpert
     from plansys.errors import PlansysError
 
-    de = domain_expert_or_domain if isinstance(domain_expert_or_domain, DomainExpert) else DomainExpert(domain_expert_or_domain)
+    de = (
+        domain_expert_or_domain
+        if isinstance(domain_expert_or_domain, DomainExpert)
+        else DomainExpert(domain_expert_or_domain)
+    )
     if hasattr(problem, "to_problem") and hasattr(problem, "state"):
         state = problem.state.copy()
         universe = problem.universe
@@ -99,8 +104,13 @@ def validate_plan(domain_expert_or_domain, problem, plan) -> ValidationReport:
         try:
             ga = de.ground(item.name, tuple(item.args), universe)
         except PlansysError as err:
-            return ValidationReport(False, f"action {idx} {_sig(item)} at {_fmt(item.start)}: {err.message}",
-                                    idx, float(item.start), state)
+            return ValidationReport(
+                False,
+                f"action {idx} {_sig(item)} at {_fmt(item.start)}: {err.message}",
+                idx,
+                float(item.start),
+                state,
+            )
         start = float(item.start)
         if ga.durative:
             dur = float(item.duration)
@@ -140,14 +150,25 @@ def validate_plan(domain_expert_or_domain, problem, plan) -> ValidationReport:
                     ch = _same_action_union(per_source[src][1], ch, state)
                 per_source[src] = (ev, ch)
         except EffectError as err:
-            return ValidationReport(False, f"{_who(ev)} at {_fmt(now)}: {err.message}", ev.index if ev.index >= 0 else None, now, state)
+            return ValidationReport(
+                False,
+                f"{_who(ev)} at {_fmt(now)}: {err.message}",
+                ev.index if ev.index >= 0 else None,
+                now,
+                state,
+            )
         merged = Changes()
         for ev, ch in per_source.values():
             try:
                 merged = merged.merge(ch, state)
             except EffectError as err:
-                return ValidationReport(False, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}",
-                                        ev.index if ev.index >= 0 else None, now, state)
+                return ValidationReport(
+                    False,
+                    f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}",
+                    ev.index if ev.index >= 0 else None,
+                    now,
+                    state,
+                )
         before = state
         state = state.copy()
         merged.apply(state)
@@ -159,21 +180,35 @@ def validate_plan(domain_expert_or_domain, problem, plan) -> ValidationReport:
                 active.pop(ev.index, None)
         # 3. over-all conditions of running actions in the new state
         for idx, ev in active.items():
-            if ev.time + ev.duration <= now + 10 ** -_TIME_DIGITS:
+            if ev.time + ev.duration <= now + 10**-_TIME_DIGITS:
                 continue
             cond = ev.ground.over_all
             if not cond.holds(state, ev.duration):
                 why = cond.explain(state, ev.duration)
                 return ValidationReport(
-                    False, f"{_who(ev)}: over-all condition {why} does not hold at {_fmt(now)} "
-                           f"(action runs {_fmt(ev.time)}..{_fmt(ev.time + ev.duration)})",
-                    idx, now, state)
+                    False,
+                    f"{_who(ev)}: over-all condition {why} does not hold at {_fmt(now)} "
+                    f"(action runs {_fmt(ev.time)}..{_fmt(ev.time + ev.duration)})",
+                    idx,
+                    now,
+                    state,
+                )
     if not goal_cond.holds(state, ()):
         why = goal_cond.explain(state, ())
-        return ValidationReport(False, f"the goal does not hold at the end of the plan: {why} is not satisfied",
-                                None, max((e.time for e in events), default=0.0), state)
-    return ValidationReport(True, f"plan valid ({len(items)} actions, makespan {_fmt(max((e.time for e in events if e.index >= 0), default=0.0))})",
-                            None, None, state)
+        return ValidationReport(
+            False,
+            f"the goal does not hold at the end of the plan: {why} is not satisfied",
+            None,
+            max((e.time for e in events), default=0.0),
+            state,
+        )
+    return ValidationReport(
+        True,
+        f"plan valid ({len(items)} actions, makespan {_fmt(max((e.time for e in events if e.index >= 0), default=0.0))})",
+        None,
+        None,
+        state,
+    )
 
 
 def _sig(item) -> str:
@@ -212,7 +247,9 @@ def _check_point(ev: _Event, state: State) -> str | None:
 def _same_action_union(a: Changes, b: Changes, base: State) -> Changes:
     """Start and end effects of one zero-duration action: one source (a delete and an add
     of one atom leave it true, as within one action in UP)."""
-    fl = Changes(fluents=a.fluents, increments=a.increments).merge(Changes(fluents=b.fluents, increments=b.increments), base)
+    fl = Changes(fluents=a.fluents, increments=a.increments).merge(
+        Changes(fluents=b.fluents, increments=b.increments), base
+    )
     return Changes(a.adds | b.adds, a.deletes | b.deletes, fl.fluents, fl.increments)
 
 

@@ -19,11 +19,12 @@ after the first occurrence, at or after arming, of an event (``after``):
 With a navigation ``Simulation`` as ``world`` the skill steps itself after every
 simulation step; calling :meth:`step` too (the skills contract) is harmless.
 """
+
 from __future__ import annotations
 
-import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any, Callable, Iterable
+from typing import Any
 
 KINDS = ("move_away", "get_close")
 # the study: "move away" grows the intimate radius by 0.2 m, "get close" shrinks it by 0.1 m
@@ -59,7 +60,9 @@ class ScriptEntry:
         if self.kind not in KINDS:
             raise ConfigError(f"unknown dialog request {self.kind!r}; choose one of: {', '.join(KINDS)}")
         if (self.at is None) == (self.after is None):
-            raise ConfigError(f"dialog request {self.kind!r} needs exactly one of 'at' (sim time) or 'after' (event)")
+            raise ConfigError(
+                f"dialog request {self.kind!r} needs exactly one of 'at' (sim time) or 'after' (event)"
+            )
         if self.delay < 0:
             raise ConfigError(f"dialog request {self.kind!r}: delay must be >= 0, got {self.delay}")
 
@@ -67,7 +70,9 @@ class ScriptEntry:
 def study_script(delay: float = 5.0) -> list[ScriptEntry]:
     """Scenario 2: twice "move away", then three times "get close", each ``delay`` s after
     the robot reached (again) the interaction pose."""
-    return [ScriptEntry("move_away", after=REACHED, delay=delay)] * 2 + [ScriptEntry("get_close", after=REACHED, delay=delay)] * 3
+    return [ScriptEntry("move_away", after=REACHED, delay=delay)] * 2 + [
+        ScriptEntry("get_close", after=REACHED, delay=delay)
+    ] * 3
 
 
 def _entry(obj: Any) -> ScriptEntry:
@@ -83,7 +88,9 @@ class DialogSkill:
 
     name = "dialog"
 
-    def __init__(self, world: Any = None, person_id: str = "person", script: Iterable[Any] = (), **config: Any) -> None:
+    def __init__(
+        self, world: Any = None, person_id: str = "person", script: Iterable[Any] = (), **config: Any
+    ) -> None:
         self.world = world
         self.person_id = person_id
         self.script = [_entry(e) for e in script]
@@ -171,5 +178,10 @@ class DialogSkill:
             if id(h) in self._seen_handles or h.status == "active":
                 continue
             self._seen_handles.add(id(h))
-            if h.kind == "person" and h.target == self.person_id and h.mode == "approach" and h.status == "succeeded":
+            if (
+                h.kind == "person"
+                and h.target == self.person_id
+                and h.mode == "approach"
+                and h.status == "succeeded"
+            ):
                 self.notify(REACHED, h.end_time if h.end_time is not None else self._now())

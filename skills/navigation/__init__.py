@@ -7,6 +7,7 @@ Public entry points (imported lazily, so ``import plansys.skills.navigation`` st
   ``set_intimate_radius``, ``adjust_intimate_radius``; returns ``NavHandle``;
 * ``run_trial(controller, person_yaw, seed, plot)`` -> ``TrialResult``.
 """
+
 from __future__ import annotations
 
 _LAZY = {

@@ -15,11 +15,12 @@ Why this shape: every reader (global planner, DWB, TEB, goal updater, metrics) w
 The master grid is updated *in place*, so holders of ``layered.costmap`` always see the
 current costs; ``version`` increments whenever any cell changed (the planner caches on it).
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -30,7 +31,12 @@ from plansys.skills.navigation.proxemics import PersonZone, draw_zone
 Window = tuple[slice, slice]
 
 
-def inflation_cost(distance_m, inscribed_radius: float = 0.22, inflation_radius: float = 0.55, cost_scaling_factor: float = 3.0):
+def inflation_cost(
+    distance_m,
+    inscribed_radius: float = 0.22,
+    inflation_radius: float = 0.55,
+    cost_scaling_factor: float = 3.0,
+):
     """Nav2's inflation cost for a distance (metres) to the nearest obstacle cell (vectorised)."""
     d = np.asarray(distance_m, dtype=np.float64)
     decay = np.floor(MAX_NON_OBSTACLE * np.exp(-cost_scaling_factor * (d - inscribed_radius)))

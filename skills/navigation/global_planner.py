@@ -22,6 +22,7 @@ Cost model (NavFn): cell cost 50 + 0.8 * cost for cost < 253; inscribed (253), l
 (254) and unknown (255) cells are impassable. The edge between neighbouring cells costs
 the mean of their cell costs times the step length in cells (1 or sqrt 2).
 """
+
 from __future__ import annotations
 
 import math
@@ -90,7 +91,9 @@ def smooth_path(points: np.ndarray, window: int = 5, step: int = 2) -> np.ndarra
         return points.copy()
     k = min(window, n if n % 2 else n - 1)
     half = k // 2
-    padded = np.concatenate([np.repeat(points[:1], half, axis=0), points, np.repeat(points[-1:], half, axis=0)])
+    padded = np.concatenate(
+        [np.repeat(points[:1], half, axis=0), points, np.repeat(points[-1:], half, axis=0)]
+    )
     kernel = np.ones(k) / k
     sm = np.stack([np.convolve(padded[:, i], kernel, mode="valid") for i in range(2)], axis=1)
     sm[0], sm[-1] = points[0], points[-1]
@@ -108,7 +111,9 @@ _FRAC = 0.25  # ... plus this share of the straight-line bound
 _GROWTH = 4.0  # limit growth when the start was not reached
 # largest reduced edge cost: the highest passable cell cost times sqrt 2, plus two
 # heuristic steps of 50 · sqrt 2
-_MAX_REDUCED_EDGE = (NEUTRAL_COST + COST_FACTOR * 252) * math.sqrt(2.0) + 2 * NEUTRAL_COST * math.sqrt(2.0) + 1.0
+_MAX_REDUCED_EDGE = (
+    (NEUTRAL_COST + COST_FACTOR * 252) * math.sqrt(2.0) + 2 * NEUTRAL_COST * math.sqrt(2.0) + 1.0
+)
 
 
 def _edge_block(cc: np.ndarray, r0: int, r1: int, c0: int, c1: int, out: np.ndarray) -> None:
@@ -117,7 +122,7 @@ def _edge_block(cc: np.ndarray, r0: int, r1: int, c0: int, c1: int, out: np.ndar
     a = cc[r0:r1, c0:c1]
     for k, (dr, dc, length) in enumerate(_DIRS):
         o = out[k]
-        np.add(a, cc[r0 + dr:r1 + dr, c0 + dc:c1 + dc], out=o)
+        np.add(a, cc[r0 + dr : r1 + dr, c0 + dc : c1 + dc], out=o)
         o *= 0.5 * length
 
 
@@ -149,11 +154,11 @@ class _MapWeights:
             changed = self.cells != data
             rows_any = np.flatnonzero(changed.any(axis=1))
             if len(rows_any):
-                cols_any = np.flatnonzero(changed[rows_any[0]:rows_any[-1] + 1].any(axis=0))
+                cols_any = np.flatnonzero(changed[rows_any[0] : rows_any[-1] + 1].any(axis=0))
                 r0, r1 = int(rows_any[0]), int(rows_any[-1]) + 1
                 c0, c1 = int(cols_any[0]), int(cols_any[-1]) + 1
                 self.cells[r0:r1, c0:c1] = data[r0:r1, c0:c1]
-                self.cc[r0 + 1:r1 + 1, c0 + 1:c1 + 1] = navfn_cell_costs(data[r0:r1, c0:c1])
+                self.cc[r0 + 1 : r1 + 1, c0 + 1 : c1 + 1] = navfn_cell_costs(data[r0:r1, c0:c1])
                 # the changed cells' own edges and their neighbours' edges into them
                 rows, cols = data.shape
                 a0, a1 = max(r0, 1), min(r1 + 2, rows + 1)
@@ -199,8 +204,13 @@ def _octile(a, b) -> float:
 class GlobalPlanner:
     """Plans over a :class:`Costmap2D`; call :meth:`plan` as often as you like (it caches)."""
 
-    def __init__(self, margin: float = 2.5, smoothing_window: int = 5, downsample: int = 2,
-                 tight_margin: float | None = 0.75) -> None:
+    def __init__(
+        self,
+        margin: float = 2.5,
+        smoothing_window: int = 5,
+        downsample: int = 2,
+        tight_margin: float | None = 0.75,
+    ) -> None:
         """``margin``: the search window around start and goal (then the whole map);
         ``tight_margin``: a smaller window searched first, whose result is kept only when
         no path leaving it could be cheaper (:meth:`_sealed`), so the optimum is the
@@ -220,7 +230,13 @@ class GlobalPlanner:
         self._cache_key = None
         self._cache = None
 
-    def plan(self, costmap: Costmap2D, start: tuple[float, float], goal: tuple[float, float], version: int | None = None) -> PlannedPath:
+    def plan(
+        self,
+        costmap: Costmap2D,
+        start: tuple[float, float],
+        goal: tuple[float, float],
+        version: int | None = None,
+    ) -> PlannedPath:
         """Shortest NavFn-cost path from ``start`` to ``goal`` (world xy); raises PlanningError.
 
         ``version`` (the layered costmap's change counter) enables caching; None disables it.
@@ -242,7 +258,11 @@ class GlobalPlanner:
             cells = self._walk(field, (sr, sc))  # same field, robot cell settled in it
         if cells is None:
             windows = [self._window(costmap, sr, sc, gr, gc, self.margin), (0, costmap.rows, 0, costmap.cols)]
-            if self.tight_margin is not None and self.tight_margin < self.margin and _line_clear(costmap, (sr, sc), (gr, gc)):
+            if (
+                self.tight_margin is not None
+                and self.tight_margin < self.margin
+                and _line_clear(costmap, (sr, sc), (gr, gc))
+            ):
                 windows.insert(0, self._window(costmap, sr, sc, gr, gc, self.tight_margin))
             # first A* limit: a share of the straight-line bound (house paths cost ~1.3-2x it)
             limit = _LIMIT0 + _FRAC * _H_SCALE * _octile((sr, sc), (gr, gc))
@@ -251,28 +271,37 @@ class GlobalPlanner:
                 field = self._solve(costmap, window, (sr, sc), (gr, gc), version, limit)
                 limit = max(limit, field.limit)  # a wider window needs at least that much
                 cells = self._walk(field, (sr, sc))
-                if cells is not None and (len(windows) == 2 or i > 0 or self._sealed(field, (sr, sc), costmap)):
+                if cells is not None and (
+                    len(windows) == 2 or i > 0 or self._sealed(field, (sr, sc), costmap)
+                ):
                     break
                 cells = None
         if cells is None:
-            raise PlanningError(f"no path from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f})")
+            raise PlanningError(
+                f"no path from ({start[0]:.2f}, {start[1]:.2f}) to ({goal[0]:.2f}, {goal[1]:.2f})"
+            )
         rows, cols = cells[:, 0], cells[:, 1]
         xs, ys = costmap.map_to_world(rows, cols)
         raw = np.stack([xs, ys], axis=1)
         raw[0] = start
         raw[-1] = goal
         cost = float(navfn_cell_costs(costmap.data[rows, cols]).sum()) if len(cells) else 0.0
-        return PlannedPath(smooth_path(raw, self.smoothing_window, self.downsample), cost, len(cells),
-                           field.cost((sr, sc)))
+        return PlannedPath(
+            smooth_path(raw, self.smoothing_window, self.downsample), cost, len(cells), field.cost((sr, sc))
+        )
 
     @staticmethod
     def _window(costmap, sr, sc, gr, gc, margin):
         m = int(math.ceil(margin / costmap.resolution))
-        return (max(min(sr, gr) - m, 0), min(max(sr, gr) + m + 1, costmap.rows),
-                max(min(sc, gc) - m, 0), min(max(sc, gc) + m + 1, costmap.cols))
+        return (
+            max(min(sr, gr) - m, 0),
+            min(max(sr, gr) + m + 1, costmap.rows),
+            max(min(sc, gc) - m, 0),
+            min(max(sc, gc) + m + 1, costmap.cols),
+        )
 
     @staticmethod
-    def _sealed(field: "_Field", start, costmap) -> bool:
+    def _sealed(field: _Field, start, costmap) -> bool:
         """True when no path that leaves ``field``'s window can be cheaper than the one found.
 
         A cheaper path from the goal would leave through a border cell b; its part up to
@@ -325,7 +354,7 @@ class GlobalPlanner:
         r0, r1, c0, c1 = window
         h, w = r1 - r0, c1 - c0
         # window nodes are padded rows r0+1 .. r1 (the map has an inf ring at padded index 0)
-        src = mw.w[:, r0 + 1:r1 + 1, c0 + 1:c1 + 1]
+        src = mw.w[:, r0 + 1 : r1 + 1, c0 + 1 : c1 + 1]
         patched = False
         if r0 <= start[0] < r1 and c0 <= start[1] < c1 and not np.isfinite(mw.cc[start[0] + 1, start[1] + 1]):
             # the robot may stand in an inscribed zone (after a close pass): let it leave
@@ -342,10 +371,12 @@ class GlobalPlanner:
             # recompute the out-edges of the block and of its ring (edges into patched cells)
             a0, a1 = max(pr0 - 1, r0), min(pr1 + 1, r1)
             b0, b1 = max(pc0 - 1, c0), min(pc1 + 1, c1)
-            big = mw.cc[a0:a1 + 2, b0:b1 + 2].copy()  # padded block with a one-cell ring
-            big[pr0 - a0 + 1:pr1 - a0 + 1, pc0 - b0 + 1:pc1 - b0 + 1][escape] = NEUTRAL_COST + COST_FACTOR * 252
+            big = mw.cc[a0 : a1 + 2, b0 : b1 + 2].copy()  # padded block with a one-cell ring
+            big[pr0 - a0 + 1 : pr1 - a0 + 1, pc0 - b0 + 1 : pc1 - b0 + 1][escape] = (
+                NEUTRAL_COST + COST_FACTOR * 252
+            )
             src = src.copy()
-            _edge_block(big, 1, a1 - a0 + 1, 1, b1 - b0 + 1, src[:, a0 - r0:a1 - r0, b0 - c0:b1 - c0])
+            _edge_block(big, 1, a1 - a0 + 1, 1, b1 - b0 + 1, src[:, a0 - r0 : a1 - r0, b0 - c0 : b1 - c0])
             patched = True
         # A* as Dijkstra on reduced costs w + h(v) - h(u), h = 50 · octile distance (cells)
         # to the start, shrunk by 1e-9 so rounding can never make a reduced cost negative
@@ -357,7 +388,7 @@ class GlobalPlanner:
         W = np.empty((h, w, 8))  # node-major, as CSR wants it
         tmp = np.empty((h, w))
         for k, (dr, dc, _l) in enumerate(_DIRS):
-            np.subtract(hp[1 + dr:h + 1 + dr, 1 + dc:w + 1 + dc], hin, out=tmp)
+            np.subtract(hp[1 + dr : h + 1 + dr, 1 + dc : w + 1 + dc], hin, out=tmp)
             np.add(src[k], tmp, out=W[:, :, k])
         # no edges out of the window
         W[0, :, 0:3] = np.inf

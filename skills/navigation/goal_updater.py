@@ -21,6 +21,7 @@ When no candidate is below the threshold we return the cheapest non-lethal one f
 ``comfortable=False`` (the skill still goes there: better an uncomfortable pose than no
 interaction); if all are inscribed/lethal/off-map there is no pose.
 """
+
 from __future__ import annotations
 
 import math
@@ -48,13 +49,22 @@ class GoalChoice:
     comfortable: bool
 
 
-def candidate_distances(intimate_radius: float, robot_radius: float = 0.22, personal_radius: float = 1.2) -> tuple[float, ...]:
+def candidate_distances(
+    intimate_radius: float, robot_radius: float = 0.22, personal_radius: float = 1.2
+) -> tuple[float, ...]:
     """I + R, I + 2R, P: the distances tried, in order."""
     return (intimate_radius + robot_radius, intimate_radius + 2.0 * robot_radius, personal_radius)
 
 
-def candidates(x: float, y: float, yaw: float, intimate_radius: float, mode: str = "approach",
-               robot_radius: float = 0.22, personal_radius: float = 1.2) -> list[tuple[tuple[float, float, float], float]]:
+def candidates(
+    x: float,
+    y: float,
+    yaw: float,
+    intimate_radius: float,
+    mode: str = "approach",
+    robot_radius: float = 0.22,
+    personal_radius: float = 1.2,
+) -> list[tuple[tuple[float, float, float], float]]:
     """Candidate poses (pose, distance) in the order tried.
 
     approach: in front, facing the person (yaw - pi); follow: behind, facing the same way
@@ -78,11 +88,22 @@ def candidates(x: float, y: float, yaw: float, intimate_radius: float, mode: str
     return out
 
 
-def choose_goal(costmap: Costmap2D, x: float, y: float, yaw: float, intimate_radius: float, mode: str = "approach",
-                robot_radius: float = 0.22, personal_radius: float = 1.2, threshold: int = COMFORT_THRESHOLD) -> GoalChoice | None:
+def choose_goal(
+    costmap: Costmap2D,
+    x: float,
+    y: float,
+    yaw: float,
+    intimate_radius: float,
+    mode: str = "approach",
+    robot_radius: float = 0.22,
+    personal_radius: float = 1.2,
+    threshold: int = COMFORT_THRESHOLD,
+) -> GoalChoice | None:
     """First candidate with cost < ``threshold``; else the cheapest passable; else None."""
     best: GoalChoice | None = None
-    for i, (pose, _d) in enumerate(candidates(x, y, yaw, intimate_radius, mode, robot_radius, personal_radius)):
+    for i, (pose, _d) in enumerate(
+        candidates(x, y, yaw, intimate_radius, mode, robot_radius, personal_radius)
+    ):
         cost = int(costmap.cost_at(pose[0], pose[1]))
         if cost < threshold:
             return GoalChoice(pose, cost, i, True)
@@ -94,8 +115,13 @@ def choose_goal(costmap: Costmap2D, x: float, y: float, yaw: float, intimate_rad
 class GoalUpdater:
     """Re-chooses the goal at its own rate; keeps the previous goal when nothing changed."""
 
-    def __init__(self, robot_radius: float = 0.22, personal_radius: float = 1.2, threshold: int = COMFORT_THRESHOLD,
-                 min_change: float = 0.02) -> None:
+    def __init__(
+        self,
+        robot_radius: float = 0.22,
+        personal_radius: float = 1.2,
+        threshold: int = COMFORT_THRESHOLD,
+        min_change: float = 0.02,
+    ) -> None:
         self.robot_radius = robot_radius
         self.personal_radius = personal_radius
         self.threshold = threshold
@@ -105,8 +131,12 @@ class GoalUpdater:
     def reset(self) -> None:
         self.last = None
 
-    def update(self, costmap: Costmap2D, x: float, y: float, yaw: float, intimate_radius: float, mode: str) -> GoalChoice | None:
-        choice = choose_goal(costmap, x, y, yaw, intimate_radius, mode, self.robot_radius, self.personal_radius, self.threshold)
+    def update(
+        self, costmap: Costmap2D, x: float, y: float, yaw: float, intimate_radius: float, mode: str
+    ) -> GoalChoice | None:
+        choice = choose_goal(
+            costmap, x, y, yaw, intimate_radius, mode, self.robot_radius, self.personal_radius, self.threshold
+        )
         if choice is None:
             return self.last
         if self.last is not None:

@@ -6,6 +6,7 @@ other's code. Cells are ``uint8`` with Nav2 meanings: 0 free, 1..252 cost, 253 i
 254 lethal, 255 unknown. ``data[row, col]`` with row = y index, col = x index; the cell
 (0, 0) has its lower-left corner at ``(origin_x, origin_y)`` in world metres.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -59,5 +60,5 @@ class Costmap2D:
         out[ok] = self.data[row[ok], col[ok]]
         return out
 
-    def copy(self) -> "Costmap2D":
+    def copy(self) -> Costmap2D:
         return Costmap2D(self.data.copy(), self.resolution, self.origin_x, self.origin_y)

@@ -7,6 +7,7 @@ a YAML or image dependency would be heavier than the parser. We follow map_serve
 is free and anything in between is unknown. The image's first row is the *top* of the map
 (largest y), so rows are flipped to put cell (0, 0) at the origin like :class:`Costmap2D`.
 """
+
 from __future__ import annotations
 
 import os
@@ -79,7 +80,9 @@ def _parse_yaml(text: str, file: str) -> dict:
         else:
             value = value.strip("'\"")
             try:
-                out[key] = float(value) if any(c in value for c in ".eE") or value.lstrip("-").isdigit() else value
+                out[key] = (
+                    float(value) if any(c in value for c in ".eE") or value.lstrip("-").isdigit() else value
+                )
             except ValueError:
                 out[key] = value
     return out
@@ -113,7 +116,11 @@ def read_pgm(path: str | os.PathLike) -> np.ndarray:
         pos += 1  # exactly one whitespace byte after maxval
         dtype = np.uint8 if maxval < 256 else np.dtype(">u2")
         count = width * height
-        raw = np.frombuffer(data, dtype=dtype, count=count, offset=pos) if len(data) - pos >= count * np.dtype(dtype).itemsize else None
+        raw = (
+            np.frombuffer(data, dtype=dtype, count=count, offset=pos)
+            if len(data) - pos >= count * np.dtype(dtype).itemsize
+            else None
+        )
         if raw is None:
             raise ConfigError(f"{path}: PGM pixel data shorter than {width}x{height}")
         img = raw.reshape(height, width)
@@ -158,7 +165,17 @@ def load_map(yaml_path: str | os.PathLike) -> OccupancyMap:
     if mode != "trinary":
         raise ConfigError(f"{yaml_path}: only mode 'trinary' is supported, got {mode!r}")
     origin = list(meta["origin"]) + [0.0] * 3
-    return occupancy_from_image(img, float(meta["resolution"]), origin[0], origin[1], origin[2], negate, occ_th, free_th, str(yaml_path))
+    return occupancy_from_image(
+        img,
+        float(meta["resolution"]),
+        origin[0],
+        origin[1],
+        origin[2],
+        negate,
+        occ_th,
+        free_th,
+        str(yaml_path),
+    )
 
 
 def occupancy_from_image(
@@ -178,7 +195,14 @@ def occupancy_from_image(
     grid = np.full(img.shape, UNKNOWN_CELL, dtype=np.int8)
     grid[p > occupied_thresh] = OCCUPIED_CELL
     grid[p < free_thresh] = FREE_CELL
-    return OccupancyMap(np.ascontiguousarray(grid[::-1]), float(resolution), float(origin_x), float(origin_y), float(origin_yaw), source)
+    return OccupancyMap(
+        np.ascontiguousarray(grid[::-1]),
+        float(resolution),
+        float(origin_x),
+        float(origin_y),
+        float(origin_yaw),
+        source,
+    )
 
 
 def house_map() -> OccupancyMap:

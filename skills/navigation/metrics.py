@@ -28,11 +28,12 @@ Definitions (the correct ones, plus the authors' costmap variants):
   it adds to tau above the kinematic floor d_t / v_max (the lost times sum to
   tau − d_t / v_max).
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
-from typing import Sequence
 
 PERSONAL_RADIUS = 1.2
 COSTMAP_INTIMATE = 250
@@ -101,7 +102,9 @@ def psi_euclidean(samples: Sequence[Sample], personal_radius: float = PERSONAL_R
     total = sum(w)
     if total <= 0:
         return 0.0, 0.0
-    personal = sum(wi for wi, s in zip(w, samples) if s.intimate_radius <= s.person_distance < personal_radius)
+    personal = sum(
+        wi for wi, s in zip(w, samples) if s.intimate_radius <= s.person_distance < personal_radius
+    )
     intimate = sum(wi for wi, s in zip(w, samples) if s.person_distance < s.intimate_radius)
     return 100.0 * personal / total, 100.0 * intimate / total
 
@@ -197,7 +200,9 @@ def tau_breakdown(samples: Sequence[Sample], v_max: float = V_MAX) -> dict:
         kinds.append(kind)
         time[kind] += dt
         lost[kind] += dt - d / v_max
-    rotations = sum(1 for i, k in enumerate(kinds) if k == "rotating" and (i == 0 or kinds[i - 1] != "rotating"))
+    rotations = sum(
+        1 for i, k in enumerate(kinds) if k == "rotating" and (i == 0 or kinds[i - 1] != "rotating")
+    )
     moved = False
     stops = 0
     for i, k in enumerate(kinds):
@@ -205,8 +210,14 @@ def tau_breakdown(samples: Sequence[Sample], v_max: float = V_MAX) -> dict:
             stops += 1
         moved = moved or k in ("accelerating", "cruising", "slow")
     d_t = sum(d for _, d, _, _ in iv)
-    return {"time": time, "lost": lost, "floor": d_t / v_max if v_max > 0 else math.inf,
-            "tau": navigation_time(samples) if n >= 2 else 0.0, "rotations": rotations, "stops": stops}
+    return {
+        "time": time,
+        "lost": lost,
+        "floor": d_t / v_max if v_max > 0 else math.inf,
+        "tau": navigation_time(samples) if n >= 2 else 0.0,
+        "rotations": rotations,
+        "stops": stops,
+    }
 
 
 @dataclass(slots=True)
@@ -233,8 +244,9 @@ class TrialMetrics:
         return d
 
 
-def compute_metrics(samples: Sequence[Sample], collisions: int = 0, success: bool = True,
-                    v_max: float = V_MAX) -> TrialMetrics:
+def compute_metrics(
+    samples: Sequence[Sample], collisions: int = 0, success: bool = True, v_max: float = V_MAX
+) -> TrialMetrics:
     pp, pi = psi_euclidean(samples)
     cp, ci = psi_costmap(samples)
     series = accumulated_cost_series(samples)

@@ -21,6 +21,7 @@ robot and the obstacle layer's marks use ``body_radius`` (0.2 m, a torso).
 Standing people do not move (they are "waiting" agents); the robot is a participant the
 walkers avoid but is not pushed.
 """
+
 from __future__ import annotations
 
 import math
@@ -90,9 +91,15 @@ class Crowd:
                 return p
         raise KeyError(person_id)
 
-    def step(self, dt: float, obstacle_distance: np.ndarray | None = None, nearest_obstacle: np.ndarray | None = None,
-             resolution: float = 0.05, origin: tuple[float, float] = (0.0, 0.0),
-             robot: tuple[float, float, float, float] | None = None) -> bool:
+    def step(
+        self,
+        dt: float,
+        obstacle_distance: np.ndarray | None = None,
+        nearest_obstacle: np.ndarray | None = None,
+        resolution: float = 0.05,
+        origin: tuple[float, float] = (0.0, 0.0),
+        robot: tuple[float, float, float, float] | None = None,
+    ) -> bool:
         """Advance the walkers by ``dt``; returns True when anyone moved.
 
         ``robot`` is (x, y, vx, vy); the obstacle arrays come from the costmap's distance
@@ -125,7 +132,9 @@ class Crowd:
         ovel = np.array(others_vel)
         force += self.social_factor * self._social(pos, vel, opos, ovel)
         if obstacle_distance is not None and nearest_obstacle is not None:
-            force += OBSTACLE_FACTOR * self._obstacle(pos, rad, obstacle_distance, nearest_obstacle, resolution, origin)
+            force += OBSTACLE_FACTOR * self._obstacle(
+                pos, rad, obstacle_distance, nearest_obstacle, resolution, origin
+            )
         vel = vel + force * dt
         speed = np.linalg.norm(vel, axis=1)
         cap = 1.3 * v0

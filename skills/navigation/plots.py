@@ -4,11 +4,13 @@ Why: the study argues with pictures (its figures 2-4 of the zones and 12 of traj
 ours must be comparable at a glance: map, costmap with the proxemic zones and
 cooperation wedges, the robot's trajectory, the goal poses.
 """
+
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 
 def _pyplot():
@@ -22,11 +24,18 @@ def _pyplot():
 
 def _arrow(ax, pose, color, length=0.3, **kw):
     x, y, yaw = pose
-    ax.annotate("", xy=(x + length * math.cos(yaw), y + length * math.sin(yaw)), xytext=(x, y),
-                arrowprops=dict(arrowstyle="->", color=color, lw=1.6), **kw)
+    ax.annotate(
+        "",
+        xy=(x + length * math.cos(yaw), y + length * math.sin(yaw)),
+        xytext=(x, y),
+        arrowprops=dict(arrowstyle="->", color=color, lw=1.6),
+        **kw,
+    )
 
 
-def plot_trial(result: Any, path: str | Path, window: tuple[float, float, float, float] | None = None) -> Path:
+def plot_trial(
+    result: Any, path: str | Path, window: tuple[float, float, float, float] | None = None
+) -> Path:
     """PNG of one trial: map + costmap (zones, wedges), trajectory, goals, person, home.
 
     ``window`` (xmin, xmax, ymin, ymax) crops the view; default: the living room around the scenario.
@@ -46,11 +55,19 @@ def plot_trial(result: Any, path: str | Path, window: tuple[float, float, float,
         a.imshow(img, origin="lower", extent=extent, cmap="gray", vmin=0, vmax=1, interpolation="nearest")
         data = layers.costmap.data.astype(float)
         shown = np.ma.masked_where((data == 0) | (data >= 254), data)
-        im = a.imshow(shown, origin="lower", extent=extent, cmap="magma_r", vmin=0, vmax=254, alpha=0.55, interpolation="nearest")
+        im = a.imshow(
+            shown,
+            origin="lower",
+            extent=extent,
+            cmap="magma_r",
+            vmin=0,
+            vmax=254,
+            alpha=0.55,
+            interpolation="nearest",
+        )
         cx = extent[0] + (np.arange(occ.cols) + 0.5) * occ.resolution
         cy = extent[2] + (np.arange(occ.rows) + 0.5) * occ.resolution
-        a.contour(cx, cy, layers.social,
-                  levels=[21, 251], colors=["tab:blue", "tab:red"], linewidths=0.8)
+        a.contour(cx, cy, layers.social, levels=[21, 251], colors=["tab:blue", "tab:red"], linewidths=0.8)
         xs = [s.x for s in sim.samples]
         ys = [s.y for s in sim.samples]
         a.plot(xs, ys, "-", color="tab:green", lw=1.5, label="trajectory")
@@ -72,8 +89,10 @@ def plot_trial(result: Any, path: str | Path, window: tuple[float, float, float,
         a.set_ylabel("y (m)")
     ax_full.set_title("house map")
     m = result.metrics
-    ax.set_title(f"{result.controller.upper()}  person yaw {result.person_yaw:.2f} rad  "
-                 f"tau {m.tau:.1f} s  d_min {m.d_min:.2f} m  Psi_p {m.psi_personal:.1f}%")
+    ax.set_title(
+        f"{result.controller.upper()}  person yaw {result.person_yaw:.2f} rad  "
+        f"tau {m.tau:.1f} s  d_min {m.d_min:.2f} m  Psi_p {m.psi_personal:.1f}%"
+    )
     ax.legend(loc="upper right", fontsize=8)
     fig.colorbar(im, ax=ax, fraction=0.035, label="cost (blue: zone edge 20, red: intimate 252)")
     fig.tight_layout()
@@ -83,8 +102,12 @@ def plot_trial(result: Any, path: str | Path, window: tuple[float, float, float,
     return out
 
 
-def plot_zones(path: str | Path, activities: Sequence[str] = ("approaching", "following", "escorting", "default", "standing", "running"),
-               moving_speed: float = 1.0, resolution: float = 0.02) -> Path:
+def plot_zones(
+    path: str | Path,
+    activities: Sequence[str] = ("approaching", "following", "escorting", "default", "standing", "running"),
+    moving_speed: float = 1.0,
+    resolution: float = 0.02,
+) -> Path:
     """PNG of the zone shape per activity (heading +x), plus a walking person (Kirby's stretch)."""
     import numpy as np
 
@@ -92,7 +115,12 @@ def plot_zones(path: str | Path, activities: Sequence[str] = ("approaching", "fo
 
     plt = _pyplot()
     panels = [(a, PersonZone(0.0, 0.0, 0.0, zone_params(a))) for a in activities]
-    panels.append((f"default walking {moving_speed:g} m/s", PersonZone(0.0, 0.0, 0.0, zone_params("default"), speed=moving_speed, motion_yaw=0.0)))
+    panels.append(
+        (
+            f"default walking {moving_speed:g} m/s",
+            PersonZone(0.0, 0.0, 0.0, zone_params("default"), speed=moving_speed, motion_yaw=0.0),
+        )
+    )
     n = len(panels)
     cols = 4
     rows = (n + cols - 1) // cols
@@ -101,7 +129,14 @@ def plot_zones(path: str | Path, activities: Sequence[str] = ("approaching", "fo
     X, Y = np.meshgrid(xs, xs)
     for ax, (title, z) in zip(axes.flat, panels):
         c = zone_cost(z, X, Y).astype(float)
-        im = ax.imshow(np.ma.masked_where(c == 0, c), origin="lower", extent=(-1.5, 1.5, -1.5, 1.5), cmap="magma_r", vmin=0, vmax=254)
+        im = ax.imshow(
+            np.ma.masked_where(c == 0, c),
+            origin="lower",
+            extent=(-1.5, 1.5, -1.5, 1.5),
+            cmap="magma_r",
+            vmin=0,
+            vmax=254,
+        )
         ax.contour(X, Y, c, levels=[21, 251], colors=["tab:blue", "tab:red"], linewidths=0.8)
         ax.add_patch(plt.Circle((0, 0), 0.2, color="tab:purple", alpha=0.7))
         _arrow(ax, (0.0, 0.0, 0.0), "black", 0.6)

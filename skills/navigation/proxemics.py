@@ -16,6 +16,7 @@ Drawing rules (see ``/work/shared/reference/social-navigation.md``):
 * a disc of the intimate radius (0.45 m) is always written with 252, also inside a wedge;
 * a moving person uses Kirby's sigma_h = max(2 v, 0.5) along the direction of motion.
 """
+
 from __future__ import annotations
 
 import math
@@ -172,7 +173,9 @@ def zone_cost(zone: PersonZone, px, py) -> np.ndarray:
     return out.astype(np.uint8)
 
 
-def draw_zone(grid: np.ndarray, resolution: float, origin_x: float, origin_y: float, zone: PersonZone) -> tuple[slice, slice] | None:
+def draw_zone(
+    grid: np.ndarray, resolution: float, origin_x: float, origin_y: float, zone: PersonZone
+) -> tuple[slice, slice] | None:
     """Max-merge one person's zone into ``grid`` (uint8, in place), touching only its window.
 
     Returns the (row, col) window that was written, or None when the zone is off the grid.

@@ -6,6 +6,7 @@ towards it within the acceleration limits at the control rate. The base also rec
 it first received a non-zero command (wall clock ``time.perf_counter()`` and sim time):
 the mission layer measures its reaction time with it.
 """
+
 from __future__ import annotations
 
 import math
@@ -26,7 +27,7 @@ class Limits:
     acc_lim_theta: float = 4.0
 
     @classmethod
-    def from_any(cls, obj) -> "Limits":
+    def from_any(cls, obj) -> Limits:
         """Accept a Limits, a mapping, or any object with the same attribute names."""
         if obj is None:
             return cls()

@@ -10,10 +10,12 @@ rate inside it:
 * goal updater 5 Hz, global planner 2 Hz, local controller every period (the skill);
 * metrics: 10 Hz samples while recording.
 """
+
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from plansys.skills.navigation.costmap import Body, LayeredCostmap
 from plansys.skills.navigation.global_planner import GlobalPlanner
@@ -57,7 +59,9 @@ class Simulation:
             raise ConfigError(f"control period dt must be positive, got {dt}")
         self.dt = float(dt)
         self.seed = seed
-        self.world = world or World(robot_pose=robot_pose, people=default_people() if people is None else people, seed=seed)
+        self.world = world or World(
+            robot_pose=robot_pose, people=default_people() if people is None else people, seed=seed
+        )
         if isinstance(controller, str):
             from plansys.skills.navigation.controllers import make_controller
 
@@ -103,7 +107,17 @@ class Simulation:
         for p in self.world.people:
             speed = p.speed
             motion = math.atan2(p.vy, p.vx) if speed > 0 else None
-            out.append(PersonZone(p.x, p.y, p.yaw, zone_params(p.activity), p.intimate_radius, speed=speed, motion_yaw=motion))
+            out.append(
+                PersonZone(
+                    p.x,
+                    p.y,
+                    p.yaw,
+                    zone_params(p.activity),
+                    p.intimate_radius,
+                    speed=speed,
+                    motion_yaw=motion,
+                )
+            )
         return out
 
     def bodies(self) -> list[Body]:
@@ -162,12 +176,23 @@ class Simulation:
         if nearest is None:
             s = Sample(self.time, r.x, r.y, r.yaw, social_cost=self.layers.social_cost_at(r.x, r.y))
         else:
-            s = Sample(self.time, r.x, r.y, r.yaw, nearest.x, nearest.y, nearest.intimate_radius,
-                       self.layers.social_cost_at(r.x, r.y), nearest.id)
+            s = Sample(
+                self.time,
+                r.x,
+                r.y,
+                r.yaw,
+                nearest.x,
+                nearest.y,
+                nearest.intimate_radius,
+                self.layers.social_cost_at(r.x, r.y),
+                nearest.id,
+            )
         self.samples.append(s)
 
     def trial_collisions(self) -> int:
         return len(self.world.collisions) - getattr(self, "_collisions0", 0)
 
     def metrics(self, success: bool) -> TrialMetrics:
-        return compute_metrics(self.samples, self.trial_collisions(), success, v_max=self.world.robot.limits.max_vel_x)
+        return compute_metrics(
+            self.samples, self.trial_collisions(), success, v_max=self.world.robot.limits.max_vel_x
+        )

@@ -14,10 +14,12 @@ until cancelled, ``at_goal`` says whether the robot is in position), ``failed`` 
 for ``planning_patience`` seconds, no progress, a stall, or the controller reported STUCK),
 ``cancelled`` (``cancel()`` or a newer goal preempted it).
 """
+
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, Callable
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 from plansys.skills.navigation.global_planner import PlanningError
 from plansys.skills.navigation.goal_updater import ACTIVITY_OF_MODE, MODES, GoalUpdater
@@ -37,7 +39,7 @@ def _wrap(a: float) -> float:
 class NavHandle:
     """One navigation request as the mission layer sees it."""
 
-    def __init__(self, skill: "NavigationSkill", kind: str, target: Any, mode: str | None, t: float) -> None:
+    def __init__(self, skill: NavigationSkill, kind: str, target: Any, mode: str | None, t: float) -> None:
         self._skill = skill
         self.kind = kind  # "pose" | "person"
         self.target = target  # (x, y, yaw) or a person id
@@ -49,7 +51,7 @@ class NavHandle:
         self.at_goal = False
         self.start_time = t
         self.end_time: float | None = None
-        self._callbacks: list[Callable[["NavHandle"], None]] = []
+        self._callbacks: list[Callable[[NavHandle], None]] = []
 
     @property
     def done(self) -> bool:
@@ -60,7 +62,7 @@ class NavHandle:
         if not self.done:
             self._skill._finish(self, "cancelled", "cancelled by the caller")
 
-    def on_done(self, fn: Callable[["NavHandle"], None]) -> None:
+    def on_done(self, fn: Callable[[NavHandle], None]) -> None:
         """Call ``fn(handle)`` once when the navigation ends (at once if it already has)."""
         if self.done:
             fn(self)
@@ -82,7 +84,7 @@ class NavigationSkill:
 
     def __init__(
         self,
-        world: "Simulation",
+        world: Simulation,
         xy_goal_tolerance: float = 0.2,
         yaw_goal_tolerance: float = 0.3,
         required_movement_radius: float = 0.5,
@@ -116,7 +118,9 @@ class NavigationSkill:
     # -- mission-layer API ---------------------------------------------------------------
     def navigate_to_pose(self, x: float, y: float, yaw: float) -> NavHandle:
         """Drive to (x, y, yaw) in world metres/radians; preempts any active navigation."""
-        return self._start(NavHandle(self, "pose", (float(x), float(y), _wrap(float(yaw))), None, self.sim.time))
+        return self._start(
+            NavHandle(self, "pose", (float(x), float(y), _wrap(float(yaw))), None, self.sim.time)
+        )
 
     def navigate_to_person(self, person_id: str, mode: str = "approach") -> NavHandle:
         """Go to the interaction pose of a person (in front / beside / behind them).
@@ -213,21 +217,29 @@ class NavigationSkill:
     def _set_goal(self, handle: NavHandle, goal: tuple[float, float, float]) -> None:
         old = handle.goal
         handle.goal = goal
-        if old is None or math.hypot(goal[0] - old[0], goal[1] - old[1]) > self.xy_goal_tolerance or abs(_wrap(goal[2] - old[2])) > self.yaw_goal_tolerance:
+        if (
+            old is None
+            or math.hypot(goal[0] - old[0], goal[1] - old[1]) > self.xy_goal_tolerance
+            or abs(_wrap(goal[2] - old[2])) > self.yaw_goal_tolerance
+        ):
             self._xy_latched = False
         if old is None:
             self._next_plan = self.sim.time  # first goal: plan now
 
     def _update_goal(self, handle: NavHandle, t: float) -> None:
         person = self.sim.world.person(handle.target)
-        choice = self.goal_updater.update(self.sim.costmap, person.x, person.y, person.yaw, person.intimate_radius, handle.mode)
+        choice = self.goal_updater.update(
+            self.sim.costmap, person.x, person.y, person.yaw, person.intimate_radius, handle.mode
+        )
         if choice is not None:
             self._set_goal(handle, choice.pose)
 
     def _plan(self, handle: NavHandle, t: float) -> None:
         r = self.sim.world.robot
         try:
-            planned = self.sim.planner.plan(self.sim.costmap, (r.x, r.y), handle.goal[:2], version=self.sim.layers.version)
+            planned = self.sim.planner.plan(
+                self.sim.costmap, (r.x, r.y), handle.goal[:2], version=self.sim.layers.version
+            )
         except PlanningError as err:
             # keep the previous path (if any) and retry at the planner rate; give up after
             # ``planning_patience`` seconds of consecutive failures
@@ -257,7 +269,9 @@ class NavigationSkill:
             self._update_goal(handle, t)
         if handle.goal is None:
             if t - handle.start_time >= self.planning_patience:
-                self._finish(handle, "failed", f"no reachable interaction pose around person {handle.target!r}")
+                self._finish(
+                    handle, "failed", f"no reachable interaction pose around person {handle.target!r}"
+                )
             return 0.0, 0.0
         r = self.sim.world.robot
         gx, gy, gyaw = handle.goal
@@ -280,27 +294,47 @@ class NavigationSkill:
         if self.path is None:
             return 0.0, 0.0
         # progress checker (Nav2 SimpleProgressChecker), not while turning on the goal spot
-        if self._anchor is None or math.hypot(r.x - self._anchor[0], r.y - self._anchor[1]) > self.required_movement_radius:
+        if (
+            self._anchor is None
+            or math.hypot(r.x - self._anchor[0], r.y - self._anchor[1]) > self.required_movement_radius
+        ):
             self._anchor, self._anchor_t = (r.x, r.y), t
         elif not self._xy_latched and t - self._anchor_t > self.movement_time_allowance:
-            self._finish(handle, "failed", f"no progress: moved less than {self.required_movement_radius} m in {self.movement_time_allowance} s")
+            self._finish(
+                handle,
+                "failed",
+                f"no progress: moved less than {self.required_movement_radius} m in {self.movement_time_allowance} s",
+            )
             return 0.0, 0.0
         # stall watchdog, in every phase (the progress checker above is off while rotating
         # to the goal yaw): a robot that neither moves nor turns, e.g. because the
         # controller keeps commanding (0, 0), must end the navigation, never hang it
-        if (self._still is None or math.hypot(r.x - self._still[0], r.y - self._still[1]) > STALL_DISTANCE
-                or abs(_wrap(r.yaw - self._still[2])) > STALL_ANGLE):
+        if (
+            self._still is None
+            or math.hypot(r.x - self._still[0], r.y - self._still[1]) > STALL_DISTANCE
+            or abs(_wrap(r.yaw - self._still[2])) > STALL_ANGLE
+        ):
             self._still, self._still_t = r.pose, t
         elif t - self._still_t > self.movement_time_allowance:
             phase = "rotating to the goal yaw" if self._xy_latched else "driving to the goal"
             v0, w0 = self._last_cmd
-            self._finish(handle, "failed",
-                         f"stalled while {phase}: the robot neither moved {STALL_DISTANCE} m nor turned {STALL_ANGLE} rad"
-                         f" in {self.movement_time_allowance} s (last command v={v0:.3f} m/s, w={w0:.3f} rad/s,"
-                         f" yaw error {abs(_wrap(r.yaw - gyaw)):.2f} rad)")
+            self._finish(
+                handle,
+                "failed",
+                f"stalled while {phase}: the robot neither moved {STALL_DISTANCE} m nor turned {STALL_ANGLE} rad"
+                f" in {self.movement_time_allowance} s (last command v={v0:.3f} m/s, w={w0:.3f} rad/s,"
+                f" yaw error {abs(_wrap(r.yaw - gyaw)):.2f} rad)",
+            )
             return 0.0, 0.0
         ctrl = self.sim.controller
-        v, w = ctrl.compute_velocity(pose=r.pose, velocity=r.velocity, path=self.path, goal=handle.goal, costmap=self.sim.costmap, dt=self.sim.dt)
+        v, w = ctrl.compute_velocity(
+            pose=r.pose,
+            velocity=r.velocity,
+            path=self.path,
+            goal=handle.goal,
+            costmap=self.sim.costmap,
+            dt=self.sim.dt,
+        )
         status = getattr(getattr(ctrl, "last_status", None), "value", None)
         if status == "stuck":
             self._finish(handle, "failed", f"local controller {getattr(ctrl, 'name', '')} is stuck")

@@ -4,6 +4,7 @@ Why here and not in the experiment runner: it is the smallest end-to-end check o
 whole navigation stack (world, costmap, planner, controller, goal updater, metrics) and
 the unit the CLI's ``plansys sim approach`` and the benchmarks run.
 """
+
 from __future__ import annotations
 
 import math
@@ -79,7 +80,9 @@ def run_trial(
 
     yaw = draw_person_yaw(seed) if person_yaw is None else float(person_yaw)
     wall0 = time.perf_counter()
-    sim = Simulation(controller, people=default_people(yaw), seed=seed, dt=dt, controller_params=controller_params)
+    sim = Simulation(
+        controller, people=default_people(yaw), seed=seed, dt=dt, controller_params=controller_params
+    )
     nav = sim.navigation
     t0 = sim.time
     sim.start_recording()

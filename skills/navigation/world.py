@@ -9,10 +9,11 @@ Time: ``step(dt)`` advances the robot by one control period and the people at th
 25 Hz in fixed 0.04 s sub-steps (an accumulator keeps them exact over many periods).
 Everything random comes from one seeded generator, so a seed fixes the whole run.
 """
+
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -78,7 +79,16 @@ class World:
         """A walking person with PedSim's random speed and radius (drawn from the world seed)."""
         v0, r = Crowd.sample_walker_parameters(self.rng)
         x, y = waypoints[0]
-        p = Person(person_id, x, y, 0.0, activity="default", radius=r, desired_speed=v0, waypoints=list(waypoints[1:]) + [waypoints[0]])
+        p = Person(
+            person_id,
+            x,
+            y,
+            0.0,
+            activity="default",
+            radius=r,
+            desired_speed=v0,
+            waypoints=list(waypoints[1:]) + [waypoints[0]],
+        )
         self.crowd.people.append(p)
         return p
 

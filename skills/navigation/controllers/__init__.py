@@ -13,6 +13,7 @@ Usage (the contract in the task and in docs/architecture.md)::
 
 This module imports nothing heavy; numpy (and scipy for TEB) load with the controller.
 """
+
 from __future__ import annotations
 
 from .base import ControllerStatus, Limits

@@ -8,6 +8,7 @@ into ``ControllerStatus.STUCK``, and the final clipping of every command to the 
 *and* acceleration limits, so no controller can ever command something the robot cannot
 do, whatever its optimiser or sampler produced.
 """
+
 from __future__ import annotations
 
 import math
@@ -77,12 +78,19 @@ def apply_overrides(config, overrides: dict) -> None:
             valid = ", ".join(sorted(names | limit_names))
             raise ConfigError(f"unknown controller setting {key!r}; valid settings: {valid}")
     lim = config.limits
-    if not (lim.max_vel_x > 0 and lim.min_vel_x <= lim.max_vel_x and lim.max_vel_theta > 0
-            and lim.acc_lim_x > 0 and lim.acc_lim_theta > 0):
+    if not (
+        lim.max_vel_x > 0
+        and lim.min_vel_x <= lim.max_vel_x
+        and lim.max_vel_theta > 0
+        and lim.acc_lim_x > 0
+        and lim.acc_lim_theta > 0
+    ):
         raise ConfigError(f"inconsistent controller limits: {lim}")
 
 
-def clip_command(v: float, w: float, velocity: tuple[float, float], limits: Limits, dt: float) -> tuple[float, float]:
+def clip_command(
+    v: float, w: float, velocity: tuple[float, float], limits: Limits, dt: float
+) -> tuple[float, float]:
     """Clip (v, w) to the limits and to what is reachable from ``velocity`` within ``dt``.
 
     The velocity limits win over the acceleration window: if the robot is (somehow)
@@ -103,8 +111,9 @@ def brake(velocity: tuple[float, float], limits: Limits, dt: float) -> tuple[flo
     return clip_command(0.0, 0.0, velocity, limits, dt)
 
 
-def rotate_in_place(yaw_error: float, velocity: tuple[float, float], limits: Limits, dt: float,
-                    min_speed: float = 0.15) -> tuple[float, float]:
+def rotate_in_place(
+    yaw_error: float, velocity: tuple[float, float], limits: Limits, dt: float, min_speed: float = 0.15
+) -> tuple[float, float]:
     """Stop translating and turn towards the goal yaw without overshooting it.
 
     The angular speed is the largest one from which the robot can still stop at the goal
@@ -163,9 +172,14 @@ class LocalController:
         velocity = (float(velocity[0]), float(velocity[1]))
         goal = (float(goal[0]), float(goal[1]), float(goal[2]))
         lim = self.config.limits
-        if self._goal is not None and self._goal != goal and (
+        if (
+            self._goal is not None
+            and self._goal != goal
+            and (
                 math.hypot(goal[0] - self._goal[0], goal[1] - self._goal[1]) > self.config.xy_goal_tolerance
-                or abs(angle_diff(goal[2], self._goal[2])) > self.config.yaw_goal_tolerance):
+                or abs(angle_diff(goal[2], self._goal[2])) > self.config.yaw_goal_tolerance
+            )
+        ):
             # A moved goal (the goal updater runs at 5 Hz) un-latches the xy check.
             self.goal_checker.reset()
         self._goal = goal

@@ -7,6 +7,7 @@ TEB), and the skill's progress monitor only needs a status it can read
 (``ctrl.last_status``). Both classes are tiny, stateful and allocation-free, because they
 run every control cycle.
 """
+
 from __future__ import annotations
 
 import math

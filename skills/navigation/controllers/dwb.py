@@ -42,6 +42,7 @@ ramps to it within the first step; a few centimetres), and are discretised by ti
 (``time_granularity``), not by distance. With no admissible rollout the controller brakes
 and reports ``BLOCKED`` (Nav2 throws NoLegalTrajectories).
 """
+
 from __future__ import annotations
 
 import math
@@ -132,8 +133,9 @@ class _Oscillation:
 
     def update(self, pose, v: float, w: float, cfg: DWBConfig) -> None:
         if self.anchor is not None and (
-                math.hypot(pose[0] - self.anchor[0], pose[1] - self.anchor[1]) > cfg.oscillation_reset_dist
-                or abs(angle_diff(pose[2], self.anchor[2])) > cfg.oscillation_reset_angle):
+            math.hypot(pose[0] - self.anchor[0], pose[1] - self.anchor[1]) > cfg.oscillation_reset_dist
+            or abs(angle_diff(pose[2], self.anchor[2])) > cfg.oscillation_reset_angle
+        ):
             self.forbid_x = self.forbid_w = 0.0
             self.anchor = None
         sx = math.copysign(1.0, v) if abs(v) > 1e-9 else 0.0
@@ -187,8 +189,9 @@ class DWBController(LocalController):
         lim = cfg.limits
         v0, w0 = velocity
         vs = _window_samples(v0, lim.min_vel_x, lim.max_vel_x, lim.acc_lim_x, dt, cfg.vx_samples)
-        ws = _window_samples(w0, -lim.max_vel_theta, lim.max_vel_theta, lim.acc_lim_theta, dt,
-                             cfg.vtheta_samples)
+        ws = _window_samples(
+            w0, -lim.max_vel_theta, lim.max_vel_theta, lim.acc_lim_theta, dt, cfg.vtheta_samples
+        )
         v = np.repeat(vs, len(ws))
         w = np.tile(ws, len(vs))
         xs, ys, ths = self.rollout(pose, v, w)
@@ -200,7 +203,9 @@ class DWBController(LocalController):
         row = np.floor((ys - costmap.origin_y) * inv).astype(np.intp)
         rows, cols = costmap.data.shape
         inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
-        cost = costmap.data[np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)]
+        cost = costmap.data[
+            np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)
+        ]
         cost = np.where(inside, cost, UNKNOWN)
         base_illegal = (cost >= INSCRIBED).any(axis=1)
         if cfg.obstacle_sum_scores:
@@ -232,16 +237,19 @@ class DWBController(LocalController):
             scores["RotateToGoal"] = rot
         else:
             self._rotating = False
-            plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length,
-                              cfg.path_spacing)
+            plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length, cfg.path_spacing)
             gx, gy = plan[-1, 0], plan[-1, 1]
             c, s = np.cos(lth), np.sin(lth)
             fp, fg = cfg.path_align_forward_point, cfg.goal_align_forward_point
             use_align = math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp
             if use_align:  # one polyline query for the last poses and their forward points
-                both = distance_to_polyline(plan, np.concatenate([lx, lx + fp * c]),
-                                            np.concatenate([ly, ly + fp * s])) * inv
-                pdist, palign = both[:len(lx)], both[len(lx):] * (res * 0.5)
+                both = (
+                    distance_to_polyline(
+                        plan, np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s])
+                    )
+                    * inv
+                )
+                pdist, palign = both[: len(lx)], both[len(lx) :] * (res * 0.5)
             else:
                 pdist = distance_to_polyline(plan, lx, ly) * inv
                 palign = np.zeros_like(pdist)
@@ -250,15 +258,26 @@ class DWBController(LocalController):
             bearing = math.atan2(gy - pose[1], gx - pose[0])
             tx, ty = gx + fg * math.cos(bearing), gy + fg * math.sin(bearing)
             galign = np.hypot(lx + fg * c - tx, ly + fg * s - ty) * inv
-            total = total + (cfg.path_dist_scale * pdist + cfg.path_align_scale * palign
-                             + cfg.goal_dist_scale * gdist + cfg.goal_align_scale * galign)
+            total = total + (
+                cfg.path_dist_scale * pdist
+                + cfg.path_align_scale * palign
+                + cfg.goal_dist_scale * gdist
+                + cfg.goal_align_scale * galign
+            )
             scores.update(PathDist=pdist, PathAlign=palign, GoalDist=gdist, GoalAlign=galign)
 
         masked = np.where(illegal, np.inf, total)
         best = int(np.argmin(masked))
-        if (self._rotating and at_goal and v[best] == 0.0 and w[best] == 0.0 and abs(v0) < 1e-6
-                and abs(w0) < 1e-6 and abs(angle_diff(pose[2], goal[2])) > cfg.yaw_goal_tolerance
-                and (self._osc.forbid_w or self._osc.forbid_x)):
+        if (
+            self._rotating
+            and at_goal
+            and v[best] == 0.0
+            and w[best] == 0.0
+            and abs(v0) < 1e-6
+            and abs(w0) < 1e-6
+            and abs(angle_diff(pose[2], goal[2])) > cfg.yaw_goal_tolerance
+            and (self._osc.forbid_w or self._osc.forbid_x)
+        ):
             # Standing still short of the goal yaw only because the Oscillation critic
             # forbids the useful turn: a stop from rest cannot oscillate, release the flags.
             self._osc.reset_flags()

@@ -6,6 +6,7 @@ TEB: ``max_global_plan_lookahead_dist``). Doing the pruning once, here, keeps th
 controllers consistent and lets them use a plan resampled at a fixed spacing, which makes
 "distance to the plan" a cheap nearest-point query.
 """
+
 from __future__ import annotations
 
 import math

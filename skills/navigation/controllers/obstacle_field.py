@@ -12,6 +12,7 @@ every lookup also compares the lethal mask inside the caller's window of interes
 cached one (a few thousand cells) and recomputes when they differ, so a stale field can
 never be used where the band is.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -54,8 +55,14 @@ class ObstacleField:
     def update(self, costmap, xmin: float, ymin: float, xmax: float, ymax: float) -> None:
         """Make the field valid for ``costmap``, at least inside the given world box."""
         data = costmap.data
-        key = (id(data), data.shape, float(costmap.resolution), float(costmap.origin_x),
-               float(costmap.origin_y), getattr(costmap, "version", None))
+        key = (
+            id(data),
+            data.shape,
+            float(costmap.resolution),
+            float(costmap.origin_x),
+            float(costmap.origin_y),
+            getattr(costmap, "version", None),
+        )
         if key != self._key:
             self._compute(costmap, key)
             return

@@ -37,6 +37,7 @@ first ``feasibility_check_no_poses`` poses are checked against the costmap
 ``isTrajectoryFeasible``. The command is the first segment's (v, ω), clipped to the
 limits. Inside the xy goal tolerance TEB turns in place to the goal yaw.
 """
+
 from __future__ import annotations
 
 import math
@@ -124,9 +125,9 @@ def _normal_equations(J: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndar
     A = J[:chunk].T @ J[:chunk]
     g = J[:chunk].T @ r[:chunk]
     for s in range(chunk, rows, chunk):
-        Js = J[s:s + chunk]
+        Js = J[s : s + chunk]
         A += Js.T @ Js
-        g += Js.T @ r[s:s + chunk]
+        g += Js.T @ r[s : s + chunk]
     return A, g
 
 
@@ -267,14 +268,34 @@ class TEBController(LocalController):
         eps = cfg.penalty_epsilon
         amax, wamax, wmax = lim.acc_lim_x, lim.acc_lim_theta, lim.max_vel_theta
         ends = 2 if final else 1
-        lo = np.concatenate([np.full(n, lim.min_vel_x), np.full(n, -wmax), np.full(n - 1, -amax),
-                             np.full(n - 1, -wamax), np.tile([-amax, -wamax], ends)])
-        hi = np.concatenate([np.full(n, lim.max_vel_x), np.full(n, wmax), np.full(n - 1, amax),
-                             np.full(n - 1, wamax), np.tile([amax, wamax], ends)])
+        lo = np.concatenate(
+            [
+                np.full(n, lim.min_vel_x),
+                np.full(n, -wmax),
+                np.full(n - 1, -amax),
+                np.full(n - 1, -wamax),
+                np.tile([-amax, -wamax], ends),
+            ]
+        )
+        hi = np.concatenate(
+            [
+                np.full(n, lim.max_vel_x),
+                np.full(n, wmax),
+                np.full(n - 1, amax),
+                np.full(n - 1, wamax),
+                np.tile([amax, wamax], ends),
+            ]
+        )
         sw = math.sqrt
-        wb = np.concatenate([np.full(n, sw(cfg.weight_max_vel_x)), np.full(n, sw(cfg.weight_max_vel_theta)),
-                             np.full(n - 1, sw(cfg.weight_acc_lim_x)), np.full(n - 1, sw(cfg.weight_acc_lim_theta)),
-                             np.tile([sw(cfg.weight_acc_lim_x), sw(cfg.weight_acc_lim_theta)], ends)])
+        wb = np.concatenate(
+            [
+                np.full(n, sw(cfg.weight_max_vel_x)),
+                np.full(n, sw(cfg.weight_max_vel_theta)),
+                np.full(n - 1, sw(cfg.weight_acc_lim_x)),
+                np.full(n - 1, sw(cfg.weight_acc_lim_theta)),
+                np.tile([sw(cfg.weight_acc_lim_x), sw(cfg.weight_acc_lim_theta)], ends),
+            ]
+        )
         Jt = np.zeros((n, V + 1))
         Jt[np.arange(n), cT] = sw(cfg.weight_optimaltime)
         cached = (m, V, cx, cy, ct, cT, lo + eps, hi - eps, wb, Jt)
@@ -348,8 +369,8 @@ class TEBController(LocalController):
         Jw[seg, ct[:-1]] = -invT
         Jw[seg, ct[1:]] = invT
         Jw[seg, cT] = -w * invT
-        Jacc = g[:, None] * (Jvw[1:n] - Jvw[:n - 1])
-        Jwacc = g[:, None] * (Jvw[n + 1:] - Jvw[n:-1])
+        Jacc = g[:, None] * (Jvw[1:n] - Jvw[: n - 1])
+        Jwacc = g[:, None] * (Jvw[n + 1 :] - Jvw[n:-1])
         ra = np.arange(n - 1)
         Jacc[ra, cT[:-1]] -= acc / tsum
         Jacc[ra, cT[1:]] -= acc / tsum
@@ -399,9 +420,9 @@ class TEBController(LocalController):
         y = band.y.copy()
         th = band.th.copy()
         x[1:-1] = z[:m]
-        y[1:-1] = z[m:2 * m]
-        th[1:-1] = z[2 * m:3 * m]
-        dt = np.maximum(z[3 * m:], 0.01)
+        y[1:-1] = z[m : 2 * m]
+        th[1:-1] = z[2 * m : 3 * m]
+        dt = np.maximum(z[3 * m :], 0.01)
         return Band(x, y, th, dt)
 
     @staticmethod
@@ -499,8 +520,13 @@ class TEBController(LocalController):
         vias = plan[step:-1:step] if cfg.weight_viapoint > 0 else plan[:0]
 
         margin = cfg.min_obstacle_dist + cfg.obstacle_margin + 0.5
-        self.field.update(costmap, min(band.x.min(), pose[0]) - margin, min(band.y.min(), pose[1]) - margin,
-                          max(band.x.max(), pose[0]) + margin, max(band.y.max(), pose[1]) + margin)
+        self.field.update(
+            costmap,
+            min(band.x.min(), pose[0]) - margin,
+            min(band.y.min(), pose[1]) - margin,
+            max(band.x.max(), pose[0]) + margin,
+            max(band.y.max(), pose[1]) + margin,
+        )
         band = self.optimise(band, velocity, final, vias, iterations)
         self._cycle += 1
         if cfg.explore_direct and self._cycle % max(1, cfg.explore_every) == 0:
@@ -509,7 +535,7 @@ class TEBController(LocalController):
         self.last_trajectory = band.poses()
 
         k = min(cfg.feasibility_check_no_poses, len(band.x) - 1)
-        cells = costmap.cost_at(band.x[1:k + 1], band.y[1:k + 1], outside=UNKNOWN)
+        cells = costmap.cost_at(band.x[1 : k + 1], band.y[1 : k + 1], outside=UNKNOWN)
         if np.any(cells >= INSCRIBED):
             self.band = None  # re-initialise from the plan next cycle
             v, w = brake(velocity, lim, dt)

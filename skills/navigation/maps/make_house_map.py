@@ -7,6 +7,7 @@ study's scenario lives in the living room: home pose (-1, -3, 0) and the person 
 (2.5, -3.0), 3.5 m apart with a free line of sight, and at least 2 m of free floor
 around the person so every heading leaves an interaction pose reachable.
 """
+
 from __future__ import annotations
 
 import sys

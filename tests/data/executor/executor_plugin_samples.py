@@ -1,4 +1,5 @@
 """Entry-point targets for tests/test_executor_plugins.py (importable via sys.path)."""
+
 from plansys.executor.api import ActionExecutor
 
 

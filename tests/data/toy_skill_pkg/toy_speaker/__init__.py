@@ -3,6 +3,7 @@
 The skill says a sentence and finishes after a time proportional to its length, on the
 mission's clock; the executor performs the PDDL action (greet ?r ?p) with it.
 """
+
 from __future__ import annotations
 
 from plansys.executor.api import ActionExecutor, Feedback, Status
