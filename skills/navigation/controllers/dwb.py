@@ -53,9 +53,11 @@ import numpy as np
 from ..grid import INSCRIBED, UNKNOWN
 from .base import CommonConfig, ControllerStatus, Limits, LocalController, brake
 from .checkers import angle_diff
-from .local_path import as_path, distance_to_polyline, local_path
+from .local_path import as_path, distance_to_polyline, distance_to_polyline_fast, local_path
 
 _TWO_PI = 2.0 * math.pi
+OSCILLATION_MODES = ("nav2", "fixed")
+SCORING_MODES = ("vectorised", "reference")
 
 
 def _dwb_limits() -> Limits:
@@ -91,6 +93,8 @@ class DWBConfig(CommonConfig):
     oscillation_reset_angle: float = 0.2
     x_only_threshold: float = 0.05
     trans_stopped_velocity: float = 0.25
+    oscillation: str = "nav2"
+    scoring: str = "vectorised"
 
 
 def _window_samples(v0: float, lo: float, hi: float, acc: float, dt: float, count: int) -> np.ndarray:
@@ -107,7 +111,14 @@ def _window_samples(v0: float, lo: float, hi: float, acc: float, dt: float, coun
 
 
 class _Oscillation:
-    """State of the Oscillation critic (signs of the previous commands)."""
+    """Our Oscillation critic (``oscillation="fixed"``): signs of the previous commands.
+
+    Differs from Nav2's (:class:`_Nav2Oscillation`) in three ways: a cleared flag keeps
+    the command history (Nav2 forgets the signs too), the turn-direction flag only
+    forbids samples that turn in place (|v| < ``x_only_threshold``; Nav2 forbids the
+    turn direction at any speed), and the controller clears it on entering the in-place
+    rotation and releases it at rest (see :class:`DWBController`).
+    """
 
     __slots__ = ("last_x", "last_w", "forbid_x", "forbid_w", "anchor")
 
@@ -118,10 +129,16 @@ class _Oscillation:
         self.forbid_w = 0.0
         self.anchor: tuple[float, float, float] | None = None
 
+    @property
+    def flagged(self) -> bool:
+        return bool(self.forbid_x or self.forbid_w)
+
     def reset_flags(self) -> None:
         """Lift both restrictions (the command history is kept)."""
         self.forbid_x = self.forbid_w = 0.0
         self.anchor = None
+
+    reset = reset_flags
 
     def illegal(self, v: np.ndarray, w: np.ndarray, x_only: float) -> np.ndarray:
         bad = np.zeros(v.shape, dtype=bool)
@@ -150,6 +167,210 @@ class _Oscillation:
             self.last_w = sw
 
 
+class _Trend:
+    """One axis of Nav2's OscillationCritic::CommandTrend: the last sign and two flags."""
+
+    __slots__ = ("sign", "positive_only", "negative_only")
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self.sign = 0
+        self.positive_only = False
+        self.negative_only = False
+
+    def update(self, velocity: float) -> bool:
+        """Record a command; True when it flipped the sign (a flag was set)."""
+        flag = False
+        if velocity < 0.0:
+            if self.sign > 0:
+                self.negative_only = flag = True
+            self.sign = -1
+        elif velocity > 0.0:
+            if self.sign < 0:
+                self.positive_only = flag = True
+            self.sign = 1
+        return flag
+
+    @property
+    def flipped(self) -> bool:
+        return self.positive_only or self.negative_only
+
+    def illegal(self, velocity: np.ndarray) -> np.ndarray | None:
+        if self.positive_only and self.negative_only:
+            return velocity != 0.0
+        if self.positive_only:
+            return velocity < 0.0
+        if self.negative_only:
+            return velocity > 0.0
+        return None
+
+
+class _Nav2Oscillation:
+    """Nav2's OscillationCritic (dwb_critics/oscillation.cpp), ``oscillation="nav2"``.
+
+    After each command (``debrief``): the x trend always records v, the theta trend
+    records w only when |v| <= ``x_only_threshold``; a sign flip sets a flag (the old
+    sign becomes illegal) and anchors the pose. Once the robot is more than
+    ``oscillation_reset_dist`` from the anchor or its yaw differs by more than
+    ``oscillation_reset_angle`` (Nav2 compares the raw yaw values, unwrapped), both
+    trends are reset, signs included. A flagged theta sign is illegal at any v. The DWB
+    controller also resets the critic on every new global plan (Nav2's ``setPlan``).
+    """
+
+    __slots__ = ("x", "w", "anchor")
+
+    def __init__(self) -> None:
+        self.x = _Trend()
+        self.w = _Trend()
+        self.anchor: tuple[float, float, float] | None = None
+
+    @property
+    def flagged(self) -> bool:
+        return self.x.flipped or self.w.flipped
+
+    def reset(self) -> None:
+        self.x.reset()
+        self.w.reset()
+
+    def illegal(self, v: np.ndarray, w: np.ndarray, x_only: float) -> np.ndarray:
+        bad = np.zeros(v.shape, dtype=bool)
+        for trend, vel in ((self.x, v), (self.w, w)):
+            mask = trend.illegal(vel)
+            if mask is not None:
+                bad |= mask
+        return bad
+
+    def update(self, pose, v: float, w: float, cfg: DWBConfig) -> None:
+        flag = self.x.update(v)
+        if abs(v) <= cfg.x_only_threshold:
+            flag |= self.w.update(w)
+        if flag:
+            self.anchor = pose
+        if self.flagged and self.anchor is not None:
+            dx, dy = pose[0] - self.anchor[0], pose[1] - self.anchor[1]
+            if (
+                dx * dx + dy * dy > cfg.oscillation_reset_dist**2
+                or abs(pose[2] - self.anchor[2]) > cfg.oscillation_reset_angle
+            ):
+                self.reset()
+
+
+class _Fan:
+    """The rollouts of one cycle, kept factored: pose (i, j, k) = p0 + v_i · (A, B)[j, k].
+
+    For a constant (v, w) arc the heading th = th0 + w t depends on w only and the
+    position offset is v times a function of (w, t), so the (W, K) arrays A, B and th
+    (one sin/cos per angular sample and time) describe all V × W × K poses. Obstacle
+    checks exploit it: the poses of one (w, t) lie on a segment as v varies, whose cell
+    bounding box is tested against inscribed cells with a summed-area table; only
+    segments that touch one are looked up pose by pose.
+    """
+
+    __slots__ = ("x0", "y0", "vs", "ws", "th", "a", "b")
+
+    def __init__(self, pose, vs: np.ndarray, ws: np.ndarray, t: np.ndarray) -> None:
+        x0, y0, th0 = pose
+        w_safe = np.where(np.abs(ws) < 1e-6, 1e-6, ws)
+        th = th0 + w_safe[:, None] * t[None, :]
+        inv_w = (1.0 / w_safe)[:, None]
+        self.a = (np.sin(th) - math.sin(th0)) * inv_w
+        self.b = (math.cos(th0) - np.cos(th)) * inv_w
+        self.x0, self.y0, self.vs, self.ws, self.th = x0, y0, vs, ws, th
+
+    def trajectory(self, index: int) -> np.ndarray:
+        i, j = divmod(index, len(self.ws))
+        v = self.vs[i]
+        return np.column_stack([self.x0 + v * self.a[j], self.y0 + v * self.b[j], self.th[j]])
+
+    def obstacles(self, costmap) -> tuple[np.ndarray, np.ndarray]:
+        """(illegal, last-pose cost) per sample, flat in (v, w) order; off-map = unknown."""
+        vs = self.vs
+        data = costmap.data
+        rows, cols = data.shape
+        inv = 1.0 / costmap.resolution
+        ox, oy = costmap.origin_x, costmap.origin_y
+        va, vb = vs[0], vs[-1]
+        xa, xb = self.x0 + va * self.a, self.x0 + vb * self.a
+        ya, yb = self.y0 + va * self.b, self.y0 + vb * self.b
+        c_lo = np.floor((np.minimum(xa, xb) - ox) * inv).astype(np.intp)
+        c_hi = np.floor((np.maximum(xa, xb) - ox) * inv).astype(np.intp)
+        r_lo = np.floor((np.minimum(ya, yb) - oy) * inv).astype(np.intp)
+        r_hi = np.floor((np.maximum(ya, yb) - oy) * inv).astype(np.intp)
+        unclean = (c_lo < 0) | (r_lo < 0) | (c_hi >= cols) | (r_hi >= rows)
+        c0, c1 = max(int(c_lo.min()), 0), min(int(c_hi.max()), cols - 1)
+        r0, r1 = max(int(r_lo.min()), 0), min(int(r_hi.max()), rows - 1)
+        if c0 <= c1 and r0 <= r1:
+            mask = data[r0 : r1 + 1, c0 : c1 + 1] >= INSCRIBED
+            if mask.any():
+                h, w = mask.shape
+                sat = np.zeros((h + 1, w + 1), dtype=np.int32)
+                np.cumsum(np.cumsum(mask, axis=0, dtype=np.int32), axis=1, out=sat[1:, 1:])
+                rl = np.minimum(np.maximum(r_lo - r0, 0), h - 1)
+                rh = np.minimum(np.maximum(r_hi - r0, 0), h - 1) + 1
+                cl = np.minimum(np.maximum(c_lo - c0, 0), w - 1)
+                ch = np.minimum(np.maximum(c_hi - c0, 0), w - 1) + 1
+                unclean |= (sat[rh, ch] - sat[rl, ch] - sat[rh, cl] + sat[rl, cl]) > 0
+        n_v, n_w = len(vs), len(self.ws)
+        illegal = np.zeros((n_v, n_w), dtype=bool)
+        jj, kk = np.nonzero(unclean)
+        if len(jj):
+            cost = self._lookup(data, ox, oy, inv, vs[:, None] * self.a[jj, kk], vs[:, None] * self.b[jj, kk])
+            bad = cost >= INSCRIBED
+            starts = np.flatnonzero(np.concatenate(([True], jj[1:] != jj[:-1])))
+            illegal[:, jj[starts]] = np.logical_or.reduceat(bad, starts, axis=1)
+        last = self._lookup(data, ox, oy, inv, vs[:, None] * self.a[:, -1], vs[:, None] * self.b[:, -1])
+        return illegal.ravel(), last.ravel().astype(np.float64)
+
+    def _lookup(self, data, ox, oy, inv, dx, dy) -> np.ndarray:
+        rows, cols = data.shape
+        col = np.floor((self.x0 + dx - ox) * inv).astype(np.intp)
+        row = np.floor((self.y0 + dy - oy) * inv).astype(np.intp)
+        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+        cost = data[np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)]
+        if not inside.all():
+            cost = np.where(inside, cost, UNKNOWN)
+        return cost
+
+    def last_poses(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        vs = self.vs[:, None]
+        lx = (self.x0 + vs * self.a[:, -1]).ravel()
+        ly = (self.y0 + vs * self.b[:, -1]).ravel()
+        return lx, ly, np.tile(self.th[:, -1], len(self.vs))
+
+
+class _Full:
+    """The straightforward rollouts (``scoring="reference"``): every pose materialised."""
+
+    __slots__ = ("xs", "ys", "ths")
+
+    def __init__(self, xs, ys, ths) -> None:
+        self.xs, self.ys, self.ths = xs, ys, ths
+
+    def trajectory(self, index: int) -> np.ndarray:
+        return np.column_stack([self.xs[index], self.ys[index], self.ths[index]])
+
+    def obstacles(self, costmap, sum_scores: bool) -> tuple[np.ndarray, np.ndarray]:
+        res = costmap.resolution
+        inv = 1.0 / res
+        col = np.floor((self.xs - costmap.origin_x) * inv).astype(np.intp)
+        row = np.floor((self.ys - costmap.origin_y) * inv).astype(np.intp)
+        rows, cols = costmap.data.shape
+        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+        cost = costmap.data[
+            np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)
+        ]
+        cost = np.where(inside, cost, UNKNOWN)
+        illegal = (cost >= INSCRIBED).any(axis=1)
+        if sum_scores:
+            return illegal, cost.sum(axis=1, dtype=np.float64)
+        return illegal, cost[:, -1].astype(np.float64)
+
+    def last_poses(self):
+        return self.xs[:, -1], self.ys[:, -1], self.ths[:, -1]
+
+
 class DWBController(LocalController):
     """Dynamic-window controller; see the module docstring for the critics."""
 
@@ -158,18 +379,29 @@ class DWBController(LocalController):
     def __init__(self, config: DWBConfig | None = None) -> None:
         super().__init__(config or DWBConfig())
         cfg = self.config
+        from plansys.errors import ConfigError
+
+        if cfg.oscillation not in OSCILLATION_MODES:
+            raise ConfigError(
+                f"unknown DWB oscillation behaviour {cfg.oscillation!r}; choose one of: {', '.join(OSCILLATION_MODES)}"
+            )
+        if cfg.scoring not in SCORING_MODES:
+            raise ConfigError(
+                f"unknown DWB scoring {cfg.scoring!r}; choose one of: {', '.join(SCORING_MODES)}"
+            )
         steps = max(1, int(math.ceil(cfg.sim_time / cfg.time_granularity - 1e-9)))
         self._t = np.linspace(cfg.sim_time / steps, cfg.sim_time, steps)
-        self._osc = _Oscillation()
-        self._rotating = False
-        self.last_trajectory: np.ndarray | None = None  # (K, 3) rollout of the chosen sample
-        self.last_scores: dict[str, float] = {}
+        self._reset_state()
+
+    def _new_oscillation(self):
+        return _Nav2Oscillation() if self.config.oscillation == "nav2" else _Oscillation()
 
     def _reset_state(self) -> None:
-        self._osc = _Oscillation()
+        self._osc = self._new_oscillation()
         self._rotating = False
-        self.last_trajectory = None
-        self.last_scores = {}
+        self._plan = None
+        self.last_trajectory: np.ndarray | None = None  # (K, 3) rollout of the chosen sample
+        self.last_scores: dict[str, float] = {}
 
     # -- rollouts ---------------------------------------------------------------------
     def rollout(self, pose, v: np.ndarray, w: np.ndarray):
@@ -188,44 +420,42 @@ class DWBController(LocalController):
         cfg: DWBConfig = self.config
         lim = cfg.limits
         v0, w0 = velocity
+        nav2 = cfg.oscillation == "nav2"
+        if path is not self._plan:  # a new global plan (Nav2: setPlan resets every critic)
+            self._plan = path
+            if nav2:
+                self._osc.reset()
+                self._rotating = False
         vs = _window_samples(v0, lim.min_vel_x, lim.max_vel_x, lim.acc_lim_x, dt, cfg.vx_samples)
         ws = _window_samples(
             w0, -lim.max_vel_theta, lim.max_vel_theta, lim.acc_lim_theta, dt, cfg.vtheta_samples
         )
-        v = np.repeat(vs, len(ws))
+        n_w = len(ws)
+        v = np.repeat(vs, n_w)
         w = np.tile(ws, len(vs))
-        xs, ys, ths = self.rollout(pose, v, w)
-
-        # BaseObstacle: costs under the rollout's poses; off-map counts as unknown.
+        vectorised = cfg.scoring == "vectorised" and not cfg.obstacle_sum_scores
+        if vectorised:
+            rollouts = _Fan(pose, vs, ws, self._t)
+            base_illegal, obstacle = rollouts.obstacles(costmap)
+        else:
+            rollouts = _Full(*self.rollout(pose, v, w))
+            base_illegal, obstacle = rollouts.obstacles(costmap, cfg.obstacle_sum_scores)
+        lx, ly, lth = rollouts.last_poses()
+        illegal = base_illegal | self._osc.illegal(v, w, cfg.x_only_threshold)
         res = costmap.resolution
         inv = 1.0 / res
-        col = np.floor((xs - costmap.origin_x) * inv).astype(np.intp)
-        row = np.floor((ys - costmap.origin_y) * inv).astype(np.intp)
-        rows, cols = costmap.data.shape
-        inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
-        cost = costmap.data[
-            np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)
-        ]
-        cost = np.where(inside, cost, UNKNOWN)
-        base_illegal = (cost >= INSCRIBED).any(axis=1)
-        if cfg.obstacle_sum_scores:
-            obstacle = cost.sum(axis=1, dtype=np.float64)
-        else:
-            obstacle = cost[:, -1].astype(np.float64)
-        illegal = base_illegal | self._osc.illegal(v, w, cfg.x_only_threshold)
 
-        lx, ly, lth = xs[:, -1], ys[:, -1], ths[:, -1]
-        total = cfg.base_obstacle_scale * obstacle
-        scores = {"BaseObstacle": obstacle}
+        idx = None  # the samples the critic arrays describe (None: all of them)
         if at_goal:
             if not self._rotating and abs(v0) <= cfg.trans_stopped_velocity:
                 self._rotating = True
-                # A new manoeuvre: forget the turn direction the Oscillation critic
-                # forbade while creeping up to the goal (Nav2 resets its critics on every
-                # new plan). Kept, it could forbid the only useful turn, and a robot
-                # standing still never meets the flag's reset distance or angle.
-                self._osc.reset_flags()
-                illegal = base_illegal.copy()
+                if not nav2:
+                    # Our fix: a new manoeuvre forgets the turn direction the Oscillation
+                    # critic forbade while creeping up to the goal. Kept, it could forbid
+                    # the only useful turn, and a robot standing still never meets the
+                    # flag's reset distance or angle.
+                    self._osc.reset_flags()
+                    illegal = base_illegal.copy()
             yaw_err = np.abs((lth - goal[2] + math.pi) % _TWO_PI - math.pi)
             if self._rotating:
                 illegal |= np.abs(v) > 1e-9
@@ -233,23 +463,30 @@ class DWBController(LocalController):
             else:
                 illegal |= (v * v >= v0 * v0) & (v > 0.0)
                 rot = cfg.slowing_factor * v * v + yaw_err
-            total = total + cfg.rotate_to_goal_scale * rot
-            scores["RotateToGoal"] = rot
+            total = cfg.base_obstacle_scale * obstacle + cfg.rotate_to_goal_scale * rot
+            scores = {"BaseObstacle": obstacle, "RotateToGoal": rot}
+            masked = np.where(illegal, np.inf, total)
         else:
             self._rotating = False
+            if vectorised:
+                idx = np.flatnonzero(~illegal)
+                lx, ly, lth = lx[idx], ly[idx], lth[idx]
+                dist = distance_to_polyline_fast
+            else:
+                dist = distance_to_polyline
             plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length, cfg.path_spacing)
             gx, gy = plan[-1, 0], plan[-1, 1]
             c, s = np.cos(lth), np.sin(lth)
             fp, fg = cfg.path_align_forward_point, cfg.goal_align_forward_point
             use_align = math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp
+            n = len(lx)
             if use_align:  # one polyline query for the last poses and their forward points
+                kw = {"cx": pose[0], "cy": pose[1]} if vectorised else {}
                 both = (
-                    distance_to_polyline(
-                        plan, np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s])
-                    )
+                    dist(plan, np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s]), **kw)
                     * inv
                 )
-                pdist, palign = both[: len(lx)], both[len(lx) :] * (res * 0.5)
+                pdist, palign = both[:n], both[n:] * (res * 0.5)
             else:
                 pdist = distance_to_polyline(plan, lx, ly) * inv
                 palign = np.zeros_like(pdist)
@@ -258,42 +495,51 @@ class DWBController(LocalController):
             bearing = math.atan2(gy - pose[1], gx - pose[0])
             tx, ty = gx + fg * math.cos(bearing), gy + fg * math.sin(bearing)
             galign = np.hypot(lx + fg * c - tx, ly + fg * s - ty) * inv
-            total = total + (
+            obst = obstacle if idx is None else obstacle[idx]
+            part = cfg.base_obstacle_scale * obst + (
                 cfg.path_dist_scale * pdist
                 + cfg.path_align_scale * palign
                 + cfg.goal_dist_scale * gdist
                 + cfg.goal_align_scale * galign
             )
-            scores.update(PathDist=pdist, PathAlign=palign, GoalDist=gdist, GoalAlign=galign)
+            scores = {"BaseObstacle": obst, "PathDist": pdist, "PathAlign": palign}
+            scores.update(GoalDist=gdist, GoalAlign=galign)
+            if idx is None:
+                masked = np.where(illegal, np.inf, part)
+            else:
+                masked = np.full(len(v), np.inf)
+                masked[idx] = part
+            total = masked
 
-        masked = np.where(illegal, np.inf, total)
         best = int(np.argmin(masked))
         if (
-            self._rotating
+            not nav2
+            and self._rotating
             and at_goal
             and v[best] == 0.0
             and w[best] == 0.0
             and abs(v0) < 1e-6
             and abs(w0) < 1e-6
             and abs(angle_diff(pose[2], goal[2])) > cfg.yaw_goal_tolerance
-            and (self._osc.forbid_w or self._osc.forbid_x)
+            and self._osc.flagged
         ):
-            # Standing still short of the goal yaw only because the Oscillation critic
-            # forbids the useful turn: a stop from rest cannot oscillate, release the flags.
+            # Our fix: standing still short of the goal yaw only because the Oscillation
+            # critic forbids the useful turn; a stop from rest cannot oscillate, release.
             self._osc.reset_flags()
             illegal = base_illegal | (np.abs(v) > 1e-9)
             masked = np.where(illegal, np.inf, total)
             best = int(np.argmin(masked))
-        total = masked
-        if not math.isfinite(float(total[best])):
+        if not math.isfinite(float(masked[best])):
             self.last_trajectory = None
             self.last_scores = {}
             vb, wb = brake(velocity, lim, dt)
-            self._osc.update(pose, vb, wb, cfg)
+            # Nav2 debriefs the critics with an empty (zero) command when nothing is legal
+            self._osc.update(pose, *((0.0, 0.0) if nav2 else (vb, wb)), cfg)
             return vb, wb, ControllerStatus.BLOCKED
         vb, wb = float(v[best]), float(w[best])
-        self.last_trajectory = np.column_stack([xs[best], ys[best], ths[best]])
-        self.last_scores = {k: float(s[best]) for k, s in scores.items()}
+        self.last_trajectory = rollouts.trajectory(best)
+        pos = best if idx is None else int(np.searchsorted(idx, best))
+        self.last_scores = {k: float(arr[pos]) for k, arr in scores.items()}
         self._osc.update(pose, vb, wb, cfg)
         status = ControllerStatus.ROTATING_TO_GOAL if at_goal else ControllerStatus.FOLLOWING
         return vb, wb, status

@@ -90,3 +90,85 @@ def distance_to_polyline(pts: np.ndarray, qx: np.ndarray, qy: np.ndarray) -> np.
     d_prev = _segment_dist2(qx, qy, px[a], py[a], px[i], py[i])
     d_next = _segment_dist2(qx, qy, px[i], py[i], px[b], py[b])
     return np.sqrt(np.minimum(d_prev, d_next))
+
+
+def nearest_vertex(pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float, cy: float) -> np.ndarray:
+    """Index of the vertex of ``pts`` nearest to each query point (ties: the lowest index).
+
+    Why not ``argmin`` over the (Q, M) distance matrix: a row-wise argmin over a few dozen
+    columns costs ~50 ns per row in numpy, more than everything else in a DWB cycle. Here
+    the squared distances come from one float32 matrix product in (M, Q) layout
+    (|q - p|² = |q|² + |p|² - 2 q·p, coordinates relative to (cx, cy), the robot, so all
+    are within a few metres), offset by 1e-3 m² so rounding cannot make them negative;
+    positive floats order like their int32 bit patterns, so the vertex index is written
+    into the lowest bits of each pattern and one column-wise ``min`` yields it. Distances
+    closer than 2^-18 relative count as ties; the exact distance is computed afterwards.
+    """
+    n = len(pts)
+    px = pts[:, 0] - cx
+    py = pts[:, 1] - cy
+    g = np.empty((n, 4), dtype=np.float32)
+    g[:, 0] = -2.0 * px
+    g[:, 1] = -2.0 * py
+    g[:, 2] = px * px + py * py + 1e-3
+    g[:, 3] = 1.0
+    ux = qx - cx
+    uy = qy - cy
+    q = np.empty((4, len(qx)), dtype=np.float32)
+    q[0] = ux
+    q[1] = uy
+    q[2] = 1.0
+    q[3] = ux * ux + uy * uy
+    keys = (g @ q).view(np.int32)
+    bits = max(1, (n - 1).bit_length())
+    low = (1 << bits) - 1
+    np.bitwise_and(keys, ~low, out=keys)
+    np.bitwise_or(keys, np.arange(n, dtype=np.int32)[:, None], out=keys)
+    return keys.min(axis=0) & low
+
+
+def distance_to_polyline_fast(
+    pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float = 0.0, cy: float = 0.0
+) -> np.ndarray:
+    """:func:`distance_to_polyline` with the nearest vertex from :func:`nearest_vertex`.
+
+    Same definition (nearest vertex, then the exact distance to its two segments, in
+    float64); the vertex differs from the direct search only on near-exact ties, where
+    both candidates are equally near.
+    """
+    n = len(pts)
+    if n == 1:
+        return np.hypot(qx - pts[0, 0], qy - pts[0, 1])
+    i = nearest_vertex(pts, qx, qy, cx, cy)
+    rel = pts - (cx, cy)
+    d = np.diff(rel, axis=0)
+    den = (d * d).sum(axis=1)
+    seg = np.empty((5, n - 1))  # per segment: start x, y, direction x, y, 1 / length²
+    seg[:2] = rel[:-1].T
+    seg[2:4] = d.T
+    seg[4] = np.where(den > 0.0, 1.0 / np.where(den > 0.0, den, 1.0), 0.0)
+    m = len(qx)
+    which = np.empty(2 * m, dtype=np.intp)  # the segments ending and starting at vertex i
+    np.maximum(i - 1, 0, out=which[:m])
+    np.minimum(i, n - 2, out=which[m:])
+    ax, ay, sx, sy, inv = seg[:, which]
+    ex = np.empty(2 * m)
+    ey = np.empty(2 * m)
+    np.subtract(qx, cx, out=ex[:m])
+    ex[m:] = ex[:m]
+    np.subtract(qy, cy, out=ey[:m])
+    ey[m:] = ey[:m]
+    ex -= ax
+    ey -= ay
+    t = ex * sx
+    t += ey * sy
+    t *= inv
+    np.clip(t, 0.0, 1.0, out=t)
+    sx *= t
+    sy *= t
+    ex -= sx
+    ey -= sy
+    ex *= ex
+    ey *= ey
+    ex += ey
+    return np.sqrt(np.minimum(ex[:m], ex[m:]))
