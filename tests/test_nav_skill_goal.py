@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from plansys.skills.navigation.controllers import ControllerStatus, make_controller
+from plansys.skills.navigation.robot import Limits
 from plansys.skills.navigation.simulation import Simulation, default_people
 from plansys.skills.navigation.skill import NavigationSkill
 from plansys.skills.navigation.trial import draw_person_yaw
@@ -160,7 +161,7 @@ class Zero:
     """A controller that always commands (0, 0)."""
 
     name = "zero"
-    limits = {"max_vel_x": 0.3, "max_vel_theta": 1.5, "acc_lim_x": 3.0, "acc_lim_theta": 4.0}
+    limits = Limits(max_vel_x=0.3, max_vel_theta=1.5, acc_lim_x=3.0, acc_lim_theta=4.0)
 
     def reset(self):
         pass

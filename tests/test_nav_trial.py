@@ -1,11 +1,11 @@
 """The navigation skill end to end: NavHandle API, rates, checkers, full trials, determinism."""
 
-import importlib.util
 import math
 
 import numpy as np
 import pytest
 
+from plansys.skills.navigation.robot import Limits
 from plansys.skills.navigation.simulation import Simulation, default_people
 from plansys.skills.navigation.trial import draw_person_yaw, run_trial
 from plansys.skills.navigation.world import HOME_POSE
@@ -15,7 +15,7 @@ class PurePursuit:
     """Test-only controller: chase a point 0.4 m ahead on the path, then turn to the goal yaw."""
 
     name = "pure_pursuit"
-    limits = {"max_vel_x": 0.3, "max_vel_theta": 1.5, "acc_lim_x": 3.0, "acc_lim_theta": 4.0}
+    limits = Limits(max_vel_x=0.3, max_vel_theta=1.5, acc_lim_x=3.0, acc_lim_theta=4.0)
 
     def __init__(self):
         self.calls = 0
@@ -182,10 +182,6 @@ def test_dwb_trial_succeeds_and_is_deterministic():
     assert [(s.x, s.y) for s in a.simulation.samples] == [(s.x, s.y) for s in b.simulation.samples]
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("plansys.skills.navigation.controllers.teb") is None,
-    reason="TEB not written yet",
-)
 def test_teb_trial_succeeds():
     r = run_trial("teb", seed=1)
     assert r.success, [h.message for h in r.legs]

@@ -15,13 +15,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from plansys.skills.navigation.requests import RADIUS_DELTA
+
 RUNNING = "running"
 SUCCEEDED = "succeeded"
 FAILED = "failed"
 
 # Per request (the study): "move away" grows the intimate radius, "get close" shrinks it.
-MOVE_AWAY_DELTA = 0.2
-GET_CLOSE_DELTA = -0.1
+MOVE_AWAY_DELTA = RADIUS_DELTA["move_away"]
+GET_CLOSE_DELTA = RADIUS_DELTA["get_close"]
 
 _SUCCESS_WORDS = frozenset({"succeeded", "success", "done", "reached", "completed", "finished"})
 _FAILURE_WORDS = frozenset(

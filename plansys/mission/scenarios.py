@@ -161,11 +161,13 @@ works at this tolerance since its rotate-to-goal deadlock was fixed)."""
 
 def preferred_radius(t: float, requests: list[tuple[float, str, str]]) -> float:
     """The person's preferred intimate radius at time t: 0.45 m changed by every request so far."""
+    from plansys.skills.navigation.requests import MIN_INTIMATE_RADIUS, RADIUS_DELTA
+
     r = INTIMATE0
     for tr, kind, _p in requests:
         if tr <= t + 1e-9:
-            r += 0.2 if kind == "move_away" else -0.1
-    return max(r, 0.05)
+            r += RADIUS_DELTA[kind]
+    return max(r, MIN_INTIMATE_RADIUS)
 
 
 def dialog_trial(

@@ -26,9 +26,9 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
+from plansys.skills.navigation.requests import RADIUS_DELTA  # the study's +0.2 / -0.1 m
+
 KINDS = ("move_away", "get_close")
-# the study: "move away" grows the intimate radius by 0.2 m, "get close" shrinks it by 0.1 m
-RADIUS_DELTA = {"move_away": 0.2, "get_close": -0.1}
 REACHED = "interaction_pose_reached"
 
 

@@ -18,30 +18,15 @@ ROBOT_RADIUS = 0.22
 
 @dataclass(slots=True)
 class Limits:
-    """Kinematic limits of the base (defaults: the study's DWB configuration)."""
+    """Velocity and acceleration limits of the differential-drive base (SI units, symmetric
+    in theta; defaults: the study's DWB configuration). The one definition: the base
+    enforces them and both controllers plan within them (``ctrl.limits``)."""
 
     max_vel_x: float = 0.3
     min_vel_x: float = 0.0
     max_vel_theta: float = 1.5
     acc_lim_x: float = 3.0
     acc_lim_theta: float = 4.0
-
-    @classmethod
-    def from_any(cls, obj) -> Limits:
-        """Accept a Limits, a mapping, or any object with the same attribute names."""
-        if obj is None:
-            return cls()
-        if isinstance(obj, cls):
-            return obj
-        get = obj.get if isinstance(obj, dict) else (lambda k, d: getattr(obj, k, d))
-        base = cls()
-        return cls(
-            max_vel_x=float(get("max_vel_x", base.max_vel_x)),
-            min_vel_x=float(get("min_vel_x", base.min_vel_x)),
-            max_vel_theta=float(get("max_vel_theta", base.max_vel_theta)),
-            acc_lim_x=float(get("acc_lim_x", base.acc_lim_x)),
-            acc_lim_theta=float(get("acc_lim_theta", base.acc_lim_theta)),
-        )
 
 
 def _clamp(v: float, lo: float, hi: float) -> float:

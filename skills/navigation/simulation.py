@@ -23,6 +23,7 @@ from plansys.skills.navigation.metrics import Sample, TrialMetrics, compute_metr
 from plansys.skills.navigation.people import Person
 from plansys.skills.navigation.proxemics import PersonZone, zone_params
 from plansys.skills.navigation.robot import Limits
+from plansys.skills.navigation.skill import NavigationSkill
 from plansys.skills.navigation.world import HOME_POSE, PERSON_POSITION, World
 
 
@@ -70,7 +71,14 @@ class Simulation:
         else:
             self.controller_name = getattr(controller, "name", type(controller).__name__)
             self.controller = controller
-        self.world.robot.limits = Limits.from_any(getattr(self.controller, "limits", None))
+        limits = getattr(self.controller, "limits", None)  # optional for a custom controller
+        if limits is None:
+            limits = Limits()
+        elif not isinstance(limits, Limits):
+            from plansys.errors import ConfigError
+
+            raise ConfigError(f"controller {self.controller_name!r}: limits must be a navigation Limits")
+        self.world.robot.limits = limits
         self.layers = LayeredCostmap(
             self.world.map,
             inscribed_radius=self.world.robot.radius,
@@ -89,8 +97,6 @@ class Simulation:
         self._step_hooks: list[Callable[[float], None]] = []
         self.steps = 0
         self.refresh_costmap()
-        from plansys.skills.navigation.skill import NavigationSkill
-
         self.navigation = NavigationSkill(self)
 
     # -- state --------------------------------------------------------------------------

@@ -19,13 +19,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from plansys.skills.navigation.global_planner import PlanningError
 from plansys.skills.navigation.goal_updater import ACTIVITY_OF_MODE, MODES, GoalUpdater
-
-if TYPE_CHECKING:  # pragma: no cover
-    from plansys.skills.navigation.simulation import Simulation
+from plansys.skills.navigation.requests import MIN_INTIMATE_RADIUS
 
 STATUSES = ("active", "succeeded", "failed", "cancelled")
 STALL_DISTANCE = 0.02  # m: the stall watchdog's "moved" ...
@@ -76,6 +74,9 @@ class NavHandle:
 class NavigationSkill:
     """Navigation for the embedded world; constructed as ``NavigationSkill(simulation)``.
 
+    ``world`` is a :class:`~plansys.skills.navigation.simulation.Simulation` (typed ``Any``:
+    the simulation builds its skill, so this module must not import it back).
+
     Constructing one attaches it to the simulation (``sim.navigation``), replacing the
     default instance the simulation creates for itself.
     """
@@ -84,7 +85,7 @@ class NavigationSkill:
 
     def __init__(
         self,
-        world: Simulation,
+        world: Any,
         xy_goal_tolerance: float = 0.2,
         yaw_goal_tolerance: float = 0.3,
         required_movement_radius: float = 0.5,
@@ -152,7 +153,9 @@ class NavigationSkill:
     def adjust_intimate_radius(self, person_id: str, delta: float) -> float:
         """Grow (+0.2 m on "move away") or shrink (-0.1 m on "get close") the radius; returns it."""
         person = self.sim.world.person(person_id)
-        return self.set_intimate_radius(person_id, max(person.intimate_radius + float(delta), 0.05))
+        return self.set_intimate_radius(
+            person_id, max(person.intimate_radius + float(delta), MIN_INTIMATE_RADIUS)
+        )
 
     def intimate_radius(self, person_id: str) -> float:
         return self.sim.world.person(person_id).intimate_radius

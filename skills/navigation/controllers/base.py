@@ -15,18 +15,10 @@ import math
 from dataclasses import dataclass, field, fields
 from enum import Enum
 
+from ..robot import Limits
 from .checkers import GoalChecker, ProgressChecker, angle_diff
 
-
-@dataclass(slots=True)
-class Limits:
-    """Differential-drive velocity and acceleration limits (SI units, symmetric in theta)."""
-
-    max_vel_x: float = 0.3
-    min_vel_x: float = 0.0
-    max_vel_theta: float = 1.5
-    acc_lim_x: float = 3.0
-    acc_lim_theta: float = 4.0
+__all__ = ["Limits", "ControllerStatus", "CommonConfig", "LocalController", "clip_command", "brake"]
 
 
 class ControllerStatus(str, Enum):
