@@ -207,12 +207,60 @@ def timed_trial(controller: str, seed: int):
     }
 
 
+STUDY_DWB = {"vx_samples": 40, "vtheta_samples": 80}  # the study's velocity grid
+DEADLOCK_WORDS = ("stalled", "no progress", "is stuck")
+
+
+def oscillation_comparison(seeds: range) -> None:
+    """Nav2's DWB behaviour (oscillation="nav2") against our fixes ("fixed"), same seeds.
+
+    Per behaviour: tau (mean, sd and median over the successful trials), successes,
+    deadlocks (a leg ended by the stall / progress watchdog or a stuck controller: the
+    trial failed instead of hanging), collisions, and the seeds where the two differ.
+    The study's 40 x 80 grid; the person's heading is drawn from the seed.
+    """
+    from plansys.skills.navigation.trial import run_trial
+
+    print(f"DWB oscillation behaviour, study grid 40x80, seeds {seeds.start}-{seeds.stop - 1}:")
+    rows = {}
+    for mode in ("nav2", "fixed"):
+        rs = [run_trial("dwb", seed=s, controller_params={**STUDY_DWB, "oscillation": mode}) for s in seeds]
+        rows[mode] = rs
+        ok = [r for r in rs if r.success]
+        taus = [r.metrics.tau for r in ok]
+        dead = [r.seed for r in rs if any(w in h.message for h in r.legs for w in DEADLOCK_WORDS)]
+        hits = sum(r.metrics.collisions for r in rs)
+        sd = statistics.stdev(taus) if len(taus) > 1 else float("nan")
+        print(
+            f"  {mode:<5}: success {len(ok)}/{len(rs)}, tau mean {statistics.fmean(taus) if taus else float('nan'):.2f} s "
+            f"(sd {sd:.2f}, median {statistics.median(taus) if taus else float('nan'):.2f}), deadlocks {len(dead)} "
+            f"(seeds {dead}), collisions {hits}, wall {sum(r.wall_time_s for r in rs):.1f} s"
+        )
+    for a, b in zip(rows["nav2"], rows["fixed"]):
+        if a.success != b.success or abs(a.metrics.tau - b.metrics.tau) > 1e-9:
+            msg = "; ".join(h.message for h in a.legs if h.status != "succeeded")
+            print(
+                f"    seed {a.seed}: nav2 {'ok' if a.success else 'FAILED'} tau {a.metrics.tau:.1f} | "
+                f"fixed {'ok' if b.success else 'FAILED'} tau {b.metrics.tau:.1f}"
+                + (f" | nav2: {msg}" if msg else "")
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=5)
     ap.add_argument("--controllers", default="dwb,teb")
     ap.add_argument("--planner-only", action="store_true", help="only the costmap and global-planner parts")
+    ap.add_argument(
+        "--oscillation",
+        type=int,
+        metavar="N",
+        help="only compare DWB's nav2 and fixed behaviours on seeds 0..N-1",
+    )
     args = ap.parse_args()
+    if args.oscillation:
+        oscillation_comparison(range(args.oscillation))
+        return
     bench_social_layer()
     bench_global_planner()
     if args.planner_only:

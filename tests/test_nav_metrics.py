@@ -8,12 +8,15 @@ from plansys.skills.navigation.metrics import (
     Sample,
     accumulated_cost_series,
     compute_metrics,
+    distance_at,
     distance_travelled,
     min_distance,
     navigation_time,
     path_irregularity,
     psi_costmap,
+    psi_costmap_sampled,
     psi_euclidean,
+    samples_at_rate,
     time_not_moving,
 )
 
@@ -154,3 +157,23 @@ def test_tau_breakdown_of_an_empty_or_single_sample_trial():
     for s in ([], [Sample(0.0, 0.0, 0.0, 0.0)]):
         b = tau_breakdown(s)
         assert b["tau"] == 0.0 and set(b["time"]) == set(PHASES) and sum(b["time"].values()) == 0.0
+
+
+def test_psi_costmap_at_the_studys_1_hz_reads_every_tenth_sample():
+    # 10 s at 10 Hz; the cost under the robot is 100 only during [0.5, 1.5) s
+    s = [Sample(i * 0.1, 0.0, 0.0, 0.0, social_cost=100 if 5 <= i < 15 else 0) for i in range(101)]
+    assert [round(x.t, 6) for x in samples_at_rate(s, 1.0)] == [float(k) for k in range(11)]
+    assert psi_costmap_sampled(s, 1.0) == pytest.approx((100.0 / 11, 0.0))  # only t = 1 s is personal
+    assert psi_costmap(s)[0] == pytest.approx(100.0 * 1.0 / 10.1)  # time-weighted over all samples
+    m = compute_metrics(s, psi_costmap_rate=1.0)
+    assert m.psi_personal_costmap_study == pytest.approx(100.0 / 11) and m.psi_costmap_rate == 1.0
+    assert m.psi_personal_costmap == pytest.approx(100.0 / 10.1)
+
+
+def test_distance_at_the_interaction_is_interpolated_and_beside_the_true_minimum():
+    s = line(person=(0.5, 0.3))  # closest (0.3 m) at t = 0.5 s
+    assert distance_at(s, 0.25) == pytest.approx(math.hypot(0.25, 0.3))
+    m = compute_metrics(s, interaction_times=[0.9, 0.25])
+    assert m.d_min == pytest.approx(0.3)
+    assert m.d_min_interaction == pytest.approx(math.hypot(0.25, 0.3)) and m.interaction_times == [0.9, 0.25]
+    assert math.isnan(compute_metrics(s).d_min_interaction)

@@ -196,3 +196,44 @@ def test_unknown_person_or_mode_is_a_user_error():
         sim.navigation.navigate_to_person("bob")
     with pytest.raises(ConfigError, match="mode"):
         sim.navigation.navigate_to_person("person", "hug")
+
+
+class Ram(PurePursuit):
+    """Drives straight ahead at full speed whatever the plan says."""
+
+    def compute_velocity(self, pose, velocity, path, goal, costmap, dt):
+        return 0.3, 0.0
+
+
+def test_a_collision_ends_the_navigation_as_a_failure_and_the_robot_stays_outside():
+    sim = sim_with(Ram(), robot_pose=(1.0, -3.0, 0.0))  # the person stands 1.5 m ahead
+    h = sim.navigation.navigate_to_pose(4.0, -3.0, 0.0)
+    sim.run_until(lambda: h.done, 30.0)
+    assert h.status == "failed" and "collision with person 'person'" in h.message
+    person = sim.world.person("person")
+    gap = math.hypot(sim.robot.x - person.x, sim.robot.y - person.y)
+    assert gap >= sim.robot.radius + person.body_radius and sim.robot.v == 0.0
+    assert len(sim.world.collisions) == 1
+
+
+def test_a_wall_collision_fails_too_and_the_old_behaviour_is_an_option():
+    sim = sim_with(Ram(), robot_pose=(-1.0, -3.0, math.pi / 2))  # facing the wall 2.6 m north of home
+    h = sim.navigation.navigate_to_pose(0.5, -4.0, 0.0)  # reachable; Ram ignores the plan
+    sim.run_until(lambda: h.done, 30.0)
+    assert h.status == "failed" and "collision with the wall" in h.message
+    assert sim.world.clearance(sim.robot.x, sim.robot.y) >= sim.robot.radius
+    through = sim_with(Ram(), robot_pose=(1.0, -3.0, 0.0), stop_on_collision=False)
+    h2 = through.navigation.navigate_to_pose(4.0, -3.0, 0.0)
+    through.run_until(lambda: h2.done, 8.0)
+    assert not h2.done and through.robot.x > 2.5 and len(through.world.collisions) == 1  # drove through
+
+
+def test_the_person_radius_is_pedsims_and_a_named_parameter():
+    from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS
+
+    assert PEDSIM_AGENT_RADIUS == 0.2 and sim_with().world.person("person").body_radius == 0.2
+    big = sim_with(Ram(), robot_pose=(1.0, -3.0, 0.0), person_radius=0.4)
+    assert big.bodies()[0].radius == 0.4
+    h = big.navigation.navigate_to_pose(4.0, -3.0, 0.0)
+    big.run_until(lambda: h.done, 30.0)
+    assert big.robot.x <= 2.5 - 0.4 - big.robot.radius + 1e-9  # stopped at the larger body

@@ -14,7 +14,15 @@ Definitions (the correct ones, plus the authors' costmap variants):
   distance in [intimate radius, 1.2) / below the intimate radius, where the intimate
   radius is the person's *current* one (it grows or shrinks on dialog requests);
 * Psi costmap variant: % of samples with the social-layer cost under the robot centre in
-  0 < c < 250 (personal) / c >= 250 (intimate), as the authors' scripts computed it;
+  0 < c < 250 (personal) / c >= 250 (intimate), as the authors' scripts computed it; once
+  over all (10 Hz) samples, time-weighted, and once as the authors sampled it: the
+  samples at ``psi_costmap_rate`` (:data:`STUDY_PSI_RATE`, 1 Hz) from the first, counted
+  (``psi_*_costmap_study``). A 1 Hz count moves by 100 / tau points per sample (2-3
+  points in a 40 s trial), which is the per-trial difference between the two;
+* d_min at the interaction: the robot-person distance at the instant(s) the mission layer
+  marked as the start of the interaction (``Simulation.mark_interaction``), interpolated
+  between samples; the minimum over the marks (NaN without a mark). The true d_min may
+  happen elsewhere, e.g. while leaving;
 * accumulated social cost: running sum of c * dt (a time series and its total);
 * time not moving: sampled time during which the robot's speed was below 0.01 m/s;
 * path irregularity: total absolute heading change per metre travelled (rad/m);
@@ -37,6 +45,7 @@ from dataclasses import asdict, dataclass, field
 
 PERSONAL_RADIUS = 1.2
 COSTMAP_INTIMATE = 250
+STUDY_PSI_RATE = 1.0  # Hz: the authors' scripts sampled the costmap under the robot once a second
 STILL_SPEED = 0.01
 
 
@@ -118,6 +127,59 @@ def psi_costmap(samples: Sequence[Sample], intimate_cost: int = COSTMAP_INTIMATE
     personal = sum(wi for wi, s in zip(w, samples) if 0 < s.social_cost < intimate_cost)
     intimate = sum(wi for wi, s in zip(w, samples) if s.social_cost >= intimate_cost)
     return 100.0 * personal / total, 100.0 * intimate / total
+
+
+def samples_at_rate(samples: Sequence[Sample], rate: float) -> list[Sample]:
+    """The samples a ``rate`` Hz timer started at the first sample would have read.
+
+    For each tick t0 + k / rate (up to the last sample) the first sample at or after it;
+    with 10 Hz samples and a 1 Hz rate these are exactly every tenth sample.
+    """
+    if not samples:
+        return []
+    period = 1.0 / rate
+    t0, t_end = samples[0].t, samples[-1].t
+    out = []
+    i = 0
+    k = 0
+    while t0 + k * period <= t_end + 1e-9:
+        tick = t0 + k * period
+        while i < len(samples) and samples[i].t < tick - 1e-9:
+            i += 1
+        if i == len(samples):
+            break
+        out.append(samples[i])
+        k += 1
+    return out
+
+
+def psi_costmap_sampled(
+    samples: Sequence[Sample], rate: float = STUDY_PSI_RATE, intimate_cost: int = COSTMAP_INTIMATE
+) -> tuple[float, float]:
+    """(% personal, % intimate) of the ``rate`` Hz readings of the social cost (the authors' way)."""
+    ticks = samples_at_rate(samples, rate)
+    if not ticks:
+        return 0.0, 0.0
+    personal = sum(1 for s in ticks if 0 < s.social_cost < intimate_cost)
+    intimate = sum(1 for s in ticks if s.social_cost >= intimate_cost)
+    return 100.0 * personal / len(ticks), 100.0 * intimate / len(ticks)
+
+
+def distance_at(samples: Sequence[Sample], t: float) -> float:
+    """Robot-person distance at time ``t`` (linear motion between the samples around it)."""
+    if not samples:
+        return math.nan
+    if t <= samples[0].t:
+        return samples[0].person_distance
+    for a, b in zip(samples, samples[1:]):
+        if a.t <= t <= b.t:
+            if b.t - a.t <= 0 or a.person_id != b.person_id:
+                return b.person_distance
+            f = (t - a.t) / (b.t - a.t)
+            rx = (a.x - a.person_x) + f * ((b.x - b.person_x) - (a.x - a.person_x))
+            ry = (a.y - a.person_y) + f * ((b.y - b.person_y) - (a.y - a.person_y))
+            return math.hypot(rx, ry)
+    return samples[-1].person_distance
 
 
 def accumulated_cost_series(samples: Sequence[Sample]) -> list[tuple[float, float]]:
@@ -234,6 +296,11 @@ class TrialMetrics:
     time_not_moving: float
     path_irregularity: float
     collisions: int
+    psi_personal_costmap_study: float = 0.0  # the costmap variant at psi_costmap_rate, counted
+    psi_intimate_costmap_study: float = 0.0
+    psi_costmap_rate: float = STUDY_PSI_RATE
+    d_min_interaction: float = math.nan  # distance at the marked interaction instant(s)
+    interaction_times: list[float] = field(default_factory=list)
     cost_series: list[tuple[float, float]] = field(default_factory=list, repr=False)
     tau_breakdown: dict = field(default_factory=dict, repr=False)  # see :func:`tau_breakdown`
 
@@ -245,11 +312,19 @@ class TrialMetrics:
 
 
 def compute_metrics(
-    samples: Sequence[Sample], collisions: int = 0, success: bool = True, v_max: float = V_MAX
+    samples: Sequence[Sample],
+    collisions: int = 0,
+    success: bool = True,
+    v_max: float = V_MAX,
+    psi_costmap_rate: float = STUDY_PSI_RATE,
+    interaction_times: Sequence[float] = (),
 ) -> TrialMetrics:
     pp, pi = psi_euclidean(samples)
     cp, ci = psi_costmap(samples)
+    sp, si = psi_costmap_sampled(samples, psi_costmap_rate)
     series = accumulated_cost_series(samples)
+    marks = list(interaction_times)
+    d_marks = [distance_at(samples, t) for t in marks]
     return TrialMetrics(
         success=success,
         tau=navigation_time(samples),
@@ -263,6 +338,11 @@ def compute_metrics(
         time_not_moving=time_not_moving(samples),
         path_irregularity=path_irregularity(samples),
         collisions=collisions,
+        psi_personal_costmap_study=sp,
+        psi_intimate_costmap_study=si,
+        psi_costmap_rate=psi_costmap_rate,
+        d_min_interaction=min(d_marks) if d_marks else math.nan,
+        interaction_times=marks,
         cost_series=series,
         tau_breakdown=tau_breakdown(samples, v_max),
     )

@@ -14,9 +14,15 @@ Model (Helbing & Molnár, with Moussaïd et al.'s anisotropic social force as Pe
 * obstacle force 10 exp(-(d - r)/0.2) away from the nearest wall cell;
 * speed capped at 1.3 v0, like PedSim.
 
-Two radii: PedSim's agent radius 0.35-0.4 m is a comfort radius of the force model, not a
-body (with it the study's own d_min of 0.57 m would be a collision), so contact with the
-robot and the obstacle layer's marks use ``body_radius`` (0.2 m, a torso).
+Two radii. ``body_radius`` (default :data:`PEDSIM_AGENT_RADIUS`, 0.2 m) is the body a
+robot can touch: collisions and the obstacle layer's marks use it. It is PedSim's own
+agent radius: ``Ped::Tagent::agentRadius = 0.2`` in the constructor of both copies of
+libpedsim that pedsim_ros ships (``pedsim_simulator/3rdparty/libpedsim/ped_agent.cpp`` and
+``3rdparty/libpedsim2.3/ped_agent.cpp``, srl-freiburg/pedsim_ros), where it enters the
+obstacle force as ``distance - agentRadius``. The 0.35-0.4 m quoted for PedSim in the study
+notes is not in that code; we keep it as ``radius``, the comfort radius of our walkers'
+force model (drawn per walker), which only walking people use. With 0.375 m as a body the
+study's own d_min of 0.57 m would be a collision (0.375 + 0.22 robot = 0.595 m).
 
 Standing people do not move (they are "waiting" agents); the robot is a participant the
 walkers avoid but is not pushed.
@@ -38,6 +44,7 @@ OBSTACLE_FACTOR = 10.0
 OBSTACLE_SIGMA = 0.2
 SOCIAL_FACTOR = 2.1
 PEOPLE_RATE = 25.0
+PEDSIM_AGENT_RADIUS = 0.2  # m: libpedsim's Tagent::agentRadius (see the module docstring)
 WAYPOINT_TOLERANCE = 0.3
 
 
@@ -52,7 +59,7 @@ class Person:
     activity: str = "default"
     intimate_radius: float = 0.45
     radius: float = 0.375  # PedSim's agent radius (social force, obstacle force)
-    body_radius: float = 0.2  # the torso a robot can touch (collisions, the obstacle layer's marks)
+    body_radius: float = PEDSIM_AGENT_RADIUS  # the body a robot can touch (collisions, obstacle layer)
     desired_speed: float = 1.34
     waypoints: list[tuple[float, float]] = field(default_factory=list)  # empty: standing
     vx: float = 0.0

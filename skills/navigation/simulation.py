@@ -8,7 +8,12 @@ rate inside it:
 * people: 25 Hz fixed sub-steps (inside ``World.step``);
 * costmap: every period, but it only redraws when a person moved or a radius changed;
 * goal updater 5 Hz, global planner 2 Hz, local controller every period (the skill);
-* metrics: 10 Hz samples while recording.
+* metrics: 10 Hz samples while recording (the authors' costmap Ψ is also reported from
+  the same samples taken at ``psi_costmap_rate``, the study's 1 Hz).
+
+A collision with a wall or a person ends the active navigation as failed (the robot is put
+back to its last free pose and stopped) unless ``stop_on_collision=False``, which keeps
+the old behaviour (the contact is counted, the robot drives on).
 """
 
 from __future__ import annotations
@@ -19,17 +24,19 @@ from typing import Any
 
 from plansys.skills.navigation.costmap import Body, LayeredCostmap
 from plansys.skills.navigation.global_planner import GlobalPlanner
-from plansys.skills.navigation.metrics import Sample, TrialMetrics, compute_metrics
-from plansys.skills.navigation.people import Person
+from plansys.skills.navigation.metrics import STUDY_PSI_RATE, Sample, TrialMetrics, compute_metrics
+from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS, Person
 from plansys.skills.navigation.proxemics import PersonZone, zone_params
 from plansys.skills.navigation.robot import Limits
 from plansys.skills.navigation.skill import NavigationSkill
 from plansys.skills.navigation.world import HOME_POSE, PERSON_POSITION, World
 
 
-def default_people(person_yaw: float = math.pi) -> list[Person]:
-    """The study's scenario: one standing person at (2.5, -3.0)."""
-    return [Person("person", PERSON_POSITION[0], PERSON_POSITION[1], float(person_yaw))]
+def default_people(person_yaw: float = math.pi, body_radius: float = PEDSIM_AGENT_RADIUS) -> list[Person]:
+    """The study's scenario: one standing person at (2.5, -3.0) (body: PedSim's agent radius)."""
+    return [
+        Person("person", PERSON_POSITION[0], PERSON_POSITION[1], float(person_yaw), body_radius=body_radius)
+    ]
 
 
 class Simulation:
@@ -50,19 +57,45 @@ class Simulation:
         metrics_rate: float = 10.0,
         people_filter: bool = True,
         social_layer: bool = True,
+        stop_on_collision: bool = True,
+        person_radius: float | None = None,
+        psi_costmap_rate: float = STUDY_PSI_RATE,
     ) -> None:
         """``controller``: "dwb" / "teb" (built with ``make_controller``) or any object with
         ``compute_velocity(pose, velocity, path, goal, costmap, dt)`` (and optionally
-        ``reset()``, ``limits``, ``last_status``)."""
+        ``reset()``, ``limits`` (a :class:`Limits`), ``last_status``).
+
+        ``stop_on_collision``: a contact with a wall or person fails the active navigation
+        (default) instead of letting the robot pass through. ``person_radius``: every
+        person's body radius (collisions, obstacle layer); None keeps each person's own
+        (default :data:`~plansys.skills.navigation.people.PEDSIM_AGENT_RADIUS`).
+        ``psi_costmap_rate``: the rate (Hz) of the authors' costmap Ψ reported beside the
+        one over all samples (the study: 1 Hz).
+        """
         if not dt > 0:
             from plansys.errors import ConfigError
 
             raise ConfigError(f"control period dt must be positive, got {dt}")
+        if person_radius is not None and not person_radius > 0:
+            from plansys.errors import ConfigError
+
+            raise ConfigError(f"person radius must be positive, got {person_radius}")
+        if not psi_costmap_rate > 0:
+            from plansys.errors import ConfigError
+
+            raise ConfigError(f"psi_costmap_rate must be positive, got {psi_costmap_rate}")
         self.dt = float(dt)
         self.seed = seed
+        self.stop_on_collision = stop_on_collision
+        self.psi_costmap_rate = float(psi_costmap_rate)
         self.world = world or World(
             robot_pose=robot_pose, people=default_people() if people is None else people, seed=seed
         )
+        if person_radius is not None:
+            for p in self.world.people:
+                p.body_radius = float(person_radius)
+        self.interaction_times: list[float] = []
+        self.collision_message = ""  # why the last collision ended a navigation
         if isinstance(controller, str):
             from plansys.skills.navigation.controllers import make_controller
 
@@ -145,13 +178,27 @@ class Simulation:
         robot = self.world.robot
         if self.navigation.handle is not None or v or w:
             robot.command(v, w, self.time)
+        hits = len(self.world.collisions)
         self.world.step(self.dt)
         self.steps += 1
+        if self.stop_on_collision and len(self.world.collisions) > hits:
+            self._collided(self.world.collisions[hits:])
         if self.recording and self.time + 1e-9 >= self._next_sample:
             self._sample()
             self._next_sample += self.metrics_period
         for fn in list(self._step_hooks):
             fn(self.time)
+
+    def _collided(self, hits) -> None:
+        """A contact began: stop the robot at its last free pose, fail the navigation."""
+        self.world.stop_robot_at_contact()
+        what = ", ".join("the wall" if h.kind == "wall" else f"person {h.other!r}" for h in hits)
+        r = self.world.robot
+        self.collision_message = (
+            f"collision with {what} at t={self.time:.1f} s, robot at ({r.x:.2f}, {r.y:.2f})"
+        )
+        if self.navigation.handle is not None:
+            self.navigation.abort(self.collision_message)
 
     def run_until(self, done: Callable[[], bool], timeout: float) -> bool:
         """Step until ``done()`` or ``timeout`` simulated seconds passed; returns done()."""
@@ -165,10 +212,27 @@ class Simulation:
     # -- metrics ------------------------------------------------------------------------
     def start_recording(self) -> None:
         self.samples = []
+        self.interaction_times = []
         self.recording = True
         self._collisions0 = len(self.world.collisions)
         self._next_sample = self.time + self.metrics_period
         self._sample()
+
+    def mark_interaction(self, t: float | None = None) -> None:
+        """Record that the interaction began at sim time ``t`` (default: now).
+
+        The mission layer calls it when the approach goal is reached; the metrics then
+        report the robot-person distance at that instant (``d_min_interaction``) beside
+        the trial's true minimum. Marking now also takes a sample at this exact instant.
+        """
+        t = self.time if t is None else float(t)
+        self.interaction_times.append(t)
+        if (
+            self.recording
+            and abs(t - self.time) < 1e-9
+            and (not self.samples or self.samples[-1].t < t - 1e-9)
+        ):
+            self._sample()
 
     def stop_recording(self) -> list[Sample]:
         if self.recording and (not self.samples or self.samples[-1].t < self.time - 1e-9):
@@ -200,5 +264,10 @@ class Simulation:
 
     def metrics(self, success: bool) -> TrialMetrics:
         return compute_metrics(
-            self.samples, self.trial_collisions(), success, v_max=self.world.robot.limits.max_vel_x
+            self.samples,
+            self.trial_collisions(),
+            success,
+            v_max=self.world.robot.limits.max_vel_x,
+            psi_costmap_rate=self.psi_costmap_rate,
+            interaction_times=self.interaction_times,
         )

@@ -165,6 +165,11 @@ class NavigationSkill:
         if self.handle is not None:
             self.handle.cancel()
 
+    def abort(self, message: str) -> None:
+        """End the active navigation as failed with ``message`` (e.g. the simulation saw a collision)."""
+        if self.handle is not None:
+            self._finish(self.handle, "failed", message)
+
     @property
     def active(self) -> bool:
         return self.handle is not None

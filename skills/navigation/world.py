@@ -61,6 +61,7 @@ class World:
         self.people_period = 1.0 / PEOPLE_RATE
         self.collisions: list[Collision] = []
         self._in_collision: set[str] = set()
+        self._robot_before = tuple(robot_pose)
 
     @property
     def people(self) -> list[Person]:
@@ -107,10 +108,23 @@ class World:
                 robot=(r.x, r.y, r.v * math.cos(r.yaw), r.v * math.sin(r.yaw)),
             )
             self._people_time += self.people_period
+        self._robot_before = (r.x, r.y, r.yaw)
         r.step(dt)
         self.time = end
         self._check_collisions()
         return moved
+
+    def stop_robot_at_contact(self) -> None:
+        """Put the robot back where it was before the last step and stop it dead.
+
+        Why: a collision ends the trial (``Simulation(stop_on_collision=True)``), so the
+        robot must not end up inside the wall or the person it touched; the pose before
+        the contact step is the last one that was free.
+        """
+        r = self.robot
+        r.x, r.y, r.yaw = self._robot_before
+        r.v = r.w = r.cmd_v = r.cmd_w = 0.0
+        self._in_collision = self._contacts()
 
     def clearance(self, x: float, y: float) -> float:
         """Distance from a point to the nearest wall surface (cell-centre distance minus half a cell)."""
@@ -121,8 +135,7 @@ class World:
             return 0.0
         return float(self.obstacle_distance[row, c]) - 0.5 * res
 
-    def _check_collisions(self) -> None:
-        """Record the *onset* of each contact (a long scrape is one collision, not hundreds)."""
+    def _contacts(self) -> set[str]:
         r = self.robot
         now: set[str] = set()
         if self.clearance(r.x, r.y) < r.radius:
@@ -130,6 +143,11 @@ class World:
         for p in self.people:
             if math.hypot(p.x - r.x, p.y - r.y) < r.radius + p.body_radius:
                 now.add("person:" + p.id)
+        return now
+
+    def _check_collisions(self) -> None:
+        """Record the *onset* of each contact (a long scrape is one collision, not hundreds)."""
+        now = self._contacts()
         for key in sorted(now - self._in_collision):
             kind, _, other = key.partition(":")
             self.collisions.append(Collision(self.time, kind, other or None))
