@@ -5,11 +5,14 @@ walls, two interior walls with 0.9 m doors, inflation as in the study, one perso
 social zone). The robot drives from a room through two doors to a goal 13 m away, closed
 loop at 10 Hz with an exact unicycle integrator; only ``compute_velocity`` is timed.
 
-Printed: per-cycle median / mean / p95 (wall clock and process CPU time; the machine is
-shared, CPU time is the steadier figure), the trial's real-time factor for the controller
-alone, DWB with the study's 40 × 80 grid beside the default one, and TEB's
-hand-written Levenberg–Marquardt beside ``scipy.optimize.least_squares`` on the same band
-problem. Run: ``python benchmarks/bench_controllers.py [--repeat 3]``.
+Printed: the load average, per-cycle median / mean / p95 (wall clock and process CPU
+time; the machine is shared, CPU time is the steadier figure), the trial's real-time
+factor for the controller alone, DWB with the study's 40 × 80 grid in its vectorised
+scoring (after) beside the straightforward scoring (``scoring="reference"``, before) and
+the default 12 × 24 grid, the number of cycles where the two scorings chose different
+commands (lock-step on the same inputs), and TEB's hand-written Levenberg–Marquardt beside
+``scipy.optimize.least_squares`` on the same band problem.
+Run: ``python benchmarks/bench_controllers.py [--repeat 3]``.
 """
 
 from __future__ import annotations
@@ -96,6 +99,29 @@ def summary(name, wall, cpu, status, cycles_sim_s):
     )
 
 
+def lockstep(costmap, t_max=120.0) -> tuple[int, int]:
+    """Vectorised and reference DWB (40 x 80) fed the same inputs every cycle (the reference
+    drives); returns (cycles, cycles with a different command)."""
+    grid = {"vx_samples": 40, "vtheta_samples": 80}
+    ref = make_controller("dwb", scoring="reference", **grid)
+    fast = make_controller("dwb", **grid)
+    x, y, th = START
+    v = w = 0.0
+    cycles = diffs = 0
+    for _ in range(int(t_max / DT)):
+        a = ref.compute_velocity((x, y, th), (v, w), PATH, GOAL, costmap, DT)
+        b = fast.compute_velocity((x, y, th), (v, w), PATH, GOAL, costmap, DT)
+        cycles += 1
+        diffs += a != b
+        v, w = a
+        if ref.last_status in (ControllerStatus.SUCCEEDED, ControllerStatus.STUCK):
+            break
+        da = w * DT
+        r = v * DT * np.sinc(da / (2 * math.pi))
+        x, y, th = x + r * math.cos(th + da / 2), y + r * math.sin(th + da / 2), th + da
+    return cycles, diffs
+
+
 def solver_comparison(costmap, repeat: int) -> None:
     """Hand-written LM vs scipy least_squares (trf, same analytic Jacobian) on one band:
     cold (just initialised from the plan, 10 iterations) and warm (the converged band
@@ -153,12 +179,16 @@ def main() -> None:
         "--repeat", type=int, default=3, help="trials per configuration (medians over all cycles)"
     )
     args = ap.parse_args()
+    import os
+
     cm = house()
     configs = [
         ("dwb (12x24, default)", "dwb", {}),
-        ("dwb (40x80, study)", "dwb", {"vx_samples": 40, "vtheta_samples": 80}),
+        ("dwb 40x80 reference", "dwb", {"vx_samples": 40, "vtheta_samples": 80, "scoring": "reference"}),
+        ("dwb 40x80 vectorised", "dwb", {"vx_samples": 40, "vtheta_samples": 80}),
         ("teb (default)", "teb", {}),
     ]
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} (2 cores, shared)")
     print(f"house costmap {cm.cols} x {cm.rows} cells, path {len(PATH)} points, control period {DT} s")
     for name, kind, over in configs:
         wall, cpu = [], []
@@ -168,6 +198,10 @@ def main() -> None:
             wall += w
             cpu += c
         summary(name, wall, cpu, status, len(wall) * DT)
+    cycles, diffs = lockstep(cm)
+    print(
+        f"DWB 40x80 vectorised vs reference in lock-step: {diffs} of {cycles} cycles chose a different command"
+    )
     print("TEB solver, one cycle's problem:")
     solver_comparison(cm, args.repeat)
 

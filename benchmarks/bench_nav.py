@@ -230,11 +230,16 @@ def oscillation_comparison(seeds: range) -> None:
         taus = [r.metrics.tau for r in ok]
         dead = [r.seed for r in rs if any(w in h.message for h in r.legs for w in DEADLOCK_WORDS)]
         hits = sum(r.metrics.collisions for r in rs)
+        events = {
+            k: sum(r.simulation.controller.oscillation_events[k] for r in rs)
+            for k in ("plan_reset", "rotation_reset", "release")
+        }
         sd = statistics.stdev(taus) if len(taus) > 1 else float("nan")
         print(
             f"  {mode:<5}: success {len(ok)}/{len(rs)}, tau mean {statistics.fmean(taus) if taus else float('nan'):.2f} s "
             f"(sd {sd:.2f}, median {statistics.median(taus) if taus else float('nan'):.2f}), deadlocks {len(dead)} "
-            f"(seeds {dead}), collisions {hits}, wall {sum(r.wall_time_s for r in rs):.1f} s"
+            f"(seeds {dead}), collisions {hits}, oscillation rule firings {events}, "
+            f"wall {sum(r.wall_time_s for r in rs):.1f} s"
         )
     for a, b in zip(rows["nav2"], rows["fixed"]):
         if a.success != b.success or abs(a.metrics.tau - b.metrics.tau) > 1e-9:
@@ -244,6 +249,62 @@ def oscillation_comparison(seeds: range) -> None:
                 f"fixed {'ok' if b.success else 'FAILED'} tau {b.metrics.tau:.1f}"
                 + (f" | nav2: {msg}" if msg else "")
             )
+
+
+def repositioning_trial(mode: str, seed: int, grid: dict, tolerance: float = 0.1) -> dict:
+    """Scenario 2's navigation, at the skill level: approach, then re-position after each of
+    the study's five requests (move away twice, get close three times) with the dialog
+    scenario's 0.1 m goal tolerance, where the re-positioning steps are 0.1-0.2 m."""
+    import math
+
+    import numpy as np
+
+    from plansys.skills.navigation.requests import RADIUS_DELTA
+    from plansys.skills.navigation.simulation import Simulation, default_people
+    from plansys.skills.navigation.skill import NavigationSkill
+
+    yaw = math.pi + float(np.random.default_rng(seed).uniform(-math.pi / 4, math.pi / 4))
+    params = {**grid, "xy_goal_tolerance": tolerance, "oscillation": mode}
+    sim = Simulation("dwb", people=default_people(yaw), seed=seed, controller_params=params)
+    nav = NavigationSkill(sim, xy_goal_tolerance=tolerance)
+    legs = []
+    for kind in (None, "move_away", "move_away", "get_close", "get_close", "get_close"):
+        if kind:
+            nav.adjust_intimate_radius("person", RADIUS_DELTA[kind])
+        t0 = sim.time
+        h = nav.navigate_to_person("person")
+        sim.run_until(lambda h=h: h.done, 120.0)
+        legs.append((h.status, h.message, sim.time - t0))
+    return {
+        "seed": seed,
+        "legs": legs,
+        "time": sum(t for _, _, t in legs),
+        "ok": all(s == "succeeded" for s, _, _ in legs),
+        "events": dict(sim.controller.oscillation_events),
+    }
+
+
+def repositioning_comparison(seeds: range, grid: dict, label: str) -> None:
+    print(
+        f"DWB oscillation behaviour, scenario 2 re-positioning (tolerance 0.1 m), grid {label}, seeds "
+        f"{seeds.start}-{seeds.stop - 1}:"
+    )
+    for mode in ("nav2", "fixed"):
+        rs = [repositioning_trial(mode, s, grid) for s in seeds]
+        ok = [r for r in rs if r["ok"]]
+        dead = [r["seed"] for r in rs if any(w in m for _, m, _ in r["legs"] for w in DEADLOCK_WORDS)]
+        times = [r["time"] for r in ok]
+        legs_ok = sum(st == "succeeded" for r in rs for st, _, _ in r["legs"])
+        events = {k: sum(r["events"][k] for r in rs) for k in ("plan_reset", "rotation_reset", "release")}
+        print(
+            f"  {mode:<5}: all six legs succeeded in {len(ok)}/{len(rs)} trials ({legs_ok}/{6 * len(rs)} legs), "
+            f"navigation time mean {statistics.fmean(times) if times else float('nan'):.2f} s, "
+            f"deadlocks ended by the watchdog {len(dead)} (seeds {dead}), oscillation rule firings {events}"
+        )
+        for r in rs:
+            bad = [m for st, m, _ in r["legs"] if st != "succeeded"]
+            if bad:
+                print(f"    seed {r['seed']}: {bad[0]}")
 
 
 def main() -> None:
@@ -260,6 +321,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.oscillation:
         oscillation_comparison(range(args.oscillation))
+        repositioning_comparison(range(args.oscillation), STUDY_DWB, "40x80")
+        repositioning_comparison(range(args.oscillation), {"vx_samples": 12, "vtheta_samples": 24}, "12x24")
         return
     bench_social_layer()
     bench_global_planner()

@@ -125,3 +125,75 @@ def test_the_studys_40_by_80_grid_also_reaches_the_goal():
     assert_at_goal(trial, goal)
     assert_within_limits(trial, ctrl.limits)
     assert math.hypot(trial.final[0] - goal[0], trial.final[1] - goal[1]) <= 0.2
+
+
+class Lockstep:
+    """Drives with the straightforward (reference) DWB and asks the vectorised one the same
+    question every cycle: the situations of a whole closed-loop run, recorded as it goes."""
+
+    name = "dwb"
+
+    def __init__(self, **params):
+        self.ref = make_controller("dwb", scoring="reference", **params)
+        self.fast = make_controller("dwb", **params)
+        self.cycles = 0
+        self.different: list[tuple] = []
+
+    @property
+    def limits(self):
+        return self.ref.limits
+
+    @property
+    def last_status(self):
+        return self.ref.last_status
+
+    def reset(self):
+        self.ref.reset()
+        self.fast.reset()
+
+    def compute_velocity(self, pose, velocity, path, goal, costmap, dt):
+        a = self.ref.compute_velocity(pose, velocity, path, goal, costmap, dt)
+        b = self.fast.compute_velocity(pose, velocity, path, goal, costmap, dt)
+        self.cycles += 1
+        if a != b:
+            self.different.append((pose, velocity, a, b))
+        return a
+
+
+STUDY_GRID = {"vx_samples": 40, "vtheta_samples": 80}
+
+
+@pytest.mark.parametrize("oscillation", ["nav2", "fixed"])
+def test_vectorised_scoring_chooses_the_reference_command_through_a_door(oscillation):
+    ctrl = Lockstep(oscillation=oscillation, **STUDY_GRID)
+    goal = (5.0, 0.5, 0.0)
+    path = polyline([(0.0, -1.5), (2.0, 0.0), (3.0, 0.0), goal[:2]])
+    trial = simulate(ctrl, (0.0, -1.5, 0.0), goal, path, wall_map(gap=0.9), t_max=40)
+    assert_at_goal(trial, goal)
+    assert ctrl.cycles > 100 and ctrl.different == []
+
+
+def test_vectorised_scoring_chooses_the_reference_command_around_a_person():
+    from plansys.skills.navigation.simulation import Simulation, default_people
+
+    ctrl = Lockstep(**STUDY_GRID)
+    sim = Simulation(ctrl, people=default_people(2.0), seed=3)
+    h = sim.navigation.navigate_to_person("person")
+    sim.run_until(lambda: h.done, 60.0)
+    assert h.status == "succeeded" and ctrl.cycles > 100
+    assert ctrl.different == []
+
+
+def test_vectorised_scoring_matches_the_reference_near_the_map_edge_and_when_blocked():
+    edge = free_map()  # x in [-1, 7]: rollouts from (-0.8, 0) towards -x leave the map
+    for pose, vel in (((-0.8, 0.0, math.pi), (0.3, 0.0)), ((6.9, 2.9, 0.7), (0.3, 0.5))):
+        goal = (3.0, 0.0, 0.0)
+        path = polyline([pose[:2], goal[:2]])
+        a = make_controller("dwb", scoring="reference", **STUDY_GRID)
+        b = make_controller("dwb", **STUDY_GRID)
+        assert a.compute_velocity(pose, vel, path, goal, edge, 0.1) == b.compute_velocity(
+            pose, vel, path, goal, edge, 0.1
+        )
+        assert a.last_status is b.last_status
+        assert a.last_scores == pytest.approx(b.last_scores)
+        np.testing.assert_allclose(a.last_trajectory, b.last_trajectory, atol=1e-9)

@@ -391,6 +391,9 @@ class DWBController(LocalController):
             )
         steps = max(1, int(math.ceil(cfg.sim_time / cfg.time_granularity - 1e-9)))
         self._t = np.linspace(cfg.sim_time / steps, cfg.sim_time, steps)
+        # how often each oscillation rule acted since construction (the benchmark reports it):
+        # plan_reset: a new plan cleared a set flag (nav2); rotation_reset / release: our fixes
+        self.oscillation_events = {"plan_reset": 0, "rotation_reset": 0, "release": 0}
         self._reset_state()
 
     def _new_oscillation(self):
@@ -424,6 +427,7 @@ class DWBController(LocalController):
         if path is not self._plan:  # a new global plan (Nav2: setPlan resets every critic)
             self._plan = path
             if nav2:
+                self.oscillation_events["plan_reset"] += self._osc.flagged
                 self._osc.reset()
                 self._rotating = False
         vs = _window_samples(v0, lim.min_vel_x, lim.max_vel_x, lim.acc_lim_x, dt, cfg.vx_samples)
@@ -454,6 +458,7 @@ class DWBController(LocalController):
                     # critic forbade while creeping up to the goal. Kept, it could forbid
                     # the only useful turn, and a robot standing still never meets the
                     # flag's reset distance or angle.
+                    self.oscillation_events["rotation_reset"] += self._osc.flagged
                     self._osc.reset_flags()
                     illegal = base_illegal.copy()
             yaw_err = np.abs((lth - goal[2] + math.pi) % _TWO_PI - math.pi)
@@ -525,6 +530,7 @@ class DWBController(LocalController):
         ):
             # Our fix: standing still short of the goal yaw only because the Oscillation
             # critic forbids the useful turn; a stop from rest cannot oscillate, release.
+            self.oscillation_events["release"] += 1
             self._osc.reset_flags()
             illegal = base_illegal | (np.abs(v) > 1e-9)
             masked = np.where(illegal, np.inf, total)
