@@ -10,8 +10,12 @@
 4. DWB and TEB on the same seeds, side by side: tau, d_t, d_min, Psi, accumulated cost,
    and where tau goes (rotating in place, stopped, accelerating, cruising, slow)
 
-Usage: python benchmarks/bench_nav.py [--trials N] [--controllers dwb,teb] [--planner-only]
-       (a controller may carry boolean settings: --controllers teb,teb:warm_start_retime)
+Usage: python benchmarks/bench_nav.py [--trials N] [--controllers dwb-study,dwb-study-ref,dwb,teb]
+       [--planner-only] [--oscillation N]
+       (a controller may carry boolean settings: --controllers teb,teb:warm_start_retime;
+       dwb-study = the study's 40 x 80 grid, dwb-study-ref = the same with the straightforward
+       scoring, i.e. the speed before the vectorised scorer; --oscillation N: only the DWB
+       nav2-vs-fixed comparison on seeds 0..N-1)
 """
 
 from __future__ import annotations
@@ -153,7 +157,11 @@ def timed_trial(controller: str, seed: int):
     yaw = draw_person_yaw(seed)
     wall0 = time.perf_counter()
     name, _, opts = controller.partition(":")  # e.g. "teb:warm_start_retime" switches a bool setting on
-    ctrl = _Timed(make_controller(name, **{o: True for o in opts.split("+") if o}))
+    params: dict = {o: True for o in opts.split("+") if o}
+    if name.startswith("dwb-study"):
+        params.update(STUDY_DWB, **({"scoring": "reference"} if name.endswith("-ref") else {}))
+        name = "dwb"
+    ctrl = _Timed(make_controller(name, **params))
     sim = Simulation(ctrl, people=default_people(yaw), seed=seed)
     setup = time.perf_counter() - wall0
     costmap_t: list[float] = []
@@ -310,7 +318,7 @@ def repositioning_comparison(seeds: range, grid: dict, label: str) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--trials", type=int, default=5)
-    ap.add_argument("--controllers", default="dwb,teb")
+    ap.add_argument("--controllers", default="dwb-study,dwb-study-ref,dwb,teb")
     ap.add_argument("--planner-only", action="store_true", help="only the costmap and global-planner parts")
     ap.add_argument(
         "--oscillation",
@@ -324,6 +332,9 @@ def main() -> None:
         repositioning_comparison(range(args.oscillation), STUDY_DWB, "40x80")
         repositioning_comparison(range(args.oscillation), {"vx_samples": 12, "vtheta_samples": 24}, "12x24")
         return
+    import os
+
+    print(f"load average at start {' '.join(f'{x:.2f}' for x in os.getloadavg())} (2 cores, shared)")
     bench_social_layer()
     bench_global_planner()
     if args.planner_only:

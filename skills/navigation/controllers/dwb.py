@@ -29,13 +29,37 @@ Critics, with the study's scales:
   robot is faster than ``trans_stopped_velocity`` rollouts must be slower than now and
   score slowing_factor·v² + yaw error; once slow, any translation is illegal and the score
   is the yaw error of the last pose. Path and goal critics are off in this phase.
-* Oscillation: a rollout that would flip the sign of v (or of w while turning in place,
-  |v| < ``x_only_threshold``) back to the sign used before the previous flip is illegal
-  until the robot has moved ``oscillation_reset_dist`` or turned
-  ``oscillation_reset_angle``. Entering the in-place rotation of RotateToGoal clears the
-  flags (Nav2 resets its critics on every new plan), and a flag that leaves a robot at
-  rest short of the goal yaw with nothing better than (0, 0) is released: otherwise a
-  turn direction forbidden while creeping up to the goal deadlocked the rotation.
+* Oscillation, two behaviours (``oscillation=``):
+
+  - ``"nav2"`` (default), Nav2's OscillationCritic: after each command the x trend
+    records v and, when |v| <= ``x_only_threshold``, the theta trend records w; a sign
+    flip makes the previous sign illegal (for theta at any v) until the robot is
+    ``oscillation_reset_dist`` from, or ``oscillation_reset_angle`` (raw yaw difference)
+    away from, the pose of the flip; the reset forgets the signs too. Every critic,
+    Oscillation and RotateToGoal's latches, is reset on each new global plan (Nav2's
+    ``setPlan``): here, whenever ``compute_velocity`` gets a path object other than the
+    previous call's (the skill replans at 2 Hz). With no legal rollout the critic is
+    debriefed with a zero command, as Nav2 does.
+  - ``"fixed"`` (ours, the behaviour before Nav2's became the default): the signs are
+    kept when a flag clears and plans do not reset it; the theta flag only forbids
+    in-place turns (|v| < ``x_only_threshold``); entering the in-place rotation of
+    RotateToGoal clears the flags, and a flag that leaves the robot at rest short of the
+    goal yaw with nothing better than (0, 0) is released (a stop from rest cannot
+    oscillate). Without these two rules a turn direction forbidden while creeping up to
+    the goal could forbid the only useful turn of a robot that never moves again.
+
+  Measured (``benchmarks/bench_nav.py --oscillation 20``, 40 x 80): identical tau and
+  success on the approach trials and on scenario 2's re-positioning; Nav2's per-plan
+  reset clears the flags the fixes were written for before they can hold the robot.
+
+Scoring (``scoring=``): ``"vectorised"`` (default) keeps the rollouts factored (pose =
+p0 + v · f(w, t), see :class:`_Fan`), pre-checks each (w, t) pose segment against
+inscribed cells with a summed-area table and looks up only the segments that touch one,
+finds every end point's nearest plan vertex with one float32 matrix product, and computes
+exact polyline distances only for samples whose lower-bound total can still beat the best
+upper bound (about 1-2 % of them). ``"reference"`` is the straightforward computation
+(every pose looked up, every distance exact); tests check that both choose the same
+command on recorded closed-loop runs.
 
 Differences from Nav2 worth knowing: rollouts hold the sampled velocity from t = 0 (Nav2
 ramps to it within the first step; a few centimetres), and are discretised by time
@@ -53,11 +77,14 @@ import numpy as np
 from ..grid import INSCRIBED, UNKNOWN
 from .base import CommonConfig, ControllerStatus, Limits, LocalController, brake
 from .checkers import angle_diff
-from .local_path import as_path, distance_to_polyline, distance_to_polyline_fast, local_path
+from .local_path import as_path, distance_near_vertex, distance_to_polyline, local_path, nearest_vertex
 
 _TWO_PI = 2.0 * math.pi
 OSCILLATION_MODES = ("nav2", "fixed")
 SCORING_MODES = ("vectorised", "reference")
+STUDY_GRID = {"vx_samples": 40, "vtheta_samples": 80}  # the study's DWB velocity samples
+FAST_GRID = {"vx_samples": 12, "vtheta_samples": 24}  # the default, ~3x cheaper per cycle
+_BOUND_SLACK = 2e-3  # m: covers the float32 error of the nearest-vertex distances (~1e-6 m²)
 
 
 def _dwb_limits() -> Limits:
@@ -66,11 +93,11 @@ def _dwb_limits() -> Limits:
 
 @dataclass(slots=True)
 class DWBConfig(CommonConfig):
-    """DWB settings. Sample counts: the study used 40 × 80 with sim_time 2.9 s. The
-    defaults here, 12 × 24 (+ the zero samples: 12 × 25 = 300 rollouts of 15 poses,
-    sim_time 2.9 s at 0.2 s granularity), meet the ~0.7 ms-per-cycle budget of a
-    100×-real-time trial; ``make_controller("dwb", vx_samples=40, vtheta_samples=80)``
-    gives the study's grid (about 10× slower; it also passes the closed-loop tests)."""
+    """DWB settings. Sample counts: the study used 40 × 80 with sim_time 2.9 s
+    (:data:`STUDY_GRID`; 40 × 81 = 3240 rollouts of 15 poses, about 0.5 ms per cycle with
+    the vectorised scoring on this machine); the default here is the faster 12 × 24
+    (:data:`FAST_GRID`, 300 rollouts, about 0.3 ms). ``oscillation`` and ``scoring``: see
+    the module docstring."""
 
     limits: Limits = field(default_factory=_dwb_limits)
     vx_samples: int = 12
@@ -419,6 +446,98 @@ class DWBController(LocalController):
         k = (v / w_safe)[:, None]
         return (x0 + k * (np.sin(th) - math.sin(th0)), y0 - k * (np.cos(th) - math.cos(th0)), th)
 
+    def _goal_critics(self, pose, plan, lx, ly, c, s, inv):
+        """GoalDist and GoalAlign (cells) of the last poses."""
+        cfg: DWBConfig = self.config
+        fg = cfg.goal_align_forward_point
+        gx, gy = plan[-1, 0], plan[-1, 1]
+        gdist = np.hypot(lx - gx, ly - gy) * inv
+        # GoalAlign's target: the local goal pushed forward along the robot->goal line.
+        bearing = math.atan2(gy - pose[1], gx - pose[0])
+        tx, ty = gx + fg * math.cos(bearing), gy + fg * math.sin(bearing)
+        galign = np.hypot(lx + fg * c - tx, ly + fg * s - ty) * inv
+        return gdist, galign
+
+    def _total(self, obst, pdist, palign, gdist, galign):
+        cfg: DWBConfig = self.config
+        return cfg.base_obstacle_scale * obst + (
+            cfg.path_dist_scale * pdist
+            + cfg.path_align_scale * palign
+            + cfg.goal_dist_scale * gdist
+            + cfg.goal_align_scale * galign
+        )
+
+    def _path_scores(self, pose, goal, plan, lx, ly, lth, obstacle, res):
+        """The straightforward critics: every sample's polyline distances, directly."""
+        cfg: DWBConfig = self.config
+        inv = 1.0 / res
+        c, s = np.cos(lth), np.sin(lth)
+        fp = cfg.path_align_forward_point
+        n = len(lx)
+        if math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp:  # PathAlign on
+            qx, qy = np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s])
+            both = distance_to_polyline(plan, qx, qy) * inv
+            pdist, palign = both[:n], both[n:] * (res * 0.5)
+        else:
+            pdist = distance_to_polyline(plan, lx, ly) * inv
+            palign = np.zeros_like(pdist)
+        gdist, galign = self._goal_critics(pose, plan, lx, ly, c, s, inv)
+        scores = {"BaseObstacle": obstacle, "PathDist": pdist, "PathAlign": palign}
+        scores.update(GoalDist=gdist, GoalAlign=galign)
+        return self._total(obstacle, pdist, palign, gdist, galign), scores
+
+    def _path_scores_bounded(self, pose, goal, plan, lx, ly, lth, obstacle, idx, res):
+        """The same critics, with the exact polyline distances only where they can matter.
+
+        The nearest plan vertex (one matrix product for all samples) bounds each polyline
+        distance: d_vertex - h/2 <= distance <= d_vertex, h the longest plan segment (any
+        point of a segment is within h/2 of one of its ends). A sample whose lower-bound
+        total exceeds the smallest upper-bound total cannot be the cheapest and is
+        dropped; the survivors, typically a small share, get the exact distances. The
+        chosen sample is therefore the one the full computation would choose.
+        Returns (sample indices kept, their totals, their critic scores).
+        """
+        cfg: DWBConfig = self.config
+        inv = 1.0 / res
+        c, s = np.cos(lth), np.sin(lth)
+        fp = cfg.path_align_forward_point
+        n = len(lx)
+        align = math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp
+        if align:
+            qx, qy = np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s])
+        else:
+            qx, qy = lx, ly
+        gdist, galign = self._goal_critics(pose, plan, lx, ly, c, s, inv)
+        vertex, d2 = nearest_vertex(plan, qx, qy, pose[0], pose[1])
+        dv = np.sqrt(np.maximum(d2, 0.0))
+        half = 0.5 * float(np.hypot(*np.diff(plan, axis=0).T).max()) if len(plan) > 1 else 0.0
+        upper = (dv + _BOUND_SLACK) * inv
+        lower = np.maximum(dv - (half + _BOUND_SLACK), 0.0) * inv
+        if align:
+            scale = res * 0.5
+            ub = self._total(obstacle, upper[:n], upper[n:] * scale, gdist, galign)
+            lb = self._total(obstacle, lower[:n], lower[n:] * scale, gdist, galign)
+        else:
+            ub = self._total(obstacle, upper, 0.0, gdist, galign)
+            lb = self._total(obstacle, lower, 0.0, gdist, galign)
+        if n:
+            best_ub = float(ub.min())
+            keep = np.flatnonzero(lb <= best_ub + 1e-9 * max(1.0, abs(best_ub)))
+        else:
+            keep = np.zeros(0, dtype=np.intp)
+        k = len(keep)
+        if align:
+            which = np.concatenate([keep, keep + n])
+            exact = distance_near_vertex(plan, vertex[which], qx[which], qy[which], pose[0], pose[1]) * inv
+            pdist, palign = exact[:k], exact[k:] * (res * 0.5)
+        else:
+            pdist = distance_near_vertex(plan, vertex[keep], qx[keep], qy[keep], pose[0], pose[1]) * inv
+            palign = np.zeros_like(pdist)
+        obst, gdist, galign = obstacle[keep], gdist[keep], galign[keep]
+        scores = {"BaseObstacle": obst, "PathDist": pdist, "PathAlign": palign}
+        scores.update(GoalDist=gdist, GoalAlign=galign)
+        return idx[keep], self._total(obst, pdist, palign, gdist, galign), scores
+
     def _command(self, pose, velocity, path, goal, costmap, dt, at_goal):
         cfg: DWBConfig = self.config
         lim = cfg.limits
@@ -447,7 +566,6 @@ class DWBController(LocalController):
         lx, ly, lth = rollouts.last_poses()
         illegal = base_illegal | self._osc.illegal(v, w, cfg.x_only_threshold)
         res = costmap.resolution
-        inv = 1.0 / res
 
         idx = None  # the samples the critic arrays describe (None: all of them)
         if at_goal:
@@ -473,42 +591,14 @@ class DWBController(LocalController):
             masked = np.where(illegal, np.inf, total)
         else:
             self._rotating = False
+            plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length, cfg.path_spacing)
             if vectorised:
                 idx = np.flatnonzero(~illegal)
-                lx, ly, lth = lx[idx], ly[idx], lth[idx]
-                dist = distance_to_polyline_fast
-            else:
-                dist = distance_to_polyline
-            plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length, cfg.path_spacing)
-            gx, gy = plan[-1, 0], plan[-1, 1]
-            c, s = np.cos(lth), np.sin(lth)
-            fp, fg = cfg.path_align_forward_point, cfg.goal_align_forward_point
-            use_align = math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp
-            n = len(lx)
-            if use_align:  # one polyline query for the last poses and their forward points
-                kw = {"cx": pose[0], "cy": pose[1]} if vectorised else {}
-                both = (
-                    dist(plan, np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s]), **kw)
-                    * inv
+                idx, part, scores = self._path_scores_bounded(
+                    pose, goal, plan, lx[idx], ly[idx], lth[idx], obstacle[idx], idx, res
                 )
-                pdist, palign = both[:n], both[n:] * (res * 0.5)
             else:
-                pdist = distance_to_polyline(plan, lx, ly) * inv
-                palign = np.zeros_like(pdist)
-            gdist = np.hypot(lx - gx, ly - gy) * inv
-            # GoalAlign's target: the local goal pushed forward along the robot->goal line.
-            bearing = math.atan2(gy - pose[1], gx - pose[0])
-            tx, ty = gx + fg * math.cos(bearing), gy + fg * math.sin(bearing)
-            galign = np.hypot(lx + fg * c - tx, ly + fg * s - ty) * inv
-            obst = obstacle if idx is None else obstacle[idx]
-            part = cfg.base_obstacle_scale * obst + (
-                cfg.path_dist_scale * pdist
-                + cfg.path_align_scale * palign
-                + cfg.goal_dist_scale * gdist
-                + cfg.goal_align_scale * galign
-            )
-            scores = {"BaseObstacle": obst, "PathDist": pdist, "PathAlign": palign}
-            scores.update(GoalDist=gdist, GoalAlign=galign)
+                part, scores = self._path_scores(pose, goal, plan, lx, ly, lth, obstacle, res)
             if idx is None:
                 masked = np.where(illegal, np.inf, part)
             else:

@@ -92,17 +92,23 @@ def distance_to_polyline(pts: np.ndarray, qx: np.ndarray, qy: np.ndarray) -> np.
     return np.sqrt(np.minimum(d_prev, d_next))
 
 
-def nearest_vertex(pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float, cy: float) -> np.ndarray:
-    """Index of the vertex of ``pts`` nearest to each query point (ties: the lowest index).
+_D2_OFFSET = 1e-3  # m²: keeps the float32 squared distances positive despite rounding
+
+
+def nearest_vertex(
+    pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float, cy: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Index of the vertex of ``pts`` nearest to each query point (ties: the lowest index)
+    and that vertex's squared distance (float32 precision, about ±1e-6 m²).
 
     Why not ``argmin`` over the (Q, M) distance matrix: a row-wise argmin over a few dozen
     columns costs ~50 ns per row in numpy, more than everything else in a DWB cycle. Here
     the squared distances come from one float32 matrix product in (M, Q) layout
     (|q - p|² = |q|² + |p|² - 2 q·p, coordinates relative to (cx, cy), the robot, so all
-    are within a few metres), offset by 1e-3 m² so rounding cannot make them negative;
-    positive floats order like their int32 bit patterns, so the vertex index is written
-    into the lowest bits of each pattern and one column-wise ``min`` yields it. Distances
-    closer than 2^-18 relative count as ties; the exact distance is computed afterwards.
+    are within a few metres), offset so rounding cannot make them negative; positive
+    floats order like their int32 bit patterns, so the vertex index is written into the
+    lowest bits of each pattern and one column-wise ``min`` yields it. Distances closer
+    than 2^-18 relative count as ties; exact distances are computed afterwards.
     """
     n = len(pts)
     px = pts[:, 0] - cx
@@ -110,7 +116,7 @@ def nearest_vertex(pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float, c
     g = np.empty((n, 4), dtype=np.float32)
     g[:, 0] = -2.0 * px
     g[:, 1] = -2.0 * py
-    g[:, 2] = px * px + py * py + 1e-3
+    g[:, 2] = px * px + py * py + _D2_OFFSET
     g[:, 3] = 1.0
     ux = qx - cx
     uy = qy - cy
@@ -124,22 +130,21 @@ def nearest_vertex(pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float, c
     low = (1 << bits) - 1
     np.bitwise_and(keys, ~low, out=keys)
     np.bitwise_or(keys, np.arange(n, dtype=np.int32)[:, None], out=keys)
-    return keys.min(axis=0) & low
+    best = keys.min(axis=0)
+    index = best & low
+    best &= ~low
+    d2 = best.view(np.float32).astype(np.float64)
+    d2 -= _D2_OFFSET
+    return index, d2
 
 
-def distance_to_polyline_fast(
-    pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float = 0.0, cy: float = 0.0
+def distance_near_vertex(
+    pts: np.ndarray, i: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float = 0.0, cy: float = 0.0
 ) -> np.ndarray:
-    """:func:`distance_to_polyline` with the nearest vertex from :func:`nearest_vertex`.
-
-    Same definition (nearest vertex, then the exact distance to its two segments, in
-    float64); the vertex differs from the direct search only on near-exact ties, where
-    both candidates are equally near.
-    """
+    """Exact (float64) distance of each query to the two segments meeting at its vertex ``i``."""
     n = len(pts)
     if n == 1:
         return np.hypot(qx - pts[0, 0], qy - pts[0, 1])
-    i = nearest_vertex(pts, qx, qy, cx, cy)
     rel = pts - (cx, cy)
     d = np.diff(rel, axis=0)
     den = (d * d).sum(axis=1)
@@ -172,3 +177,18 @@ def distance_to_polyline_fast(
     ey *= ey
     ex += ey
     return np.sqrt(np.minimum(ex[:m], ex[m:]))
+
+
+def distance_to_polyline_fast(
+    pts: np.ndarray, qx: np.ndarray, qy: np.ndarray, cx: float = 0.0, cy: float = 0.0
+) -> np.ndarray:
+    """:func:`distance_to_polyline` with the nearest vertex from :func:`nearest_vertex`.
+
+    Same definition (nearest vertex, then the exact distance to its two segments, in
+    float64); the vertex differs from the direct search only on near-exact ties, where
+    both candidates are equally near.
+    """
+    if len(pts) == 1:
+        return np.hypot(qx - pts[0, 0], qy - pts[0, 1])
+    i, _ = nearest_vertex(pts, qx, qy, cx, cy)
+    return distance_near_vertex(pts, i, qx, qy, cx, cy)
