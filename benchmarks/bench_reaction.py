@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import argparse
 
-from plansys.mission import reaction
-from plansys.mission.study_values import REACTION_S
+from plansys.apps.socialnav import reaction
+from plansys.apps.socialnav.study_values import REACTION_S
 
 
 def main() -> None:

@@ -1,81 +1,189 @@
-"""Action executors of the social-navigation domain (domains/social_nav.pddl).
+"""Action executors of the social-navigation domain (domains/social_nav.pddl), and the social
+actions they perform.
 
 Registered as entry points (group ``plansys.executors``): approach, move_away, get_close,
-return. Each one maps its PDDL arguments onto one call of :mod:`plansys.mission.actions`
-(the same functions the behaviour-tree leaves call) and reports the navigation handle's
-status on every engine tick; when the handle supports ``on_done`` the executor also
-reports at once, so the next action is dispatched without waiting for a tick.
+return. Each one maps its PDDL arguments onto one of the *social actions* below
+(:func:`start_approach`, :func:`start_return`, :func:`start_adjust`), which call the
+navigation skill through its public API (``navigate_to_person``, ``navigate_to_pose``,
+``adjust_intimate_radius``; handles with ``status``, ``progress``, ``cancel``,
+``on_done``). Behaviour-tree leaves call the same functions, so a comparison of decision
+layers measures the decision layer and nothing else.
 
-The skills reach an executor through ``context.skills``: the mission layer passes its
-:class:`plansys.mission.world_setup.SocialWorld` (which has ``navigation``, ``dialog``,
-``person_id``, ``waypoint_pose``, ...), or a mapping holding it under ``"world"``.
+What an executor needs from its world comes through ``context.skills``, an object with the
+narrow interface :class:`SocialNavSkills`: the navigation skill, the mapping from PDDL
+names to world ids and poses, and a ``trace`` hook for instrumentation. This module
+imports no application: any world providing that interface (the social-navigation app's
+``SocialWorld``, a real robot's adapter) can be driven by these executors.
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any
+from collections.abc import Callable, Mapping
+from typing import Any, Protocol, runtime_checkable
 
 from plansys.errors import PluginError
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
-from plansys.mission import actions
+from plansys.skills.dialog import RADIUS_DELTA
 
-__all__ = ["ApproachExecutor", "MoveAwayExecutor", "GetCloseExecutor", "ReturnExecutor", "world_of"]
+__all__ = [
+    "ApproachExecutor",
+    "MoveAwayExecutor",
+    "GetCloseExecutor",
+    "ReturnExecutor",
+    "SocialNavSkills",
+    "world_of",
+    "start_approach",
+    "start_return",
+    "start_adjust",
+    "adjust_radius",
+    "status_of",
+    "cancel",
+]
+
+RUNNING = "running"
+SUCCEEDED = "succeeded"
+FAILED = "failed"
 
 
-def world_of(context: ActionContext) -> Any:
-    """The social world from an action context (see module docstring)."""
+@runtime_checkable
+class SocialNavSkills(Protocol):
+    """What the social executors (and the BT leaves) need from their world.
+
+    ``navigation`` is the navigation skill; ``person_id`` / ``waypoint_pose`` map PDDL
+    object names to the world's person ids and (x, y, yaw) poses (raising
+    :class:`~plansys.errors.ConfigError` for unknown names); ``trace(event, **info)`` is
+    told ``issue`` / ``goal_active`` (wall time ``t``), ``radius`` (``person``, ``delta``)
+    and ``arrival`` (``kind``, ``target``, ``status``) so a world can measure reaction
+    times and record poses without the executors knowing how.
+    """
+
+    navigation: Any
+
+    def person_id(self, name: str) -> str: ...
+
+    def waypoint_pose(self, name: str) -> tuple[float, float, float]: ...
+
+    def trace(self, event: str, **info: Any) -> None: ...
+
+
+def world_of(context: ActionContext) -> SocialNavSkills:
+    """The social world from an action context: ``context.skills`` itself, or a mapping
+    holding it under ``"world"``."""
     skills = context.skills
-    if hasattr(skills, "navigation") and hasattr(skills, "person_id"):
-        return skills
-    getter = getattr(skills, "get", None)
-    world = getter("world") if callable(getter) else None
-    if world is None:
+    if isinstance(skills, Mapping):
+        skills = skills.get("world")
+    if not isinstance(skills, SocialNavSkills):
         raise PluginError(
-            f"action {context.name!r} needs the social-navigation world as context.skills "
-            "(plansys.mission.world_setup.build_world); got "
-            f"{type(skills).__name__}"
+            f"action {context.name!r} needs a social-navigation world as context.skills "
+            "(navigation, person_id, waypoint_pose, trace; e.g. plansys.apps.socialnav's "
+            f"SocialWorld); got {type(context.skills).__name__}"
         )
-    return world
+    return skills
 
 
+# ---------------------------------------------------------------------------
+# The social actions (one implementation for both decision layers)
+# ---------------------------------------------------------------------------
+def status_of(handle: Any) -> str:
+    """running / succeeded / failed of a navigation handle (cancelled counts as failed)."""
+    st = handle.status
+    if st == "active":
+        return RUNNING
+    return SUCCEEDED if st == "succeeded" else FAILED
+
+
+def progress_of(handle: Any) -> float:
+    return max(0.0, min(1.0, float(handle.progress)))
+
+
+def start_approach(world: SocialNavSkills, person: str) -> Any:
+    """Navigate to ``person``'s interaction pose (in front, facing them), tracking them."""
+    handle = world.navigation.navigate_to_person(world.person_id(person), "approach")
+    return _tracked(world, "approach", person, handle)
+
+
+def start_return(world: SocialNavSkills, waypoint: str) -> Any:
+    """Navigate back to a named waypoint pose (e.g. home)."""
+    x, y, yaw = world.waypoint_pose(waypoint)
+    return _tracked(world, "return", waypoint, world.navigation.navigate_to_pose(x, y, yaw))
+
+
+def adjust_radius(world: SocialNavSkills, person: str, delta: float) -> str:
+    """Change the person's intimate radius (costmap and goal follow at once); returns the world id."""
+    pid = world.person_id(person)
+    world.navigation.adjust_intimate_radius(pid, delta)
+    world.trace("radius", person=person, delta=delta)
+    return pid
+
+
+def start_adjust(world: SocialNavSkills, person: str, kind: str) -> Any:
+    """Answer a proxemic request (``move_away`` / ``get_close``): change the person's intimate
+    radius by the dialog skill's delta, then re-position.
+
+    The radius change reaches the costmap and the interaction-goal computation at once
+    (the skill's contract); re-issuing the approach makes the robot move to the new pose.
+    """
+    pid = adjust_radius(world, person, RADIUS_DELTA[kind])
+    return _tracked(world, kind, person, world.navigation.navigate_to_person(pid, "approach"))
+
+
+def _tracked(world: SocialNavSkills, kind: str, target: str, handle: Any) -> Any:
+    """Tell the world when the navigation ends (arrival poses, interaction windows)."""
+    handle.on_done(lambda _h: world.trace("arrival", kind=kind, target=target, status=status_of(handle)))
+    return handle
+
+
+def on_done(handle: Any, fn: Callable[[], None]) -> None:
+    """Call ``fn()`` when the handle finishes (event-driven ticking)."""
+    handle.on_done(lambda _h: fn())
+
+
+def cancel(handle: Any) -> None:
+    if handle is not None and status_of(handle) == RUNNING:
+        handle.cancel()
+
+
+# ---------------------------------------------------------------------------
+# The executors
+# ---------------------------------------------------------------------------
 class _NavigationAction(ActionExecutor):
     """Common part: start one skill request, report its status, cancel it on demand."""
 
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:
         self.context = context
         self.world = world_of(context)
-        self.world.reaction.mark("issue", time.perf_counter())
+        self.world.trace("issue", t=time.perf_counter())
         self.handle = self.begin(tuple(a.lower() for a in args))
-        self.world.reaction.mark("goal_active", time.perf_counter())
+        self.world.trace("goal_active", t=time.perf_counter())
         self._reported = False
-        actions.on_done(self.handle, self._finished)
+        on_done(self.handle, self._finished)
 
     def begin(self, args: tuple[str, ...]) -> Any:  # pragma: no cover - abstract
         raise NotImplementedError
 
     def _finished(self) -> None:
-        st = actions.status_of(self.handle)
-        if self._reported or st == actions.RUNNING:
+        st = status_of(self.handle)
+        if self._reported or st == RUNNING:
             return
         self._reported = True
-        if st == actions.SUCCEEDED:
+        if st == SUCCEEDED:
             self.context.succeed()
         else:
             self.context.fail(f"navigation for {self.context.name} failed")
 
     def tick(self) -> Feedback:
-        st = actions.status_of(self.handle)
-        if st == actions.SUCCEEDED:
+        st = status_of(self.handle)
+        if st == SUCCEEDED:
             self._reported = True
             return Feedback(Status.SUCCEEDED, 1.0)
-        if st == actions.FAILED:
+        if st == FAILED:
             self._reported = True
             return Feedback(Status.FAILED, None, f"navigation for {self.context.name} failed")
-        return Feedback(Status.RUNNING, actions.progress_of(self.handle))
+        return Feedback(Status.RUNNING, progress_of(self.handle))
 
     def cancel(self) -> None:
-        actions.cancel(getattr(self, "handle", None))
+        cancel(getattr(self, "handle", None))
 
 
 class ApproachExecutor(_NavigationAction):
@@ -85,7 +193,7 @@ class ApproachExecutor(_NavigationAction):
 
     def begin(self, args: tuple[str, ...]) -> Any:
         _robot, _from, person = args
-        return actions.start_approach(self.world, person)
+        return start_approach(self.world, person)
 
 
 class ReturnExecutor(_NavigationAction):
@@ -95,24 +203,24 @@ class ReturnExecutor(_NavigationAction):
 
     def begin(self, args: tuple[str, ...]) -> Any:
         _robot, _person, waypoint = args
-        return actions.start_return(self.world, waypoint)
+        return start_return(self.world, waypoint)
 
 
 class MoveAwayExecutor(_NavigationAction):
-    """(move_away ?r ?p ?q): grow ?p's intimate radius by 0.2 m and re-position."""
+    """(move_away ?r ?p ?q): grow ?p's intimate radius (dialog skill: +0.2 m) and re-position."""
 
     action = "move_away"
 
     def begin(self, args: tuple[str, ...]) -> Any:
         _robot, person, _request = args
-        return actions.start_adjust(self.world, person, actions.MOVE_AWAY_DELTA)
+        return start_adjust(self.world, person, "move_away")
 
 
 class GetCloseExecutor(_NavigationAction):
-    """(get_close ?r ?p ?q): shrink ?p's intimate radius by 0.1 m and re-position."""
+    """(get_close ?r ?p ?q): shrink ?p's intimate radius (dialog skill: −0.1 m) and re-position."""
 
     action = "get_close"
 
     def begin(self, args: tuple[str, ...]) -> Any:
         _robot, person, _request = args
-        return actions.start_adjust(self.world, person, actions.GET_CLOSE_DELTA)
+        return start_adjust(self.world, person, "get_close")

@@ -8,8 +8,9 @@ import pytest
 
 py_trees = pytest.importorskip("py_trees")
 
-from plansys.bt import missions, runner  # noqa: E402
-from plansys.mission.world_setup import build_world  # noqa: E402
+from plansys.apps.socialnav import bt_missions as missions  # noqa: E402
+from plansys.apps.socialnav.world_setup import build_world  # noqa: E402
+from plansys.bt import runner  # noqa: E402
 from tests.blackboard import _clean_blackboard  # noqa: E402,F401  (autouse: an empty blackboard per test)
 
 
@@ -17,7 +18,7 @@ def _run(rate):
     world = build_world("dwb", seed=1, person_yaw=math.pi)
     root = missions.approach_and_return(world)
     world.start()
-    run = runner.run_tree(root, world, rate=rate, timeout_s=200)
+    run = missions.run_in_world(root, world, rate=rate, timeout_s=200)
     return world, root, run
 
 
@@ -63,7 +64,7 @@ def test_a_failing_leaf_fails_the_tree_and_the_printed_tree_shows_it():
     world.waypoints["home"] = (50.0, 50.0, 0.0)  # off the map: no path
     root = missions.approach_and_return(world)
     world.start()
-    run = runner.run_tree(root, world, rate=10.0, timeout_s=200)
+    run = missions.run_in_world(root, world, rate=10.0, timeout_s=200)
     assert run.status == "failure"
     shown = runner.render(root, show_status=True)
     assert "Return home" in shown and "✕" in shown
@@ -80,7 +81,7 @@ def test_a_request_heard_during_the_approach_is_served_by_the_parallel_branch():
     world = build_world("dwb", seed=1, person_yaw=math.pi, dialog_script=script)
     root = missions.dialog(world, "person1", adaptive=True)
     world.start()
-    run = runner.run_tree(root, world, rate=1.0, timeout_s=200)
+    run = missions.run_in_world(root, world, rate=1.0, timeout_s=200)
     assert run.status == "success"
     assert world.requests[0][0] == pytest.approx(3.0, abs=0.11)
     assert world.navigation.intimate_radius("person") == pytest.approx(0.65)

@@ -61,7 +61,7 @@ def test_corpus_dry_run_problem_runs_as_a_tree_to_the_executors_final_state(case
 
 
 def test_social_nav_plan_as_tree_matches_the_executor():
-    from plansys.mission.pddl_mission import APPROACH_PROBLEM, DOMAIN
+    from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, DOMAIN
 
     de, pe = _kb(DOMAIN, APPROACH_PROBLEM)
     plan = _plan(de, pe)
@@ -77,7 +77,7 @@ def test_social_nav_plan_as_tree_matches_the_executor():
 
 
 def test_each_action_follows_the_plansys2_pattern_and_waits_for_its_dependencies():
-    from plansys.mission.pddl_mission import APPROACH_PROBLEM, DOMAIN
+    from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, DOMAIN
 
     de, pe = _kb(DOMAIN, APPROACH_PROBLEM)
     plan = parse_plan_text(
@@ -104,7 +104,7 @@ def test_each_action_follows_the_plansys2_pattern_and_waits_for_its_dependencies
 
 
 def test_an_over_all_violation_fails_the_tree_naming_the_literal():
-    from plansys.mission.pddl_mission import DIALOG_PROBLEM, DOMAIN
+    from plansys.apps.socialnav.pddl_mission import DIALOG_PROBLEM, DOMAIN
 
     de, pe = _kb(DOMAIN, DIALOG_PROBLEM)
     pe.add_fact(("attending", "tiago", "person1"))

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from plansys.cli.main import main
-from plansys.cli.sim_cmd import JSON_KEYS
+from plansys.skills.navigation.metrics import TrialMetrics
 
 
 def test_json_output_and_success_exit_code(capsys):
@@ -14,7 +14,8 @@ def test_json_output_and_success_exit_code(capsys):
     )
     out = json.loads(capsys.readouterr().out)
     assert code == 0
-    assert list(out) == list(JSON_KEYS)
+    metric_keys = [k for k in TrialMetrics.__dataclass_fields__ if k != "cost_series"]
+    assert list(out) == [*metric_keys, "wall_time_s"]
     assert out["success"] is True and out["collisions"] == 0
     assert out["tau"] > 3.5 / 0.3 and out["d_min"] > 0.45
 

@@ -63,7 +63,7 @@ def test_bad_script_entries_are_user_errors():
 def test_study_scenario_with_an_adaptive_robot():
     sim = Simulation(PurePursuit(), people=default_people(math.pi))
     nav = sim.navigation
-    dialog = DialogSkill(sim, person_id="person", script=study_script(delay=2.0))
+    dialog = DialogSkill(sim, person_id="person", script=study_script(first_delay=2.0, spacing=6.0))
 
     def adapt(request):
         nav.adjust_intimate_radius(request.person_id, request.radius_delta)
@@ -74,16 +74,17 @@ def test_study_scenario_with_an_adaptive_robot():
     sim.run_until(lambda: dialog.finished, 200.0)
     kinds = [r.kind for r in dialog.requests]
     assert kinds == ["move_away"] * 2 + ["get_close"] * 3
-    reached = [t for name, t in dialog.events if name == REACHED]
-    # each request comes 2 s after the robot (re)reached the interaction pose
-    for request, t_reached in zip(dialog.requests, reached):
-        assert request.t == pytest.approx(t_reached + 2.0)
+    reached = next(t for name, t in dialog.events if name == REACHED)
+    # the first request comes 2 s after the robot reached the interaction pose, then one every 6 s
+    assert [r.t for r in dialog.requests] == pytest.approx([reached + 2.0 + 6.0 * i for i in range(5)])
     assert nav.intimate_radius("person") == pytest.approx(0.45 + 0.4 - 0.3)
 
 
-def test_a_robot_that_ignores_requests_is_asked_only_once():
+def test_a_robot_that_ignores_requests_hears_them_at_the_same_times():
     sim = Simulation(PurePursuit(), people=default_people(math.pi))
-    dialog = DialogSkill(sim, script=study_script(delay=2.0))
+    dialog = DialogSkill(sim, script=study_script(first_delay=2.0, spacing=6.0))
     sim.navigation.navigate_to_person("person", "approach")
-    sim.run_until(lambda: False, 40.0)
-    assert [r.kind for r in dialog.requests] == ["move_away"]
+    sim.run_until(lambda: dialog.finished, 200.0)
+    reached = next(t for name, t in dialog.events if name == REACHED)
+    assert [r.kind for r in dialog.requests] == ["move_away"] * 2 + ["get_close"] * 3
+    assert [r.t for r in dialog.requests] == pytest.approx([reached + 2.0 + 6.0 * i for i in range(5)])

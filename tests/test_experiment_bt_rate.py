@@ -5,8 +5,8 @@ from __future__ import annotations
 import csv
 import json
 
+from plansys.apps.socialnav.experiments import approach_configs, make_tasks, with_bt_rate
 from plansys.cli.main import main
-from plansys.mission.experiments import approach_configs, make_tasks, with_bt_rate
 
 
 def test_default_rate_leaves_configurations_and_seeds_unchanged():

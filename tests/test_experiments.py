@@ -8,9 +8,9 @@ import math
 
 import pytest
 
+from plansys.apps.socialnav import experiments as ex
+from plansys.apps.socialnav.stats import summarize
 from plansys.cli.main import main
-from plansys.mission import experiments as ex
-from plansys.mission.stats import summarize
 
 # machine measurements: they differ between any two runs, whatever the seed
 MEASURED = {"cpu_s", "wall_s", "peak_rss_mb", "reaction_first_command_s", "reaction_goal_active_s"}
@@ -135,7 +135,7 @@ def test_approach_plots_are_written(tmp_path):
     rows = [
         ex._run_task(t) for t in ex.make_tasks("approach", [{"mission": "bt", "controller": "dwb"}], 1, 5)
     ]
-    from plansys.mission import plots
+    from plansys.apps.socialnav import plots
 
     paths = plots.approach_plots(rows, tmp_path, [(2.5, -3.0)])
     assert {p.name for p in paths} == {"social_cost.png", "trajectories.png", "reaction_times.png"}

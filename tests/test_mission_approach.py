@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from plansys.mission.scenarios import approach_trial
-from plansys.mission.world_setup import HOME
+from plansys.apps.socialnav.scenarios import approach_trial
+from plansys.apps.socialnav.world_setup import HOME
 from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 ROBOT_RADIUS = 0.22
@@ -52,7 +52,7 @@ def test_pddl_mission_plans_approach_before_return():
 
 
 def test_person_heading_is_drawn_from_the_seed():
-    from plansys.mission.world_setup import build_world
+    from plansys.apps.socialnav.world_setup import build_world
 
     yaws = [build_world("dwb", seed=s).sim.world.person("person").yaw for s in (1, 2, 1)]
     assert yaws[0] == yaws[2] != yaws[1]
@@ -63,8 +63,8 @@ def test_plansys_run_drives_the_embedded_world_through_the_provider(capsys):
     """The README's command: the provider is found through entry-point group plansys.worlds."""
     import json
 
+    from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, DOMAIN
     from plansys.cli.main import main
-    from plansys.mission.pddl_mission import APPROACH_PROBLEM, DOMAIN
 
     code = main(["run", str(DOMAIN), str(APPROACH_PROBLEM), "--planner", "native", "--json"])
 
@@ -76,15 +76,16 @@ def test_plansys_run_drives_the_embedded_world_through_the_provider(capsys):
 
 @pytest.mark.parametrize("problem", ["approach", "dialog"])
 def test_domain_and_problems_parse_and_plan_in_process(problem):
+    from plansys.apps.socialnav.pddl_mission import DOMAIN
     from plansys.domain_expert import DomainExpert
-    from plansys.mission.pddl_mission import DOMAIN, REPO
     from plansys.planner import Planner
     from plansys.problem_expert import ProblemExpert
+    from plansys.resources import problem_file
 
     de = DomainExpert(str(DOMAIN))
     assert sorted(de.durative_actions()) == ["approach", "get_close", "move_away", "return"]
     pe = ProblemExpert(de)
-    pe.load_problem(str(REPO / "problems" / f"{problem}.pddl"))
+    pe.load_problem(str(problem_file(f"{problem}.pddl")))
     with Planner("native") as planner:
         res = planner.solve(de.domain, pe.to_problem())
     assert res.solved and res.planner == "native"
@@ -101,5 +102,5 @@ def test_social_executors_without_the_embedded_world_fail_with_a_clear_message()
     ctx = ActionContext(
         1, "approach", ("tiago", "home", "person1"), 15.0, SimClock(), None, None, lambda *_: None
     )
-    with pytest.raises(PluginError, match="needs the social-navigation world"):
+    with pytest.raises(PluginError, match="needs a social-navigation world"):
         ApproachExecutor().start(("tiago", "home", "person1"), ctx)

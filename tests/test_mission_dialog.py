@@ -11,7 +11,7 @@ import math
 
 import pytest
 
-from plansys.mission.scenarios import dialog_trial
+from plansys.apps.socialnav.scenarios import dialog_trial
 from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 SEED = 3

@@ -6,8 +6,8 @@ import json
 
 import pytest
 
+from plansys.apps.socialnav import reaction
 from plansys.cli.main import main
-from plansys.mission import reaction
 from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 

@@ -28,8 +28,8 @@ def test_step4_the_toy_plugins_are_discovered(toy_package):
 
 
 def test_step5_the_toy_skill_runs_in_a_mission(toy_package):
-    from plansys.mission.pddl_mission import DOMAIN, PddlMission
-    from plansys.mission.world_setup import build_world
+    from plansys.apps.socialnav.pddl_mission import DOMAIN, PddlMission
+    from plansys.apps.socialnav.world_setup import build_world
 
     world = build_world("dwb", seed=1, person_yaw=3.14159, skills=["speaker"])
     mission = PddlMission(
@@ -53,8 +53,8 @@ def test_step5_the_toy_skill_runs_in_a_mission(toy_package):
 
 
 def test_step5_the_same_mission_from_plansys_run(toy_package, capsys):
+    from plansys.apps.socialnav.pddl_mission import DOMAIN
     from plansys.cli.main import main
-    from plansys.mission.pddl_mission import DOMAIN
 
     code = main(
         [

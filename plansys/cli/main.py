@@ -12,15 +12,19 @@ import argparse
 import importlib
 import sys
 
-# command name -> (module under plansys.cli, one-line help)
+# command name -> (module under plansys.cli, or a full module name, one-line help); the
+# study's commands live with the study's application (plansys.apps.socialnav)
 COMMANDS: dict[str, tuple[str, str]] = {
     "check": ("check_cmd", "read and validate PDDL domain(s) and an optional problem"),
     "plan": ("plan_cmd", "plan for DOMAIN... PROBLEM with a named engine or the auto portfolio"),
     "validate": ("validate_cmd", "validate a plan (text or JSON) against DOMAIN... PROBLEM"),
     "run": ("run_cmd", "plan and execute a problem (embedded world, dry run or your executors)"),
     "sim": ("sim_cmd", "run the navigation skill in the embedded 2-D world without a mission layer"),
-    "experiment": ("experiment_cmd", "run the social-navigation study's experiments"),
-    "bench": ("bench_cmd", "benchmarks (reaction time)"),
+    "experiment": (
+        "plansys.apps.socialnav.cli.experiment_cmd",
+        "run the social-navigation study's experiments",
+    ),
+    "bench": ("plansys.apps.socialnav.cli.bench_cmd", "benchmarks (reaction time)"),
 }
 
 
@@ -32,7 +36,7 @@ def _build_parser(only: str | None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module, help_text) in COMMANDS.items():
         if only == name:
-            mod = importlib.import_module(f"plansys.cli.{module}")
+            mod = importlib.import_module(module if "." in module else f"plansys.cli.{module}")
             p = sub.add_parser(name, help=help_text, description=help_text)
             mod.add_arguments(p)
             p.set_defaults(_run=mod.run)

@@ -12,20 +12,6 @@ import json
 import math
 import sys
 
-JSON_KEYS = (
-    "success",
-    "tau",
-    "d_t",
-    "d_min",
-    "psi_personal",
-    "psi_intimate",
-    "psi_personal_costmap",
-    "psi_intimate_costmap",
-    "accumulated_cost",
-    "collisions",
-    "wall_time_s",
-)
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("scenario", choices=["approach"], help="approach the person, then return home")
@@ -59,9 +45,9 @@ def run(args: argparse.Namespace) -> int:
     result = run_trial(
         args.controller, person_yaw=args.person_yaw, seed=args.seed, plot=args.plot, dt=args.dt
     )
-    summary = result.summary()
+    summary = result.summary()  # TrialMetrics.to_dict() + wall_time_s
     if args.json:
-        print(json.dumps({k: summary[k] for k in JSON_KEYS}))
+        print(json.dumps(summary))
     else:
         m = result.metrics
         legs = "; ".join(

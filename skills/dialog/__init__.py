@@ -67,12 +67,26 @@ class ScriptEntry:
             raise ConfigError(f"dialog request {self.kind!r}: delay must be >= 0, got {self.delay}")
 
 
-def study_script(delay: float = 5.0) -> list[ScriptEntry]:
-    """Scenario 2: twice "move away", then three times "get close", each ``delay`` s after
-    the robot reached (again) the interaction pose."""
-    return [ScriptEntry("move_away", after=REACHED, delay=delay)] * 2 + [
-        ScriptEntry("get_close", after=REACHED, delay=delay)
-    ] * 3
+STUDY_FIRST_DELAY_S = 5.0
+STUDY_SPACING_S = 15.0
+
+
+def study_script(
+    first_delay: float = STUDY_FIRST_DELAY_S, spacing: float = STUDY_SPACING_S
+) -> list[ScriptEntry]:
+    """Scenario 2: twice "move away", then three times "get close".
+
+    The first request comes ``first_delay`` s after the robot reached the interaction pose,
+    every next one ``spacing`` s after the previous request, so the adaptive and the
+    ignoring robot hear the requests at the same times (the ignoring robot never reaches a
+    pose again, so a script keyed on arrivals would stall for it). The study does not
+    publish its timing; 15 s leaves the adaptive robot time to re-position (a 0.2 m step
+    takes 3–8 s) and then stay, so each interaction window measures a settled pose.
+    """
+    kinds = ["move_away", "move_away", "get_close", "get_close", "get_close"]
+    return [ScriptEntry(kinds[0], after=REACHED, delay=float(first_delay))] + [
+        ScriptEntry(k, after="request", delay=float(spacing)) for k in kinds[1:]
+    ]
 
 
 def _entry(obj: Any) -> ScriptEntry:

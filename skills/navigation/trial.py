@@ -1,14 +1,18 @@
-"""One approach-and-return trial of the study, with the skill driven directly (no mission layer).
+"""The one trial runner: record a navigation trial in a Simulation and measure it.
 
-Why here and not in the experiment runner: it is the smallest end-to-end check of the
-whole navigation stack (world, costmap, planner, controller, goal updater, metrics) and
-the unit the CLI's ``plansys sim approach`` and the benchmarks run.
+Why one runner for everything: the study's numbers (τ, d_t, d_min, Ψ ...) must come from
+the same recording and the same metric code whatever drives the robot, the skill directly
+(``plansys sim approach``, the benchmarks: :func:`run_trial`) or a decision layer (the
+social-navigation app's PDDL and BT missions pass their own ``drive`` to
+:func:`measure_trial`). A trial's row is :meth:`TrialMetrics.to_dict`, never a hand-written
+list of keys.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,6 +31,7 @@ class TrialResult:
     legs: list = field(default_factory=list)  # the NavHandles (approach, return)
     goals: list = field(default_factory=list)  # interaction pose(s) and home
     simulation: Any = field(default=None, repr=False)
+    samples: list = field(default_factory=list, repr=False)  # the 10 Hz metric samples
 
     @property
     def success(self) -> bool:
@@ -38,28 +43,39 @@ class TrialResult:
         return self.sim_time / self.wall_time_s if self.wall_time_s > 0 else math.inf
 
     def summary(self) -> dict:
-        m = self.metrics
-        return {
-            "success": m.success,
-            "tau": m.tau,
-            "d_t": m.d_t,
-            "d_min": m.d_min,
-            "psi_personal": m.psi_personal,
-            "psi_intimate": m.psi_intimate,
-            "psi_personal_costmap": m.psi_personal_costmap,
-            "psi_intimate_costmap": m.psi_intimate_costmap,
-            "accumulated_cost": m.accumulated_cost,
-            "collisions": m.collisions,
-            "tau_breakdown": m.tau_breakdown,
-            "wall_time_s": self.wall_time_s,
-        }
+        """The metrics (:meth:`TrialMetrics.to_dict`, without the cost series) and the wall time."""
+        return {**self.metrics.to_dict(), "wall_time_s": self.wall_time_s}
 
 
-def draw_person_yaw(seed: int) -> float:
-    """The study redraws the person's heading uniformly in [0, 2 pi) for each trial."""
+def draw_person_yaw(seed: int, low: float = 0.0, high: float = 2.0 * math.pi) -> float:
+    """The person's heading for one trial, uniform in [low, high) from ``seed``: the one
+    heading draw of every trial runner (the study redraws it in [0, 2 pi) each trial)."""
     import numpy as np
 
-    return float(np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi))
+    return float(np.random.default_rng(seed).uniform(low, high))
+
+
+def measure_trial(
+    sim: Any, drive: Callable[[], bool], *, controller: str = "", seed: int = 0, person_yaw: float = 0.0
+) -> TrialResult:
+    """Record ``sim`` while ``drive()`` runs the trial; ``drive`` returns the navigation's verdict."""
+    wall0 = time.perf_counter()
+    t0 = sim.time
+    sim.start_recording()
+    success = bool(drive())
+    samples = sim.stop_recording()
+    metrics = sim.metrics(success)
+    wall = time.perf_counter() - wall0
+    return TrialResult(
+        controller or sim.controller_name,
+        seed,
+        person_yaw,
+        metrics,
+        sim.time - t0,
+        wall,
+        simulation=sim,
+        samples=samples,
+    )
 
 
 def run_trial(
@@ -71,7 +87,7 @@ def run_trial(
     timeout: float = 300.0,
     controller_params: dict | None = None,
 ) -> TrialResult:
-    """Approach the person's interaction pose, then return home; measure everything.
+    """Approach the person's interaction pose, then return home, with the skill driven directly.
 
     ``person_yaw`` None draws it from ``seed``. ``timeout`` bounds each leg in simulated
     seconds (a leg still active then is cancelled and the trial fails).
@@ -79,35 +95,30 @@ def run_trial(
     from plansys.skills.navigation.simulation import Simulation, default_people
 
     yaw = draw_person_yaw(seed) if person_yaw is None else float(person_yaw)
-    wall0 = time.perf_counter()
     sim = Simulation(
         controller, people=default_people(yaw), seed=seed, dt=dt, controller_params=controller_params
     )
     nav = sim.navigation
-    t0 = sim.time
-    sim.start_recording()
-    legs = []
-    goals = []
-    approach = nav.navigate_to_person("person", "approach")
-    legs.append(approach)
-    sim.run_until(lambda: approach.done, timeout)
-    if not approach.done:
-        approach._skill._finish(approach, "failed", f"timeout after {timeout} s")
-    if approach.goal is not None:
-        goals.append(approach.goal)
-    success = approach.status == "succeeded"
-    if success:
-        back = nav.navigate_to_pose(*HOME_POSE)
-        legs.append(back)
-        goals.append(HOME_POSE)
-        sim.run_until(lambda: back.done, timeout)
-        if not back.done:
-            back._skill._finish(back, "failed", f"timeout after {timeout} s")
-        success = back.status == "succeeded"
-    sim.stop_recording()
-    metrics = sim.metrics(success)
-    wall = time.perf_counter() - wall0
-    result = TrialResult(sim.controller_name, seed, yaw, metrics, sim.time - t0, wall, legs, goals, sim)
+    legs: list = []
+    goals: list = []
+
+    def leg(start: Callable[[], Any]) -> bool:
+        handle = start()
+        legs.append(handle)
+        sim.run_until(lambda: handle.done, timeout)
+        if not handle.done:
+            handle._skill._finish(handle, "failed", f"timeout after {timeout} s")
+        if handle.goal is not None:
+            goals.append(handle.goal)
+        return handle.status == "succeeded"
+
+    def drive() -> bool:
+        return leg(lambda: nav.navigate_to_person("person", "approach")) and leg(
+            lambda: nav.navigate_to_pose(*HOME_POSE)
+        )
+
+    result = measure_trial(sim, drive, seed=seed, person_yaw=yaw)
+    result.legs, result.goals = legs, goals
     if plot:
         from plansys.skills.navigation.plots import plot_trial
 

@@ -26,8 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from plansys.apps.socialnav import reaction
     from plansys.errors import ConfigError
-    from plansys.mission import reaction
 
     n = args.repeats if args.repeats is not None else (10 if args.cold else 100)
     if n < 1:
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
-    from plansys.mission.study_values import REACTION_S
+    from plansys.apps.socialnav.study_values import REACTION_S
 
     for r in rows:
         parts = ", ".join(f"{k} {v * 1000:.2f}" for k, v in r["breakdown"].items())

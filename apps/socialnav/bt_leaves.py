@@ -1,4 +1,5 @@
-"""Behaviour-tree leaves that call the skills through :mod:`plansys.mission.actions`.
+"""Behaviour-tree leaves of the study that call the skills through the social actions of
+:mod:`plansys.executors.social_nav`.
 
 Why the same functions as the PDDL executors: the study compares decision layers, so both
 front-ends must reach the navigation skill through one code path. A leaf starts its skill
@@ -15,7 +16,8 @@ from typing import Any
 
 import py_trees
 
-from plansys.mission import actions
+from plansys.executors import social_nav as actions
+from plansys.skills.dialog import RADIUS_DELTA
 
 Status = py_trees.common.Status
 
@@ -30,9 +32,9 @@ class NavigateLeaf(py_trees.behaviour.Behaviour):
         self.handle: Any = None
 
     def initialise(self) -> None:
-        self.world.reaction.mark("issue", time.perf_counter())
+        self.world.trace("issue", t=time.perf_counter())
         self.handle = self._start()
-        self.world.reaction.mark("goal_active", time.perf_counter())
+        self.world.trace("goal_active", t=time.perf_counter())
         actions.on_done(self.handle, self.world.request_tick)
 
     def update(self) -> Status:
@@ -96,13 +98,12 @@ class ServeRequests(py_trees.behaviour.Behaviour):
             kind = self.queue.popleft()
             self.served.append((self.world.now(), kind))
             if self.adaptive:
-                delta = actions.MOVE_AWAY_DELTA if kind == "move_away" else actions.GET_CLOSE_DELTA
                 if self.world.navigation.active:
                     # the parallel approach is still driving: change the radius only; its goal
                     # updater re-aims at once (a new navigation would pre-empt the approach)
-                    actions.adjust_radius(self.world, self.person, delta)
+                    actions.adjust_radius(self.world, self.person, RADIUS_DELTA[kind])
                 else:
-                    self.handle = actions.start_adjust(self.world, self.person, delta)
+                    self.handle = actions.start_adjust(self.world, self.person, kind)
                     actions.on_done(self.handle, self.world.request_tick)
             return Status.RUNNING
         return Status.SUCCESS if self.world.dialog_finished() else Status.RUNNING

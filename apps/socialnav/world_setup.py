@@ -12,7 +12,6 @@ simulation by one control period and then every other skill's ``step(now)``.
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -20,8 +19,11 @@ from typing import Any
 
 from plansys.errors import ConfigError
 
-HOME = (-1.0, -3.0, 0.0)
-PERSON_XY = (2.5, -3.0)
+# The study's scene (robot home pose, where the person stands) is defined once, by the
+# navigation world whose defaults it is.
+from plansys.skills.navigation.world import HOME_POSE as HOME
+from plansys.skills.navigation.world import PERSON_POSITION as PERSON_XY
+
 ROBOT = "tiago"
 PERSON = "person1"  # PDDL name; the simulation calls it "person"
 SIM_PERSON = "person"
@@ -93,11 +95,15 @@ class SocialWorld:
                 f"no skill {name!r} in this mission (skills: {', '.join(self.skills)})"
             ) from None
 
-    def get(self, name: str, default: Any = None) -> Any:
-        """Mapping-style access used by executors (``context.skills.get('world')``)."""
-        if name == "world":
-            return self
-        return self.skills.get(name, default)
+    def trace(self, event: str, **info: Any) -> None:
+        """Instrumentation hook of the social executors and BT leaves (see
+        :class:`plansys.executors.social_nav.SocialNavSkills`)."""
+        if event in ("issue", "goal_active"):
+            self.reaction.mark(event, info.get("t"))
+        elif event == "radius":
+            self.radius_log.append((self.now(), info["person"], info["delta"]))
+        elif event == "arrival":
+            self.record_arrival(info["kind"], info["target"], info["status"])
 
     # -- time --------------------------------------------------------------------------
     def now(self) -> float:
@@ -125,31 +131,14 @@ class SocialWorld:
     # -- trial report (used by ``plansys run``) ------------------------------------------
     def start_report(self) -> None:
         """Start recording the trial's metrics samples (10 Hz) from now on."""
-        import time
-
         self._report_wall0 = time.perf_counter()
         self.sim.start_recording()
 
     def report(self, success: bool) -> dict:
-        """The trial's metrics, with the keys of ``plansys sim approach --json``, plus reaction times."""
-        import time
-
+        """The trial's metrics (``TrialMetrics.to_dict``, as ``plansys sim approach --json``), plus reaction times."""
         self.sim.stop_recording()
-        m = self.sim.metrics(success)
         wall = time.perf_counter() - getattr(self, "_report_wall0", time.perf_counter())
-        out = {
-            "success": m.success,
-            "tau": m.tau,
-            "d_t": m.d_t,
-            "d_min": m.d_min,
-            "psi_personal": m.psi_personal,
-            "psi_intimate": m.psi_intimate,
-            "psi_personal_costmap": m.psi_personal_costmap,
-            "psi_intimate_costmap": m.psi_intimate_costmap,
-            "accumulated_cost": m.accumulated_cost,
-            "collisions": m.collisions,
-            "wall_time_s": wall,
-        }
+        out = {**self.sim.metrics(success).to_dict(), "wall_time_s": wall}
         out.update({k: v for k, v in self.reaction_times().items() if k != "issue_s"})
         return out
 
@@ -215,14 +204,7 @@ class SocialWorld:
 
     def dialog_finished(self) -> bool:
         """True when no more requests will come (no dialog, or its script is over)."""
-        d = self.dialog
-        if d is None:
-            return True
-        for attr in ("finished", "done", "is_finished"):
-            v = getattr(d, attr, None)
-            if v is not None:
-                return bool(v() if callable(v) else v)
-        return False
+        return self.dialog is None or self.dialog.finished
 
     def _pddl_person(self, person: str) -> str:
         p = str(person).lower()
@@ -275,9 +257,9 @@ def build_world(
     from plansys.skills.navigation.simulation import Simulation
 
     if person_yaw is None:
-        import numpy as np
+        from plansys.skills.navigation.trial import draw_person_yaw
 
-        person_yaw = float(np.random.default_rng(seed).uniform(0.0, 2.0 * math.pi))
+        person_yaw = draw_person_yaw(seed)
     people = [Person(SIM_PERSON, PERSON_XY[0], PERSON_XY[1], float(person_yaw))]
     sim = Simulation(
         controller,
@@ -306,7 +288,7 @@ def build_world(
 
 def _attach_dialog(world: SocialWorld, script: list[tuple[float, str]], registry: Any) -> None:
     """Create the dialog skill with the scripted requests and route them to ``world.hear``."""
-    from plansys.mission.dialog_bridge import make_dialog_skill
+    from plansys.apps.socialnav.dialog_bridge import make_dialog_skill
 
     world.dialog = make_dialog_skill(world, script, registry)
     world.skills["dialog"] = world.dialog

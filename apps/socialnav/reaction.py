@@ -30,7 +30,7 @@ import sys
 import time
 from typing import Any
 
-from plansys.mission.stats import median, percentile
+from plansys.apps.socialnav.stats import median, percentile
 
 STAGES = ("planning", "graph", "dispatch", "skill_start", "first_command")
 
@@ -39,7 +39,7 @@ def _reset_world(world: Any, fresh_zone: bool = True) -> None:
     """Robot back home and still; with ``fresh_zone`` the person's zone back to "default",
     so the approach changes the costmap again (as at a real mission start) and the global
     planner cannot reuse its previous search."""
-    from plansys.mission.world_setup import HOME, SIM_PERSON
+    from plansys.apps.socialnav.world_setup import HOME, SIM_PERSON
 
     world.navigation.cancel()
     r = world.sim.robot
@@ -79,8 +79,8 @@ class PddlReaction:
     """Warm PDDL measurements over one world, KB, registry and planner."""
 
     def __init__(self, controller: str = "dwb", planner: str = "native", fresh_zone: bool = True) -> None:
-        from plansys.mission.pddl_mission import APPROACH_PROBLEM, PddlMission
-        from plansys.mission.world_setup import build_world
+        from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, PddlMission
+        from plansys.apps.socialnav.world_setup import build_world
 
         self.world = build_world(controller, seed=0, person_yaw=math.pi)
         self.mission = PddlMission(self.world, APPROACH_PROBLEM, planner=planner)
@@ -124,7 +124,7 @@ class BtReaction:
     """Warm BT measurements over one world."""
 
     def __init__(self, controller: str = "dwb", fresh_zone: bool = True) -> None:
-        from plansys.mission.world_setup import build_world
+        from plansys.apps.socialnav.world_setup import build_world
 
         self.world = build_world(controller, seed=0, person_yaw=math.pi)
         self.fresh_zone = fresh_zone
@@ -132,7 +132,7 @@ class BtReaction:
     def once(self) -> dict:
         import py_trees
 
-        from plansys.bt import missions
+        from plansys.apps.socialnav import bt_missions as missions
 
         w = self.world
         _reset_world(w, self.fresh_zone)
@@ -191,7 +191,7 @@ def measure_cold(mission: str, repeats: int = 10, controller: str = "dwb") -> li
     out = []
     for _ in range(repeats):
         code = (
-            "import json,sys; from plansys.mission.reaction import cold_once; "
+            "import json,sys; from plansys.apps.socialnav.reaction import cold_once; "
             f"print(json.dumps(cold_once({mission!r}, {time.time()!r}, {controller!r})))"
         )
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)

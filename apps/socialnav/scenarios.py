@@ -15,11 +15,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from plansys.mission.world_setup import PERSON, build_world
+from plansys.apps.socialnav.world_setup import PERSON, build_world
+from plansys.skills.dialog import RADIUS_DELTA, STUDY_FIRST_DELAY_S, STUDY_SPACING_S, study_script
+from plansys.skills.navigation.proxemics import INTIMATE_RADIUS, PERSONAL_RADIUS
 
 TIMEOUT_S = 300.0
-INTIMATE0 = 0.45
-PERSONAL = 1.2
 
 
 def run_mission(
@@ -34,14 +34,14 @@ def run_mission(
 ) -> dict:
     """Run one mission with the PDDL or the BT front-end; returns status and log bits."""
     if mission == "pddl":
-        from plansys.mission.pddl_mission import APPROACH_PROBLEM, DIALOG_PROBLEM, PddlMission
+        from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, DIALOG_PROBLEM, PddlMission
 
         m = PddlMission(
             world, APPROACH_PROBLEM if scenario == "approach" else DIALOG_PROBLEM, planner=planner
         )
         bridge = None
         if scenario == "dialog":
-            from plansys.mission.dialog_bridge import DialogBridge
+            from plansys.apps.socialnav.dialog_bridge import DialogBridge
 
             bridge = DialogBridge(world, m.pe, adaptive=adaptive)
         try:
@@ -60,7 +60,7 @@ def run_mission(
     if mission == "bt":
         import py_trees
 
-        from plansys.bt import missions, runner
+        from plansys.apps.socialnav import bt_missions as missions
 
         py_trees.blackboard.Blackboard.clear()
         root = (
@@ -69,7 +69,7 @@ def run_mission(
             else missions.dialog(world, PERSON, adaptive)
         )
         world.start()
-        run = runner.run_tree(root, world, rate=rate, timeout_s=timeout_s)
+        run = missions.run_in_world(root, world, rate=rate, timeout_s=timeout_s)
         status = {"success": "succeeded", "failure": "failed"}.get(run.status, run.status)
         if status == "succeeded" and keep_alive is not None:
             world.clock.run_until(lambda: not keep_alive(), timeout=timeout_s)
@@ -87,6 +87,13 @@ def run_mission(
     raise ConfigError(f"unknown mission front-end {mission!r}; use 'pddl' or 'bt'")
 
 
+def metric_columns(metrics: Any) -> dict:
+    """A trial's metric columns: :meth:`TrialMetrics.to_dict` without the nested breakdown."""
+    d = metrics.to_dict()
+    d.pop("tau_breakdown")
+    return d
+
+
 def approach_trial(
     mission: str = "pddl",
     controller: str = "dwb",
@@ -96,28 +103,23 @@ def approach_trial(
     series: bool = True,
     details: bool = False,
 ) -> dict:
+    from plansys.skills.navigation.trial import measure_trial
+
     world = build_world(controller, seed=seed, person_yaw=person_yaw)
     world.start()
-    world.sim.start_recording()
-    out = run_mission(world, mission, "approach", rate=rate)
-    samples = world.sim.stop_recording()
-    ok = out["status"] == "succeeded" and _approach_then_home(world)
-    m = world.sim.metrics(ok)
-    rt = world.reaction_times()
+    box: dict = {}
+
+    def drive() -> bool:
+        box["out"] = run_mission(world, mission, "approach", rate=rate)
+        return box["out"]["status"] == "succeeded" and _approach_then_home(world)
+
     person = world.sim.world.person(world.person_id(PERSON))
+    result = measure_trial(world.sim, drive, seed=seed, person_yaw=person.yaw)
+    m, out = result.metrics, box["out"]
+    rt = world.reaction_times()
     row = {
-        "success": ok,
+        **metric_columns(m),
         "status": out["status"],
-        "tau": m.tau,
-        "d_t": m.d_t,
-        "d_min": m.d_min,
-        "psi_personal": m.psi_personal,
-        "psi_intimate": m.psi_intimate,
-        "psi_personal_costmap": m.psi_personal_costmap,
-        "psi_intimate_costmap": m.psi_intimate_costmap,
-        "accumulated_cost": m.accumulated_cost,
-        "time_not_moving": m.time_not_moving,
-        "collisions": m.collisions,
         "person_yaw": person.yaw,
         "reaction_first_command_s": rt["first_command_s"],
         "reaction_goal_active_s": rt["goal_active_s"],
@@ -125,7 +127,7 @@ def approach_trial(
     }
     if series:
         row["series"] = _downsample_series(m.cost_series)
-        row["trajectory"] = [(round(s.x, 3), round(s.y, 3)) for s in samples[::10]]
+        row["trajectory"] = [(round(s.x, 3), round(s.y, 3)) for s in result.samples[::10]]
     if details:
         row["_out"], row["_world"] = out, world
     return row
@@ -161,10 +163,10 @@ works at this tolerance since its rotate-to-goal deadlock was fixed)."""
 
 def preferred_radius(t: float, requests: list[tuple[float, str, str]]) -> float:
     """The person's preferred intimate radius at time t: 0.45 m changed by every request so far."""
-    r = INTIMATE0
+    r = INTIMATE_RADIUS
     for tr, kind, _p in requests:
         if tr <= t + 1e-9:
-            r += 0.2 if kind == "move_away" else -0.1
+            r += RADIUS_DELTA[kind]
     return max(r, 0.05)
 
 
@@ -173,19 +175,17 @@ def dialog_trial(
     adaptive: bool = True,
     seed: int = 0,
     controller: str = "teb",
-    first_delay: float = 5.0,
-    spacing: float = 15.0,
+    first_delay: float = STUDY_FIRST_DELAY_S,
+    spacing: float = STUDY_SPACING_S,
     rate: Any = 1.0,
     person_yaw: float | None = None,
     details: bool = False,
 ) -> dict:
     """Scenario 2. The person roughly faces the robot's home (heading π ± π/4, from the seed)."""
-    from plansys.mission.dialog_bridge import study_script
-
     if person_yaw is None:
-        import numpy as np
+        from plansys.skills.navigation.trial import draw_person_yaw
 
-        person_yaw = math.pi + float(np.random.default_rng(seed).uniform(-math.pi / 4, math.pi / 4))
+        person_yaw = draw_person_yaw(seed, math.pi - math.pi / 4, math.pi + math.pi / 4)
     world = build_world(
         controller,
         seed=seed,
@@ -257,7 +257,7 @@ def _psi_against(samples: list, requests: list) -> tuple[float, float, float]:
         r = preferred_radius(s.t, requests)
         if d < r:
             intimate += wi
-        elif d < PERSONAL:
+        elif d < PERSONAL_RADIUS:
             personal += wi
         dsum += wi * d
     return 100.0 * personal / total, 100.0 * intimate / total, dsum / total

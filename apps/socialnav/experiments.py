@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from plansys.mission import study_values
-from plansys.mission.stats import summarize
+from plansys.apps.socialnav import study_values
+from plansys.apps.socialnav.stats import summarize
 
 APPROACH_METRICS = ("tau", "d_t", "d_min", "psi_personal", "psi_intimate")
 # the authors' variants (social cost under the robot centre), compared with the same study values
@@ -68,7 +68,7 @@ def _run_task(task: Task) -> dict:
 
     cpu0 = time.process_time()
     wall0 = time.perf_counter()
-    from plansys.mission import scenarios
+    from plansys.apps.socialnav import scenarios
 
     fn = scenarios.approach_trial if task.scenario == "approach" else scenarios.dialog_trial
     row = fn(seed=task.seed, **task.config_dict)
@@ -350,8 +350,8 @@ def run_approach_experiment(
         )
         write_results(out_dir, rows, summary, approach_table_md(summary), title)
         if plots:
-            from plansys.mission import plots as _plots
-            from plansys.mission.world_setup import PERSON_XY
+            from plansys.apps.socialnav import plots as _plots
+            from plansys.apps.socialnav.world_setup import PERSON_XY
 
             _plots.approach_plots(rows, out_dir, [PERSON_XY])
     return rows, summary, wall
@@ -384,8 +384,8 @@ def run_dialog_experiment(
         )
         write_results(out_dir, rows, summary, dialog_table_md(summary), title)
         if plots:
-            from plansys.mission import plots as _plots
-            from plansys.mission.world_setup import PERSON_XY
+            from plansys.apps.socialnav import plots as _plots
+            from plansys.apps.socialnav.world_setup import PERSON_XY
 
             _plots.dialog_plots(rows, summary, out_dir, [PERSON_XY])
     return rows, summary, wall

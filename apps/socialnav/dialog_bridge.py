@@ -20,20 +20,6 @@ from plansys.pddl.model import And, Atom, ObjectRef
 REQUEST_TYPE = "request"
 
 
-def study_script(first_delay: float = 5.0, spacing: float = 12.0) -> list[dict]:
-    """Scenario 2: twice "move away", then three times "get close".
-
-    The first request comes ``first_delay`` s after the robot reached the interaction pose,
-    every next one ``spacing`` s after the previous request, so the adaptive and the
-    ignoring robot hear the requests at the same times (the ignoring robot never reaches a
-    pose again, so a script keyed on arrivals would stall for it).
-    """
-    kinds = ["move_away", "move_away", "get_close", "get_close", "get_close"]
-    out = [{"kind": kinds[0], "after": "interaction_pose_reached", "delay": float(first_delay)}]
-    out += [{"kind": k, "after": "request", "delay": float(spacing)} for k in kinds[1:]]
-    return out
-
-
 def make_dialog_skill(world: Any, script: list[Any], registry: Any = None) -> Any:
     """Create the ``dialog`` skill plugin for the world's person and route its requests to
     ``world.hear`` (which feeds both the BT leaves and :class:`DialogBridge`)."""

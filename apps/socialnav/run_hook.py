@@ -8,7 +8,7 @@ embedded world on the run's clock, already stepping, so the four social executor
 the navigation skill; every other installed skill plugin is created too (a user's new
 skill is then available to its executor). Any other domain is not its business (returns None).
 
-Registration: entry point ``social_nav = "plansys.mission.run_hook:social_world_provider"``
+Registration: entry point ``social_nav = "plansys.apps.socialnav.run_hook:social_world_provider"``
 in group ``plansys.worlds``, or ``run_cmd.register_world_provider(social_world_provider)``.
 """
 
@@ -25,7 +25,7 @@ def social_world_provider(de: Any, pe: Any, clock: Any, args: argparse.Namespace
     """The SocialWorld for a social_nav problem, or None for other domains."""
     if de.name != "social_nav" or not NEEDED_TYPES <= set(de.types()):
         return None
-    from plansys.mission.world_setup import HOME, SIM_PERSON, build_world
+    from plansys.apps.socialnav.world_setup import HOME, SIM_PERSON, build_world
 
     controller = getattr(args, "controller", None) or "dwb"
     seed = int(getattr(args, "seed", None) or 0)

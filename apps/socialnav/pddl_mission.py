@@ -8,7 +8,7 @@ execution graph and dispatches the social action executors (entry points), which
 the navigation skill; the world steps on the same simulated clock.
 
 Replanning is the planner's business, not a script's: when a dialog request enters the
-knowledge base (:mod:`plansys.mission.dialog_bridge`) it adds a fact and a goal conjunct;
+knowledge base (:mod:`plansys.apps.socialnav.dialog_bridge`) it adds a fact and a goal conjunct;
 a running execution replans when its goal is missed, and an idle mission (goal reached,
 interaction still going on) starts a new execution as soon as the goal stops holding.
 
@@ -26,10 +26,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-REPO = Path(__file__).resolve().parents[2]
-DOMAIN = REPO / "domains" / "social_nav.pddl"
-APPROACH_PROBLEM = REPO / "problems" / "approach.pddl"
-DIALOG_PROBLEM = REPO / "problems" / "dialog.pddl"
+from plansys.resources import domain_file, problem_file
+
+# shipped as package data (plansys.domains / plansys.problems): found after a wheel install too
+DOMAIN = domain_file("social_nav.pddl")
+APPROACH_PROBLEM = problem_file("approach.pddl")
+DIALOG_PROBLEM = problem_file("dialog.pddl")
 
 
 class TimedPlanner:
@@ -84,7 +86,7 @@ class MissionResult:
 
 
 class PddlMission:
-    """One PDDL mission over a :class:`~plansys.mission.world_setup.SocialWorld`."""
+    """One PDDL mission over a :class:`~plansys.apps.socialnav.world_setup.SocialWorld`."""
 
     def __init__(
         self,

@@ -52,8 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from plansys.apps.socialnav import experiments as ex
     from plansys.errors import ConfigError
-    from plansys.mission import experiments as ex
 
     if args.trials < 1:
         raise ConfigError(f"--trials must be >= 1, not {args.trials}")

@@ -1,0 +1,1 @@
+"""PDDL domains shipped with plansys (data package ``plansys.domains``; see plansys.resources)."""

@@ -1,1 +1,0 @@
-"""Missions of the social-navigation study: world set-up, PDDL and BT runners, experiments."""

@@ -1,0 +1,1 @@
+"""PDDL problems shipped with plansys (data package ``plansys.problems``; see plansys.resources)."""
