@@ -43,25 +43,15 @@ from plansys.semantics.grounding import expr_text, substitute
 from plansys.semantics.state import State, Universe
 
 
-def _looks_like_text(source: str) -> bool:
-    """PDDL text starts with ``(`` after whitespace and ``;`` comments."""
-    for line in source.splitlines():
-        s = line.strip()
-        if not s or s.startswith(";"):
-            continue
-        return s.startswith("(")
-    return False
-
-
 def _load_domain(source) -> Domain:
-    from plansys.pddl import parse_domain, read_domain
+    from plansys.pddl.reader import is_pddl_text, parse_domain, read_domain
 
     if isinstance(source, Domain):
         return source
     if isinstance(source, os.PathLike):
         return read_domain(source)
     if isinstance(source, str):
-        return parse_domain(source) if _looks_like_text(source) else read_domain(Path(source))
+        return parse_domain(source) if is_pddl_text(source) else read_domain(Path(source))
     raise TypeError(f"a domain source is a path, PDDL text or a Domain, not {type(source).__name__}")
 
 

@@ -32,7 +32,6 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import NamedTuple
 
-from plansys.domain_expert import _looks_like_text  # noqa: F401  (one text-or-path test for both experts)
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import (
     TRUE,
@@ -558,11 +557,11 @@ class ProblemExpert:
     def load_problem(self, source) -> None:
         """Replace the knowledge base with a problem (path, PDDL text or :class:`Problem`)
         of this domain; all-or-nothing, one notification."""
-        from plansys.pddl import parse_problem, read_problem
+        from plansys.pddl.reader import is_pddl_text, parse_problem, read_problem
 
         if isinstance(source, Problem):
             prob = source
-        elif isinstance(source, os.PathLike) or (isinstance(source, str) and not _looks_like_text(source)):
+        elif isinstance(source, os.PathLike) or (isinstance(source, str) and not is_pddl_text(source)):
             prob = read_problem(Path(source), self.de.domain)
         elif isinstance(source, str):
             prob = parse_problem(source, None, self.de.domain)

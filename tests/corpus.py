@@ -75,7 +75,50 @@ def dry_run_cases() -> list[tuple[str, tuple[str, ...], str]]:
     return cases
 
 
-CASES = dry_run_cases()
+# Pairs the reader must reject, by case id -> a fragment of the expected error. Pairing is by
+# domain *name*, and several files of one folder declare the same domain name, so some pairs
+# join a problem with a sibling domain it was not written for; the rest are PlanSys2's
+# intentionally broken files (corpus/README.md: domain_2_error, problem_simple_3's ':goa',
+# problem_unexpected_syntax). Any other case that fails to read fails its tests.
+_DE, _EX, _PE = (
+    "plansys2_domain_expert__test__pddl__",
+    "plansys2_executor__test__pddl__",
+    ("plansys2_problem_expert__test__pddl__"),
+)
+_UNCLOSED = "'(:durative-action move' opened at line 26 is not closed"
+_NO_PERSON = "unknown type 'person'"  # a problem of domain_simple paired with a sibling domain
+_GOA = "unknown section keyword ':goa'"
+EXPECTED_REJECTIONS: dict[str, str] = {
+    f"{_DE}domain_2_error.pddl+{_DE}problem_0.pddl": _UNCLOSED,
+    f"{_DE}domain_2_error.pddl+{_DE}problem_simple_1.pddl": _UNCLOSED,
+    f"{_DE}domain_simple_ext.pddl+{_DE}problem_simple_1.pddl": _NO_PERSON,
+    f"{_EX}domain_simple_2.pddl+{_EX}problem_simple_1.pddl": _NO_PERSON,
+    f"{_EX}simple_example.pddl+{_EX}problem_simple_1.pddl": _NO_PERSON,
+    f"{_EX}domain_simple_2.pddl+{_EX}problem_simple_2.pddl": _NO_PERSON,
+    f"{_EX}simple_example.pddl+{_EX}problem_simple_2.pddl": _NO_PERSON,
+    f"{_EX}domain_simple.pddl+{_EX}problem_simple_3.pddl": _GOA,
+    f"{_EX}domain_simple_2.pddl+{_EX}problem_simple_3.pddl": _GOA,
+    f"{_EX}simple_example.pddl+{_EX}problem_simple_3.pddl": _GOA,
+    "plansys2_planner__test__pddl__domain_simple.pddl+plansys2_planner__test__pddl__problem_simple_3.pddl": _GOA,
+    "plansys2_popf_plan_solver__test__pddl__domain_simple.pddl"
+    "+plansys2_popf_plan_solver__test__pddl__problem_simple_3.pddl": _GOA,
+    f"{_PE}domain_exists.pddl+{_PE}problem_simple_1.pddl": _NO_PERSON,
+    f"{_PE}domain_exists.pddl+{_PE}problem_unexpected_syntax.pddl": _NO_PERSON,
+    f"{_PE}domain_simple.pddl+{_PE}problem_unexpected_syntax.pddl": (
+        "predicate 'is_teleporter_destination' takes 1 argument but 2 are given"
+    ),
+    f"{_PE}domain_simple_derived.pddl+{_PE}problem_unexpected_syntax.pddl": (
+        "predicate 'is_teleporter_destination' takes 1 argument but 2 are given"
+    ),
+}
+#: How many dry-run cases read cleanly (a test asserts it: a reader regression cannot hide).
+READABLE_CASES = 31
+
+_ALL_CASES = dry_run_cases()
+#: The readable cases: every test that runs them must fail when one does not read.
+CASES = [c for c in _ALL_CASES if c[0] not in EXPECTED_REJECTIONS]
+#: The cases the reader must reject (see :data:`EXPECTED_REJECTIONS`).
+REJECTED_CASES = [c for c in _ALL_CASES if c[0] in EXPECTED_REJECTIONS]
 
 
 def replay_commands(pe, text: str) -> None:
@@ -109,22 +152,19 @@ def replay_commands(pe, text: str) -> None:
 
 def load_case(case):
     """(DomainExpert, ProblemExpert) of one dry-run case: the problem file loaded or the
-    commands script replayed; skip the calling test when the reader rejects the files."""
+    commands script replayed. A reader error propagates: the calling test fails (cases the
+    reader must reject are not in :data:`CASES`; see :data:`EXPECTED_REJECTIONS`)."""
     from plansys.domain_expert import DomainExpert
-    from plansys.errors import PlansysError
     from plansys.problem_expert import ProblemExpert
 
     root = corpus_dir()
     _, dfiles, pfile = case
-    try:
-        de = DomainExpert(*[str(root / d) for d in dfiles])
-        pe = ProblemExpert(de)
-        if pfile.endswith("commands"):
-            replay_commands(pe, (root / pfile).read_text())
-        else:
-            pe.load_problem(str(root / pfile))
-    except PlansysError as exc:
-        pytest.skip(f"not loadable (reader's business): {exc}")
+    de = DomainExpert(*[str(root / d) for d in dfiles])
+    pe = ProblemExpert(de)
+    if pfile.endswith("commands"):
+        replay_commands(pe, (root / pfile).read_text())
+    else:
+        pe.load_problem(str(root / pfile))
     return de, pe
 
 

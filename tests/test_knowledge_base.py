@@ -292,3 +292,18 @@ def test_goal_text_and_unset_fluent(kb):
     assert kb.goal_text() == "(and (clean hall) (not (clean kitchen)))"
     kb.set_fluent("(battery r2d2)", 2)
     assert kb.unset_fluent("(battery r2d2)") and kb.fluent_value("(battery r2d2)") is None
+
+
+@pytest.mark.parametrize("text", ["", "   \n\t", "; only a comment\n"])
+def test_loading_empty_problem_text_says_the_problem_is_empty_and_changes_nothing(kb, text):
+    before = kb.snapshot()
+    with pytest.raises(PlansysError) as err:
+        kb.load_problem(text)
+    assert "the problem is empty" in str(err.value)
+    assert "cannot read PDDL file" not in str(err.value)
+    assert kb.snapshot() == before
+
+
+def test_an_empty_domain_text_is_text_not_the_current_folder():
+    with pytest.raises(PlansysError, match="the domain is empty"):
+        DomainExpert("")

@@ -201,3 +201,25 @@ def test_case_insensitive_objects_in_problem():
     d = read_domain(corpus_file(P + "planner__test__pddl__domain_simple.pddl"))
     p = read_problem(corpus_file(P + "planner__test__pddl__problem_simple_1.pddl"), d)
     assert "jack" in p.objects and p.display("jack") == "Jack"
+
+
+def test_every_dry_run_case_reads_and_the_count_of_readable_cases_is_pinned():
+    """The dry-run and py_trees-bridge tests run :data:`CASES`; a reader regression must
+    fail here (and there), never shrink the set silently."""
+    from tests.corpus import CASES, READABLE_CASES, corpus_dir, load_case
+
+    corpus_dir()
+    loaded = [load_case(case) for case in CASES]
+    assert len(loaded) == READABLE_CASES
+
+
+def test_the_expected_rejections_are_rejected_with_their_error():
+    from plansys.errors import PlansysError
+    from tests.corpus import EXPECTED_REJECTIONS, REJECTED_CASES, corpus_dir, load_case
+
+    corpus_dir()
+    assert {c[0] for c in REJECTED_CASES} == set(EXPECTED_REJECTIONS)
+    for case in REJECTED_CASES:
+        with pytest.raises(PlansysError) as err:
+            load_case(case)
+        assert EXPECTED_REJECTIONS[case[0]] in str(err.value), case[0]

@@ -60,6 +60,7 @@ __all__ = [
     "parse_problem",
     "read_domain",
     "read_problem",
+    "is_pddl_text",
     "REQUIREMENTS",
     "MAX_NESTING",
     "MAX_FILE_BYTES",
@@ -101,13 +102,29 @@ _T = TypeVar("_T")
 # ---------------------------------------------------------------------------
 def parse_domain(text: str, file: str | None = None) -> Domain:
     """Parse a domain from ``text``; ``file`` is used only in error locations."""
-    return _run(text, file, lambda r, root: r.domain(root))
+    return _run(text, file, lambda r, root: r.domain(root), "domain")
 
 
 def parse_problem(text: str, file: str | None = None, domain: Domain | None = None) -> Problem:
     """Parse a problem; with ``domain`` every name, arity and argument type is checked
     and the problem's ``(:domain ...)`` must name that domain."""
-    return _run(text, file, lambda r, root: r.problem(root, domain))
+    return _run(text, file, lambda r, root: r.problem(root, domain), "problem")
+
+
+def is_pddl_text(source: str) -> bool:
+    """Is ``source`` PDDL text (rather than a file path)?
+
+    Why this rule: the experts accept either, and a path never starts with ``(`` nor is
+    empty. Text is what starts with ``(`` after blank lines and ``;`` comments, and also
+    what has nothing else (empty, whitespace or comments only): reading it then says the
+    input is empty instead of trying to open ``''`` (the current folder) as a file.
+    """
+    for line in source.splitlines():
+        s = line.strip()
+        if not s or s.startswith(";"):
+            continue
+        return s.startswith("(")
+    return True
 
 
 def read_domain(path: str | os.PathLike) -> Domain:
@@ -138,7 +155,7 @@ def _read_file(path: str | os.PathLike) -> tuple[str, str]:
     return name, decode(data, name)
 
 
-def _run(text: str, file: str | None, body: Callable[[_Reader, SList], _T]) -> _T:
+def _run(text: str, file: str | None, body: Callable[[_Reader, SList], _T], kind: str) -> _T:
     if isinstance(text, bytes):
         text = decode(text, file)
     # Reading allocates many small objects and no cycles: pausing the cyclic GC makes
@@ -146,16 +163,16 @@ def _run(text: str, file: str | None, body: Callable[[_Reader, SList], _T]) -> _
     paused = gc.isenabled()
     gc.disable()
     try:
-        return _run_unpaused(text, file, body)
+        return _run_unpaused(text, file, body, kind)
     finally:
         if paused:
             gc.enable()
 
 
-def _run_unpaused(text: str, file: str | None, body: Callable[[_Reader, SList], _T]) -> _T:
+def _run_unpaused(text: str, file: str | None, body: Callable[[_Reader, SList], _T], kind: str) -> _T:
     top, unclosed, src = _build(text, file, single=True)
     reader = _Reader(src)
-    root = reader.root(top)
+    root = reader.root(top, kind)
     # Unclosed lists were closed implicitly at the end of the text: an error found while
     # reading that tree points nearer the cause (e.g. one action swallowing the next)
     # than "never closed" would, so it wins (with the imbalance added as a note);
@@ -180,10 +197,11 @@ def _run_unpaused(text: str, file: str | None, body: Callable[[_Reader, SList], 
 class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
     """One reading pass over one source text: ``define`` header and section dispatch."""
 
-    def root(self, top: list) -> SList:
+    def root(self, top: list, kind: str) -> SList:
         if not top:
             raise PDDLSyntaxError(
-                "the input is empty: expected '(define (domain NAME) ...)' or '(define (problem NAME) ...)'",
+                f"the {kind} is empty (no PDDL text, only blanks or comments):"
+                f" expected '(define ({kind} NAME) ...)'",
                 SourceLocation(self.src.file, 1, 1),
             )
         first = top[0]
