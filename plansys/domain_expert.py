@@ -1,13 +1,10 @@
 """DomainExpert: the merged domain, its queries, and grounded actions.
 
-Why it exists: the executor, the knowledge base and the validator all need the same
-compiled view of an action (conditions split by time, effects, duration constraints).
-The expert compiles each action's conditions and effects once (per action, cached) and
-hands out cheap :class:`GroundAction` views that bind arguments to them.
-
-An instantaneous ``(:action ...)`` is exposed uniformly as a durative action of
-duration 0 whose precondition is ``at_start`` and whose effects are ``effects_start``
-(``over_all`` and ``at_end`` are empty/true, ``effects_end`` is empty).
+Why it exists: PlanSys2's domain expert is the one place a program asks what the domain
+declares (types, predicates, actions) and grounds actions. The compiled view of an
+action (conditions split by time, effects, durations) is the semantics'
+(:mod:`plansys.semantics.actions`); the expert merges the domain sources, answers the
+queries and grounds actions against the knowledge base's objects it is bound to.
 
 Standard library only at import time (the reader is imported on construction).
 """
@@ -19,28 +16,18 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from plansys.errors import PDDLSemanticError
-from plansys.pddl.model import (
-    OBJECT,
-    TRUE,
-    ActionDecl,
-    Domain,
-    DurativeActionDecl,
-    Formula,
+from plansys.pddl.model import OBJECT, ActionDecl, Domain, DurativeActionDecl, Formula
+from plansys.semantics.actions import (
+    ActionLibrary,
+    CompiledAction,
+    GroundAction,
+    GroundCondition,
+    GroundEffects,
+    type_parents_of,
 )
 from plansys.semantics.derived import DerivedPredicates
-from plansys.semantics.effects import Changes, EffectProgram, compile_effects
-from plansys.semantics.evaluator import (
-    Condition,
-    EvaluationError,
-    _div,
-    _dur,
-    _read_fluent,
-    _Scope,
-    compile_condition,
-    expr_src,
-)
-from plansys.semantics.grounding import expr_text, substitute
-from plansys.semantics.state import State, Universe
+from plansys.semantics.evaluator import Condition
+from plansys.semantics.state import Universe
 
 
 def _load_domain(source) -> Domain:
@@ -53,237 +40,6 @@ def _load_domain(source) -> Domain:
     if isinstance(source, str):
         return parse_domain(source) if is_pddl_text(source) else read_domain(Path(source))
     raise TypeError(f"a domain source is a path, PDDL text or a Domain, not {type(source).__name__}")
-
-
-class GroundCondition:
-    """One condition of a ground action: ``holds(state, duration=None)``,
-    ``explain(state, duration=None)``, ``formula`` (the ground model formula),
-    ``lifted`` (the action's formula), ``text`` (ground PDDL), ``literals()``."""
-
-    __slots__ = ("condition", "args", "universe", "_fn", "_text", "_formula")
-
-    def __init__(self, condition: Condition, args: tuple[str, ...], universe: Universe | None) -> None:
-        self.condition = condition
-        self.args = args
-        self.universe = universe
-        self._fn = condition.holds
-        self._text: str | None = None
-        self._formula: Formula | None = None
-
-    def holds(self, state: State, duration: float | None = None) -> bool:
-        return self._fn(state, self.args, duration)
-
-    def explain(self, state: State, duration: float | None = None) -> str | None:
-        return self.condition.explain(state, self.args, duration)
-
-    @property
-    def lifted(self) -> Formula:
-        return self.condition.formula
-
-    @property
-    def formula(self) -> Formula:
-        if self._formula is None:
-            self._formula = substitute(
-                self.condition.formula, dict(zip(self.condition.param_names, self.args))
-            )
-        return self._formula
-
-    @property
-    def text(self) -> str:
-        if self._text is None:
-            self._text = self.condition.text(self.args)
-        return self._text
-
-    def is_trivial(self) -> bool:
-        """True for the empty ``(and)``."""
-        return self.condition.formula == TRUE
-
-    def literals(self) -> list[tuple[tuple, bool]]:
-        """Ground atoms read, as ``(fact_key, polarity)``: ``(("robot_at","r2d2","k"), True)``
-        means the fact must be present, ``False`` absent (negation normal form, so
-        ``(not (and a b))`` yields ``(a, False), (b, False)``). Quantifiers are expanded
-        over the universe's current objects. Numeric reads: :meth:`fluents_read`."""
-        return self.condition.literals(self.args, self.universe)
-
-    def fluents_read(self) -> list[tuple]:
-        return self.condition.fluents_read(self.args, self.universe)
-
-    def __repr__(self) -> str:
-        return f"GroundCondition({self.text})"
-
-
-class GroundEffects:
-    """Effects of a ground action at one time: ``changes(state, duration=None,
-    start_state=None)`` plus static ``adds()``, ``deletes()``, ``fluents_written()``."""
-
-    __slots__ = ("program", "args", "universe")
-
-    def __init__(self, program: EffectProgram, args: tuple[str, ...], universe: Universe | None) -> None:
-        self.program = program
-        self.args = args
-        self.universe = universe
-
-    def changes(
-        self, state: State, duration: float | None = None, start_state: State | None = None
-    ) -> Changes:
-        return self.program.changes(state, self.args, duration, start_state)
-
-    def adds(self) -> list[tuple]:
-        return self.program.adds(self.args, self.universe)
-
-    def deletes(self) -> list[tuple]:
-        return self.program.deletes(self.args, self.universe)
-
-    def fluents_written(self) -> list[tuple]:
-        return self.program.fluents_written(self.args, self.universe)
-
-    def is_empty(self) -> bool:
-        return self.program.is_empty()
-
-
-class _Compiled:
-    """Per-action compiled pieces (shared by all groundings)."""
-
-    __slots__ = (
-        "decl",
-        "durative",
-        "params",
-        "at_start",
-        "over_all",
-        "at_end",
-        "eff_start",
-        "eff_end",
-        "durations",
-        "param_types",
-    )
-
-    def __init__(self, decl, universe: Universe, derived) -> None:
-        self.decl = decl
-        self.durative = isinstance(decl, DurativeActionDecl)
-        self.params = tuple(p.name for p in decl.params)
-        self.param_types = tuple(tuple(p.types) for p in decl.params)
-        cc = lambda f: compile_condition(f, self.params, universe, derived)  # noqa: E731
-        ce = lambda e: compile_effects(e, self.params, universe, derived)  # noqa: E731
-        if self.durative:
-            self.at_start, self.over_all, self.at_end = (
-                cc(decl.condition_start),
-                cc(decl.condition_overall),
-                cc(decl.condition_end),
-            )
-            self.eff_start, self.eff_end = ce(decl.effects_start), ce(decl.effects_end)
-            scope = _Scope(self.params)
-            ns = {"_f": _read_fluent, "_div": _div, "_dur": _dur}
-            self.durations = [
-                (
-                    c,
-                    eval(
-                        compile("lambda s, e, d: " + expr_src(c.value, scope), "<plansys-duration>", "eval"),
-                        ns,
-                    ),
-                )  # noqa: S307
-                for c in decl.duration
-            ]
-        else:
-            self.at_start, self.over_all, self.at_end = cc(decl.precondition), cc(TRUE), cc(TRUE)
-            self.eff_start, self.eff_end = ce(decl.effects), ce(())
-            self.durations = []
-
-
-class GroundAction:
-    """An action bound to arguments.
-
-    ``at_start`` / ``over_all`` / ``at_end`` are :class:`GroundCondition`;
-    ``effects_start`` / ``effects_end`` are :class:`GroundEffects`;
-    ``duration(state)`` evaluates the duration constraint (see there);
-    ``duration_constraints`` lists ``(op, ground_value_text)``.
-    """
-
-    __slots__ = (
-        "name",
-        "args",
-        "decl",
-        "durative",
-        "at_start",
-        "over_all",
-        "at_end",
-        "effects_start",
-        "effects_end",
-        "_c",
-    )
-
-    def __init__(self, compiled: _Compiled, args: tuple[str, ...], universe: Universe | None) -> None:
-        self._c = compiled
-        self.decl = compiled.decl
-        self.name = compiled.decl.name
-        self.args = args
-        self.durative = compiled.durative
-        self.at_start = GroundCondition(compiled.at_start, args, universe)
-        self.over_all = GroundCondition(compiled.over_all, args, universe)
-        self.at_end = GroundCondition(compiled.at_end, args, universe)
-        self.effects_start = GroundEffects(compiled.eff_start, args, universe)
-        self.effects_end = GroundEffects(compiled.eff_end, args, universe)
-
-    @property
-    def signature(self) -> str:
-        return "(" + " ".join([self.name, *self.args]) + ")"
-
-    @property
-    def duration_constraints(self) -> list[tuple[str, str]]:
-        binding = dict(zip(self._c.params, self.args))
-        return [(c.op, expr_text(c.value, binding)) for c, _ in self._c.durations]
-
-    def duration_bounds(self, state: State) -> tuple[float, bool, float, bool]:
-        """``(low, low_strict, high, high_strict)`` from the constraints evaluated in
-        ``state`` (``low`` starts at 0, ``high`` at infinity). Raises
-        :class:`~plansys.errors.PDDLSemanticError` when a constraint cannot be evaluated."""
-        lo, lo_s, hi, hi_s = 0.0, False, float("inf"), False
-        for c, fn in self._c.durations:
-            try:
-                v = float(fn(state, self.args, None))
-            except EvaluationError as err:
-                raise PDDLSemanticError(f"duration of {self.signature} cannot be computed: {err}") from None
-            if c.op in ("=", ">=", ">"):
-                if v > lo or (v == lo and c.op == ">"):
-                    lo, lo_s = v, c.op == ">"
-            if c.op in ("=", "<=", "<"):
-                if v < hi or (v == hi and c.op == "<"):
-                    hi, hi_s = v, c.op == "<"
-        return lo, lo_s, hi, hi_s
-
-    def duration(self, state: State) -> float:
-        """The duration to use: the ``=`` value when there is one; otherwise the lower
-        bound (for a strict ``>`` bound, the point 0.001 above it, or the midpoint when the
-        interval is narrower); with only upper bounds, the upper bound itself (or just
-        below a strict one). 0 for instantaneous actions."""
-        if not self.durative:
-            return 0.0
-        lo, lo_s, hi, hi_s = self.duration_bounds(state)
-        if hi == float("inf"):
-            return lo + 0.001 if lo_s else lo
-        if not any(c.op in (">=", ">", "=") for c, _ in self._c.durations):
-            return hi - min(0.001, hi / 2) if hi_s else hi
-        if not lo_s:
-            return lo
-        return min(lo + 0.001, (lo + hi) / 2)
-
-    def duration_violation(self, state: State, d: float, tol: float = 1e-6) -> str | None:
-        """``None`` if duration ``d`` satisfies every constraint in ``state``, else the
-        first violated constraint as ground PDDL text."""
-        binding = dict(zip(self._c.params, self.args))
-        for c, fn in self._c.durations:
-            try:
-                v = float(fn(state, self.args, None))
-            except EvaluationError as err:
-                return f"(duration constraint: {err})"
-            ok = {"=": abs(d - v) <= tol, "<=": d <= v + tol, ">=": d >= v - tol, "<": d < v, ">": d > v}[
-                c.op
-            ]
-            if not ok:
-                return f"({c.op} ?duration {expr_text(c.value, binding)}) (= {v:g})"
-        return None
-
-    def __repr__(self) -> str:
-        return f"GroundAction{self.signature}"
 
 
 class DomainExpert:
@@ -310,12 +66,11 @@ class DomainExpert:
 
             self.domain = merge_domains(domains)
         d = self.domain
-        self.type_parents: dict[str, str | None] = {t: decl.parent for t, decl in d.types.items()}
+        self.type_parents = type_parents_of(d)
         self.universe = Universe(self.type_parents, {c.name: c.type for c in d.constants.values()})
         self._bound = self.universe
         self.derived = DerivedPredicates(d.derived, self.universe) if d.derived else None
-        self._compiled: dict[str, _Compiled] = {}
-        self._grounded: dict[tuple, GroundAction] = {}
+        self.library = ActionLibrary(d, self.universe, self.derived)
 
     # -- queries -------------------------------------------------------------
     @property
@@ -353,12 +108,7 @@ class DomainExpert:
 
     def get_action(self, name: str) -> ActionDecl | DurativeActionDecl:
         """The declaration (case-insensitive); :class:`PDDLSemanticError` if unknown."""
-        n = name.lower()
-        decl = self.domain.actions.get(n) or self.domain.durative_actions.get(n)
-        if decl is None:
-            known = ", ".join(sorted([*self.domain.actions, *self.domain.durative_actions])) or "none"
-            raise PDDLSemanticError(f"unknown action '{name}' in domain {self.name} (actions: {known})")
-        return decl
+        return self.library.decl(name)
 
     def get_predicate(self, name: str):
         return self.domain.predicates.get(name.lower())
@@ -374,47 +124,17 @@ class DomainExpert:
         """Make ``universe`` (a knowledge base's objects) the default for ``ground``."""
         self._bound = universe
 
-    def compiled(self, name: str) -> _Compiled:
-        n = name.lower()
-        c = self._compiled.get(n)
-        if c is None:
-            c = _Compiled(self.get_action(n), self.universe, self.derived)
-            self._compiled[n] = c
-        return c
+    def compiled(self, name: str) -> CompiledAction:
+        return self.library.compiled(name)
 
     def ground(self, name: str, args: Iterable[str] = (), universe: Universe | None = None) -> GroundAction:
         """Bind ``args`` to the action's parameters after checking arity and types
         against ``universe`` (default: the bound knowledge base's, else the constants)."""
-        args = tuple(a.lower() for a in args)
-        u = universe if universe is not None else self._bound
-        memo = (name, args, id(u), u.version)
-        hit = self._grounded.get(memo)
-        if hit is not None and hit.at_start.universe is u:
-            return hit
-        c = self.compiled(name)
-        if len(args) != len(c.params):
-            raise PDDLSemanticError(
-                f"action {c.decl.name} takes {len(c.params)} argument(s) ({' '.join(c.params) or 'none'}), got {len(args)}: "
-                f"({' '.join([c.decl.name, *args])})"
-            )
-        for a, p, types in zip(args, c.params, c.param_types):
-            t = u.type_of(a)
-            if t is None:
-                raise PDDLSemanticError(f"unknown object '{a}' for parameter {p} of action {c.decl.name}")
-            if not u.is_instance(a, types):
-                want = types[0] if len(types) == 1 else "(either " + " ".join(types) + ")"
-                raise PDDLSemanticError(
-                    f"object '{a}' has type {t}, but parameter {p} of action {c.decl.name} needs {want}"
-                )
-        ga = GroundAction(c, args, u)
-        if len(self._grounded) > 4096:  # a bounded memo: grounding is cheap, just not free
-            self._grounded.clear()
-        self._grounded[memo] = ga
-        return ga
+        return self.library.ground(name, args, universe if universe is not None else self._bound)
 
     def compile(self, formula: Formula, param_names: Iterable[str] = ()) -> Condition:
         """Compile any formula (e.g. a goal) with this domain's derived predicates."""
-        return compile_condition(formula, tuple(param_names), self.universe, self.derived)
+        return self.library.compile(formula, param_names)
 
     def __repr__(self) -> str:
         return f"DomainExpert({self.name})"

@@ -414,6 +414,22 @@ def compile_condition(
     return Condition(formula, names, root, universe, derived)
 
 
+def compile_expression(
+    expr: NumExpr, param_names: Iterable[str] = ()
+) -> Callable[[State, tuple, float | None], float]:
+    """Compile a numeric expression (e.g. a duration constraint's value) once into
+    ``fn(state, args, duration) -> float``, with ``param_names`` bound in order to ``args``.
+
+    Why public: durations, metrics and effects' right-hand sides are evaluated with the
+    same rules as conditions. Reading an undefined fluent, dividing by zero or reading
+    ``?duration`` when it is ``None`` raises :class:`EvaluationError`.
+    """
+    names = tuple(n.lower() if n.startswith("?") else "?" + n.lower() for n in param_names)
+    src = expr_src(expr, _Scope(names))
+    ns = {"_f": _read_fluent, "_div": _div, "_dur": _dur}
+    return eval(compile("lambda s, e, d: " + src, "<plansys-expression>", "eval"), ns)  # noqa: S307
+
+
 def _finish_all(comp: _Compiler, node: _Node) -> None:
     """Give every node a callable (``explain`` evaluates sub-formulas one by one)."""
     comp.finish(node)

@@ -25,17 +25,22 @@ Temporal semantics, chosen to agree with unified-planning's ``TimeTriggeredPlanV
 * Timed initial literals are applied at their times (also after the last action);
   the goal must hold in the final state.
 
-Times within 1e-9 of each other are the same happening. Standard library only;
-``plansys.domain_expert`` is imported lazily to keep import cycles out.
+Times within 1e-9 of each other are the same happening. Standard library only, and
+below the experts: it takes the model (or anything that grounds actions and holds a
+knowledge base, which the experts do) and never imports them.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
-from plansys.semantics.effects import Changes, EffectError
-from plansys.semantics.state import State
+from plansys.errors import KnowledgeBaseError, PlansysError
+from plansys.pddl.model import Domain, Problem
+from plansys.semantics.actions import ActionLibrary, GroundAction, type_parents_of
+from plansys.semantics.effects import Changes, EffectError, compile_effects
+from plansys.semantics.evaluator import Condition
+from plansys.semantics.state import State, Universe
 
 DURATION_TOLERANCE = 1e-6
 _TIME_DIGITS = 9
@@ -69,34 +74,75 @@ def _fmt(t: float) -> str:
     return f"{t:.3f}"
 
 
-def validate_plan(domain_expert_or_domain, problem, plan) -> ValidationReport:
+class Grounder(Protocol):
+    """What the validator needs of a domain: an :class:`~plansys.semantics.actions.ActionLibrary`
+    or a :class:`~plansys.domain_expert.DomainExpert` (which serves one)."""
+
+    domain: Domain
+
+    def ground(self, name: str, args: tuple[str, ...], universe: Universe) -> GroundAction: ...
+
+    def compile(self, formula, param_names=()) -> Condition: ...
+
+
+class KnowledgeBase(Protocol):
+    """What the validator needs of a problem held by a knowledge base
+    (:class:`~plansys.problem_expert.ProblemExpert`)."""
+
+    state: State
+    universe: Universe
+
+    def goal_condition(self) -> Condition: ...
+
+    def timed_literals(self) -> list[tuple[float, Changes]]: ...
+
+
+def initial_world(
+    grounder: Grounder, problem: Problem
+) -> tuple[State, Universe, Condition, list[tuple[float, Changes]]]:
+    """The initial state (with its universe), the compiled goal and the timed initial
+    literals (``(time, Changes)`` in time order) of a problem model."""
+    domain = grounder.domain
+    if problem.domain_name != domain.name:
+        raise KnowledgeBaseError(
+            f"problem {problem.name} is for domain '{problem.domain_name}', not '{domain.name}'"
+        )
+    universe = Universe(type_parents_of(domain), {c.name: c.type for c in domain.constants.values()})
+    objects = universe.objects()
+    for o in problem.objects.values():
+        old = objects.get(o.name)
+        if old is not None and old != o.type:
+            raise KnowledgeBaseError(
+                f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}"
+            )
+        if not universe.has_type(o.type):
+            raise KnowledgeBaseError(f"unknown type '{o.type}' for object '{o.name}'")
+        objects[o.name] = o.type
+    universe.set_objects(objects)
+    state = State((g.key() for g in problem.init_facts), problem.init_fluents, universe)
+    empty = State(universe=universe)
+    tils = [
+        (float(tl.time), compile_effects((tl.effect,), (), universe).changes(empty, ()))
+        for tl in sorted(problem.timed_literals, key=lambda x: x.time)
+    ]
+    return state, universe, grounder.compile(problem.goal), tils
+
+
+def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan) -> ValidationReport:
     """Validate ``plan`` (a :class:`~plansys.planner.plan.Plan` or anything with ``items``
     of ``start``/``name``/``args``/``duration``) for ``problem`` (a
-    :class:`~plansys.pddl.model.Problem` or a :class:`~plansys.problem_expert.ProblemExpert`)
-    in the domain (a :class:`~plansys.domain_expert.DomainExpert` or a
-    :class:`~plansys.pddl.model.Domain`)."""
-    from plansys.domain_expert import DomainExpert
-    from plansys.errors import PlansysError
-
-    de = (
-        domain_expert_or_domain
-        if isinstance(domain_expert_or_domain, DomainExpert)
-        else DomainExpert(domain_expert_or_domain)
-    )
-    if hasattr(problem, "to_problem") and hasattr(problem, "state"):
+    :class:`~plansys.pddl.model.Problem` or a knowledge base such as
+    :class:`~plansys.problem_expert.ProblemExpert`, validated from its current state) in
+    ``domain`` (a :class:`~plansys.pddl.model.Domain`, or a grounder such as
+    :class:`~plansys.domain_expert.DomainExpert`)."""
+    de = ActionLibrary(domain) if isinstance(domain, Domain) else domain
+    if isinstance(problem, Problem):
+        state, universe, goal_cond, tils = initial_world(de, problem)
+    else:
         state = problem.state.copy()
         universe = problem.universe
         goal_cond = problem.goal_condition()
         tils = problem.timed_literals()
-    else:
-        from plansys.problem_expert import ProblemExpert
-
-        pe = ProblemExpert(de, bind=False)
-        pe.load_problem(problem)
-        state = pe.state.copy()
-        universe = pe.universe
-        goal_cond = pe.goal_condition()
-        tils = pe.timed_literals()
 
     items = list(getattr(plan, "items", plan))
     events: list[_Event] = []
