@@ -37,7 +37,6 @@ from plansys.pddl.model import (
     TRUE,
     And,
     Atom,
-    BinaryOp,
     Compare,
     Equals,
     Exists,
@@ -47,7 +46,6 @@ from plansys.pddl.model import (
     GroundAtom,
     Imply,
     Metric,
-    Negate,
     Not,
     ObjectDecl,
     ObjectRef,
@@ -56,6 +54,7 @@ from plansys.pddl.model import (
     TimedLiteral,
     Variable,
 )
+from plansys.pddl.visit import expr_nodes, walk_scoped
 from plansys.semantics.effects import Changes, compile_effects
 from plansys.semantics.evaluator import Condition
 from plansys.semantics.grounding import conjuncts, mentions
@@ -441,7 +440,7 @@ class ProblemExpert:
             f = self._parse_goal_text(goal)
         else:
             f = goal
-            self._check_formula(f, set())
+            self._check_formula(f)
         self._set_goal_formula(f)
         self._emit(ChangeRecord("set_goal", goal_changed=True))
 
@@ -487,44 +486,39 @@ class ProblemExpert:
         except PlansysError as err:
             raise KnowledgeBaseError(f"bad goal {text.strip()!r}: {err.message}") from None
 
-    def _check_formula(self, f: Formula, bound: set[str]) -> None:
-        if isinstance(f, Atom):
-            d = self.de.domain
-            decl = d.predicates.get(f.predicate)
-            if decl is None and f.predicate in d.derived:
-                decl = d.derived[f.predicate][0].predicate
-            if decl is None:
-                raise KnowledgeBaseError(f"unknown predicate '{f.predicate}' in goal")
-            if len(decl.params) != len(f.args):
-                raise KnowledgeBaseError(
-                    f"predicate {f.predicate} takes {len(decl.params)} argument(s), got {len(f.args)}"
-                )
-            for a, p in zip(f.args, decl.params):
-                self._check_term(a, bound, p.types)
-        elif isinstance(f, Equals):
-            self._check_term(f.left, bound, None)
-            self._check_term(f.right, bound, None)
-        elif isinstance(f, Compare):
-            self._check_expr(f.left, bound)
-            self._check_expr(f.right, bound)
-        elif isinstance(f, Not):
-            self._check_formula(f.arg, bound)
-        elif isinstance(f, (And, Or)):
-            for a in f.args:
-                self._check_formula(a, bound)
-        elif isinstance(f, Imply):
-            self._check_formula(f.antecedent, bound)
-            self._check_formula(f.consequent, bound)
-        elif isinstance(f, (Exists, Forall)):
-            for p in f.params:
-                for t in p.types:
-                    if not self.universe.has_type(t):
-                        raise KnowledgeBaseError(f"unknown type '{t}' in goal quantifier")
-            self._check_formula(f.body, bound | {p.name for p in f.params})
-        else:
-            raise KnowledgeBaseError(f"not a goal formula: {f!r}")
+    def _check_formula(self, f: Formula, bound: frozenset[str] = frozenset()) -> None:
+        d = self.de.domain
+        for g, names in walk_scoped(f, bound):
+            t = type(g)
+            if t is Atom:
+                decl = d.predicates.get(g.predicate)
+                if decl is None and g.predicate in d.derived:
+                    decl = d.derived[g.predicate][0].predicate
+                if decl is None:
+                    raise KnowledgeBaseError(f"unknown predicate '{g.predicate}' in goal")
+                if len(decl.params) != len(g.args):
+                    raise KnowledgeBaseError(
+                        f"predicate {g.predicate} takes {len(decl.params)} argument(s), got {len(g.args)}"
+                    )
+                for a, p in zip(g.args, decl.params):
+                    self._check_term(a, names, p.types)
+            elif t is Equals:
+                self._check_term(g.left, names, None)
+                self._check_term(g.right, names, None)
+            elif t is Compare:
+                for side in (g.left, g.right):
+                    for e in expr_nodes(side):
+                        if type(e) is FluentExpr:
+                            self._check_fluent_term(e, names)
+            elif t is Exists or t is Forall:
+                for p in g.params:
+                    for ty in p.types:
+                        if not self.universe.has_type(ty):
+                            raise KnowledgeBaseError(f"unknown type '{ty}' in goal quantifier")
+            elif t not in (Not, And, Or, Imply):
+                raise KnowledgeBaseError(f"not a goal formula: {g!r}")
 
-    def _check_term(self, t, bound: set[str], types) -> None:
+    def _check_term(self, t, bound: frozenset[str], types) -> None:
         if isinstance(t, Variable):
             if t.name not in bound:
                 raise KnowledgeBaseError(f"free variable {t.name} in goal")
@@ -536,22 +530,16 @@ class ProblemExpert:
                     f"object '{t.name}' has type {self.universe.type_of(t.name)}, expected {' or '.join(types)}"
                 )
 
-    def _check_expr(self, e, bound: set[str]) -> None:
-        if isinstance(e, FluentExpr):
-            decl = self.de.domain.functions.get(e.name)
-            if decl is None:
-                raise KnowledgeBaseError(f"unknown function '{e.name}' in goal")
-            if len(decl.params) != len(e.args):
-                raise KnowledgeBaseError(
-                    f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}"
-                )
-            for a, p in zip(e.args, decl.params):
-                self._check_term(a, bound, p.types)
-        elif isinstance(e, BinaryOp):
-            self._check_expr(e.left, bound)
-            self._check_expr(e.right, bound)
-        elif isinstance(e, Negate):
-            self._check_expr(e.arg, bound)
+    def _check_fluent_term(self, e: FluentExpr, bound: frozenset[str]) -> None:
+        decl = self.de.domain.functions.get(e.name)
+        if decl is None:
+            raise KnowledgeBaseError(f"unknown function '{e.name}' in goal")
+        if len(decl.params) != len(e.args):
+            raise KnowledgeBaseError(
+                f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}"
+            )
+        for a, p in zip(e.args, decl.params):
+            self._check_term(a, bound, p.types)
 
     # ------------------------------------------------------------------ problems
     def load_problem(self, source) -> None:

@@ -30,6 +30,7 @@ from plansys.pddl.model import (
     Or,
     TimeRef,
 )
+from plansys.pddl.visit import expr_nodes
 
 __all__ = ["FormulaReader", "COMPARE_OPS", "ARITH_OPS", "mentions_total_time"]
 
@@ -196,13 +197,4 @@ class FormulaReader(CheckingReader):
 
 def mentions_total_time(expr: NumExpr) -> bool:
     """Does a metric expression use ``total-time`` (the plan's makespan)?"""
-    stack = [expr]
-    while stack:
-        e = stack.pop()
-        if isinstance(e, FluentExpr) and e.name == "total-time":
-            return True
-        if isinstance(e, BinaryOp):
-            stack += (e.left, e.right)
-        elif isinstance(e, Negate):
-            stack.append(e.arg)
-    return False
+    return any(type(e) is FluentExpr and e.name == "total-time" for e in expr_nodes(expr))

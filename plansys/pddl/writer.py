@@ -11,6 +11,7 @@ written in plain decimal notation, and names use the user's spelling.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from decimal import Decimal
 
 from plansys.errors import PDDLSyntaxError
@@ -55,6 +56,7 @@ def format_number(v: float) -> str:
     """Plain decimal text (``5``, ``0.5``, ``0.00001``) that reads back to the same float."""
     if math.isnan(v) or math.isinf(v):
         raise PDDLSyntaxError(f"the number {v} cannot be written in PDDL")
+    v = float(v)
     if v.is_integer() and abs(v) < 1e16:
         return str(int(v))
     text = repr(float(v))
@@ -64,10 +66,21 @@ def format_number(v: float) -> str:
 
 
 class _Writer:
-    """Holds the spelling maps; each method returns the text of one construct."""
+    """Holds the spelling maps; each method returns the text of one construct.
 
-    def __init__(self, *spellings: dict[str, str]) -> None:
+    ``binding`` (variable -> object) and ``duration`` make it print *ground* PDDL: the
+    evaluator's explanations and ground conditions use the same printer as files do.
+    """
+
+    def __init__(
+        self,
+        *spellings: dict[str, str],
+        binding: Mapping[str, str] | None = None,
+        duration: float | None = None,
+    ) -> None:
         self.spellings = spellings
+        self.binding = binding or {}
+        self.duration = duration
 
     def d(self, name: str) -> str:
         for sp in self.spellings:
@@ -78,7 +91,9 @@ class _Writer:
 
     # ------------------------------------------------------------------ pieces
     def term(self, t: Term) -> str:
-        return t.name if isinstance(t, Variable) else self.d(t.name)
+        if isinstance(t, Variable):
+            return self.binding.get(t.name, t.name)
+        return self.d(t.name)
 
     def app(self, name: str, args) -> str:
         if not args:
@@ -120,7 +135,7 @@ class _Writer:
         if isinstance(e, Negate):
             return f"(- {self.expr(e.arg)})"
         if isinstance(e, DurationRef):
-            return "?duration"
+            return "?duration" if self.duration is None else format_number(self.duration)
         if isinstance(e, TimeRef):
             return "#t"
         raise TypeError(f"not a numeric expression: {e!r}")
@@ -140,7 +155,13 @@ class _Writer:
             return f"(imply {self.formula(f.antecedent)} {self.formula(f.consequent)})"
         if isinstance(f, (Exists, Forall)):
             word = "exists" if isinstance(f, Exists) else "forall"
-            return f"({word} ({self.params(f.params)}) {self.formula(f.body)})"
+            outer = self.binding
+            if outer:  # bound variables shadow the binding
+                self.binding = {k: v for k, v in outer.items() if k not in {p.name for p in f.params}}
+            try:
+                return f"({word} ({self.params(f.params)}) {self.formula(f.body)})"
+            finally:
+                self.binding = outer
         raise TypeError(f"not a formula: {f!r}")
 
     def effects(self, effs) -> str:
@@ -304,14 +325,26 @@ def write_problem(problem: Problem, domain: Domain | None = None) -> str:
         raise PDDLSyntaxError("nesting too deep to write this problem") from None
 
 
-def write_formula(formula: Formula, spelling: dict[str, str] | None = None) -> str:
-    """One formula as PDDL text (for messages such as the evaluator's ``explain``)."""
-    return _Writer(spelling or {}).formula(formula)
+def write_formula(
+    formula: Formula,
+    spelling: dict[str, str] | None = None,
+    binding: Mapping[str, str] | None = None,
+    duration: float | None = None,
+) -> str:
+    """One formula as PDDL text (for messages such as the evaluator's ``explain``), with
+    the variables in ``binding`` replaced by objects and ``?duration`` by ``duration``."""
+    return _Writer(spelling or {}, binding=binding, duration=duration).formula(formula)
 
 
 def write_effect(effect: Effect, spelling: dict[str, str] | None = None) -> str:
     return _Writer(spelling or {}).effect(effect)
 
 
-def write_expr(expr: NumExpr, spelling: dict[str, str] | None = None) -> str:
-    return _Writer(spelling or {}).expr(expr)
+def write_expr(
+    expr: NumExpr,
+    spelling: dict[str, str] | None = None,
+    binding: Mapping[str, str] | None = None,
+    duration: float | None = None,
+) -> str:
+    """One numeric expression as PDDL text (``binding`` and ``duration`` as in :func:`write_formula`)."""
+    return _Writer(spelling or {}, binding=binding, duration=duration).expr(expr)

@@ -80,42 +80,8 @@ def recursive_derived(domain: m.Domain) -> list[str]:
     return sorted(bad)
 
 
-def _subst_term(t: m.Term, sub: dict[str, m.Term]) -> m.Term:
-    if isinstance(t, m.Variable):
-        return sub.get(t.name, t)
-    return t
-
-
-def _subst_num(e: m.NumExpr, sub: dict[str, m.Term]) -> m.NumExpr:
-    if isinstance(e, m.FluentExpr):
-        return m.FluentExpr(e.name, tuple(_subst_term(a, sub) for a in e.args))
-    if isinstance(e, m.BinaryOp):
-        return m.BinaryOp(e.op, _subst_num(e.left, sub), _subst_num(e.right, sub))
-    if isinstance(e, m.Negate):
-        return m.Negate(_subst_num(e.arg, sub))
-    return e
-
-
-def substitute(f: m.Formula, sub: dict[str, m.Term]) -> m.Formula:
-    """Replace variables by terms, respecting quantifier scopes (bound names shadow)."""
-    if isinstance(f, m.Atom):
-        return m.Atom(f.predicate, tuple(_subst_term(a, sub) for a in f.args))
-    if isinstance(f, m.Equals):
-        return m.Equals(_subst_term(f.left, sub), _subst_term(f.right, sub))
-    if isinstance(f, m.Compare):
-        return m.Compare(f.op, _subst_num(f.left, sub), _subst_num(f.right, sub))
-    if isinstance(f, m.Not):
-        return m.Not(substitute(f.arg, sub))
-    if isinstance(f, m.And):
-        return m.And(tuple(substitute(a, sub) for a in f.args))
-    if isinstance(f, m.Or):
-        return m.Or(tuple(substitute(a, sub) for a in f.args))
-    if isinstance(f, m.Imply):
-        return m.Imply(substitute(f.antecedent, sub), substitute(f.consequent, sub))
-    if isinstance(f, (m.Exists, m.Forall)):
-        inner = {k: v for k, v in sub.items() if k not in {p.name for p in f.params}}
-        return type(f)(f.params, substitute(f.body, inner))
-    raise UnsupportedFeature(f"unknown formula {f!r}")
+# The one substitute of the model (variables -> terms, quantified variables shadow).
+from plansys.pddl.visit import substitute  # noqa: E402
 
 
 def inline_derived(f: m.Formula, domain: m.Domain, _depth: int = 0) -> m.Formula:

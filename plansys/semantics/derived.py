@@ -21,23 +21,9 @@ from collections.abc import Mapping
 from itertools import product
 
 from plansys.errors import PDDLSemanticError
-from plansys.pddl.model import And, Atom, Compare, DerivedDecl, Equals, Exists, Forall, Formula, Not, Or
-from plansys.semantics.grounding import nnf
+from plansys.pddl.model import DerivedDecl
+from plansys.pddl.visit import signed_atoms
 from plansys.semantics.state import State, Universe
-
-
-def _deps(f: Formula, out: list[tuple[str, bool]], positive: bool = True) -> None:
-    if isinstance(f, Atom):
-        out.append((f.predicate, positive))
-    elif isinstance(f, Not):
-        _deps(f.arg, out, not positive)
-    elif isinstance(f, (And, Or)):
-        for a in f.args:
-            _deps(a, out, positive)
-    elif isinstance(f, (Exists, Forall)):
-        _deps(f.body, out, positive)
-    elif isinstance(f, (Equals, Compare)):
-        pass
 
 
 class _Rule:
@@ -73,9 +59,9 @@ class DerivedPredicates:
                 params = decl.predicate.params
                 cond = compile_condition(decl.body, tuple(p.name for p in params), universe, derived=self)
                 compiled.append(_Rule(pred, tuple(tuple(p.types) for p in params), cond))
-                found: list[tuple[str, bool]] = []
-                _deps(nnf(decl.body), found)
-                edges += [(q, pos) for q, pos in found if q in self._names]
+                edges += [
+                    (a.predicate, pos) for a, pos in signed_atoms(decl.body) if a.predicate in self._names
+                ]
             self._rules[pred] = compiled
             graph[pred] = edges
         self.strata: list[tuple[str, ...]] = []

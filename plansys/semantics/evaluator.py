@@ -53,6 +53,7 @@ from plansys.pddl.model import (
     TimeRef,
     Variable,
 )
+from plansys.pddl.visit import walk
 from plansys.semantics.grounding import formula_text, nnf
 from plansys.semantics.state import State, Universe
 
@@ -150,15 +151,7 @@ def expr_src(e: NumExpr, scope: _Scope) -> str:
 
 
 def _reads_numbers(f: Formula) -> bool:
-    if isinstance(f, Compare):
-        return True
-    if isinstance(f, Not):
-        return _reads_numbers(f.arg)
-    if isinstance(f, (And, Or)):
-        return any(_reads_numbers(a) for a in f.args)
-    if isinstance(f, (Exists, Forall)):
-        return _reads_numbers(f.body)
-    return False
+    return any(type(g) is Compare for g in walk(f))
 
 
 # ---------------------------------------------------------------------------
