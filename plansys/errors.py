@@ -24,12 +24,29 @@ class SourceLocation:
 
 
 class PlansysError(Exception):
-    """Base class of every error plansys reports to a user."""
+    """Base class of every error plansys reports to a user.
 
-    def __init__(self, message: str, location: SourceLocation | None = None) -> None:
+    ``code`` is a stable identifier such as ``semantic.type_mismatch`` (tools match on
+    it, never on the message); ``suggestion`` a replacement for the text at the location
+    (a near name), ``end_column`` where that text ends on the line.
+    """
+
+    default_code = "error"
+
+    def __init__(
+        self,
+        message: str,
+        location: SourceLocation | None = None,
+        code: str | None = None,
+        suggestion: str | None = None,
+        end_column: int | None = None,
+    ) -> None:
         super().__init__(message)
         self.message = message
         self.location = location
+        self.code = code or self.default_code
+        self.suggestion = suggestion
+        self.end_column = end_column
 
     def __str__(self) -> str:
         if self.location is None:
@@ -43,15 +60,20 @@ class PlansysError(Exception):
             "line": loc.line if loc else None,
             "column": loc.column if loc else None,
             "message": self.message,
+            "code": self.code,
         }
 
 
 class PDDLSyntaxError(PlansysError):
     """The text is not well-formed PDDL (lexing or grammar)."""
 
+    default_code = "syntax.invalid"
+
 
 class PDDLSemanticError(PlansysError):
     """Well-formed PDDL that refers to unknown names, has wrong arity, wrong types, ..."""
+
+    default_code = "semantic.invalid"
 
 
 class KnowledgeBaseError(PlansysError):

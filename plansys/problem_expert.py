@@ -187,7 +187,7 @@ class ProblemExpert:
     def __init__(self, domain_expert, bind: bool = True) -> None:
         self.de = domain_expert
         d = domain_expert.domain
-        self._constants: dict[str, str] = {c.name: c.type for c in d.constants.values()}
+        self._constants: dict[str, str | tuple[str, ...]] = {c.name: c.type_key for c in d.constants.values()}
         self.universe = Universe(domain_expert.type_parents, self._constants)
         self.state = State(universe=self.universe)
         self.name = "problem"
@@ -275,7 +275,7 @@ class ProblemExpert:
             t = objs.get(a)
             if t is None:
                 raise KnowledgeBaseError(f"unknown object '{a}' in {_key_text(key)}")
-            if t not in allowed:
+            if (t not in allowed) if isinstance(t, str) else allowed.isdisjoint(t):
                 want = " or ".join(sorted(self._declared_types(key[0], i, what)))
                 raise KnowledgeBaseError(
                     f"argument {i + 1} of {_key_text(key)}: object '{a}' has type {t}, expected {want}"
@@ -316,7 +316,7 @@ class ProblemExpert:
             raise KnowledgeBaseError(f"unknown type '{type_}' for instance '{name}' (domain {self.de.name})")
         old = self.universe.type_of(n)
         if old is not None:
-            if old == t:
+            if old == t or t in self.universe.types_of(n):
                 return False
             where = "domain constant" if n in self._constants else "instance"
             raise KnowledgeBaseError(
@@ -479,7 +479,12 @@ class ProblemExpert:
             inner = body
         else:
             inner = f"(:goal {body})"
-        objs = " ".join(f"{n} - {t}" for n, t in self.universe.objects().items() if n not in self._constants)
+        objs = " ".join(
+            f"{n} - {t}"
+            for n in self.universe.objects()
+            if n not in self._constants
+            for t in self.universe.types_of(n)
+        )
         src = f"(define (problem plansys-goal) (:domain {self.de.name}) (:objects {objs}) (:init) {inner})"
         try:
             return parse_problem(src, "<goal>", self.de.domain).goal
@@ -564,13 +569,14 @@ class ProblemExpert:
         objects = dict(self._constants)
         for o in prob.objects.values():
             old = objects.get(o.name)
-            if old is not None and old != o.type:
+            if old is not None and old != o.type_key:
                 raise KnowledgeBaseError(
                     f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}"
                 )
-            if not self.universe.has_type(o.type):
-                raise KnowledgeBaseError(f"unknown type '{o.type}' for object '{o.name}'")
-            objects[o.name] = o.type
+            for t in o.types:
+                if not self.universe.has_type(t):
+                    raise KnowledgeBaseError(f"unknown type '{t}' for object '{o.name}'")
+            objects[o.name] = o.type_key
         snap = Snapshot(
             prob.name,
             objects,
@@ -670,7 +676,10 @@ class ProblemExpert:
         return {n: t for n, t in self.universe.objects().items() if n not in self._constants}
 
     def to_problem(self) -> Problem:
-        objs = {n: ObjectDecl(n, t) for n, t in self.instances().items()}
+        objs = {
+            n: ObjectDecl(n, t) if isinstance(t, str) else ObjectDecl(n, t[0], more_types=t[1:])
+            for n, t in self.instances().items()
+        }
         return Problem(
             name=self.name,
             domain_name=self.de.name,

@@ -30,12 +30,22 @@ def problem(objects: str, init: str, goal: str = "(and)", name: str = "simple") 
     return f"(define (problem p)\n  (:domain {name})\n  (:objects {objects})\n  (:init {init})\n  (:goal {goal}))"
 
 
-def raises(cls, text: str, *, line: int, column: int, words: tuple[str, ...], dom=None, problem_text=False):
+def raises(
+    cls,
+    text: str,
+    *,
+    line: int,
+    column: int,
+    words: tuple[str, ...],
+    dom=None,
+    problem_text=False,
+    strict=False,
+):
     with pytest.raises(cls) as info:
         if problem_text:
-            parse_problem(text, "p.pddl", dom)
+            parse_problem(text, "p.pddl", dom, strict=strict)
         else:
-            parse_domain(text, "d.pddl")
+            parse_domain(text, "d.pddl", strict=strict)
     err = info.value
     assert type(err) is cls, f"{type(err).__name__}: {err}"
     assert (err.location.line, err.location.column) == (line, column), str(err)
@@ -335,16 +345,19 @@ def test_duplicate_object():
     )
 
 
-def test_object_redeclared_with_another_type():
-    raises(
+def test_object_redeclared_with_another_type_is_refused_in_strict_mode():
+    # read with a warning otherwise (IPC temporal-machine-shop): tests/test_pddl_quirks.py
+    err = raises(
         PDDLSemanticError,
         problem("r - robot\n  r - room", ""),
         line=4,
         column=3,
-        words=("'r'", "'room'", "'robot'"),
+        words=("'r'", "'room'", "'robot'", "strict"),
         dom=domain(),
         problem_text=True,
+        strict=True,
     )
+    assert err.code == "semantic.object_with_several_types"
     raises(
         PDDLSemanticError,
         problem("base - robot", ""),

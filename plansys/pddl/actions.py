@@ -41,7 +41,9 @@ class ActionReader(EffectReader):
                 raise self._syntax(k, f"expected one of {', '.join(allowed)} in {what} '{sec[1].raw}'")
             if k.text not in allowed:
                 raise self._syntax(
-                    k, f"unknown keyword '{k.raw}' in {what} '{sec[1].raw}'{did_you_mean(k.text, allowed)}"
+                    k,
+                    f"unknown keyword '{k.raw}' in {what} '{sec[1].raw}'{did_you_mean(k.text, allowed)}",
+                    "syntax.unknown_keyword",
                 )
             if k.text in out:
                 raise self._syntax(k, f"'{k.raw}' appears twice in {what} '{sec[1].raw}'")
@@ -121,11 +123,18 @@ class ActionReader(EffectReader):
         ps = self.param_items(head[1:])
         decl = self.preds.get(name) if self.preds is not None else None
         if decl is None:
-            raise self._semantic(head[0], f"derived predicate '{head[0].raw}' is not declared in :predicates")
-        if len(ps) != len(decl.params):
-            raise self._semantic(
+            self.report(
+                head[0],
+                f"derived predicate '{head[0].raw}' is not declared in :predicates",
+                "semantic.undeclared_derived",
+                name,
+                self.preds,
+            )
+        elif len(ps) != len(decl.params):
+            self.report(
                 head,
                 f"derived predicate '{head[0].raw}' is declared with {len(decl.params)} parameters but this rule has {len(ps)}",
+                "semantic.derived_arity",
             )
         body = self.formula(sec[2], self.scope_of(ps))
         return DerivedDecl(PredicateDecl(name, ps, head.loc), body, sec.loc)

@@ -15,6 +15,7 @@ import re
 from collections.abc import Iterable, Iterator
 
 from plansys.errors import PDDLSemanticError, PDDLSyntaxError, SourceLocation
+from plansys.pddl.diagnostic import Diagnostic, from_error
 from plansys.pddl.lexer import SAtom, SList, Source
 from plansys.pddl.model import OBJECT, Atom, FunctionDecl, ObjectRef, Parameter, PredicateDecl, Term, Variable
 from plansys.pddl.types import TypeHierarchy
@@ -56,10 +57,55 @@ class CheckingReader:
         self.th: TypeHierarchy | None = None
         self.in_domain = True
         self._type_ok: set[tuple[str, tuple[str, ...]]] = set()  # (object type, param types) seen fine
+        # Collect mode (``plansys check``): semantic errors are recorded and reading goes on.
+        self.collected: list[Diagnostic] | None = None
+        self.warnings: list[Diagnostic] = []  # PDDL quirks read anyway
+        self.strict = False  # quirks are errors
+
+    # ------------------------------------------------------------- findings
+    def _end_column(self, node) -> int:
+        """Where ``node``'s text ends on its line (exclusive): a name, or a list on one line."""
+        if isinstance(node, SAtom):
+            return node.column + len(node.text)
+        if node.end >= 0:
+            line, col = self.src.line_col(node.end)
+            if line == node.line:
+                return col + 1
+        return node.column + 1
+
+    def report(self, node, msg: str, code: str, word: str | None = None, choices=None) -> None:
+        """A semantic error at ``node``: raised, or (collect mode) recorded so that reading
+        goes on. With ``word`` and ``choices`` a near name is suggested (and offered as
+        the fix replacing ``node``'s text)."""
+        suggestion = None
+        if word is not None and choices is not None:
+            close = close_matches(word, choices)
+            if close:
+                suggestion = close[0]
+                msg += f" (did you mean '{suggestion}'?)"
+        loc = node.loc if node is not None else None
+        end = self._end_column(node) if node is not None else None
+        cls = PDDLSyntaxError if code.startswith("syntax.") else PDDLSemanticError
+        err = cls(msg, loc, code, suggestion, end)
+        if self.collected is None:
+            raise err
+        self.collected.append(from_error(err))
+
+    def warn(self, node, msg: str, code: str) -> None:
+        """A PDDL quirk read anyway (VAL and Kairos read it too); an error when strict."""
+        if self.strict:
+            self.report(node, msg + " (refused in strict mode)", code)
+            return
+        loc = node.loc
+        self.warnings.append(
+            Diagnostic(loc.file, loc.line, loc.column, "warning", code, msg, self._end_column(node))
+        )
 
     # ------------------------------------------------------------- utilities
-    def _syntax(self, node, msg: str) -> PDDLSyntaxError:
-        return PDDLSyntaxError(msg, node.loc if node is not None else SourceLocation(self.src.file, 1, 1))
+    def _syntax(self, node, msg: str, code: str | None = None) -> PDDLSyntaxError:
+        return PDDLSyntaxError(
+            msg, node.loc if node is not None else SourceLocation(self.src.file, 1, 1), code
+        )
 
     def _semantic(self, node, msg: str) -> PDDLSemanticError:
         return PDDLSemanticError(msg, node.loc if node is not None else None)
@@ -161,7 +207,7 @@ class CheckingReader:
                 bad = node
                 if isinstance(node, SList):
                     bad = next((a for a in node[1:] if isinstance(a, SAtom) and a.text == t), node)
-                raise self._semantic(bad, f"unknown type '{t}'")
+                self.report(bad, f"unknown type '{t}'", "semantic.unknown_type", t, self.th.types())
 
     # ------------------------------------------------------------- parameters
     def params(self, node, what: str = "parameter") -> tuple[Parameter, ...]:
@@ -175,7 +221,11 @@ class CheckingReader:
         out = []
         for atom, types, tnode in self.typed_list(node, True, what):
             if atom.text in seen:
-                raise self._semantic(atom, f"variable '{atom.raw}' is declared twice in the same list")
+                self.report(
+                    atom,
+                    f"variable '{atom.raw}' is declared twice in the same list",
+                    "semantic.duplicate_variable",
+                )
             seen[atom.text] = atom
             self.check_types(types, tnode)
             out.append(Parameter(atom.text, types))
@@ -200,7 +250,7 @@ class CheckingReader:
         t = node.text
         if t[0] == "?":
             if t not in scope:
-                raise self._semantic(node, f"undeclared variable '{node.raw}'")
+                self.report(node, f"undeclared variable '{node.raw}'", "semantic.unbound_variable", t, scope)
             return Variable(t)
         objs = self.objs
         if objs is not None and t in objs:
@@ -208,8 +258,15 @@ class CheckingReader:
         self.name(node, "an object")
         if self.objs is not None and t not in self.objs:
             if self.in_domain:
-                raise self._semantic(node, f"unknown constant '{node.raw}' (not declared in :constants)")
-            raise self._semantic(node, f"unknown object '{node.raw}'")
+                self.report(
+                    node,
+                    f"unknown constant '{node.raw}' (not declared in :constants)",
+                    "semantic.unknown_constant",
+                    t,
+                    self.objs,
+                )
+            else:
+                self.report(node, f"unknown object '{node.raw}'", "semantic.unknown_object", t, self.objs)
         return ObjectRef(t)
 
     def args_for(self, node: SList, decl, kind: str, scope: dict) -> tuple[Term, ...]:
@@ -218,16 +275,19 @@ class CheckingReader:
         if decl is None:
             return args
         if len(args) != len(decl.params):
-            raise self._semantic(
+            self.report(
                 node,
                 f"{kind} '{node[0].raw}' takes {len(decl.params)} argument{'s' if len(decl.params) != 1 else ''}"
                 f" but {len(args)} {'are' if len(args) != 1 else 'is'} given",
+                "semantic.wrong_arity",
             )
+            return args
         if self.th is not None and self.objs is not None:
             ok = self._type_ok
+            objs = self.objs
             for i, (a, p) in enumerate(zip(args, decl.params)):
-                if isinstance(a, ObjectRef):
-                    have = self.objs[a.name]
+                if isinstance(a, ObjectRef) and a.name in objs:
+                    have = objs[a.name]
                     key = (have, p.types)
                     if key in ok:
                         continue
@@ -235,10 +295,12 @@ class CheckingReader:
                         ok.add(key)
                     else:
                         want = p.types[0] if len(p.types) == 1 else "(either " + " ".join(p.types) + ")"
-                        raise self._semantic(
+                        shown = have if isinstance(have, str) else " and ".join(have)
+                        self.report(
                             node[i + 1],
-                            f"argument '{node[i + 1].raw}' of {kind} '{node[0].raw}' has type '{have}'"
+                            f"argument '{node[i + 1].raw}' of {kind} '{node[0].raw}' has type '{shown}'"
                             f" but parameter {i + 1} ({p.name}) expects '{want}'",
+                            "semantic.type_mismatch",
                         )
         return args
 
@@ -248,7 +310,13 @@ class CheckingReader:
         if self.preds is not None:
             decl = self.preds.get(name)
             if decl is None:
-                raise self._semantic(node[0], f"undeclared predicate '{node[0].raw}'")
+                self.report(
+                    node[0],
+                    f"undeclared predicate '{node[0].raw}'",
+                    "semantic.unknown_predicate",
+                    name,
+                    self.preds,
+                )
         else:
             self.name(node[0], "a predicate")
         return Atom(name, self.args_for(node, decl, "predicate", scope))

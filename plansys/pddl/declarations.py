@@ -9,7 +9,7 @@ declaration's line.
 
 from __future__ import annotations
 
-from plansys.pddl.checks import CheckingReader, did_you_mean
+from plansys.pddl.checks import CheckingReader
 from plansys.pddl.lexer import SAtom, SList
 from plansys.pddl.model import NUMBER, OBJECT, FunctionDecl, ObjectDecl, PredicateDecl, TypeDecl
 from plansys.pddl.requirements import REQUIREMENTS
@@ -27,9 +27,14 @@ class DeclarationReader(CheckingReader):
                 if not isinstance(r, SAtom):
                     raise self._syntax(r, "expected a requirement such as ':strips' but found a list")
                 if r.text not in REQUIREMENTS:
-                    raise self._syntax(
-                        r, f"unknown requirement '{r.raw}'{did_you_mean(r.text, REQUIREMENTS)}"
+                    self.report(
+                        r,
+                        f"unknown requirement '{r.raw}'",
+                        "syntax.unknown_requirement",
+                        r.text,
+                        REQUIREMENTS,
                     )
+                    continue
                 if r.text not in out:
                     out.append(r.text)
         return tuple(out)
@@ -43,19 +48,34 @@ class DeclarationReader(CheckingReader):
                 parent = parents[0]
                 if name == OBJECT:
                     if parent != OBJECT:
-                        raise self._semantic(atom, "the type 'object' cannot have a parent")
+                        self.report(atom, "the type 'object' cannot have a parent", "semantic.reserved_type")
                     continue
                 if name == NUMBER:
-                    raise self._semantic(
-                        atom, "'number' is reserved for numeric functions and cannot be a type"
+                    self.report(
+                        atom,
+                        "'number' is reserved for numeric functions and cannot be a type",
+                        "semantic.reserved_type",
                     )
+                    continue
                 prev = types.get(name)
                 if prev is not None and name not in implicit:
-                    if prev.parent != parent:
-                        raise self._semantic(
+                    if parent not in prev.parents:
+                        # Multiple inheritance (IPC storage: area - object, area - surface),
+                        # as VAL and Kairos read it: the type is a subtype of every parent.
+                        self.warn(
                             atom,
-                            f"type '{atom.raw}' is declared with parent '{parent}' but was declared with parent '{prev.parent}' at line {prev.loc.line}",
+                            f"type '{atom.raw}' is declared under a second parent '{parent}' (first"
+                            f" '{prev.parent}' at line {prev.loc.line}): it is a subtype of both",
+                            "semantic.type_with_several_parents",
                         )
+                        more = tuple(p for p in (*prev.more_parents, parent) if p != OBJECT)
+                        first = prev.parent if prev.parent != OBJECT or not more else more[0]
+                        if first != prev.parent:
+                            more = more[1:]
+                        types[name] = TypeDecl(name, first, prev.loc, more)
+                        if parent != OBJECT and parent not in types:
+                            types[parent] = TypeDecl(parent, OBJECT, tnode.loc)
+                            implicit[parent] = tnode
                     continue
                 implicit.pop(name, None)
                 types[name] = TypeDecl(name, parent, atom.loc)
@@ -81,16 +101,34 @@ class DeclarationReader(CheckingReader):
             prev = into.get(name) or (constants.get(name) if constants else None)
             if prev is not None:
                 kind = "constant" if constants and name in constants else what
-                if prev.type != typ:
-                    raise self._semantic(
+                where = prev.loc.line if prev.loc else "?"
+                if typ not in prev.types:
+                    if constants and name in constants:
+                        self.report(
+                            atom,
+                            f"{what} '{atom.raw}' is declared as '{typ}' but was declared as '{prev.type}'"
+                            f" ({kind}) at line {where}",
+                            "semantic.duplicate_object",
+                        )
+                        continue
+                    # IPC temporal-machine-shop: kiln0 - kiln8, kiln0 - kiln20: the object has
+                    # both types (VAL and Kairos read it so).
+                    self.warn(
                         atom,
-                        f"{what} '{atom.raw}' is declared as '{typ}' but was declared as '{prev.type}' ({kind}) at line {prev.loc.line if prev.loc else '?'}",
+                        f"{what} '{atom.raw}' is declared with a second type '{typ}' (first '{prev.type}'"
+                        f" at line {where}): it has both",
+                        "semantic.object_with_several_types",
                     )
+                    into[name] = ObjectDecl(name, prev.type, prev.loc, (*prev.more_types, typ))
+                    continue
                 if constants and name in constants:
                     continue  # a domain constant repeated in :objects: same object
-                raise self._semantic(
-                    atom, f"{what} '{atom.raw}' is declared twice (first at line {prev.loc.line})"
+                self.report(
+                    atom,
+                    f"{what} '{atom.raw}' is declared twice (first at line {where})",
+                    "semantic.duplicate_object",
                 )
+                continue
             into[name] = ObjectDecl(name, typ, atom.loc)
 
     def predicate_section(self, sec: SList, predicates: dict[str, PredicateDecl]) -> None:
@@ -103,9 +141,12 @@ class DeclarationReader(CheckingReader):
             self.name(p[0], "a predicate")
             if name in predicates:
                 first = predicates[name].loc
-                raise self._semantic(
-                    p[0], f"predicate '{p[0].raw}' is declared twice (first at line {first.line})"
+                self.report(
+                    p[0],
+                    f"predicate '{p[0].raw}' is declared twice (first at line {first.line})",
+                    "semantic.duplicate_predicate",
                 )
+                continue
             predicates[name] = PredicateDecl(name, self.param_items(p[1:]), p.loc)
 
     def function_section(self, sec: SList, functions: dict[str, FunctionDecl]) -> None:
@@ -118,10 +159,12 @@ class DeclarationReader(CheckingReader):
                 name = self.head(f, "a function name")
                 self.name(f[0], "a function")
                 if name in functions:
-                    raise self._semantic(
+                    self.report(
                         f[0],
                         f"function '{f[0].raw}' is declared twice (first at line {functions[name].loc.line})",
+                        "semantic.duplicate_function",
                     )
+                    continue
                 functions[name] = FunctionDecl(name, self.param_items(f[1:]), ftype, f.loc)
             pending.clear()
 
@@ -135,7 +178,13 @@ class DeclarationReader(CheckingReader):
                 t = self.type_ref(items[i + 1], allow_either=False)[0]
                 if t != NUMBER:
                     if self.th is None or t not in self.th:
-                        raise self._semantic(items[i + 1], f"unknown type '{items[i + 1].raw}'")
+                        self.report(
+                            items[i + 1],
+                            f"unknown type '{items[i + 1].raw}'",
+                            "semantic.unknown_type",
+                            t,
+                            self.th.types() if self.th is not None else None,
+                        )
                 flush(t)
                 i += 2
                 continue

@@ -54,9 +54,17 @@ class FormulaReader(CheckingReader):
                 return TimeRef()
             if t == "total-time" and metric:
                 return FluentExpr("total-time")
+            bare = self._bare_function(node)
+            if bare is not None:
+                return bare
             if t[0] == "?":
                 if t == "?duration":
-                    raise self._semantic(node, "'?duration' is only allowed inside a durative action")
+                    self.report(
+                        node,
+                        "'?duration' is only allowed inside a durative action",
+                        "semantic.duration_outside_durative",
+                    )
+                    return DurationRef()
                 raise self._syntax(node, f"expected a numeric expression but found the variable '{node.raw}'")
             raise self._syntax(
                 node, f"expected a number or a function application such as '(f ...)' but found '{node.raw}'"
@@ -82,7 +90,27 @@ class FormulaReader(CheckingReader):
             return FluentExpr("total-time")
         return self.fluent(node, scope)
 
+    def _bare_function(self, node: SAtom) -> FluentExpr | None:
+        """A 0-ary function written without parentheses (``total-fuel-used``): legal PDDL
+        2.1 (``<f-head> ::= <function-symbol>``, IPC zenotravel), read with a warning."""
+        funcs = self.funcs
+        if funcs is None:
+            return None
+        decl = funcs.get(node.text)
+        if decl is None or decl.params:
+            return None
+        self.warn(
+            node,
+            f"'{node.raw}' is read as the function application '({node.raw})'",
+            "dialect.bare_function",
+        )
+        return FluentExpr(node.text)
+
     def fluent(self, node, scope: dict) -> FluentExpr:
+        if isinstance(node, SAtom):
+            bare = self._bare_function(node)
+            if bare is not None:
+                return bare
         if not isinstance(node, SList):
             raise self._syntax(
                 node, f"expected a function application such as '(f ...)' but found '{node.raw}'"
@@ -93,8 +121,19 @@ class FormulaReader(CheckingReader):
             decl = self.funcs.get(name)
             if decl is None:
                 if self.preds is not None and name in self.preds:
-                    raise self._semantic(node[0], f"'{node[0].raw}' is a predicate, not a function")
-                raise self._semantic(node[0], f"undeclared function '{node[0].raw}'")
+                    self.report(
+                        node[0],
+                        f"'{node[0].raw}' is a predicate, not a function",
+                        "semantic.predicate_as_function",
+                    )
+                else:
+                    self.report(
+                        node[0],
+                        f"undeclared function '{node[0].raw}'",
+                        "semantic.unknown_function",
+                        name,
+                        self.funcs,
+                    )
         self.name(node[0], "a function")
         return FluentExpr(name, self.args_for(node, decl, "function", scope))
 

@@ -242,7 +242,9 @@ def _build(text: str, file: str | None, single: bool = False) -> tuple[list[SExp
             append = node.append
         elif tok == ")":
             if not stack:
-                raise PDDLSyntaxError("unbalanced parentheses: this ')' closes nothing", src.loc(m.start()))
+                raise PDDLSyntaxError(
+                    "unbalanced parentheses: this ')' closes nothing", src.loc(m.start()), "syntax.unbalanced"
+                )
             pop().end = m.start()
             append = stack[-1].append if stack else top.append
         else:
@@ -274,6 +276,7 @@ def unclosed_error(unclosed: list[SList]) -> PDDLSyntaxError:
         f"unbalanced parentheses: the list{head} opened at line {node.line}, column {node.column}"
         f" is never closed{inner}; a ')' is missing",
         node.loc,
+        "syntax.unbalanced",
     )
 
 

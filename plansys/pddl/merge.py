@@ -76,10 +76,15 @@ def merge_domains(domains: Iterable[Domain]) -> Domain:
             owners["type"],
             dom,
             dom.types,
-            lambda a, b: (a.parent or OBJECT) == (b.parent or OBJECT),
+            lambda a, b: set(a.parents or (OBJECT,)) == set(b.parents or (OBJECT,)),
         )
         _merge_table(
-            "constant", constants, owners["constant"], dom, dom.constants, lambda a, b: a.type == b.type
+            "constant",
+            constants,
+            owners["constant"],
+            dom,
+            dom.constants,
+            lambda a, b: set(a.types) == set(b.types),
         )
         _merge_table("predicate", predicates, owners["predicate"], dom, dom.predicates, sig)
         _merge_table("function", functions, owners["function"], dom, dom.functions, sig)

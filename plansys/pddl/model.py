@@ -219,20 +219,45 @@ Effect = AddEffect | DeleteEffect | NumericEffect | ConditionalEffect | ForallEf
 # ---------------------------------------------------------------------------
 @dataclass(frozen=True, slots=True)
 class TypeDecl:
-    """A type and its direct parent (``object`` for top-level types; ``None`` for object)."""
+    """A type and its direct parent (``object`` for top-level types; ``None`` for object).
+
+    ``more_parents``: further direct parents of a type declared under several
+    (``area - object`` and ``area - surface``, IPC storage): multiple inheritance, read as
+    VAL and Kairos do (the type is a subtype of every parent)."""
 
     name: str
     parent: str | None = OBJECT
     loc: SourceLocation | None = field(default=None, compare=False, hash=False)
+    more_parents: tuple[str, ...] = ()
+
+    @property
+    def parents(self) -> tuple[str, ...]:
+        """Every direct parent, the first declared first (empty for ``object``)."""
+        return ((self.parent,) if self.parent is not None else ()) + self.more_parents
 
 
 @dataclass(frozen=True, slots=True)
 class ObjectDecl:
-    """An object (problem) or constant (domain) with its type."""
+    """An object (problem) or constant (domain) with its type.
+
+    ``more_types``: further types of an object declared with several (``kiln0 - kiln8``
+    and ``kiln0 - kiln20``, IPC temporal-machine-shop): the object has all of them."""
 
     name: str
     type: str = OBJECT
     loc: SourceLocation | None = field(default=None, compare=False, hash=False)
+    more_types: tuple[str, ...] = ()
+
+    @property
+    def types(self) -> tuple[str, ...]:
+        """Every declared type, the first declared first."""
+        return (self.type, *self.more_types)
+
+    @property
+    def type_key(self) -> str | tuple[str, ...]:
+        """The type as the semantics stores it: the name, or the tuple of names of a
+        multi-typed object (see :class:`~plansys.semantics.state.Universe`)."""
+        return self.type if not self.more_types else (self.type, *self.more_types)
 
 
 @dataclass(frozen=True, slots=True)
@@ -344,6 +369,8 @@ class Domain:
     derived: dict[str, tuple[DerivedDecl, ...]] = field(default_factory=dict)
     spelling: dict[str, str] = field(default_factory=dict, compare=False)
     source: str | None = field(default=None, compare=False)
+    #: Quirks read anyway (:class:`~plansys.pddl.diagnostic.Diagnostic` warnings).
+    warnings: tuple = field(default=(), compare=False)
 
     def display(self, name: str) -> str:
         """The user's spelling of ``name`` (falls back to the canonical name)."""
@@ -366,6 +393,8 @@ class Problem:
     spelling: dict[str, str] = field(default_factory=dict, compare=False)
     source: str | None = field(default=None, compare=False)
     goal_loc: SourceLocation | None = field(default=None, compare=False)
+    #: Quirks read anyway (:class:`~plansys.pddl.diagnostic.Diagnostic` warnings).
+    warnings: tuple = field(default=(), compare=False)
 
     def display(self, name: str) -> str:
         return self.spelling.get(name, name)

@@ -66,9 +66,10 @@ class ProblemSectionReader(FormulaReader):
             if h == "=":
                 key, value = self.init_fluent(item)
                 if key in fluents and fluents[key] != value:
-                    raise self._semantic(
+                    self.report(
                         item,
                         f"function value {item[1].raw if isinstance(item[1], SAtom) else '(' + item[1][0].raw + ' ...)'} is given twice with different values",
+                        "semantic.conflicting_value",
                     )
                 fluents[key] = value
                 continue
@@ -81,13 +82,21 @@ class ProblemSectionReader(FormulaReader):
             facts.add(GroundAtom(a.predicate, self._ground_args(a.args)))
 
     def init_fluent(self, item: SList) -> tuple[tuple[str, ...], float]:
-        if len(item) != 3 or not isinstance(item[1], SList):
+        if len(item) != 3 or not (isinstance(item[1], SList) or self._is_bare_function(item[1])):
             raise self._syntax(item, "expected '(= (function args...) NUMBER)' in :init")
         f = self.fluent(item[1], {})
         v = item[2]
         if not isinstance(v, SAtom) or not NUM_RE.match(v.text):
             raise self._syntax(v, "the value of a function in :init must be a number")
         return (f.name, *self._ground_args(f.args)), float(v.text)
+
+    def _is_bare_function(self, node) -> bool:
+        return (
+            isinstance(node, SAtom)
+            and self.funcs is not None
+            and node.text in self.funcs
+            and not self.funcs[node.text].params
+        )
 
     def init_effect(self, node: SList) -> Effect:
         h = self.head(node, "a timed literal")

@@ -60,6 +60,8 @@ __all__ = [
     "parse_problem",
     "read_domain",
     "read_problem",
+    "collect_domain",
+    "collect_problem",
     "is_pddl_text",
     "REQUIREMENTS",
     "MAX_NESTING",
@@ -100,15 +102,36 @@ _T = TypeVar("_T")
 # ---------------------------------------------------------------------------
 # Public API
 # ---------------------------------------------------------------------------
-def parse_domain(text: str, file: str | None = None) -> Domain:
-    """Parse a domain from ``text``; ``file`` is used only in error locations."""
-    return _run(text, file, lambda r, root: r.domain(root), "domain")
+def parse_domain(text: str, file: str | None = None, strict: bool = False) -> Domain:
+    """Parse a domain from ``text``; ``file`` is used only in error locations.
+
+    PDDL quirks that VAL and Kairos read (a 0-ary function without parentheses, a type
+    under two parents) are read with a warning in ``Domain.warnings``; ``strict``
+    refuses them with an error at their location.
+    """
+    return _run(text, file, lambda r, root: r.domain(root), "domain", strict)
 
 
-def parse_problem(text: str, file: str | None = None, domain: Domain | None = None) -> Problem:
+def parse_problem(
+    text: str, file: str | None = None, domain: Domain | None = None, strict: bool = False
+) -> Problem:
     """Parse a problem; with ``domain`` every name, arity and argument type is checked
-    and the problem's ``(:domain ...)`` must name that domain."""
-    return _run(text, file, lambda r, root: r.problem(root, domain), "problem")
+    and the problem's ``(:domain ...)`` must name that domain. Quirks (an object with two
+    types, a bare 0-ary function) as in :func:`parse_domain` (``Problem.warnings``)."""
+    return _run(text, file, lambda r, root: r.problem(root, domain), "problem", strict)
+
+
+def collect_domain(text: str, file: str | None = None, strict: bool = False) -> tuple[Domain | None, list]:
+    """Read a domain collecting every finding instead of stopping at the first:
+    ``(domain or None when a syntax error stopped reading, diagnostics in text order)``."""
+    return _collect(text, file, lambda r, root: r.domain(root), "domain", strict)
+
+
+def collect_problem(
+    text: str, file: str | None = None, domain: Domain | None = None, strict: bool = False
+) -> tuple[Problem | None, list]:
+    """:func:`collect_domain` for a problem (checked against ``domain`` when given)."""
+    return _collect(text, file, lambda r, root: r.problem(root, domain), "problem", strict)
 
 
 def is_pddl_text(source: str) -> bool:
@@ -127,16 +150,16 @@ def is_pddl_text(source: str) -> bool:
     return True
 
 
-def read_domain(path: str | os.PathLike) -> Domain:
+def read_domain(path: str | os.PathLike, strict: bool = False) -> Domain:
     """Read a domain file (the file name appears in every error)."""
     name, text = _read_file(path)
-    return parse_domain(text, name)
+    return parse_domain(text, name, strict)
 
 
-def read_problem(path: str | os.PathLike, domain: Domain | None = None) -> Problem:
+def read_problem(path: str | os.PathLike, domain: Domain | None = None, strict: bool = False) -> Problem:
     """Read a problem file, checked against ``domain`` when given."""
     name, text = _read_file(path)
-    return parse_problem(text, name, domain)
+    return parse_problem(text, name, domain, strict)
 
 
 def _read_file(path: str | os.PathLike) -> tuple[str, str]:
@@ -155,7 +178,22 @@ def _read_file(path: str | os.PathLike) -> tuple[str, str]:
     return name, decode(data, name)
 
 
-def _run(text: str, file: str | None, body: Callable[[_Reader, SList], _T], kind: str) -> _T:
+def _collect(text, file, body, kind: str, strict: bool) -> tuple:
+    from plansys.pddl.diagnostic import from_error
+
+    found: list = []
+    try:
+        model = _run(text, file, body, kind, strict, found)
+    except PlansysError as err:
+        found.append(from_error(err))
+        model = None
+    found.sort(key=lambda d: (d.line or 0, d.column or 0))
+    return model, found
+
+
+def _run(
+    text, file: str | None, body: Callable[[_Reader, SList], _T], kind: str, strict=False, found=None
+) -> _T:
     if isinstance(text, bytes):
         text = decode(text, file)
     # Reading allocates many small objects and no cycles: pausing the cyclic GC makes
@@ -163,15 +201,19 @@ def _run(text: str, file: str | None, body: Callable[[_Reader, SList], _T], kind
     paused = gc.isenabled()
     gc.disable()
     try:
-        return _run_unpaused(text, file, body, kind)
+        return _run_unpaused(text, file, body, kind, strict, found)
     finally:
         if paused:
             gc.enable()
 
 
-def _run_unpaused(text: str, file: str | None, body: Callable[[_Reader, SList], _T], kind: str) -> _T:
+def _run_unpaused(text, file, body, kind: str, strict: bool, found: list | None):
+    """Read one text; with ``found`` (collect mode) semantic findings and warnings go
+    there and reading continues; otherwise the first error raises."""
     top, unclosed, src = _build(text, file, single=True)
     reader = _Reader(src)
+    reader.strict = strict
+    reader.collected = found
     root = reader.root(top, kind)
     # Unclosed lists were closed implicitly at the end of the text: an error found while
     # reading that tree points nearer the cause (e.g. one action swallowing the next)
@@ -185,9 +227,14 @@ def _run_unpaused(text: str, file: str | None, body: Callable[[_Reader, SList], 
         last = unclosed[-1]
         head = f" '({last[0].raw}'" if last and isinstance(last[0], SAtom) else ""
         note = f"; note that the list{head} opened at line {last.line}, column {last.column} is never closed"
-        raise type(err)(err.message + note, err.location) from None
+        raise type(err)(err.message + note, err.location, err.code, err.suggestion, err.end_column) from None
+    finally:
+        if found is not None:
+            found.extend(reader.warnings)
     if unclosed:
         raise unclosed_error(unclosed)
+    if reader.warnings and result is not None:
+        result.warnings = tuple(reader.warnings)
     return result
 
 
@@ -203,6 +250,7 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
                 f"the {kind} is empty (no PDDL text, only blanks or comments):"
                 f" expected '(define ({kind} NAME) ...)'",
                 SourceLocation(self.src.file, 1, 1),
+                "syntax.empty",
             )
         first = top[0]
         if (
@@ -243,11 +291,18 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
             key = self.head(sec, "a section keyword")
             if key in _UNSUPPORTED_SECTIONS:
                 raise self._syntax(
-                    sec[0], f"section '{sec[0].raw}' is valid PDDL but not supported by plansys"
+                    sec[0],
+                    f"section '{sec[0].raw}' is valid PDDL but not supported by plansys",
+                    "syntax.unknown_section",
                 )
             if key not in known:
-                raise self._syntax(
-                    sec[0], f"unknown section keyword '{sec[0].raw}'{did_you_mean(key, known)}"
+                close = close_matches(key, known)
+                raise PDDLSyntaxError(
+                    f"unknown section keyword '{sec[0].raw}'{did_you_mean(key, known)}",
+                    sec[0].loc,
+                    "syntax.unknown_section",
+                    close[0] if close else None,
+                    sec[0].column + len(sec[0].text),
                 )
             self._check_not_swallowing(sec)
             out.append((key, sec))
@@ -284,6 +339,7 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
                     f"'({title}' opened at line {sec.line} is not closed: a ')' is probably missing here,"
                     f" before '({nested}' at line {k.line}",
                     loc,
+                    "syntax.unbalanced",
                 )
 
     # ------------------------------------------------------------- domain
@@ -298,7 +354,7 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         constants: dict[str, ObjectDecl] = {}
         for sec in by_kind.get(":constants", ()):
             self.object_list(sec, constants, "constant")
-        self.objs = {k: v.type for k, v in constants.items()}
+        self.objs = {k: v.type_key for k, v in constants.items()}
 
         predicates: dict[str, PredicateDecl] = {}
         for sec in by_kind.get(":predicates", ()):
@@ -320,9 +376,12 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
                 aname = self.name(sec[1], "an action name")
                 prev = actions.get(aname) or durative.get(aname)
                 if prev is not None:
-                    raise self._semantic(
-                        sec[1], f"action '{sec[1].raw}' is declared twice (first at line {prev.loc.line})"
+                    self.report(
+                        sec[1],
+                        f"action '{sec[1].raw}' is declared twice (first at line {prev.loc.line})",
+                        "semantic.duplicate_action",
                     )
+                    continue
                 if key == ":action":
                     actions[aname] = self.action(sec, aname)
                 else:
@@ -368,10 +427,12 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         constants: dict[str, ObjectDecl] = {}
         if domain is not None:
             if dname != domain.name:
-                raise self._semantic(
+                self.report(
                     dname_atom,
                     f"problem '{pname}' is for domain '{dname_atom.raw}' but the domain given is '{domain.display(domain.name)}'",
+                    "semantic.domain_mismatch",
                 )
+                return None  # nothing of another domain's problem can be checked against this one
             self.th = TypeHierarchy(domain)
             constants = domain.constants
             self.preds = dict(domain.predicates)
@@ -382,8 +443,8 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         for sec in by_kind.get(":objects", ()):
             self.object_list(sec, objects, "object", constants if domain is not None else None)
         if domain is not None:
-            objs = {k: v.type for k, v in constants.items()}
-            objs.update((k, v.type) for k, v in objects.items())
+            objs = {k: v.type_key for k, v in constants.items()}
+            objs.update((k, v.type_key) for k, v in objects.items())
             self.objs = objs
 
         facts: set[GroundAtom] = set()

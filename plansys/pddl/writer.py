@@ -209,13 +209,16 @@ class _Writer:
         if dom.types:
             L.append("  (:types")
             pairs = [
-                (self.d(t.name), self.d(t.parent or OBJECT)) for t in dom.types.values() if t.name != OBJECT
+                (self.d(t.name), self.d(p))
+                for t in dom.types.values()
+                if t.name != OBJECT
+                for p in (t.parents or (OBJECT,))
             ]
             L += [f"    {self.typed([p])}" for p in pairs]
             L.append("  )")
         if dom.constants:
             L.append("  (:constants")
-            L += [f"    {self.d(c.name)} - {self.d(c.type)}" for c in dom.constants.values()]
+            L += [f"    {self.d(c.name)} - {self.d(t)}" for c in dom.constants.values() for t in c.types]
             L.append("  )")
         L.append("  (:predicates")
         for p in dom.predicates.values():
@@ -282,7 +285,7 @@ class _Writer:
         objs = [o for o in prob.objects.values() if o.name not in constants]
         if objs:
             L.append("  (:objects")
-            L += [f"    {self.d(o.name)} - {self.d(o.type)}" for o in objs]
+            L += [f"    {self.d(o.name)} - {self.d(t)}" for o in objs for t in o.types]
             L.append("  )")
         L.append("  (:init")
         for fact in sorted(prob.init_facts, key=lambda g: g.key()):

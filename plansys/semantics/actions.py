@@ -35,9 +35,9 @@ __all__ = [
 ]
 
 
-def type_parents_of(domain: Domain) -> dict[str, str | None]:
-    """Each declared type -> its direct parent."""
-    return {t: decl.parent for t, decl in domain.types.items()}
+def type_parents_of(domain: Domain) -> dict[str, tuple[str, ...]]:
+    """Each declared type -> its direct parents (several under multiple inheritance)."""
+    return {t: decl.parents for t, decl in domain.types.items()}
 
 
 class GroundCondition:
@@ -273,7 +273,9 @@ class ActionLibrary:
     def __init__(self, domain: Domain, universe: Universe | None = None, derived=None) -> None:
         self.domain = domain
         if universe is None:
-            universe = Universe(type_parents_of(domain), {c.name: c.type for c in domain.constants.values()})
+            universe = Universe(
+                type_parents_of(domain), {c.name: c.type_key for c in domain.constants.values()}
+            )
         self.universe = universe
         if derived is None and domain.derived:
             derived = DerivedPredicates(domain.derived, universe)
@@ -318,8 +320,9 @@ class ActionLibrary:
                 raise PDDLSemanticError(f"unknown object '{a}' for parameter {p} of action {c.decl.name}")
             if not universe.is_instance(a, types):
                 want = types[0] if len(types) == 1 else "(either " + " ".join(types) + ")"
+                shown = t if isinstance(t, str) else " and ".join(t)
                 raise PDDLSemanticError(
-                    f"object '{a}' has type {t}, but parameter {p} of action {c.decl.name} needs {want}"
+                    f"object '{a}' has type {shown}, but parameter {p} of action {c.decl.name} needs {want}"
                 )
         ga = GroundAction(c, args, universe)
         if len(self._grounded) > 4096:  # a bounded memo: grounding is cheap, just not free

@@ -7,7 +7,9 @@ what caches (derived predicates, the executor's incremental monitoring) key on. 
 ``facts`` / ``fluents`` directly bypasses the version: don't.
 
 The :class:`Universe` holds the typed objects (problem objects *and* domain constants)
-with the subtype closure of the domain's type hierarchy; quantifiers iterate it.
+with the subtype closure of the domain's type hierarchy; quantifiers iterate it. A type
+may have several parents (multiple inheritance) and an object several types: its type
+is then the tuple of them (its "type key") and it belongs to each.
 Standard library only (imported by the reader-side code and the CLI).
 """
 
@@ -24,32 +26,40 @@ FluentKey = tuple  # ("battery", "r2d2")
 class Universe:
     """Typed objects plus the type hierarchy, with cached per-type object tuples.
 
-    ``type_parents`` maps every type to its direct parent (``object`` -> ``None``);
-    types not listed are treated as direct children of ``object``. The object tables are
-    mutable (the knowledge base adds and removes instances); :attr:`version` changes
-    with them so per-type caches stay correct.
+    ``type_parents`` maps every type to its direct parent (``object`` -> ``None``) or to
+    the tuple of its parents; types not listed are treated as direct children of
+    ``object``. An object's type is a type name or a tuple of them (an object declared
+    with several types). The object tables are mutable (the knowledge base adds and
+    removes instances); :attr:`version` changes with them so per-type caches stay correct.
     """
 
     __slots__ = ("_parents", "_ancestors", "_subtypes", "_objects", "_by_type", "version")
 
     def __init__(
-        self, type_parents: Mapping[str, str | None] | None = None, objects: Mapping[str, str] | None = None
+        self,
+        type_parents: Mapping[str, str | tuple[str, ...] | None] | None = None,
+        objects: Mapping[str, str | tuple[str, ...]] | None = None,
     ) -> None:
-        parents: dict[str, str | None] = {OBJECT: None}
+        parents: dict[str, tuple[str, ...]] = {OBJECT: ()}
         for t, p in (type_parents or {}).items():
             if t != OBJECT:
-                parents[t] = p if p else OBJECT
-        for p in list(parents.values()):
-            if p is not None and p not in parents:
-                parents[p] = OBJECT
+                ps = (p,) if isinstance(p, str) else tuple(p or ())
+                parents[t] = ps or (OBJECT,)
+        for ps in list(parents.values()):
+            for p in ps:
+                if p not in parents:
+                    parents[p] = (OBJECT,)
         self._parents = parents
         self._ancestors: dict[str, frozenset[str]] = {}
         for t in parents:
-            seen: list[str] = []
-            cur: str | None = t
-            while cur is not None and cur not in seen:  # guard against cyclic input
-                seen.append(cur)
-                cur = parents.get(cur, OBJECT if cur != OBJECT else None)
+            seen = {t}
+            todo = [t]
+            while todo:  # the seen set also guards against cyclic input
+                for p in parents.get(todo.pop(), ()):
+                    if p not in seen:
+                        seen.add(p)
+                        todo.append(p)
+            seen.add(OBJECT)
             self._ancestors[t] = frozenset(seen)
         subs: dict[str, set[str]] = {t: set() for t in parents}
         for t, anc in self._ancestors.items():
@@ -70,7 +80,13 @@ class Universe:
         return t in self._parents
 
     def parent(self, t: str) -> str | None:
-        return self._parents.get(t)
+        """The first declared parent (``None`` for ``object`` and unknown types)."""
+        ps = self._parents.get(t)
+        return ps[0] if ps else None
+
+    def parents(self, t: str) -> tuple[str, ...]:
+        """Every direct parent of ``t``."""
+        return self._parents.get(t, ())
 
     def ancestors(self, t: str) -> frozenset[str]:
         """``t`` and every supertype of it (always including ``object``)."""
@@ -83,11 +99,11 @@ class Universe:
     def is_subtype(self, a: str, b: str) -> bool:
         return b in self.ancestors(a)
 
-    def type_parents(self) -> dict[str, str | None]:
+    def type_parents(self) -> dict[str, tuple[str, ...]]:
         return dict(self._parents)
 
     # -- objects ---------------------------------------------------------------
-    def add_object(self, name: str, type_: str) -> None:
+    def add_object(self, name: str, type_: str | tuple[str, ...]) -> None:
         self._objects[name] = type_
         self._by_type.clear()
         self.version += 1
@@ -97,18 +113,26 @@ class Universe:
             self._by_type.clear()
             self.version += 1
 
-    def set_objects(self, objects: Mapping[str, str]) -> None:
+    def set_objects(self, objects: Mapping[str, str | tuple[str, ...]]) -> None:
         """Replace the whole object table in place (load, restore, rollback)."""
         self._objects = dict(objects)
         self._by_type.clear()
         self.version += 1
 
-    def objects(self) -> dict[str, str]:
-        """A copy of the name -> type table."""
+    def objects(self) -> dict[str, str | tuple[str, ...]]:
+        """A copy of the name -> type table (a tuple for a multi-typed object)."""
         return dict(self._objects)
 
-    def type_of(self, name: str) -> str | None:
+    def type_of(self, name: str) -> str | tuple[str, ...] | None:
+        """The object's type: a name, a tuple of names (several types), ``None`` if unknown."""
         return self._objects.get(name)
+
+    def types_of(self, name: str) -> tuple[str, ...]:
+        """Every declared type of the object (empty if unknown)."""
+        t = self._objects.get(name)
+        if t is None:
+            return ()
+        return (t,) if isinstance(t, str) else t
 
     def __contains__(self, name: object) -> bool:
         return name in self._objects
@@ -118,8 +142,10 @@ class Universe:
         t = self._objects.get(name)
         if t is None:
             return False
-        anc = self.ancestors(t)
-        return any(x in anc for x in types)
+        if isinstance(t, str):
+            anc = self.ancestors(t)
+            return any(x in anc for x in types)
+        return any(x in self.ancestors(one) for one in t for x in types)
 
     def objects_of_type(self, types: str | tuple[str, ...]) -> tuple[str, ...]:
         """Objects of the type (or of any of the ``either`` types), subtypes included,
@@ -130,7 +156,11 @@ class Universe:
             wanted: set[str] = set()
             for t in key:
                 wanted |= self.subtypes(t)
-            got = tuple(n for n, t in self._objects.items() if t in wanted)
+            got = tuple(
+                n
+                for n, t in self._objects.items()
+                if (t in wanted if isinstance(t, str) else not wanted.isdisjoint(t))
+            )
             self._by_type[key] = got
         return got
 

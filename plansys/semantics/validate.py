@@ -107,17 +107,18 @@ def initial_world(
         raise KnowledgeBaseError(
             f"problem {problem.name} is for domain '{problem.domain_name}', not '{domain.name}'"
         )
-    universe = Universe(type_parents_of(domain), {c.name: c.type for c in domain.constants.values()})
+    universe = Universe(type_parents_of(domain), {c.name: c.type_key for c in domain.constants.values()})
     objects = universe.objects()
     for o in problem.objects.values():
         old = objects.get(o.name)
-        if old is not None and old != o.type:
+        if old is not None and old != o.type_key:
             raise KnowledgeBaseError(
                 f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}"
             )
-        if not universe.has_type(o.type):
-            raise KnowledgeBaseError(f"unknown type '{o.type}' for object '{o.name}'")
-        objects[o.name] = o.type
+        for t in o.types:
+            if not universe.has_type(t):
+                raise KnowledgeBaseError(f"unknown type '{t}' for object '{o.name}'")
+        objects[o.name] = o.type_key
     universe.set_objects(objects)
     state = State((g.key() for g in problem.init_facts), problem.init_fluents, universe)
     empty = State(universe=universe)

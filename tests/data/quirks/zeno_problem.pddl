@@ -1,0 +1,5 @@
+(define (problem zeno-mini-1) (:domain zeno-mini)
+  (:objects plane1 - aircraft rome paris - city)
+  (:init (at plane1 rome) (= (fuel plane1) 10) (= total-fuel-used 0) (= (fuel-per-flight) 4))
+  (:goal (and (at plane1 paris)))
+  (:metric minimize total-fuel-used))
