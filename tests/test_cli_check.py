@@ -80,7 +80,7 @@ BAD_INPUTS = {
 
 
 @pytest.mark.parametrize("kind", sorted(BAD_INPUTS))
-def test_bad_input_is_one_paragraph_with_location_and_exit_2(kind, tmp_path, capsys):
+def test_bad_input_gives_a_located_error_with_its_source_line_a_caret_and_exit_2(kind, tmp_path, capsys):
     domain, problem, line, words = BAD_INPUTS[kind]
     files = [_write(tmp_path, "domain.pddl", domain)]
     if problem is not None:
@@ -88,13 +88,17 @@ def test_bad_input_is_one_paragraph_with_location_and_exit_2(kind, tmp_path, cap
     assert main(["check", *files]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err
-    assert len(err.strip().splitlines()) == 1, err
+    lines = err.strip().splitlines()
     bad_file = files[-1] if problem is not None else files[0]
-    m = re.search(re.escape(bad_file) + r":(\d+):(\d+):", err)
-    assert m, f"no file:line:column in {err!r}"
+    m = re.match(re.escape(bad_file) + r":(\d+):(\d+): error: .* \[(syntax|semantic)\.[a-z_]+\]$", lines[0])
+    assert m, f"no 'file:line:column: error: ... [code]' in {lines[0]!r}"
     assert int(m.group(1)) == line
+    if kind != "empty file":  # the source line, then a caret under the column
+        assert lines[1].startswith(f" {line} | ")
+        assert lines[2].index("^") - lines[2].index("|") - 2 == int(m.group(2)) - 1
+    assert re.fullmatch(r"[12] errors?, 0 warnings", lines[-1]), lines[-1]  # (at k r1): both arguments
     for word in words:
-        assert word.lower() in err.lower()
+        assert word.lower() in lines[0].lower()
 
 
 def test_binary_junk_is_rejected_cleanly(tmp_path, capsys):

@@ -8,7 +8,8 @@ readers then read.
 
 from __future__ import annotations
 
-from plansys.pddl.checks import did_you_mean
+from plansys.errors import PDDLSyntaxError
+from plansys.pddl.checks import close_matches, did_you_mean
 from plansys.pddl.effects_reader import EffectReader
 from plansys.pddl.formulas import COMPARE_OPS
 from plansys.pddl.lexer import SAtom, SList
@@ -40,10 +41,13 @@ class ActionReader(EffectReader):
             if not isinstance(k, SAtom) or not k.text.startswith(":"):
                 raise self._syntax(k, f"expected one of {', '.join(allowed)} in {what} '{sec[1].raw}'")
             if k.text not in allowed:
-                raise self._syntax(
-                    k,
+                close = close_matches(k.text, allowed)
+                raise PDDLSyntaxError(
                     f"unknown keyword '{k.raw}' in {what} '{sec[1].raw}'{did_you_mean(k.text, allowed)}",
+                    k.loc,
                     "syntax.unknown_keyword",
+                    close[0] if close else None,
+                    k.column + len(k.text),
                 )
             if k.text in out:
                 raise self._syntax(k, f"'{k.raw}' appears twice in {what} '{sec[1].raw}'")

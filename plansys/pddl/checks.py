@@ -61,6 +61,10 @@ class CheckingReader:
         self.collected: list[Diagnostic] | None = None
         self.warnings: list[Diagnostic] = []  # PDDL quirks read anyway
         self.strict = False  # quirks are errors
+        # Lint checks that can only warn (a variable whose type never fits): run by
+        # ``plansys check`` and strict reading, skipped on the fast path of plain reading.
+        self.lint = False
+        self._compatible_memo: dict[tuple, bool] = {}
 
     # ------------------------------------------------------------- findings
     def _end_column(self, node) -> int:
@@ -282,27 +286,76 @@ class CheckingReader:
                 "semantic.wrong_arity",
             )
             return args
-        if self.th is not None and self.objs is not None:
-            ok = self._type_ok
-            objs = self.objs
-            for i, (a, p) in enumerate(zip(args, decl.params)):
-                if isinstance(a, ObjectRef) and a.name in objs:
-                    have = objs[a.name]
-                    key = (have, p.types)
-                    if key in ok:
-                        continue
-                    if self.th.matches(have, p.types):
-                        ok.add(key)
-                    else:
-                        want = p.types[0] if len(p.types) == 1 else "(either " + " ".join(p.types) + ")"
-                        shown = have if isinstance(have, str) else " and ".join(have)
-                        self.report(
-                            node[i + 1],
-                            f"argument '{node[i + 1].raw}' of {kind} '{node[0].raw}' has type '{shown}'"
-                            f" but parameter {i + 1} ({p.name}) expects '{want}'",
-                            "semantic.type_mismatch",
-                        )
+        th = self.th
+        if th is None:
+            return args
+        objs = self.objs
+        ok = self._type_ok
+        lint = self.lint
+        i = -1
+        for a, p in zip(args, decl.params):
+            i += 1
+            if type(a) is Variable:
+                if not lint:
+                    continue
+                vt = scope.get(a.name)
+                if vt is not None and vt != p.types and not self._compatible(vt, p.types):
+                    self._variable_mismatch(node, i, kind, vt, p)
+            elif objs is not None:
+                have = objs.get(a.name)
+                if have is None:
+                    continue  # reported as unknown
+                key = (have, p.types)
+                if key in ok:
+                    continue
+                if th.matches(have, p.types) or any(t not in th for t in p.types):
+                    ok.add(key)  # (an unknown parameter type was reported where it is declared)
+                else:
+                    self._mismatch(node, i, kind, have if isinstance(have, str) else " and ".join(have), p)
         return args
+
+    def _compatible(self, var_types: tuple[str, ...], param_types: tuple[str, ...]) -> bool:
+        """Can a variable of ``var_types`` ever hold an object a parameter of ``param_types``
+        accepts? Only types with no common subtype are refused: a supertype (``?x - object``
+        where a ``robot`` is expected) is accepted, as PDDL planners do (it simply never
+        matches the other objects). Memoised: a domain repeats the same few pairs."""
+        key = (var_types, param_types)
+        got = self._compatible_memo.get(key)
+        if got is None:
+            got = self._compatible_memo[key] = self._compatible_types(var_types, param_types)
+        return got
+
+    def _compatible_types(self, var_types: tuple[str, ...], param_types: tuple[str, ...]) -> bool:
+        th = self.th
+        for v in var_types:
+            if v not in th:
+                return True
+            for p in param_types:
+                if p not in th or th.is_subtype(v, p) or th.is_subtype(p, v):
+                    return True
+                if set(th.subtypes(v)) & set(th.subtypes(p)):
+                    return True  # multiple inheritance: a type under both
+        return False
+
+    def _variable_mismatch(self, node: SList, i: int, kind: str, have: tuple[str, ...], p: Parameter) -> None:
+        # Never true, but PlanSys2 reads such files (its own test domains have one):
+        # a warning, an error in strict mode (Kairos: an error).
+        want = p.types[0] if len(p.types) == 1 else "(either " + " ".join(p.types) + ")"
+        self.warn(
+            node[i + 1],
+            f"argument '{node[i + 1].raw}' of {kind} '{node[0].raw}' has type '{' and '.join(have)}'"
+            f" but parameter {i + 1} ({p.name}) expects '{want}': this {kind} is never true here",
+            "semantic.variable_type_mismatch",
+        )
+
+    def _mismatch(self, node: SList, i: int, kind: str, have: str, p: Parameter) -> None:
+        want = p.types[0] if len(p.types) == 1 else "(either " + " ".join(p.types) + ")"
+        self.report(
+            node[i + 1],
+            f"argument '{node[i + 1].raw}' of {kind} '{node[0].raw}' has type '{have}'"
+            f" but parameter {i + 1} ({p.name}) expects '{want}'",
+            "semantic.type_mismatch",
+        )
 
     def atom(self, node: SList, scope: dict) -> Atom:
         name = self.head(node, "a predicate name")

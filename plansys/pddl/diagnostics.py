@@ -73,7 +73,7 @@ def check_texts(
     for file, text in problems:
         problem, diags = collect_problem(text, file, domain, strict)
         out += diags
-    if problems and not domains and not any(d.code.startswith("syntax.") for d in out):
+    if problems and len(problems) == len(sources):
         out.append(
             Diagnostic(
                 problems[0][0],

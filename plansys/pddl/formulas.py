@@ -9,7 +9,7 @@ limited to :data:`~plansys.pddl.checks.MAX_NESTING` levels.
 
 from __future__ import annotations
 
-from plansys.pddl.checks import NUM_RE, CheckingReader
+from plansys.pddl.checks import NAME_RE, NUM_RE, CheckingReader
 from plansys.pddl.lexer import SAtom, SList
 from plansys.pddl.model import (
     TRUE,
@@ -54,7 +54,8 @@ class FormulaReader(CheckingReader):
                 return TimeRef()
             if t == "total-time" and metric:
                 return FluentExpr("total-time")
-            bare = self._bare_function(node)
+            # without the domain's functions (a problem read alone) any name here is one
+            bare = self._bare_function(node, head=self.funcs is None)
             if bare is not None:
                 return bare
             if t[0] == "?":
@@ -90,15 +91,26 @@ class FormulaReader(CheckingReader):
             return FluentExpr("total-time")
         return self.fluent(node, scope)
 
-    def _bare_function(self, node: SAtom) -> FluentExpr | None:
+    def _bare_function(self, node: SAtom, head: bool = False) -> FluentExpr | None:
         """A 0-ary function written without parentheses (``total-fuel-used``): legal PDDL
-        2.1 (``<f-head> ::= <function-symbol>``, IPC zenotravel), read with a warning."""
+        2.1 (``<f-head> ::= <function-symbol>``, IPC zenotravel), read with a warning.
+
+        In an expression only a declared 0-ary function is one; where the grammar wants a
+        function head (``head``: the target of an update, the left of ``(= f 3)`` in
+        :init) any name is, checked against the functions when they are known."""
         funcs = self.funcs
         if funcs is None:
-            return None
-        decl = funcs.get(node.text)
-        if decl is None or decl.params:
-            return None
+            if not head or not NAME_RE.match(node.text) or node.text[0] == "?":
+                return None
+        else:
+            decl = funcs.get(node.text)
+            if decl is None or decl.params:
+                if not head or decl is not None or not NAME_RE.match(node.text):
+                    return None
+                self.report(
+                    node, f"undeclared function '{node.raw}'", "semantic.unknown_function", node.text, funcs
+                )
+                return FluentExpr(node.text)
         self.warn(
             node,
             f"'{node.raw}' is read as the function application '({node.raw})'",
@@ -108,7 +120,7 @@ class FormulaReader(CheckingReader):
 
     def fluent(self, node, scope: dict) -> FluentExpr:
         if isinstance(node, SAtom):
-            bare = self._bare_function(node)
+            bare = self._bare_function(node, head=True)
             if bare is not None:
                 return bare
         if not isinstance(node, SList):

@@ -36,6 +36,7 @@ def _merge_table(kind: str, into: dict, owner: dict, dom: Domain, table: dict, s
             raise PDDLSemanticError(
                 f"conflicting definitions of {kind} '{dom.display(name)}': {first} and {second} differ",
                 getattr(decl, "loc", None),
+                "semantic.conflicting_definition",
             )
 
 
@@ -100,6 +101,7 @@ def merge_domains(domains: Iterable[Domain]) -> Domain:
                     raise PDDLSemanticError(
                         f"conflicting definitions of action '{dom.display(name)}': {a} and {b} differ",
                         decl.loc,
+                        "semantic.conflicting_definition",
                     )
                 if prev is None:
                     target[name] = decl

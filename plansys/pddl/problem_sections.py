@@ -90,13 +90,10 @@ class ProblemSectionReader(FormulaReader):
             raise self._syntax(v, "the value of a function in :init must be a number")
         return (f.name, *self._ground_args(f.args)), float(v.text)
 
-    def _is_bare_function(self, node) -> bool:
-        return (
-            isinstance(node, SAtom)
-            and self.funcs is not None
-            and node.text in self.funcs
-            and not self.funcs[node.text].params
-        )
+    @staticmethod
+    def _is_bare_function(node) -> bool:
+        """``(= total-fuel-used 0)``: a function head without parentheses (see ``fluent``)."""
+        return isinstance(node, SAtom) and not NUM_RE.match(node.text)
 
     def init_effect(self, node: SList) -> Effect:
         h = self.head(node, "a timed literal")

@@ -214,6 +214,7 @@ def _run_unpaused(text, file, body, kind: str, strict: bool, found: list | None)
     reader = _Reader(src)
     reader.strict = strict
     reader.collected = found
+    reader.lint = strict or found is not None
     root = reader.root(top, kind)
     # Unclosed lists were closed implicitly at the end of the text: an error found while
     # reading that tree points nearer the cause (e.g. one action swallowing the next)
@@ -412,7 +413,9 @@ class _Reader(ActionReader, DeclarationReader, ProblemSectionReader):
         for key, secs in by_kind.items():
             if len(secs) > 1:
                 raise self._syntax(
-                    secs[1][0], f"section '{key}' appears twice (first at line {secs[0].line})"
+                    secs[1][0],
+                    f"section '{key}' appears twice (first at line {secs[0].line})",
+                    "syntax.duplicate_section",
                 )
 
         dsec = by_kind.get(":domain")

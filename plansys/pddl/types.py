@@ -45,8 +45,31 @@ class TypeHierarchy:
         self._children = children
 
     def _closure(self, name: str, types) -> tuple[str, ...]:
-        """Strict ancestors, nearest first (breadth first), ``object`` last. A type that
-        reaches itself is on a cycle: an error."""
+        """Strict ancestors, nearest first, ``object`` last. A type that reaches itself is
+        on a cycle: an error. Single inheritance (the usual case) walks the chain."""
+        parents = self._parents
+        chain: list[str] = []
+        t = name
+        while t != OBJECT:
+            ps = parents.get(t, (OBJECT,))
+            if len(ps) != 1:
+                return self._closure_bfs(name, types)
+            t = ps[0]
+            if t == name or t in chain:
+                self._cycle(name, types)
+            chain.append(t)
+        return tuple(chain)
+
+    @staticmethod
+    def _cycle(name: str, types) -> None:
+        raise PDDLSemanticError(
+            f"the type hierarchy has a cycle through type '{name}'",
+            types[name].loc if name in types else None,
+            "semantic.type_cycle",
+        )
+
+    def _closure_bfs(self, name: str, types) -> tuple[str, ...]:
+        """:meth:`_closure` under multiple inheritance: breadth first over every parent."""
         parents = self._parents
         order: list[str] = []
         queue = list(parents[name])
@@ -55,11 +78,7 @@ class TypeHierarchy:
             t = queue[i]
             i += 1
             if t == name:
-                raise PDDLSemanticError(
-                    f"the type hierarchy has a cycle through type '{name}'",
-                    types[name].loc if name in types else None,
-                    "semantic.type_cycle",
-                )
+                self._cycle(name, types)
             if t not in order:
                 order.append(t)
                 queue.extend(parents.get(t, (OBJECT,)) if t != OBJECT else ())
