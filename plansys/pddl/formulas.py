@@ -9,7 +9,7 @@ limited to :data:`~plansys.pddl.checks.MAX_NESTING` levels.
 
 from __future__ import annotations
 
-from plansys.pddl.checks import NUM_RE, CheckingReader
+from plansys.pddl.checks import NAME_RE, NUM_RE, CheckingReader
 from plansys.pddl.lexer import SAtom, SList
 from plansys.pddl.model import (
     TRUE,
@@ -30,6 +30,7 @@ from plansys.pddl.model import (
     Or,
     TimeRef,
 )
+from plansys.pddl.visit import expr_nodes
 
 __all__ = ["FormulaReader", "COMPARE_OPS", "ARITH_OPS", "mentions_total_time"]
 
@@ -53,9 +54,18 @@ class FormulaReader(CheckingReader):
                 return TimeRef()
             if t == "total-time" and metric:
                 return FluentExpr("total-time")
+            # without the domain's functions (a problem read alone) any name here is one
+            bare = self._bare_function(node, head=self.funcs is None)
+            if bare is not None:
+                return bare
             if t[0] == "?":
                 if t == "?duration":
-                    raise self._semantic(node, "'?duration' is only allowed inside a durative action")
+                    self.report(
+                        node,
+                        "'?duration' is only allowed inside a durative action",
+                        "semantic.duration_outside_durative",
+                    )
+                    return DurationRef()
                 raise self._syntax(node, f"expected a numeric expression but found the variable '{node.raw}'")
             raise self._syntax(
                 node, f"expected a number or a function application such as '(f ...)' but found '{node.raw}'"
@@ -81,7 +91,38 @@ class FormulaReader(CheckingReader):
             return FluentExpr("total-time")
         return self.fluent(node, scope)
 
+    def _bare_function(self, node: SAtom, head: bool = False) -> FluentExpr | None:
+        """A 0-ary function written without parentheses (``total-fuel-used``): legal PDDL
+        2.1 (``<f-head> ::= <function-symbol>``, IPC zenotravel), read with a warning.
+
+        In an expression only a declared 0-ary function is one; where the grammar wants a
+        function head (``head``: the target of an update, the left of ``(= f 3)`` in
+        :init) any name is, checked against the functions when they are known."""
+        funcs = self.funcs
+        if funcs is None:
+            if not head or not NAME_RE.match(node.text) or node.text[0] == "?":
+                return None
+        else:
+            decl = funcs.get(node.text)
+            if decl is None or decl.params:
+                if not head or decl is not None or not NAME_RE.match(node.text):
+                    return None
+                self.report(
+                    node, f"undeclared function '{node.raw}'", "semantic.unknown_function", node.text, funcs
+                )
+                return FluentExpr(node.text)
+        self.warn(
+            node,
+            f"'{node.raw}' is read as the function application '({node.raw})'",
+            "dialect.bare_function",
+        )
+        return FluentExpr(node.text)
+
     def fluent(self, node, scope: dict) -> FluentExpr:
+        if isinstance(node, SAtom):
+            bare = self._bare_function(node, head=True)
+            if bare is not None:
+                return bare
         if not isinstance(node, SList):
             raise self._syntax(
                 node, f"expected a function application such as '(f ...)' but found '{node.raw}'"
@@ -92,8 +133,19 @@ class FormulaReader(CheckingReader):
             decl = self.funcs.get(name)
             if decl is None:
                 if self.preds is not None and name in self.preds:
-                    raise self._semantic(node[0], f"'{node[0].raw}' is a predicate, not a function")
-                raise self._semantic(node[0], f"undeclared function '{node[0].raw}'")
+                    self.report(
+                        node[0],
+                        f"'{node[0].raw}' is a predicate, not a function",
+                        "semantic.predicate_as_function",
+                    )
+                else:
+                    self.report(
+                        node[0],
+                        f"undeclared function '{node[0].raw}'",
+                        "semantic.unknown_function",
+                        name,
+                        self.funcs,
+                    )
         self.name(node[0], "a function")
         return FluentExpr(name, self.args_for(node, decl, "function", scope))
 
@@ -196,13 +248,4 @@ class FormulaReader(CheckingReader):
 
 def mentions_total_time(expr: NumExpr) -> bool:
     """Does a metric expression use ``total-time`` (the plan's makespan)?"""
-    stack = [expr]
-    while stack:
-        e = stack.pop()
-        if isinstance(e, FluentExpr) and e.name == "total-time":
-            return True
-        if isinstance(e, BinaryOp):
-            stack += (e.left, e.right)
-        elif isinstance(e, Negate):
-            stack.append(e.arg)
-    return False
+    return any(type(e) is FluentExpr and e.name == "total-time" for e in expr_nodes(expr))

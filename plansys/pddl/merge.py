@@ -36,6 +36,7 @@ def _merge_table(kind: str, into: dict, owner: dict, dom: Domain, table: dict, s
             raise PDDLSemanticError(
                 f"conflicting definitions of {kind} '{dom.display(name)}': {first} and {second} differ",
                 getattr(decl, "loc", None),
+                "semantic.conflicting_definition",
             )
 
 
@@ -76,10 +77,15 @@ def merge_domains(domains: Iterable[Domain]) -> Domain:
             owners["type"],
             dom,
             dom.types,
-            lambda a, b: (a.parent or OBJECT) == (b.parent or OBJECT),
+            lambda a, b: set(a.parents or (OBJECT,)) == set(b.parents or (OBJECT,)),
         )
         _merge_table(
-            "constant", constants, owners["constant"], dom, dom.constants, lambda a, b: a.type == b.type
+            "constant",
+            constants,
+            owners["constant"],
+            dom,
+            dom.constants,
+            lambda a, b: set(a.types) == set(b.types),
         )
         _merge_table("predicate", predicates, owners["predicate"], dom, dom.predicates, sig)
         _merge_table("function", functions, owners["function"], dom, dom.functions, sig)
@@ -95,6 +101,7 @@ def merge_domains(domains: Iterable[Domain]) -> Domain:
                     raise PDDLSemanticError(
                         f"conflicting definitions of action '{dom.display(name)}': {a} and {b} differ",
                         decl.loc,
+                        "semantic.conflicting_definition",
                     )
                 if prev is None:
                     target[name] = decl
