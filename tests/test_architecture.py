@@ -31,22 +31,11 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
     "planner engines <-> up_validate (helper plan)": frozenset(
         {"plansys.planner.engines", "plansys.planner.up_validate"}
     ),
-    "navigation simulation <-> skill (helper nav)": frozenset(
-        {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
-    ),
 }
 # Framework modules that still import the application layer; helper app is moving the
 # study to plansys.apps.socialnav behind plugins (issue 8). The lead deletes each entry
 # when merging that; a module not listed fails.
-KNOWN_APPLICATION_IMPORTS = frozenset(
-    {
-        "plansys.bt.runner",
-        "plansys.bt.leaves",
-        "plansys.cli.experiment_cmd",
-        "plansys.cli.bench_cmd",
-        "plansys.executors.social_nav",
-    }
-)
+KNOWN_APPLICATION_IMPORTS: frozenset[str] = frozenset()  # all gone with apps/socialnav (merged)
 
 
 def _modules() -> dict[str, Path]:
