@@ -237,3 +237,28 @@ def test_the_person_radius_is_pedsims_and_a_named_parameter():
     h = big.navigation.navigate_to_pose(4.0, -3.0, 0.0)
     big.run_until(lambda: h.done, 30.0)
     assert big.robot.x <= 2.5 - 0.4 - big.robot.radius + 1e-9  # stopped at the larger body
+
+
+def test_the_simulation_reports_d_at_the_marked_interaction_and_the_1_hz_costmap_psi():
+    from plansys.skills.navigation.metrics import samples_at_rate
+
+    sim = sim_with(psi_costmap_rate=1.0)
+    sim.start_recording()
+    h = sim.navigation.navigate_to_person("person")
+    sim.run_until(lambda: h.done, 60.0)
+    assert h.status == "succeeded"
+    t_mark = sim.time
+    sim.mark_interaction()  # what the mission layer does when the approach goal is reached
+    person = sim.world.person("person")
+    at_pose = math.hypot(sim.robot.x - person.x, sim.robot.y - person.y)
+    for _ in range(20):
+        sim.step()
+    m = sim.metrics(True)
+    assert m.interaction_times == [t_mark]
+    assert m.d_min_interaction == pytest.approx(at_pose) and m.d_min <= m.d_min_interaction
+    ticks = samples_at_rate(sim.samples, 1.0)
+    assert [round(s.t - ticks[0].t, 6) for s in ticks] == [float(k) for k in range(len(ticks))]
+    personal = sum(1 for s in ticks if 0 < s.social_cost < 250)
+    assert m.psi_costmap_rate == 1.0 and m.psi_personal_costmap_study == pytest.approx(
+        100.0 * personal / len(ticks)
+    )
