@@ -55,9 +55,10 @@ Critics, with the study's scales:
 Scoring (``scoring=``): ``"vectorised"`` (default) keeps the rollouts factored (pose =
 p0 + v · f(w, t), see :class:`_Fan`), pre-checks each (w, t) pose segment against
 inscribed cells with a summed-area table and looks up only the segments that touch one,
-finds every end point's nearest plan vertex with one float32 matrix product, and computes
-exact polyline distances only for samples whose lower-bound total can still beat the best
-upper bound (about 1-2 % of them). ``"reference"`` is the straightforward computation
+bounds the best total by the exact totals of the 32 samples cheapest in their obstacle and
+goal critics alone (path critics are never negative), bounds the rest through their nearest
+plan vertex (one float32 matrix product), and computes exact polyline distances only for
+samples whose lower-bound total can still beat the best upper bound (about 1-2 % of them). ``"reference"`` is the straightforward computation
 (every pose looked up, every distance exact); tests check that both choose the same
 command on recorded closed-loop runs.
 
@@ -84,6 +85,7 @@ OSCILLATION_MODES = ("nav2", "fixed")
 SCORING_MODES = ("vectorised", "reference")
 STUDY_GRID = {"vx_samples": 40, "vtheta_samples": 80}  # the study's DWB velocity samples
 FAST_GRID = {"vx_samples": 12, "vtheta_samples": 24}  # the default, ~3x cheaper per cycle
+_CANDIDATES = 32  # samples whose exact totals bound the best one (pruning 1)
 _BOUND_SLACK = 2e-3  # m: covers the float32 error of the nearest-vertex distances (~1e-6 m²)
 
 
@@ -487,56 +489,81 @@ class DWBController(LocalController):
         return self._total(obstacle, pdist, palign, gdist, galign), scores
 
     def _path_scores_bounded(self, pose, goal, plan, lx, ly, lth, obstacle, idx, res):
-        """The same critics, with the exact polyline distances only where they can matter.
+        """The same critics, with the polyline distances only where they can matter.
 
-        The nearest plan vertex (one matrix product for all samples) bounds each polyline
-        distance: d_vertex - h/2 <= distance <= d_vertex, h the longest plan segment (any
-        point of a segment is within h/2 of one of its ends). A sample whose lower-bound
-        total exceeds the smallest upper-bound total cannot be the cheapest and is
-        dropped; the survivors, typically a small share, get the exact distances. The
-        chosen sample is therefore the one the full computation would choose.
-        Returns (sample indices kept, their totals, their critic scores).
+        Two exact prunings, both keeping every sample that could be the cheapest:
+
+        1. The path critics are never negative, so obstacle + GoalDist + GoalAlign is a
+           lower bound of a sample's total. The exact totals of the few samples with the
+           smallest such bound give an upper bound of the best total; samples whose lower
+           bound exceeds it are dropped (typically ~95 %).
+        2. For the rest, the nearest plan vertex (one matrix product) bounds each polyline
+           distance: d_vertex - h/2 <= distance <= d_vertex, h the longest plan segment
+           (any point of a segment is within h/2 of one of its ends); samples whose
+           lower-bound total exceeds the smallest upper-bound total are dropped.
+
+        The survivors get the exact distances, so the chosen sample is the one the full
+        computation would choose. Returns (sample indices kept, their totals, their scores).
         """
         cfg: DWBConfig = self.config
         inv = 1.0 / res
         c, s = np.cos(lth), np.sin(lth)
         fp = cfg.path_align_forward_point
-        n = len(lx)
         align = math.hypot(pose[0] - goal[0], pose[1] - goal[1]) > fp
-        if align:
-            qx, qy = np.concatenate([lx, lx + fp * c]), np.concatenate([ly, ly + fp * s])
-        else:
-            qx, qy = lx, ly
         gdist, galign = self._goal_critics(pose, plan, lx, ly, c, s, inv)
+        half = 0.5 * float(np.hypot(*np.diff(plan, axis=0).T).max()) if len(plan) > 1 else 0.0
+
+        def queries(sel):
+            if align:
+                return (
+                    np.concatenate([lx[sel], lx[sel] + fp * c[sel]]),
+                    np.concatenate([ly[sel], ly[sel] + fp * s[sel]]),
+                )
+            return lx[sel], ly[sel]
+
+        def exact(sel, vertex, qx, qy):
+            m = len(sel)
+            d = distance_near_vertex(plan, vertex, qx, qy, pose[0], pose[1]) * inv
+            if align:
+                return d[:m], d[m:] * (res * 0.5)
+            return d, np.zeros_like(d)
+
+        n = len(lx)
+        sub = np.arange(n)
+        if n > 4 * _CANDIDATES:  # pruning 1
+            floor = self._total(obstacle, 0.0, 0.0, gdist, galign)
+            cand = np.argpartition(floor, _CANDIDATES)[:_CANDIDATES]
+            qx, qy = queries(cand)
+            vertex, _ = nearest_vertex(plan, qx, qy, pose[0], pose[1])
+            pd, pa = exact(cand, vertex, qx, qy)
+            bound = float(self._total(obstacle[cand], pd, pa, gdist[cand], galign[cand]).min())
+            sub = np.flatnonzero(floor <= bound + 1e-9 * max(1.0, abs(bound)))
+        qx, qy = queries(sub)  # pruning 2
         vertex, d2 = nearest_vertex(plan, qx, qy, pose[0], pose[1])
         dv = np.sqrt(np.maximum(d2, 0.0))
-        half = 0.5 * float(np.hypot(*np.diff(plan, axis=0).T).max()) if len(plan) > 1 else 0.0
         upper = (dv + _BOUND_SLACK) * inv
         lower = np.maximum(dv - (half + _BOUND_SLACK), 0.0) * inv
+        m = len(sub)
+        o, g, a = obstacle[sub], gdist[sub], galign[sub]
         if align:
             scale = res * 0.5
-            ub = self._total(obstacle, upper[:n], upper[n:] * scale, gdist, galign)
-            lb = self._total(obstacle, lower[:n], lower[n:] * scale, gdist, galign)
+            ub = self._total(o, upper[:m], upper[m:] * scale, g, a)
+            lb = self._total(o, lower[:m], lower[m:] * scale, g, a)
         else:
-            ub = self._total(obstacle, upper, 0.0, gdist, galign)
-            lb = self._total(obstacle, lower, 0.0, gdist, galign)
-        if n:
+            ub = self._total(o, upper, 0.0, g, a)
+            lb = self._total(o, lower, 0.0, g, a)
+        if m:
             best_ub = float(ub.min())
             keep = np.flatnonzero(lb <= best_ub + 1e-9 * max(1.0, abs(best_ub)))
         else:
             keep = np.zeros(0, dtype=np.intp)
-        k = len(keep)
-        if align:
-            which = np.concatenate([keep, keep + n])
-            exact = distance_near_vertex(plan, vertex[which], qx[which], qy[which], pose[0], pose[1]) * inv
-            pdist, palign = exact[:k], exact[k:] * (res * 0.5)
-        else:
-            pdist = distance_near_vertex(plan, vertex[keep], qx[keep], qy[keep], pose[0], pose[1]) * inv
-            palign = np.zeros_like(pdist)
-        obst, gdist, galign = obstacle[keep], gdist[keep], galign[keep]
+        which = np.concatenate([keep, keep + m]) if align else keep
+        pdist, palign = exact(keep, vertex[which], qx[which], qy[which])
+        chosen = sub[keep]
+        obst, gdist, galign = obstacle[chosen], gdist[chosen], galign[chosen]
         scores = {"BaseObstacle": obst, "PathDist": pdist, "PathAlign": palign}
         scores.update(GoalDist=gdist, GoalAlign=galign)
-        return idx[keep], self._total(obst, pdist, palign, gdist, galign), scores
+        return idx[chosen], self._total(obst, pdist, palign, gdist, galign), scores
 
     def _command(self, pose, velocity, path, goal, costmap, dt, at_goal):
         cfg: DWBConfig = self.config
