@@ -35,18 +35,9 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
         {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
     ),
 }
-# Framework modules that still import the application layer; helper app is moving the
-# study to plansys.apps.socialnav behind plugins (issue 8). The lead deletes each entry
-# when merging that; a module not listed fails.
-KNOWN_APPLICATION_IMPORTS = frozenset(
-    {
-        "plansys.bt.runner",
-        "plansys.bt.leaves",
-        "plansys.cli.experiment_cmd",
-        "plansys.cli.bench_cmd",
-        "plansys.executors.social_nav",
-    }
-)
+# Framework modules allowed to import the application layer: none (issue 8 moved the study
+# to plansys.apps.socialnav behind plugins).
+KNOWN_APPLICATION_IMPORTS: frozenset[str] = frozenset()
 
 
 def _modules() -> dict[str, Path]:
