@@ -294,13 +294,14 @@ def _up_apply_conditional(cond, eff_fact, facts, fluents):
         pb.set_initial_value(up_.g(), 100)
     try:
         sim = UPSequentialSimulator(pb, error_on_failed_checks=False)
+        s1 = sim.apply(sim.get_initial_state(), act)
     except (AssertionError, ZeroDivisionError):
-        # UP 1.3.0's simplifier crashes on a division by a fluent whose initial value is 0
-        # (it folds static fluents to constants and asserts a non-zero divisor): UP gives no
-        # answer to compare with. Division by zero is specified in test_semantics_evaluator.
+        # UP 1.3.0's simplifier crashes on a division by a fluent whose value is 0, when
+        # building the simulator (static fluents folded to constants) and when applying the
+        # action (a quantifier expanded over such a fluent: `assert right.constant_value() != 0`,
+        # `integer modulo by zero`): UP gives no answer to compare with. Division by zero is
+        # specified in test_semantics_evaluator.
         assume(False)
-    s0 = sim.get_initial_state()
-    s1 = sim.apply(s0, act)
     return s1.get_value(up_.p(up_.objs["a"])).bool_constant_value()
 
 
