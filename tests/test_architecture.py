@@ -32,10 +32,9 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
         {"plansys.planner.engines", "plansys.planner.up_validate"}
     ),
 }
-# Framework modules that still import the application layer; helper app is moving the
-# study to plansys.apps.socialnav behind plugins (issue 8). The lead deletes each entry
-# when merging that; a module not listed fails.
-KNOWN_APPLICATION_IMPORTS: frozenset[str] = frozenset()  # all gone with apps/socialnav (merged)
+# Framework modules allowed to import the application layer: none (issue 8 moved the study
+# to plansys.apps.socialnav behind plugins).
+KNOWN_APPLICATION_IMPORTS: frozenset[str] = frozenset()
 
 
 def _modules() -> dict[str, Path]:
