@@ -682,6 +682,94 @@ class ProblemExpert:
         """Problem objects (domain constants excluded): name -> type."""
         return {n: t for n, t in self.universe.objects().items() if n not in self._constants}
 
+    # ------------------------------------------------------------------ shell / PlanSys2 queries
+    def clear_knowledge(self) -> None:
+        """Forget every instance, fact, fluent, timed literal and the goal (domain
+        constants stay): PlanSys2's ``clearKnowledge``. One ``clear_knowledge`` notification."""
+        empty = Snapshot(self.name, dict(self._constants), frozenset(), {}, TRUE, (), None)
+        self._restore_and_emit(empty, "clear_knowledge")
+
+    def all_facts(self, derived: bool = True) -> frozenset:
+        """The true facts, *including* the derived ones the domain's rules give in the
+        current state (``derived=False``: only the stored facts, same as :meth:`facts`)."""
+        stored = frozenset(self.state.facts)
+        if not derived or self.de.derived is None:
+            return stored
+        return stored | frozenset(self.de.derived.facts(self.state))
+
+    def derived_facts(self) -> frozenset:
+        """Only the facts the derived-predicate rules give in the current state."""
+        if self.de.derived is None:
+            return frozenset()
+        return frozenset(self.de.derived.facts(self.state))
+
+    def subgoals(self) -> tuple[Formula, ...]:
+        """The goal's top-level conjuncts in the order they were written (an empty tuple
+        when there is no goal); each is a model :class:`Formula`."""
+        if self._goal == TRUE:
+            return ()
+        return tuple(conjuncts(self._goal))
+
+    def subgoal_texts(self) -> list[str]:
+        """:meth:`subgoals` as PDDL text, one entry per conjunct."""
+        from plansys.semantics.grounding import formula_text
+
+        return [formula_text(g) for g in self.subgoals()]
+
+    def evaluate(self, expression) -> float:
+        """The value of a ground numeric expression in the current state: PDDL text such as
+        ``"(+ (battery_level r2d2) 10)"``, a number, or a model expression. Names and
+        argument types are checked as for the goal; an undefined fluent or a division by
+        zero is a :class:`~plansys.errors.KnowledgeBaseError`."""
+        from plansys.pddl.model import Number
+        from plansys.semantics.evaluator import EvaluationError, _div, _dur, _read_fluent, _Scope, expr_src
+
+        if isinstance(expression, (int, float)):
+            return float(expression)
+        if isinstance(expression, str):
+            text = expression.strip()
+            try:
+                return float(text)
+            except ValueError:
+                pass
+            cmp = self._parse_goal_text(f"(>= {text} 0)")
+            if not isinstance(cmp, Compare):
+                raise KnowledgeBaseError(f"not a numeric expression: {text!r}")
+            expr = cmp.left
+        else:
+            expr = expression
+            self._check_expr(expr, set())
+            text = repr(expression)
+        if isinstance(expr, Number):
+            return float(expr.value)
+        ns = {"_f": _read_fluent, "_div": _div, "_dur": _dur}
+        src = "lambda s, e, d: " + expr_src(expr, _Scope(()))
+        fn = eval(compile(src, "<plansys-expression>", "eval"), ns)  # noqa: S307 (our own generated source)
+        try:
+            return float(fn(self.state, (), None))
+        except EvaluationError as err:
+            raise KnowledgeBaseError(f"cannot evaluate {text}: {err}") from None
+
+    def has_object(self, name: str) -> bool:
+        """True for a problem instance or a domain constant (case-insensitive)."""
+        return self.universe.type_of(str(name).lower()) is not None
+
+    def has_instance(self, name: str) -> bool:
+        """True for a problem instance only (domain constants excluded)."""
+        n = str(name).lower()
+        return n not in self._constants and self.universe.type_of(n) is not None
+
+    def is_constant(self, name: str) -> bool:
+        return str(name).lower() in self._constants
+
+    def type_of(self, name: str) -> str | None:
+        """The declared type of an instance or constant, ``None`` when unknown."""
+        return self.universe.type_of(str(name).lower())
+
+    def has_type(self, name: str) -> bool:
+        """True when the domain declares type ``name`` (``object`` always exists)."""
+        return self.universe.has_type(str(name).lower())
+
     def to_problem(self) -> Problem:
         objs = {n: ObjectDecl(n, t) for n, t in self.instances().items()}
         return Problem(

@@ -21,6 +21,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sim": ("sim_cmd", "run the navigation skill in the embedded 2-D world without a mission layer"),
     "experiment": ("experiment_cmd", "run the social-navigation study's experiments"),
     "bench": ("bench_cmd", "benchmarks (reaction time)"),
+    "shell": ("shell_cmd", "interactive shell over a knowledge base (PlanSys2's terminal commands)"),
 }
 
 

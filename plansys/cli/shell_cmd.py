@@ -1,0 +1,96 @@
+"""``plansys shell DOMAIN... [PROBLEM]``: PlanSys2's terminal over one knowledge base.
+
+At a terminal: a prompt with history, completion and colours. With standard input not a
+terminal (``plansys shell d.pddl < commands``, a heredoc): one command per line, only
+the answers are printed (errors on stderr as ``<stdin>:LINE:COL: error: ...``), exit 0 at
+the end, or 1 at the first failed command with ``--fail-fast``.
+
+``--connect EP``: performers of a remote deployment (package ``plansys.remote``) join
+``check actors`` and ``run``; the shell calls ``plansys.remote.attach_shell(session, EP)``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "files", nargs="+", metavar="FILE", help="one or more domain files, then optionally a problem"
+    )
+    parser.add_argument(
+        "--dry-run", action="store_true", help="'run' simulates every performer (same as 'set dry-run on')"
+    )
+    parser.add_argument(
+        "--planner", default="auto", help="'auto' (default), 'native' or an installed UP engine"
+    )
+    parser.add_argument(
+        "--timeout", type=float, default=10.0, metavar="SECONDS", help="planner time limit (default 10)"
+    )
+    parser.add_argument(
+        "--realtime", action="store_true", help="'run' on the wall clock (default: simulated time)"
+    )
+    parser.add_argument(
+        "--monitor", action="store_true", help="every 'run' opens the live monitor (terminal only)"
+    )
+    parser.add_argument(
+        "--fail-fast", action="store_true", help="scripts: stop with exit code 1 at the first failed command"
+    )
+    parser.add_argument(
+        "--connect", metavar="EP", help="remote performers' endpoint, e.g. tcp/127.0.0.1:7447"
+    )
+    parser.add_argument(
+        "-c", "--command", action="append", default=[], metavar="LINE", help="run LINE (repeatable) and exit"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from plansys.cli.common import _looks_like_problem, read_text
+    from plansys.errors import ConfigError
+    from plansys.shell.commands import execute_line
+    from plansys.shell.repl import run_interactive, run_script
+    from plansys.shell.session import Session, Settings
+
+    if not args.timeout > 0:
+        raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
+    files = list(args.files)
+    problem = None
+    if len(files) >= 2 and _looks_like_problem(read_text(files[-1])):
+        problem = files.pop()
+    settings = Settings(
+        dry_run=args.dry_run,
+        planner=args.planner,
+        timeout=args.timeout,
+        realtime=args.realtime,
+        monitor=args.monitor,
+    )
+    if args.planner != "auto":
+        from plansys.planner.portfolio import Planner
+
+        Planner._check_name(args.planner)
+    session = Session(files, problem, settings=settings)
+    try:
+        if args.connect:
+            _connect(session, args.connect)
+        if args.command:
+            failed = sum(not execute_line(session, c, where=("-c", i)) for i, c in enumerate(args.command, 1))
+            return 1 if failed and args.fail_fast else 0
+        if sys.stdin.isatty() and sys.stdout.isatty():
+            return run_interactive(session)
+        return run_script(session, sys.stdin, "<stdin>", fail_fast=args.fail_fast)
+    finally:
+        session.close()
+
+
+def _connect(session, endpoint: str) -> None:
+    from plansys.errors import ConfigError
+
+    try:
+        import plansys.remote as remote  # the remote package registers its performers itself
+    except ImportError:
+        raise ConfigError("--connect needs the plansys.remote package, which is not installed") from None
+    attach = getattr(remote, "attach_shell", None)
+    if attach is None:
+        raise ConfigError("this plansys.remote has no attach_shell(session, endpoint); cannot --connect")
+    attach(session, endpoint)

@@ -1,0 +1,273 @@
+"""What the monitor shows, folded from the executor's events (no UI code here).
+
+Why a buffer and a fold: the executor must never wait for the screen. Its callback
+(:meth:`EventBuffer.push`) only appends the event to a bounded deque (one atomic C call,
+no lock); the UI thread drains the deque at most 20 times a second and folds what it
+found into :class:`MonitorModel` (plain dicts and dataclasses), which the panels read.
+The knowledge panel works the same way on the knowledge base's change records, so the
+UI never iterates the live fact set while the executor's thread changes it.
+
+Event fields are read tolerantly: an event may carry ``state``, ``planned_start``,
+``planned_duration`` (or ``duration``), ``progress`` (or ``completion``), ``executor``
+as attributes or in ``data``; what is missing is derived from the event name and the plan.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+__all__ = ["EventBuffer", "ChangeBuffer", "MonitorModel", "ActionRow", "Performer"]
+
+MAX_EVENTS = 200_000  # executor events kept between two samples (a 1,000-action run makes ~4,000)
+LOG_LINES = 500
+
+_STATE_OF = {
+    "action_waiting": "waiting",
+    "action_started": "running",
+    "action_progress": "running",
+    "action_held": "succeeded-pending-end",
+    "action_succeeded": "succeeded",
+    "action_failed": "failed",
+    "action_cancelled": "cancelled",
+}
+
+
+class EventBuffer:
+    """Bounded, lock-free hand-over of events from the executor's thread to the UI."""
+
+    __slots__ = ("_q", "push")
+
+    def __init__(self, maxlen: int = MAX_EVENTS) -> None:
+        self._q: deque = deque(maxlen=maxlen)
+        self.push = self._q.append  # the subscriber: ex.subscribe(buffer.push)
+
+    def drain(self, limit: int | None = None) -> list:
+        out = []
+        pop = self._q.popleft
+        n = len(self._q) if limit is None else min(limit, len(self._q))
+        for _ in range(n):
+            try:
+                out.append(pop())
+            except IndexError:
+                break
+        return out
+
+    def __len__(self) -> int:
+        return len(self._q)
+
+
+ChangeBuffer = EventBuffer  # knowledge-base change records travel the same way
+
+
+def _field(ev: Any, *names: str) -> Any:
+    for n in names:
+        v = getattr(ev, n, None)
+        if v is not None:
+            return v
+        data = getattr(ev, "data", None)
+        if data and data.get(n) is not None:
+            return data[n]
+    return None
+
+
+@dataclass(slots=True)
+class ActionRow:
+    """One action of a plan revision, as the panels show it."""
+
+    id: Any
+    label: str
+    revision: int = 1
+    state: str = "planned"
+    planned_start: float | None = None
+    planned_duration: float | None = None
+    started: float | None = None
+    finished: float | None = None
+    progress: float = 0.0
+    message: str = ""
+    executor: str = ""
+
+
+@dataclass(slots=True)
+class Performer:
+    name: str
+    action: str = ""
+    state: str = "idle"
+    last_heard: float | None = None
+    done: int = 0
+    failed: int = 0
+
+
+@dataclass
+class MonitorModel:
+    """The fold of every event seen so far (see the module docstring)."""
+
+    rows: dict = field(default_factory=dict)  # action id (or planned key) -> ActionRow
+    order: list = field(default_factory=list)
+    performers: dict = field(default_factory=dict)
+    log: deque = field(default_factory=lambda: deque(maxlen=LOG_LINES))
+    replans: list = field(default_factory=list)  # times (relative) of replans
+    revision: int = 0
+    t0: float | None = None
+    now: float = 0.0
+    status: str = "waiting for the plan"
+    finished: bool = False
+    events_seen: int = 0
+    version: int = 0  # bumped on every change: the UI redraws only when it moved
+    # knowledge
+    instances: dict = field(default_factory=dict)
+    facts: set = field(default_factory=set)
+    fluents: dict = field(default_factory=dict)
+    goal: str = ""
+    recent: dict = field(default_factory=dict)  # fact/fluent key -> ("+"|"-"|"=", time seen)
+    kb_version: int = 0
+    _planned: dict = field(default_factory=dict)  # label -> [ActionRow waiting for an id]
+
+    # ----------------------------------------------------------------- plan
+    def set_plan(self, plan: Any, revision: int = 1) -> None:
+        """Planned rows from a plan (``items`` with start/name/args/duration) before it runs."""
+        items = list(getattr(plan, "items", plan) or ())
+        for i, it in enumerate(sorted(items, key=lambda x: x.start)):
+            label = " ".join((it.name, *it.args))
+            key = ("planned", revision, i)
+            row = ActionRow(key, label, revision, "planned", float(it.start), float(it.duration))
+            self.rows[key] = row
+            self.order.append(key)
+            self._planned.setdefault(label, []).append(row)
+        self.version += 1
+
+    def set_knowledge(self, pe: Any) -> None:
+        """Initial knowledge from a problem expert (call before the run starts)."""
+        snap = pe.snapshot()
+        self.instances = {n: t for n, t in snap.objects.items()}
+        self.facts = set(snap.facts)
+        self.fluents = dict(snap.fluents)
+        self.goal = pe.goal_text()
+        self._goal_of = pe.goal_text
+        self.kb_version += 1
+
+    # ----------------------------------------------------------------- fold
+    def _rel(self, t: float) -> float:
+        if self.t0 is None:
+            self.t0 = t
+        return t - self.t0
+
+    def _row(self, ev: Any) -> ActionRow:
+        aid = ev.action_id
+        row = self.rows.get(aid)
+        if row is not None:
+            return row
+        label = _field(ev, "label") if not ev.name else ev.label
+        label = label or f"action {aid}"
+        waiting = self._planned.get(label)
+        if waiting:
+            row = waiting.pop(0)
+            old = row.id
+            row.id = aid
+            del self.rows[old]
+            self.rows[aid] = row
+            self.order[self.order.index(old)] = aid
+        else:
+            row = ActionRow(aid, label, max(self.revision, 1), "waiting")
+            self.rows[aid] = row
+            self.order.append(aid)
+        return row
+
+    def apply(self, events: Iterable[Any]) -> int:
+        """Fold events; returns how many there were."""
+        n = 0
+        for ev in events:
+            n += 1
+            kind = ev.event
+            t = self._rel(float(ev.t))
+            self.now = max(self.now, t)
+            if kind == "plan_accepted":
+                rev = int(ev.data.get("revision", self.revision + 1)) if ev.data else self.revision + 1
+                self.revision = rev
+                self.status = f"plan {rev}: {ev.message}"
+            elif kind == "replan":
+                self.replans.append(t)
+                self.status = f"replanning: {ev.message}"
+            elif kind == "finished":
+                self.finished = True
+                st = ev.data.get("status", "") if ev.data else ""
+                self.status = f"finished: {st} {ev.message}".strip()
+            elif ev.action_id is not None:
+                row = self._row(ev)
+                state = _field(ev, "state") or _STATE_OF.get(kind, row.state)
+                row.state = str(state)
+                ps = _field(ev, "planned_start")
+                if ps is not None:
+                    row.planned_start = float(ps)
+                pd = _field(ev, "planned_duration", "duration")
+                if pd is not None:
+                    row.planned_duration = float(pd)
+                prog = _field(ev, "progress", "completion")
+                if prog is not None:
+                    row.progress = float(prog)
+                if kind == "action_started":
+                    row.started = t
+                    row.executor = str(_field(ev, "executor") or ev.message or row.executor)
+                    perf = self.performers.get(row.executor)
+                    if perf is None:
+                        perf = self.performers[row.executor] = Performer(row.executor)
+                    perf.action, perf.state, perf.last_heard = row.label, "running", t
+                elif kind in ("action_succeeded", "action_failed", "action_cancelled"):
+                    row.finished = t
+                    if kind == "action_succeeded":
+                        row.progress = 1.0
+                    perf = self.performers.get(row.executor)
+                    if perf is not None:
+                        perf.state, perf.last_heard = "idle", t
+                        perf.done += kind == "action_succeeded"
+                        perf.failed += kind == "action_failed"
+                elif kind == "action_progress":
+                    perf = self.performers.get(row.executor)
+                    if perf is not None:
+                        perf.last_heard = t
+                if ev.message and kind != "action_started":
+                    row.message = ev.message
+            self.log.append(f"{t:9.3f}  {kind:<17} {ev.label if ev.name else ''}  {ev.message}".rstrip())
+        if n:
+            self.events_seen += n
+            self.version += 1
+        return n
+
+    def apply_changes(self, records: Iterable[Any]) -> int:
+        """Fold knowledge-base :class:`~plansys.problem_expert.ChangeRecord` s."""
+        n = 0
+        stamp = self.now
+        for r in records:
+            n += 1
+            for k in r.removed_facts:
+                self.facts.discard(k)
+                self.recent[k] = ("-", stamp)
+            for k in r.added_facts:
+                self.facts.add(k)
+                self.recent[k] = ("+", stamp)
+            for k, v in r.fluents_changed.items():
+                if v is None:
+                    self.fluents.pop(k, None)
+                else:
+                    self.fluents[k] = v
+                self.recent[("=", *k)] = ("=", stamp)
+            for name in r.instances_removed:
+                self.instances.pop(name, None)
+            self.instances.update(r.instances_added)
+            if r.goal_changed and getattr(self, "_goal_of", None):
+                self.goal = self._goal_of()
+        if n:
+            if len(self.recent) > 2000:  # keep the highlight memory bounded
+                for k in list(self.recent)[:1000]:
+                    del self.recent[k]
+            self.kb_version += 1
+        return n
+
+    # ----------------------------------------------------------------- queries
+    def counts(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for row in self.rows.values():
+            out[row.state] = out.get(row.state, 0) + 1
+        return out

@@ -1,0 +1,145 @@
+"""``run`` inside the shell: the same executor set-up as ``plansys run``.
+
+Performers, in the order ``plansys run`` uses them: with ``set dry-run on`` (or
+``--dry-run``) the built-in dry-run performer waits each action's planned duration;
+otherwise the executors installed in entry-point group ``plansys.executors``, with the
+embedded world of a ``plansys.worlds`` provider when one claims the problem (the same
+providers ``plansys run`` asks, through :func:`plansys.cli.run_cmd._world`).
+
+Ctrl-C while a plan runs cancels that run only: every running executor gets its
+``cancel()`` and the knowledge base keeps what the finished actions did (``undo``
+returns to the state before the run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from plansys.errors import PlansysError
+from plansys.shell.lineparse import ShellError
+
+__all__ = ["execute", "world_args"]
+
+
+def world_args(**over: Any) -> argparse.Namespace:
+    """The options ``plansys run`` gives a world provider, with their defaults."""
+    ns = argparse.Namespace(controller=None, seed=0, person_yaw=None, plot=None, dry_run=False)
+    for k, v in over.items():
+        setattr(ns, k, v)
+    return ns
+
+
+def _registry_and_world(session: Any, plan: Any, clock: Any) -> tuple[Any, Any]:
+    from plansys.executor import ExecutorRegistry
+    from plansys.executor.dryrun import FaultInjector, dry_run_registry
+
+    if session.settings.dry_run:
+        return dry_run_registry(FaultInjector()), None
+    registry = ExecutorRegistry()
+    registry.load_entry_points()
+    missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
+    if missing:
+        raise ShellError(
+            "no action executor for "
+            + ", ".join(missing)
+            + " (install a plugin in entry-point group 'plansys.executors', or 'set dry-run on')"
+        )
+    from plansys.cli.run_cmd import _world  # the providers 'plansys run' asks
+
+    args = session.world_args if session.world_args is not None else world_args()
+    return registry, _world(session.de, session.pe, clock, args)
+
+
+def no_performer_at_all(session: Any) -> list[str]:
+    """Actions of the domain nobody can perform (empty in a dry run); when it is every
+    action, ``run`` says so before planning (PlanSys2 would wait for performers forever)."""
+    if session.settings.dry_run:
+        return []
+    from plansys.executor import ExecutorRegistry
+
+    reg = ExecutorRegistry()
+    reg.load_entry_points()
+    names = [*session.de.domain.actions, *session.de.domain.durative_actions]
+    return [n for n in names if not reg.bindings(n)]
+
+
+def execute(session: Any, plan: Any, partial: bool = False) -> Any:
+    """Run ``plan`` on the session's knowledge base; prints the outcome; returns the
+    :class:`~plansys.executor.engine.ExecutionResult` (``None`` when cancelled by Ctrl-C
+    before it started). ``partial``: the plan need not reach the goal (``run action``,
+    ``run num_actions``), success means every action succeeded."""
+    from plansys.executor import Executor, RealClock, SimClock
+    from plansys.monitor.model import EventBuffer
+
+    clock = RealClock() if session.settings.realtime else SimClock()
+    registry, skills = _registry_and_world(session, plan, clock)
+    if skills is not None and callable(getattr(skills, "start_report", None)):
+        skills.start_report()
+    ex = Executor(
+        session.de,
+        session.pe,
+        plan,
+        registry,
+        clock,
+        None,
+        mode=session.settings.mode,
+        skills=skills,
+    )
+    buffer = EventBuffer()
+    session.events = buffer
+    ex.subscribe(buffer.push)
+    session.running_actions = {}
+    for hook in list(session.on_execution):
+        hook(ex)
+    session.remember("run")
+    try:
+        if session.settings.monitor and session.interactive:
+            from plansys.monitor.app import run_with_monitor
+
+            result = run_with_monitor(ex, buffer, session.pe, plan=plan)
+        else:
+            result = _run_here(session, ex)
+    except PlansysError as err:  # rejected up front: nothing ran
+        session.forget_last()
+        raise ShellError(err.message) from None
+    session.last_execution = result
+    _print_result(session, result, partial)
+    return result
+
+
+def _run_here(session: Any, ex: Any) -> Any:
+    progress = None
+    if session.interactive:
+        from plansys.executor.progress import ProgressView
+
+        progress = ProgressView(ex, stream=sys.stderr)
+        ex.subscribe(progress)
+    try:
+        return ex.run()
+    except KeyboardInterrupt:
+        ex.cancel("interrupted (Ctrl-C)")  # every running executor gets its cancel()
+        session.print("run interrupted: running actions cancelled")
+        return ex.result
+
+
+def succeeded(result: Any, partial: bool) -> bool:
+    if result is None:
+        return False
+    if result.succeeded:
+        return True
+    return partial and bool(result.actions) and all(a.state == "succeeded" for a in result.actions)
+
+
+def _print_result(session: Any, result: Any, partial: bool) -> None:
+    if result is None:
+        return
+    for a in result.actions:
+        t = "-" if a.started is None else f"{a.started:.3f}"
+        msg = f": {a.message}" if a.state != "succeeded" and a.message else ""
+        session.print(f"{t:>9}: ({a.label})  [{a.duration:.3f}]  {a.state}{msg}")
+    if succeeded(result, partial):
+        session.print("Successful finished" + ("" if result.succeeded else " (the goal is not reached yet)"))
+    else:
+        raise ShellError(f"Finished with error(s): {result.status}: {result.message}")

@@ -1,0 +1,88 @@
+"""The two ways of reading commands: a person at a terminal, or a script on stdin.
+
+Why two loops: a script (``plansys shell d.pddl < commands``, a heredoc) must print only
+the commands' answers and stop with a useful exit code; a person wants a prompt with
+history, completion and colour (prompt_toolkit, imported only here and only then).
+Either way each line goes through :func:`plansys.shell.commands.execute_line`, which
+never lets an error or a Ctrl-C end the shell.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import IO, Any
+
+from plansys.shell.commands import execute_line
+
+__all__ = ["run_script", "run_interactive", "history_path"]
+
+
+def run_script(session: Any, stream: IO[str], name: str = "<stdin>", fail_fast: bool = False) -> int:
+    """Execute every line of ``stream``; 0 at the end, 1 at the first failure with ``fail_fast``."""
+    failed = False
+    for i, raw in enumerate(stream, start=1):
+        ok = execute_line(session, raw, where=(name, i))
+        if not ok:
+            failed = True
+            if fail_fast:
+                return 1
+        if session.quit:
+            break
+    del failed  # without --fail-fast a script's failed lines are reported, not fatal
+    return 0
+
+
+def history_path() -> str:
+    """The history file, in the user's state directory (``$PLANSYS_HISTORY`` overrides)."""
+    env = os.environ.get("PLANSYS_HISTORY")
+    if env:
+        return env
+    from platformdirs import user_state_dir
+
+    d = user_state_dir("plansys", appauthor=False)
+    os.makedirs(d, exist_ok=True)
+    return os.path.join(d, "shell_history")
+
+
+def banner(session: Any) -> str:
+    de, pe = session.de, session.pe
+    n_act = len(de.domain.actions) + len(de.domain.durative_actions)
+    return (
+        f"plansys shell: domain {de.name} ({len(de.types())} types, {len(de.domain.predicates)} predicates, "
+        f"{n_act} actions); {len(pe.instances())} instances, {len(pe.facts())} facts. "
+        "'help' lists the commands, Tab completes, Ctrl-D quits."
+    )
+
+
+def run_interactive(session: Any) -> int:
+    from prompt_toolkit import PromptSession
+    from prompt_toolkit.auto_suggest import AutoSuggestFromHistory
+    from prompt_toolkit.history import FileHistory, InMemoryHistory
+    from prompt_toolkit.styles import Style
+
+    from plansys.shell.completion import STYLE, ShellCompleter, ShellLexer
+
+    session.interactive = True
+    try:
+        history = FileHistory(history_path())
+    except OSError:
+        history = InMemoryHistory()
+    ps: PromptSession = PromptSession(
+        history=history,
+        completer=ShellCompleter(session),
+        lexer=ShellLexer(session),
+        style=Style.from_dict(STYLE),
+        auto_suggest=AutoSuggestFromHistory(),
+        complete_while_typing=False,
+    )
+    print(banner(session), file=sys.stderr)
+    while not session.quit:
+        try:
+            text = ps.prompt("plansys> ")
+        except KeyboardInterrupt:  # Ctrl-C at the prompt clears the line, as in bash
+            continue
+        except EOFError:  # Ctrl-D
+            break
+        execute_line(session, text)
+    return 0
