@@ -104,6 +104,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--dot", metavar="FILE", help="write the execution graph (coloured by final state) as DOT"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    parser.add_argument(
+        "--monitor", action="store_true", help="full-screen live monitor while it runs (needs a terminal)"
+    )
     world = parser.add_argument_group("embedded world (used by world providers, e.g. the social_nav domain)")
     world.add_argument(
         "--controller", choices=("dwb", "teb"), default=None, help="local controller (default dwb)"
@@ -235,9 +238,15 @@ def run(args: argparse.Namespace) -> int:
         try:
             if log_stream is not None:
                 ex.subscribe(JsonlLog(log_stream))
-            ex.subscribe(ProgressView(ex))
+            if args.monitor:  # full-screen view; the run goes on a thread, the UI samples its events
+                from plansys.monitor import monitor_run
+
+                execute = lambda: monitor_run(ex, pe, plan, timeout=args.time_limit)  # noqa: E731
+            else:
+                ex.subscribe(ProgressView(ex))
+                execute = lambda: ex.run(timeout=args.time_limit)  # noqa: E731
             try:
-                result = ex.run(timeout=args.time_limit)
+                result = execute()
             except KeyboardInterrupt:
                 ex.cancel("interrupted")  # every running executor gets its cancel() before we exit
                 raise

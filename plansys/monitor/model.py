@@ -24,6 +24,7 @@ __all__ = ["EventBuffer", "ChangeBuffer", "MonitorModel", "ActionRow", "Performe
 MAX_EVENTS = 200_000  # executor events kept between two samples (a 1,000-action run makes ~4,000)
 LOG_LINES = 500
 
+_DONE = frozenset({"succeeded", "failed", "cancelled"})
 _STATE_OF = {
     "action_waiting": "waiting",
     "action_started": "running",
@@ -124,6 +125,9 @@ class MonitorModel:
     recent: dict = field(default_factory=dict)  # fact/fluent key -> ("+"|"-"|"=", time seen)
     kb_version: int = 0
     _planned: dict = field(default_factory=dict)  # label -> [ActionRow waiting for an id]
+    running: set = field(default_factory=set)  # row keys whose progress moves with time
+    horizon: float = 0.0  # latest planned or actual end seen
+    _first: int = 0
 
     # ----------------------------------------------------------------- plan
     def set_plan(self, plan: Any, revision: int = 1) -> None:
@@ -135,6 +139,7 @@ class MonitorModel:
             row = ActionRow(key, label, revision, "planned", float(it.start), float(it.duration))
             self.rows[key] = row
             self.order.append(key)
+            self.horizon = max(self.horizon, row.planned_start + row.planned_duration)
             self._planned.setdefault(label, []).append(row)
         self.version += 1
 
@@ -208,6 +213,7 @@ class MonitorModel:
                 if prog is not None:
                     row.progress = float(prog)
                 if kind == "action_started":
+                    self.running.add(row.id)
                     row.started = t
                     row.executor = str(_field(ev, "executor") or ev.message or row.executor)
                     perf = self.performers.get(row.executor)
@@ -215,7 +221,9 @@ class MonitorModel:
                         perf = self.performers[row.executor] = Performer(row.executor)
                     perf.action, perf.state, perf.last_heard = row.label, "running", t
                 elif kind in ("action_succeeded", "action_failed", "action_cancelled"):
+                    self.running.discard(row.id)
                     row.finished = t
+                    self.horizon = max(self.horizon, t)
                     if kind == "action_succeeded":
                         row.progress = 1.0
                     perf = self.performers.get(row.executor)
@@ -266,6 +274,22 @@ class MonitorModel:
         return n
 
     # ----------------------------------------------------------------- queries
+    def first_unfinished(self) -> int:
+        """Index in ``order`` of the first row not finished (rows finish roughly in order,
+        so the search starts where the last one ended: amortised O(1) per sample)."""
+        i = min(self._first, len(self.order))
+        while (
+            i > 0
+            and self.rows.get(self.order[i - 1]) is not None
+            and self.rows[self.order[i - 1]].state not in _DONE
+        ):
+            i -= 1
+        n = len(self.order)
+        while i < n and self.rows[self.order[i]].state in _DONE:
+            i += 1
+        self._first = i
+        return i
+
     def counts(self) -> dict[str, int]:
         out: dict[str, int] = {}
         for row in self.rows.values():

@@ -107,7 +107,7 @@ def read_tail(line: Line, what: str, usage: str):
     if len(exprs) != 1 or not isinstance(exprs[0], SList):
         extra = exprs[1] if len(exprs) > 1 else exprs[0]
         raise ShellError(
-            f"expected one {what} in parentheses, found more text; usage: {usage}",
+            f"expected only {what}, but more text follows; usage: {usage}",
             line.tail_column + extra.column - 1,
         )
     return exprs[0]

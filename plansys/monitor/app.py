@@ -1,0 +1,330 @@
+"""The full-screen live monitor (textual): PlanSys2 4.0's four panels and an event log.
+
+Panels: **Action execution** (each action's state, progress against its planned duration,
+message), **Plan monitor** (a Gantt of planned vs actual start/end; replans marked
+``R``), **Performers** (executors, their current action, state, last heard), **Knowledge**
+(instances, facts, fluents, goal; recent changes highlighted: ``+`` added, ``-`` removed,
+``=`` value changed), and the **event log**.
+
+Why it never slows the run: the executor runs on its own thread and only appends events
+to an :class:`~plansys.monitor.model.EventBuffer`; this app samples the buffer on a timer
+(20 Hz at most), folds the events into a :class:`~plansys.monitor.model.MonitorModel`, and
+redraws only what changed, with work bounded by the screen, not by the plan (the action
+table updates only the rows that changed; the Gantt draws only the rows that fit).
+
+Keys: ``q`` closes (cancelling a run that is still going), ``c`` cancels the run.
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any
+
+from rich.text import Text
+from textual.app import App, ComposeResult
+from textual.containers import Grid
+from textual.widgets import Footer, RichLog, Static
+
+from plansys.monitor.model import EventBuffer, MonitorModel
+
+__all__ = ["MonitorApp", "run_with_monitor", "show_monitor", "MAX_HZ"]
+
+MAX_HZ = 20.0
+_STYLE = {
+    "planned": "dim",
+    "waiting": "yellow",
+    "dispatching": "cyan",
+    "running": "bold cyan",
+    "succeeded-pending-end": "magenta",
+    "succeeded": "green",
+    "failed": "bold red",
+    "cancelled": "red",
+}
+
+
+def _bar(frac: float, width: int = 10) -> str:
+    frac = max(0.0, min(1.0, frac))
+    full = int(round(frac * width))
+    return "█" * full + "░" * (width - full)
+
+
+class MonitorApp(App):
+    """See the module docstring. ``executor``: the running Executor (for ``c`` / ``q``)."""
+
+    TITLE = "plansys monitor"
+    CSS = """
+    Grid#panels { grid-size: 2 2; grid-columns: 1fr 1fr; grid-rows: 1fr 1fr; height: 1fr; }
+    #status { height: 1; background: $boost; }
+    .panel { border: round $accent; }
+    RichLog#log { height: 9; border: round $accent; }
+    """
+    BINDINGS = [("q", "close", "Close"), ("c", "cancel_run", "Cancel run")]
+
+    def __init__(
+        self,
+        events: EventBuffer | None,
+        model: MonitorModel,
+        changes: EventBuffer | None = None,
+        executor: Any = None,
+        hz: float = MAX_HZ,
+        runner: threading.Thread | None = None,
+    ) -> None:
+        super().__init__()
+        self.events = events
+        self.changes = changes
+        self.model = model
+        self.executor = executor
+        self.period = 1.0 / min(float(hz), MAX_HZ)
+        self.runner = runner
+        self._drawn_version = -1
+        self._drawn_kb = -1
+        self._log_seen = 0
+        self.samples = 0
+        self.sample_time = 0.0
+
+    # ----------------------------------------------------------------- layout
+    def compose(self) -> ComposeResult:
+        yield Static("", id="status")
+        with Grid(id="panels"):
+            yield Static("", id="actions", classes="panel")
+            yield Static("", id="gantt", classes="panel")
+            yield Static("", id="performers", classes="panel")
+            yield Static("", id="knowledge", classes="panel")
+        yield RichLog(id="log", max_lines=500, wrap=False, markup=False)
+        yield Footer()
+
+    def on_mount(self) -> None:
+        self.query_one("#actions", Static).border_title = "Action execution"
+        self.query_one("#performers", Static).border_title = "Performers"
+        self.query_one("#gantt", Static).border_title = "Plan monitor (planned ░ / actual █, R = replan)"
+        self.query_one("#knowledge", Static).border_title = "Knowledge"
+        self.query_one("#log", RichLog).border_title = "Events"
+        self.sample()
+        self.set_interval(self.period, self.sample)
+        if self.runner is not None and not self.runner.is_alive():
+            self.call_after_refresh(self._start_runner)
+
+    def _start_runner(self) -> None:
+        if self.runner is not None and not self.runner.is_alive() and self.runner.ident is None:
+            self.runner.start()
+
+    # ----------------------------------------------------------------- sampling
+    def sample(self) -> None:
+        """Drain the buffers and redraw what changed (called at most 20 times a second)."""
+        import time as _t
+
+        t0 = _t.perf_counter()
+        self.samples += 1
+        m = self.model
+        if self.events is not None:
+            m.apply(self.events.drain())
+        if self.changes is not None:
+            m.apply_changes(self.changes.drain())
+        if m.version != self._drawn_version:
+            self._drawn_version = m.version
+            self._draw_actions()
+            self._draw_gantt()
+            self._draw_performers()
+            self._draw_log()
+        if m.kb_version != self._drawn_kb:
+            self._drawn_kb = m.kb_version
+            self._draw_knowledge()
+        counts = m.counts()
+        summary = "  ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        status = f" {m.status}  |  t={m.now:.2f}s  |  {summary}  |  replans {len(m.replans)}"
+        self.query_one("#status", Static).update(status)
+        self.sample_time += _t.perf_counter() - t0
+
+    def _progress(self, row: Any) -> float:
+        frac = row.progress
+        if row.state in ("running", "succeeded-pending-end") and row.planned_duration:
+            elapsed = max(0.0, self.model.now - (row.started or self.model.now))
+            frac = max(frac, min(1.0, elapsed / row.planned_duration))
+        return frac
+
+    def _window(self, height: int) -> tuple[list, int]:
+        """The rows that fit, around the first unfinished action (what is happening now)."""
+        m = self.model
+        n = len(m.order)
+        i = m.first_unfinished()
+        start = max(0, min(i - 2, n - height))
+        keys = m.order[start : start + height]
+        return [m.rows[k] for k in keys if k in m.rows], start
+
+    def _draw_actions(self) -> None:
+        """A text table of the rows that fit the panel: the cost is bounded by the screen,
+        not by the plan (a DataTable of 1,000 rows costs ~1 ms per changed row)."""
+        panel = self.query_one("#actions", Static)
+        width = max(40, (panel.size.width or 80) - 2)
+        height = max(3, (panel.size.height or 12) - 3)
+        rows, start = self._window(height)
+        lab = max(12, min(40, width - 50))
+        out = Text()
+        out.append(f"{'#':>5} {'action':<{lab}} {'state':<12} {'progress':<22} message\n", style="bold")
+        for r in rows:
+            frac = self._progress(r)
+            dur = f" /{r.planned_duration:.1f}s" if r.planned_duration is not None else ""
+            rid = "-" if isinstance(r.id, tuple) else str(r.id)
+            out.append(f"{rid:>5} {r.label[:lab]:<{lab}} ")
+            out.append(f"{r.state[:12]:<12} ", style=_STYLE.get(r.state, ""))
+            out.append(f"{_bar(frac)} {frac * 100:3.0f}%{dur:<7} {r.message[: max(0, width - lab - 44)]}\n")
+        n = len(self.model.order)
+        out.append(f"rows {start + 1}-{start + len(rows)} of {n}", style="dim")
+        panel.update(out)
+
+    def _draw_gantt(self) -> None:
+        panel = self.query_one("#gantt", Static)
+        m = self.model
+        width = max(20, (panel.size.width or 60) - 28)
+        height = max(3, (panel.size.height or 12) - 3)
+        rows, _ = self._window(height)
+        horizon = max(m.horizon, m.now, 1e-9)
+        scale = width / horizon
+        out = Text()
+        for r in rows:
+            line = [" "] * width
+            if r.planned_start is not None:
+                a = int(r.planned_start * scale)
+                b = max(a + 1, int((r.planned_start + (r.planned_duration or 0.0)) * scale))
+                for i in range(max(0, a), min(width, b)):
+                    line[i] = "░"
+            if r.started is not None:
+                end = r.finished if r.finished is not None else m.now
+                a = int(r.started * scale)
+                b = max(a + 1, int(end * scale))
+                for i in range(max(0, a), min(width, b)):
+                    line[i] = "█"
+            for t in m.replans:
+                i = int(t * scale)
+                if 0 <= i < width:
+                    line[i] = "R"
+            out.append(f"{r.label[:26]:<26} ", style="bold" if r.state == "running" else "")
+            out.append("".join(line) + "\n", style=_STYLE.get(r.state, ""))
+        out.append(f"{'':26} 0{'':>{max(1, width - 12)}}{horizon:9.1f}s", style="dim")
+        panel.update(out)
+
+    def _draw_performers(self) -> None:
+        panel = self.query_one("#performers", Static)
+        m = self.model
+        out = Text()
+        out.append(f"{'executor':<28} {'state':<8} {'heard':>10} {'done':>6}  action\n", style="bold")
+        for p in list(m.performers.values())[: max(3, (panel.size.height or 12) - 3)]:
+            heard = "-" if p.last_heard is None else f"{max(0.0, m.now - p.last_heard):.1f}s ago"
+            out.append(f"{p.name[:28]:<28} ")
+            out.append(f"{p.state:<8} ", style=_STYLE.get(p.state, ""))
+            failed = f" ({p.failed} failed)" if p.failed else ""
+            out.append(f"{heard:>10} {p.done:>6}  {p.action if p.state == 'running' else ''}{failed}\n")
+        if not m.performers:
+            out.append("(no action started yet)", style="dim")
+        panel.update(out)
+
+    def _draw_log(self) -> None:
+        log = self.query_one("#log", RichLog)
+        m = self.model
+        new = m.events_seen - self._log_seen
+        if new <= 0:
+            return
+        lines = list(m.log)[-min(new, 40) :]
+        for ln in lines:
+            log.write(ln)
+        self._log_seen = m.events_seen
+
+    def _draw_knowledge(self) -> None:
+        m = self.model
+        panel = self.query_one("#knowledge", Static)
+        limit = max(6, (panel.size.height or 20) - 2)
+        out = Text()
+        out.append(f"Goal: {m.goal or '(none)'}\n", style="bold")
+        out.append(
+            f"Instances: {len(m.instances)}  Facts: {len(m.facts)}  Fluents: {len(m.fluents)}\n", style="dim"
+        )
+        recent = sorted(m.recent.items(), key=lambda kv: -kv[1][1])
+        shown = 0
+        for key, (mark, _) in recent:
+            if shown >= limit // 2:
+                break
+            if mark == "=":
+                k = key[1:]
+                v = m.fluents.get(k)
+                out.append(f"= ({' '.join(k)}) {'undefined' if v is None else f'{v:g}'}\n", style="yellow")
+            else:
+                out.append(f"{mark} ({' '.join(key)})\n", style="green" if mark == "+" else "red strike")
+            shown += 1
+        for key in sorted(m.facts):
+            if shown >= limit:
+                out.append(f"... {len(m.facts) + len(m.fluents)} facts and values in all\n", style="dim")
+                break
+            if key in m.recent:
+                continue
+            out.append(f"  ({' '.join(key)})\n")
+            shown += 1
+        else:
+            for k, v in sorted(m.fluents.items()):
+                if shown >= limit:
+                    break
+                if ("=", *k) not in m.recent:
+                    out.append(f"  (= ({' '.join(k)}) {v:g})\n")
+                    shown += 1
+        panel.update(out)
+
+    # ----------------------------------------------------------------- actions
+    def action_cancel_run(self) -> None:
+        ex = self.executor
+        if ex is not None and not getattr(ex, "done", True):
+            ex.cancel_threadsafe("cancelled from the monitor")
+
+    def action_close(self) -> None:
+        self.action_cancel_run()
+        if self.runner is not None and self.runner.is_alive():
+            self.runner.join(timeout=5.0)
+        self.exit()
+
+
+def prepare(
+    executor: Any, events: EventBuffer, pe: Any, plan: Any = None
+) -> tuple[MonitorModel, EventBuffer, Any]:
+    """Model with the plan and knowledge, and a change buffer subscribed to ``pe``."""
+    model = MonitorModel()
+    if plan is not None:
+        model.set_plan(plan)
+    model.set_knowledge(pe)
+    changes = EventBuffer()
+    unsubscribe = pe.subscribe(changes.push)
+    return model, changes, unsubscribe
+
+
+def run_with_monitor(
+    executor: Any, events: EventBuffer, pe: Any, plan: Any = None, timeout: float | None = None
+) -> Any:
+    """Run ``executor`` on a thread while the monitor is on screen; returns its result.
+    The monitor stays open after the run (status says so) until ``q``."""
+    model, changes, unsubscribe = prepare(executor, events, pe, plan)
+    box: dict = {}
+
+    def work() -> None:
+        try:
+            box["result"] = executor.run(timeout=timeout)
+        except BaseException as exc:  # reported after the screen is restored
+            box["error"] = exc
+
+    runner = threading.Thread(target=work, name="plansys-run", daemon=True)
+    app = MonitorApp(events, model, changes, executor=executor, runner=runner)
+    try:
+        app.run()
+    finally:
+        if runner.is_alive():
+            executor.cancel_threadsafe("monitor closed")
+            runner.join(timeout=10.0)
+        unsubscribe()
+    if "error" in box:
+        raise box["error"]
+    return box.get("result", getattr(executor, "result", None))
+
+
+def show_monitor(pe: Any, events: EventBuffer | None = None, plan: Any = None) -> None:
+    """The monitor with no run going: the knowledge base, and the last run's events if any."""
+    model = MonitorModel()
+    if plan is not None:
+        model.set_plan(plan)
+    model.set_knowledge(pe)
+    MonitorApp(events, model).run()
