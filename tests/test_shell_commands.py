@@ -363,3 +363,18 @@ def test_monitor_needs_a_terminal_but_can_be_switched_on_for_runs(sh):
     ok, _, err = sh("monitor")
     assert not ok and "needs a terminal" in err
     assert sh("monitor on")[0] and sh.session.settings.monitor
+
+
+def test_ctrl_c_during_get_plan_cancels_that_command_only(ready, monkeypatch):
+    sh = ready
+    planner = sh.session.planner
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(planner, "solve", interrupted)
+    ok, out, _ = sh("get plan")
+    assert not ok and out == "get: interrupted\n"
+    assert sh.session._planner is None  # its workers were stopped; the next plan starts fresh ones
+    ok, out, _ = sh("get plan")
+    assert ok and "(move r2d2 hall cook)" in out

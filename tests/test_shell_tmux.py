@@ -1,0 +1,159 @@
+"""The shell driven as a person drives it, in a real terminal (tmux send-keys / capture-pane):
+tab completion, an error with its caret, Ctrl-C during a run, the monitor, history."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+
+from tests.shell_fixtures import DOMAIN
+
+pytestmark = pytest.mark.skipif(shutil.which("tmux") is None, reason="tmux is not installed")
+
+PROBLEM = """(define (problem p) (:domain house)
+(:objects r2d2 - robot hall - room cook - kitchen)
+(:init (robot_at r2d2 hall) (connected hall cook) (connected cook hall) (= (battery r2d2) 50))
+(:goal (and (robot_at r2d2 cook))))
+"""
+REPO = Path(__file__).resolve().parent.parent
+
+
+class Tmux:
+    def __init__(self, tmp_path: Path) -> None:
+        self.name = f"plansys-test-{uuid.uuid4().hex[:8]}"
+        (tmp_path / "house.pddl").write_text(DOMAIN)
+        (tmp_path / "p.pddl").write_text(PROBLEM)
+        self.history = tmp_path / "history"
+        cmd = (
+            f"cd {REPO} && PLANSYS_HISTORY={self.history} {sys.executable} -m plansys.cli.main shell"
+            f" {tmp_path / 'house.pddl'} {tmp_path / 'p.pddl'} --planner native; sleep 30"
+        )
+        env = {**os.environ, "TERM": "xterm-256color"}
+        subprocess.run(
+            ["tmux", "new-session", "-d", "-s", self.name, "-x", "150", "-y", "45", cmd], check=True, env=env
+        )
+        try:
+            self.wait("plansys>")
+        except AssertionError:
+            self.close()
+            raise
+
+    def keys(self, *keys: str) -> None:
+        subprocess.run(["tmux", "send-keys", "-t", self.name, *keys], check=True)
+
+    def type(self, text: str) -> None:
+        subprocess.run(["tmux", "send-keys", "-t", self.name, "-l", text], check=True)
+
+    def screen(self) -> str:
+        return subprocess.run(
+            ["tmux", "capture-pane", "-p", "-t", self.name], capture_output=True, text=True, check=True
+        ).stdout
+
+    def wait(self, text: str, timeout: float = 10.0, count: int = 1) -> str:
+        end = time.monotonic() + timeout
+        while True:
+            s = self.screen()
+            if s.count(text) >= count:
+                return s
+            if time.monotonic() > end:
+                raise AssertionError(f"{text!r} (x{count}) not on screen after {timeout} s:\n{s}")
+            time.sleep(0.1)
+
+    def last_line(self) -> str:
+        lines = [ln for ln in self.screen().splitlines() if ln.strip()]
+        return lines[-1] if lines else ""
+
+    def close(self) -> None:
+        subprocess.run(["tmux", "kill-session", "-t", self.name], capture_output=True)
+
+
+@pytest.fixture
+def term(tmp_path):
+    t = Tmux(tmp_path)
+    yield t
+    t.close()
+
+
+def test_tab_completes_commands_predicates_and_objects_of_the_right_type(term):
+    term.type("set pre")
+    term.keys("Tab")
+    term.wait("plansys> set predicate")
+    term.type(" (robot_a")
+    term.keys("Tab")
+    term.wait("plansys> set predicate (robot_at")
+    term.type(" r")
+    term.keys("Tab")  # only r2d2 is a robot
+    term.wait("plansys> set predicate (robot_at r2d2")
+    term.type(" c")
+    term.keys("Tab")  # a room: cook is a kitchen, a subtype of room
+    term.wait("plansys> set predicate (robot_at r2d2 cook")
+    term.type(")")
+    term.keys("Enter")
+    term.type("get problem predicates")
+    term.keys("Enter")
+    term.wait("(robot_at r2d2 cook)")
+
+
+def test_a_bad_line_shows_a_caret_at_the_column_and_the_shell_goes_on(term):
+    term.type("set predicate (robot_at r2d2 kitchn)")
+    term.keys("Enter")
+    s = term.wait("error (column 30)")
+    lines = s.splitlines()
+    caret = next(i for i, ln in enumerate(lines) if ln.strip() == "^")
+    assert lines[caret].index("^") == lines[caret - 1].index("kitchn")
+    term.wait("plansys>", count=2)
+    term.type("get problem instances")
+    term.keys("Enter")
+    term.wait("Instances: 3")
+
+
+def test_ctrl_c_during_a_run_cancels_the_run_only(term):
+    for line in ("set dry-run on", "set realtime on", "set predicate (charged r2d2)", "run"):
+        term.type(line)
+        term.keys("Enter")
+    term.wait("running")  # the progress view: the 5 s move is on its way
+    term.keys("C-c")
+    s = term.wait("run interrupted: running actions cancelled")
+    assert "cancelled" in s
+    term.wait("Finished with error(s): cancelled")
+    term.type("get problem goal")
+    term.keys("Enter")
+    term.wait("Goal: (and (robot_at r2d2 cook))")
+
+
+def test_ctrl_c_at_the_prompt_clears_the_line_and_ctrl_d_quits_with_history_kept(term):
+    term.type("set instance half_typed")
+    term.keys("C-c")
+    time.sleep(0.3)
+    assert term.last_line().rstrip() == "plansys>"
+    term.type("get model types")
+    term.keys("Enter")
+    term.wait("Types: 3")
+    term.keys("C-d")
+    deadline = time.monotonic() + 10
+    while "get model types" not in (term.history.read_text() if term.history.exists() else ""):
+        assert time.monotonic() < deadline, "history file not written"
+        time.sleep(0.1)
+
+
+def test_monitor_opens_on_run_and_q_returns_to_the_prompt(term):
+    for line in ("set dry-run on", "set predicate (charged r2d2)", "monitor on", "run"):
+        term.type(line)
+        term.keys("Enter")
+    s = term.wait("Performers", timeout=20)
+    for title in ("Action execution", "Plan monitor", "Knowledge", "Events"):
+        assert title in s
+    s = term.wait("finished: succeeded", timeout=20)
+    assert "move r2d2 hall cook" in s
+    term.keys("q")
+    term.wait("Successful finished", timeout=10)
+    term.type("get problem predicates")
+    term.keys("Enter")
+    term.wait("(robot_at r2d2 cook)")
