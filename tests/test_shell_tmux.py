@@ -28,6 +28,7 @@ REPO = Path(__file__).resolve().parent.parent
 class Tmux:
     def __init__(self, tmp_path: Path) -> None:
         self.name = f"plansys-test-{uuid.uuid4().hex[:8]}"
+        self.tmux = ["tmux", "-L", self.name]  # a private server: no other tmux user is touched
         (tmp_path / "house.pddl").write_text(DOMAIN)
         (tmp_path / "p.pddl").write_text(PROBLEM)
         self.history = tmp_path / "history"
@@ -37,7 +38,9 @@ class Tmux:
         )
         env = {**os.environ, "TERM": "xterm-256color"}
         subprocess.run(
-            ["tmux", "new-session", "-d", "-s", self.name, "-x", "150", "-y", "45", cmd], check=True, env=env
+            [*self.tmux, "new-session", "-d", "-s", self.name, "-x", "150", "-y", "45", cmd],
+            check=True,
+            env=env,
         )
         try:
             self.wait("plansys>")
@@ -46,14 +49,14 @@ class Tmux:
             raise
 
     def keys(self, *keys: str) -> None:
-        subprocess.run(["tmux", "send-keys", "-t", self.name, *keys], check=True)
+        subprocess.run([*self.tmux, "send-keys", "-t", self.name, *keys], check=True)
 
     def type(self, text: str) -> None:
-        subprocess.run(["tmux", "send-keys", "-t", self.name, "-l", text], check=True)
+        subprocess.run([*self.tmux, "send-keys", "-t", self.name, "-l", text], check=True)
 
     def screen(self) -> str:
         return subprocess.run(
-            ["tmux", "capture-pane", "-p", "-t", self.name], capture_output=True, text=True, check=True
+            [*self.tmux, "capture-pane", "-p", "-t", self.name], capture_output=True, text=True, check=True
         ).stdout
 
     def wait(self, text: str, timeout: float = 10.0, count: int = 1) -> str:
@@ -71,7 +74,9 @@ class Tmux:
         return lines[-1] if lines else ""
 
     def close(self) -> None:
-        subprocess.run(["tmux", "kill-session", "-t", self.name], capture_output=True)
+        subprocess.run([*self.tmux, "kill-server"], capture_output=True)
+        sock = Path(os.environ.get("TMUX_TMPDIR", "/tmp")) / f"tmux-{os.getuid()}" / self.name
+        sock.unlink(missing_ok=True)
 
 
 @pytest.fixture

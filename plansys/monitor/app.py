@@ -18,12 +18,15 @@ Keys: ``q`` closes (cancelling a run that is still going), ``c`` cancels the run
 from __future__ import annotations
 
 import threading
+import time
 from typing import Any
 
 from rich.text import Text
 from textual.app import App, ComposeResult
 from textual.containers import Grid
-from textual.widgets import Footer, RichLog, Static
+from textual.css.query import NoMatches
+from textual.widget import Widget
+from textual.widgets import Footer
 
 from plansys.monitor.model import EventBuffer, MonitorModel
 
@@ -42,6 +45,24 @@ _STYLE = {
 }
 
 
+class Panel(Widget):
+    """A fixed-size box showing one rich Text. ``show(text)`` repaints the box only: no
+    layout pass (``Static.update`` re-lays out the screen, which costs ~30 ms here)."""
+
+    DEFAULT_CSS = "Panel { height: 1fr; }"
+
+    def __init__(self, *, id: str, classes: str = "") -> None:  # noqa: A002 (textual's name)
+        super().__init__(id=id, classes=classes)
+        self._text: Text = Text()
+
+    def show(self, text: Text | str) -> None:
+        self._text = text if isinstance(text, Text) else Text(text)
+        self.refresh()
+
+    def render(self) -> Text:
+        return self._text
+
+
 def _bar(frac: float, width: int = 10) -> str:
     frac = max(0.0, min(1.0, frac))
     full = int(round(frac * width))
@@ -56,7 +77,7 @@ class MonitorApp(App):
     Grid#panels { grid-size: 2 2; grid-columns: 1fr 1fr; grid-rows: 1fr 1fr; height: 1fr; }
     #status { height: 1; background: $boost; }
     .panel { border: round $accent; }
-    RichLog#log { height: 9; border: round $accent; }
+    #log { height: 9; border: round $accent; }
     """
     BINDINGS = [("q", "close", "Close"), ("c", "cancel_run", "Cancel run")]
 
@@ -68,6 +89,7 @@ class MonitorApp(App):
         executor: Any = None,
         hz: float = MAX_HZ,
         runner: threading.Thread | None = None,
+        cpu_budget: float = 0.05,
     ) -> None:
         super().__init__()
         self.events = events
@@ -78,29 +100,32 @@ class MonitorApp(App):
         self.runner = runner
         self._drawn_version = -1
         self._drawn_kb = -1
-        self._log_seen = 0
         self.samples = 0
+        self.cpu_budget = cpu_budget
+        self.current_period = self.period
+        self._status = ""
         self.sample_time = 0.0
 
     # ----------------------------------------------------------------- layout
     def compose(self) -> ComposeResult:
-        yield Static("", id="status")
+        yield Panel(id="status")
         with Grid(id="panels"):
-            yield Static("", id="actions", classes="panel")
-            yield Static("", id="gantt", classes="panel")
-            yield Static("", id="performers", classes="panel")
-            yield Static("", id="knowledge", classes="panel")
-        yield RichLog(id="log", max_lines=500, wrap=False, markup=False)
+            yield Panel(id="actions", classes="panel")
+            yield Panel(id="gantt", classes="panel")
+            yield Panel(id="performers", classes="panel")
+            yield Panel(id="knowledge", classes="panel")
+        yield Panel(id="log")
         yield Footer()
 
     def on_mount(self) -> None:
-        self.query_one("#actions", Static).border_title = "Action execution"
-        self.query_one("#performers", Static).border_title = "Performers"
-        self.query_one("#gantt", Static).border_title = "Plan monitor (planned ░ / actual █, R = replan)"
-        self.query_one("#knowledge", Static).border_title = "Knowledge"
-        self.query_one("#log", RichLog).border_title = "Events"
+        self.query_one("#actions", Panel).border_title = "Action execution"
+        self.query_one("#performers", Panel).border_title = "Performers"
+        self.query_one("#gantt", Panel).border_title = "Plan monitor (planned ░ / actual █, R = replan)"
+        self.query_one("#knowledge", Panel).border_title = "Knowledge"
+        self.query_one("#log", Panel).border_title = "Events"
+        self._cpu_mark = (time.thread_time(), time.perf_counter())
         self.sample()
-        self.set_interval(self.period, self.sample)
+        self.set_timer(self.period, self._tick)
         if self.runner is not None and not self.runner.is_alive():
             self.call_after_refresh(self._start_runner)
 
@@ -109,11 +134,28 @@ class MonitorApp(App):
             self.runner.start()
 
     # ----------------------------------------------------------------- sampling
+    def _tick(self) -> None:
+        """Sample, then schedule the next sample so the UI thread's CPU (sampling plus
+        textual's repaint, measured with ``thread_time``) stays within ``cpu_budget`` of
+        the wall time: 20 Hz when little changes, fewer frames while a fast run floods
+        events, never more than 20 Hz."""
+        try:
+            self.sample()
+        except NoMatches:  # the screen is going away
+            return
+        cpu, wall = time.thread_time(), time.perf_counter()
+        c0, w0 = self._cpu_mark
+        self._cpu_mark = (cpu, wall)
+        duty = (cpu - c0) / max(1e-6, wall - w0)
+        if duty > self.cpu_budget:
+            self.current_period = min(1.0, self.current_period * min(4.0, duty / self.cpu_budget))
+        else:
+            self.current_period = max(self.period, self.current_period * 0.8)
+        self.set_timer(self.current_period, self._tick)
+
     def sample(self) -> None:
         """Drain the buffers and redraw what changed (called at most 20 times a second)."""
-        import time as _t
-
-        t0 = _t.perf_counter()
+        t0 = time.perf_counter()
         self.samples += 1
         m = self.model
         if self.events is not None:
@@ -132,8 +174,10 @@ class MonitorApp(App):
         counts = m.counts()
         summary = "  ".join(f"{k} {v}" for k, v in sorted(counts.items()))
         status = f" {m.status}  |  t={m.now:.2f}s  |  {summary}  |  replans {len(m.replans)}"
-        self.query_one("#status", Static).update(status)
-        self.sample_time += _t.perf_counter() - t0
+        if status != self._status:
+            self._status = status
+            self.query_one("#status", Panel).show(status)
+        self.sample_time += time.perf_counter() - t0
 
     def _progress(self, row: Any) -> float:
         frac = row.progress
@@ -154,7 +198,7 @@ class MonitorApp(App):
     def _draw_actions(self) -> None:
         """A text table of the rows that fit the panel: the cost is bounded by the screen,
         not by the plan (a DataTable of 1,000 rows costs ~1 ms per changed row)."""
-        panel = self.query_one("#actions", Static)
+        panel = self.query_one("#actions", Panel)
         width = max(40, (panel.size.width or 80) - 2)
         height = max(3, (panel.size.height or 12) - 3)
         rows, start = self._window(height)
@@ -170,10 +214,10 @@ class MonitorApp(App):
             out.append(f"{_bar(frac)} {frac * 100:3.0f}%{dur:<7} {r.message[: max(0, width - lab - 44)]}\n")
         n = len(self.model.order)
         out.append(f"rows {start + 1}-{start + len(rows)} of {n}", style="dim")
-        panel.update(out)
+        panel.show(out)
 
     def _draw_gantt(self) -> None:
-        panel = self.query_one("#gantt", Static)
+        panel = self.query_one("#gantt", Panel)
         m = self.model
         width = max(20, (panel.size.width or 60) - 28)
         height = max(3, (panel.size.height or 12) - 3)
@@ -201,10 +245,10 @@ class MonitorApp(App):
             out.append(f"{r.label[:26]:<26} ", style="bold" if r.state == "running" else "")
             out.append("".join(line) + "\n", style=_STYLE.get(r.state, ""))
         out.append(f"{'':26} 0{'':>{max(1, width - 12)}}{horizon:9.1f}s", style="dim")
-        panel.update(out)
+        panel.show(out)
 
     def _draw_performers(self) -> None:
-        panel = self.query_one("#performers", Static)
+        panel = self.query_one("#performers", Panel)
         m = self.model
         out = Text()
         out.append(f"{'executor':<28} {'state':<8} {'heard':>10} {'done':>6}  action\n", style="bold")
@@ -216,22 +260,16 @@ class MonitorApp(App):
             out.append(f"{heard:>10} {p.done:>6}  {p.action if p.state == 'running' else ''}{failed}\n")
         if not m.performers:
             out.append("(no action started yet)", style="dim")
-        panel.update(out)
+        panel.show(out)
 
     def _draw_log(self) -> None:
-        log = self.query_one("#log", RichLog)
-        m = self.model
-        new = m.events_seen - self._log_seen
-        if new <= 0:
-            return
-        lines = list(m.log)[-min(new, 40) :]
-        for ln in lines:
-            log.write(ln)
-        self._log_seen = m.events_seen
+        log = self.query_one("#log", Panel)
+        n = max(1, (log.size.height or 9) - 2)
+        log.show(Text("\n".join(list(self.model.log)[-n:]), no_wrap=True, overflow="ellipsis"))
 
     def _draw_knowledge(self) -> None:
         m = self.model
-        panel = self.query_one("#knowledge", Static)
+        panel = self.query_one("#knowledge", Panel)
         limit = max(6, (panel.size.height or 20) - 2)
         out = Text()
         out.append(f"Goal: {m.goal or '(none)'}\n", style="bold")
@@ -265,7 +303,7 @@ class MonitorApp(App):
                 if ("=", *k) not in m.recent:
                     out.append(f"  (= ({' '.join(k)}) {v:g})\n")
                     shown += 1
-        panel.update(out)
+        panel.show(out)
 
     # ----------------------------------------------------------------- actions
     def action_cancel_run(self) -> None:

@@ -10,6 +10,7 @@ error at the atom responsible, with a "did you mean" from the names that exist.
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterable
 
 from plansys.errors import PlansysError
@@ -134,7 +135,10 @@ def read_goal(pe, line: Line, usage: str):
     from plansys.pddl import parse_problem
 
     read_tail(line, "a goal such as (and (robot_at r2d2 kitchen))", usage)  # balance first
-    objs = " ".join(f"{n} - {t}" for n, t in pe.instances().items())
+    # declare only the objects the goal names: the reader's checks are the same, and the
+    # cost does not grow with the knowledge base (10,000 objects would take ~40 ms)
+    named = set(re.findall(r"[^\s()]+", line.tail.lower()))
+    objs = " ".join(f"{n} - {pe.type_of(n)}" for n in sorted(named) if pe.has_instance(n))
     src = f"(define (problem plansys-shell-goal) (:domain {pe.de.name}) (:objects {objs}) (:init)\n(:goal\n{line.tail}\n))"
     try:
         return parse_problem(src, None, pe.de.domain).goal
