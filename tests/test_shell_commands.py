@@ -378,3 +378,21 @@ def test_ctrl_c_during_get_plan_cancels_that_command_only(ready, monkeypatch):
     assert sh.session._planner is None  # its workers were stopped; the next plan starts fresh ones
     ok, out, _ = sh("get plan")
     assert ok and "(move r2d2 hall cook)" in out
+
+
+def test_undo_takes_back_every_kind_of_change_in_reverse_order(sh):
+    start = sh.pe.snapshot()
+    sh.setup()  # instances, facts, a fluent, the goal
+    for line in (
+        "set predicate (charged r2d2)",
+        "remove predicate (connected cook hall)",
+        "set function (= (battery r2d2) 7)",
+        "remove function (battery r2d2)",
+        "set goal (and (charged r2d2))",
+        "remove goal",
+        "remove instance cook",
+    ):
+        assert sh(line)[0], line
+    while sh.session.undo_stack:
+        assert sh("undo")[0]
+    assert sh.pe.snapshot() == start

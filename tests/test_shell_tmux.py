@@ -26,16 +26,14 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 class Tmux:
-    def __init__(self, tmp_path: Path) -> None:
+    def __init__(self, tmp_path: Path, argv: str | None = None, ready: str = "plansys>") -> None:
         self.name = f"plansys-test-{uuid.uuid4().hex[:8]}"
         self.tmux = ["tmux", "-L", self.name]  # a private server: no other tmux user is touched
         (tmp_path / "house.pddl").write_text(DOMAIN)
         (tmp_path / "p.pddl").write_text(PROBLEM)
         self.history = tmp_path / "history"
-        cmd = (
-            f"cd {REPO} && PLANSYS_HISTORY={self.history} {sys.executable} -m plansys.cli.main shell"
-            f" {tmp_path / 'house.pddl'} {tmp_path / 'p.pddl'} --planner native; sleep 30"
-        )
+        argv = argv or f"shell {tmp_path / 'house.pddl'} {tmp_path / 'p.pddl'} --planner native"
+        cmd = f"cd {REPO} && PLANSYS_HISTORY={self.history} {sys.executable} -m plansys.cli.main {argv}; sleep 30"
         env = {**os.environ, "TERM": "xterm-256color"}
         subprocess.run(
             [*self.tmux, "new-session", "-d", "-s", self.name, "-x", "150", "-y", "45", cmd],
@@ -43,7 +41,7 @@ class Tmux:
             env=env,
         )
         try:
-            self.wait("plansys>")
+            self.wait(ready)
         except AssertionError:
             self.close()
             raise
@@ -162,3 +160,17 @@ def test_monitor_opens_on_run_and_q_returns_to_the_prompt(term):
     term.type("get problem predicates")
     term.keys("Enter")
     term.wait("(robot_at r2d2 cook)")
+
+
+def test_plansys_run_monitor_shows_the_run_and_exits_with_its_status(tmp_path):
+    problem = tmp_path / "p2.pddl"
+    problem.write_text(PROBLEM.replace("(= (battery r2d2) 50)", "(= (battery r2d2) 50) (charged r2d2)"))
+    argv = f"run --dry-run --monitor {tmp_path / 'house.pddl'} {problem}; echo EXIT=$?"
+    t = Tmux(tmp_path, argv=argv, ready="Plan monitor")
+    try:
+        s = t.wait("finished: succeeded", timeout=20)
+        assert "Action execution" in s and "move r2d2 hall cook" in s and "dry-run" in s
+        t.keys("q")
+        t.wait("EXIT=0", timeout=10)
+    finally:
+        t.close()

@@ -187,8 +187,8 @@ SET_USAGE = (
 )
 
 
-def _changed(s: Any, label: str, fn: Callable[[], Any]) -> Any:
-    s.remember(label)
+def _changed(s: Any, label: str, fn: Callable[[], Any], inverse: Callable[[], Any] | None = None) -> Any:
+    s.remember(label, inverse)
     try:
         out = fn()
     except BaseException:
@@ -225,7 +225,12 @@ def cmd_set(s: Any, line: Line) -> None:
                 line.words[2].column,
             )
         try:
-            _changed(s, f"set instance {name} {typ}", lambda: s.pe.add_instance(name, typ))
+            _changed(
+                s,
+                f"set instance {name} {typ}",
+                lambda: s.pe.add_instance(name, typ),
+                lambda: s.pe.remove_instance(name),
+            )
         except PlansysError as err:
             raise _kb_error(err, line.words[2].column) from None
     elif what == "predicate":
@@ -234,7 +239,12 @@ def cmd_set(s: Any, line: Line) -> None:
         _no_more(line, 2, usage, tail_ok=True)
         key = kbtext.read_fact(s.pe, line, usage)
         try:
-            _changed(s, "set predicate (" + " ".join(key) + ")", lambda: s.pe.add_fact(key))
+            _changed(
+                s,
+                "set predicate (" + " ".join(key) + ")",
+                lambda: s.pe.add_fact(key),
+                lambda: s.pe.remove_fact(key),
+            )
         except PlansysError as err:
             raise _kb_error(err, line.tail_column) from None
     elif what == "function":
@@ -242,7 +252,13 @@ def cmd_set(s: Any, line: Line) -> None:
         _no_more(line, 2, usage, tail_ok=True)
         key, value = kbtext.read_fluent_value(s.pe, line, usage)
         try:
-            _changed(s, "set function (" + " ".join(key) + ")", lambda: s.pe.set_fluent(key, value))
+            old = s.pe.fluent_value(key)
+            _changed(
+                s,
+                "set function (" + " ".join(key) + ")",
+                lambda: s.pe.set_fluent(key, value),
+                lambda: s.pe.set_fluent(key, old),
+            )
         except PlansysError as err:
             raise _kb_error(err, line.tail_column) from None
     elif what == "goal":
@@ -250,7 +266,8 @@ def cmd_set(s: Any, line: Line) -> None:
         _no_more(line, 2, usage, tail_ok=True)
         goal = kbtext.read_goal(s.pe, line, usage)
         try:
-            _changed(s, "set goal", lambda: s.pe.set_goal(goal))
+            old_goal = s.pe.goal
+            _changed(s, "set goal", lambda: s.pe.set_goal(goal), lambda: s.pe.set_goal(old_goal))
         except PlansysError as err:
             raise _kb_error(err, line.tail_column) from None
     else:
@@ -332,17 +349,21 @@ def cmd_remove(s: Any, line: Line) -> None:
         _bare_fact(line)
         _no_more(line, 2, usage, tail_ok=True)
         key = kbtext.read_fact(s.pe, line, usage)
-        if not _changed(s, "remove predicate (" + " ".join(key) + ")", lambda: s.pe.remove_fact(key)):
+        label = "remove predicate (" + " ".join(key) + ")"
+        if not _changed(s, label, lambda: s.pe.remove_fact(key), lambda: s.pe.add_fact(key)):
             s.print(f"(note: ({' '.join(key)}) was not true)")
     elif what == "function":
         usage = "remove function (FUNCTION ARGS...)"
         _no_more(line, 2, usage, tail_ok=True)
         key = kbtext.read_fluent_key(s.pe, line, usage)
-        if not _changed(s, "remove function (" + " ".join(key) + ")", lambda: s.pe.unset_fluent(key)):
+        old = s.pe.fluent_value(key)
+        label = "remove function (" + " ".join(key) + ")"
+        if not _changed(s, label, lambda: s.pe.unset_fluent(key), lambda: s.pe.set_fluent(key, old)):
             s.print(f"(note: ({' '.join(key)}) had no value)")
     else:
         _no_more(line, 2, "remove goal")
-        _changed(s, "remove goal", s.pe.clear_goal)
+        old_goal = s.pe.goal
+        _changed(s, "remove goal", s.pe.clear_goal, lambda: s.pe.set_goal(old_goal))
 
 
 # ----------------------------------------------------------------------------- run

@@ -56,12 +56,12 @@ def _blame(pe, line: Line, node, key: tuple, atoms: list, kind: str) -> ShellErr
         sig = " ".join(f"{p.name} - {'|'.join(p.types)}" for p in decl.params)
         at = col(line, atoms[n + 1]) if len(key) - 1 > n else col(line, node) + _span(node) - 1
         return ShellError(f"{kind} {key[0]} takes {n} argument(s) ({sig or 'none'}), got {len(key) - 1}", at)
-    objs = pe.universe.objects()
+    u = pe.universe
     for i, (a, p) in enumerate(zip(key[1:], decl.params)):
-        t = objs.get(a)
+        t = u.type_of(a)
         if t is None:
             return ShellError(
-                f"unknown object '{a}'{suggest(a, objs)}; declare it first with 'set instance {a} TYPE'",
+                f"unknown object '{a}'{suggest(a, u.objects())}; declare it first with 'set instance {a} TYPE'",
                 col(line, atoms[i + 1]),
             )
         if not pe.universe.is_instance(a, p.types):

@@ -79,22 +79,27 @@ class Session:
         self.out.flush()
 
     # ----------------------------------------------------------------- undo
-    def remember(self, label: str) -> None:
-        """Snapshot the knowledge base before a change (``undo`` returns to it)."""
-        self.undo_stack.append((label, self.pe.snapshot()))
+    def remember(self, label: str, inverse: Callable[[], Any] | None = None) -> None:
+        """Note a change before it is made: ``inverse`` undoes it (cheap: O(1) for one
+        fact); without one, a snapshot of the whole knowledge base is kept (``undo`` of a
+        ``run`` or a cascading ``remove instance``)."""
+        self.undo_stack.append((label, inverse if inverse is not None else self.pe.snapshot()))
         if len(self.undo_stack) > UNDO_DEPTH:
             del self.undo_stack[0]
 
     def forget_last(self) -> None:
-        """Drop the snapshot of a change that turned out not to change anything."""
+        """Drop the note of a change that turned out not to change anything."""
         if self.undo_stack:
             self.undo_stack.pop()
 
     def undo(self) -> str | None:
         if not self.undo_stack:
             return None
-        label, snap = self.undo_stack.pop()
-        self.pe.restore(snap)
+        label, how = self.undo_stack.pop()
+        if callable(how):
+            how()
+        else:
+            self.pe.restore(how)
         return label
 
     # ----------------------------------------------------------------- planning
