@@ -396,3 +396,50 @@ def test_undo_takes_back_every_kind_of_change_in_reverse_order(sh):
     while sh.session.undo_stack:
         assert sh("undo")[0]
     assert sh.pe.snapshot() == start
+
+
+def test_connect_lists_remote_performers_through_plansys_remote(ready, monkeypatch):
+    """--connect EP without zenoh here: a stand-in plansys.remote with its public listing API."""
+    import sys
+    import types
+    from dataclasses import dataclass, field
+
+    from plansys.shell import actors
+    from plansys.shell.remote_actors import connect
+
+    @dataclass
+    class Offer:
+        action: str
+        specialized_arguments: list = field(default_factory=list)
+        executor: str = ""
+
+    @dataclass
+    class Running:
+        action: str
+
+    @dataclass
+    class Info:
+        id: str
+        actions: list
+        running: list = field(default_factory=list)
+        reachable: bool = True
+
+    asked = []
+
+    def list_performers(settings):
+        asked.append(settings)
+        return [
+            Info("robot-1", [Offer("move", ["r2d2"], "MoveExec")], [Running("move")]),
+            Info("gone", [Offer("charge")], reachable=False),
+        ]
+
+    fake = types.ModuleType("plansys.remote")
+    fake.SessionSettings = lambda connect, mode: ("settings", tuple(connect), mode)
+    fake.list_performers = list_performers
+    monkeypatch.setitem(sys.modules, "plansys.remote", fake)
+    monkeypatch.setattr(actors, "actors_sources", list(actors.actors_sources))
+    connect(ready.session, "tcp/127.0.0.1:7447")
+    out = ready("check actors")[1]
+    assert asked == [("settings", ("tcp/127.0.0.1:7447",), "client")]
+    assert "\t[robot-1/MoveExec] move [r2d2]\tRUNNING\ttcp/127.0.0.1:7447" in out
+    assert "\t[gone/charge] charge\tNOT READY\ttcp/127.0.0.1:7447" in out

@@ -6,7 +6,7 @@ the answers are printed (errors on stderr as ``<stdin>:LINE:COL: error: ...``), 
 the end, or 1 at the first failed command with ``--fail-fast``.
 
 ``--connect EP``: performers of a remote deployment (package ``plansys.remote``) join
-``check actors`` and ``run``; the shell calls ``plansys.remote.attach_shell(session, EP)``.
+``check actors`` (see :mod:`plansys.shell.remote_actors`).
 """
 
 from __future__ import annotations
@@ -84,13 +84,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _connect(session, endpoint: str) -> None:
-    from plansys.errors import ConfigError
+    from plansys.shell.remote_actors import connect
 
-    try:
-        import plansys.remote as remote  # the remote package registers its performers itself
-    except ImportError:
-        raise ConfigError("--connect needs the plansys.remote package, which is not installed") from None
-    attach = getattr(remote, "attach_shell", None)
-    if attach is None:
-        raise ConfigError("this plansys.remote has no attach_shell(session, endpoint); cannot --connect")
-    attach(session, endpoint)
+    connect(session, endpoint)

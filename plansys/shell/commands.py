@@ -62,19 +62,26 @@ SUBWORDS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _usage(usage: str) -> str:
+    """A one-line pointer to the usage: the form itself, or 'help CMD' when there are several."""
+    if "\n" not in usage:
+        return f"usage: {usage}"
+    return f"'help {usage.split()[0]}' shows its forms"
+
+
 def _need(line: Line, i: int, what: str, usage: str) -> str:
     w = line.word(i)
     if not w:
-        raise ShellError(f"expected {what}; usage: {usage}", line.column_after(i - 1))
+        raise ShellError(f"expected {what}; {_usage(usage)}", line.column_after(i - 1))
     return w
 
 
 def _no_more(line: Line, n_words: int, usage: str, tail_ok: bool = False) -> None:
     if len(line.words) > n_words:
         w = line.words[n_words]
-        raise ShellError(f"unexpected '{w.raw}'; usage: {usage}", w.column)
+        raise ShellError(f"unexpected '{w.raw}'; {_usage(usage)}", w.column)
     if line.tail and not tail_ok:
-        raise ShellError(f"unexpected '{line.tail}'; usage: {usage}", line.tail_column)
+        raise ShellError(f"unexpected '{line.tail}'; {_usage(usage)}", line.tail_column)
 
 
 def _choose(line: Line, i: int, choices: tuple[str, ...], usage: str) -> str:
@@ -83,7 +90,7 @@ def _choose(line: Line, i: int, choices: tuple[str, ...], usage: str) -> str:
         from plansys.shell.kbtext import suggest
 
         raise ShellError(
-            f"'{line.words[i].raw}' is not one of {' | '.join(choices)}{suggest(w, choices)}; usage: {usage}",
+            f"'{line.words[i].raw}' is not one of {' | '.join(choices)}{suggest(w, choices)}; {_usage(usage)}",
             line.words[i].column,
         )
     return w

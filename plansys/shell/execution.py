@@ -90,7 +90,6 @@ def execute(session: Any, plan: Any, partial: bool = False) -> Any:
     buffer = EventBuffer()
     session.events = buffer
     ex.subscribe(buffer.push)
-    session.running_actions = {}
     for hook in list(session.on_execution):
         hook(ex)
     session.remember("run")
