@@ -174,3 +174,17 @@ def test_plansys_run_monitor_shows_the_run_and_exits_with_its_status(tmp_path):
         t.wait("EXIT=0", timeout=10)
     finally:
         t.close()
+
+
+def test_monitor_command_shows_the_knowledge_and_the_last_run(term):
+    for line in ("set dry-run on", "set predicate (charged r2d2)", "run"):
+        term.type(line)
+        term.keys("Enter")
+    term.wait("Successful finished")
+    term.type("monitor")
+    term.keys("Enter")
+    s = term.wait("Knowledge", timeout=20)
+    s = term.wait("(robot_at r2d2 cook)", timeout=10)
+    assert "Goal: (and (robot_at r2d2 cook))" in s and "move r2d2 hall cook" in s
+    term.keys("q")
+    term.wait("plansys>", count=5)
