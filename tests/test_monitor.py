@@ -173,3 +173,28 @@ def test_redraw_rate_is_capped_at_20_hz():
 
     app = MonitorApp(None, MonitorModel(), hz=100.0)
     assert app.period == pytest.approx(1 / MAX_HZ) and MAX_HZ == 20.0
+
+
+def test_a_replan_is_marked_and_its_new_actions_get_rows():
+    from plansys.executor import Executor, SimClock
+    from plansys.executor.dryrun import dry_run_registry, parse_fail_spec
+    from plansys.monitor.model import MonitorModel
+    from plansys.planner import Planner
+
+    de, pe, plan = house(2)
+    pe.set_goal("(and (robot_at r2d2 cook))")
+    with Planner(planner="native", timeout=5.0) as planner:
+        ex = Executor(
+            de, pe, plan, dry_run_registry(parse_fail_spec(["move:1"])), SimClock(), planner, max_replans=1
+        )
+        events = []
+        ex.subscribe(events.append)
+        ex.run()
+    m = MonitorModel()
+    m.set_plan(plan)
+    m.apply(events)
+    assert len(m.replans) == 1 and m.revision == 2
+    assert ex.result.succeeded and m.status.startswith("finished: succeeded")
+    states = [m.rows[k].state for k in m.order]
+    assert states[0] == "failed" and states[1] == "dropped"  # the old plan's second move never ran
+    assert states[2:] and all(st == "succeeded" for st in states[2:])  # the new plan's actions

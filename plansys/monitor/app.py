@@ -42,6 +42,7 @@ _STYLE = {
     "succeeded": "green",
     "failed": "bold red",
     "cancelled": "red",
+    "dropped": "dim strike",
 }
 
 

@@ -24,7 +24,7 @@ __all__ = ["EventBuffer", "ChangeBuffer", "MonitorModel", "ActionRow", "Performe
 MAX_EVENTS = 200_000  # executor events kept between two samples (a 1,000-action run makes ~4,000)
 LOG_LINES = 500
 
-_DONE = frozenset({"succeeded", "failed", "cancelled"})
+_DONE = frozenset({"succeeded", "failed", "cancelled", "dropped"})
 _STATE_OF = {
     "action_waiting": "waiting",
     "action_started": "running",
@@ -190,6 +190,11 @@ class MonitorModel:
             self.now = max(self.now, t)
             if kind == "plan_accepted":
                 rev = int(ev.data.get("revision", self.revision + 1)) if ev.data else self.revision + 1
+                if rev > 1:  # a new plan: what the old one planned and never started is dropped
+                    for rows in self._planned.values():
+                        for row in rows:
+                            row.state, row.message = "dropped", f"replaced by plan {rev}"
+                    self._planned.clear()
                 self.revision = rev
                 self.status = f"plan {rev}: {ev.message}"
             elif kind == "replan":
