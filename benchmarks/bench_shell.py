@@ -5,7 +5,8 @@
    with one of 10,000 facts; floors measured in the same run: ``python -c pass`` and
    ``plansys --help``. Target: <= 0.5 s.
 2. latency of every non-planning command with 10,000 facts in the knowledge base
-   (in-process, output to memory). Target: <= 50 ms each.
+   (in-process, output to memory; each repetition starts from the same knowledge base,
+   restored and garbage-collected outside the timing). Target: <= 50 ms each.
 3. tab completion with 10,000 objects (the completer runs on each Tab).
 
 Run: ``python benchmarks/bench_shell.py [--quick]``.
@@ -13,6 +14,7 @@ Run: ``python benchmarks/bench_shell.py [--quick]``.
 
 from __future__ import annotations
 
+import gc
 import io
 import os
 import pty
@@ -155,6 +157,7 @@ def bench_commands(tmp: Path, reps: int) -> None:
             snap = s.pe.snapshot()
             out.seek(0)
             out.truncate()
+            gc.collect()  # the previous repetition's restore made garbage: do not time its collection here
             t0 = time.perf_counter()
             execute_line(s, line)
             times.append(time.perf_counter() - t0)
