@@ -96,6 +96,10 @@ def test_set_instance_errors_name_the_column_and_change_nothing(ready):
     assert not ok and "domain constant 'dock'" in err
     ok, _, err = sh("set instance r3")
     assert not ok and "expected the instance's type" in err
+    ok, _, err = sh("set instance 9lives robot")
+    assert not ok and "'9lives' is not a PDDL name" in err and error_column(err) == 14
+    ok, _, err = sh("set instance r\x01 robot")
+    assert not ok and "'r\\x01' is not a PDDL name" in err
     assert sh.pe.snapshot() == before
     assert sh("set instance r2d2 robot")[0]  # same type again: a no-op, not an error
 

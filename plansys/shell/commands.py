@@ -10,6 +10,7 @@ refused line leaves the knowledge base exactly as it was.
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -19,6 +20,8 @@ from plansys.errors import PlansysError
 from plansys.shell.lineparse import Line, ShellError, split_line
 
 __all__ = ["COMMANDS", "Command", "execute_line", "SUBWORDS"]
+
+_NAME = re.compile(r"[a-z][a-z0-9_\-]*\Z")  # the knowledge base's rule for object names
 
 
 @dataclass(frozen=True)
@@ -219,6 +222,11 @@ def cmd_set(s: Any, line: Line) -> None:
         name = _need(line, 2, "the instance's name", usage)
         typ = _need(line, 3, "the instance's type", usage)
         _no_more(line, 4, usage)
+        if not _NAME.match(name):
+            raise ShellError(
+                f"{line.words[2].raw!r} is not a PDDL name: a letter, then letters, digits, '_' or '-'",
+                line.words[2].column,
+            )
         if not s.pe.has_type(typ):
             raise ShellError(
                 f"unknown type '{line.words[3].raw}'{kbtext.suggest(typ, s.de.types())} (types: {', '.join(s.de.types()) or 'object'})",
