@@ -188,3 +188,33 @@ def test_monitor_command_shows_the_knowledge_and_the_last_run(term):
     assert "Goal: (and (robot_at r2d2 cook))" in s and "move r2d2 hall cook" in s
     term.keys("q")
     term.wait("plansys>", count=5)
+
+
+def test_ctrl_c_during_get_plan_stops_the_planner_and_keeps_the_shell(tmp_path):
+    """Eight robots in ten rooms and a goal no plan reaches (one robot in two rooms): the
+    search would run for its whole time limit."""
+    rooms = [f"z{i}" for i in range(10)]
+    robots = [f"b{i}" for i in range(8)]
+    init = " ".join(f"(connected {a} {b}) (connected {b} {a})" for a, b in zip(rooms, rooms[1:]))
+    init += " " + " ".join(f"(robot_at {r} z0) (charged {r})" for r in robots)
+    (tmp_path / "hard.pddl").write_text(
+        f"(define (problem hard) (:domain house) (:objects {' '.join(robots)} - robot {' '.join(rooms)} - room)"
+        f" (:init {init}) (:goal (and (robot_at b0 z9) (robot_at b0 z8) (robot_at b1 z9))))"
+    )
+    t = Tmux(
+        tmp_path,
+        argv=f"shell {tmp_path / 'house.pddl'} {tmp_path / 'hard.pddl'} --planner native --timeout 60",
+    )
+    try:
+        t.type("get plan")
+        t.keys("Enter")
+        time.sleep(1.5)
+        t0 = time.monotonic()
+        t.keys("C-c")
+        t.wait("get: interrupted", timeout=10)
+        assert time.monotonic() - t0 < 5
+        t.type("get problem goal")
+        t.keys("Enter")
+        t.wait("Goal: (and (robot_at b0 z9) (robot_at b0 z8) (robot_at b1 z9))")
+    finally:
+        t.close()
