@@ -50,14 +50,16 @@ class Panel(Widget):
     """A fixed-size box showing one rich Text. ``show(text)`` repaints the box only: no
     layout pass (``Static.update`` re-lays out the screen, which costs ~30 ms here)."""
 
-    DEFAULT_CSS = "Panel { height: 1fr; }"
+    DEFAULT_CSS = "Panel { height: 1fr; text-wrap: nowrap; text-overflow: ellipsis; }"
 
     def __init__(self, *, id: str, classes: str = "") -> None:  # noqa: A002 (textual's name)
         super().__init__(id=id, classes=classes)
         self._text: Text = Text()
 
     def show(self, text: Text | str) -> None:
-        self._text = text if isinstance(text, Text) else Text(text)
+        t = text if isinstance(text, Text) else Text(text)
+        t.no_wrap, t.overflow = True, "ellipsis"  # one screen line per row, cut at the border
+        self._text = t
         self.refresh()
 
     def render(self) -> Text:
@@ -154,6 +156,21 @@ class MonitorApp(App):
             self.current_period = max(self.period, self.current_period * 0.8)
         self.set_timer(self.current_period, self._tick)
 
+    def _clock_now(self) -> None:
+        """Between events, time still passes on a real clock: read the executor's clock
+        (a float read; the executor's state is never touched) so progress bars move."""
+        clock = getattr(self.executor, "clock", None)
+        m = self.model
+        if clock is None or m.t0 is None or m.finished:
+            return
+        try:
+            now = float(clock.now()) - m.t0
+        except Exception:  # a clock that cannot be read from here: events only
+            return
+        if now > m.now + 0.05:
+            m.now = now
+            m.version += 1
+
     def sample(self) -> None:
         """Drain the buffers and redraw what changed (called at most 20 times a second)."""
         t0 = time.perf_counter()
@@ -163,6 +180,7 @@ class MonitorApp(App):
             m.apply(self.events.drain())
         if self.changes is not None:
             m.apply_changes(self.changes.drain())
+        self._clock_now()
         if m.version != self._drawn_version:
             self._drawn_version = m.version
             self._draw_actions()
@@ -203,7 +221,7 @@ class MonitorApp(App):
         width = max(40, (panel.size.width or 80) - 2)
         height = max(3, (panel.size.height or 12) - 3)
         rows, start = self._window(height)
-        lab = max(12, min(40, width - 50))
+        lab = max(12, min(48, width - 44))
         out = Text()
         out.append(f"{'#':>5} {'action':<{lab}} {'state':<12} {'progress':<22} message\n", style="bold")
         for r in rows:
