@@ -573,9 +573,9 @@ def cmd_undo(s: Any, line: Line) -> None:
 def cmd_save(s: Any, line: Line) -> None:
     usage = "save problem FILE | save plan FILE"
     what = _choose(line, 1, SUBWORDS["save"], usage)
-    path = _need(line, 2, "a file name", usage)
+    _need(line, 2, "a file name", usage)
     _no_more(line, 3, usage)
-    raw = line.words[2].raw
+    raw = line.words[2].raw  # the user's spelling: file names are case-sensitive
     if what == "problem":
         text = s.pe.to_pddl()
     else:
@@ -588,7 +588,6 @@ def cmd_save(s: Any, line: Line) -> None:
     except OSError as exc:
         raise ShellError(f"cannot write {raw}: {exc.strerror}", line.words[2].column) from None
     s.print(f"saved {what} to {raw}")
-    del path
 
 
 def cmd_monitor(s: Any, line: Line) -> None:

@@ -19,17 +19,14 @@ __all__ = ["run_script", "run_interactive", "history_path"]
 
 
 def run_script(session: Any, stream: IO[str], name: str = "<stdin>", fail_fast: bool = False) -> int:
-    """Execute every line of ``stream``; 0 at the end, 1 at the first failure with ``fail_fast``."""
-    failed = False
+    """Execute every line of ``stream``. Failed lines are reported (stderr) and the script
+    goes on, as PlanSys2's terminal does: 0 at the end; with ``fail_fast``, 1 at the first
+    failed line."""
     for i, raw in enumerate(stream, start=1):
-        ok = execute_line(session, raw, where=(name, i))
-        if not ok:
-            failed = True
-            if fail_fast:
-                return 1
+        if not execute_line(session, raw, where=(name, i)) and fail_fast:
+            return 1
         if session.quit:
             break
-    del failed  # without --fail-fast a script's failed lines are reported, not fatal
     return 0
 
 
