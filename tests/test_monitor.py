@@ -129,6 +129,7 @@ def test_pilot_panels_show_actions_gantt_performers_and_knowledge():
     assert "█" in panels["gantt"] and "move r2d2 cook hall" in panels["gantt"]
     assert "dry-run" in panels["performers"] and " 4 " in panels["performers"]
     assert "(robot_at r2d2 hall)" in panels["knowledge"] and "Facts: 4" in panels["knowledge"]
+    assert "r2d2 (robot), hall (room), cook (kitchen)" in panels["knowledge"]
     assert app.samples >= 1
 
 
