@@ -1,27 +1,28 @@
-"""The shell's commands: PlanSys2's terminal words, one handler each.
+"""The shell's command table and dispatcher (the small commands live here too).
 
 Why a table: ``help``, the completer and the dispatcher read the same entries, so a
 command's usage text, its sub-words and its behaviour cannot drift apart. A handler
 gets the session and the split line, prints its answer, and raises
 :class:`~plansys.shell.lineparse.ShellError` (with the column) when the line is wrong;
 every knowledge-base change goes through the ProblemExpert's all-or-nothing calls, so a
-refused line leaves the knowledge base exactly as it was.
+refused line leaves the knowledge base exactly as it was. ``get`` / ``set`` / ``remove``
+are in :mod:`~plansys.shell.cmd_knowledge`, ``run`` in :mod:`~plansys.shell.cmd_run`.
 """
 
 from __future__ import annotations
 
-import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 from plansys.errors import PlansysError
+from plansys.shell.cmd_knowledge import GET_USAGE, REMOVE_USAGE, SET_USAGE, cmd_get, cmd_remove, cmd_set
+from plansys.shell.cmd_run import RUN_USAGE, cmd_run
 from plansys.shell.lineparse import Line, ShellError, split_line
+from plansys.shell.words import SUBWORDS, choose_word, need_word, no_more_words
 
-__all__ = ["COMMANDS", "Command", "execute_line", "SUBWORDS"]
-
-_NAME = re.compile(r"[a-z][a-z0-9_\-]*\Z")  # the knowledge base's rule for object names
+__all__ = ["COMMANDS", "Command", "execute_line", "SUBWORDS", "format_error"]
 
 
 @dataclass(frozen=True)
@@ -33,482 +34,23 @@ class Command:
 
 
 # sub-words after the command (and after 'get model' / 'get problem'), for help and completion
-SUBWORDS: dict[str, tuple[str, ...]] = {
-    "get": ("model", "problem", "domain", "plan"),
-    "get model": (
-        "types",
-        "predicates",
-        "functions",
-        "actions",
-        "deriveds",
-        "predicate",
-        "function",
-        "action",
-        "derived",
-    ),
-    "get problem": ("instances", "predicates", "functions", "goal"),
-    "set": (
-        "instance",
-        "predicate",
-        "function",
-        "goal",
-        "dry-run",
-        "planner",
-        "timeout",
-        "realtime",
-        "monitor",
-    ),
-    "remove": ("instance", "predicate", "function", "goal"),
-    "run": ("action", "num_actions", "plan-file"),
-    "check": ("actors",),
-    "save": ("problem", "plan"),
-}
 
 
-def _usage(usage: str) -> str:
-    """A one-line pointer to the usage: the form itself, or 'help CMD' when there are several."""
-    if "\n" not in usage:
-        return f"usage: {usage}"
-    return f"'help {usage.split()[0]}' shows its forms"
-
-
-def _need(line: Line, i: int, what: str, usage: str) -> str:
-    w = line.word(i)
-    if not w:
-        raise ShellError(f"expected {what}; {_usage(usage)}", line.column_after(i - 1))
-    return w
-
-
-def _no_more(line: Line, n_words: int, usage: str, tail_ok: bool = False) -> None:
-    if len(line.words) > n_words:
-        w = line.words[n_words]
-        raise ShellError(f"unexpected '{w.raw}'; {_usage(usage)}", w.column)
-    if line.tail and not tail_ok:
-        raise ShellError(f"unexpected '{line.tail}'; {_usage(usage)}", line.tail_column)
-
-
-def _choose(line: Line, i: int, choices: tuple[str, ...], usage: str) -> str:
-    w = _need(line, i, " | ".join(choices), usage)
-    if w not in choices:
-        from plansys.shell.kbtext import suggest
-
-        raise ShellError(
-            f"'{line.words[i].raw}' is not one of {' | '.join(choices)}{suggest(w, choices)}; {_usage(usage)}",
-            line.words[i].column,
-        )
-    return w
-
-
-# ----------------------------------------------------------------------------- get
-GET_USAGE = (
-    "get model types|predicates|functions|actions|deriveds\n"
-    "get model predicate|function|action|derived NAME\n"
-    "get problem instances|predicates|functions|goal\n"
-    "get domain | get problem | get plan [--json]"
-)
-
-
-def cmd_get(s: Any, line: Line) -> None:
-    from plansys.shell import views
-
-    what = _choose(line, 1, SUBWORDS["get"], GET_USAGE)
-    if what == "model":
-        sub = _choose(line, 2, SUBWORDS["get model"], GET_USAGE)
-        de = s.de
-        plural = {
-            "types": views.types_text,
-            "predicates": views.predicates_text,
-            "functions": views.functions_text,
-            "actions": views.actions_text,
-            "deriveds": views.deriveds_text,
-        }
-        if sub in plural:
-            _no_more(line, 3, GET_USAGE)
-            s.print(plural[sub](de))
-            return
-        name = _need(line, 3, f"the {sub}'s name", f"get model {sub} NAME")
-        _no_more(line, 4, f"get model {sub} NAME")
-        d = de.domain
-        table = {
-            "predicate": {k: v for k, v in d.predicates.items() if k not in d.derived},
-            "function": d.functions,
-            "action": {**d.actions, **d.durative_actions},
-            "derived": d.derived,
-        }[sub]
-        decl = table.get(name)
-        if decl is None:
-            from plansys.shell.kbtext import suggest
-
-            raise ShellError(
-                f"unknown {sub} '{name}'{suggest(name, table)} (domain {de.name})", line.words[3].column
-            )
-        text = {
-            "predicate": views.predicate_text,
-            "function": views.function_text,
-            "action": views.action_text,
-            "derived": views.derived_text,
-        }[sub](decl)
-        s.print(text)
-    elif what == "problem":
-        if len(line.words) == 2 and not line.tail:
-            s.print(s.pe.to_pddl().rstrip())
-            return
-        sub = _choose(line, 2, SUBWORDS["get problem"], GET_USAGE)
-        _no_more(line, 3, GET_USAGE)
-        fn = {
-            "instances": views.instances_text,
-            "predicates": views.facts_text,
-            "functions": views.fluents_text,
-            "goal": views.goal_text,
-        }[sub]
-        s.print(fn(s.pe))
-    elif what == "domain":
-        from plansys.pddl import write_domain
-
-        _no_more(line, 2, "get domain")
-        s.print(write_domain(s.de.domain).rstrip())
-    else:  # plan
-        as_json = line.word(2) == "--json"
-        _no_more(line, 3 if as_json else 2, "get plan [--json]")
-        res = s.solve()
-        if as_json:
-            import json
-
-            s.print(json.dumps(res.to_json_dict(), indent=2))
-            if not res.solved:
-                raise ShellError(
-                    f"Plan not found ({res.status} by {res.planner}): {res.message}".rstrip(": ")
-                )
-            return
-        if not res.solved:
-            raise ShellError(f"Plan not found ({res.status} by {res.planner}): {res.message}".rstrip(": "))
-        s.print(f"plan: ({len(res.plan.items)} actions, {res.planner}, {res.plan_time_s * 1000:.1f} ms)")
-        if res.plan.items:
-            s.print(res.plan.to_text())
-
-
-# ----------------------------------------------------------------------------- set
-SET_USAGE = (
-    "set instance NAME TYPE\n"
-    "set predicate (PREDICATE ARGS...)\n"
-    "set function (= (FUNCTION ARGS...) VALUE)\n"
-    "set goal (and ...)\n"
-    "set dry-run|realtime|monitor on|off, set planner NAME, set timeout SECONDS"
-)
-
-
-def _changed(s: Any, label: str, fn: Callable[[], Any], inverse: Callable[[], Any] | None = None) -> Any:
-    s.remember(label, inverse)
-    try:
-        out = fn()
-    except BaseException:
-        s.forget_last()
-        raise
-    if out is False:
-        s.forget_last()  # nothing changed: nothing to undo
-    return out
-
-
-def _kb_error(err: PlansysError, column: int | None) -> ShellError:
-    return ShellError(err.message, column)
-
-
-def cmd_set(s: Any, line: Line) -> None:
-    from plansys.shell import kbtext
-
-    what = _choose(line, 1, SUBWORDS["set"], SET_USAGE)
-    if what == "instance":
-        usage = "set instance NAME TYPE"
-        name = _need(line, 2, "the instance's name", usage)
-        typ = _need(line, 3, "the instance's type", usage)
-        _no_more(line, 4, usage)
-        if not _NAME.match(name):
-            raise ShellError(
-                f"{line.words[2].raw!r} is not a PDDL name: a letter, then letters, digits, '_' or '-'",
-                line.words[2].column,
-            )
-        if not s.pe.has_type(typ):
-            raise ShellError(
-                f"unknown type '{line.words[3].raw}'{kbtext.suggest(typ, s.de.types())} (types: {', '.join(s.de.types()) or 'object'})",
-                line.words[3].column,
-            )
-        old = s.pe.type_of(name)
-        if old is not None and old != typ:
-            kind = "domain constant" if s.pe.is_constant(name) else "instance"
-            raise ShellError(
-                f"{kind} '{name}' is already a {old}; it cannot also be a {typ} (remove it first)",
-                line.words[2].column,
-            )
-        try:
-            _changed(
-                s,
-                f"set instance {name} {typ}",
-                lambda: s.pe.add_instance(name, typ),
-                lambda: s.pe.remove_instance(name),
-            )
-        except PlansysError as err:
-            raise _kb_error(err, line.words[2].column) from None
-    elif what == "predicate":
-        usage = "set predicate (PREDICATE ARGS...)"
-        _bare_fact(line)
-        _no_more(line, 2, usage, tail_ok=True)
-        key = kbtext.read_fact(s.pe, line, usage)
-        try:
-            _changed(
-                s,
-                "set predicate (" + " ".join(key) + ")",
-                lambda: s.pe.add_fact(key),
-                lambda: s.pe.remove_fact(key),
-            )
-        except PlansysError as err:
-            raise _kb_error(err, line.tail_column) from None
-    elif what == "function":
-        usage = "set function (= (FUNCTION ARGS...) VALUE)"
-        _no_more(line, 2, usage, tail_ok=True)
-        key, value = kbtext.read_fluent_value(s.pe, line, usage)
-        try:
-            old = s.pe.fluent_value(key)
-            _changed(
-                s,
-                "set function (" + " ".join(key) + ")",
-                lambda: s.pe.set_fluent(key, value),
-                lambda: s.pe.set_fluent(key, old),
-            )
-        except PlansysError as err:
-            raise _kb_error(err, line.tail_column) from None
-    elif what == "goal":
-        usage = "set goal (and (PREDICATE ARGS...) ...)"
-        _no_more(line, 2, usage, tail_ok=True)
-        goal = kbtext.read_goal(s.pe, line, usage)
-        try:
-            old_goal = s.pe.goal
-            _changed(s, "set goal", lambda: s.pe.set_goal(goal), lambda: s.pe.set_goal(old_goal))
-        except PlansysError as err:
-            raise _kb_error(err, line.tail_column) from None
-    else:
-        _set_option(s, line, what)
-
-
-def _bare_fact(line: Line) -> None:
-    """PlanSys2 users sometimes forget the parentheses (its own example scripts do)."""
-    if len(line.words) > 2 and not line.tail:
-        w = line.words[2]
-        bare = line.raw[w.column - 1 :].strip()
-        raise ShellError(
-            f"a fact is written in parentheses: {line.words[0].raw} {line.words[1].raw} ({bare})", w.column
-        )
-
-
-def _on_off(line: Line, usage: str) -> bool:
-    return _choose(line, 2, ("on", "off"), usage) == "on"
-
-
-def _set_option(s: Any, line: Line, what: str) -> None:
-    st = s.settings
-    if what in ("dry-run", "realtime", "monitor"):
-        usage = f"set {what} on|off"
-        v = _on_off(line, usage)
-        _no_more(line, 3, usage)
-        setattr(st, what.replace("-", "_"), v)
-        s.print(f"{what}: {'on' if v else 'off'}")
-    elif what == "planner":
-        usage = "set planner auto|native|ENGINE"
-        name = _need(line, 2, "a planner name", usage)
-        _no_more(line, 3, usage)
-        from plansys.planner.portfolio import Planner
-
-        try:
-            Planner._check_name(name)
-        except PlansysError as err:
-            raise ShellError(err.message, line.words[2].column) from None
-        st.planner = name
-        s.print(f"planner: {name}")
-    elif what == "timeout":
-        usage = "set timeout SECONDS"
-        w = _need(line, 2, "a number of seconds", usage)
-        _no_more(line, 3, usage)
-        try:
-            v = float(w)
-        except ValueError:
-            v = -1.0
-        if not v > 0 or v == float("inf"):
-            raise ShellError(
-                f"the planner timeout must be a positive number of seconds, not '{w}'", line.words[2].column
-            )
-        st.timeout = v
-        s.close_planner()
-        s.print(f"timeout: {v:g} s")
-
-
-# ----------------------------------------------------------------------------- remove
-REMOVE_USAGE = "remove instance NAME\nremove predicate (PREDICATE ARGS...)\nremove function (FUNCTION ARGS...)\nremove goal"
-
-
-def cmd_remove(s: Any, line: Line) -> None:
-    from plansys.shell import kbtext
-
-    what = _choose(line, 1, SUBWORDS["remove"], REMOVE_USAGE)
-    if what == "instance":
-        usage = "remove instance NAME"
-        name = _need(line, 2, "the instance's name", usage)
-        _no_more(line, 3, usage)
-        if s.pe.is_constant(name):
-            raise ShellError(f"'{name}' is a domain constant and cannot be removed", line.words[2].column)
-        if not s.pe.has_instance(name):
-            raise ShellError(
-                f"unknown instance '{name}'{kbtext.suggest(name, s.pe.instances())}", line.words[2].column
-            )
-        _changed(s, f"remove instance {name}", lambda: s.pe.remove_instance(name))
-    elif what == "predicate":
-        usage = "remove predicate (PREDICATE ARGS...)"
-        _bare_fact(line)
-        _no_more(line, 2, usage, tail_ok=True)
-        key = kbtext.read_fact(s.pe, line, usage)
-        label = "remove predicate (" + " ".join(key) + ")"
-        if not _changed(s, label, lambda: s.pe.remove_fact(key), lambda: s.pe.add_fact(key)):
-            s.print(f"(note: ({' '.join(key)}) was not true)")
-    elif what == "function":
-        usage = "remove function (FUNCTION ARGS...)"
-        _no_more(line, 2, usage, tail_ok=True)
-        key = kbtext.read_fluent_key(s.pe, line, usage)
-        old = s.pe.fluent_value(key)
-        label = "remove function (" + " ".join(key) + ")"
-        if not _changed(s, label, lambda: s.pe.unset_fluent(key), lambda: s.pe.set_fluent(key, old)):
-            s.print(f"(note: ({' '.join(key)}) had no value)")
-    else:
-        _no_more(line, 2, "remove goal")
-        old_goal = s.pe.goal
-        _changed(s, "remove goal", s.pe.clear_goal, lambda: s.pe.set_goal(old_goal))
-
-
-# ----------------------------------------------------------------------------- run
-RUN_USAGE = (
-    "run\nrun num_actions N\nrun action (ACTION ARGS...)\nrun plan-file FILE\n"
-    "(add --dry-run to any of them to simulate the performers)"
-)
-
-
-def cmd_run(s: Any, line: Line) -> None:
-    from plansys.shell import execution
-
-    words = [w for w in line.words if w.text != "--dry-run"]
-    dry = len(words) != len(line.words)
-    line = Line(line.raw, words, line.tail, line.tail_column)
-    if line.tail and len(line.words) == 1:
-        raise ShellError(
-            f"to run one action write 'run action {line.tail}'; usage: {RUN_USAGE.splitlines()[2]}",
-            line.tail_column,
-        )
-    saved = s.settings.dry_run
-    s.settings.dry_run = saved or dry
-    try:
-        _run(s, line, execution)
-    finally:
-        s.settings.dry_run = saved
-
-
-def _run(s: Any, line: Line, execution: Any) -> None:
-    from plansys.planner.plan import Plan, PlanItem
-
-    how = line.word(1)
-    if not how:
-        _no_more(line, 1, "run")
-        _need_performers(s, execution)
-        plan = _plan_for_run(s)
-        execution.execute(s, plan)
-        return
-    how = _choose(line, 1, SUBWORDS["run"], RUN_USAGE)
-    if how == "num_actions":
-        usage = "run num_actions N"
-        w = _need(line, 2, "the number of actions to run", usage)
-        _no_more(line, 3, usage)
-        if not w.isdigit() or int(w) < 1:
-            raise ShellError(
-                f"the number of actions must be a whole number >= 1, not '{w}'", line.words[2].column
-            )
-        n = int(w)
-        _need_performers(s, execution)
-        plan = _plan_for_run(s)
-        if n > len(plan.items):
-            raise ShellError(
-                f"the plan has {len(plan.items)} action(s); cannot run {n}", line.words[2].column
-            )
-        execution.execute(s, Plan(items=sorted(plan.items, key=lambda it: it.start)[:n]), partial=True)
-    elif how == "action":
-        from plansys.shell import kbtext
-
-        usage = "run action (ACTION ARGS...)"
-        _no_more(line, 2, usage, tail_ok=True)
-        ga = kbtext.read_action(s.pe, line, usage)
-        try:
-            d = ga.duration(s.pe.state)
-        except PlansysError as err:
-            raise ShellError(err.message, line.tail_column) from None
-        plan = Plan(items=[PlanItem(start=0.0, name=ga.name, args=list(ga.args), duration=d)])
-        execution.execute(s, plan, partial=True)
-    else:
-        usage = "run plan-file FILE"
-        _need(line, 2, "a plan file", usage)
-        _no_more(line, 3, usage)
-        from plansys.cli.common import read_text
-        from plansys.planner.plan import parse_plan_text
-        from plansys.semantics.validate import validate_plan
-
-        raw = line.words[2].raw
-        try:
-            plan = parse_plan_text(read_text(raw), file=raw)
-        except PlansysError as err:
-            raise ShellError(f"Plan could not be loaded: {err}", line.words[2].column) from None
-        if not plan.items:
-            raise ShellError(f"Plan could not be loaded: {raw} has no actions", line.words[2].column)
-        report = validate_plan(s.de, s.pe, plan)
-        if not report.ok:
-            raise ShellError(f"the plan in {raw} is not valid here: {report.message}", line.words[2].column)
-        s.print(f"plan from {raw}:")
-        s.print(plan.to_text())
-        execution.execute(s, plan)
-
-
-def _need_performers(s: Any, execution: Any) -> None:
-    if s.pe.is_goal_satisfied():
-        return
-    nobody = execution.no_performer_at_all(s)
-    names = [*s.de.domain.actions, *s.de.domain.durative_actions]
-    if names and len(nobody) == len(names):
-        raise ShellError(
-            f"no performer for any action of domain {s.de.name} (no plugin in entry-point group "
-            "'plansys.executors' serves it); 'set dry-run on' or 'run --dry-run' simulates them"
-        )
-
-
-def _plan_for_run(s: Any):
-    res = s.solve()
-    if not res.solved:
-        raise ShellError(
-            f"Plan could not be computed ({res.status} by {res.planner}): {res.message}".rstrip(": ")
-        )
-    s.print(f"plan: ({len(res.plan.items)} actions, {res.planner}, {res.plan_time_s * 1000:.1f} ms)")
-    if res.plan.items:
-        s.print(res.plan.to_text())
-    return res.plan
-
-
-# ----------------------------------------------------------------------------- others
 def cmd_check(s: Any, line: Line) -> None:
     from plansys.shell.actors import actors_table
 
-    _choose(line, 1, SUBWORDS["check"], "check actors")
-    _no_more(line, 2, "check actors")
+    choose_word(line, 1, SUBWORDS["check"], "check actors")
+    no_more_words(line, 2, "check actors")
     s.print(actors_table(s))
 
 
 def cmd_source(s: Any, line: Line) -> None:
     usage = "source FILE [0|1]   (1 echoes each line)"
-    _need(line, 1, "a file of commands", usage)
+    need_word(line, 1, "a file of commands", usage)
     echo = False
     if len(line.words) > 2:
-        echo = _choose(line, 2, ("0", "1"), usage) == "1"
-    _no_more(line, 3, usage)
+        echo = choose_word(line, 2, ("0", "1"), usage) == "1"
+    no_more_words(line, 3, usage)
     from plansys.cli.common import read_text
 
     raw = line.words[1].raw
@@ -563,7 +105,7 @@ def cmd_quit(s: Any, line: Line) -> None:
 
 
 def cmd_undo(s: Any, line: Line) -> None:
-    _no_more(line, 1, "undo")
+    no_more_words(line, 1, "undo")
     label = s.undo()
     if label is None:
         raise ShellError("nothing to undo")
@@ -572,9 +114,9 @@ def cmd_undo(s: Any, line: Line) -> None:
 
 def cmd_save(s: Any, line: Line) -> None:
     usage = "save problem FILE | save plan FILE"
-    what = _choose(line, 1, SUBWORDS["save"], usage)
-    _need(line, 2, "a file name", usage)
-    _no_more(line, 3, usage)
+    what = choose_word(line, 1, SUBWORDS["save"], usage)
+    need_word(line, 2, "a file name", usage)
+    no_more_words(line, 3, usage)
     raw = line.words[2].raw  # the user's spelling: file names are case-sensitive
     if what == "problem":
         text = s.pe.to_pddl()
@@ -593,8 +135,8 @@ def cmd_save(s: Any, line: Line) -> None:
 def cmd_monitor(s: Any, line: Line) -> None:
     usage = "monitor [on|off]"
     if len(line.words) > 1:
-        v = _choose(line, 1, ("on", "off"), usage) == "on"
-        _no_more(line, 2, usage)
+        v = choose_word(line, 1, ("on", "off"), usage) == "on"
+        no_more_words(line, 2, usage)
         s.settings.monitor = v
         s.print(
             f"monitor: {'on' if v else 'off'} (every 'run' {'opens' if v else 'no longer opens'} the live monitor)"
