@@ -123,9 +123,9 @@ COMMANDS = [
     "get problem",
     "get domain",
     "set instance newbot robot",
-    "set predicate (robot_at newbot rm7)",
-    "set predicate (robot_at newbot kitchn)",  # an error: the message and the column
-    "remove predicate (robot_at newbot rm7)",
+    "set predicate (robot_at r2d2 rm7)",
+    "set predicate (robot_at r2d2 kitchn)",  # an error: column + "did you mean" over 5,000 names
+    "remove predicate (connected rm1 rm2)",
     "set function (= (battery r2d2) 75)",
     "remove function (battery r2d2)",
     "set goal (and (robot_at r2d2 rm3) (charged r2d2))",

@@ -20,7 +20,13 @@ __all__ = ["read_fact", "read_fluent_value", "read_fluent_key", "read_goal", "re
 
 
 def suggest(name: str, known: Iterable[str]) -> str:
-    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    """`` (did you mean 'x'?)`` for the closest known name, or ``""``. Among thousands of
+    names only those with the same first letter and a similar length are compared (the
+    comparison costs ~5 µs a name: 10,000 objects would take 50 ms)."""
+    names = list(known)
+    if len(names) > 500:
+        names = [k for k in names if k[:1] == name[:1] and abs(len(k) - len(name)) <= 3]
+    close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
