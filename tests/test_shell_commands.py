@@ -447,3 +447,19 @@ def test_connect_lists_remote_performers_through_plansys_remote(ready, monkeypat
     assert asked == [("settings", ("tcp/127.0.0.1:7447",), "client")]
     assert "\t[robot-1/MoveExec] move [r2d2]\tRUNNING\ttcp/127.0.0.1:7447" in out
     assert "\t[gone/charge] charge\tNOT READY\ttcp/127.0.0.1:7447" in out
+
+
+def test_get_problem_text_follows_every_change(ready):
+    sh = ready
+    first = sh("get problem")[1]
+    assert sh("get problem")[1] == first  # unchanged knowledge base: the same text
+    for line, seen in (
+        ("set predicate (charged r2d2)", "(charged r2d2)"),
+        ("set function (= (battery r2d2) 7)", "(= (battery r2d2) 7)"),
+        ("set instance r3 robot", "r3"),
+        ("set goal (and (charged r2d2))", "(:goal (and (charged r2d2)))"),
+    ):
+        sh(line)
+        assert seen in sh("get problem")[1], line
+    sh("undo")
+    assert "(:goal (and (robot_at r2d2 cook)))" in sh("get problem")[1]

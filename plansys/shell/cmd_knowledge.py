@@ -70,7 +70,7 @@ def cmd_get(s: Any, line: Line) -> None:
         s.print(text)
     elif what == "problem":
         if len(line.words) == 2 and not line.tail:
-            s.print(s.pe.to_pddl().rstrip())
+            s.print(s.problem_pddl().rstrip())
             return
         sub = choose_word(line, 2, SUBWORDS["get problem"], GET_USAGE)
         no_more_words(line, 3, GET_USAGE)

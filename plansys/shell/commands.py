@@ -119,7 +119,7 @@ def cmd_save(s: Any, line: Line) -> None:
     no_more_words(line, 3, usage)
     raw = line.words[2].raw  # the user's spelling: file names are case-sensitive
     if what == "problem":
-        text = s.pe.to_pddl()
+        text = s.problem_pddl()
     else:
         if s.last_plan is None:
             raise ShellError("no plan to save yet: 'get plan' first", line.words[1].column)

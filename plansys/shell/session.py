@@ -67,6 +67,7 @@ class Session:
         self.last_execution = None  # ExecutionResult of the last 'run'
         self.events = None  # plansys.monitor.model.EventBuffer of the last run (for 'monitor')
         self._planner = None
+        self._pddl: tuple | None = None
         self.quit = False
         self.interactive = False
         self.on_execution: list[Callable[[Any], None]] = []  # hooks given each new Executor
@@ -101,6 +102,18 @@ class Session:
         else:
             self.pe.restore(how)
         return label
+
+    # ----------------------------------------------------------------- problem text
+    def problem_pddl(self) -> str:
+        """``pe.to_pddl()``, kept until the knowledge base changes: with 10,000 facts the
+        writer takes tens of milliseconds, and ``get problem`` then ``save problem`` (or a
+        second look) should not pay twice. The key is every version the state and the
+        objects carry, plus the goal and the name (load and restore bump the versions)."""
+        pe = self.pe
+        key = (id(pe.state), pe.state.version, pe.universe.version, pe.goal, pe.name)
+        if self._pddl is None or self._pddl[0] != key:
+            self._pddl = (key, pe.to_pddl())
+        return self._pddl[1]
 
     # ----------------------------------------------------------------- planning
     @property
