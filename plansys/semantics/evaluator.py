@@ -53,6 +53,7 @@ from plansys.pddl.model import (
     TimeRef,
     Variable,
 )
+from plansys.pddl.visit import walk
 from plansys.semantics.grounding import formula_text, nnf
 from plansys.semantics.state import State, Universe
 
@@ -150,15 +151,7 @@ def expr_src(e: NumExpr, scope: _Scope) -> str:
 
 
 def _reads_numbers(f: Formula) -> bool:
-    if isinstance(f, Compare):
-        return True
-    if isinstance(f, Not):
-        return _reads_numbers(f.arg)
-    if isinstance(f, (And, Or)):
-        return any(_reads_numbers(a) for a in f.args)
-    if isinstance(f, (Exists, Forall)):
-        return _reads_numbers(f.body)
-    return False
+    return any(type(g) is Compare for g in walk(f))
 
 
 # ---------------------------------------------------------------------------
@@ -412,6 +405,22 @@ def compile_condition(
     root = comp.node(nnf(formula), _Scope(names))
     _finish_all(comp, root)
     return Condition(formula, names, root, universe, derived)
+
+
+def compile_expression(
+    expr: NumExpr, param_names: Iterable[str] = ()
+) -> Callable[[State, tuple, float | None], float]:
+    """Compile a numeric expression (e.g. a duration constraint's value) once into
+    ``fn(state, args, duration) -> float``, with ``param_names`` bound in order to ``args``.
+
+    Why public: durations, metrics and effects' right-hand sides are evaluated with the
+    same rules as conditions. Reading an undefined fluent, dividing by zero or reading
+    ``?duration`` when it is ``None`` raises :class:`EvaluationError`.
+    """
+    names = tuple(n.lower() if n.startswith("?") else "?" + n.lower() for n in param_names)
+    src = expr_src(expr, _Scope(names))
+    ns = {"_f": _read_fluent, "_div": _div, "_dur": _dur}
+    return eval(compile("lambda s, e, d: " + src, "<plansys-expression>", "eval"), ns)  # noqa: S307
 
 
 def _finish_all(comp: _Compiler, node: _Node) -> None:
