@@ -715,7 +715,7 @@ class ProblemExpert:
         argument types are checked as for the goal; an undefined fluent or a division by
         zero is a :class:`~plansys.errors.KnowledgeBaseError`."""
         from plansys.pddl.model import Number
-        from plansys.semantics.evaluator import EvaluationError, _div, _dur, _read_fluent, _Scope, expr_src
+        from plansys.semantics.evaluator import EvaluationError, compile_expression
 
         if isinstance(expression, (int, float)):
             return float(expression)
@@ -735,9 +735,7 @@ class ProblemExpert:
             text = repr(expression)
         if isinstance(expr, Number):
             return float(expr.value)
-        ns = {"_f": _read_fluent, "_div": _div, "_dur": _dur}
-        src = "lambda s, e, d: " + expr_src(expr, _Scope(()))
-        fn = eval(compile(src, "<plansys-expression>", "eval"), ns)  # noqa: S307 (our own generated source)
+        fn = compile_expression(expr)
         try:
             return float(fn(self.state, (), None))
         except EvaluationError as err:
