@@ -25,6 +25,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "run the social-navigation study's experiments",
     ),
     "bench": ("plansys.apps.socialnav.cli.bench_cmd", "benchmarks (reaction time)"),
+    "shell": ("shell_cmd", "interactive shell over a knowledge base (PlanSys2's terminal commands)"),
 }
 
 
