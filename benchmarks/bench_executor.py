@@ -9,7 +9,11 @@
    completion reported from another thread and for one on the clock thread;
 4. over-all monitoring cost per tick and per KB change with 10 / 1,000 / 100,000 facts;
 5. simple temporal network of a 1,000 / 10,000-action plan: build + consistency check
-   (Bellman-Ford), event and timed variants, and with a required-concurrency pair per robot.
+   (Bellman-Ford), event and timed variants, and with a required-concurrency pair per robot;
+6. ``plansys run --dry-run --plan FILE`` of a 1,000- and a 5,000-action plan as a user runs
+   it (a fresh process each time): the marginal cost per action, (t5000 - t1000) / 4000,
+   target <= 100 us, beside the start-up floors ``python -c pass`` and ``plansys --help``,
+   and the same split in-process (plan parsing, validation, execution).
 
 Run: ``python benchmarks/bench_executor.py [--quick]``.
 """
@@ -367,13 +371,103 @@ def bench_stn(quick: bool) -> None:
                 )
 
 
+# ---------------------------------------------------------------------------- 6. CLI marginal
+SIMPLE2_PROBLEM = (
+    "(define (problem p) (:domain simple) (:objects leia - robot room0 room1 - room)"
+    " (:init (robot_at leia room0) (battery_full leia) (connected room0 room1) (connected room1 room0))"
+    " (:goal (and)))"
+)
+
+
+def _wall(cmd: list[str], reps: int) -> float:
+    import subprocess
+
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        times.append(time.perf_counter() - t0)
+    return med(times)
+
+
+def bench_cli_marginal(quick: bool) -> None:
+    import os
+    import tempfile
+
+    sizes = (1_000, 5_000)
+    reps = 3 if quick else 7
+    plansys = str(Path(sys.executable).with_name("plansys"))
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        (d / "domain.pddl").write_text(SIMPLE2)
+        (d / "problem.pddl").write_text(SIMPLE2_PROBLEM)
+        for n in sizes:
+            (d / f"plan{n}.txt").write_text(shuttle_plan(n).to_text())
+        floor = _wall([sys.executable, "-c", "pass"], reps)
+        helpt = _wall([plansys, "--help"], reps)
+        walls: dict[int, float] = {}
+        for _ in range(reps):  # interleaved, so a load change hits both sizes alike
+            for n in sizes:
+                cmd = [plansys, "run", str(d / "domain.pddl"), str(d / "problem.pddl")]
+                walls.setdefault(n, [])
+                walls[n].append(_wall([*cmd, "--plan", str(d / f"plan{n}.txt"), "--dry-run"], 1))  # type: ignore[attr-defined]
+        t = {n: med(v) for n, v in walls.items()}  # type: ignore[arg-type]
+        marginal = (t[5_000] - t[1_000]) / (5_000 - 1_000)
+        print(
+            f"plansys run --dry-run --plan: 1000 actions {t[1_000] * 1e3:6.0f} ms, 5000 actions {t[5_000] * 1e3:6.0f} ms "
+            f"-> marginal {marginal * 1e6:6.1f} us/action (target <= 100; floors: python -c pass "
+            f"{floor * 1e3:.0f} ms, plansys --help {helpt * 1e3:.0f} ms; load {os.getloadavg()[0]:.2f})"
+        )
+    parts = _in_process_split(sizes, reps)
+    print(
+        "  in-process marginal us/action: "
+        + ", ".join(f"{k} {(v[1] - v[0]) / (sizes[1] - sizes[0]) * 1e6:.1f}" for k, v in parts.items())
+    )
+
+
+def _in_process_split(sizes: tuple[int, int], reps: int) -> dict[str, list[float]]:
+    """Median seconds per phase of ``plansys run --dry-run --plan`` for each plan size."""
+    from plansys.domain_expert import DomainExpert
+    from plansys.executor import Executor, SimClock, dry_run_registry
+    from plansys.planner.plan import parse_plan_text
+    from plansys.problem_expert import ProblemExpert
+    from plansys.semantics.validate import validate_plan
+
+    out: dict[str, list[float]] = {"parse": [], "validate": [], "execute": []}
+    for n in sizes:
+        text = shuttle_plan(n).to_text()
+        ph: dict[str, list[float]] = {k: [] for k in out}
+        for _ in range(reps):
+            de = DomainExpert(SIMPLE2)
+            pe = ProblemExpert(de)
+            pe.load_problem(SIMPLE2_PROBLEM)
+            t0 = time.perf_counter()
+            plan = parse_plan_text(text)
+            t1 = time.perf_counter()
+            assert validate_plan(de, pe, plan).ok
+            t2 = time.perf_counter()
+            res = Executor(de, pe, plan, dry_run_registry(), SimClock()).run()
+            t3 = time.perf_counter()
+            assert res.succeeded, res.message
+            ph["parse"].append(t1 - t0)
+            ph["validate"].append(t2 - t1)
+            ph["execute"].append(t3 - t2)
+        for k in out:
+            out[k].append(med(ph[k]))
+    return out
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
+    if "--cli" in sys.argv:  # only the CLI marginal (section 6)
+        bench_cli_marginal(quick)
+        return
     bench_graph(quick)
     bench_stn(quick)
     bench_overhead(quick)
     bench_latency(quick)
     bench_monitoring(quick)
+    bench_cli_marginal(quick)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ CORPUS_FACTORY = "plansys2_domain_expert__test__pddl__factory.pddl"
 
 def _graph_for(domain: Path, problem: Path, plan: Path):
     from plansys.domain_expert import DomainExpert
-    from plansys.executor.kb import footprint
+    from plansys.executor.phases import ActionPhases, footprint
     from plansys.problem_expert import ProblemExpert
 
     de = DomainExpert(str(domain))
@@ -24,24 +24,8 @@ def _graph_for(domain: Path, problem: Path, plan: Path):
     items = parse_plan_text(plan.read_text()).items
     specs = []
     for i, it in enumerate(items):
-        fp = footprint(pe.ground(it.name, it.args))
-        specs.append(
-            ActionSpec(
-                i,
-                it.name,
-                tuple(it.args),
-                it.start,
-                it.duration,
-                fp.reads_start,
-                fp.reads_overall,
-                fp.reads_end,
-                fp.writes_start,
-                fp.writes_end,
-                fp.strict_start,
-                fp.strict_overall,
-                fp.strict_end,
-            )
-        )
+        fp = footprint(ActionPhases(pe.ground(it.name, it.args)))
+        specs.append(fp.spec(i, it.name, tuple(it.args), it.start, it.duration))
     return build_graph(specs, pe.state.facts)
 
 

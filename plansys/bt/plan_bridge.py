@@ -8,18 +8,27 @@ holds one branch::
     Sequence(memory) "a"
       WaitForDependencies   RUNNING until every predecessor in the execution graph has
                             ended ("es") or started ("ss"), as the executor's graph says
-      CheckAtStart          FAILURE (naming the literal) if a's at-start condition fails
-      ApplyAtStart          a's at-start effects, one KB transaction
+      CheckCondition        FAILURE (naming the literal) if a's at-start condition fails
+      ApplyEffects          a's at-start effects, one KB transaction
       Parallel(on action) "run a"
         CheckOverAll        RUNNING while a's over-all condition holds, else FAILURE
         ExecuteAction       a's action executor (from the registry) through the plugin API
-      CheckAtEnd            FAILURE if a's at-end condition fails
-      ApplyAtEnd            a's at-end effects
+      CheckCondition        FAILURE if a's at-end condition fails
+      ApplyEffects          a's at-end effects
 
 and the root runs every branch in parallel (success when all succeed, failure at the first
 failing branch). Dependencies come from :func:`plansys.executor.graph.build_graph` over the
-same footprints the executor uses, and conditions/effects are the domain expert's compiled
-ones: one semantics for both paths.
+footprints the executor uses, and the conditions and effects by phase are the executor's
+:class:`~plansys.executor.phases.ActionPhases`: one semantics for both paths. So an
+instantaneous ``(:action ...)`` checks its precondition at start *and while its executor
+runs* (CheckOverAll), and its effects are applied when the executor has succeeded (the
+at-end ApplyEffects), as in PlanSys2.
+
+Halt and resume (PlanSys2's ``at_start_effects_applied``): the tree remembers which actions
+had their at-start effects applied and which ended. Ticking a halted tree again
+(:func:`tick_tree` after ``root.stop(INVALID)``) resumes: an action whose at-start effects
+are applied neither re-checks its at-start condition nor re-applies them (its executor is
+started again); an action that ended is not run again.
 """
 
 from __future__ import annotations
@@ -31,15 +40,17 @@ import py_trees
 
 from plansys.executor.api import ActionContext, Feedback
 from plansys.executor.api import Status as ExStatus
+from plansys.executor.monitor import explain, holds
 
 Status = py_trees.common.Status
 
 
 class _Shared:
-    """State all branches of one plan tree share (started/ended actions, KB, clock)."""
+    """State all branches of one plan tree share: which actions had their at-start effects
+    applied (``started``) and which ended (``ended``), the KB, the clock, the failures."""
 
-    def __init__(self, de: Any, pe: Any, clock: Any, registry: Any, skills: Any) -> None:
-        self.de, self.pe, self.clock, self.registry, self.skills = de, pe, clock, registry, skills
+    def __init__(self, pe: Any, clock: Any, registry: Any, skills: Any) -> None:
+        self.pe, self.clock, self.registry, self.skills = pe, clock, registry, skills
         self.started: set[int] = set()
         self.ended: set[int] = set()
         self.failures: list[str] = []
@@ -64,16 +75,23 @@ class WaitForDependencies(py_trees.behaviour.Behaviour):
 
 
 class CheckCondition(py_trees.behaviour.Behaviour):
-    """At-start / at-end check: SUCCESS if it holds, FAILURE naming the first unmet literal."""
+    """At-start / at-end check: SUCCESS if it holds, FAILURE naming the first unmet literal.
+    Skipped (SUCCESS) once action ``index`` is in ``passed`` (resumed after a halt)."""
 
-    def __init__(self, shared: _Shared, cond: Any, duration: float, name: str) -> None:
+    def __init__(
+        self, shared: _Shared, cond: Any, duration: float, name: str, index: int, passed: set[int]
+    ) -> None:
         super().__init__(name)
         self.shared, self.cond, self.duration = shared, cond, duration
+        self.index, self.passed = index, passed
 
     def update(self) -> Status:
-        if self.cond is None or self.cond.holds(self.shared.pe.state, self.duration):
+        if self.index in self.passed:
             return Status.SUCCESS
-        msg = f"{self.name}: {self.cond.explain(self.shared.pe.state, self.duration)}"
+        st = self.shared.pe.state
+        if holds(self.cond, st, self.duration, f"{self.name}"):
+            return Status.SUCCESS
+        msg = f"{self.name}: {explain(self.cond, st, self.duration)}"
         self.feedback_message = msg
         self.shared.failures.append(msg)
         return Status.FAILURE
@@ -88,32 +106,44 @@ class CheckOverAll(CheckCondition):
 
 
 class ApplyEffects(py_trees.behaviour.Behaviour):
+    """Apply effects once: skipped when action ``index`` is already in ``applied``."""
+
     def __init__(
-        self, shared: _Shared, effects: Any, duration: float, name: str, on_done: Callable[[], None]
+        self, shared: _Shared, effects: Any, duration: float, name: str, index: int, applied: set[int]
     ) -> None:
         super().__init__(name)
-        self.shared, self.effects, self.duration, self._on_done = shared, effects, duration, on_done
+        self.shared, self.effects, self.duration = shared, effects, duration
+        self.index, self.applied = index, applied
 
     def update(self) -> Status:
-        pe = self.shared.pe
-        if self.effects is not None:
-            pe.apply_changes(self.effects.changes(pe.state, self.duration))
-        self._on_done()
+        if self.index not in self.applied:
+            pe = self.shared.pe
+            if self.effects is not None:
+                pe.apply_changes(self.effects.changes(pe.state, self.duration))
+            self.applied.add(self.index)
         return Status.SUCCESS
 
 
 class ExecuteAction(py_trees.behaviour.Behaviour):
-    """Runs the action's executor plugin; reports arrive through the ActionContext."""
+    """Runs the action's executor plugin; reports arrive through the ActionContext. An
+    action that already ended (a resumed tree) succeeds without running again."""
 
-    def __init__(self, shared: _Shared, name: str, args: tuple[str, ...], duration: float) -> None:
+    def __init__(
+        self, shared: _Shared, name: str, args: tuple[str, ...], duration: float, index: int
+    ) -> None:
         super().__init__(f"({' '.join((name, *args))})")
         self.shared, self.action, self.args, self.duration = shared, name, args, duration
+        self.index = index
         self.executor: Any = None
         self.outcome: Feedback | None = None
 
     def initialise(self) -> None:
         s = self.shared
         self.outcome = None
+        self.executor = None
+        if self.index in s.ended:
+            self.outcome = Feedback(ExStatus.SUCCEEDED, 1.0, "ended before the halt")
+            return
         cands = s.registry.candidates(self.action, self.args)
         factory = cands[0].factory if cands else s.registry.fallback
         if factory is None:
@@ -154,44 +184,22 @@ def plan_to_tree(
     de: Any, pe: Any, plan: Any, clock: Any, registry: Any, skills: Any = None
 ) -> tuple[py_trees.behaviour.Behaviour, _Shared]:
     """Build the tree for ``plan`` against the live KB ``pe`` (see module docstring)."""
-    from plansys.executor.graph import ActionSpec, build_graph
-    from plansys.executor.kb import footprint
+    from plansys.executor.graph import build_graph
+    from plansys.executor.prepare import ActionCatalog, plan_items, plan_specs
 
-    shared = _Shared(de, pe, clock, registry, skills)
-    items = sorted(getattr(plan, "items", plan), key=lambda it: it.start)
-    specs, grounds = [], {}
-    for i, it in enumerate(items):
-        name, args = it.name.lower(), tuple(a.lower() for a in it.args)
-        g = de.ground(name, list(args))
-        fp = footprint(g)
-        spec = ActionSpec(
-            i,
-            name,
-            args,
-            float(it.start),
-            float(it.duration),
-            fp.reads_start,
-            fp.reads_overall,
-            fp.reads_end,
-            fp.writes_start,
-            fp.writes_end,
-            fp.strict_start,
-            fp.strict_overall,
-            fp.strict_end,
-        )
-        specs.append(spec)
-        grounds[id(spec)] = g
-    graph = build_graph(specs, pe.state.facts)
+    shared = _Shared(pe, clock, registry, skills)
+    catalog = ActionCatalog(pe.ground, frozenset(de.derived_predicates()))
+    specs, phases, _fps = plan_specs(plan_items(plan), catalog)
+    graph = build_graph(specs, pe.state.facts)  # start order kept: graph index = plan index
     branches = []
     for s in graph.specs:
-        g = grounds[id(s)]
-        i, d = s.index, s.duration
-        label = s.label
-        execute = ExecuteAction(shared, s.name, s.args, d)
+        ph = phases[s.index]
+        i, d, label = s.index, s.duration, s.label
+        execute = ExecuteAction(shared, s.name, s.args, d, i)
         run = py_trees.composites.Parallel(
             f"run ({label})",
             policy=py_trees.common.ParallelPolicy.SuccessOnSelected(children=[execute], synchronise=False),
-            children=[CheckOverAll(shared, g.over_all, d, f"over all ({label})"), execute],
+            children=[CheckOverAll(shared, ph.over_all, d, f"over all ({label})", i, shared.ended), execute],
         )
         branches.append(
             py_trees.composites.Sequence(
@@ -199,19 +207,11 @@ def plan_to_tree(
                 memory=True,
                 children=[
                     WaitForDependencies(shared, list(graph.preds[i]), label),
-                    CheckCondition(shared, g.at_start, d, f"at start ({label})"),
-                    ApplyEffects(
-                        shared,
-                        g.effects_start,
-                        d,
-                        f"apply at start ({label})",
-                        lambda i=i: shared.started.add(i),
-                    ),
+                    CheckCondition(shared, ph.at_start, d, f"at start ({label})", i, shared.started),
+                    ApplyEffects(shared, ph.effects_start, d, f"apply at start ({label})", i, shared.started),
                     run,
-                    CheckCondition(shared, g.at_end, d, f"at end ({label})"),
-                    ApplyEffects(
-                        shared, g.effects_end, d, f"apply at end ({label})", lambda i=i: shared.ended.add(i)
-                    ),
+                    CheckCondition(shared, ph.at_end, d, f"at end ({label})", i, shared.ended),
+                    ApplyEffects(shared, ph.effects_end, d, f"apply at end ({label})", i, shared.ended),
                 ],
             )
         )
@@ -219,6 +219,44 @@ def plan_to_tree(
         "plan", policy=py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True), children=branches
     )
     return root, shared
+
+
+def tick_tree(
+    root: py_trees.behaviour.Behaviour,
+    shared: _Shared,
+    tick_period: float = 0.1,
+    timeout_s: float = 3600.0,
+) -> str:
+    """Tick ``root`` on ``shared.clock`` until it succeeds or fails; ``"succeeded"``,
+    ``"failed"`` or ``"timeout"`` (then the tree is halted: ``root.stop(INVALID)``, and a
+    later call resumes it). An exception inside the tree is raised, never swallowed."""
+    clock = shared.clock
+    tree = py_trees.trees.BehaviourTree(root)
+    done: Callable[[], bool] = lambda: root.status in (Status.SUCCESS, Status.FAILURE)  # noqa: E731
+    errors: list[BaseException] = []
+
+    def tick() -> None:
+        if done() or errors:
+            return
+        try:
+            tree.tick()
+        except Exception as exc:  # surfaces below, after the clock returned
+            errors.append(exc)
+            clock.stop()
+
+    timer = clock.call_every(tick_period, tick)
+    tick()
+    clock.run_until(lambda: done() or bool(errors), timeout=timeout_s)
+    timer.cancel()
+    if errors:
+        root.stop(Status.INVALID)
+        raise errors[0]
+    if root.status == Status.SUCCESS:
+        return "succeeded"
+    if root.status == Status.FAILURE:
+        return "failed"
+    root.stop(Status.INVALID)
+    return "timeout"
 
 
 def execute_plan_tree(
@@ -242,24 +280,5 @@ def execute_plan_tree(
     clock = clock if clock is not None else SimClock()
     registry = registry if registry is not None else dry_run_registry()
     root, shared = plan_to_tree(de, pe, plan, clock, registry, skills)
-    tree = py_trees.trees.BehaviourTree(root)
-    done = lambda: root.status in (Status.SUCCESS, Status.FAILURE)  # noqa: E731
-
-    def tick() -> None:
-        if not done():
-            tree.tick()
-
-    timer = clock.call_every(tick_period, tick)
-    tick()
-    clock.run_until(done, timeout=timeout_s)
-    timer.cancel()
-    status = (
-        "succeeded"
-        if root.status == Status.SUCCESS
-        else "failed"
-        if root.status == Status.FAILURE
-        else "timeout"
-    )
-    if status == "timeout":
-        root.stop(Status.INVALID)
+    status = tick_tree(root, shared, tick_period, timeout_s)
     return status, shared.failures, root

@@ -59,9 +59,13 @@ from plansys._lazy import lazy_getattr
 
 _WHERE = {
     "Executor": "engine",
-    "ExecutionResult": "engine",
-    "ActionRecord": "engine",
-    "ActionState": "engine",
+    "ExecutionResult": "states",
+    "ActionRecord": "states",
+    "ActionState": "states",
+    "IllegalTransition": "states",
+    "TRANSITIONS": "states",
+    "MonitoringError": "monitor",
+    "PlannedAction": "events",
     "SimClock": "clock",
     "RealClock": "clock",
     "Clock": "clock",

@@ -50,5 +50,5 @@ def executor_dot(executor: Any) -> str:
     """DOT of an :class:`~plansys.executor.engine.Executor`'s current plan and states."""
     if executor.graph is None:
         return "digraph plan {}\n"
-    states = {r.i: r.rec.state for r in executor._runs}
-    return to_dot(executor.graph, states, title=f"plan revision {executor._revision}")
+    states = {i: st.value for i, st in executor.states().items()}
+    return to_dot(executor.graph, states, title=f"plan revision {executor.revision}")

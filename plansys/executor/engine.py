@@ -1,41 +1,43 @@
 """The dispatcher: runs a plan's execution graph on a clock, checks every condition, replans.
 
-Per action (the PDDL semantics, checked with the team's evaluator, never by a second one)::
+Per action (the PDDL semantics, checked with plansys's one evaluator; the states and their
+legal transitions are :mod:`plansys.executor.states`)::
 
     waiting --deps done--> [timed: planned offset] --at-start holds--> dispatching
       (at-start effects applied in one KB transaction; over-all must hold right after)
     dispatching --executor.start--> running
-      (over-all re-checked when the KB version changes, only for the conditions whose keys
-       the change touched; executor ticked every ``tick_period``; heartbeat and overrun
-       limits enforced)
+      (over-all re-checked when the KB changes, only for the conditions whose keys the
+       change touched; executor ticked every ``tick_period``; heartbeat and overrun limits)
     running --executor reports success--> at-end checked --> at-end effects --> succeeded
     running --executor reports success, but the plan puts another happening first-->
         succeeded-pending-end (over-all still watched) --that happening occurred--> at-end ... succeeded
     any step --problem--> failed (message names the literal or the executor's fault)
 
+An instantaneous ``(:action ...)`` runs as PlanSys2 runs it: its precondition is checked at
+dispatch and monitored while its executor runs (removing a precondition fact fails it), and
+its effects are applied when the executor *succeeds* (:mod:`plansys.executor.phases`).
+
 Temporal constraints (:mod:`plansys.executor.stn`): when the plan is installed, its simple
 temporal network (durations from the domain, the graph's orderings, required concurrency and,
 in timed mode, the planned times and gaps) is checked for consistency. A contradiction
 rejects the plan up front and names the actions and constraints involved. At run time
-every start waits for its predecessors. In timed mode it also waits for the lower bound
-propagated from the observed times (never before its planned time, keeping the planned gap
-after each predecessor). Durations are contingent: executors decide when the work is done.
-The upper bounds the engine controls are enforced in both modes. An action's *end* must not
-come before a happening the plan puts first. The classic case: B needs over all a fact that
-A adds at start and deletes at end, so B must end before A ends. When A's executor reports
-completion too early, A is held in ``succeeded-pending-end`` (event ``action_held``) and its
-at-end effects are applied as soon as B has ended. If the awaited action fails, or the
-execution stops or replans, the held end is applied then: its executor is done. Its over-all
-condition is monitored while it is held.
+every start waits for its predecessors; in timed mode also for the lower bound propagated
+from the observed times. Durations are contingent: executors decide when the work is done.
+An action's *end* must not come before a happening the plan puts first (B needs over all a
+fact that A adds at start and deletes at end, so B must end before A ends). When A's
+executor reports completion too early, A is held in ``succeeded-pending-end`` (event
+``action_held``) and its at-end effects are applied as soon as B has ended. If the awaited
+action fails, or the execution stops or replans, the held end is applied then.
 
 An at-start condition that does not hold is re-checked on every KB change for at most
 ``start_wait`` seconds, then the action fails naming the unmet literal (PlanSys2 waits
 forever). Nothing an executor does (raise, return garbage, stop answering) stops the engine.
+A condition that cannot be evaluated, or a bug in the engine (an illegal state change), is
+not an action failure: the run fails with the error's message (``run()`` re-raises a bug).
 
-Failure handling (:mod:`plansys.executor.recovery`): the failed action's at-start effects
-are rolled back (or the executor's reported facts are written), running actions are
-cancelled (``on_failure="cancel"``) or allowed to finish (``"keep"``), and the planner is
-asked for a new plan from the knowledge base, up to ``max_replans`` times. An external KB
+Collaborators: :class:`~plansys.executor.monitor.ChangeMonitor` says which actions a KB change
+may have broken; :class:`~plansys.executor.recovery.Recovery` decides whether to replan and
+plans (rollback, cancel or keep running actions, up to ``max_replans`` times); an external KB
 change that invalidates the remaining plan triggers the same replanning.
 """
 
@@ -43,95 +45,47 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
 from plansys.executor.clock import Clock, SimClock, TimerHandle
-from plansys.executor.events import Event, EventBus
-from plansys.executor.graph import ActionSpec, ExecutionGraph, PlanRejected, build_graph
-from plansys.executor.kb import KB, Footprint, duration_bounds, footprint, prior_values
-from plansys.executor.monitor import ANY as _ANY
-from plansys.executor.monitor import Monitoring
+from plansys.executor.events import Event, EventBus, PlannedAction
+from plansys.executor.graph import ActionSpec, ExecutionGraph, PlanRejected
+from plansys.executor.kb import KB
+from plansys.executor.monitor import ChangeMonitor, MonitoringError, explain
+from plansys.executor.phases import ActionPhases, Footprint, prior_values
+from plansys.executor.prepare import ActionCatalog, PreparedPlan, plan_items, prepare_plan
+from plansys.executor.recovery import Recovery, Verdict, remaining_plan_problem
 from plansys.executor.registry import ExecutorRegistry
-from plansys.executor.stn import DEFAULT_EPSILON, STN, build_stn
+from plansys.executor.states import (
+    TERMINAL,
+    TRANSITIONS,
+    ActionRecord,
+    ActionState,
+    ExecutionResult,
+    IllegalTransition,
+)
+from plansys.executor.stn import DEFAULT_EPSILON, STN
+from plansys.semantics.evaluator import EvaluationError
 
 __all__ = ["Executor", "ExecutionResult", "ActionRecord", "ActionState"]
 
-
-class ActionState:
-    WAITING = "waiting"
-    DISPATCHING = "dispatching"
-    RUNNING = "running"
-    SUCCEEDED = "succeeded"
-    FAILED = "failed"
-    CANCELLED = "cancelled"
-    HELD = "succeeded-pending-end"
-    """The executor reported success, but the action's end (at-end condition and effects)
-    is held until the happenings it must follow have happened (required concurrency)."""
-    TERMINAL = frozenset({"succeeded", "failed", "cancelled"})
-
-
-@dataclass(slots=True)
-class ActionRecord:
-    """What happened to one plan action (kept across replans)."""
-
-    id: int
-    name: str
-    args: tuple[str, ...]
-    planned_start: float
-    duration: float
-    state: str = ActionState.WAITING
-    started: float | None = None
-    finished: float | None = None
-    completion: float = 0.0
-    message: str = ""
-    executor: str = ""
-    plan_revision: int = 0
-    executor_done: float | None = None
-    """When the executor reported success, if the engine then held the action's end."""
-
-    @property
-    def label(self) -> str:
-        return " ".join((self.name, *self.args))
-
-    def to_dict(self) -> dict:
-        r = lambda x: None if x is None else round(x, 6)  # noqa: E731
-        return {
-            "id": self.id,
-            "name": self.name,
-            "args": list(self.args),
-            "state": self.state,
-            "planned_start": r(self.planned_start),
-            "duration": r(self.duration),
-            "started": r(self.started),
-            "finished": r(self.finished),
-            "message": self.message,
-            **({} if self.executor_done is None else {"executor_done": r(self.executor_done)}),
-        }
-
-
-@dataclass
-class ExecutionResult:
-    status: str  # "succeeded" | "failed" | "cancelled"
-    replans: int
-    makespan: float
-    actions: list[ActionRecord] = field(default_factory=list)
-    message: str = ""
-
-    @property
-    def succeeded(self) -> bool:
-        return self.status == "succeeded"
-
-    def to_json_dict(self) -> dict:
-        return {
-            "status": self.status,
-            "replans": self.replans,
-            "makespan": round(self.makespan, 6),
-            "message": self.message,
-            "actions": [a.to_dict() for a in self.actions],
-        }
+WAITING, DISPATCHING, RUNNING, HELD = (
+    ActionState.WAITING,
+    ActionState.DISPATCHING,
+    ActionState.RUNNING,
+    ActionState.HELD,
+)
+SUCCEEDED, FAILED, CANCELLED = ActionState.SUCCEEDED, ActionState.FAILED, ActionState.CANCELLED
+_EVENT_OF = {
+    RUNNING: "action_started",
+    HELD: "action_held",
+    SUCCEEDED: "action_succeeded",
+    FAILED: "action_failed",
+    CANCELLED: "action_cancelled",
+}
+_EFFECT_ERRORS = (PlansysError, EvaluationError)  # the KB refused the effects / a value is undefined
 
 
 class _Run:
@@ -141,7 +95,7 @@ class _Run:
         "i",
         "rec",
         "spec",
-        "ground",
+        "ph",
         "fp",
         "deps_left",
         "executor",
@@ -152,13 +106,14 @@ class _Run:
         "prior",
         "cancel_sent",
         "ready",
+        "polled",
     )
 
-    def __init__(self, i: int, rec: ActionRecord, spec: ActionSpec, ground: Any, fp: Footprint) -> None:
+    def __init__(self, i: int, rec: ActionRecord, spec: ActionSpec, ph: ActionPhases, fp: Footprint) -> None:
         self.i = i
         self.rec = rec
         self.spec = spec
-        self.ground = ground
+        self.ph = ph
         self.fp = fp
         self.deps_left = 0
         self.executor: ActionExecutor | None = None
@@ -169,9 +124,10 @@ class _Run:
         self.prior: tuple[dict, dict] = ({}, {})
         self.cancel_sent = False
         self.ready = False
+        self.polled = False
 
 
-class Executor(Monitoring):
+class Executor:
     """Execute a plan against a knowledge base. See the package docstring for the API."""
 
     def __init__(
@@ -219,23 +175,27 @@ class Executor(Monitoring):
         self.epsilon = float(epsilon)
 
         self.bus = EventBus()
+        self.recovery = Recovery(planner, self.max_replans)
+        self.monitor = ChangeMonitor(self.kb, self._wake)
+        self.catalog = ActionCatalog(self.kb.ground, frozenset(domain_expert.derived_predicates()))
         self.records: list[ActionRecord] = []
-        self.replans = 0
         self.graph: ExecutionGraph | None = None
         self.stn: STN | None = None
         self.result: ExecutionResult | None = None
+        self.error: BaseException | None = None
+        """The exception that failed the run (a condition that cannot be evaluated, a bug)."""
         self.done = False
+        self.revision = 0
+        """Revision of the current plan (1 for the first, +1 per installed replan)."""
         self._runs: list[_Run] = []
         self._by_id: dict[int, _Run] = {}
         self._running: dict[int, _Run] = {}
         self._cond_wait: dict[int, _Run] = {}
         self._held: dict[int, _Run] = {}  # succeeded-pending-end
         self._hold_on: dict[int, list[_Run]] = {}  # happening (2i / 2i+1) -> held runs waiting for it
-        self._watch: dict[tuple, set[int]] = {}
         self._started_at: dict[int, float] = {}
         self._ended_at: dict[int, float] = {}
         self._next_id = 0
-        self._revision = 0
         self._t0 = 0.0
         self._plan_t0 = 0.0
         self._halted = False
@@ -245,21 +205,20 @@ class Executor(Monitoring):
         self._polled = 0  # running executors that want tick()
         self._unfinished = 0  # runs of the current plan not yet succeeded
         self._unsub: Callable[[], None] = lambda: None
-        self._applying = False
-        self._known_version = -1
-        self._touched: set | None = set()
-        self._external = False
-        self._process_scheduled = False
-        self._ground_cache: dict[tuple, Any] = {}
-        try:
-            self._derived = frozenset(domain_expert.derived_predicates())
-        except Exception:
-            self._derived = frozenset()
+        self._process_cb = self._guarded(self._process_changes)
 
     # ------------------------------------------------------------------ public API
+    @property
+    def replans(self) -> int:
+        return self.recovery.replans
+
     def subscribe(self, callback: Callable[[Event], None]) -> Callable[[], None]:
         """Receive every :class:`~plansys.executor.events.Event`; returns an unsubscribe."""
         return self.bus.subscribe(callback)
+
+    def states(self) -> dict[int, ActionState]:
+        """State of every action of the current plan, by execution-graph index."""
+        return {r.i: r.rec.state for r in self._runs}
 
     def start(self) -> None:
         """Validate and accept the plan (raises :class:`PlanRejected` before anything runs),
@@ -272,55 +231,23 @@ class Executor(Monitoring):
         if plan is None:
             if self.planner is None:
                 raise PlansysError("Executor needs a plan or a planner")
-            plan = self._solve("initial plan")
-            if plan is None:
-                # not a user error in the plan: the execution simply fails, with the reason
-                why = (
-                    getattr(self, "_last_planner_error", "")
-                    or "the planner found no plan for the current knowledge base"
-                )
+            plan, why = self.recovery.initial_plan(self.de, self.pe)
+            if plan is None:  # not a user error in the plan: the execution fails, with the reason
                 self._finish("failed", f"no initial plan: {why}")
                 return
-        self._install(plan)  # may raise PlanRejected: nothing has started yet
-        self._unsub = self.kb.subscribe(self._on_kb_change)
-        self._known_version = self.kb.version
-        self._schedule_timed_literals()
-        self._start_ready()
-
-    def _volatile(self) -> frozenset:
-        tl = getattr(self.pe, "timed_literals", None)
-        if not callable(tl):
-            return frozenset()
-        keys: set = set()
-        for _, ch in tl():
-            keys |= set(ch.adds) | set(ch.deletes)
-        return frozenset(keys)
-
-    def _schedule_timed_literals(self) -> None:
-        """Timed initial literals of the problem happen at their time after the start."""
-        tl = getattr(self.pe, "timed_literals", None)
-        if not callable(tl):
-            return
-        for t, changes in tl():
-
-            def fire(ch=changes) -> None:
-                if not self.done:
-                    keys = (
-                        tuple((k, True) for k in ch.adds)
-                        + tuple((k, False) for k in ch.deletes)
-                        + tuple((k, None) for k in ch.fluents)
-                    )
-                    self._apply(ch, keys)
-
-            self.clock.call_at(self._t0 + float(t), fire)
+        self._install(self._prepare(plan))  # may raise PlanRejected: nothing has started yet
+        self._unsub = self.monitor.attach()
+        self._guarded(self._begin_execution)()
 
     def run(self, timeout: float | None = None) -> ExecutionResult:
         """``start()`` and run the clock until the execution ends (or ``timeout`` clock
-        seconds pass: then everything is cancelled)."""
+        seconds pass: then everything is cancelled). Re-raises a bug that failed the run."""
         self.start()
         self.clock.run_until(lambda: self.done, timeout=timeout)
         if not self.done:
             self.cancel("timed out" if timeout is not None else "clock ran out of work")
+        if self.error is not None and not isinstance(self.error, PlansysError):
+            raise self.error
         assert self.result is not None
         return self.result
 
@@ -334,113 +261,182 @@ class Executor(Monitoring):
 
     def cancel_threadsafe(self, reason: str = "cancelled by the user") -> None:
         """``cancel`` from any thread (runs on the clock thread)."""
-        self.clock.call_soon_threadsafe(lambda: self.cancel(reason))
+        self.clock.call_soon_threadsafe(self._guarded(lambda: self.cancel(reason)))
+
+    # ------------------------------------------------------------------ errors
+    def _guarded(self, fn: Callable[[], Any]) -> Callable[[], None]:
+        """``fn`` as a clock callback: an exception fails the run (:meth:`_crash`)."""
+
+        def guarded() -> None:
+            try:
+                fn()
+            except Exception as exc:
+                self._crash(exc)
+
+        return guarded
+
+    def _later(self, delay: float, fn: Callable[[_Run], Any], r: _Run) -> TimerHandle:
+        def cb() -> None:
+            try:
+                fn(r)
+            except Exception as exc:
+                self._crash(exc)
+
+        return self.clock.call_later(delay, cb)
+
+    def _crash(self, exc: Exception) -> None:
+        """A condition could not be evaluated, or the engine has a bug: fail the run with
+        the error's message (never as a violated condition or an action's failure)."""
+        if self.done:
+            raise exc  # after the end: the clock logs it in ``clock.errors``
+        self.error = exc
+        msg = str(exc) if isinstance(exc, PlansysError) else f"internal error: {type(exc).__name__}: {exc}"
+        try:
+            for r in [*self._held.values(), *self._running.values()]:
+                self._stop(r, msg, repair=False)
+        finally:
+            self._finish("failed", msg, settle=False)
+
+    def _holds(self, r: _Run, cond: Any, what: str) -> bool:
+        """Does ``cond`` hold now? An evaluation error is a :class:`MonitoringError`, never False."""
+        if cond is None:
+            return True
+        try:
+            return cond.holds(self.kb.state, r.rec.duration)
+        except Exception as exc:
+            raise MonitoringError(
+                f"cannot evaluate the {what} of ({r.rec.label}): {type(exc).__name__}: {exc}"
+            ) from exc
+
+    # ------------------------------------------------------------------ state changes
+    def _to(
+        self,
+        r: _Run,
+        new: ActionState,
+        message: str | None = None,
+        data: dict | None = None,
+        event_message: str | None = None,
+    ) -> None:
+        """The one place an action changes state: legal or :class:`IllegalTransition`."""
+        rec = r.rec
+        if new not in TRANSITIONS[rec.state]:
+            raise IllegalTransition(
+                f"illegal state change of action {rec.id} ({rec.label}): {rec.state.value} -> {new.value}"
+            )
+        rec.state = new
+        if message is not None:
+            rec.message = message
+        if new in TERMINAL:
+            rec.finished = self.clock.now()
+        event = _EVENT_OF.get(new)
+        if event is not None:
+            self._emit_action(event, r, rec.message if event_message is None else event_message, data)
+
+    def _emit_action(self, event: str, r: _Run, message: str, data: dict | None = None) -> None:
+        rec = r.rec
+        self.bus.emit(
+            Event(
+                self.clock.now(),
+                event,
+                rec.id,
+                rec.name,
+                rec.args,
+                message,
+                data or {},
+                rec.state.value,
+                rec.planned_start,
+                rec.duration,
+                rec.completion,
+                rec.executor,
+                rec.plan_revision,
+            )
+        )
+
+    def _emit(self, event: str, message: str = "", data: dict | None = None, **fields: Any) -> None:
+        self.bus.emit(Event(self.clock.now(), event, message=message, data=data or {}, **fields))
 
     # ------------------------------------------------------------------ plan install
-    def _ground(self, name: str, args: tuple[str, ...]) -> Any:
-        key = (name, args)
-        g = self._ground_cache.get(key)
-        if g is None:
-            grounder = getattr(self.pe, "ground", None) or self.de.ground
-            g = grounder(name, list(args))
-            self._ground_cache[key] = g
-        return g
+    def _volatile(self) -> frozenset:
+        """Keys the problem's timed initial literals change (not checked up front)."""
+        keys: set = set()
+        for _, ch in self.kb.timed_literals():
+            keys |= ch.adds | ch.deletes
+        return frozenset(keys)
 
-    def _install(self, plan: Any) -> None:
-        if hasattr(plan, "status") and hasattr(plan, "plan"):  # a PlanResult
-            if plan.plan is None:
-                raise PlanRejected(
-                    f"no plan to execute: the planner said {plan.status}: {getattr(plan, 'message', '')}"
-                )
-            plan = plan.plan
-        items = list(getattr(plan, "items", plan))
-        items.sort(key=lambda it: it.start)
-        specs: list[ActionSpec] = []
-        grounds: list[Any] = []
-        fps: list[Footprint] = []
-        for i, it in enumerate(items):
-            name, args = it.name.lower(), tuple(a.lower() for a in it.args)
-            try:
-                g = self._ground(name, args)
-            except PlansysError as exc:
-                raise PlanRejected(
-                    f"plan rejected: action {i} ({' '.join((name, *args))}): {exc.message}"
-                ) from None
-            except Exception as exc:
-                raise PlanRejected(
-                    f"plan rejected: action {i} ({' '.join((name, *args))}) cannot be grounded: {type(exc).__name__}: {exc}"
-                ) from None
-            fp = footprint(g, self._derived)
-            specs.append(
-                ActionSpec(
-                    i,
-                    name,
-                    args,
-                    float(it.start),
-                    float(it.duration),
-                    fp.reads_start,
-                    fp.reads_overall,
-                    fp.reads_end,
-                    fp.writes_start,
-                    fp.writes_end,
-                    fp.strict_start,
-                    fp.strict_overall,
-                    fp.strict_end,
-                )
-            )
-            grounds.append(g)
-            fps.append(fp)
-        missing = self.registry.missing((s.name, s.args) for s in specs)
-        if missing:
-            raise PlanRejected(
-                "no action executor for "
-                + ", ".join(missing)
-                + " (register one, install its plugin, or use a dry run)"
-            )
-        graph = build_graph(specs, self.kb.state.facts, volatile=self._volatile())  # raises PlanRejected
-        # build_graph re-sorts by start; map specs back to their ground actions
-        by_obj = {id(s): (g, f) for s, g, f in zip(specs, grounds, fps)}
-        st = self.kb.state
-        bounds = [duration_bounds(by_obj[id(s)][0], st, s.duration) for s in graph.specs]
-        stn = build_stn(graph, bounds, self.epsilon, timed=self.mode == "timed")
-        stn.check()  # raises PlanRejected naming the actions of a contradiction
-        self._revision += 1
+    def _schedule_timed_literals(self) -> None:
+        """Timed initial literals of the problem happen at their time after the start."""
+        for t, changes in self.kb.timed_literals():
+            keys = (*changes.adds, *changes.deletes, *changes.fluents)
+
+            def fire(ch: Any = changes, keys: tuple = keys) -> None:
+                if not self.done:
+                    self.monitor.own_write(self.kb.apply_changes, ch, keys)
+
+            self.clock.call_at(self._t0 + float(t), self._guarded(fire))
+
+    def _prepare(self, plan: Any) -> PreparedPlan:
+        """Check ``plan`` against the KB as it is now (raises :class:`PlanRejected`)."""
+        self.catalog.sync(self.kb.objects_version)
+        return prepare_plan(
+            plan_items(plan),
+            self.catalog,
+            self.registry,
+            self.kb.state,
+            self._volatile(),
+            self.epsilon,
+            self.mode == "timed",
+        )
+
+    def _planned(self, prepared: PreparedPlan) -> tuple[PlannedAction, ...]:
+        """The plan as monitors see it, with the action ids :meth:`_install` will give."""
+        n = self._next_id
+        return tuple(
+            PlannedAction(n + k, s.name, s.args, s.start, s.duration)
+            for k, s in enumerate(prepared.graph.specs)
+        )
+
+    def _install(self, prepared: PreparedPlan) -> None:
+        """Make ``prepared`` the current plan (records, runs, event ``plan_accepted``)."""
+        planned = self._planned(prepared)
+        graph = prepared.graph
+        self.revision += 1
         runs: list[_Run] = []
-        base = 0.0  # plan times are relative to the moment the plan is installed
-        for s in graph.specs:
-            g, f = by_obj[id(s)]
+        for s, ph, fp in zip(graph.specs, prepared.phases, prepared.footprints):
             rec = ActionRecord(
-                self._next_id, s.name, s.args, s.start - base, s.duration, plan_revision=self._revision
+                self._next_id, s.name, s.args, s.start, s.duration, plan_revision=self.revision
             )
             self._next_id += 1
             self.records.append(rec)
-            r = _Run(s.index, rec, s, g, f)
+            r = _Run(s.index, rec, s, ph, fp)
             r.deps_left = len(graph.preds[s.index])
             runs.append(r)
             self._by_id[rec.id] = r
         self._unfinished = len(runs)
         self.graph = graph
-        self.stn = stn
+        self.stn = prepared.stn
         self._runs = runs
         self._hold_on = {}
         self._started_at = {}
         self._ended_at = {}
-        self._plan_t0 = self.clock.now() - 0.0
-        self._plan_base = base
+        self._plan_t0 = self.clock.now()
         n_end = sum(len(d) for d in graph.end_deps)
         self._emit(
             "plan_accepted",
-            None,
-            message=f"{len(runs)} actions, {len(graph.edges)} dependencies"
+            f"{len(runs)} actions, {len(graph.edges)} dependencies"
             + (f", {n_end} end dependencies" if n_end else ""),
-            data={
-                "revision": self._revision,
+            {
                 "actions": len(runs),
                 "dependencies": len(graph.edges),
                 "end_dependencies": n_end,
-                "temporal_constraints": len(stn.ew),
+                "temporal_constraints": len(prepared.stn.ew),
             },
+            revision=self.revision,
+            plan=planned,
         )
+
+    def _begin_execution(self) -> None:
+        self._schedule_timed_literals()
+        self._start_ready()
 
     def _start_ready(self) -> None:
         if not self._runs:
@@ -457,44 +453,41 @@ class Executor(Monitoring):
         r.ready = True
         if self.mode == "timed":
             assert self.stn is not None
-            t = self.stn.earliest_start(
-                r.i, self._started_at, self._ended_at, self._plan_t0 - self._plan_base
-            )
+            t = self.stn.earliest_start(r.i, self._started_at, self._ended_at, self._plan_t0)
             if t is not None and t > self.clock.now() + 1e-12:
-                r.timer = self.clock.call_at(t, lambda: self._begin(r))
+                r.timer = self._later(t - self.clock.now(), self._begin, r)
                 return
         self._begin(r)
 
     def _begin(self, r: _Run) -> None:
-        if self._halted or self.done or r.rec.state != ActionState.WAITING:
+        if self._halted or self.done or r.rec.state is not WAITING:
             return
         r.timer = None
-        st = self.kb.state
         unmet = self._start_blocker(r)
         if unmet is None:
-            self._emit("action_waiting", r, message="dependencies done")
+            self._emit_action("action_waiting", r, "dependencies done")
             self._dispatch(r)
             return
-        lit = self._explain(unmet, st, r.rec.duration)
-        self._emit("action_waiting", r, message=f"waiting up to {self.start_wait:g} s for {lit}")
+        lit = explain(unmet, self.kb.state, r.rec.duration)
+        self._emit_action("action_waiting", r, f"waiting up to {self.start_wait:g} s for {lit}")
         self._cond_wait[r.rec.id] = r
-        r.timer = self.clock.call_later(self.start_wait, lambda: self._start_timeout(r))
+        r.timer = self._later(self.start_wait, self._start_timeout, r)
 
     def _start_blocker(self, r: _Run) -> Any:
         """The condition that keeps ``r`` from starting now, or None. Besides the at-start
         condition, an over-all condition that the action's own at-start effects do not
         touch must already hold (it must hold right after the start)."""
-        d = r.rec.duration
-        cond = getattr(r.ground, "at_start", None)
-        if cond is not None and not self._holds(cond, d):
-            return cond
-        ov = getattr(r.ground, "over_all", None)
-        if ov is not None and not r.fp.overall_self_supported and not self._holds(ov, d):
-            return ov
+        ph = r.ph
+        if not self._holds(r, ph.at_start, "at-start condition"):
+            return ph.at_start
+        ov = ph.over_all
+        if ov is not None and not ph.overall_is_precondition and not r.fp.overall_self_supported:
+            if not self._holds(r, ov, "over-all condition"):
+                return ov
         return None
 
     def _start_timeout(self, r: _Run) -> None:
-        if r.rec.id not in self._cond_wait or r.rec.state != ActionState.WAITING:
+        if r.rec.id not in self._cond_wait or r.rec.state is not WAITING:
             return
         del self._cond_wait[r.rec.id]
         r.timer = None
@@ -502,39 +495,43 @@ class Executor(Monitoring):
         if unmet is None:  # changed without a notification
             self._dispatch(r)
             return
-        which = "at-start" if unmet is getattr(r.ground, "at_start", None) else "over-all"
+        which = "at-start condition" if unmet is r.ph.at_start else "over-all condition"
+        if not r.ph.durative:
+            which = "precondition"
         self._fail(
             r,
-            f"{which} condition {self._explain(unmet, self.kb.state, r.rec.duration)} did not hold within {self.start_wait:g} s",
+            f"{which} {explain(unmet, self.kb.state, r.rec.duration)} did not hold within {self.start_wait:g} s",
         )
 
     def _dispatch(self, r: _Run) -> None:
-        rec = r.rec
+        rec, ph = r.rec, r.ph
         self._cond_wait.pop(rec.id, None)
         if r.timer is not None:
             r.timer.cancel()
             r.timer = None
-        rec.state = ActionState.DISPATCHING
-        st = self.kb.state
-        eff = getattr(r.ground, "effects_start", None)
-        try:
-            r.prior = prior_values(st, r.fp.writes_start)
-            if eff is not None:
-                self._apply(eff.changes(st, r.rec.duration), r.fp.writes_start)
+        self._to(r, DISPATCHING)
+        if ph.effects_start is not None:
+            st = self.kb.state
+            try:
+                r.prior = prior_values(st, r.fp.writes_start)
+                changes = ph.effects_start.changes(st, rec.duration)
+                self.monitor.own_write(self.kb.apply_changes, changes, (k for k, _ in r.fp.writes_start))
+            except _EFFECT_ERRORS as exc:
+                self._fail(r, f"cannot apply its at-start effects: {type(exc).__name__}: {exc}")
+                return
             r.applied_start = True
-        except Exception as exc:
-            self._fail(r, f"cannot apply its at-start effects: {type(exc).__name__}: {exc}")
-            return
-        ov = getattr(r.ground, "over_all", None)
-        if ov is not None and not self._holds(ov, r.rec.duration):
-            self._fail(
-                r,
-                f"over-all condition {self._explain(ov, self.kb.state, r.rec.duration)} does not hold when it starts",
-            )
-            return
+            if self.done:  # a KB subscriber ended the execution
+                return
+            ov = ph.over_all
+            if ov is not None and not self._holds(r, ov, "over-all condition"):
+                self._fail(
+                    r,
+                    f"over-all condition {explain(ov, self.kb.state, rec.duration)} does not hold when it starts",
+                )
+                return
         try:
             executor, label = self._choose(r)
-        except Exception as exc:
+        except Exception as exc:  # a plugin's factory or bid: its fault, not the engine's
             self._fail(r, f"no executor could be created: {type(exc).__name__}: {exc}")
             return
         r.executor, r.label = executor, label
@@ -542,21 +539,17 @@ class Executor(Monitoring):
         now = self.clock.now()
         rec.started = now
         r.last_heard = now
-        rec.state = ActionState.RUNNING
         self._running[rec.id] = r
-        if getattr(executor, "polled", True):
+        if executor.polled:
+            r.polled = True
             self._polled += 1
             if self._tick_handle is None:
-                self._tick_handle = self.clock.call_every(self.tick_period, self._tick)
+                self._tick_handle = self.clock.call_every(self.tick_period, self._guarded(self._tick))
         if self.overrun_pct is not None and rec.duration > 0:
-            limit = rec.duration * (1.0 + self.overrun_pct / 100.0)
-            r.timer = self.clock.call_later(limit, lambda: self._overrun(r, limit))
-        for key in r.fp.overall_keys:
-            self._watch.setdefault(key, set()).add(rec.id)
-        if r.fp.overall_unindexed:
-            self._watch.setdefault(_ANY, set()).add(rec.id)
+            r.timer = self._later(rec.duration * (1.0 + self.overrun_pct / 100.0), self._overrun, r)
+        self.monitor.add(rec.id, r.fp.overall_keys, r.fp.overall_unindexed)
         self._started_at[r.i] = now
-        self._emit("action_started", r, message=label)
+        self._to(r, RUNNING, label)
         ctx = ActionContext(
             rec.id, rec.name, rec.args, rec.duration, self.clock, self.pe, self.skills, self._report
         )
@@ -565,44 +558,47 @@ class Executor(Monitoring):
         except Exception as exc:
             self._fail(r, f"executor {label} raised {type(exc).__name__} in start(): {exc}", cancel=False)
             return
-        if rec.state == ActionState.RUNNING:
+        if rec.state is RUNNING:
             self._release(r, "ss")
             self._happened(2 * r.i)
 
     def _choose(self, r: _Run) -> tuple[ActionExecutor, str]:
-        cands = self.registry.candidates(r.rec.name, r.rec.args)
+        rec = r.rec
+        cands = self.registry.candidates(rec.name, rec.args)
         if not cands:
             fb = self.registry.fallback
             if fb is None:
-                raise PlansysError(f"no executor for ({r.rec.label})")
+                raise PlansysError(f"no executor for ({rec.label})")
             return fb(), getattr(fb, "label", getattr(fb, "__name__", "fallback"))
-        top = cands[0].specificity(r.rec.args)
-        best = [b for b in cands if b.specificity(r.rec.args) == top]
+        top = cands[0].specificity(rec.args)
+        best = [b for b in cands if b.specificity(rec.args) == top]
         if len(best) == 1:
             return best[0].factory(), best[0].label
         ctx = ActionContext(
-            r.rec.id, r.rec.name, r.rec.args, r.rec.duration, self.clock, self.pe, self.skills, self._report
+            rec.id, rec.name, rec.args, rec.duration, self.clock, self.pe, self.skills, self._report
         )
         scored = []
         for k, b in enumerate(best):
             inst = b.factory()
             try:
-                bid = float(inst.bid(r.rec.args, ctx))
-                if math.isnan(bid):
-                    continue
+                bid = float(inst.bid(rec.args, ctx))
             except Exception:
                 continue  # a broken bidder does not get the job
-            scored.append((bid, k, inst, b.label))
+            if not math.isnan(bid):
+                scored.append((bid, k, inst, b.label))
         if not scored:
-            raise PlansysError(f"every executor bidding for ({r.rec.label}) failed to bid")
+            raise PlansysError(f"every executor bidding for ({rec.label}) failed to bid")
         scored.sort(key=lambda x: (x[0], x[1]))
         return scored[0][2], scored[0][3]
 
     def _report(self, action_id: int, fb: Feedback) -> None:
-        r = self._by_id.get(action_id)
-        if r is None or r.rec.state != ActionState.RUNNING:
-            return  # late report of a finished / cancelled action
-        self._feedback(r, fb)
+        """An executor's report (on the clock thread, see :class:`ActionContext`)."""
+        try:
+            r = self._by_id.get(action_id)
+            if r is not None and r.rec.state is RUNNING:  # else a late report of a finished action
+                self._feedback(r, fb)
+        except Exception as exc:
+            self._crash(exc)
 
     def _feedback(self, r: _Run, fb: Any) -> None:
         if isinstance(fb, Status):
@@ -620,7 +616,7 @@ class Executor(Monitoring):
         if fb.status is Status.RUNNING:
             if p is not None and p - r.rec.completion >= 0.01:
                 r.rec.completion = p
-                self._emit("action_progress", r, message=fb.message, data={"completion": round(p, 4)})
+                self._emit_action("action_progress", r, fb.message, {"completion": round(p, 4)})
         elif fb.status is Status.SUCCEEDED:
             self._complete(r, fb.message)
         else:
@@ -632,10 +628,32 @@ class Executor(Monitoring):
                 cancel=False,
             )
 
+    def _tick(self) -> None:
+        """Poll the executors that want ``tick()``; enforce the heartbeat deadline."""
+        if self.done:
+            return
+        self.monitor.poll()
+        now = self.clock.now()
+        for r in list(self._running.values()):
+            if r.rec.state is not RUNNING or not r.polled:
+                continue
+            try:
+                fb = r.executor.tick()  # type: ignore[union-attr]
+            except Exception as exc:
+                self._fail(r, f"executor {r.label} raised {type(exc).__name__} in tick(): {exc}")
+                continue
+            if fb is not None:
+                self._feedback(r, fb)
+            if r.rec.state is RUNNING and now - r.last_heard > self.heartbeat_timeout:
+                self._fail(
+                    r,
+                    f"executor {r.label} stopped answering (no tick answer or report for {now - r.last_heard:.3g} s)",
+                )
+
     def _complete(self, r: _Run, message: str) -> None:
         """The executor reported success: end the action now, or hold its end (state
         ``succeeded-pending-end``) while a happening it must follow has not happened."""
-        self._stop_running(r)
+        self._leave_running(r)
         unmet = self._unmet_end_deps(r)
         if unmet:
             self._hold(r, message, unmet)
@@ -646,8 +664,7 @@ class Executor(Monitoring):
         self._end(r, message)
 
     def _unmet_end_deps(self, r: _Run) -> list[int]:
-        g = self.graph
-        deps = g.end_deps[r.i] if g is not None and r.i < len(g.end_deps) else ()
+        deps = self.graph.end_deps[r.i]  # type: ignore[union-attr]
         if not deps:
             return []
         started, ended = self._started_at, self._ended_at
@@ -659,23 +676,20 @@ class Executor(Monitoring):
         its end). The executor is done; keep the action's end pending, watch its over-all
         condition, and end it when the last of ``unmet`` happened (:meth:`_happened`)."""
         rec = r.rec
-        now = self.clock.now()
-        rec.state = ActionState.HELD
-        rec.executor_done = now
-        rec.message = message
+        rec.executor_done = self.clock.now()
         self._held[rec.id] = r
         for h in unmet:
             self._hold_on.setdefault(h, []).append(r)
-        for key in r.fp.overall_keys:
-            self._watch.setdefault(key, set()).add(rec.id)
-        if r.fp.overall_unindexed:
-            self._watch.setdefault(_ANY, set()).add(rec.id)
+        self.monitor.add(rec.id, r.fp.overall_keys, r.fp.overall_unindexed)
         specs = self.graph.specs  # type: ignore[union-attr]
         until = [f"({specs[h >> 1].label}) {'ends' if h & 1 else 'starts'}" for h in unmet]
-        self._emit(
-            "action_held",
+        rec.message = message  # kept for the end; the event says why the end waits
+        self._to(
             r,
-            message="executor done; its end is held until " + " and ".join(until) + " (required concurrency)",
+            HELD,
+            event_message="executor done; its end is held until "
+            + " and ".join(until)
+            + " (required concurrency)",
             data={"until": until},
         )
 
@@ -707,105 +721,89 @@ class Executor(Monitoring):
 
     def _orphan(self, h: int) -> bool:
         st = self._runs[h >> 1].rec.state
-        return st in ActionState.TERMINAL or (self._halted and st == ActionState.WAITING)
+        return st in TERMINAL or (self._halted and st is WAITING)
 
     def _end(self, r: _Run, message: str, settling: str | None = None) -> None:
         """The end happening of ``r``: at-end and over-all checks, at-end effects. With
         ``settling`` (the execution is stopping or recovering) nothing else is started and
         a check that fails cancels the action instead of failing the plan."""
-        rec = r.rec
+        rec, ph = r.rec, r.ph
         if self._held.pop(rec.id, None) is not None:
-            self._unwatch(r)
+            self.monitor.remove(rec.id, r.fp.overall_keys)
         st = self.kb.state
+        d = rec.duration
         problem = ""
-        end_cond = getattr(r.ground, "at_end", None)
-        if end_cond is not None and not self._holds(end_cond, r.rec.duration):
-            problem = f"at-end condition {self._explain(end_cond, st, r.rec.duration)} does not hold"
-        else:
-            ov = getattr(r.ground, "over_all", None)
-            if ov is not None and not self._holds(ov, r.rec.duration):
-                problem = (
-                    f"over-all condition {self._explain(ov, st, r.rec.duration)} does not hold at its end"
-                )
-        if not problem:
-            eff = getattr(r.ground, "effects_end", None)
+        if not self._holds(r, ph.at_end, "at-end condition"):
+            problem = f"at-end condition {explain(ph.at_end, st, d)} does not hold"
+        elif not self._holds(r, ph.over_all, "over-all condition"):
+            what = "precondition" if ph.overall_is_precondition else "over-all condition"
+            problem = f"{what} {explain(ph.over_all, st, d)} does not hold at its end"
+        elif ph.effects_end is not None:
             try:
-                if eff is not None:
-                    self._apply(eff.changes(self.kb.state, r.rec.duration), r.fp.writes_end)
-            except Exception as exc:
-                problem = f"cannot apply its at-end effects: {type(exc).__name__}: {exc}"
+                changes = ph.effects_end.changes(st, d)
+                self.monitor.own_write(self.kb.apply_changes, changes, (k for k, _ in r.fp.writes_end))
+            except _EFFECT_ERRORS as exc:
+                what = "effects" if not ph.durative else "at-end effects"
+                problem = f"cannot apply its {what}: {type(exc).__name__}: {exc}"
         if problem:
             if settling is None:
                 self._fail(r, problem, cancel=False)
             else:
-                self._settle_cancel(r, f"its held end could not be applied: {problem}")
+                self._to(r, CANCELLED, f"its held end could not be applied: {problem}")
+                self._repair(r)
             return
         now = self.clock.now()
-        rec.state = ActionState.SUCCEEDED
-        rec.finished = now
         rec.completion = 1.0
-        rec.message = " ".join(
-            filter(None, (message, f"(held end applied early: {settling})" if settling else ""))
-        )
         self._ended_at[r.i] = now
         self._unfinished -= 1
-        self._emit("action_succeeded", r, message=rec.message)
+        self._to(
+            r,
+            SUCCEEDED,
+            " ".join(filter(None, (message, f"(held end applied early: {settling})" if settling else ""))),
+        )
         if settling is not None:
             return
         self._happened(2 * r.i + 1)
         self._release(r, "es")
         self._check_done()
 
-    def _settle_cancel(self, r: _Run, message: str) -> None:
-        rec = r.rec
-        rec.state = ActionState.CANCELLED
-        rec.finished = self.clock.now()
-        rec.message = message
-        self._emit("action_cancelled", r, message=message)
-        self._repair(r)
-
     def _release(self, r: _Run, dep: str) -> None:
         """Tell successors that ``r`` started ("ss") or ended ("es")."""
-        assert self.graph is not None
         if dep == "es" and r.i not in self._started_at:
             return
-        for s, d in self.graph.succs[r.i]:
+        runs = self._runs
+        for s, d in self.graph.succs[r.i]:  # type: ignore[union-attr]
             if d == dep:
-                sr = self._runs[s]
+                sr = runs[s]
                 sr.deps_left -= 1
                 if sr.deps_left == 0:
                     self._ready(sr)
 
     def _fail(self, r: _Run, message: str, facts_true=(), facts_false=(), cancel: bool = True) -> None:
         rec = r.rec
-        if rec.state in ActionState.TERMINAL:
-            return
-        if cancel and rec.state == ActionState.RUNNING:
+        if cancel and rec.state is RUNNING:
             self._cancel_executor(r)
         self._cond_wait.pop(rec.id, None)
         self._held.pop(rec.id, None)
-        self._stop_running(r)
-        rec.state = ActionState.FAILED
-        rec.message = message
-        rec.finished = self.clock.now()
-        self._emit("action_failed", r, message=message)
+        self._leave_running(r)
+        self._to(r, FAILED, message)
         self._repair(r, facts_true, facts_false)
-        from plansys.executor.recovery import on_failure
-
-        on_failure(self, f"({rec.label}) failed: {message}")
+        self._after_failure(f"({rec.label}) failed: {message}")
 
     def _repair(self, r: _Run, facts_true=(), facts_false=()) -> None:
         """Bring the KB to what is known to hold after ``r`` stopped early."""
+        if facts_true or facts_false:
+            vals = {tuple(k): False for k in facts_false}
+            vals.update({tuple(k): True for k in facts_true})
+            fluents: dict = {}
+        elif r.applied_start and self.rollback:
+            vals, fluents = r.prior
+        else:
+            return
         try:
-            if facts_true or facts_false:
-                vals = {tuple(k): False for k in facts_false}
-                vals.update({tuple(k): True for k in facts_true})
-                self._apply_values(vals, {})
-            elif r.applied_start and self.rollback:
-                facts, fluents = r.prior
-                self._apply_values(facts, fluents)
-        except Exception as exc:
-            r.rec.message += f" (knowledge base repair failed: {type(exc).__name__}: {exc})"
+            self.monitor.own_write(lambda _: self.kb.set_values(vals, fluents), None, (*vals, *fluents))
+        except PlansysError as exc:  # e.g. an executor reported a fact the KB rejects
+            r.rec.message += f" (knowledge base repair failed: {exc})"
 
     def _cancel_executor(self, r: _Run) -> None:
         if r.cancel_sent or r.executor is None:
@@ -816,37 +814,45 @@ class Executor(Monitoring):
         except Exception as exc:
             r.rec.message = (r.rec.message + f" (cancel() raised {type(exc).__name__}: {exc})").strip()
 
+    def _stop(self, r: _Run, reason: str, repair: bool = True) -> None:
+        """Cancel a running or held action: its executor (once), its watches, its effects."""
+        self._cancel_executor(r)
+        if self._held.pop(r.rec.id, None) is not None:
+            self.monitor.remove(r.rec.id, r.fp.overall_keys)
+        self._leave_running(r)
+        self._to(r, CANCELLED, reason)
+        if repair:
+            self._repair(r)
+
     def _cancel_all(self, reason: str) -> None:
         self._settle_holds(True, reason)
         for r in list(self._running.values()):
-            self._cancel_executor(r)
-            self._stop_running(r)
-            r.rec.state = ActionState.CANCELLED
-            r.rec.finished = self.clock.now()
-            r.rec.message = reason
-            self._emit("action_cancelled", r, message=reason)
-            self._repair(r)
+            self._stop(r, reason)
+        self._cancel_timers()
+        self._cond_wait.clear()
+
+    def _cancel_timers(self) -> None:
         for r in self._runs:
             if r.timer is not None:
                 r.timer.cancel()
                 r.timer = None
-        self._cond_wait.clear()
 
-    def _stop_running(self, r: _Run) -> None:
+    def _leave_running(self, r: _Run) -> None:
         """Leave the running set: timers, over-all watches, tick bookkeeping."""
-        if self._running.pop(r.rec.id, None) is not None and getattr(r.executor, "polled", True):
-            self._polled -= 1
-            if self._polled == 0 and self._tick_handle is not None:
-                self._tick_handle.cancel()
-                self._tick_handle = None
-        self._unwatch(r)
+        if self._running.pop(r.rec.id, None) is not None:
+            self.monitor.remove(r.rec.id, r.fp.overall_keys)
+            if r.polled:
+                self._polled -= 1
+                if self._polled == 0 and self._tick_handle is not None:
+                    self._tick_handle.cancel()
+                    self._tick_handle = None
         if r.timer is not None:
             r.timer.cancel()
             r.timer = None
 
-    def _overrun(self, r: _Run, limit: float) -> None:
+    def _overrun(self, r: _Run) -> None:
         r.timer = None
-        if r.rec.state != ActionState.RUNNING or r.rec.started is None:
+        if r.rec.state is not RUNNING or r.rec.started is None:
             return
         ran = self.clock.now() - r.rec.started
         self._fail(
@@ -854,13 +860,104 @@ class Executor(Monitoring):
             f"overran its planned duration {r.rec.duration:g} s by more than {self.overrun_pct:g}% (running {ran:.3g} s)",
         )
 
-    def _unwatch(self, r: _Run) -> None:
-        for key in (*r.fp.overall_keys, _ANY):
-            s = self._watch.get(key)
-            if s is not None:
-                s.discard(r.rec.id)
-                if not s:
-                    del self._watch[key]
+    # ------------------------------------------------------------------ KB changes
+    def _wake(self) -> None:
+        self.clock.call_soon_threadsafe(self._process_cb)
+
+    def _process_changes(self) -> None:
+        """Re-check what a KB change may have broken or enabled (the monitor says which)."""
+        if self.done:
+            return
+        got = self.monitor.take()
+        if got is None:
+            return
+        ids, external = got
+        st = self.kb.state
+        for aid in sorted(ids) if ids is not None else [*self._running, *self._held]:
+            r = self._running.get(aid) or self._held.get(aid)
+            if r is None or r.rec.state not in (RUNNING, HELD):
+                continue
+            ov = r.ph.over_all
+            if not self._holds(r, ov, "over-all condition"):
+                what = "precondition" if r.ph.overall_is_precondition else "over-all condition"
+                where = "running" if r.rec.state is RUNNING else "its end was held"
+                self._fail(r, f"{what} {explain(ov, st, r.rec.duration)} was violated while {where}")
+        for r in list(self._cond_wait.values()):
+            if r.rec.state is WAITING and self._start_blocker(r) is None:
+                self._dispatch(r)
+        if external and not self._halted and not self.done and self.replan_on_change:
+            if self.recovery.can_replan:
+                verdict = self.recovery.on_external_change(self._remaining_plan_problem())
+                if verdict is not None:
+                    self._halt(verdict.message)
+
+    def _remaining_plan_problem(self) -> str | None:
+        left = [
+            (r.spec, r.rec.state is not WAITING)
+            for r in self._runs
+            if r.rec.state in (WAITING, RUNNING, DISPATCHING, HELD)
+        ]
+        return remaining_plan_problem(left, self.kb.state.facts, self._volatile())
+
+    # ------------------------------------------------------------------ recovery
+    def _after_failure(self, reason: str) -> None:
+        if self.done:
+            return
+        if self._halted:  # already recovering: a second failure while waiting for "keep" runs
+            if not self._running:
+                self.clock.call_soon_threadsafe(self._guarded(lambda: self._replan(self._halt_reason)))
+            return
+        self._apply_verdict(self.recovery.on_failure(reason), f"plan failed: {reason}")
+
+    def _apply_verdict(self, verdict: Verdict, cancel_reason: str) -> None:
+        if verdict.replan:
+            self._halt(verdict.message)
+        else:
+            self._cancel_all(cancel_reason)
+            self._finish("failed", verdict.message)
+
+    def _halt(self, reason: str) -> None:
+        """Stop starting actions; cancel or keep the running ones; replan once none runs."""
+        self._halted = True
+        self._halt_reason = reason
+        self._cancel_timers()
+        self._cond_wait.clear()
+        if self.on_failure == "cancel":
+            self._cancel_all(f"cancelled for replanning after: {reason}")
+        else:  # held ends waiting for something that will not happen now: apply them
+            self._settle_holds(False, f"recovering after: {reason}")
+        if not self._running:
+            # defer: we may be deep inside a callback of the failed action
+            self.clock.call_soon_threadsafe(self._guarded(lambda: self._replan(reason)))
+
+    def _replan(self, reason: str) -> None:
+        """Drop what is left of the current plan and install a new one from the KB."""
+        if self.done or not self._halted or self._running:
+            return
+        count = self.replans + 1
+        for r in self._runs:
+            if r.rec.state is WAITING:
+                self._to(r, CANCELLED, f"dropped by replan {count}")
+        self._settle_holds(True, f"replanning after: {reason}")  # ends held for the old plan
+        plan = self.recovery.replan(self.de, self.pe)
+        prepared, problem = None, f"replan {self.replans} found no plan"
+        if plan is not None:
+            try:
+                prepared = self._prepare(plan)
+            except PlanRejected as exc:
+                problem = f"the new plan was rejected: {exc.message}"
+        self._emit(
+            "replan",
+            reason,
+            {"count": self.replans},
+            plan=() if prepared is None else self._planned(prepared),
+        )
+        if prepared is None:
+            self._finish("failed", f"{reason}; {problem}")
+            return
+        self._halted = False
+        self._install(prepared)
+        self._start_ready()
 
     # ------------------------------------------------------------------ end of execution
     def _check_done(self) -> None:
@@ -868,57 +965,38 @@ class Executor(Monitoring):
             return
         if self._halted:
             if not self._running:
-                from plansys.executor.recovery import replan
-
-                replan(self, self._halt_reason)
+                self._replan(self._halt_reason)
             return
         if self._unfinished > 0:
             return
         if self.kb.goal_satisfied():
             self._finish("succeeded", "goal reached")
             return
-        from plansys.executor.recovery import on_goal_missed
+        verdict = self.recovery.on_goal_missed(self.kb.unmet_goal())
+        if verdict.replan:
+            self._halt(verdict.message)
+        else:
+            self._finish("failed", verdict.message)
 
-        on_goal_missed(self)
-
-    def _finish(self, status: str, message: str) -> None:
+    def _finish(self, status: str, message: str, settle: bool = True) -> None:
         if self.done:
             return
-        self._settle_holds(True, message)
+        if settle:
+            self._settle_holds(True, message)
         self.done = True
         if self._tick_handle is not None:
             self._tick_handle.cancel()
             self._tick_handle = None
+        self._cancel_timers()
         for r in self._runs:
-            if r.timer is not None:
-                r.timer.cancel()
-                r.timer = None
-            if r.rec.state == ActionState.WAITING and not r.rec.message:
+            if r.rec.state is WAITING and not r.rec.message:
                 r.rec.message = "not started"
-        try:
-            self._unsub()
-        except Exception:
-            pass
+        self._unsub()
         ends = [r.finished for r in self.records if r.finished is not None and r.started is not None]
         makespan = (max(ends) - self._t0) if ends else 0.0
         self.result = ExecutionResult(status, self.replans, makespan, list(self.records), message)
         self._emit(
             "finished",
-            None,
-            message=message,
-            data={"status": status, "replans": self.replans, "makespan": round(makespan, 6)},
+            message,
+            {"status": status, "replans": self.replans, "makespan": round(makespan, 6)},
         )
-
-    def _emit(self, event: str, r: _Run | None, message: str = "", data: dict | None = None) -> None:
-        if r is None:
-            self.bus.emit(Event(self.clock.now(), event, None, None, (), message, data or {}))
-        else:
-            self.bus.emit(
-                Event(self.clock.now(), event, r.rec.id, r.rec.name, r.rec.args, message, data or {})
-            )
-
-    # ------------------------------------------------------------------ planning
-    def _solve(self, why: str):
-        from plansys.executor.recovery import solve
-
-        return solve(self, why)

@@ -12,7 +12,7 @@ import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-__all__ = ["Event", "EventBus", "EVENT_NAMES"]
+__all__ = ["Event", "EventBus", "EVENT_NAMES", "PlannedAction"]
 
 EVENT_NAMES = (
     "plan_accepted",
@@ -30,6 +30,20 @@ EVENT_NAMES = (
 
 @dataclass(slots=True)
 class Event:
+    """One thing that happened. Every field a live monitor needs is on the event itself:
+
+    * all events: ``t`` (clock time), ``event`` (one of :data:`EVENT_NAMES`), ``message``,
+      ``data`` (event-specific extras, also written to JSON lines);
+    * action events (``action_*``): ``action_id``, ``name``, ``args`` (``label`` is the ground
+      action text), ``state`` (the action's state after the event, an
+      :class:`~plansys.executor.states.ActionState` word), ``planned_start`` (relative to the
+      plan's installation) and ``duration`` (planned), ``progress`` (0..1), ``executor``
+      (the performer's label; empty before dispatch), ``revision`` (plan revision);
+    * ``plan_accepted`` and ``replan``: ``plan``, the plan as a tuple of
+      :class:`PlannedAction` (``replan``: the new plan, empty when none was found) and
+      ``revision``; ``finished``: ``data`` has ``status``, ``replans``, ``makespan``.
+    """
+
     t: float
     event: str
     action_id: int | None = None
@@ -37,6 +51,13 @@ class Event:
     args: tuple[str, ...] = ()
     message: str = ""
     data: dict = field(default_factory=dict)
+    state: str | None = None
+    planned_start: float | None = None
+    duration: float | None = None
+    progress: float | None = None
+    executor: str = ""
+    revision: int | None = None
+    plan: tuple[PlannedAction, ...] | None = None
 
     @property
     def label(self) -> str:
@@ -51,9 +72,45 @@ class Event:
             "args": list(self.args),
             "message": self.message,
         }
+        if self.state is not None:
+            d["state"] = self.state
+            d["planned_start"] = round(self.planned_start or 0.0, 6)
+            d["duration"] = round(self.duration or 0.0, 6)
+            d["progress"] = round(self.progress or 0.0, 4)
+            d["executor"] = self.executor
+        if self.revision is not None:
+            d["revision"] = self.revision
+        if self.plan is not None:
+            d["plan"] = [a.to_dict() for a in self.plan]
         if self.data:
             d.update(self.data)
         return d
+
+
+@dataclass(frozen=True, slots=True)
+class PlannedAction:
+    """One action of an accepted plan as a monitor sees it before it runs: its ``action_id``
+    (the id its events will carry), ground ``name`` and ``args``, planned ``start``
+    (relative to the plan's installation) and ``duration``."""
+
+    action_id: int
+    name: str
+    args: tuple[str, ...]
+    start: float
+    duration: float
+
+    @property
+    def label(self) -> str:
+        return " ".join((self.name, *self.args))
+
+    def to_dict(self) -> dict:
+        return {
+            "action_id": self.action_id,
+            "name": self.name,
+            "args": list(self.args),
+            "start": round(self.start, 6),
+            "duration": round(self.duration, 6),
+        }
 
 
 class EventBus:

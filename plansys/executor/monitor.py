@@ -1,174 +1,152 @@
-"""Run-time monitoring: executor ticks, KB change notifications, incremental over-all checks.
+"""Run-time monitoring: which running actions a knowledge-base change may have broken.
 
 Why incremental: PlanSys2 re-evaluates every condition with one service call per predicate
-at 10 Hz. Here a KB change notification names the keys it touched (the ProblemExpert's
-``ChangeRecord``); only the running actions whose over-all condition reads one of those
-keys are re-evaluated, and nothing is evaluated when the state version did not change. The
-cost per tick is therefore independent of the number of facts in the knowledge base.
-Conditions over derived predicates or quantifiers (keys not known exactly) are watched
-under :data:`ANY` and re-checked on every change.
+at 10 Hz. Here a KB change notification (the ProblemExpert's ``ChangeRecord``) names the keys
+it touched; only the running actions whose over-all condition reads one of those keys are
+re-evaluated, and nothing is evaluated when the state version did not change. The cost per
+change is therefore independent of the number of facts in the knowledge base. Conditions
+over derived predicates or quantifiers (keys not known exactly) are watched under
+:data:`ANY` and re-checked on every change.
 
-This is a mixin of :class:`plansys.executor.engine.Executor` (it uses its state); it is a
-module of its own so the dispatcher's life cycle and the monitoring read separately.
+:class:`ChangeMonitor` is a collaborator of the engine with a small interface: the engine
+registers the keys each running action watches, runs its own KB writes through
+:meth:`ChangeMonitor.own_write`, and, when woken, asks :meth:`ChangeMonitor.take` which
+actions to re-check and whether someone else changed the KB. It knows nothing about actions
+beyond their ids.
+
+Errors are not violations: :func:`holds` lets nothing pass silently. The evaluator already
+treats an undefined value as "does not hold" (one semantics); any other exception while
+evaluating a condition is raised as :class:`MonitoringError`, and the engine fails the run
+with its message instead of reporting a violated condition.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from typing import Any
 
-__all__ = ["Monitoring", "ANY"]
+from plansys.errors import PlansysError
 
-HELD = "succeeded-pending-end"  # ActionState.HELD (engine imports this module)
+__all__ = ["ANY", "ChangeMonitor", "MonitoringError", "holds", "explain"]
+
 ANY = ("*",)  # watch key of over-all conditions whose keys are not known exactly
 
 
-class Monitoring:
-    """Monitoring half of the Executor (see the module docstring)."""
+class MonitoringError(PlansysError):
+    """A condition could not be evaluated (never taken for a violated condition)."""
 
-    def _tick(self) -> None:
-        if self.done:
-            return
-        if self.kb.version != self._known_version and not self._process_scheduled:
-            if self._touched is not None and not self._applying:
-                self._touched = None  # changed without telling us which keys
-                self._external = True
-            self._process_changes()
-        now = self.clock.now()
-        for r in list(self._running.values()):
-            if r.rec.state != "running" or not getattr(r.executor, "polled", True):
-                continue
-            try:
-                fb = r.executor.tick()  # type: ignore[union-attr]
-            except Exception as exc:
-                self._fail(r, f"executor {r.label} raised {type(exc).__name__} in tick(): {exc}")
-                continue
-            if fb is not None:
-                self._feedback(r, fb)
-            if r.rec.state != "running":
-                continue
-            if now - r.last_heard > self.heartbeat_timeout:
-                self._fail(
-                    r,
-                    f"executor {r.label} stopped answering (no tick answer or report for {now - r.last_heard:.3g} s)",
-                )
 
-    def _on_kb_change(self, *args: Any, **kwargs: Any) -> None:
-        """KB subscription callback (any thread): remember what changed, process on the clock."""
+def holds(cond: Any, state: Any, duration: float | None, what: str) -> bool:
+    """``cond.holds(state, duration)``; ``None`` (a trivial condition) holds. An exception
+    raises :class:`MonitoringError` naming ``what`` (e.g. "the over-all condition of (move r1 a b)")."""
+    if cond is None:
+        return True
+    try:
+        return cond.holds(state, duration)
+    except Exception as exc:
+        raise MonitoringError(f"cannot evaluate {what}: {type(exc).__name__}: {exc}") from exc
+
+
+def explain(cond: Any, state: Any, duration: float | None = None) -> str:
+    """The first unmet literal of ``cond`` in PDDL (its whole text when none is to blame)."""
+    return cond.explain(state, duration) or cond.text
+
+
+class ChangeMonitor:
+    """Tracks KB changes and the keys running actions watch (see the module docstring).
+
+    ``wake()`` is called (from any thread) when changes wait to be processed; the engine
+    then calls :meth:`take` on the clock thread."""
+
+    __slots__ = ("kb", "_wake", "watch", "_touched", "_external", "_applying", "_scheduled", "_known")
+
+    def __init__(self, kb: Any, wake: Callable[[], None]) -> None:
+        self.kb = kb
+        self._wake = wake
+        self.watch: dict[tuple, set[int]] = {}
+        self._touched: set | None = set()  # None: a change did not say which keys
+        self._external = False
+        self._applying = False
+        self._scheduled = False
+        self._known = kb.version
+
+    # -- what running actions watch ---------------------------------------------------
+    def add(self, aid: int, keys: frozenset, unindexed: bool) -> None:
+        w = self.watch
+        for key in keys:
+            s = w.get(key)
+            if s is None:
+                w[key] = {aid}
+            else:
+                s.add(aid)
+        if unindexed:
+            w.setdefault(ANY, set()).add(aid)
+
+    def remove(self, aid: int, keys: frozenset) -> None:
+        w = self.watch
+        for key in (*keys, ANY):
+            s = w.get(key)
+            if s is not None:
+                s.discard(aid)
+                if not s:
+                    del w[key]
+
+    # -- changes ----------------------------------------------------------------------
+    def attach(self) -> Callable[[], None]:
+        """Listen to the KB from its current version on; returns the unsubscribe."""
+        self._known = self.kb.version
+        return self.kb.subscribe(self.on_kb_change)
+
+    def on_kb_change(self, record: Any) -> None:
+        """KB subscription callback (any thread): remember what changed, wake the engine."""
         if not self._applying:
             self._external = True
-            keys = _changed_keys(args, kwargs)
-            if keys is None:
-                self._touched = None
+            if record.instances_added or record.instances_removed:
+                self._touched = None  # quantifiers may range over the changed objects
             elif self._touched is not None:
-                self._touched |= keys
-        if not self._process_scheduled:
-            self._process_scheduled = True
-            self.clock.call_soon_threadsafe(self._process_changes)
+                self._touched.update(record.added_facts, record.removed_facts, record.fluents_changed)
+        self._schedule()
 
-    def _apply(self, changes: Any, writes: tuple) -> None:
+    def own_write(self, write: Callable[..., Any], arg: Any, keys: Iterable[tuple]) -> None:
+        """Run ``write(arg)`` (a KB update of the engine's own) and note the keys it touched."""
         self._applying = True
         try:
-            self.kb.apply_changes(changes)
+            write(arg)
         finally:
             self._applying = False
-        self._note_own(writes)
-
-    def _apply_values(self, facts: dict, fluents: dict) -> None:
-        self._applying = True
-        try:
-            self.kb.set_values(facts, fluents)
-        finally:
-            self._applying = False
-        self._note_own(tuple((k, v) for k, v in facts.items()) + tuple((k, None) for k in fluents))
-
-    def _note_own(self, writes: tuple) -> None:
         if self._touched is not None:
-            self._touched.update(k for k, _ in writes)
-        if not self._process_scheduled:
-            self._process_scheduled = True
-            self.clock.call_soon_threadsafe(self._process_changes)
+            self._touched.update(keys)
+        self._schedule()
 
-    def _process_changes(self) -> None:
-        """Re-check what a KB change may have broken or enabled. Cost: the conditions whose
-        keys were touched (all running ones only when the change did not say which)."""
-        self._process_scheduled = False
-        if self.done:
-            return
+    def poll(self) -> None:
+        """A change without notification (the state version moved): re-check everything."""
+        if self.kb.version != self._known and not self._scheduled:
+            if self._touched is not None and not self._applying:
+                self._touched = None
+                self._external = True
+            self._schedule()
+
+    def _schedule(self) -> None:
+        if not self._scheduled:
+            self._scheduled = True
+            self._wake()
+
+    def take(self) -> tuple[set[int] | None, bool] | None:
+        """``(ids to re-check, or None for every running action; True when someone else
+        changed the KB)``, or None when the state did not change since the last call."""
+        self._scheduled = False
         version = self.kb.version
-        if version == self._known_version:
-            self._touched = set()
-            self._external = False
-            return
-        self._known_version = version
         touched, external = self._touched, self._external
         self._touched, self._external = set(), False
-        st = self.kb.state
-        if touched is None:
-            ids = list(self._running) + list(self._held)
-        else:
-            ids_set: set[int] = set(self._watch.get(ANY, ()))
-            for k in touched:
-                w = self._watch.get(k)
-                if w:
-                    ids_set |= w
-            ids = sorted(ids_set)
-        for aid in ids:
-            r = self._running.get(aid)
-            if r is None:
-                r = self._held.get(aid)  # executor done, end held: over all still applies
-                if r is None or r.rec.state != HELD:
-                    continue
-            elif r.rec.state != "running":
-                continue
-            ov = r.ground.over_all
-            if not self._holds(ov, r.rec.duration):
-                where = "running" if r.rec.state == "running" else "its end was held"
-                self._fail(
-                    r,
-                    f"over-all condition {self._explain(ov, st, r.rec.duration)} was violated while {where}",
-                )
-        for r in list(self._cond_wait.values()):
-            if r.rec.state == "waiting" and self._start_blocker(r) is None:
-                self._dispatch(r)
-        if external and not self._halted and not self.done and self.replan_on_change:
-            from plansys.executor.recovery import on_external_change
-
-            on_external_change(self)
-
-    def _holds(self, cond: Any, duration: float | None = None) -> bool:
-        if cond is None:
-            return True
-        try:
-            return bool(cond.holds(self.kb.state, duration))
-        except Exception:
-            return False
-
-    @staticmethod
-    def _explain(cond: Any, st: Any, duration: float | None = None) -> str:
-        try:
-            e = cond.explain(st, duration)
-        except Exception as exc:
-            return f"<cannot evaluate: {type(exc).__name__}: {exc}>"
-        if e:
-            return e
-        text = getattr(cond, "text", None)
-        return str(text() if callable(text) else (text or cond))
-
-
-def _changed_keys(args: tuple, kwargs: dict) -> set | None:
-    """Fact/fluent keys named by a KB change notification (a ProblemExpert
-    ``ChangeRecord``), or None when unknown (then every running condition is re-checked)."""
-    items = list(args) + list(kwargs.values())
-    if not items:
-        return None
-    found: set = set()
-    for a in items:
-        if getattr(a, "instances_added", None) or getattr(a, "instances_removed", None):
-            return None  # quantifiers may range over the changed objects
-        parts = [getattr(a, n, None) for n in ("added_facts", "removed_facts", "fluents_changed")]
-        if all(p is None for p in parts):
+        if version == self._known:
             return None
-        for p in parts:
-            if p:
-                found.update(p.keys() if isinstance(p, dict) else p)
-    return found
+        self._known = version
+        if touched is None:
+            return None, external
+        w = self.watch
+        ids: set[int] = set(w.get(ANY, ()))
+        for k in touched:
+            s = w.get(k)
+            if s:
+                ids |= s
+        return ids, external

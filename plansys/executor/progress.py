@@ -42,11 +42,11 @@ class ProgressView:
     def render(self) -> str:
         rows = []
         for rec in self.ex.records:
-            if rec.plan_revision != self.ex._revision:
+            if rec.plan_revision != self.ex.revision:
                 continue
             bar = "#" * int(round(rec.completion * 10))
             rows.append(
-                f" [{_MARK.get(rec.state, '?')}] {rec.label:<48.48} {rec.state:<11} |{bar:<10}| {rec.message[:40]}"
+                f" [{_MARK.get(rec.state, '?')}] {rec.label:<48.48} {rec.state.value:<11} |{bar:<10}| {rec.message[:40]}"
             )
         head = f"plansys run  t={self.ex.clock.now():8.2f}s  replans={self.ex.replans}"
         return "\n".join([head, *rows])

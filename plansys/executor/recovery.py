@@ -1,202 +1,128 @@
-"""Recovery: what the engine does after a failure, an invalidating KB change or a missed goal.
+"""Recovery policy: what to do after a failure, an invalidating KB change or a missed goal.
 
 Policy (PlanSys2 3.0 plus replanning, which PlanSys2 lacks):
 
-1. the failed action's KB footprint is repaired by the engine before we get here (its
-   at-start effects rolled back, or the facts its executor reported written);
-2. ``on_failure="cancel"`` cancels every running action (each rolled back the same way);
-   ``"keep"`` lets them finish but starts nothing new;
+1. the failed action's KB footprint is repaired by the engine first (its at-start effects
+   rolled back, or the facts its executor reported written);
+2. the engine halts: ``on_failure="cancel"`` cancels every running action (each rolled back
+   the same way); ``"keep"`` lets them finish but starts nothing new;
 3. when no action runs any more, the planner is asked for a plan from the knowledge base
    as it is now, up to ``max_replans`` times; every attempt emits a ``replan`` event with
-   its count. Without a planner or with the budget spent, the execution fails with the
-   reason of the first failure.
+   its count and the new plan. Without a planner or with the budget spent, the execution
+   fails with the reason of the first failure.
 
-The planner is either an object with ``solve(domain, problem) -> PlanResult`` (the team's
+Why a separate object that *returns verdicts*: :class:`Recovery` decides (may we replan,
+with which message, which plan), the engine acts (halts, cancels, installs). Recovery never
+sees the engine; it receives the facts it decides on (a reason, the remaining plan's
+footprints, the knowledge base to plan from) and answers with a :class:`Verdict` or a plan.
+
+The planner is either an object with ``solve(domain, problem) -> PlanResult`` (a
 :class:`plansys.planner.Planner`) or a callable ``(domain_expert, problem_expert) -> Plan |
 PlanResult | None``.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
+from typing import Any
 
 from plansys.executor.graph import ActionSpec, PlanRejected, build_graph
+from plansys.executor.prepare import plan_result_type
 
-if TYPE_CHECKING:  # pragma: no cover
-    from plansys.executor.engine import Executor
-
-__all__ = ["on_failure", "on_external_change", "on_goal_missed", "replan", "solve", "remaining_plan_problem"]
+__all__ = ["Recovery", "Verdict", "remaining_plan_problem"]
 
 
-def _can_replan(ex: Executor) -> bool:
-    return ex.planner is not None and ex.replans < ex.max_replans
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """``replan``: halt and replan (True) or fail the execution (False); ``message``: why."""
+
+    replan: bool
+    message: str
 
 
-def on_failure(ex: Executor, reason: str) -> None:
-    """An action failed (its KB footprint is already repaired)."""
-    if ex.done:
-        return
-    if ex._halted:  # already recovering: a second failure while waiting for "keep" runs
-        if not ex._running:
-            ex.clock.call_soon_threadsafe(lambda: replan(ex, ex._halt_reason))
-        return
-    if not _can_replan(ex):
-        budget = (
-            ""
-            if ex.planner is None or ex.max_replans == 0
-            else f" (replanning budget of {ex.max_replans} spent)"
-        )
-        ex._cancel_all(f"plan failed: {reason}")
-        ex._finish("failed", reason + budget)
-        return
-    _halt(ex, reason)
+class Recovery:
+    """Replanning budget, planner calls and the policy's verdicts (module docstring)."""
 
+    def __init__(self, planner: Any, max_replans: int) -> None:
+        self.planner = planner
+        self.max_replans = int(max_replans)
+        self.replans = 0
+        self.last_planner_error = ""
 
-def _halt(ex: Executor, reason: str) -> None:
-    ex._halted = True
-    ex._halt_reason = reason
-    for r in ex._runs:
-        if r.timer is not None:
-            r.timer.cancel()
-            r.timer = None
-    ex._cond_wait.clear()
-    if ex.on_failure == "cancel":
-        ex._cancel_all(f"cancelled for replanning after: {reason}")
-    else:  # held ends waiting for something that will not happen now: apply them
-        ex._settle_holds(False, f"recovering after: {reason}")
-    if not ex._running:
-        # defer: we may be deep inside a callback of the failed action
-        ex.clock.call_soon_threadsafe(lambda: replan(ex, reason))
+    @property
+    def can_replan(self) -> bool:
+        return self.planner is not None and self.replans < self.max_replans
 
+    def on_failure(self, reason: str) -> Verdict:
+        """An action failed (its KB footprint is already repaired)."""
+        if self.can_replan:
+            return Verdict(True, reason)
+        spent = self.planner is not None and self.max_replans > 0
+        return Verdict(False, reason + (f" (replanning budget of {self.max_replans} spent)" if spent else ""))
 
-def replan(ex: Executor, reason: str) -> None:
-    """Drop what is left of the current plan and install a new one from the KB."""
-    if ex.done or not ex._halted or ex._running:
-        return
-    ex.replans += 1
-    ex._emit("replan", None, message=reason, data={"count": ex.replans})
-    for r in ex._runs:
-        if r.rec.state == "waiting":
-            r.rec.state = "cancelled"
-            r.rec.message = f"dropped by replan {ex.replans}"
-    ex._settle_holds(True, f"replanning after: {reason}")  # ends held for the old plan
-    plan = solve(ex, reason)
-    if plan is None:
-        ex._finish("failed", f"{reason}; replan {ex.replans} found no plan")
-        return
-    ex._halted = False
-    try:
-        ex._install(plan)
-    except PlanRejected as exc:
-        ex._finish("failed", f"{reason}; the new plan was rejected: {exc.message}")
-        return
-    ex._start_ready()
+    def on_goal_missed(self, unmet: str | None) -> Verdict:
+        """Every action succeeded but the goal does not hold (e.g. the world drifted)."""
+        reason = "all actions succeeded but the goal does not hold" + (f": {unmet}" if unmet else "")
+        return Verdict(self.can_replan, reason)
 
-
-def solve(ex: Executor, why: str):
-    """Ask the planner for a plan from the current KB; None when there is none."""
-    planner = ex.planner
-    if planner is None:
-        return None
-    try:
-        if hasattr(planner, "solve"):
-            domain = _domain_of(ex.de)
-            problem = ex.pe.to_problem()
-            res = planner.solve(domain, problem)
-        else:
-            res = planner(ex.de, ex.pe)
-    except Exception as exc:  # a crashing planner is a failed replan, not a dead engine
-        ex._last_planner_error = f"{type(exc).__name__}: {exc}"
-        return None
-    if res is None:
-        return None
-    if hasattr(res, "status") and hasattr(res, "plan"):
-        if res.status != "solved":
-            ex._last_planner_error = f"{res.status}: {getattr(res, 'message', '')}".strip(": ")
+    def on_external_change(self, problem: str | None) -> Verdict | None:
+        """Someone else changed the KB; ``problem`` is why the remaining plan broke (None:
+        it still works). A replan verdict, or None to go on."""
+        if problem is None or not self.can_replan:
             return None
-        return res.plan
-    return res
+        return Verdict(True, f"an external change to the knowledge base invalidated the plan: {problem}")
+
+    def initial_plan(self, de: Any, pe: Any) -> tuple[Any, str]:
+        """``(plan or None, why there is none)`` for the knowledge base as it is."""
+        plan = self.solve(de, pe)
+        why = self.last_planner_error or "the planner found no plan for the current knowledge base"
+        return plan, ("" if plan is not None else why)
+
+    def replan(self, de: Any, pe: Any) -> Any:
+        """Count one replan and ask the planner; the plan, or None when there is none."""
+        self.replans += 1
+        return self.solve(de, pe)
+
+    def solve(self, de: Any, pe: Any) -> Any:
+        """Ask the planner for a plan from the current KB; None when there is none."""
+        planner = self.planner
+        if planner is None:
+            return None
+        try:
+            if hasattr(planner, "solve"):
+                res = planner.solve(de.domain, pe.to_problem())
+            else:
+                res = planner(de, pe)
+        except Exception as exc:  # a crashing planner is a failed replan, not a dead engine
+            self.last_planner_error = f"{type(exc).__name__}: {exc}"
+            return None
+        result_type = plan_result_type()
+        if result_type is not None and isinstance(res, result_type):
+            if not res.solved:
+                self.last_planner_error = f"{res.status}: {res.message}".strip(": ")
+                return None
+            return res.plan
+        return res
 
 
-def _domain_of(de: Any) -> Any:
-    for attr in ("domain", "merged", "merged_domain"):
-        d = getattr(de, attr, None)
-        if d is not None:
-            return d() if callable(d) else d
-    f = getattr(de, "to_domain", None)
-    if callable(f):
-        return f()
-    raise AttributeError("the domain expert exposes no merged domain (domain / to_domain())")
+def remaining_plan_problem(
+    actions: Iterable[tuple[ActionSpec, bool]], facts: set, volatile: frozenset
+) -> str | None:
+    """Why the rest of a plan can no longer work from ``facts``, or None.
 
-
-def remaining_plan_problem(ex: Executor) -> str | None:
-    """Why the rest of the current plan can no longer work from the KB as it is, or None.
-
-    The not-started actions (whole footprint) and the running ones (their over-all and
-    at-end parts) are swept again with the graph builder against the live facts."""
+    ``actions``: ``(spec, started)`` of the actions left, in plan order. The not-started
+    ones count with their whole footprint, the started ones with their over-all and at-end
+    parts; all are swept again with the graph builder."""
     specs: list[ActionSpec] = []
-    for r in ex._runs:
-        s, st = r.spec, r.rec.state
-        if st == "waiting":
-            specs.append(
-                ActionSpec(
-                    len(specs),
-                    s.name,
-                    s.args,
-                    s.start,
-                    s.duration,
-                    s.reads_start,
-                    s.reads_overall,
-                    s.reads_end,
-                    s.writes_start,
-                    s.writes_end,
-                    s.strict_start,
-                    s.strict_overall,
-                    s.strict_end,
-                )
-            )
-        elif st in ("running", "dispatching", "succeeded-pending-end"):
-            specs.append(
-                ActionSpec(
-                    len(specs),
-                    s.name,
-                    s.args,
-                    s.start,
-                    s.duration,
-                    (),
-                    s.reads_overall,
-                    s.reads_end,
-                    (),
-                    s.writes_end,
-                    frozenset(),
-                    s.strict_overall,
-                    s.strict_end,
-                )
-            )
+    for s, started in actions:
+        if started:
+            s = replace(s, reads_start=(), writes_start=(), strict_start=frozenset())
+        specs.append(replace(s, index=len(specs)))
     if not specs:
         return None
     try:
-        build_graph(specs, ex.kb.state.facts, reduce=False, volatile=ex._volatile())
+        build_graph(specs, facts, reduce=False, volatile=volatile)
     except PlanRejected as exc:
         return exc.message
     return None
-
-
-def on_external_change(ex: Executor) -> None:
-    """The KB was changed by someone else: replan when the remaining plan broke."""
-    if not _can_replan(ex) or ex._halted:
-        return
-    problem = remaining_plan_problem(ex)
-    if problem is None:
-        return
-    _halt(ex, f"an external change to the knowledge base invalidated the plan: {problem}")
-
-
-def on_goal_missed(ex: Executor) -> None:
-    """Every action succeeded but the goal does not hold (e.g. the world drifted)."""
-    unmet = ex.kb.unmet_goal()
-    reason = "all actions succeeded but the goal does not hold" + (f": {unmet}" if unmet else "")
-    if not _can_replan(ex):
-        ex._finish("failed", reason)
-        return
-    _halt(ex, reason)
