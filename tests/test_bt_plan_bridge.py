@@ -19,6 +19,7 @@ from tests.blackboard import _clean_blackboard  # noqa: E402,F401  (autouse: an 
 # The executor's corpus dry-run cases (pairs and replayed terminal scripts), so the bridge
 # is checked on exactly the problems the executor is.
 from tests.corpus import CASES, load_case  # noqa: E402
+from tests.test_executor_dryrun_corpus import skip_if_proved_unsolvable  # noqa: E402
 
 
 def _kb(domain, problem):
@@ -44,8 +45,8 @@ def test_corpus_dry_run_problem_runs_as_a_tree_to_the_executors_final_state(case
     de, pe = load_case(case)
     with Planner("native", timeout=5.0) as p:
         res = p.solve(de.domain, pe.to_problem())
-    if not res.solved:  # tamer finds none of these either (tried: +30 s for nothing)
-        pytest.skip(f"no sequential plan from the in-process planner ({res.status})")
+    if not res.solved:  # skipped only when proved unsolvable; a timeout or an error fails
+        skip_if_proved_unsolvable(de, pe, res)
     plan = res.plan
     start = pe.snapshot()
     result = Executor(de, pe, plan, dry_run_registry(), SimClock()).run(timeout=100_000)
@@ -118,3 +119,63 @@ def test_an_over_all_violation_fails_the_tree_naming_the_literal():
         "over all (move_away tiago person1 req1)" in f and "attending tiago person1" in f for f in failures
     )
     assert not pe.has_fact(("answered", "req1"))
+
+
+# ---------------------------------------------------------------------------- PlanSys2 semantics
+LAMP_PLAN = "0.000: (switch_on)  [0.000]\n0.001: (read_book)  [3.000]\n"
+
+
+def _lamp_registry():
+    from tests.test_executor_instantaneous import SlowSwitch
+
+    reg = dry_run_registry()
+    reg.register(SlowSwitch)  # takes 2 s of clock time
+    return reg
+
+
+def _lamp():
+    from tests.test_executor_instantaneous import DATA
+
+    return _kb(DATA / "lamp.pddl", DATA / "lamp_problem.pddl")
+
+
+def test_tree_applies_an_instantaneous_actions_effects_when_its_executor_finishes():
+    de, pe = _lamp()
+    clock = SimClock()
+    seen = {}
+    clock.call_at(1.0, lambda: seen.setdefault("at 1 s", ("lamp_on",) in pe.state.facts))
+    status, failures, _ = execute_plan_tree(de, pe, parse_plan_text(LAMP_PLAN), clock, _lamp_registry())
+    assert status == "succeeded", failures
+    assert seen == {"at 1 s": False}
+    assert ("lamp_on",) in pe.state.facts and ("read",) in pe.state.facts
+
+
+def test_tree_fails_an_instantaneous_action_whose_precondition_is_removed_while_it_runs():
+    de, pe = _lamp()
+    clock = SimClock()
+    clock.call_at(1.0, lambda: pe.remove_fact(("powered",)))
+    status, failures, _ = execute_plan_tree(de, pe, parse_plan_text(LAMP_PLAN), clock, _lamp_registry())
+    assert status == "failed"
+    assert any("over all (switch_on)" in f and "(powered)" in f for f in failures)
+    assert ("lamp_on",) not in pe.state.facts
+
+
+def test_a_halted_tree_resumes_without_reapplying_at_start_effects():
+    from plansys.bt.plan_bridge import tick_tree
+    from tests.corpus import SIMPLE2_PLAN, simple2
+
+    de, pe = simple2()
+    plan = parse_plan_text(SIMPLE2_PLAN)
+    start = pe.snapshot()
+    assert Executor(de, pe, plan, dry_run_registry(), SimClock()).run(timeout=1000).succeeded
+    expected = set(pe.state.facts)
+    pe.restore(start)
+
+    root, shared = plan_to_tree(de, pe, plan, SimClock(), dry_run_registry())
+    assert tick_tree(root, shared, timeout_s=12.0) == "timeout"  # halted while the first move runs
+    assert shared.ended == {0, 1} and shared.started == {0, 1, 2}
+    # the move's at-start effect (not (robot_at leia chargingroom)) stays applied ...
+    assert not any(f[:2] == ("robot_at", "leia") for f in pe.state.facts)
+    # ... and resuming does not check its at-start condition again: the plan completes
+    assert tick_tree(root, shared) == "succeeded", shared.failures
+    assert set(pe.state.facts) == expected and shared.ended == set(range(6))

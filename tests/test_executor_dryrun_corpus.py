@@ -3,8 +3,9 @@
 Pairing: a problem file is paired with every (non ``_processed``) domain of its origin folder
 whose domain name it names; a ``launch/commands`` script of an example is replayed (set
 instance / predicate / function / goal, up to the first ``get plan`` / ``run`` / ``quit``)
-against the domain(s) of the example's ``pddl`` folder(s). Unsolvable pairs are skipped
-(the planner proves them unsolvable); everything solvable must execute to its goal.
+against the domain(s) of the example's ``pddl`` folder(s). A pair is skipped only when it is
+*proved* unsolvable (:func:`proved_unsolvable`); a timeout, an error or an unproved "no plan"
+fails; everything solvable must execute to its goal.
 """
 
 from __future__ import annotations
@@ -31,9 +32,8 @@ def test_dry_run_reaches_the_goal(case, planner):
     res = planner.solve(de.domain, pe.to_problem())
     if res.status == "unsolvable" and "concurrency" in res.message:
         res = _temporal_plan(de, pe, dfiles, pfile)
-    if res.status == "unsolvable":
-        pytest.skip(f"unsolvable: {res.message[:100]}")
-    assert res.solved, f"planner: {res.status} {res.message}"
+    if not res.solved:
+        skip_if_proved_unsolvable(de, pe, res)
     ex = Executor(de, pe, res.plan, dry_run_registry(), SimClock())
     result = ex.run(timeout=10_000)
     assert result.status == "succeeded", result.message
@@ -57,6 +57,37 @@ def test_executor_corpus_simple_2_gives_the_six_action_plan_starting_with_askcha
     assert len(res.actions) == 6
     assert res.actions[0].label == "askcharge leia entrance chargingroom"
     assert ("robot_at", "leia", "bathroom") in pe.state.facts
+
+
+def proved_unsolvable(de, pe) -> str | None:
+    """Why the problem has no plan when that is *proved*, else None: the in-process search
+    (relaxed reachability or an exhausted sequential space) or, for temporal problems,
+    Kairos exhausting its search space (Kairos is optional: absent, the test is skipped)."""
+    from plansys.planner.native_search import search
+
+    res = search(de.domain, pe.to_problem(), 200_000, 10.0)
+    if res.status == "unsolvable" and res.proof:
+        return f"in-process search: {res.message}"
+    kairos = pytest.importorskip("kairos", reason="kairos (optional) proves temporal problems unsolvable")
+    from datetime import timedelta
+
+    from plansys.pddl import write_domain, write_problem
+
+    problem = pe.to_problem()
+    got = kairos.solve(
+        write_domain(de.domain), write_problem(problem, de.domain), timeout=timedelta(seconds=20)
+    )
+    if got.status == kairos.Status.UNSOLVABLE and got.stop_reason == kairos.StopReason.EXHAUSTED:
+        return "kairos exhausted its search space"
+    return None
+
+
+def skip_if_proved_unsolvable(de, pe, res) -> None:
+    """Skip the calling test when no plan exists (proved); otherwise fail with the planner's word."""
+    why = proved_unsolvable(de, pe)
+    if why is not None:
+        pytest.skip(f"proved unsolvable ({why})")
+    pytest.fail(f"no plan ({res.status}: {res.message}) and no proof that none exists")
 
 
 _TEMPORAL: dict[tuple, object] = {}

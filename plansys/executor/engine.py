@@ -292,8 +292,9 @@ class Executor:
         self.error = exc
         msg = str(exc) if isinstance(exc, PlansysError) else f"internal error: {type(exc).__name__}: {exc}"
         try:
-            for r in [*self._held.values(), *self._running.values()]:
-                self._stop(r, msg, repair=False)
+            for r in self._runs:
+                if r.rec.state in (DISPATCHING, RUNNING, HELD):
+                    self._stop(r, msg, repair=False)
         finally:
             self._finish("failed", msg, settle=False)
 
@@ -520,7 +521,8 @@ class Executor:
                 self._fail(r, f"cannot apply its at-start effects: {type(exc).__name__}: {exc}")
                 return
             r.applied_start = True
-            if self.done:  # a KB subscriber ended the execution
+            if self.done:  # a KB subscriber ended the execution meanwhile
+                self._to(r, CANCELLED, "the execution ended while it was dispatched")
                 return
             ov = ph.over_all
             if ov is not None and not self._holds(r, ov, "over-all condition"):

@@ -8,7 +8,7 @@ raises :class:`IllegalTransition` at once instead of being absorbed by a silent 
        │             │             │  └───> succeeded-pending-end ──> succeeded
        │             │             │                 │ (held end)     failed / cancelled
        └─> failed    └─> failed    └─> failed / cancelled
-       └─> cancelled (dropped by a replan)
+       └─> cancelled └─> cancelled (dropped by a replan / the execution ended meanwhile)
 
 ``waiting``: its dependencies or its at-start condition are not there yet. ``dispatching``:
 its at-start effects are being applied and its executor chosen (never visible between two
@@ -62,7 +62,7 @@ S = ActionState
 TERMINAL: frozenset[ActionState] = frozenset({S.SUCCEEDED, S.FAILED, S.CANCELLED})
 TRANSITIONS: dict[ActionState, frozenset[ActionState]] = {
     S.WAITING: frozenset({S.DISPATCHING, S.FAILED, S.CANCELLED}),
-    S.DISPATCHING: frozenset({S.RUNNING, S.FAILED}),
+    S.DISPATCHING: frozenset({S.RUNNING, S.FAILED, S.CANCELLED}),
     S.RUNNING: frozenset({S.SUCCEEDED, S.HELD, S.FAILED, S.CANCELLED}),
     S.HELD: frozenset({S.SUCCEEDED, S.FAILED, S.CANCELLED}),
     S.SUCCEEDED: frozenset(),

@@ -1,0 +1,3 @@
+(define (problem evening) (:domain lamp)
+  (:init (powered) (switch_ok))
+  (:goal (and (read))))
