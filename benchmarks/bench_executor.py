@@ -285,8 +285,8 @@ def bench_monitoring(quick: bool) -> None:
             t0 = time.perf_counter()
             ex._process_changes()
             unrelated.append(time.perf_counter() - t0)
-            pe.state.touch()  # force a version change, keys unknown -> every running condition re-checked
-            ex._touched = None
+            pe.state.touch()  # a version change without notification: every running condition re-checked
+            ex.monitor.poll()
             t0 = time.perf_counter()
             ex._process_changes()
             related.append(time.perf_counter() - t0)

@@ -235,7 +235,9 @@ def run(args: argparse.Namespace) -> int:
         try:
             if log_stream is not None:
                 ex.subscribe(JsonlLog(log_stream))
-            ex.subscribe(ProgressView(ex))
+            view = ProgressView(ex)
+            if view.enabled:  # a terminal: a disabled view would only cost events
+                ex.subscribe(view)
             try:
                 result = ex.run(timeout=args.time_limit)
             except KeyboardInterrupt:

@@ -157,26 +157,46 @@ class SimClock(Clock):
         self._now = end
 
     def run_until(self, predicate: Callable[[], bool], timeout: float | None = None) -> bool:
-        deadline = None if timeout is None else self._now + timeout
+        deadline = float("inf") if timeout is None else self._now + timeout
         self._stop = False
         while True:
-            while self._run_soon():
+            while self._soon and self._run_soon():
                 pass
             if predicate():
                 return True
             if self._stop:
                 return False
-            nxt = self._next_when()
-            if nxt is None:
-                return bool(predicate())
-            if deadline is not None and nxt > deadline:
-                self._now = max(self._now, deadline)
-                return bool(predicate())
-            h = _pop_periodic_safe(self, max(self._now, nxt))
+            h = _pop_due(self, deadline)
             if h is None:
-                continue
-            self._now = max(self._now, h.when)
+                if deadline != float("inf") and self._heap_has_live():
+                    self._now = max(self._now, deadline)
+                return bool(predicate())
+            if h.when > self._now:
+                self._now = h.when
             self._call(h.fn)
+
+    def _heap_has_live(self) -> bool:
+        return self._next_when() is not None
+
+
+def _pop_due(clock: Clock, deadline: float) -> TimerHandle | None:
+    """Pop the next timer due no later than ``deadline`` (one lock), or None. A periodic
+    timer is re-armed for its next period at once and a one-shot view of this run returned."""
+    with clock._lock:
+        heap = clock._heap
+        while heap and heap[0].cancelled:
+            heapq.heappop(heap)
+        if not heap or heap[0].when > deadline:
+            return None
+        h = heapq.heappop(heap)
+        if h.period is None:
+            return h
+        due = h.when
+        h.when = due + h.period
+        h._seq = next(clock._seq)
+        heapq.heappush(heap, h)  # same object: the caller's handle still cancels it
+    periodic = h
+    return TimerHandle(due, lambda: None if periodic.cancelled else periodic.fn(), None, -1)
 
 
 def _pop_periodic_safe(clock: Clock, now: float) -> TimerHandle | None:

@@ -55,7 +55,7 @@ from plansys.executor.graph import ActionSpec, ExecutionGraph, PlanRejected
 from plansys.executor.kb import KB
 from plansys.executor.monitor import ChangeMonitor, MonitoringError, explain
 from plansys.executor.phases import ActionPhases, Footprint, prior_values
-from plansys.executor.prepare import ActionCatalog, PreparedPlan, plan_items, prepare_plan
+from plansys.executor.prepare import ActionCatalog, PreparedPlan, paused_gc, plan_items, prepare_plan
 from plansys.executor.recovery import Recovery, Verdict, remaining_plan_problem
 from plansys.executor.registry import ExecutorRegistry
 from plansys.executor.states import (
@@ -176,7 +176,7 @@ class Executor:
 
         self.bus = EventBus()
         self.recovery = Recovery(planner, self.max_replans)
-        self.monitor = ChangeMonitor(self.kb, self._wake)
+        self.monitor = ChangeMonitor(self.kb, self._wake, lambda: bool(self._cond_wait))
         self.catalog = ActionCatalog(self.kb.ground, frozenset(domain_expert.derived_predicates()))
         self.records: list[ActionRecord] = []
         self.graph: ExecutionGraph | None = None
@@ -235,7 +235,8 @@ class Executor:
             if plan is None:  # not a user error in the plan: the execution fails, with the reason
                 self._finish("failed", f"no initial plan: {why}")
                 return
-        self._install(self._prepare(plan))  # may raise PlanRejected: nothing has started yet
+        with paused_gc():
+            self._install(self._prepare(plan))  # may raise PlanRejected: nothing has started yet
         self._unsub = self.monitor.attach()
         self._guarded(self._begin_execution)()
 
@@ -334,6 +335,8 @@ class Executor:
             self._emit_action(event, r, rec.message if event_message is None else event_message, data)
 
     def _emit_action(self, event: str, r: _Run, message: str, data: dict | None = None) -> None:
+        if not self.bus:
+            return
         rec = r.rec
         self.bus.emit(
             Event(
@@ -354,6 +357,8 @@ class Executor:
         )
 
     def _emit(self, event: str, message: str = "", data: dict | None = None, **fields: Any) -> None:
+        if not self.bus:
+            return
         self.bus.emit(Event(self.clock.now(), event, message=message, data=data or {}, **fields))
 
     # ------------------------------------------------------------------ plan install
@@ -398,7 +403,7 @@ class Executor:
 
     def _install(self, prepared: PreparedPlan) -> None:
         """Make ``prepared`` the current plan (records, runs, event ``plan_accepted``)."""
-        planned = self._planned(prepared)
+        planned = self._planned(prepared) if self.bus else ()
         graph = prepared.graph
         self.revision += 1
         runs: list[_Run] = []
@@ -516,7 +521,7 @@ class Executor:
             try:
                 r.prior = prior_values(st, r.fp.writes_start)
                 changes = ph.effects_start.changes(st, rec.duration)
-                self.monitor.own_write(self.kb.apply_changes, changes, (k for k, _ in r.fp.writes_start))
+                self.monitor.own_write(self.kb.apply_changes, changes, r.fp.start_keys)
             except _EFFECT_ERRORS as exc:
                 self._fail(r, f"cannot apply its at-start effects: {type(exc).__name__}: {exc}")
                 return
@@ -524,8 +529,11 @@ class Executor:
             if self.done:  # a KB subscriber ended the execution meanwhile
                 self._to(r, CANCELLED, "the execution ended while it was dispatched")
                 return
-            ov = ph.over_all
-            if ov is not None and not self._holds(r, ov, "over-all condition"):
+            # over all held just before (_start_blocker, same instant); only effects that
+            # write what it reads (or may: derived, quantified) can have broken it
+            ov, fp = ph.over_all, r.fp
+            affected = fp.overall_self_supported or fp.overall_unindexed
+            if ov is not None and affected and not self._holds(r, ov, "over-all condition"):
                 self._fail(
                     r,
                     f"over-all condition {explain(ov, self.kb.state, rec.duration)} does not hold when it starts",
@@ -562,7 +570,8 @@ class Executor:
             return
         if rec.state is RUNNING:
             self._release(r, "ss")
-            self._happened(2 * r.i)
+            if self._hold_on:
+                self._happened(2 * r.i)
 
     def _choose(self, r: _Run) -> tuple[ActionExecutor, str]:
         rec = r.rec
@@ -656,7 +665,7 @@ class Executor:
         """The executor reported success: end the action now, or hold its end (state
         ``succeeded-pending-end``) while a happening it must follow has not happened."""
         self._leave_running(r)
-        unmet = self._unmet_end_deps(r)
+        unmet = self._unmet_end_deps(r) if self.graph.end_deps[r.i] else None  # type: ignore[union-attr]
         if unmet:
             self._hold(r, message, unmet)
             if self._halted:  # recovering: what it waits for may never come
@@ -743,7 +752,7 @@ class Executor:
         elif ph.effects_end is not None:
             try:
                 changes = ph.effects_end.changes(st, d)
-                self.monitor.own_write(self.kb.apply_changes, changes, (k for k, _ in r.fp.writes_end))
+                self.monitor.own_write(self.kb.apply_changes, changes, r.fp.end_keys)
             except _EFFECT_ERRORS as exc:
                 what = "effects" if not ph.durative else "at-end effects"
                 problem = f"cannot apply its {what}: {type(exc).__name__}: {exc}"
@@ -765,7 +774,8 @@ class Executor:
         )
         if settling is not None:
             return
-        self._happened(2 * r.i + 1)
+        if self._hold_on:
+            self._happened(2 * r.i + 1)
         self._release(r, "es")
         self._check_done()
 
@@ -945,20 +955,22 @@ class Executor:
         prepared, problem = None, f"replan {self.replans} found no plan"
         if plan is not None:
             try:
-                prepared = self._prepare(plan)
+                with paused_gc():
+                    prepared = self._prepare(plan)
             except PlanRejected as exc:
                 problem = f"the new plan was rejected: {exc.message}"
         self._emit(
             "replan",
             reason,
             {"count": self.replans},
-            plan=() if prepared is None else self._planned(prepared),
+            plan=() if prepared is None or not self.bus else self._planned(prepared),
         )
         if prepared is None:
             self._finish("failed", f"{reason}; {problem}")
             return
         self._halted = False
-        self._install(prepared)
+        with paused_gc():
+            self._install(prepared)
         self._start_ready()
 
     # ------------------------------------------------------------------ end of execution

@@ -117,6 +117,10 @@ class EventBus:
     def __init__(self) -> None:
         self._subs: list[Callable[[Event], None]] = []
 
+    def __bool__(self) -> bool:
+        """True while somebody listens (the engine builds no event for nobody)."""
+        return bool(self._subs)
+
     def subscribe(self, callback: Callable[[Event], None]) -> Callable[[], None]:
         self._subs.append(callback)
 
@@ -127,7 +131,8 @@ class EventBus:
         return unsubscribe
 
     def emit(self, ev: Event) -> None:
-        for cb in list(self._subs):
+        subs = self._subs
+        for cb in subs if len(subs) == 1 else list(subs):
             try:
                 cb(ev)
             except Exception as exc:  # a broken observer must not stop execution

@@ -17,10 +17,12 @@ __all__ = ["KB"]
 class KB:
     """Operations of a ProblemExpert the engine uses."""
 
-    __slots__ = ("pe",)
+    __slots__ = ("pe", "apply_changes")
 
     def __init__(self, pe: Any) -> None:
         self.pe = pe
+        self.apply_changes: Callable[[Any], Any] = pe.apply_changes
+        """Apply an effect's computed changes as one transaction (one notification)."""
 
     @property
     def state(self) -> Any:
@@ -37,10 +39,6 @@ class KB:
 
     def ground(self, name: str, args: tuple[str, ...]) -> Any:
         return self.pe.ground(name, args)
-
-    def apply_changes(self, changes: Any) -> None:
-        """Apply an effect's computed changes as one transaction (one notification)."""
-        self.pe.apply_changes(changes)
 
     def set_values(self, facts: dict[tuple, bool], fluents: dict[tuple, float | None] | None = None) -> None:
         """Make each fact key true/false and each fluent take its value (``None``:

@@ -56,13 +56,25 @@ class ChangeMonitor:
     """Tracks KB changes and the keys running actions watch (see the module docstring).
 
     ``wake()`` is called (from any thread) when changes wait to be processed; the engine
-    then calls :meth:`take` on the clock thread."""
+    then calls :meth:`take` on the clock thread. ``has_waiters()`` says whether some action
+    waits for its at-start condition (then every change matters)."""
 
-    __slots__ = ("kb", "_wake", "watch", "_touched", "_external", "_applying", "_scheduled", "_known")
+    __slots__ = (
+        "kb",
+        "_wake",
+        "_has_waiters",
+        "watch",
+        "_touched",
+        "_external",
+        "_applying",
+        "_scheduled",
+        "_known",
+    )
 
-    def __init__(self, kb: Any, wake: Callable[[], None]) -> None:
+    def __init__(self, kb: Any, wake: Callable[[], None], has_waiters: Callable[[], bool]) -> None:
         self.kb = kb
         self._wake = wake
+        self._has_waiters = has_waiters
         self.watch: dict[tuple, set[int]] = {}
         self._touched: set | None = set()  # None: a change did not say which keys
         self._external = False
@@ -99,24 +111,39 @@ class ChangeMonitor:
 
     def on_kb_change(self, record: Any) -> None:
         """KB subscription callback (any thread): remember what changed, wake the engine."""
-        if not self._applying:
-            self._external = True
-            if record.instances_added or record.instances_removed:
-                self._touched = None  # quantifiers may range over the changed objects
-            elif self._touched is not None:
-                self._touched.update(record.added_facts, record.removed_facts, record.fluents_changed)
+        if self._applying:
+            return  # the engine's own write: :meth:`own_write` decides
+        self._external = True
+        if record.instances_added or record.instances_removed:
+            self._touched = None  # quantifiers may range over the changed objects
+        elif self._touched is not None:
+            self._touched.update(record.added_facts, record.removed_facts, record.fluents_changed)
         self._schedule()
 
     def own_write(self, write: Callable[..., Any], arg: Any, keys: Iterable[tuple]) -> None:
-        """Run ``write(arg)`` (a KB update of the engine's own) and note the keys it touched."""
+        """Run ``write(arg)`` (a KB update of the engine's own) and note the keys it touched.
+        When nothing else is pending, no action watches those keys and none waits to start,
+        the change is simply seen (no wake-up: the common case costs nothing more)."""
         self._applying = True
         try:
             write(arg)
         finally:
             self._applying = False
-        if self._touched is not None:
-            self._touched.update(keys)
+        touched = self._touched
+        if touched is None:
+            self._schedule()
+            return
+        if not (self._scheduled or self._external or self._has_waiters() or self._watched(keys)):
+            self._known = self.kb.version
+            return
+        touched.update(keys)
         self._schedule()
+
+    def _watched(self, keys: Iterable[tuple]) -> bool:
+        w = self.watch
+        if not w:
+            return False
+        return ANY in w or any(k in w for k in keys)
 
     def poll(self) -> None:
         """A change without notification (the state version moved): re-check everything."""

@@ -80,6 +80,8 @@ class Footprint:
         "overall_keys",
         "overall_unindexed",
         "overall_self_supported",
+        "start_keys",
+        "end_keys",
     )
 
     def __init__(self) -> None:
@@ -98,6 +100,9 @@ class Footprint:
         self.overall_self_supported = False
         """True when the action's own at-start effects write a key its over-all condition
         reads (then the over-all condition can only be judged after the start)."""
+        self.start_keys: tuple = ()
+        self.end_keys: tuple = ()
+        """The keys the at-start / at-end effects write (what a KB change by them touches)."""
 
     def spec(self, index: int, name: str, args: tuple[str, ...], start: float, duration: float) -> ActionSpec:
         """The :class:`~plansys.executor.graph.ActionSpec` of a plan action with this footprint."""
@@ -203,6 +208,8 @@ def footprint(phases: ActionPhases, derived: frozenset = frozenset()) -> Footpri
     fp.reads_end, fp.strict_end = _reads(phases.at_end, derived)
     fp.writes_start = _writes(phases.effects_start)
     fp.writes_end = _writes(phases.effects_end)
+    fp.start_keys = tuple(k for k, _ in fp.writes_start)
+    fp.end_keys = tuple(k for k, _ in fp.writes_end)
     fp.overall_keys = frozenset(k for k, _ in fp.reads_overall)
     fp.overall_self_supported = bool(fp.overall_keys & {k for k, _ in fp.writes_start})
     fp.overall_unindexed = any(k and k[0] in derived for k in fp.overall_keys) or _quantified(phases.over_all)

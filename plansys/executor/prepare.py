@@ -12,8 +12,10 @@ analysed once (:class:`ActionCatalog`); a constant ``:duration`` is evaluated on
 
 from __future__ import annotations
 
+import gc
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,7 +24,25 @@ from plansys.executor.graph import ActionSpec, ExecutionGraph, PlanRejected, bui
 from plansys.executor.phases import ActionPhases, Footprint, duration_bounds, footprint
 from plansys.executor.stn import STN, build_stn
 
-__all__ = ["ActionCatalog", "PreparedPlan", "plan_items", "plan_result_type", "prepare_plan"]
+__all__ = ["ActionCatalog", "PreparedPlan", "paused_gc", "plan_items", "plan_result_type", "prepare_plan"]
+
+
+@contextmanager
+def paused_gc() -> Iterator[None]:
+    """Pause the cyclic garbage collector while a plan is prepared and installed.
+
+    Why: that step allocates a few objects per plan action (specs, records, graph lists),
+    none of them garbage and none in a reference cycle; the generational collector would
+    scan the whole growing heap again and again while they are made, which made the cost
+    per action grow with the plan (measured: +20 us/action between 1,000 and 5,000 actions).
+    The previous state is restored; nothing is left uncollected."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def plan_result_type() -> type | None:
