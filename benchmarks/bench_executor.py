@@ -379,18 +379,22 @@ SIMPLE2_PROBLEM = (
 )
 
 
-def _wall(cmd: list[str], reps: int) -> float:
+def _timed_run(cmd: list[str]) -> tuple[float, float]:
+    """(wall seconds, CPU seconds) of one child process."""
+    import resource
     import subprocess
 
-    times = []
-    for _ in range(reps):
-        t0 = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        times.append(time.perf_counter() - t0)
-    return med(times)
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
 def bench_cli_marginal(quick: bool) -> None:
+    """Section 6: wall and CPU time (the CPU time of the child is less sensitive to the
+    shared machine's load) of ``plansys run --dry-run --plan`` for both sizes, interleaved."""
     import os
     import tempfile
 
@@ -403,25 +407,26 @@ def bench_cli_marginal(quick: bool) -> None:
         (d / "problem.pddl").write_text(SIMPLE2_PROBLEM)
         for n in sizes:
             (d / f"plan{n}.txt").write_text(shuttle_plan(n).to_text())
-        floor = _wall([sys.executable, "-c", "pass"], reps)
-        helpt = _wall([plansys, "--help"], reps)
-        walls: dict[int, float] = {}
-        for _ in range(reps):  # interleaved, so a load change hits both sizes alike
+        floor = med([_timed_run([sys.executable, "-c", "pass"])[0] for _ in range(reps)])
+        helpt = med([_timed_run([plansys, "--help"])[0] for _ in range(reps)])
+        runs: dict[int, list[tuple[float, float]]] = {n: [] for n in sizes}
+        for _ in range(reps):  # interleaved, so a change of load hits both sizes alike
             for n in sizes:
                 cmd = [plansys, "run", str(d / "domain.pddl"), str(d / "problem.pddl")]
-                walls.setdefault(n, [])
-                walls[n].append(_wall([*cmd, "--plan", str(d / f"plan{n}.txt"), "--dry-run"], 1))  # type: ignore[attr-defined]
-        t = {n: med(v) for n, v in walls.items()}  # type: ignore[arg-type]
-        marginal = (t[5_000] - t[1_000]) / (5_000 - 1_000)
-        print(
-            f"plansys run --dry-run --plan: 1000 actions {t[1_000] * 1e3:6.0f} ms, 5000 actions {t[5_000] * 1e3:6.0f} ms "
-            f"-> marginal {marginal * 1e6:6.1f} us/action (target <= 100; floors: python -c pass "
-            f"{floor * 1e3:.0f} ms, plansys --help {helpt * 1e3:.0f} ms; load {os.getloadavg()[0]:.2f})"
-        )
+                runs[n].append(_timed_run([*cmd, "--plan", str(d / f"plan{n}.txt"), "--dry-run"]))
+    wall = {n: med([w for w, _ in v]) for n, v in runs.items()}
+    cpu = {n: med([c for _, c in v]) for n, v in runs.items()}
+    per = 1e6 / (sizes[1] - sizes[0])
+    print(
+        f"plansys run --dry-run --plan, 1000 / 5000 actions: wall {wall[1_000] * 1e3:.0f} / {wall[5_000] * 1e3:.0f} ms, "
+        f"CPU {cpu[1_000] * 1e3:.0f} / {cpu[5_000] * 1e3:.0f} ms -> marginal {(wall[5_000] - wall[1_000]) * per:.1f} us/action "
+        f"wall, {(cpu[5_000] - cpu[1_000]) * per:.1f} us/action CPU (target <= 100; floors: python -c pass "
+        f"{floor * 1e3:.0f} ms, plansys --help {helpt * 1e3:.0f} ms; load {os.getloadavg()[0]:.2f})"
+    )
     parts = _in_process_split(sizes, reps)
     print(
-        "  in-process marginal us/action: "
-        + ", ".join(f"{k} {(v[1] - v[0]) / (sizes[1] - sizes[0]) * 1e6:.1f}" for k, v in parts.items())
+        "  in-process marginal CPU us/action: "
+        + ", ".join(f"{k} {(v[1] - v[0]) * per:.1f}" for k, v in parts.items())
     )
 
 
@@ -433,7 +438,7 @@ def _in_process_split(sizes: tuple[int, int], reps: int) -> dict[str, list[float
     from plansys.problem_expert import ProblemExpert
     from plansys.semantics.validate import validate_plan
 
-    out: dict[str, list[float]] = {"parse": [], "validate": [], "execute": []}
+    out: dict[str, list[float]] = {"parse": [], "validate": [], "executor start": [], "executor run": []}
     for n in sizes:
         text = shuttle_plan(n).to_text()
         ph: dict[str, list[float]] = {k: [] for k in out}
@@ -441,17 +446,22 @@ def _in_process_split(sizes: tuple[int, int], reps: int) -> dict[str, list[float
             de = DomainExpert(SIMPLE2)
             pe = ProblemExpert(de)
             pe.load_problem(SIMPLE2_PROBLEM)
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             plan = parse_plan_text(text)
-            t1 = time.perf_counter()
+            t1 = time.process_time()
             assert validate_plan(de, pe, plan).ok
-            t2 = time.perf_counter()
-            res = Executor(de, pe, plan, dry_run_registry(), SimClock()).run()
-            t3 = time.perf_counter()
+            t2 = time.process_time()
+            ex = Executor(de, pe, plan, dry_run_registry(), SimClock())
+            ex.start()
+            t3 = time.process_time()
+            ex.clock.run_until(lambda: ex.done)  # noqa: B023 (called at once)
+            res = ex.result
+            t4 = time.process_time()
             assert res.succeeded, res.message
             ph["parse"].append(t1 - t0)
             ph["validate"].append(t2 - t1)
-            ph["execute"].append(t3 - t2)
+            ph["executor start"].append(t3 - t2)
+            ph["executor run"].append(t4 - t3)
         for k in out:
             out[k].append(med(ph[k]))
     return out

@@ -3,7 +3,8 @@
 Public API (import-light: submodules load on first attribute access)::
 
     from plansys.executor import (Executor, ExecutionResult, SimClock, RealClock,
-                                  ActionExecutor, ExecutorRegistry, ExecutionLog)
+                                  ActionExecutor, ExecutorRegistry, ExecutionLog,
+                                  ActionState, Event, PlannedAction)
 
     registry = ExecutorRegistry()               # or dry_run_registry(faults) for --dry-run
     registry.register(MoveExecutor)             # class with action = "move"
@@ -15,6 +16,7 @@ Public API (import-light: submodules load on first attribute access)::
     log = ExecutionLog(); ex.subscribe(log)
     result = ex.run()                           # or ex.start(); clock.run_until(lambda: ex.done)
     result.status, result.replans, result.makespan, result.actions
+    ex.states()                                 # graph index -> ActionState (current plan)
 
 * ``plan=None`` plans first with ``planner``; a plan (``plansys.planner.plan.Plan`` or a list
   of items with start/name/args/duration) is checked up front: grounding, executors for
@@ -36,8 +38,43 @@ Public API (import-light: submodules load on first attribute access)::
   between executor ticks; ``on_failure``: ``"cancel"`` or ``"keep"`` running actions
   when replanning; ``skills``: passed to executors as ``context.skills``; ``epsilon``
   (0.001): separation of ordered happenings in the temporal network.
-* Events (``ex.subscribe(cb)``): plan_accepted, action_waiting, action_started,
-  action_progress, action_held, action_succeeded, action_failed, action_cancelled, replan, finished.
+* Action life cycle (:mod:`plansys.executor.states`): :class:`ActionState` (a ``str`` enum:
+  ``waiting``, ``dispatching``, ``running``, ``succeeded-pending-end``, ``succeeded``,
+  ``failed``, ``cancelled``) and the table :data:`TRANSITIONS` of legal changes; the engine
+  changes a state only through it, so an illegal change raises :class:`IllegalTransition`.
+* Instantaneous ``(:action ...)`` (PlanSys2's executor semantics): the precondition must
+  hold at dispatch and while the executor runs (removing a precondition fact fails the
+  action); the effects are applied when the executor succeeds.
+* Errors are not violations: a condition that cannot be evaluated fails the run with
+  :class:`MonitoringError`'s message (``result.message``, ``ex.error``); a bug in the engine
+  fails the run and ``run()`` re-raises it. An executor's own faults (raise, garbage,
+  silence) fail only its action.
+* Events (``ex.subscribe(cb)``, one :class:`Event` each, in order, on the clock thread):
+
+  ================= ==============================================================
+  event             when / what it carries besides ``t``, ``message``, ``data``
+  ================= ==============================================================
+  plan_accepted     a plan was installed: ``plan`` (tuple of :class:`PlannedAction`:
+                    ``action_id``, ``name``, ``args``, ``start``, ``duration``),
+                    ``revision``; ``data``: actions, dependencies, end_dependencies,
+                    temporal_constraints
+  action_waiting    dependencies done; ``message`` names an at-start literal awaited
+  action_started    the executor was started (``message``: its label)
+  action_progress   progress grew by >= 1 % (``progress``; ``data["completion"]``)
+  action_held       executor done, end held (``data["until"]``: the happenings)
+  action_succeeded  its end was applied
+  action_failed     ``message``: the literal or the executor's fault
+  action_cancelled  cancelled (running) or dropped by a replan (never started)
+  replan            after a failure: ``plan`` (the new plan, empty when none was
+                    found or it was rejected), ``data["count"]``, ``message``: why
+  finished          ``data``: status, replans, makespan
+  ================= ==============================================================
+
+  Every ``action_*`` event carries ``action_id``, ``name``, ``args`` (``label``: the ground
+  action text), ``state`` (after the event), ``planned_start`` (relative to the plan's
+  installation), ``duration`` (planned), ``progress`` (0..1), ``executor`` (the performer's
+  label, e.g. a remote robot's name; empty before dispatch) and ``revision``.
+  ``Event.to_dict()`` is the JSON-lines form. Nothing is built when nobody subscribed.
 * Clocks share one API (``now``, ``call_at``, ``call_later``, ``call_every``,
   ``call_soon_threadsafe``, ``run_until``): a world can be stepped on the same clock with
   ``clock.call_every(dt, world.step)``.

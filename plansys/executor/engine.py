@@ -575,32 +575,13 @@ class Executor:
 
     def _choose(self, r: _Run) -> tuple[ActionExecutor, str]:
         rec = r.rec
-        cands = self.registry.candidates(rec.name, rec.args)
-        if not cands:
-            fb = self.registry.fallback
-            if fb is None:
-                raise PlansysError(f"no executor for ({rec.label})")
-            return fb(), getattr(fb, "label", getattr(fb, "__name__", "fallback"))
-        top = cands[0].specificity(rec.args)
-        best = [b for b in cands if b.specificity(rec.args) == top]
-        if len(best) == 1:
-            return best[0].factory(), best[0].label
-        ctx = ActionContext(
-            rec.id, rec.name, rec.args, rec.duration, self.clock, self.pe, self.skills, self._report
+        return self.registry.choose(
+            rec.name,
+            rec.args,
+            lambda: ActionContext(
+                rec.id, rec.name, rec.args, rec.duration, self.clock, self.pe, self.skills, self._report
+            ),
         )
-        scored = []
-        for k, b in enumerate(best):
-            inst = b.factory()
-            try:
-                bid = float(inst.bid(rec.args, ctx))
-            except Exception:
-                continue  # a broken bidder does not get the job
-            if not math.isnan(bid):
-                scored.append((bid, k, inst, b.label))
-        if not scored:
-            raise PlansysError(f"every executor bidding for ({rec.label}) failed to bid")
-        scored.sort(key=lambda x: (x[0], x[1]))
-        return scored[0][2], scored[0][3]
 
     def _report(self, action_id: int, fb: Feedback) -> None:
         """An executor's report (on the clock thread, see :class:`ActionContext`)."""

@@ -8,10 +8,11 @@ factory (e.g. the dry-run performer) serves every action with no binding.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterable, Sequence
 
 from plansys.errors import PluginError
-from plansys.executor.api import ActionExecutor, Binding
+from plansys.executor.api import ActionContext, ActionExecutor, Binding
 
 __all__ = ["ExecutorRegistry", "ENTRY_POINT_GROUP"]
 
@@ -84,6 +85,38 @@ class ExecutorRegistry:
                 scored.append((-s, i, b))
         scored.sort(key=lambda x: (x[0], x[1]))
         return [b for _, _, b in scored]
+
+    def choose(
+        self, action: str, args: tuple[str, ...], context: Callable[[], ActionContext]
+    ) -> tuple[ActionExecutor, str]:
+        """A new executor for ``(action args...)`` and its label, by the selection rule of
+        the module docstring. ``context()`` makes the context bidders get (only when several
+        equally specific executors compete). Raises :class:`PluginError` when none can."""
+        label = " ".join((action, *args))
+        cands = self.candidates(action, args)
+        if not cands:
+            fb = self.fallback
+            if fb is None:
+                raise PluginError(f"no executor for ({label})")
+            return fb(), getattr(fb, "label", getattr(fb, "__name__", "fallback"))
+        top = cands[0].specificity(args)
+        best = [b for b in cands if b.specificity(args) == top]
+        if len(best) == 1:
+            return best[0].factory(), best[0].label
+        ctx = context()
+        scored = []
+        for k, b in enumerate(best):
+            inst = b.factory()
+            try:
+                bid = float(inst.bid(args, ctx))
+            except Exception:
+                continue  # a broken bidder does not get the job
+            if not math.isnan(bid):
+                scored.append((bid, k, inst, b.label))
+        if not scored:
+            raise PluginError(f"every executor bidding for ({label}) failed to bid")
+        scored.sort(key=lambda x: (x[0], x[1]))
+        return scored[0][2], scored[0][3]
 
     def can_perform(self, action: str, args: Sequence[str]) -> bool:
         return self.fallback is not None or bool(self.candidates(action, args))
