@@ -431,6 +431,7 @@ class Executor:
             f"{len(runs)} actions, {len(graph.edges)} dependencies"
             + (f", {n_end} end dependencies" if n_end else ""),
             {
+                "revision": self.revision,  # also Event.revision; kept in data for JSON-lines readers
                 "actions": len(runs),
                 "dependencies": len(graph.edges),
                 "end_dependencies": n_end,
