@@ -25,9 +25,6 @@ APPLICATION = ("plansys.mission", "plansys.apps.socialnav")
 # Known cycles in other helpers' areas, being removed in parallel (issue 8). The lead
 # deletes each entry when merging the branch that removes it; a cycle not listed fails.
 KNOWN_CYCLES: dict[str, frozenset[str]] = {
-    "executor engine/monitor/recovery (helper exec)": frozenset(
-        {"plansys.executor.engine", "plansys.executor.monitor", "plansys.executor.recovery"}
-    ),
     "planner engines <-> up_validate (helper plan)": frozenset(
         {"plansys.planner.engines", "plansys.planner.up_validate"}
     ),
