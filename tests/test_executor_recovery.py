@@ -166,10 +166,13 @@ def test_keep_policy_lets_running_actions_finish_before_replanning(planner):
     log = ExecutionLog()
     ex.subscribe(log)
     res = ex.run(timeout=100)
-    # no running action was cancelled; the replan dropped (cancelled) only never-started ones
-    dropped = log.of("action_cancelled")
-    assert dropped and all(e.action_id not in log.started for e in dropped)
-    assert all(e.message == "dropped by replan 1" for e in dropped)
+    assert not log.of("action_cancelled")  # no running action was cancelled
+    dropped = log.of("replan")[0].data["dropped"]  # the never-started ones were dropped
+    assert dropped and all(i not in log.started for i in dropped)
+    assert all(
+        res.actions[i].state == "cancelled" and "dropped by replan 1" in res.actions[i].message
+        for i in dropped
+    )
     assert sum(e.event == "action_succeeded" for e in log.events) == 2  # the others finished
     assert len(calls) == 1 and res.status == "failed"  # planner asked once, after they finished
     assert log.of("replan")[0].t == 5.0

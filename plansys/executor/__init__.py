@@ -64,9 +64,11 @@ Public API (import-light: submodules load on first attribute access)::
   action_held       executor done, end held (``data["until"]``: the happenings)
   action_succeeded  its end was applied
   action_failed     ``message``: the literal or the executor's fault
-  action_cancelled  cancelled (running) or dropped by a replan (never started)
+  action_cancelled  a running (or held) action was cancelled
   replan            after a failure: ``plan`` (the new plan, empty when none was
-                    found or it was rejected), ``data["count"]``, ``message``: why
+                    found or it was rejected), ``data["count"]``, ``data["dropped"]``
+                    (ids of the old plan's never-started actions, now ``cancelled``
+                    without an event of their own), ``message``: why
   finished          ``data``: status, replans, makespan
   ================= ==============================================================
 

@@ -318,8 +318,10 @@ class Executor:
         message: str | None = None,
         data: dict | None = None,
         event_message: str | None = None,
+        emit: bool = True,
     ) -> None:
-        """The one place an action changes state: legal or :class:`IllegalTransition`."""
+        """The one place an action changes state: legal or :class:`IllegalTransition`.
+        ``emit=False``: no event (actions a replan drops; the ``replan`` event lists them)."""
         rec = r.rec
         if new not in TRANSITIONS[rec.state]:
             raise IllegalTransition(
@@ -330,7 +332,7 @@ class Executor:
             rec.message = message
         if new in TERMINAL:
             rec.finished = self.clock.now()
-        event = _EVENT_OF.get(new)
+        event = _EVENT_OF.get(new) if emit else None
         if event is not None:
             self._emit_action(event, r, rec.message if event_message is None else event_message, data)
 
@@ -929,9 +931,10 @@ class Executor:
         if self.done or not self._halted or self._running:
             return
         count = self.replans + 1
+        dropped = [r.rec.id for r in self._runs if r.rec.state is WAITING]
         for r in self._runs:
             if r.rec.state is WAITING:
-                self._to(r, CANCELLED, f"dropped by replan {count}")
+                self._to(r, CANCELLED, f"dropped by replan {count}", emit=False)
         self._settle_holds(True, f"replanning after: {reason}")  # ends held for the old plan
         plan = self.recovery.replan(self.de, self.pe)
         prepared, problem = None, f"replan {self.replans} found no plan"
@@ -944,7 +947,7 @@ class Executor:
         self._emit(
             "replan",
             reason,
-            {"count": self.replans},
+            {"count": self.replans, "dropped": dropped},
             plan=() if prepared is None or not self.bus else self._planned(prepared),
         )
         if prepared is None:
