@@ -1,7 +1,8 @@
 """The module contract of docs/architecture.md, checked on the imports themselves.
 
 The import graph is built from the source by AST (never by importing), over plansys/,
-skills/ (installed as plansys.skills) and executors/ (plansys.executors), and counts
+skills/ (installed as plansys.skills), executors/ (plansys.executors) and apps/
+(plansys.apps), and counts
 imports inside functions too: a lazy import hides a cycle from the interpreter, not from
 a reader. ``from a import b`` counts as an import of ``a.b`` when that is a module, else
 of ``a``; parent packages, which every import runs, are not counted. Imports under
@@ -19,6 +20,7 @@ ROOTS = {
     "plansys": REPO / "plansys",
     "plansys.skills": REPO / "skills",
     "plansys.executors": REPO / "executors",
+    "plansys.apps": REPO / "apps",
 }
 APPLICATION = ("plansys.mission", "plansys.apps.socialnav")
 
@@ -35,18 +37,9 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
         {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
     ),
 }
-# Framework modules that still import the application layer; helper app is moving the
-# study to plansys.apps.socialnav behind plugins (issue 8). The lead deletes each entry
-# when merging that; a module not listed fails.
-KNOWN_APPLICATION_IMPORTS = frozenset(
-    {
-        "plansys.bt.runner",
-        "plansys.bt.leaves",
-        "plansys.cli.experiment_cmd",
-        "plansys.cli.bench_cmd",
-        "plansys.executors.social_nav",
-    }
-)
+# Framework modules that still import the application layer (none since the study moved to
+# plansys.apps.socialnav); a module listed here that no longer does fails the test.
+KNOWN_APPLICATION_IMPORTS: frozenset[str] = frozenset()
 
 
 def _modules() -> dict[str, Path]:
@@ -56,7 +49,7 @@ def _modules() -> dict[str, Path]:
             rel = path.relative_to(root).with_suffix("")
             parts = [p for p in rel.parts if p != "__init__"]
             name = ".".join([prefix, *parts])
-            if prefix == "plansys" and parts and parts[0] in ("skills", "executors"):
+            if prefix == "plansys" and parts and parts[0] in ("skills", "executors", "apps"):
                 continue  # not a source folder of the package (mapped from the top level)
             out[name] = path
     return out
@@ -157,7 +150,7 @@ def _stdlib_imports(path: Path) -> set[str]:
 
 def test_the_graph_sees_the_whole_package_including_imports_inside_functions():
     assert "plansys.pddl.reader" in GRAPH and "plansys.skills.navigation.skill" in GRAPH
-    assert "plansys.executors.social_nav" in GRAPH
+    assert "plansys.executors.social_nav" in GRAPH and "plansys.apps.socialnav.run_hook" in GRAPH
     # plansys.domain_expert imports the reader inside a function only
     assert "plansys.pddl.reader" in GRAPH["plansys.domain_expert"]
 

@@ -151,7 +151,20 @@ def test_every_code_the_reader_documents_has_a_case_or_is_about_files():
         "semantic.invalid",
         "semantic.missing_domain",
         "semantic.conflicting_definition",
+        "semantic.swapped_arguments",
     }
+
+
+def test_two_swapped_arguments_get_a_note_with_the_swap_as_fixes():
+    diags = _check(None, ("(at r1 k)", "(at k r1)"))
+    assert [(d.code, d.severity) for d in diags] == [
+        ("semantic.swapped_arguments", "note"),
+        ("semantic.type_mismatch", "error"),
+        ("semantic.type_mismatch", "error"),
+    ]
+    note = diags[0]
+    assert note.message == "arguments 1 and 2 of 'at' seem to be swapped"
+    assert [(f.column, f.replacement) for f in note.fixes] == [(14, "r1"), (16, "k")]
 
 
 def test_applying_a_fix_removes_the_error():

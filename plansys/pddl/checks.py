@@ -15,7 +15,7 @@ import re
 from collections.abc import Iterable, Iterator
 
 from plansys.errors import PDDLSemanticError, PDDLSyntaxError, SourceLocation
-from plansys.pddl.diagnostic import Diagnostic, from_error
+from plansys.pddl.diagnostic import Diagnostic, Fix, from_error
 from plansys.pddl.lexer import SAtom, SList, Source
 from plansys.pddl.model import OBJECT, Atom, FunctionDecl, ObjectRef, Parameter, PredicateDecl, Term, Variable
 from plansys.pddl.types import TypeHierarchy
@@ -292,6 +292,7 @@ class CheckingReader:
         objs = self.objs
         ok = self._type_ok
         lint = self.lint
+        wrong: list[int] | None = None  # indices of mismatched object arguments
         i = -1
         for a, p in zip(args, decl.params):
             i += 1
@@ -312,7 +313,42 @@ class CheckingReader:
                     ok.add(key)  # (an unknown parameter type was reported where it is declared)
                 else:
                     self._mismatch(node, i, kind, have if isinstance(have, str) else " and ".join(have), p)
+                    wrong = [i] if wrong is None else [*wrong, i]
+        if wrong is not None and len(wrong) == 2 and self.collected is not None:
+            self._swapped(node, args, decl, wrong)
         return args
+
+    def _swapped(self, node: SList, args, decl, wrong: list[int]) -> None:
+        """A note when the two mismatched arguments would fit the other's parameter."""
+        i, j = wrong
+        ti, tj = self.objs[args[i].name], self.objs[args[j].name]
+        if self.th.matches(ti, decl.params[j].types) and self.th.matches(tj, decl.params[i].types):
+            loc = node.loc
+            self.collected.append(
+                Diagnostic(
+                    loc.file,
+                    loc.line,
+                    loc.column,
+                    "note",
+                    "semantic.swapped_arguments",
+                    f"arguments {i + 1} and {j + 1} of '{node[0].raw}' seem to be swapped",
+                    self._end_column(node),
+                    fixes=(
+                        Fix(
+                            node[i + 1].line,
+                            node[i + 1].column,
+                            self._end_column(node[i + 1]),
+                            node[j + 1].raw,
+                        ),
+                        Fix(
+                            node[j + 1].line,
+                            node[j + 1].column,
+                            self._end_column(node[j + 1]),
+                            node[i + 1].raw,
+                        ),
+                    ),
+                )
+            )
 
     def _compatible(self, var_types: tuple[str, ...], param_types: tuple[str, ...]) -> bool:
         """Can a variable of ``var_types`` ever hold an object a parameter of ``param_types``

@@ -34,6 +34,7 @@ CODES = {
     "semantic.unbound_variable": "a variable that is not a parameter or quantified",
     "semantic.wrong_arity": "a predicate or function applied to the wrong number of arguments",
     "semantic.type_mismatch": "an argument whose type does not fit the parameter",
+    "semantic.swapped_arguments": "a note: two mismatched arguments would fit if swapped",
     "semantic.variable_type_mismatch": "a variable whose type can never fit the parameter (never true)",
     "semantic.duplicate_variable": "a variable declared twice in one list",
     "semantic.duplicate_object": "an object or constant declared twice",
