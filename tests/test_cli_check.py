@@ -89,16 +89,17 @@ def test_bad_input_gives_a_located_error_with_its_source_line_a_caret_and_exit_2
     err = capsys.readouterr().err
     assert "Traceback" not in err
     lines = err.strip().splitlines()
+    at = next(i for i, text in enumerate(lines) if ": error: " in text)  # (a note may come first)
     bad_file = files[-1] if problem is not None else files[0]
-    m = re.match(re.escape(bad_file) + r":(\d+):(\d+): error: .* \[(syntax|semantic)\.[a-z_]+\]$", lines[0])
-    assert m, f"no 'file:line:column: error: ... [code]' in {lines[0]!r}"
+    m = re.match(re.escape(bad_file) + r":(\d+):(\d+): error: .* \[(syntax|semantic)\.[a-z_]+\]$", lines[at])
+    assert m, f"no 'file:line:column: error: ... [code]' in {lines[at]!r}"
     assert int(m.group(1)) == line
     if kind != "empty file":  # the source line, then a caret under the column
-        assert lines[1].startswith(f" {line} | ")
-        assert lines[2].index("^") - lines[2].index("|") - 2 == int(m.group(2)) - 1
+        assert lines[at + 1].startswith(f" {line} | ")
+        assert lines[at + 2].index("^") - lines[at + 2].index("|") - 2 == int(m.group(2)) - 1
     assert re.fullmatch(r"[12] errors?, 0 warnings", lines[-1]), lines[-1]  # (at k r1): both arguments
     for word in words:
-        assert word.lower() in lines[0].lower()
+        assert word.lower() in lines[at].lower()
 
 
 def test_binary_junk_is_rejected_cleanly(tmp_path, capsys):

@@ -290,31 +290,46 @@ class CheckingReader:
         if th is None:
             return args
         objs = self.objs
-        ok = self._type_ok
-        lint = self.lint
-        wrong: list[int] | None = None  # indices of mismatched object arguments
-        i = -1
-        for a, p in zip(args, decl.params):
-            i += 1
+        if self.lint:
+            return self._lint_args(node, args, decl, kind, scope)
+        if objs is not None:  # the fast path of plain reading: objects' types only
+            ok = self._type_ok
+            for i, (a, p) in enumerate(zip(args, decl.params)):
+                if isinstance(a, ObjectRef) and a.name in objs:
+                    have = objs[a.name]
+                    key = (have, p.types)
+                    if key in ok:
+                        continue
+                    if th.matches(have, p.types) or any(t not in th for t in p.types):
+                        ok.add(key)  # (an unknown parameter type was reported where it is declared)
+                    else:
+                        self._mismatch(
+                            node, i, kind, have if isinstance(have, str) else " and ".join(have), p
+                        )
+        return args
+
+    def _lint_args(
+        self, node: SList, args: tuple[Term, ...], decl, kind: str, scope: dict
+    ) -> tuple[Term, ...]:
+        """:meth:`args_for`'s type checks for ``plansys check`` and strict reading: objects,
+        variables whose type never fits (a warning), and a note for swapped arguments."""
+        th, objs, ok = self.th, self.objs, self._type_ok
+        wrong: list[int] = []  # indices of mismatched object arguments
+        for i, (a, p) in enumerate(zip(args, decl.params)):
             if type(a) is Variable:
-                if not lint:
-                    continue
                 vt = scope.get(a.name)
                 if vt is not None and vt != p.types and not self._compatible(vt, p.types):
                     self._variable_mismatch(node, i, kind, vt, p)
-            elif objs is not None:
-                have = objs.get(a.name)
-                if have is None:
-                    continue  # reported as unknown
-                key = (have, p.types)
-                if key in ok:
+            elif objs is not None and a.name in objs:
+                have = objs[a.name]
+                if (have, p.types) in ok:
                     continue
                 if th.matches(have, p.types) or any(t not in th for t in p.types):
-                    ok.add(key)  # (an unknown parameter type was reported where it is declared)
+                    ok.add((have, p.types))
                 else:
                     self._mismatch(node, i, kind, have if isinstance(have, str) else " and ".join(have), p)
-                    wrong = [i] if wrong is None else [*wrong, i]
-        if wrong is not None and len(wrong) == 2 and self.collected is not None:
+                    wrong.append(i)
+        if len(wrong) == 2 and self.collected is not None:
             self._swapped(node, args, decl, wrong)
         return args
 
