@@ -33,9 +33,6 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
     "planner engines <-> up_validate (helper plan)": frozenset(
         {"plansys.planner.engines", "plansys.planner.up_validate"}
     ),
-    "navigation simulation <-> skill (helper nav)": frozenset(
-        {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
-    ),
 }
 # Framework modules that still import the application layer (none since the study moved to
 # plansys.apps.socialnav); a module listed here that no longer does fails the test.

@@ -1,11 +1,11 @@
 """The navigation skill end to end: NavHandle API, rates, checkers, full trials, determinism."""
 
-import importlib.util
 import math
 
 import numpy as np
 import pytest
 
+from plansys.skills.navigation.robot import Limits
 from plansys.skills.navigation.simulation import Simulation, default_people
 from plansys.skills.navigation.trial import draw_person_yaw, run_trial
 from plansys.skills.navigation.world import HOME_POSE
@@ -15,7 +15,7 @@ class PurePursuit:
     """Test-only controller: chase a point 0.4 m ahead on the path, then turn to the goal yaw."""
 
     name = "pure_pursuit"
-    limits = {"max_vel_x": 0.3, "max_vel_theta": 1.5, "acc_lim_x": 3.0, "acc_lim_theta": 4.0}
+    limits = Limits(max_vel_x=0.3, max_vel_theta=1.5, acc_lim_x=3.0, acc_lim_theta=4.0)
 
     def __init__(self):
         self.calls = 0
@@ -182,10 +182,6 @@ def test_dwb_trial_succeeds_and_is_deterministic():
     assert [(s.x, s.y) for s in a.simulation.samples] == [(s.x, s.y) for s in b.simulation.samples]
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("plansys.skills.navigation.controllers.teb") is None,
-    reason="TEB not written yet",
-)
 def test_teb_trial_succeeds():
     r = run_trial("teb", seed=1)
     assert r.success, [h.message for h in r.legs]
@@ -200,3 +196,69 @@ def test_unknown_person_or_mode_is_a_user_error():
         sim.navigation.navigate_to_person("bob")
     with pytest.raises(ConfigError, match="mode"):
         sim.navigation.navigate_to_person("person", "hug")
+
+
+class Ram(PurePursuit):
+    """Drives straight ahead at full speed whatever the plan says."""
+
+    def compute_velocity(self, pose, velocity, path, goal, costmap, dt):
+        return 0.3, 0.0
+
+
+def test_a_collision_ends_the_navigation_as_a_failure_and_the_robot_stays_outside():
+    sim = sim_with(Ram(), robot_pose=(1.0, -3.0, 0.0))  # the person stands 1.5 m ahead
+    h = sim.navigation.navigate_to_pose(4.0, -3.0, 0.0)
+    sim.run_until(lambda: h.done, 30.0)
+    assert h.status == "failed" and "collision with person 'person'" in h.message
+    person = sim.world.person("person")
+    gap = math.hypot(sim.robot.x - person.x, sim.robot.y - person.y)
+    assert gap >= sim.robot.radius + person.body_radius and sim.robot.v == 0.0
+    assert len(sim.world.collisions) == 1
+
+
+def test_a_wall_collision_fails_too_and_the_old_behaviour_is_an_option():
+    sim = sim_with(Ram(), robot_pose=(-1.0, -3.0, math.pi / 2))  # facing the wall 2.6 m north of home
+    h = sim.navigation.navigate_to_pose(0.5, -4.0, 0.0)  # reachable; Ram ignores the plan
+    sim.run_until(lambda: h.done, 30.0)
+    assert h.status == "failed" and "collision with the wall" in h.message
+    assert sim.world.clearance(sim.robot.x, sim.robot.y) >= sim.robot.radius
+    through = sim_with(Ram(), robot_pose=(1.0, -3.0, 0.0), stop_on_collision=False)
+    h2 = through.navigation.navigate_to_pose(4.0, -3.0, 0.0)
+    through.run_until(lambda: h2.done, 8.0)
+    assert not h2.done and through.robot.x > 2.5 and len(through.world.collisions) == 1  # drove through
+
+
+def test_the_person_radius_is_pedsims_and_a_named_parameter():
+    from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS
+
+    assert PEDSIM_AGENT_RADIUS == 0.2 and sim_with().world.person("person").body_radius == 0.2
+    big = sim_with(Ram(), robot_pose=(1.0, -3.0, 0.0), person_radius=0.4)
+    assert big.bodies()[0].radius == 0.4
+    h = big.navigation.navigate_to_pose(4.0, -3.0, 0.0)
+    big.run_until(lambda: h.done, 30.0)
+    assert big.robot.x <= 2.5 - 0.4 - big.robot.radius + 1e-9  # stopped at the larger body
+
+
+def test_the_simulation_reports_d_at_the_marked_interaction_and_the_1_hz_costmap_psi():
+    from plansys.skills.navigation.metrics import samples_at_rate
+
+    sim = sim_with(psi_costmap_rate=1.0)
+    sim.start_recording()
+    h = sim.navigation.navigate_to_person("person")
+    sim.run_until(lambda: h.done, 60.0)
+    assert h.status == "succeeded"
+    t_mark = sim.time
+    sim.mark_interaction()  # what the mission layer does when the approach goal is reached
+    person = sim.world.person("person")
+    at_pose = math.hypot(sim.robot.x - person.x, sim.robot.y - person.y)
+    for _ in range(20):
+        sim.step()
+    m = sim.metrics(True)
+    assert m.interaction_times == [t_mark]
+    assert m.d_min_interaction == pytest.approx(at_pose) and m.d_min <= m.d_min_interaction
+    ticks = samples_at_rate(sim.samples, 1.0)
+    assert [round(s.t - ticks[0].t, 6) for s in ticks] == [float(k) for k in range(len(ticks))]
+    personal = sum(1 for s in ticks if 0 < s.social_cost < 250)
+    assert m.psi_costmap_rate == 1.0 and m.psi_personal_costmap_study == pytest.approx(
+        100.0 * personal / len(ticks)
+    )
