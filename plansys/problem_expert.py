@@ -753,8 +753,9 @@ class ProblemExpert:
     def is_constant(self, name: str) -> bool:
         return str(name).lower() in self._constants
 
-    def type_of(self, name: str) -> str | None:
-        """The declared type of an instance or constant, ``None`` when unknown."""
+    def type_of(self, name: str) -> str | tuple[str, ...] | None:
+        """The declared type of an instance or constant, ``None`` when unknown; the tuple of
+        its types for an object declared with several (``universe.types_of`` is always a tuple)."""
         return self.universe.type_of(str(name).lower())
 
     def has_type(self, name: str) -> bool:

@@ -15,7 +15,7 @@ import re
 from collections.abc import Iterable, Iterator
 
 from plansys.errors import PDDLSemanticError, PDDLSyntaxError, SourceLocation
-from plansys.pddl.diagnostic import Diagnostic, from_error
+from plansys.pddl.diagnostic import Diagnostic, Fix, from_error
 from plansys.pddl.lexer import SAtom, SList, Source
 from plansys.pddl.model import OBJECT, Atom, FunctionDecl, ObjectRef, Parameter, PredicateDecl, Term, Variable
 from plansys.pddl.types import TypeHierarchy
@@ -290,29 +290,80 @@ class CheckingReader:
         if th is None:
             return args
         objs = self.objs
-        ok = self._type_ok
-        lint = self.lint
-        i = -1
-        for a, p in zip(args, decl.params):
-            i += 1
+        if self.lint:
+            return self._lint_args(node, args, decl, kind, scope)
+        if objs is not None:  # the fast path of plain reading: objects' types only
+            ok = self._type_ok
+            for i, (a, p) in enumerate(zip(args, decl.params)):
+                if isinstance(a, ObjectRef) and a.name in objs:
+                    have = objs[a.name]
+                    key = (have, p.types)
+                    if key in ok:
+                        continue
+                    if th.matches(have, p.types) or any(t not in th for t in p.types):
+                        ok.add(key)  # (an unknown parameter type was reported where it is declared)
+                    else:
+                        self._mismatch(
+                            node, i, kind, have if isinstance(have, str) else " and ".join(have), p
+                        )
+        return args
+
+    def _lint_args(
+        self, node: SList, args: tuple[Term, ...], decl, kind: str, scope: dict
+    ) -> tuple[Term, ...]:
+        """:meth:`args_for`'s type checks for ``plansys check`` and strict reading: objects,
+        variables whose type never fits (a warning), and a note for swapped arguments."""
+        th, objs, ok = self.th, self.objs, self._type_ok
+        wrong: list[int] = []  # indices of mismatched object arguments
+        for i, (a, p) in enumerate(zip(args, decl.params)):
             if type(a) is Variable:
-                if not lint:
-                    continue
                 vt = scope.get(a.name)
                 if vt is not None and vt != p.types and not self._compatible(vt, p.types):
                     self._variable_mismatch(node, i, kind, vt, p)
-            elif objs is not None:
-                have = objs.get(a.name)
-                if have is None:
-                    continue  # reported as unknown
-                key = (have, p.types)
-                if key in ok:
+            elif objs is not None and a.name in objs:
+                have = objs[a.name]
+                if (have, p.types) in ok:
                     continue
                 if th.matches(have, p.types) or any(t not in th for t in p.types):
-                    ok.add(key)  # (an unknown parameter type was reported where it is declared)
+                    ok.add((have, p.types))
                 else:
                     self._mismatch(node, i, kind, have if isinstance(have, str) else " and ".join(have), p)
+                    wrong.append(i)
+        if len(wrong) == 2 and self.collected is not None:
+            self._swapped(node, args, decl, wrong)
         return args
+
+    def _swapped(self, node: SList, args, decl, wrong: list[int]) -> None:
+        """A note when the two mismatched arguments would fit the other's parameter."""
+        i, j = wrong
+        ti, tj = self.objs[args[i].name], self.objs[args[j].name]
+        if self.th.matches(ti, decl.params[j].types) and self.th.matches(tj, decl.params[i].types):
+            loc = node.loc
+            self.collected.append(
+                Diagnostic(
+                    loc.file,
+                    loc.line,
+                    loc.column,
+                    "note",
+                    "semantic.swapped_arguments",
+                    f"arguments {i + 1} and {j + 1} of '{node[0].raw}' seem to be swapped",
+                    self._end_column(node),
+                    fixes=(
+                        Fix(
+                            node[i + 1].line,
+                            node[i + 1].column,
+                            self._end_column(node[i + 1]),
+                            node[j + 1].raw,
+                        ),
+                        Fix(
+                            node[j + 1].line,
+                            node[j + 1].column,
+                            self._end_column(node[j + 1]),
+                            node[i + 1].raw,
+                        ),
+                    ),
+                )
+            )
 
     def _compatible(self, var_types: tuple[str, ...], param_types: tuple[str, ...]) -> bool:
         """Can a variable of ``var_types`` ever hold an object a parameter of ``param_types``
