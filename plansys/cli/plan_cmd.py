@@ -1,16 +1,25 @@
-"""``plansys plan DOMAIN... PROBLEM [--planner NAME|auto] [--timeout S] [--json]``.
+"""``plansys plan [--planner NAME] [--timeout T] [--anytime] [--quality-budget S] [--json] DOMAIN... PROBLEM``.
 
 Prints the plan one action per line (``0.000: (move r2d2 bedroom living)  [5.000]``) and
-a short status line on stderr, or with ``--json`` one object (``PlanResult.to_json_dict``).
-Exit codes: 0 solved, 1 no plan (unsolvable / timeout / unsupported / error), 2 bad input.
-Imports stay light: unified-planning is only loaded when the in-process search did not
-already return a validated plan.
+a status line on stderr (who found it, time, actions, makespan, peak concurrency), or with
+``--json`` one object (``PlanResult.to_json_dict``). ``--anytime`` prints each better
+validated plan as it comes (text: a ``; plan N, makespan M`` header before each), the best
+one last. Exit codes: 0 solved, 1 no plan (unsolvable / timeout / memout / unsupported /
+error), 2 bad input.
+
+``--timeout T`` bounds the whole command, reading the files included: a watchdog prints a
+``timeout`` result and exits (killing the UP workers' process groups) at T + 0.3 s if the
+planner has not returned by then (it normally returns at T on its own).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import threading
+import time
+
+WATCHDOG_GRACE_S = 0.3
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -20,41 +29,107 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--planner",
         default="auto",
-        help="'auto' (default portfolio), 'native' (in-process search) or an installed UP engine "
-        "(tamer, aries, fast-downward, pyperplan, ...)",
+        help="'auto' (default portfolio: Kairos first), 'kairos', 'native' (in-process search) or an "
+        "installed UP engine (tamer, aries, fast-downward, pyperplan, ...)",
     )
     parser.add_argument(
         "--timeout", type=float, default=10.0, metavar="SECONDS", help="wall-clock limit (default 10)"
+    )
+    parser.add_argument(
+        "--anytime", action="store_true", help="keep improving the plan; print each better one"
+    )
+    parser.add_argument(
+        "--quality-budget",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="how long --anytime keeps improving (default: the timeout)",
+    )
+    parser.add_argument(
+        "--memory", type=int, default=None, metavar="MB", help="memory limit of the planners (default 2048)"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the text plan")
     parser.add_argument(
         "--validate",
         choices=("native", "up"),
         default="native",
-        help="also check in-process plans with UP's validator ('up')",
+        help="also check plans with UP's validator ('up')",
     )
 
 
-def run(args: argparse.Namespace) -> int:
-    from plansys.cli.common import load_domain_and_problem, print_json
-    from plansys.errors import ConfigError
-    from plansys.planner.portfolio import Planner
+def _watchdog(limit: float, t0: float, done: threading.Event, as_json: bool) -> None:
+    """At ``limit`` + grace: report a timeout and leave at once (the planner did not return)."""
+    if done.wait(max(0.0, t0 + limit + WATCHDOG_GRACE_S - time.monotonic())):
+        return
+    import os
 
+    from plansys.planner import portfolio
+
+    msg = f"no answer within the {limit:g} s limit (reading, grounding and planning included)"
+    if as_json:
+        import json
+
+        sys.stdout.write(json.dumps({"status": "timeout", "planner": "auto", "message": msg}) + "\n")
+    sys.stderr.write(f"plansys: timeout: {msg}\n")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    for p in list(portfolio._LIVE):  # UP workers live in their own process groups
+        p.kill_workers()
+    os._exit(1)
+
+
+def run(args: argparse.Namespace) -> int:
+    from plansys.errors import ConfigError
+
+    t0 = time.monotonic()
     if args.timeout is None or not args.timeout > 0:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
+    if args.quality_budget is not None and not args.quality_budget > 0:
+        raise ConfigError(f"--quality-budget must be a positive number of seconds, not {args.quality_budget}")
+    limit = args.quality_budget if args.anytime and args.quality_budget is not None else args.timeout
+    finished = threading.Event()
+    threading.Thread(target=_watchdog, args=(limit, t0, finished, args.json), daemon=True).start()
+    try:
+        return _plan(args, t0)
+    finally:
+        finished.set()
+
+
+def _plan(args: argparse.Namespace, t0: float) -> int:
+    from plansys.cli.common import load_domain_and_problem, print_json
+    from plansys.planner.plan import format_time
+    from plansys.planner.portfolio import Planner
+
     domain, problem = load_domain_and_problem(list(args.files), need_problem=True)
-    with Planner(planner=args.planner, timeout=args.timeout, validate=args.validate) as planner:
-        result = planner.solve(domain, problem)
+    remaining = max(0.001, args.timeout - (time.monotonic() - t0))
+    budget = None
+    if args.anytime:
+        budget = max(0.001, (args.quality_budget or args.timeout) - (time.monotonic() - t0))
+    count = 0
+
+    def show(res) -> None:
+        nonlocal count
+        count += 1
+        if not args.json:
+            span = format_time(res.makespan or 0.0)
+            print(f"; plan {count}, makespan {span}, {res.plan_time_s:.3f} s", flush=True)
+            print(res.plan.to_text(), flush=True)
+
+    with Planner(
+        planner=args.planner, timeout=remaining, validate=args.validate, memory_limit_mb=args.memory
+    ) as planner:
+        result = planner.solve(
+            domain,
+            problem,
+            anytime=args.anytime,
+            quality_budget=budget,
+            on_plan=show if args.anytime else None,
+        )
     if args.json:
         print_json(result.to_json_dict())
-    elif result.plan is not None:
+    elif result.plan is not None and not args.anytime:
         text = result.plan.to_text()
         if text:
             print(text)
-    status = f"plansys: {result.status} by {result.planner} in {result.plan_time_s:.3f} s"
-    if result.plan is not None:
-        status += f", {len(result.plan)} actions, makespan {result.plan.makespan:.3f}"
-    if result.message and not result.solved:
-        status += f": {result.message}"
-    print(status, file=sys.stderr)
+    print(result.summary(), file=sys.stderr)
     return 0 if result.solved else 1

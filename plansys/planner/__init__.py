@@ -1,12 +1,14 @@
-"""Planning: unified-planning engines behind one wrapper, and the ``auto`` portfolio.
+"""Planning: Kairos, the in-process search and unified-planning engines behind one wrapper,
+and the ``auto`` portfolio (:mod:`plansys.planner.portfolio` says what it does and why).
 
 Public API::
 
     from plansys.planner import Planner, plan_problem
     with Planner(planner="auto", timeout=10.0) as p:
         result = p.solve(domain, problem)      # PlanResult, plan always validated
+        best = p.solve(domain, problem, anytime=True, quality_budget=5.0, on_plan=print)
 
-Import-light: nothing here imports unified-planning (or pydantic) until it is used.
+Import-light: nothing here imports kairos, unified-planning (or pydantic) until it is used.
 """
 
 from __future__ import annotations

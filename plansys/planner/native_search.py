@@ -355,17 +355,11 @@ def search(
     problem: m.Problem,
     max_nodes: int = 20_000,
     time_budget: float = 0.5,
-    on_grounded=None,
     stop=None,
 ) -> SearchResult:
     """Greedy best-first search (h_add) over the sequentialised problem.
 
-    ``on_grounded(n_ops)`` is called once grounding is done (the portfolio uses it to
-    start its UP strategies in parallel when the problem looks big); when it returns a
-    positive int ``k``, the search also gives up (status ``budget``) after ``k``
-    expansions without a new best heuristic value - a plateau - so that it stops
-    competing for the CPU with the strategies running in parallel. ``stop()`` is polled
-    before every expansion and ends the search early (another strategy won)."""
+    ``stop()`` is polled before every expansion and ends the search early."""
     from plansys.semantics.evaluator import compile_condition
 
     t_end = time.perf_counter() + time_budget
@@ -388,10 +382,6 @@ def search(
             message=f"goal atom(s) unreachable even ignoring deletes: ({'), ('.join(missing)})",
         )
     ops = useful
-    plateau = 0
-    if on_grounded is not None:
-        got = on_grounded(len(ops))
-        plateau = got if isinstance(got, int) and not isinstance(got, bool) and got > 0 else 0
     h = _HAdd(ops, goal_atoms)
     temporal = any(op.durative for op in ops) or bool(domain.durative_actions)
 
@@ -406,27 +396,16 @@ def search(
     # computed once per expanded node (FD's "lazy" search; far fewer h_add calls)
     frontier = [(0.0, next(counter), init)]
     expanded = 0
-    best_h, since_best = float("inf"), 0
     while frontier:
         if expanded >= max_nodes or time.perf_counter() > t_end or (stop is not None and stop()):
             return SearchResult(
                 "budget", expanded=expanded, message=f"search budget exhausted after {expanded} nodes"
-            )
-        if plateau and since_best >= plateau:
-            return SearchResult(
-                "budget",
-                expanded=expanded,
-                message=f"plateau: no heuristic progress in {plateau} expansions ({expanded} nodes)",
             )
         _, _, s = heapq.heappop(frontier)
         hs = h(s.facts)
         if hs == float("inf"):
             continue
         expanded += 1
-        if hs < best_h:
-            best_h, since_best = hs, 0
-        else:
-            since_best += 1
         sk = key(s)
         for op in ops:
             if not op.pre <= s.facts:
@@ -466,14 +445,13 @@ def plan_natively(
     max_nodes: int = 20_000,
     time_budget: float = 0.5,
     eps: float = 0.001,
-    on_grounded=None,
     stop=None,
 ):
     """Search, then reschedule: ``(SearchResult, Plan | None)`` (plan not yet validated)."""
     from plansys.planner.plan import Plan, PlanItem
     from plansys.planner.reschedule import reschedule
 
-    res = search(domain, problem, max_nodes, time_budget, on_grounded, stop)
+    res = search(domain, problem, max_nodes, time_budget, stop)
     if res.status != "solved":
         return res, None
     t = 0.0

@@ -17,7 +17,18 @@ from pydantic import BaseModel, Field
 
 from plansys.errors import PlanFormatError, SourceLocation
 
-PlanStatus = Literal["solved", "unsolvable", "timeout", "unsupported", "error"]
+PlanStatus = Literal["solved", "unsolvable", "timeout", "memout", "unsupported", "error"]
+
+
+def format_time(x: float) -> str:
+    """A time or duration for the text form: 3 decimals when that is exact, else every digit.
+
+    Why not always 3: a computed duration (``distance / speed``) rounded to 3 decimals no
+    longer matches its constraint for a strict validator (UP's); the shortest repr of the
+    float reads back as the same float. Float noise (``25.005000000000003``, a sum of
+    epsilons) is below every validator's tolerance and prints as ``25.005``."""
+    short = f"{x:.3f}"
+    return short if abs(float(short) - x) <= 1e-9 * max(1.0, abs(x)) else repr(float(x))
 
 
 class PlanItem(BaseModel):
@@ -36,7 +47,7 @@ class PlanItem(BaseModel):
         return "(" + " ".join([self.name, *self.args]) + ")"
 
     def to_text(self) -> str:
-        return f"{self.start:.3f}: {self.signature()}  [{self.duration:.3f}]"
+        return f"{format_time(self.start)}: {self.signature()}  [{format_time(self.duration)}]"
 
 
 class Plan(BaseModel):
@@ -48,6 +59,28 @@ class Plan(BaseModel):
     def makespan(self) -> float:
         return max((i.end for i in self.items), default=0.0)
 
+    @property
+    def peak_concurrency(self) -> int:
+        """Most actions running at one instant (an action runs over ``[start, end)``; an
+        instantaneous one counts at its instant): 1 for a sequential plan, 3 when three
+        robots work at once."""
+        events: list[tuple[float, int]] = []
+        for i in self.items:
+            if i.duration > 0:
+                events += [(i.start, 1), (i.end, -1)]
+            else:  # a point: +1 and -1 at the same time, after the ends there, before the starts
+                events += [(i.start, 0)]
+        # at one time: ends first (-1), then points (0: counted alone), then starts (+1)
+        events.sort(key=lambda e: (e[0], e[1]))
+        running = peak = 0
+        for _, kind in events:
+            if kind == 0:
+                peak = max(peak, running + 1)
+            else:
+                running += kind
+                peak = max(peak, running)
+        return peak
+
     def __len__(self) -> int:
         return len(self.items)
 
@@ -55,13 +88,10 @@ class Plan(BaseModel):
         return "\n".join(i.to_text() for i in self.items)
 
     def actions_json(self) -> list[dict]:
+        """Start and duration exactly (JSON writes a float's shortest repr): a strict validator
+        checks ``distance / speed`` durations to the last digit."""
         return [
-            {
-                "start": round(i.start, 6),
-                "name": i.name,
-                "args": list(i.args),
-                "duration": round(i.duration, 6),
-            }
+            {"start": float(i.start), "name": i.name, "args": list(i.args), "duration": float(i.duration)}
             for i in self.items
         ]
 
@@ -70,22 +100,52 @@ class PlanResult(BaseModel):
     """What a planner call returns: never raises for unsolvable / timeout / unsupported."""
 
     status: PlanStatus
-    planner: str = Field(description="the engine or portfolio strategy that produced the result")
+    planner: str = Field(description="the strategy asked for: 'auto', 'kairos', 'native' or a UP engine")
+    engine: str = Field("", description="who produced the result (the plan's finder), e.g. 'kairos'")
     plan_time_s: float = 0.0
     plan: Plan | None = None
+    makespan: float | None = None
+    peak_concurrency: int | None = None
+    peak_memory_mb: float | None = Field(None, description="peak resident memory of the planning process")
     message: str = ""
     attempts: list[dict] = Field(default_factory=list, description="per-strategy outcomes (portfolio)")
+
+    def model_post_init(self, _context) -> None:
+        if self.plan is not None:
+            if self.makespan is None:
+                self.makespan = self.plan.makespan
+            if self.peak_concurrency is None:
+                self.peak_concurrency = self.plan.peak_concurrency
+        if not self.engine:
+            self.engine = self.planner
 
     @property
     def solved(self) -> bool:
         return self.status == "solved"
 
+    def summary(self) -> str:
+        """The one-line status ``plansys plan`` prints on stderr."""
+        line = f"plansys: {self.status} by {self.engine} in {self.plan_time_s:.3f} s"
+        if self.plan is not None:
+            line += (
+                f", {len(self.plan)} actions, makespan {format_time(self.makespan or 0.0)},"
+                f" peak concurrency {self.peak_concurrency}"
+            )
+        if self.peak_memory_mb is not None:
+            line += f", peak memory {self.peak_memory_mb:.0f} MB"
+        if self.message and not self.solved:
+            line += f": {self.message}"
+        return line
+
     def to_json_dict(self) -> dict:
         return {
             "status": self.status,
             "planner": self.planner,
-            "plan_time_s": round(self.plan_time_s, 6),
-            "makespan": round(self.plan.makespan, 6) if self.plan else None,
+            "engine": self.engine,
+            "plan_time_s": self.plan_time_s,
+            "makespan": self.makespan,
+            "peak_concurrency": self.peak_concurrency,
+            "peak_memory_mb": self.peak_memory_mb,
             "actions": self.plan.actions_json() if self.plan else [],
             "message": self.message,
         }

@@ -1,45 +1,56 @@
-"""The :class:`Planner`: named engines or the ``auto`` portfolio, always validated.
+"""The :class:`Planner`: named engines or the ``auto`` portfolio, every plan validated.
 
-Why a portfolio: no single engine is good everywhere here. The in-process search solves
-the study's small problems in ~1 ms; Fast Downward on the timed-to-sequential
-compilation (then rescheduled) solves PlanSys2's factory in a fraction of a second where
-aries needs seconds and tamer does not finish; only aries / tamer find plans that need
-required concurrency. ``auto`` therefore tries, in order:
+What ``auto`` does, and why (figures: ``benchmarks/bench_planner.py``, this machine):
 
-1. ``native``: :mod:`plansys.planner.native_search` in this process (node/time budget),
-   rescheduled, checked by the team's validator; it also proves unsolvability when the
-   goal is unreachable in the delete relaxation;
-2. the UP strategies in warm workers, two at a time (one per core), each with a real
-   deadline: temporal problems ``fast-downward`` (sequentialised + rescheduled),
-   ``aries``, ``tamer``, ``pyperplan``; classical ones ``fast-downward``, ``tamer``,
-   ``aries``, ``pyperplan``. The first *validated* plan wins; the others are killed.
+1. **Kairos** (:mod:`plansys.planner.kairos_engine`) in this process, for the first plan.
+   It is the fastest engine on every problem measured (PlanSys2's small problems in
+   ~0.6-1 ms, the 3-robot factory in ~13 ms with makespan 45.008, where the UP
+   strategies took 0.4-4 s and returned a sequentialised plan of makespan 105) and it
+   plans required concurrency, numeric fluents, derived predicates (recursive ones
+   too) and timed initial literals.
+2. Only when Kairos reports the problem ``unsupported``, rejects plansys's PDDL, ends
+   without a plan and without a proof, or returns a plan plansys's validator rejects:
+   the **UP engines** in warm workers (aries, tamer, Fast Downward on the sequentialised
+   problem, pyperplan), first validated plan wins.
 
-On a big problem (more than ``BIG_PROBLEM_OPS`` useful ground operators) step 2 starts
-as soon as grounding is done, in parallel with step 1, and the in-process search then
-also gives up on a heuristic plateau (``AUTO_PLATEAU_NODES`` expansions without a new
-best h) instead of running out its 0.3 s budget: on a 2-core machine it would otherwise
-hold the core the first UP strategy needs (measured: the 2-car factory took 0.50 s under
-``auto`` against 0.43 s for Fast Downward alone).
+The in-process search (``planner="native"``) is no longer part of ``auto``: Kairos is
+faster on every problem it was measured on (PlanSys2's ``simple``: 0.8 ms against 1.3 ms;
+the study's ``approach``: 0.7 ms against 1.1 ms), proves unsolvability with an
+explanation (an unreachable goal in 0.3 ms), and plans what the search cannot
+(required concurrency). Its delete-relaxation proof was tried beside Kairos and never
+answered first. It stays as a named engine without any compiled dependency.
 
-Unsolvable / unsupported / timeout are results, never exceptions; only a bad planner
-name or configuration raises :class:`~plansys.errors.PlannerError`.
+Every plan, whoever found it, is validated by :mod:`plansys.semantics.validate` on the
+original model; a temporal plan is also rescheduled (:mod:`plansys.planner.reschedule`)
+and the rescheduled plan is taken when it is valid and shorter, so ``auto`` never returns
+a sequentialised plan when a parallel one of the same actions exists.
+
+Anytime (``solve(..., anytime=True)``): Kairos keeps improving until the quality budget;
+each better *validated* plan is passed to ``on_plan`` as it comes; the best is returned.
+
+Unsolvable / unsupported / timeout / memout are results, never exceptions; only a bad
+planner name or configuration raises :class:`~plansys.errors.PlannerError`.
 """
 
 from __future__ import annotations
 
 import atexit
+import os
 import queue
 import threading
 import time
 import weakref
+from collections.abc import Callable
 from typing import Any
 
 from plansys.errors import PlannerError
 
 NATIVE = "native"
 AUTO = "auto"
-_TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
+KAIROS = "kairos"
+_TEMPORAL_ORDER = ("aries", "tamer", "fast-downward", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
+DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
 
 _LIVE: weakref.WeakSet[Planner] = weakref.WeakSet()
 
@@ -59,30 +70,82 @@ def _precheck(domain, problem) -> str | None:
     return precheck(domain, problem)
 
 
-def _native_validate(domain, problem, plan) -> tuple[bool, str] | None:
-    """The team's validator, or None while it is not available."""
+_EXPERTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _domain_expert(domain):
+    """One DomainExpert per Domain object (its grounding caches make re-validation cheap)."""
+    from plansys.domain_expert import DomainExpert
+
     try:
-        from plansys.semantics.validate import validate_plan
-    except ImportError:
-        return None
-    rep = validate_plan(domain, problem, plan)
-    return bool(rep.ok), str(getattr(rep, "message", "") or "")
+        de = _EXPERTS.get(domain)
+    except TypeError:  # not weak-referenceable
+        return DomainExpert(domain)
+    if de is None:
+        de = _EXPERTS[domain] = DomainExpert(domain)
+    return de
+
+
+def native_validate(domain, problem, plan) -> tuple[bool, str]:
+    """plansys's validator on the original model: ``(ok, reason)``."""
+    from plansys.semantics.validate import validate_plan
+
+    rep = validate_plan(_domain_expert(domain), problem, plan)
+    return bool(rep.ok), str(rep.message or "")
+
+
+def _temporal(domain, problem) -> bool:
+    return bool(domain.durative_actions) or bool(problem.timed_literals)
+
+
+def _time_metric_only(problem) -> bool:
+    """True when rescheduling cannot make the plan worse: no metric, or total-time."""
+    return problem.metric is None or problem.metric.expr is None
+
+
+def tighten(domain, problem, plan):
+    """The validated, earliest-start version of a temporal ``plan`` when it is shorter.
+
+    Returns ``(plan_to_use, ok, reason)``: the rescheduled plan when it validates and has a
+    smaller makespan, else ``plan`` with its own verdict."""
+    ok, why = native_validate(domain, problem, plan)
+    if not (_temporal(domain, problem) and _time_metric_only(problem) and not problem.timed_literals):
+        return plan, ok, why
+    from plansys.planner.reschedule import reschedule
+
+    tight = reschedule(domain, problem, plan)
+    if tight.makespan < plan.makespan - 1e-9:
+        t_ok, t_why = native_validate(domain, problem, tight)
+        if t_ok:
+            return tight, True, ""
+    return plan, ok, why
+
+
+def plan_quality(domain, problem, plan, kairos_cost: float | None = None) -> float:
+    """Lower is better: the problem's metric (Kairos's cost of it), else the makespan of a
+    temporal plan, else the number of actions."""
+    if problem.metric is not None and problem.metric.expr is not None and kairos_cost is not None:
+        return kairos_cost if problem.metric.direction == "minimize" else -kairos_cost
+    if _temporal(domain, problem):
+        return plan.makespan
+    return float(len(plan))
 
 
 class Planner:
-    """Plans with one named engine or the ``auto`` portfolio; owns its warm workers.
+    """Plans with one named engine or the ``auto`` portfolio; owns its warm UP workers.
 
-    ``planner``: ``"auto"`` (default), ``"native"`` or any installed UP engine name
+    ``planner``: ``"auto"`` (default), ``"kairos"`` (Kairos alone), ``"native"`` (the
+    in-process search) or any installed UP engine name
     (:func:`plansys.planner.engines.available_engines`). ``timeout``: default seconds per
-    :meth:`solve`. ``workers``: number of warm worker processes (default 2, one per core).
-    ``native_budget_s``: time for the in-process search (default 0.3 s inside ``auto``,
-    the whole timeout for ``"native"``); ``native_max_nodes``: its node budget (20 000
-    inside ``auto``, unbounded for ``"native"``).
-    ``validate``: ``"native"`` (every plan, native or from a UP engine, is checked by
-    plansys.semantics on the original model; UP's validator is consulted only to report a
-    disagreement when that check fails) or ``"up"`` (every plan must pass UP's validator
-    as well). ``prestart``: spawn the workers
-    now so they are warm by the first solve that needs them.
+    :meth:`solve`. ``workers``: number of warm UP worker processes (default 2, one per
+    core; started only when a UP engine is needed). ``memory_limit_mb``: Kairos's memory
+    limit and the address-space limit (RLIMIT_AS) of the UP workers. ``threads``: Kairos's
+    search threads (1: measured fastest to the first plan on 2 cores).
+    ``native_budget_s`` / ``native_max_nodes``: the in-process search's time and node
+    budget (default: the whole timeout, unbounded).
+    ``validate``: ``"native"`` (every plan is checked by plansys.semantics on the original
+    model) or ``"up"`` (it must pass UP's validator as well). ``prestart``: spawn the UP
+    workers now so they are warm by the first solve that needs them.
     """
 
     def __init__(
@@ -94,7 +157,11 @@ class Planner:
         native_budget_s: float | None = None,
         native_max_nodes: int | None = None,
         prestart: bool = False,
+        memory_limit_mb: int | None = None,
+        threads: int = 1,
     ) -> None:
+        from plansys.planner.kairos_engine import DEFAULT_MEMORY_MB
+
         name = self._check_name(planner)
         if validate not in ("native", "up"):
             raise PlannerError(f"validate must be 'native' or 'up', not {validate!r}")
@@ -105,6 +172,8 @@ class Planner:
         self.validate = validate
         self.native_budget_s = native_budget_s
         self.native_max_nodes = native_max_nodes
+        self.memory_limit_mb = int(memory_limit_mb) if memory_limit_mb else DEFAULT_MEMORY_MB
+        self.threads = max(1, int(threads))
         self._workers = max(1, int(workers))
         self._pool = None
         self._lock = threading.Lock()
@@ -114,18 +183,15 @@ class Planner:
 
     @staticmethod
     def _check_name(planner: str) -> str:
-        from plansys.planner.engines import available_engines, canonical_name
+        from plansys.planner.engines import available_engines, canonical_name, is_known_engine
 
         name = canonical_name(str(planner))
-        if name not in (AUTO, NATIVE) and name not in available_engines():
-            from plansys.planner.engines import is_known_engine
-
-            if not is_known_engine(name):
-                raise PlannerError(
-                    f"unknown planner {planner!r}; installed engines: {', '.join(available_engines())} "
-                    f"(or 'auto', the default portfolio, or 'native', the in-process search)"
-                )
-        return name
+        if name in (AUTO, NATIVE, KAIROS) or name in available_engines() or is_known_engine(name):
+            return name
+        raise PlannerError(
+            f"unknown planner {planner!r}; installed engines: kairos, {', '.join(available_engines())} "
+            f"(or 'auto', the default portfolio, or 'native', the in-process search)"
+        )
 
     # -- lifecycle ---------------------------------------------------------------
     def _get_pool(self):
@@ -133,14 +199,11 @@ class Planner:
             if self._pool is None:
                 from plansys.planner.worker import WorkerPool
 
-                self._pool = WorkerPool(self._workers)
+                self._pool = WorkerPool(self._workers, memory_limit_mb=self.memory_limit_mb)
             return self._pool
 
     def warm_up(self, timeout: float = 60.0) -> bool:
-        """Start the UP workers and wait until they are warm (UP imported); True when all are.
-
-        For callers that know they will need UP engines soon (benchmarks, a mission that
-        plans big problems) and want the first solve to be warm."""
+        """Start the UP workers and wait until they are warm (UP imported); True when all are."""
         return self._get_pool().wait_ready(time.monotonic() + timeout)
 
     def worker_pids(self) -> list[int]:
@@ -152,6 +215,16 @@ class Planner:
             pool, self._pool = self._pool, None
         if pool is not None:
             pool.close()
+
+    def kill_workers(self) -> None:
+        """Kill every UP worker's process group at once (a watchdog's last resort: no wait)."""
+        import signal
+
+        for pid in self.worker_pids():
+            try:
+                os.killpg(pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
 
     def __enter__(self) -> Planner:
         return self
@@ -166,12 +239,23 @@ class Planner:
             pass
 
     # -- solving -----------------------------------------------------------------
-    def solve(self, domain, problem, timeout: float | None = None, planner: str | None = None):
+    def solve(
+        self,
+        domain,
+        problem,
+        timeout: float | None = None,
+        planner: str | None = None,
+        anytime: bool = False,
+        quality_budget: float | None = None,
+        on_plan: Callable[[Any], None] | None = None,
+    ):
         """Plan for ``problem``: a :class:`~plansys.planner.plan.PlanResult` (never raises
-        for unsolvable, unsupported or timeout). Every returned plan has been validated.
+        for unsolvable, unsupported, timeout or memout). Every returned plan is validated.
 
-        ``planner`` overrides the Planner's strategy for this call (same names as the
-        constructor), so one set of warm workers serves every engine."""
+        ``planner`` overrides the Planner's strategy for this call. ``anytime=True``
+        (``auto`` and ``kairos``): keep improving until ``quality_budget`` seconds (default:
+        the timeout), call ``on_plan(result)`` for each better validated plan, return the best.
+        """
         from plansys.planner.plan import PlanResult
 
         name = self.planner if planner is None else self._check_name(planner)
@@ -179,133 +263,173 @@ class Planner:
         t0 = time.monotonic()
         deadline = t0 + limit
         attempts: list[dict] = []
+        if anytime:
+            budget = float(quality_budget) if quality_budget is not None else limit
+            deadline = t0 + budget
 
-        def done(status, planner, plan=None, message=""):
+        def done(status, engine, plan=None, message="", peak=None):
             return PlanResult(
                 status=status,
-                planner=planner,
+                planner=name,
+                engine=engine,
                 plan_time_s=time.monotonic() - t0,
                 plan=plan,
                 message=message,
                 attempts=attempts,
+                peak_memory_mb=peak,
             )
 
-        if name not in (AUTO, NATIVE):
-            why = _precheck(domain, problem)
-            if why:
-                attempts.append({"strategy": name, "status": "unsupported", "time_s": 0.0, "message": why})
-                return done("unsupported", name, message=why)
-            race = _Race(
-                self._get_pool(),
-                domain,
-                problem,
-                [name],
-                deadline,
-                attempts,
-                stagger_s=0.0,
-                validate=self.validate,
-            )
-            return done(*race.run_inline())  # one strategy: no scheduler / runner threads
-        race: _Race | None = None
-
-        def on_grounded(n_ops: int) -> int | None:
-            # A big problem: the UP strategies start now, in their processes, while the
-            # in-process search goes on; whichever validates first wins. The search then
-            # gives up on a heuristic plateau instead of holding a core for its whole
-            # budget (on 2 cores it would slow the UP strategy down; PlanSys2's 2- and 3-car
-            # factories plateau after ~25 expansions and never recover within the budget).
-            nonlocal race
-            if name == AUTO and n_ops > self.BIG_PROBLEM_OPS and not _precheck(domain, problem):
-                race = _Race(
-                    self._get_pool(),
-                    domain,
-                    problem,
-                    self._order(domain, problem),
-                    deadline,
-                    attempts,
-                    self.stagger_s,
-                    validate=self.validate,
-                )
-                race.start()
-                return self.AUTO_PLATEAU_NODES
-            return None
-
-        res = self._native(
-            domain,
-            problem,
-            deadline,
-            attempts,
-            on_grounded,
-            stop=lambda: race is not None and race.finished(),
-            name=name,
-        )
-        if res is not None:
-            if race is not None:
-                race.cancel()
-            return done(*res)
         if name == NATIVE:
+            res = self._native(domain, problem, deadline, attempts)
+            if res is not None:
+                return done(*res)
             last = attempts[-1]
             status = {"budget": "timeout"}.get(last["status"], last["status"])
-            return done(
-                status if status in ("unsolvable", "unsupported", "timeout", "error") else "error",
-                NATIVE,
-                message=last["message"],
-            )
-        if race is None:
-            why = _precheck(domain, problem)
-            if why:
-                attempts.append({"strategy": "up", "status": "unsupported", "time_s": 0.0, "message": why})
-                return done("unsupported", AUTO, message=why)
-            race = _Race(
-                self._get_pool(),
-                domain,
-                problem,
-                self._order(domain, problem),
-                deadline,
-                attempts,
-                self.stagger_s,
-                validate=self.validate,
-            )
-            race.start()
-        return done(*race.wait())
+            if status not in ("unsolvable", "unsupported", "timeout", "error"):
+                status = "error"
+            return done(status, NATIVE, message=last["message"])
+        if name not in (AUTO, KAIROS):
+            return done(*self._up_race(domain, problem, [name], deadline, attempts))
 
-    BIG_PROBLEM_OPS = 150
-    AUTO_PLATEAU_NODES = 32  # expansions without heuristic progress, once UP strategies race
-    AUTO_NATIVE_BUDGET_S = 0.3
-    AUTO_NATIVE_MAX_NODES = 20_000
-    stagger_s = 1.0
+        def report(plan, peak):
+            if on_plan is not None:
+                on_plan(done("solved", KAIROS, plan, peak=peak))
+
+        res, fallback = self._kairos(domain, problem, t0, deadline, attempts, anytime, report)
+        if res is not None and (name == KAIROS or not fallback):
+            return done(*res)
+        if name == KAIROS:
+            last = attempts[-1]
+            return done(last["status"], KAIROS, message=last["message"], peak=last.get("peak_memory_mb"))
+        # auto, Kairos could not answer: the UP engines
+        if time.monotonic() >= deadline:
+            return done(*_summarise(attempts, [AUTO]))
+        up = self._up_race(domain, problem, self._order(domain, problem), deadline, attempts)
+        if up[0] != "solved" and res is not None:
+            return done(*res)  # e.g. Kairos's "no plan found" says more than the UP failures
+        return done(*up)
+
+    # -- strategies --------------------------------------------------------------
+    def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report):
+        """Kairos in this process: ``(result tuple or None, fall_back_to_others)``."""
+        from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem
+
+        t = time.monotonic()
+        att: dict = {"strategy": KAIROS, "status": "error", "time_s": 0.0, "message": ""}
+        attempts.append(att)
+        temporal = _temporal(domain, problem)
+        try:
+            kp = kairos_problem(domain, problem)
+        except KairosInputError as exc:
+            att.update(status="unsupported", message=str(exc), time_s=time.monotonic() - t)
+            return None, True
+        search = KairosSearch(
+            kp,
+            timeout=max(0.001, deadline - time.monotonic()),
+            anytime=anytime,
+            memory_limit_mb=self.memory_limit_mb,
+            # the first plan: one thread (measured fastest); anytime: its phases at once, as
+            # the kairos command does (the cores, up to 4)
+            threads=max(self.threads, min(4, os.cpu_count() or 1)) if anytime else self.threads,
+        )
+        best = None  # (quality, plan)
+        rejected: list[str] = []
+
+        def consider(kplan) -> None:
+            nonlocal best
+            from plansys.planner.kairos_engine import plan_from_kairos
+
+            plan, ok, why = tighten(domain, problem, plan_from_kairos(kplan, temporal))
+            if not ok:
+                rejected.append(why)
+                return
+            q = plan_quality(domain, problem, plan, kplan.cost)
+            if best is None or q < best[0] - 1e-9:
+                best = (q, plan)
+                att["plans"] = att.get("plans", 0) + 1
+                report(plan, None)
+
+        try:
+            if not anytime:
+                kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                if kplan is not None:
+                    search.abandon()
+                    consider(kplan)
+            else:
+                while time.monotonic() < deadline + DEADLINE_GRACE_S:
+                    kplan = search.next_plan(min(0.25, deadline + DEADLINE_GRACE_S - time.monotonic()))
+                    if kplan is not None:
+                        consider(kplan)
+                    elif not search.running():
+                        kplan = search.next_plan(0.0)
+                        if kplan is None:
+                            break
+                        consider(kplan)
+            att["time_s"] = time.monotonic() - t
+            if best is not None and self.validate == "up":
+                verdict = self._validate_up(domain, problem, best[1], deadline + DEADLINE_GRACE_S)
+                if verdict is None or not verdict[0]:
+                    why = verdict[1] if verdict else "UP's validator gave no verdict before the deadline"
+                    att.update(status="error", message=f"UP's validator rejects Kairos's plan: {why}")
+                    return None, True
+            if best is not None:
+                att.update(status="solved", message="")
+                if rejected:
+                    att["rejected_plans"] = rejected
+                return ("solved", KAIROS, best[1], ""), False
+            if rejected:
+                att.update(
+                    status="error", message=f"Kairos's plan failed plansys's validation: {rejected[0]}"
+                )
+                return None, True
+            if search.running():  # our deadline came first: leave it to stop by itself
+                att.update(status="timeout", message=f"Kairos found no plan in {deadline - t0:.3g} s")
+                return ("timeout", KAIROS, None, att["message"]), False
+            out = search.outcome()
+            att.update(
+                status=out.status,
+                message=out.message,
+                proved=out.proved,
+                kairos_status=out.kairos_status,
+                peak_memory_mb=out.peak_memory_mb,
+                **out.stats,
+            )
+            res = (out.status, KAIROS, None, out.message, out.peak_memory_mb)
+            if out.status in ("timeout", "memout") or (out.status == "unsolvable" and out.proved):
+                return res, False
+            return res, True
+        finally:
+            search.abandon()
+
+    def _up_race(self, domain, problem, order, deadline, attempts) -> tuple:
+        why = _precheck(domain, problem)
+        if why:
+            for s in order:
+                attempts.append({"strategy": s, "status": "unsupported", "time_s": 0.0, "message": why})
+            return ("unsupported", order[0] if len(order) == 1 else AUTO, None, why)
+        race = _Race(self._get_pool(), domain, problem, order, deadline, attempts, validate=self.validate)
+        if len(order) == 1:
+            return race.run_inline()  # one strategy: no scheduler / runner threads
+        race.start()
+        return race.wait()
 
     @staticmethod
     def _order(domain, problem) -> list[str]:
         from plansys.planner.engines import available_engines
 
-        temporal = bool(domain.durative_actions) or bool(problem.timed_literals)
         installed = set(available_engines())
-        return [e for e in (_TEMPORAL_ORDER if temporal else _CLASSICAL_ORDER) if e in installed]
+        order = _TEMPORAL_ORDER if _temporal(domain, problem) else _CLASSICAL_ORDER
+        return [e for e in order if e in installed]
 
-    def _native(self, domain, problem, deadline, attempts, on_grounded=None, stop=None, name=AUTO):
-        """Try the in-process strategy; a result tuple for ``done`` or None to go on."""
+    def _native(self, domain, problem, deadline, attempts):
+        """The in-process search; a result tuple for ``done`` or None (its attempt says why)."""
+        from plansys.planner.native_search import plan_natively
+
         t = time.monotonic()
-        # 'native' alone gets the whole time limit; inside 'auto' it is the cheap first try
-        default = self.AUTO_NATIVE_BUDGET_S if name == AUTO else float("inf")
-        budget = max(
-            0.0, min(self.native_budget_s if self.native_budget_s is not None else default, deadline - t)
-        )
+        budget = max(0.0, min(self.native_budget_s or float("inf"), deadline - t))
+        nodes = self.native_max_nodes or 10**9
         try:
-            from plansys.planner.native_search import plan_natively
-
-            nodes = self.native_max_nodes or (self.AUTO_NATIVE_MAX_NODES if name == AUTO else 10**9)
-            res, plan = plan_natively(domain, problem, nodes, budget, on_grounded=on_grounded, stop=stop)
-        except ImportError as exc:  # the semantics package is not complete yet
-            attempts.append(
-                {
-                    "strategy": NATIVE,
-                    "status": "unsupported",
-                    "time_s": time.monotonic() - t,
-                    "message": f"in-process search unavailable: {exc}",
-                }
-            )
-            return None
+            res, plan = plan_natively(domain, problem, nodes, budget)
         except Exception as exc:
             attempts.append(
                 {
@@ -323,25 +447,22 @@ class Planner:
             "message": res.message,
             "expanded": res.expanded,
         }
-        attempts.insert(0, att)
+        attempts.append(att)
         if res.status == "unsolvable" and res.proof:
             return ("unsolvable", NATIVE, None, res.message)
         if res.status != "solved" or plan is None:
             return None
-        verdict = _native_validate(domain, problem, plan)
-        if verdict is None or self.validate == "up":
+        ok, why = native_validate(domain, problem, plan)
+        if ok and self.validate == "up":
             up_verdict = self._validate_up(domain, problem, plan, deadline)
             if up_verdict is None:
                 att.update(
                     status="error", message="plan found but no validator available before the deadline"
                 )
                 return None
-            if verdict is not None and verdict[0] != up_verdict[0]:
-                att["validators_disagree"] = {"native": verdict, "up": up_verdict}
-            verdict = (
-                up_verdict if verdict is None else (verdict[0] and up_verdict[0], verdict[1] or up_verdict[1])
-            )
-        ok, why = verdict
+            if not up_verdict[0]:
+                att["validators_disagree"] = {"native": [ok, why], "up": list(up_verdict)}
+            ok, why = up_verdict
         att["time_s"] = time.monotonic() - t
         if not ok:
             att.update(status="error", message=f"rescheduled plan failed validation: {why}")

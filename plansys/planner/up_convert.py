@@ -764,9 +764,25 @@ def _args(ai, names: NameMap) -> list[str]:
     return [names.obj(p.object().name) for p in ai.actual_parameters]
 
 
+def exact_fraction(x: float):
+    """The simplest fraction whose nearest float is ``x`` (``10/3`` for 3.3333333333333335).
+
+    Why: UP's validators compute durations as exact fractions (``distance / speed`` is
+    ``Fraction(10, 3)``); the float a planner or a plan file gives is only the nearest
+    double, so ``Fraction(x)`` never equals it, and rounding (to 6 decimals) does not
+    either. A plan rounded before it reached us stays rounded (3.333333 -> 3333333/10^6)."""
+    from fractions import Fraction
+
+    exact = Fraction(x)
+    for limit in (10, 1_000, 100_000, 10_000_000, 1_000_000_000):
+        f = exact.limit_denominator(limit)
+        if float(f) == x:
+            return f
+    return exact
+
+
 def to_up_plan(plan, up_problem: Any, names: NameMap, temporal: bool):
     """Our Plan as a UP plan over ``up_problem`` (for UP's validators)."""
-    from fractions import Fraction
 
     from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
@@ -787,9 +803,9 @@ def to_up_plan(plan, up_problem: Any, names: NameMap, temporal: bool):
     return TimeTriggeredPlan(
         [
             (
-                Fraction(str(round(it.start, 6))),
+                exact_fraction(it.start),
                 ai,
-                Fraction(str(round(it.duration, 6))) if hasattr(ai.action, "duration") else None,
+                exact_fraction(it.duration) if hasattr(ai.action, "duration") else None,
             )
             for it, ai in ais
         ],

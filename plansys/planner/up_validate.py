@@ -56,7 +56,7 @@ def validate_with_up(domain, problem, plan) -> tuple[bool, str]:
 
     try:
         up_problem, names = to_up(domain, problem)
-        from plansys.planner.engines import memo_kind
+        from plansys.planner.up_kind import memo_kind
 
         memo_kind(up_problem)  # the validator asks for the kind more than once
         temporal = bool(domain.durative_actions) or bool(problem.timed_literals)

@@ -43,12 +43,21 @@ class WorkerDied(Exception):
 # ---------------------------------------------------------------------------
 # Parent side
 # ---------------------------------------------------------------------------
-class Worker:
-    """One warm worker process; not thread-safe (a :class:`WorkerPool` hands it out)."""
+MEMORY_ENV = "PLANSYS_WORKER_MEMORY_MB"
 
-    def __init__(self) -> None:
+
+class Worker:
+    """One warm worker process; not thread-safe (a :class:`WorkerPool` hands it out).
+
+    ``memory_limit_mb``: the worker's address-space limit (RLIMIT_AS, inherited by the
+    engines' children): an engine that allocates past it fails inside the worker, which
+    reports an error instead of taking the machine's memory."""
+
+    def __init__(self, memory_limit_mb: int | None = None) -> None:
         env = dict(os.environ)
         env.setdefault("PYTHONWARNINGS", "ignore")
+        if memory_limit_mb:
+            env[MEMORY_ENV] = str(int(memory_limit_mb))
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "plansys.planner.worker"],
             stdin=subprocess.PIPE,
@@ -180,8 +189,9 @@ class Worker:
 class WorkerPool:
     """A fixed number of warm workers; ``acquire`` / ``release``; killed ones are replaced."""
 
-    def __init__(self, size: int = 2) -> None:
+    def __init__(self, size: int = 2, memory_limit_mb: int | None = None) -> None:
         self.size = max(1, int(size))
+        self.memory_limit_mb = memory_limit_mb
         self._idle: list[Worker] = []
         self._busy: set[Worker] = set()
         self._cond = threading.Condition()
@@ -191,7 +201,7 @@ class WorkerPool:
         """Spawn the missing workers now (they warm up in the background)."""
         with self._cond:
             while len(self._idle) + len(self._busy) < self.size:
-                self._idle.append(Worker())
+                self._idle.append(Worker(self.memory_limit_mb))
 
     def acquire(self, deadline: float | None = None) -> Worker | None:
         with self._cond:
@@ -212,7 +222,7 @@ class WorkerPool:
                     self._busy.add(w)
                     return w
                 if len(self._busy) < self.size:
-                    w = Worker()
+                    w = Worker(self.memory_limit_mb)
                     self._busy.add(w)
                     return w
                 remaining = None if deadline is None else deadline - time.monotonic()
@@ -230,7 +240,7 @@ class WorkerPool:
                 if not broken:
                     w.close()
             elif broken or not w.alive():
-                self._idle.append(Worker())  # fresh one warms up in the background
+                self._idle.append(Worker(self.memory_limit_mb))  # fresh one warms up in the background
             else:
                 self._idle.append(w)
             self._cond.notify_all()
@@ -281,8 +291,20 @@ def _watch_parent(parent: int) -> None:
             os.killpg(0, signal.SIGKILL)
 
 
+def _limit_memory() -> None:
+    """Apply the parent's memory limit to this process (and the engines it starts)."""
+    mb = os.environ.get(MEMORY_ENV)
+    if mb:
+        import resource
+
+        limit = int(mb) * 1024 * 1024
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+
 def _serve() -> None:  # pragma: no cover - runs in the child process
     import warnings
+
+    _limit_memory()
 
     warnings.filterwarnings("ignore")
     proto_in = os.fdopen(os.dup(0), "rb", buffering=0)
@@ -304,7 +326,7 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
             buf += chunk
         return buf
 
-    from plansys.planner import engines
+    import plansys.planner.engines as engines
 
     engines.warm_up()
     send({"ready": True, "pid": os.getpid()})

@@ -1,0 +1,189 @@
+"""Kairos (``kairos-planner``, PlanSys2's default planner) as a plansys engine, in this process.
+
+Path: plansys's model -> PDDL text (:mod:`plansys.pddl.writer`) -> ``kairos.parse_domain`` /
+``parse_problem`` -> a ``kairos.Planner`` search -> each plan mapped back onto plansys's
+names (lower case) as a :class:`~plansys.planner.plan.Plan`. The caller validates it.
+
+Why in this process and not in a warm worker (measured on this machine, 2 shared cores,
+``benchmarks/bench_planner.py``): the whole path costs ~0.6 ms on PlanSys2's small problems
+and ~13 ms on the 3-robot factory, where a worker round trip alone costs ~1-2 ms plus the
+pickling of the model. Kairos honours its own time limit in every phase we measured
+(grounding millions of facts included, 2-40 ms late), and a search that has not stopped
+yet when plansys's deadline comes is simply left behind: :meth:`KairosSearch.abandon` asks
+it to stop and returns at once (the C++ thread ends by itself; the longest measured
+was 1.5 s, inside the SAS+ translation of a large factory). The memory limit is Kairos's own
+``memory_limit_mb`` (it counts its allocations; RLIMIT_AS would limit the whole Python
+process, the caller's data included).
+
+Why ``Planner.start`` + ``wait_first`` and not ``Planner.solve``: ``solve`` returns ~5 ms
+after the search ends (its wait loop), ``wait_first`` as soon as the plan exists (0.6 ms
+against 5.2 ms on PlanSys2's ``simple`` problem).
+
+Parsed problems are cached by their PDDL text (the writer is ~0.1-0.3 ms, Kairos's parser
+about the same): a warm caller that plans the same knowledge base twice parses once.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+from plansys.pddl import model as m
+
+KAIROS = "kairos"
+CACHE_SIZE = 8
+DEFAULT_MEMORY_MB = 2048
+_CACHE: OrderedDict[tuple[str, str], Any] = OrderedDict()
+_CACHE_LOCK = threading.Lock()
+
+
+class KairosInputError(Exception):
+    """Kairos rejected plansys's PDDL text (a feature or quirk it reads differently)."""
+
+
+@dataclass
+class KairosOutcome:
+    """How a Kairos search ended: a plansys status, Kairos's own words, its statistics."""
+
+    status: str  # solved | unsolvable | timeout | memout | unsupported | error
+    message: str = ""
+    proved: bool = False  # unsolvable: proved (True) or only "no plan found" (False)
+    kairos_status: str = ""
+    peak_memory_mb: float | None = None
+    stats: dict = field(default_factory=dict)
+
+
+def available() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("kairos") is not None
+
+
+def _diagnostics_text(diags) -> str:
+    return "; ".join(str(d) for d in diags)
+
+
+def kairos_problem(domain: m.Domain, problem: m.Problem):
+    """The parsed ``kairos.Problem`` for plansys's model (cached by PDDL text).
+
+    Raises :class:`KairosInputError` with Kairos's diagnostics when it rejects the text."""
+    import kairos
+
+    from plansys.pddl.writer import write_domain, write_problem
+
+    key = (write_domain(domain), write_problem(problem, domain))
+    with _CACHE_LOCK:
+        got = _CACHE.get(key)
+        if got is not None:
+            _CACHE.move_to_end(key)
+            return got
+    try:
+        kd = kairos.parse_domain(key[0], "domain.pddl")
+        kp = kairos.parse_problem(key[1], kd, "problem.pddl")
+    except kairos.PddlError as exc:
+        raise KairosInputError(f"Kairos does not read plansys's PDDL: {exc}") from None
+    with _CACHE_LOCK:
+        _CACHE[key] = kp
+        while len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    return kp
+
+
+def plan_from_kairos(kplan, temporal: bool):
+    """A Kairos plan as plansys's :class:`~plansys.planner.plan.Plan` (lower-case names).
+
+    Classical plans keep Kairos's step order with starts 0, 1, 2, ... (plansys's
+    convention for sequential plans) and duration 0."""
+    from plansys.planner.plan import Plan, PlanItem
+
+    items = []
+    for k, st in enumerate(kplan.steps):
+        name = st.name.lower()
+        args = [a.lower() for a in st.args]
+        if temporal:
+            items.append(PlanItem(start=float(st.time), name=name, args=args, duration=float(st.duration)))
+        else:
+            items.append(PlanItem(start=float(k), name=name, args=args, duration=0.0))
+    items.sort(key=lambda i: i.start)
+    return Plan(items=items)
+
+
+def _outcome(result) -> KairosOutcome:
+    import kairos
+
+    S = kairos.Status
+    st = result.status
+    text = _diagnostics_text(result.diagnostics)
+    stats = result.stats
+    peak = stats.peak_memory_bytes / 1e6 if stats.peak_memory_bytes else None
+    info = {
+        "ground_ms": stats.ground_ms,
+        "search_ms": stats.search_ms,
+        "total_ms": stats.total_ms,
+        "expanded": stats.expanded,
+        "actions": stats.actions,
+    }
+    status, proved = "error", False
+    if st == S.SOLVED:
+        status = "solved"
+    elif st == S.UNSOLVABLE:
+        status, proved = "unsolvable", True
+        text = text or "Kairos proved that no plan exists"
+    elif st == S.NO_PLAN_FOUND:
+        status = "unsolvable"
+        text = f"Kairos found no plan (not a proof): {text}" if text else "Kairos found no plan (not a proof)"
+    elif st == S.TIMEOUT:
+        status = "timeout"
+    elif st in (S.OUT_OF_MEMORY, S.GROUNDING_TOO_LARGE):
+        status = "memout"
+    elif st in (S.UNSUPPORTED, S.INVALID_INPUT):
+        status = "unsupported"
+    elif st == S.CANCELLED:
+        status = "timeout"
+    return KairosOutcome(status, text, proved, st.name.lower(), peak, info)
+
+
+class KairosSearch:
+    """One Kairos search running in its own (C++) thread.
+
+    ``anytime=False``: stop at the first plan (:meth:`first`); ``anytime=True``: keep
+    improving until ``timeout`` (:meth:`next_plan` returns each better plan)."""
+
+    def __init__(
+        self,
+        kproblem,
+        timeout: float,
+        anytime: bool = False,
+        memory_limit_mb: int = DEFAULT_MEMORY_MB,
+        threads: int = 1,
+    ) -> None:
+        import kairos
+
+        self._planner = kairos.Planner()
+        self._search = self._planner.start(
+            kproblem,
+            timeout=max(0.001, float(timeout)),
+            anytime=anytime,
+            threads=threads,
+            memory_limit_mb=int(memory_limit_mb),
+        )
+
+    def first(self, timeout: float):
+        """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
+        return self._search.wait_first(max(0.0, timeout))
+
+    def next_plan(self, timeout: float):
+        return self._search.next_plan(max(0.0, timeout))
+
+    def running(self) -> bool:
+        return self._search.running()
+
+    def outcome(self) -> KairosOutcome:
+        """How the search ended (waits for its end: call when :meth:`running` is False)."""
+        return _outcome(self._search.wait())
+
+    def abandon(self) -> None:
+        """Ask the search to stop and return at once (it ends by itself in its thread)."""
+        self._search.stop()

@@ -1,0 +1,5 @@
+(define (problem speed_1)
+  (:domain speed)
+  (:objects r1 - robot home dock - place)
+  (:init (at r1 home) (= (distance home dock) 10) (= (distance dock home) 10) (= (speed r1) 3))
+  (:goal (at r1 dock)))
