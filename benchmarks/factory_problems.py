@@ -7,7 +7,10 @@ aries takes seconds, tamer does not finish in a minute). The domain follows Plan
 ``factory.pddl`` (move / transport / assemble, ``robot_available`` as a mutex); a plan
 for ``n`` cars has about ``7 n`` actions (3 cars: 20+).
 
-``factory_domain_text()``, ``factory_problem_text(cars, robots)``, and
+``factory_domain_text()``, ``factory_problem_text(cars, robots)`` (robots start at the
+recharge zone), ``plansys2_factory_problem_text(cars, robots)`` (PlanSys2's own setting, for
+its ``factory.pddl`` in the corpus: four zones, robots start at the assembly zone; 3 cars and
+3 robots is the issue's benchmark problem: 21 actions, best first plan makespan 45.008), and
 ``factory(cars, robots) -> (Domain, Problem)`` (needs the plansys reader).
 Run as a script to write ``factory_<cars>cars_<robots>robots.pddl`` files.
 """
@@ -67,15 +70,17 @@ def factory_domain_text() -> str:
     return DOMAIN
 
 
-def factory_problem_text(cars: int = 3, robots: int = 3) -> str:
-    """``cars`` cars to assemble from pieces spread over three zones, ``robots`` robots."""
+def factory_problem_text(
+    cars: int = 3, robots: int = 3, zones: tuple[str, ...] = ZONES, start: str = "recharge_zone"
+) -> str:
+    """``cars`` cars to assemble from pieces spread over three zones, ``robots`` robots at ``start``."""
     rs = [f"robot{i + 1}" for i in range(robots)]
     wheels = [f"wheel_{i + 1}" for i in range(cars)]
     bodies = [f"body_car_{i + 1}" for i in range(cars)]
     steer = [f"steering_wheel_{i + 1}" for i in range(cars)]
     cs = [f"car_{i + 1}" for i in range(cars)]
     init = [f"(robot_available {r})" for r in rs]
-    init += [f"(robot_at {r} recharge_zone)" for i, r in enumerate(rs)]
+    init += [f"(robot_at {r} {start})" for r in rs]
     init += ["(is_assembly_zone assembly_zone)"]
     for w, b, s in zip(wheels, bodies, steer):
         init += [
@@ -86,11 +91,11 @@ def factory_problem_text(cars: int = 3, robots: int = 3) -> str:
         init += [f"(piece_is_wheel {w})", f"(piece_is_body_car {b})", f"(piece_is_steering_wheel {s})"]
         init += [f"(piece_not_used {w})", f"(piece_not_used {b})", f"(piece_not_used {s})"]
     goal = " ".join(f"(car_assembled {c})" for c in cs)
-    return f"""(define (problem factory_{cars}cars_{robots}robots)
+    return f"""(define (problem factory_{cars}cars_{robots}robots_{start})
   (:domain factory)
   (:objects
     {" ".join(rs)} - robot
-    {" ".join(ZONES)} - zone
+    {" ".join(zones)} - zone
     {" ".join(wheels + bodies + steer)} - piece
     {" ".join(cs)} - car)
   (:init
@@ -98,6 +103,11 @@ def factory_problem_text(cars: int = 3, robots: int = 3) -> str:
   (:goal (and {goal}))
 )
 """
+
+
+def plansys2_factory_problem_text(cars: int = 3, robots: int = 3) -> str:
+    """PlanSys2's factory example: pieces in their zones, every robot at the assembly zone."""
+    return factory_problem_text(cars, robots, zones=ZONES[:4], start="assembly_zone")
 
 
 def factory(cars: int = 3, robots: int = 3):

@@ -87,6 +87,15 @@ def test_engine_that_cannot_finish_is_killed_at_the_deadline(planner, engine):
     assert planner.warm_up(timeout=60)  # ...and it becomes usable
 
 
+def test_workers_run_under_the_memory_limit(planner):
+    import resource
+
+    pids = planner.worker_pids()
+    assert pids
+    soft, hard = psutil.Process(pids[0]).rlimit(resource.RLIMIT_AS)
+    assert soft == hard == planner.memory_limit_mb * 1024 * 1024
+
+
 def test_close_leaves_no_process_behind(planner):
     pids = planner.worker_pids()
     assert pids
@@ -97,3 +106,15 @@ def test_close_leaves_no_process_behind(planner):
     ] == []
     ours = [c for c in psutil.Process().children(recursive=True) if c.status() != psutil.STATUS_ZOMBIE]
     assert [c.cmdline() for c in ours if "plansys.planner.worker" in " ".join(c.cmdline())] == []
+
+
+def test_auto_returns_within_half_a_second_of_the_limit_on_a_problem_too_big_to_ground():
+    d, p = factory(cars=40, robots=3)
+    with Planner() as fresh:
+        t0 = time.monotonic()
+        res = fresh.solve(d, p, timeout=1.0)
+        elapsed = time.monotonic() - t0
+        assert res.status in ("timeout", "memout"), res
+        assert elapsed <= 1.5
+        assert fresh.worker_pids() == []  # Kairos answered (no plan in time): no UP worker started
+

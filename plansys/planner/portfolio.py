@@ -10,15 +10,17 @@ What ``auto`` does, and why (figures: ``benchmarks/bench_planner.py``, this mach
    too) and timed initial literals.
 2. Only when Kairos reports the problem ``unsupported``, rejects plansys's PDDL, ends
    without a plan and without a proof, or returns a plan plansys's validator rejects:
-   the **UP engines** in warm workers (aries, tamer, Fast Downward on the sequentialised
+   the in-process search (0.3 s), then the **UP engines** in warm workers (aries, tamer, Fast Downward on the sequentialised
    problem, pyperplan), first validated plan wins.
 
-The in-process search (``planner="native"``) is no longer part of ``auto``: Kairos is
+The in-process search (``planner="native"``) no longer runs before Kairos: Kairos is
 faster on every problem it was measured on (PlanSys2's ``simple``: 0.8 ms against 1.3 ms;
 the study's ``approach``: 0.7 ms against 1.1 ms), proves unsolvability with an
-explanation (an unreachable goal in 0.3 ms), and plans what the search cannot
-(required concurrency). Its delete-relaxation proof was tried beside Kairos and never
-answered first. It stays as a named engine without any compiled dependency.
+explanation (an unreachable goal in 0.3 ms), and plans what the search cannot (required
+concurrency). Its delete-relaxation proof was tried beside Kairos and never answered
+first. It keeps one place: first of the fallbacks, where it answers in milliseconds what
+a UP worker answers in seconds (PlanSys2's ``domain_simple_derived``, which Kairos refuses
+for a type mismatch plansys's reader accepts: native 34 ms cold, Fast Downward 1.6 s).
 
 Every plan, whoever found it, is validated by :mod:`plansys.semantics.validate` on the
 original model; a temporal plan is also rescheduled (:mod:`plansys.planner.reschedule`)
@@ -301,7 +303,11 @@ class Planner:
         if name == KAIROS:
             last = attempts[-1]
             return done(last["status"], KAIROS, message=last["message"], peak=last.get("peak_memory_mb"))
-        # auto, Kairos could not answer: the UP engines
+        # auto, Kairos could not answer: the in-process search (milliseconds), then the UP
+        # engines (a worker's start costs ~1.5 s cold)
+        got = self._native(domain, problem, deadline, attempts, budget=self.AUTO_NATIVE_BUDGET_S)
+        if got is not None:
+            return done(*got)
         if time.monotonic() >= deadline:
             return done(*_summarise(attempts, [AUTO]))
         up = self._up_race(domain, problem, self._order(domain, problem), deadline, attempts)
@@ -421,13 +427,19 @@ class Planner:
         order = _TEMPORAL_ORDER if _temporal(domain, problem) else _CLASSICAL_ORDER
         return [e for e in order if e in installed]
 
-    def _native(self, domain, problem, deadline, attempts):
+    AUTO_NATIVE_BUDGET_S = 0.3  # inside auto: a cheap try before the UP workers
+    AUTO_NATIVE_MAX_NODES = 20_000
+
+    def _native(self, domain, problem, deadline, attempts, budget=None):
         """The in-process search; a result tuple for ``done`` or None (its attempt says why)."""
         from plansys.planner.native_search import plan_natively
 
         t = time.monotonic()
-        budget = max(0.0, min(self.native_budget_s or float("inf"), deadline - t))
-        nodes = self.native_max_nodes or 10**9
+        inside_auto = budget is not None
+        if budget is None:
+            budget = self.native_budget_s or float("inf")
+        budget = max(0.0, min(budget, deadline - t))
+        nodes = self.native_max_nodes or (self.AUTO_NATIVE_MAX_NODES if inside_auto else 10**9)
         try:
             res, plan = plan_natively(domain, problem, nodes, budget)
         except Exception as exc:

@@ -1,0 +1,79 @@
+"""The kairos engine: plansys's model to Kairos and back, statuses mapped, limits enforced."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from plansys.pddl import parse_domain, parse_problem
+from plansys.planner import Planner
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from factory_problems import factory  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def planner():
+    with Planner(planner="kairos", timeout=10.0) as p:
+        yield p
+
+
+def test_user_spelling_is_mapped_back_to_plansys_names(planner):
+    d = parse_domain(
+        "(define (domain Lights) (:requirements :strips :typing) (:types Room)"
+        " (:predicates (Lit ?r - Room)) (:action Switch :parameters (?r - Room) :precondition ()"
+        " :effect (Lit ?r)))"
+    )
+    p = parse_problem(
+        "(define (problem P) (:domain Lights) (:objects Kitchen - Room) (:init) (:goal (Lit Kitchen)))",
+        domain=d,
+    )
+    res = planner.solve(d, p)
+    assert res.status == "solved" and res.planner == "kairos" and res.engine == "kairos"
+    assert [i.signature() for i in res.plan.items] == ["(switch kitchen)"]
+
+
+def test_a_timeout_in_grounding_returns_within_half_a_second_of_the_limit(planner):
+    d, p = factory(cars=40, robots=3)  # millions of ground assemble actions
+    t0 = time.monotonic()
+    res = planner.solve(d, p, timeout=1.0)
+    elapsed = time.monotonic() - t0
+    assert res.status in ("timeout", "memout"), res
+    assert elapsed <= 1.5
+
+
+def test_the_memory_limit_is_kairos_own_and_reported():
+    d, p = factory(cars=25, robots=3)
+    with Planner(planner="kairos", memory_limit_mb=200) as small:
+        res = small.solve(d, p, timeout=20.0)
+    assert res.status == "memout", res
+    assert "memory limit of 200 MB" in res.message
+    assert res.peak_memory_mb is not None and res.peak_memory_mb > 100
+
+
+def test_no_plan_found_is_not_called_a_proof():
+    from plansys.planner.kairos_engine import _outcome
+
+    class Result:  # what Kairos returns when no engine that applies could prove anything
+        import kairos
+
+        status = kairos.Status.NO_PLAN_FOUND
+        diagnostics: list = []
+
+        class stats:
+            peak_memory_bytes = ground_ms = search_ms = total_ms = expanded = actions = 0
+
+    out = _outcome(Result())
+    assert out.status == "unsolvable" and out.proved is False and "not a proof" in out.message
+
+
+def test_parsed_problems_are_cached_by_their_text():
+    from plansys.planner.kairos_engine import kairos_problem
+
+    d, p = factory(cars=1, robots=1)
+    assert kairos_problem(d, p) is kairos_problem(d, p)
+    d2, p2 = factory(cars=2, robots=1)
+    assert kairos_problem(d2, p2) is not kairos_problem(d, p)
