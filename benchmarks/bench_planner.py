@@ -1,27 +1,41 @@
-"""Planner benchmarks (medians, measured side by side in one run).
+"""Planner benchmarks: plansys against Kairos alone, side by side in one run (medians).
 
-(a) overhead of plansys' warm-worker path (a full ``Planner.solve`` round trip: IPC,
-    cached conversion + compilation, solve, map back, rescheduling, validation of the
-    returned plan by the native validator; the ``up-val`` column adds UP's validator,
-    ``validate="up"``) over a direct, warm, in-process UP call of the same engine on an
-    already-built and already-compiled UP problem, with no validation (target ≤ 10 %).
-    Two direct baselines: ``direct`` is plain UP, what a UP user writes (``with
-    OneshotPlanner(name=...)`` per call, UP recomputing ``problem.kind`` as it does, UP's
-    own plan-back conversion); ``held`` is exactly the engine work plansys does inside its
-    worker (one engine instance made beforehand, memoised kinds, plansys' map back), so
-    ``plansys / held`` is the pure wrapper overhead (IPC, rescheduling, validation, plan
-    conversion);
-(b) time to a *validated* plan: the ``auto`` portfolio vs each single UP engine through
-    plansys, on PlanSys2 corpus problems and on factory problems (target: no worse than
-    the best single engine, < 1 s where any strategy can do it).
+Sections (``--only a,b``; default: everything but ``up``):
 
-Usage: ``python benchmarks/bench_planner.py [repeats]`` (default 5).
+* ``floor``: ``python -c pass`` and ``plansys --help``, cold, in this run (the floor under
+  every cold figure).
+* ``factory``: PlanSys2's factory (corpus ``factory.pddl``, 3 robots, 3 cars, robots at the
+  assembly zone: :func:`factory_problems.plansys2_factory_problem_text`): first-plan
+  makespan and time, cold (``plansys plan`` vs the ``kairos`` command, one thread, first
+  plan) and warm (library: ``Planner.solve`` vs Kairos in-process). Targets: makespan
+  ≤ 45.008, cold ≤ 0.5 s.
+* ``ratio``: warm time to the first plan per problem: ``auto`` on plansys's models (Kairos
+  reads plansys's written PDDL), ``auto`` with ``pddl_texts`` (Kairos reads the files, as
+  ``plansys plan`` does), and Kairos alone on its already-parsed problem
+  (``Planner.start`` + ``wait_first``, its fastest path). Target: ≤ 1.2 x Kairos + 2 ms.
+* ``timeout``: ``--timeout 1`` on factory problems too big to plan (library and cold CLI):
+  return time, overshoot past the limit, processes left; peak RSS of each CLI run.
+* ``anytime``: IPC score (best makespan over both / own, summed) of ``auto --anytime`` and
+  of Kairos anytime alone with the same budget and threads.
+* ``up``: the UP engines through plansys (warm-worker overhead vs direct UP, and time to a
+  validated plan per engine): what ``auto`` falls back on.
+
+Problem sets: the PlanSys2 corpus, ``tests/data/planner``, factory variants, and every
+``DIR/*/domain.pddl`` + ``DIR/*/p*.pddl`` under ``benchmarks/problems`` (bench's IPC-style
+and scaled sets) or ``--problems DIR``.
+
+Usage: ``python benchmarks/bench_planner.py [--repeats N] [--only SECTIONS] [--problems DIR]
+[--timeout S] [--budget S]``.
 """
 
 from __future__ import annotations
 
+import argparse
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 import warnings
 from pathlib import Path
@@ -30,8 +44,108 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "benchmarks"))
 CORPUS = ROOT.parent / "shared" / "corpus" / "plansys2"
 ENGINES = ("tamer", "aries", "fast-downward", "pyperplan")
+KAIROS_CMD = str(Path(sys.executable).with_name("kairos"))
+PLANSYS_CMD = str(Path(sys.executable).with_name("plansys"))
 
 warnings.filterwarnings("ignore")
+
+
+def load() -> str:
+    return "load average " + " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def med(xs) -> float:
+    return statistics.median(xs)
+
+
+def child_rss(cmd: list[str]) -> tuple[float, int, int, str, str]:
+    """(wall s, exit code, peak RSS KB, stdout, stderr) of one cold command (its own rusage:
+    os.wait4; stderr is read after stdout, fine for the short status lines these print)."""
+    t = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    out = proc.stdout.read()
+    err = proc.stderr.read()
+    _, status, ru = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return time.perf_counter() - t, proc.returncode, ru.ru_maxrss, out, err
+
+
+run_cold = child_rss
+
+
+# ---------------------------------------------------------------------------
+# problem sets
+# ---------------------------------------------------------------------------
+def factory_texts() -> tuple[str, str]:
+    from factory_problems import plansys2_factory_problem_text
+
+    return (CORPUS / "plansys2_domain_expert__test__pddl__factory.pddl").read_text(), (
+        plansys2_factory_problem_text(3, 3)
+    )
+
+
+def problem_files(extra: list[Path]) -> list[tuple[str, Path, Path]]:
+    """(name, domain file, problem file) of every set on disk."""
+    out = []
+    data = ROOT / "tests" / "data" / "planner"
+    for dom in sorted(data.glob("*_domain.pddl")):
+        prob = data / dom.name.replace("_domain", "_problem")
+        if prob.exists():
+            out.append((f"data/{dom.name.replace('_domain.pddl', '')}", dom, prob))
+    pairs = [
+        (
+            "corpus planner simple_1",
+            "plansys2_planner__test__pddl__domain_simple.pddl",
+            "plansys2_planner__test__pddl__problem_simple_1.pddl",
+        ),
+        (
+            "corpus planner simple_2 (unsolvable)",
+            "plansys2_planner__test__pddl__domain_simple.pddl",
+            "plansys2_planner__test__pddl__problem_simple_2.pddl",
+        ),
+        (
+            "corpus constants_1",
+            "plansys2_planner__test__pddl__domain_simple_constants.pddl",
+            "plansys2_planner__test__pddl__problem_simple_constants_1.pddl",
+        ),
+        (
+            "corpus executor simple_1",
+            "plansys2_executor__test__pddl__domain_simple.pddl",
+            "plansys2_executor__test__pddl__problem_simple_1.pddl",
+        ),
+        (
+            "corpus charging (unsolvable)",
+            "plansys2_domain_expert__test__pddl__domain_charging.pddl",
+            "plansys2_domain_expert__test__pddl__problem_charging.pddl",
+        ),
+        (
+            "corpus pddl_parser prob1",
+            "plansys2_pddl_parser__test__pddl__dom1.pddl",
+            "plansys2_pddl_parser__test__pddl__prob1.pddl",
+        ),
+    ]
+    if CORPUS.is_dir():
+        out += [(n, CORPUS / d, CORPUS / p) for n, d, p in pairs]
+    roots = [ROOT / "benchmarks" / "problems", *extra]
+    for root in roots:
+        if not root.is_dir():
+            continue
+        for dom in sorted(root.rglob("domain.pddl")):
+            for prob in sorted(dom.parent.glob("p*.pddl")):
+                out.append((f"{dom.parent.relative_to(root.parent)}/{prob.stem}", dom, prob))
+    return out
+
+
+def factory_cases() -> list[tuple[str, str, str]]:
+    """(name, domain text, problem text) of generated factory problems."""
+    from factory_problems import factory_domain_text, factory_problem_text
+
+    dom, prob = factory_texts()
+    out = [("factory plansys2 3r3c", dom, prob)]
+    out += [
+        (f"factory recharge {c}c3r", factory_domain_text(), factory_problem_text(c, 3)) for c in (1, 2, 3)
+    ]
+    return out
 
 
 def _corpus_cases():
@@ -152,7 +266,7 @@ def overhead(planner, repeats: int) -> None:
         ("factory 2 cars", *factory(2, 3)),
     ]
     print(
-        "\n(a) overhead: warm Planner.solve (IPC+cached convert/compile+solve+map back+validate) vs direct warm UP solve"
+        "\n[up-a] overhead: warm Planner.solve (IPC+cached convert/compile+solve+map back+validate) vs direct warm UP solve"
     )
     print(
         f"{'problem':16s} {'engine':14s} {'direct s':>9s} {'held s':>9s} {'plansys s':>9s} {'up-val s':>9s}"
@@ -188,8 +302,8 @@ def overhead(planner, repeats: int) -> None:
 
 def portfolio(planner, repeats: int, timeout: float) -> None:
     cases = _corpus_cases() + _factory_cases()
-    strategies = ("auto",) + ENGINES
-    print(f"\n(b) time to a validated plan (median of {repeats}; timeout {timeout:.0f} s; '-' = no plan)")
+    strategies = ("auto", "kairos") + ENGINES
+    print(f"\n[up-b] time to a validated plan (median of {repeats}; timeout {timeout:.0f} s; '-' = no plan)")
     print(f"{'problem':24s} " + " ".join(f"{s:>13s}" for s in strategies) + "   auto winner")
     for cname, dom, prob in cases:
         row = []
@@ -207,32 +321,249 @@ def portfolio(planner, repeats: int, timeout: float) -> None:
                     row.append(f"{'- ' + r.status[:9]:>13s}")
                     break
                 if s == "auto":
-                    winner = r.planner
+                    winner = r.engine
             if ok:
                 row.append(f"{statistics.median(times):13.4f}")
         print(f"{cname:24s} " + " ".join(row) + f"   {winner}")
 
 
-def main() -> None:
-    repeats = int(sys.argv[1]) if len(sys.argv) > 1 else 5
+# ---------------------------------------------------------------------------
+# sections
+# ---------------------------------------------------------------------------
+def floor(repeats: int) -> None:
+    py = med([run_cold([sys.executable, "-c", "pass"])[0] for _ in range(repeats)])
+    hp = med([run_cold([PLANSYS_CMD, "--help"])[0] for _ in range(repeats)])
+    print(f"\n[floor] cold: python -c pass {py * 1000:.1f} ms, plansys --help {hp * 1000:.1f} ms  ({load()})")
+
+
+def factory_section(repeats: int) -> None:
+    import kairos
+
+    from plansys.pddl import parse_domain, parse_problem
+    from plansys.planner import Planner
+
+    dom_text, prob_text = factory_texts()
+    tmp = Path(tempfile.mkdtemp())
+    dom, prob = tmp / "factory.pddl", tmp / "factory_3r3c.pddl"
+    dom.write_text(dom_text)
+    prob.write_text(prob_text)
+    print(f"\n[factory] PlanSys2 factory.pddl, 3 robots, 3 cars, first plan (median of {repeats}; {load()})")
+    ps, ks, spans, kspans, rss = [], [], [], [], []
+    for _ in range(repeats):
+        w, code, kb, out, err = child_rss([PLANSYS_CMD, "plan", str(dom), str(prob), "--json"])
+        import json
+
+        ps.append(w)
+        rss.append(kb)
+        spans.append(json.loads(out)["makespan"])
+        w2, _, _, kout, _ = child_rss(
+            [KAIROS_CMD, str(dom), str(prob), "--no-anytime", "--threads", "1", "--timeout", "10"]
+        )
+        ks.append(w2)
+        kspans.append(float(kout.split("makespan = ")[1].split()[0]))
+    print(
+        f"  cold  plansys plan       {med(ps) * 1000:7.1f} ms  makespan {med(spans):.3f}  peak RSS {med(rss) / 1024:.0f} MB   (target ≤ 500 ms, ≤ 45.008)"
+    )
+    print(f"  cold  kairos (command)   {med(ks) * 1000:7.1f} ms  makespan {med(kspans):.3f}")
+    d = parse_domain(dom_text)
+    p = parse_problem(prob_text, domain=d)
+    kp = kairos.parse_problem(prob_text, kairos.parse_domain(dom_text))
+    with Planner() as planner:
+        planner.solve(d, p)
+        wa, wt, wk = [], [], []
+        for _ in range(max(repeats, 10)):
+            t = time.perf_counter()
+            r = planner.solve(d, p)
+            wa.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            rt = planner.solve(d, p, pddl_texts=(dom_text, prob_text))
+            wt.append(time.perf_counter() - t)
+            t = time.perf_counter()
+            s = kairos.Planner().start(kp, timeout=10, anytime=False, threads=1)
+            kplan = s.wait_first(10)
+            wk.append(time.perf_counter() - t)
+            s.stop()
+    print(
+        f"  warm  Planner.solve      {med(wa) * 1000:7.2f} ms  makespan {r.makespan:.3f}  peak concurrency {r.peak_concurrency}  [{r.engine}]"
+    )
+    print(f"  warm  + pddl_texts       {med(wt) * 1000:7.2f} ms  makespan {rt.makespan:.3f}")
+    print(f"  warm  Kairos alone       {med(wk) * 1000:7.2f} ms  makespan {kplan.makespan():.3f}")
+
+
+def ratio_section(repeats: int, extra: list[Path], timeout: float) -> None:
+    import kairos
+
+    from plansys.pddl import parse_domain, parse_problem
+    from plansys.planner import Planner
+
+    cases = [(n, d.read_text(), p.read_text()) for n, d, p in problem_files(extra)] + factory_cases()
+    print(f"\n[ratio] warm time to the first plan, ms (median of {repeats}; limit {timeout:g} s; {load()})")
+    print(
+        f"  {'problem':40s} {'auto':>9s} {'auto+txt':>9s} {'kairos':>9s} {'ratio':>6s} {'r(txt)':>6s}  ok?  status / makespans"
+    )
+    worst = []
+    with Planner(timeout=timeout) as planner:
+        for name, dt, pt in cases:
+            try:
+                d = parse_domain(dt)
+                p = parse_problem(pt, domain=d)
+            except Exception as exc:
+                print(f"  {name:40s} plansys cannot read it: {str(exc)[:70]}")
+                continue
+            try:
+                kp = kairos.parse_problem(pt, kairos.parse_domain(dt))
+            except kairos.PddlError as exc:
+                kp = None
+                kmsg = str(exc)[:40]
+            a, b, k = [], [], []
+            ra = rb = None
+            kres = "-"
+            for _ in range(repeats):
+                t = time.perf_counter()
+                ra = planner.solve(d, p)
+                a.append(time.perf_counter() - t)
+                t = time.perf_counter()
+                rb = planner.solve(d, p, pddl_texts=(dt, pt))
+                b.append(time.perf_counter() - t)
+                if kp is not None:
+                    t = time.perf_counter()
+                    s = kairos.Planner().start(kp, timeout=timeout, anytime=False, threads=1)
+                    kplan = s.wait_first(timeout + 1)
+                    if kplan is None:
+                        kres = s.wait().status.name.lower()
+                    else:
+                        kres = f"{kplan.makespan():.3f}"
+                        s.stop()
+                    k.append(time.perf_counter() - t)
+            am, bm = med(a) * 1000, med(b) * 1000
+            if k:
+                km = med(k) * 1000
+                both = ra.solved and kres not in ("-",) and not kres.isalpha() and "_" not in kres
+                target = 1.2 * km + 2.0
+                ok = "yes" if bm <= target else "NO"
+                if not both:
+                    ok = "  -"
+                elif ok == "NO":
+                    worst.append(name)
+                print(
+                    f"  {name:40s} {am:9.2f} {bm:9.2f} {km:9.2f} {am / km:6.2f} {bm / km:6.2f}  {ok:3s}  "
+                    f"{ra.status} [{ra.engine}] {ra.makespan if ra.makespan is None else round(ra.makespan, 3)} / "
+                    f"{rb.makespan if rb.makespan is None else round(rb.makespan, 3)} / kairos {kres}"
+                )
+            else:
+                print(
+                    f"  {name:40s} {am:9.2f} {bm:9.2f} {'-':>9s}   Kairos refuses it ({kmsg}); auto: {ra.status} [{ra.engine}]"
+                )
+    print(f"  over the target (auto+txt > 1.2 x kairos + 2 ms): {', '.join(worst) if worst else 'none'}")
+
+
+def timeout_section(limit: float = 1.0) -> None:
+    import psutil
+    from factory_problems import factory, factory_domain_text, factory_problem_text
+
+    from plansys.planner import Planner
+
+    print(f"\n[timeout] --timeout {limit:g} on factory problems too big to plan ({load()})")
+    print(
+        f"  {'problem':22s} {'library s':>10s} {'over':>7s} {'status':>8s}   {'CLI s':>7s} {'over':>7s} {'status':>8s} {'peak RSS MB':>12s} left"
+    )
+    tmp = Path(tempfile.mkdtemp())
+    dom = tmp / "factory.pddl"
+    dom.write_text(factory_domain_text())
+    for cars in (10, 15, 25, 40, 80):
+        d, p = factory(cars, 3)
+        with Planner() as planner:
+            t = time.monotonic()
+            r = planner.solve(d, p, timeout=limit)
+            lib = time.monotonic() - t
+        prob = tmp / f"f{cars}.pddl"
+        prob.write_text(factory_problem_text(cars, 3))
+        before = {c.pid for c in psutil.Process().children(recursive=True)}
+        w, code, kb, out, err = child_rss(
+            [PLANSYS_CMD, "plan", str(dom), str(prob), "--timeout", str(limit), "--json"]
+        )
+        left = [
+            c
+            for c in psutil.Process().children(recursive=True)
+            if c.pid not in before and c.status() != "zombie"
+        ]
+        import json
+
+        cst = json.loads(out)["status"] if out.strip() else f"exit {code}"
+        print(
+            f"  factory {cars:3d} cars      {lib:10.3f} {lib - limit:+7.3f} {r.status:>8s}   {w:7.3f} {w - limit:+7.3f} {cst:>8s} {kb / 1024:12.0f} {len(left)}"
+        )
+
+
+def anytime_section(extra: list[Path], budget: float) -> None:
+    import kairos
+
+    from plansys.pddl import parse_domain, parse_problem
+    from plansys.planner import Planner
+
+    cases = factory_cases() + [
+        (n, d.read_text(), p.read_text()) for n, d, p in problem_files(extra) if "/" in n and "data/" not in n
+    ]
+    threads = min(4, os.cpu_count() or 1)
+    print(f"\n[anytime] best makespan within {budget:g} s, {threads} threads each ({load()})")
+    print(f"  {'problem':40s} {'auto --anytime':>15s} {'kairos anytime':>15s}")
+    score_a = score_k = 0.0
+    n = 0
+    with Planner(timeout=budget) as planner:
+        for name, dt, pt in cases:
+            try:
+                d = parse_domain(dt)
+                p = parse_problem(pt, domain=d)
+                kp = kairos.parse_problem(pt, kairos.parse_domain(dt))
+            except Exception:
+                continue
+            r = planner.solve(d, p, anytime=True, quality_budget=budget, pddl_texts=(dt, pt))
+            kr = kairos.Planner().solve(kp, timeout=budget, anytime=True, threads=threads)
+            a = r.makespan if r.solved else None
+            k = kr.plan.makespan() if kr.plan is not None and kairos.validate(kp, kr.plan).valid else None
+            if a is None and k is None:
+                print(f"  {name:40s} {'-':>15s} {'-':>15s}")
+                continue
+            best = min(x for x in (a, k) if x is not None)
+            n += 1
+            score_a += best / a if a else 0.0
+            score_k += best / k if k else 0.0
+            print(
+                f"  {name:40s} {a if a is None else round(a, 3)!s:>15s} {k if k is None else round(k, 3)!s:>15s}"
+            )
+    print(f"  IPC score over {n} problems: auto --anytime {score_a:.2f}, Kairos anytime {score_k:.2f}")
+
+
+def up_section(repeats: int) -> None:
     from plansys.planner import Planner
 
     with Planner(timeout=30, prestart=True) as planner:
-        t = time.perf_counter()
-        from plansys.pddl import read_domain, read_problem
-
-        d = read_domain(ROOT / "domains" / "simple.pddl")
-        p = read_problem(ROOT / "problems" / "simple.pddl", d)
-        planner.solve(d, p, planner="aries")  # wait for warm workers
-        print(f"workers warm after {time.perf_counter() - t:.2f} s")
-        ns = []
-        for _ in range(50):
-            t = time.perf_counter()
-            r = planner.solve(d, p)
-            ns.append(time.perf_counter() - t)
-        print(f"auto (native) on simple, warm: median {statistics.median(ns) * 1000:.2f} ms  [{r.planner}]")
+        planner.warm_up()
         overhead(planner, repeats)
         portfolio(planner, repeats, timeout=10.0)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--only", default="floor,factory,ratio,timeout,anytime")
+    ap.add_argument("--problems", action="append", type=Path, default=[])
+    ap.add_argument("--timeout", type=float, default=10.0, help="per-problem limit in [ratio]")
+    ap.add_argument("--budget", type=float, default=10.0, help="anytime budget in [anytime]")
+    args = ap.parse_args()
+    only = set(args.only.split(","))
+    if "floor" in only:
+        floor(args.repeats)
+    if "factory" in only:
+        factory_section(args.repeats)
+    if "ratio" in only:
+        ratio_section(args.repeats, args.problems, args.timeout)
+    if "timeout" in only:
+        timeout_section()
+    if "anytime" in only:
+        anytime_section(args.problems, args.budget)
+    if "up" in only:
+        up_section(args.repeats)
 
 
 if __name__ == "__main__":

@@ -117,4 +117,3 @@ def test_auto_returns_within_half_a_second_of_the_limit_on_a_problem_too_big_to_
         assert res.status in ("timeout", "memout"), res
         assert elapsed <= 1.5
         assert fresh.worker_pids() == []  # Kairos answered (no plan in time): no UP worker started
-

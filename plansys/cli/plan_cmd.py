@@ -96,11 +96,14 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace, t0: float) -> int:
-    from plansys.cli.common import load_domain_and_problem, print_json
+    from plansys.cli.common import load_domain_and_problem, print_json, read_text
     from plansys.planner.plan import format_time
     from plansys.planner.portfolio import Planner
 
     domain, problem = load_domain_and_problem(list(args.files), need_problem=True)
+    texts = None
+    if len(args.files) == 2:  # one domain file: Kairos reads the files as they are
+        texts = (read_text(args.files[0]), read_text(args.files[1]))
     remaining = max(0.001, args.timeout - (time.monotonic() - t0))
     budget = None
     if args.anytime:
@@ -124,6 +127,7 @@ def _plan(args: argparse.Namespace, t0: float) -> int:
             anytime=args.anytime,
             quality_budget=budget,
             on_plan=show if args.anytime else None,
+            pddl_texts=texts,
         )
     if args.json:
         print_json(result.to_json_dict())

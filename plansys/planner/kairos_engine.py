@@ -65,15 +65,22 @@ def _diagnostics_text(diags) -> str:
     return "; ".join(str(d) for d in diags)
 
 
-def kairos_problem(domain: m.Domain, problem: m.Problem):
+def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] | None = None):
     """The parsed ``kairos.Problem`` for plansys's model (cached by PDDL text).
 
-    Raises :class:`KairosInputError` with Kairos's diagnostics when it rejects the text."""
+    ``texts``: the domain and problem files the model was read from, unchanged; Kairos then
+    reads exactly them. Why it matters: Kairos's search breaks ties in the order of the
+    text's declarations, and plansys's writer sorts the initial facts, so the same problem
+    written by plansys can take Kairos a different path (bench's IPC-style set: depots p02
+    first plan makespan 53.2 from the written text, 43.4 from the file; rovers p03 184.0
+    against 139.4; depots p03 the other way round, 67.3 against 82.3). With ``texts``,
+    ``planner="kairos"`` returns the plans Kairos alone returns. Raises :class:`KairosInputError` with Kairos's
+    diagnostics when it rejects the text."""
     import kairos
 
     from plansys.pddl.writer import write_domain, write_problem
 
-    key = (write_domain(domain), write_problem(problem, domain))
+    key = texts if texts is not None else (write_domain(domain), write_problem(problem, domain))
     with _CACHE_LOCK:
         got = _CACHE.get(key)
         if got is not None:

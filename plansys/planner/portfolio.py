@@ -72,20 +72,17 @@ def _precheck(domain, problem) -> str | None:
     return precheck(domain, problem)
 
 
-_EXPERTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_LAST_EXPERT: list = [None, None]  # (domain, its DomainExpert): models are not hashable
 
 
 def _domain_expert(domain):
-    """One DomainExpert per Domain object (its grounding caches make re-validation cheap)."""
+    """The DomainExpert of the last domain validated against, by identity: its compiled
+    conditions and grounding caches make validating the next plan of that domain cheap."""
     from plansys.domain_expert import DomainExpert
 
-    try:
-        de = _EXPERTS.get(domain)
-    except TypeError:  # not weak-referenceable
-        return DomainExpert(domain)
-    if de is None:
-        de = _EXPERTS[domain] = DomainExpert(domain)
-    return de
+    if _LAST_EXPERT[0] is not domain:
+        _LAST_EXPERT[:] = [domain, DomainExpert(domain)]
+    return _LAST_EXPERT[1]
 
 
 def native_validate(domain, problem, plan) -> tuple[bool, str]:
@@ -106,13 +103,16 @@ def _time_metric_only(problem) -> bool:
 
 
 def tighten(domain, problem, plan):
-    """The validated, earliest-start version of a temporal ``plan`` when it is shorter.
+    """The validated, earliest-start version of a sequential temporal ``plan`` when shorter.
 
-    Returns ``(plan_to_use, ok, reason)``: the rescheduled plan when it validates and has a
+    A plan whose actions never overlap (peak concurrency 1) may be a sequentialised plan
+    whose independent actions could run at once: it is rescheduled. Returns ``(plan_to_use, ok, reason)``: the rescheduled plan when it validates and has a
     smaller makespan, else ``plan`` with its own verdict."""
     ok, why = native_validate(domain, problem, plan)
     if not (_temporal(domain, problem) and _time_metric_only(problem) and not problem.timed_literals):
         return plan, ok, why
+    if len(plan) < 2 or plan.peak_concurrency > 1:
+        return plan, ok, why  # already parallel: the planner scheduled it (rescheduling: O(n^2))
     from plansys.planner.reschedule import reschedule
 
     tight = reschedule(domain, problem, plan)
@@ -250,6 +250,7 @@ class Planner:
         anytime: bool = False,
         quality_budget: float | None = None,
         on_plan: Callable[[Any], None] | None = None,
+        pddl_texts: tuple[str, str] | None = None,
     ):
         """Plan for ``problem``: a :class:`~plansys.planner.plan.PlanResult` (never raises
         for unsolvable, unsupported, timeout or memout). Every returned plan is validated.
@@ -257,6 +258,10 @@ class Planner:
         ``planner`` overrides the Planner's strategy for this call. ``anytime=True``
         (``auto`` and ``kairos``): keep improving until ``quality_budget`` seconds (default:
         the timeout), call ``on_plan(result)`` for each better validated plan, return the best.
+        ``pddl_texts``: the (domain, problem) file texts the models were read from, unchanged
+        (``plansys plan`` passes them): Kairos then reads those instead of plansys's
+        re-written PDDL, and searches exactly as Kairos alone does (see
+        :func:`plansys.planner.kairos_engine.kairos_problem`).
         """
         from plansys.planner.plan import PlanResult
 
@@ -297,7 +302,7 @@ class Planner:
             if on_plan is not None:
                 on_plan(done("solved", KAIROS, plan, peak=peak))
 
-        res, fallback = self._kairos(domain, problem, t0, deadline, attempts, anytime, report)
+        res, fallback = self._kairos(domain, problem, t0, deadline, attempts, anytime, report, pddl_texts)
         if res is not None and (name == KAIROS or not fallback):
             return done(*res)
         if name == KAIROS:
@@ -316,7 +321,7 @@ class Planner:
         return done(*up)
 
     # -- strategies --------------------------------------------------------------
-    def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report):
+    def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report, texts=None):
         """Kairos in this process: ``(result tuple or None, fall_back_to_others)``."""
         from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem
 
@@ -325,7 +330,7 @@ class Planner:
         attempts.append(att)
         temporal = _temporal(domain, problem)
         try:
-            kp = kairos_problem(domain, problem)
+            kp = kairos_problem(domain, problem, texts)
         except KairosInputError as exc:
             att.update(status="unsupported", message=str(exc), time_s=time.monotonic() - t)
             return None, True

@@ -156,12 +156,18 @@ def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_
     if problem.timed_literals:
         return Plan(items=[it.model_copy() for it in items])
     rws = [read_write_sets(domain, it.name, it.args) for it in items]
+    # indexes built once per occurrence (conflicts() builds them per pair)
+    touched = [_index(r | w) for r, w in rws]
+    read = [_index(r) for r, _ in rws]
     ends: list[float] = []
     out: list[PlanItem] = []
     for j, it in enumerate(items):
         start = 0.0
+        wj = rws[j][1]
         for i in range(j):
-            if conflicts(rws[i], rws[j]):
+            if ends[i] + eps <= start:
+                continue  # cannot push this start later
+            if _hits(rws[i][1], touched[j]) or _hits(wj, read[i]):
                 start = max(start, ends[i] + eps)
         start = round(start, 6)
         ends.append(start + it.duration)

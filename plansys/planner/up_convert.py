@@ -216,6 +216,7 @@ class _Converter:
         # flat_types: one UP type, membership as static fluents (engines without
         # hierarchical typing, e.g. tamer, can then still plan multi-level hierarchies)
         self.flat = flat_types
+        self._obj_root: bool | None = None  # computed on first need (_object_has_instances)
         self.member: dict[str, Any] = {}
 
     # -- names --------------------------------------------------------------
@@ -257,7 +258,7 @@ class _Converter:
 
     def _object_has_instances(self) -> bool:
         """When objects are declared of type 'object' itself, 'object' must be the root type."""
-        if not hasattr(self, "_obj_root"):
+        if self._obj_root is None:
             decls = list(self.d.constants.values()) + list(self.p.objects.values())
             params = (
                 [

@@ -142,16 +142,12 @@ class Worker:
 
     def kill(self) -> None:
         """Kill the worker's whole process group and any descendant that left it."""
-        descendants = []
-        try:
-            import psutil
+        import psutil
 
-            try:
-                descendants = psutil.Process(self.pid).children(recursive=True)
-            except psutil.Error:
-                descendants = []
-        except ImportError:  # pragma: no cover - psutil is a dependency
-            psutil = None  # type: ignore[assignment]
+        try:
+            descendants = psutil.Process(self.pid).children(recursive=True)
+        except psutil.Error:
+            descendants = []
         try:
             os.killpg(self.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
