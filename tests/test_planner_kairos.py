@@ -77,3 +77,22 @@ def test_parsed_problems_are_cached_by_their_text():
     assert kairos_problem(d, p) is kairos_problem(d, p)
     d2, p2 = factory(cars=2, robots=1)
     assert kairos_problem(d2, p2) is not kairos_problem(d, p)
+
+
+def test_models_read_from_unchanged_files_hand_kairos_the_files_themselves(tmp_path):
+    import dataclasses
+
+    from plansys.pddl import read_domain, read_problem
+    from plansys.planner.kairos_engine import source_texts
+
+    data = Path(__file__).parent / "data" / "planner"
+    dom, prob = tmp_path / "d.pddl", tmp_path / "p.pddl"
+    dom.write_text((data / "simple_domain.pddl").read_text())
+    prob.write_text((data / "simple_problem.pddl").read_text())
+    d = read_domain(dom)
+    p = read_problem(prob, d)
+    assert source_texts(d, p) == (dom.read_text(), prob.read_text())
+    changed = dataclasses.replace(p, init_facts=frozenset(list(p.init_facts)[1:]))
+    assert source_texts(d, changed) is None  # the KB moved on: plansys writes the PDDL itself
+    prob.write_text(prob.read_text().replace("kitchen)", "living)"))
+    assert source_texts(d, p) is None  # the file moved on

@@ -129,6 +129,11 @@ def _plan(args: argparse.Namespace, t0: float) -> int:
             on_plan=show if args.anytime else None,
             pddl_texts=texts,
         )
+    import resource
+
+    # the command's own peak RSS (Kairos plans in this process; UP workers are not counted)
+    rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    result.peak_memory_mb = max(result.peak_memory_mb or 0.0, rss_mb)
     if args.json:
         print_json(result.to_json_dict())
     elif result.plan is not None and not args.anytime:

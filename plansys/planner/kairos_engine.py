@@ -194,3 +194,50 @@ class KairosSearch:
     def abandon(self) -> None:
         """Ask the search to stop and return at once (it ends by itself in its thread)."""
         self._search.stop()
+
+
+SOURCE_CHECK_MAX_BYTES = 1 << 20
+_SOURCES: OrderedDict[tuple, tuple] = OrderedDict()
+
+
+def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None:
+    """The files ``domain`` and ``problem`` were read from, when the models still say exactly
+    what those files say (compared with a fresh read, cached by path, size and mtime); else None.
+
+    Why: Kairos then reads the user's own files and searches as Kairos alone does (see
+    :func:`kairos_problem`), also for library callers that pass only the models. Files over
+    ``SOURCE_CHECK_MAX_BYTES`` are not re-read (the check would cost more than it saves)."""
+    import os
+
+    from plansys.pddl import parse_domain, parse_problem
+
+    ds, ps = domain.source, problem.source
+    if not ds or not ps:
+        return None
+    try:
+        st_d, st_p = os.stat(ds), os.stat(ps)
+    except OSError:
+        return None
+    if st_d.st_size + st_p.st_size > SOURCE_CHECK_MAX_BYTES:
+        return None
+    key = (ds, ps, st_d.st_size, st_d.st_mtime_ns, st_p.st_size, st_p.st_mtime_ns)
+    got = _SOURCES.get(key)
+    if got is None:
+        try:
+            with open(ds, encoding="utf-8") as f:
+                dt = f.read()
+            with open(ps, encoding="utf-8") as f:
+                pt = f.read()
+            d2 = parse_domain(dt, file=ds)
+            p2 = parse_problem(pt, file=ps, domain=d2)
+        except Exception:  # unreadable now: plansys's own text will do
+            got = (None, None, None, None)
+        else:
+            got = (dt, pt, d2, p2)
+        _SOURCES[key] = got
+        while len(_SOURCES) > 4:
+            _SOURCES.popitem(last=False)
+    dt, pt, d2, p2 = got
+    if d2 is None or not (domain is d2 or domain == d2) or not (problem is p2 or problem == p2):
+        return None
+    return dt, pt

@@ -10,8 +10,9 @@ What ``auto`` does, and why (figures: ``benchmarks/bench_planner.py``, this mach
    too) and timed initial literals.
 2. Only when Kairos reports the problem ``unsupported``, rejects plansys's PDDL, ends
    without a plan and without a proof, or returns a plan plansys's validator rejects:
-   the in-process search (0.3 s), then the **UP engines** in warm workers (aries, tamer, Fast Downward on the sequentialised
-   problem, pyperplan), first validated plan wins.
+   the in-process search (0.3 s), then the **UP engines** in warm workers (temporal: Fast
+   Downward on the sequentialised problem, rescheduled, then aries, tamer, pyperplan),
+   first validated plan wins.
 
 The in-process search (``planner="native"``) no longer runs before Kairos: Kairos is
 faster on every problem it was measured on (PlanSys2's ``simple``: 0.8 ms against 1.3 ms;
@@ -50,7 +51,7 @@ from plansys.errors import PlannerError
 NATIVE = "native"
 AUTO = "auto"
 KAIROS = "kairos"
-_TEMPORAL_ORDER = ("aries", "tamer", "fast-downward", "pyperplan")
+_TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
 
@@ -261,7 +262,9 @@ class Planner:
         ``pddl_texts``: the (domain, problem) file texts the models were read from, unchanged
         (``plansys plan`` passes them): Kairos then reads those instead of plansys's
         re-written PDDL, and searches exactly as Kairos alone does (see
-        :func:`plansys.planner.kairos_engine.kairos_problem`).
+        :func:`plansys.planner.kairos_engine.kairos_problem`). Without it, models read from
+        files that still match them are handed over the same way
+        (:func:`~plansys.planner.kairos_engine.source_texts`).
         """
         from plansys.planner.plan import PlanResult
 
@@ -323,9 +326,11 @@ class Planner:
     # -- strategies --------------------------------------------------------------
     def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report, texts=None):
         """Kairos in this process: ``(result tuple or None, fall_back_to_others)``."""
-        from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem
+        from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem, source_texts
 
         t = time.monotonic()
+        if texts is None:
+            texts = source_texts(domain, problem)
         att: dict = {"strategy": KAIROS, "status": "error", "time_s": 0.0, "message": ""}
         attempts.append(att)
         temporal = _temporal(domain, problem)
