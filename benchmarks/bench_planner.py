@@ -15,13 +15,15 @@ Sections (``--only a,b``; default: everything but ``up``):
   (``Planner.start`` + ``wait_first``, its fastest path). Target: ≤ 1.2 x Kairos + 2 ms.
 * ``timeout``: ``--timeout 1`` on factory problems too big to plan (library and cold CLI):
   return time, overshoot past the limit, processes left; peak RSS of each CLI run.
+* ``timeout-files``: cold ``plansys plan --timeout S`` on every problem of ``--timeout-dir``
+  (bench's scaled set, written by ``gen_scaled.py``): overshoot, status, peak RSS, processes left.
 * ``anytime``: IPC score (best makespan over both / own, summed) of ``auto --anytime`` and
   of Kairos anytime alone with the same budget and threads.
 * ``up``: the UP engines through plansys (warm-worker overhead vs direct UP, and time to a
   validated plan per engine): what ``auto`` falls back on.
 
 Problem sets: the PlanSys2 corpus, ``tests/data/planner``, factory variants, and every
-``DIR/*/domain.pddl`` + ``DIR/*/p*.pddl`` under ``benchmarks/problems`` (bench's IPC-style
+``DIR/*/domain.pddl`` + the other ``DIR/*/*.pddl`` under ``benchmarks/problems`` (bench's IPC-style
 and scaled sets) or ``--problems DIR``.
 
 Usage: ``python benchmarks/bench_planner.py [--repeats N] [--only SECTIONS] [--problems DIR]
@@ -32,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -131,7 +134,10 @@ def problem_files(extra: list[Path]) -> list[tuple[str, Path, Path]]:
         if not root.is_dir():
             continue
         for dom in sorted(root.rglob("domain.pddl")):
-            for prob in sorted(dom.parent.glob("p*.pddl")):
+            probs = [f for f in dom.parent.glob("*.pddl") if f.name != "domain.pddl"]
+            for prob in sorted(
+                probs, key=lambda f: [int(x) if x.isdigit() else x for x in re.split(r"(\d+)", f.stem)]
+            ):
                 out.append((f"{dom.parent.relative_to(root.parent)}/{prob.stem}", dom, prob))
     return out
 
@@ -457,6 +463,38 @@ def ratio_section(repeats: int, extra: list[Path], timeout: float) -> None:
     print(f"  over the target (auto+txt > 1.2 x kairos + 2 ms): {', '.join(worst) if worst else 'none'}")
 
 
+def timeout_files_section(dirs: list[Path], limit: float) -> None:
+    """Cold ``plansys plan --timeout`` on every problem under ``dirs`` (e.g. the scaled set)."""
+    import json
+
+    import psutil
+
+    cases = [c for d in dirs for c in problem_files([d]) if str(d) in str(c[1])]
+    print(f"\n[timeout-files] cold plansys plan --timeout {limit:g} on {len(cases)} problems ({load()})")
+    print(
+        f"  {'problem':44s} {'MB in':>6s} {'wall s':>7s} {'over':>7s} {'status':>9s} {'engine':>8s} {'RSS MB':>7s} left"
+    )
+    worst = 0.0
+    for name, dom, prob in cases:
+        before = {c.pid for c in psutil.Process().children(recursive=True)}
+        w, code, kb, out, err = child_rss(
+            [PLANSYS_CMD, "plan", str(dom), str(prob), "--timeout", str(limit), "--json"]
+        )
+        left = [c for c in psutil.Process().children(recursive=True) if c.pid not in before]
+        left = [c for c in left if c.is_running() and c.status() != "zombie"]
+        try:
+            res = json.loads(out)
+            st, eng = res["status"], res.get("engine", "")
+        except (json.JSONDecodeError, KeyError):
+            st, eng = f"exit {code}", err.strip().splitlines()[-1][:30] if err.strip() else ""
+        worst = max(worst, w - limit)
+        size = prob.stat().st_size / 1e6
+        print(
+            f"  {name:44s} {size:6.2f} {w:7.3f} {w - limit:+7.3f} {st:>9s} {eng:>8s} {kb / 1024:7.0f} {len(left)}"
+        )
+    print(f"  worst overshoot {worst:+.3f} s (target ≤ +0.5 s, cold interpreter start included)")
+
+
 def timeout_section(limit: float = 1.0) -> None:
     import psutil
     from factory_problems import factory, factory_domain_text, factory_problem_text
@@ -550,6 +588,8 @@ def main() -> None:
     ap.add_argument("--problems", action="append", type=Path, default=[])
     ap.add_argument("--timeout", type=float, default=10.0, help="per-problem limit in [ratio]")
     ap.add_argument("--budget", type=float, default=10.0, help="anytime budget in [anytime]")
+    ap.add_argument("--timeout-dir", action="append", type=Path, default=[], help="[timeout-files] sets")
+    ap.add_argument("--file-timeout", type=float, default=5.0, help="--timeout in [timeout-files]")
     args = ap.parse_args()
     only = set(args.only.split(","))
     if "floor" in only:
@@ -560,6 +600,8 @@ def main() -> None:
         ratio_section(args.repeats, args.problems, args.timeout)
     if "timeout" in only:
         timeout_section()
+    if "timeout-files" in only:
+        timeout_files_section(args.timeout_dir, args.file_timeout)
     if "anytime" in only:
         anytime_section(args.problems, args.budget)
     if "up" in only:

@@ -7,9 +7,10 @@ validated plan as it comes (text: a ``; plan N, makespan M`` header before each)
 one last. Exit codes: 0 solved, 1 no plan (unsolvable / timeout / memout / unsupported /
 error), 2 bad input.
 
-``--timeout T`` bounds the whole command, reading the files included: a watchdog prints a
-``timeout`` result and exits (killing the UP workers' process groups) at T + 0.3 s if the
-planner has not returned by then (it normally returns at T on its own).
+``--timeout T`` bounds the whole command from the process's start (interpreter start,
+imports and reading the files included): the planner gets what is left minus 0.15 s, and a
+watchdog prints a ``timeout`` result and exits (killing the UP workers' process groups) at
+T + 0.25 s if the planner has not returned by then.
 """
 
 from __future__ import annotations
@@ -19,7 +20,28 @@ import sys
 import threading
 import time
 
-WATCHDOG_GRACE_S = 0.3
+WATCHDOG_GRACE_S = 0.25
+EXIT_MARGIN_S = 0.15  # the planner's deadline comes this much before T: printing and exit
+
+
+def _own_command() -> bool:
+    """True when this process is ``plansys plan ...`` itself (not a caller of ``main([...])``)."""
+    return len(sys.argv) > 1 and sys.argv[1] == "plan"
+
+
+def _process_age_s() -> float:
+    """Seconds since this process started (Linux ``/proc``; 0 elsewhere): the interpreter's
+    start and imports count against ``--timeout`` too."""
+    import os
+
+    try:
+        with open("/proc/self/stat") as f:
+            start_ticks = int(f.read().rsplit(")", 1)[1].split()[19])
+        with open("/proc/uptime") as f:
+            uptime = float(f.read().split()[0])
+        return max(0.0, uptime - start_ticks / os.sysconf("SC_CLK_TCK"))
+    except (OSError, ValueError, IndexError):
+        return 0.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -81,7 +103,12 @@ def _watchdog(limit: float, t0: float, done: threading.Event, as_json: bool) -> 
 def run(args: argparse.Namespace) -> int:
     from plansys.errors import ConfigError
 
-    t0 = time.monotonic()
+    own = _own_command()
+    t0 = time.monotonic() - (_process_age_s() if own else 0.0)
+    if own:  # this process is ours: no pydantic plugin scan of every installed distribution
+        import os
+
+        os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     if args.timeout is None or not args.timeout > 0:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
     if args.quality_budget is not None and not args.quality_budget > 0:
@@ -90,9 +117,16 @@ def run(args: argparse.Namespace) -> int:
     finished = threading.Event()
     threading.Thread(target=_watchdog, args=(limit, t0, finished, args.json), daemon=True).start()
     try:
-        return _plan(args, t0)
+        code = _plan(args, t0)
     finally:
         finished.set()
+    if own:  # skip the interpreter's teardown of a large model (100s of ms at 20,000 objects)
+        import os
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 def _plan(args: argparse.Namespace, t0: float) -> int:
@@ -104,10 +138,11 @@ def _plan(args: argparse.Namespace, t0: float) -> int:
     texts = None
     if len(args.files) == 2:  # one domain file: Kairos reads the files as they are
         texts = (read_text(args.files[0]), read_text(args.files[1]))
-    remaining = max(0.001, args.timeout - (time.monotonic() - t0))
+    remaining = max(0.001, args.timeout - EXIT_MARGIN_S - (time.monotonic() - t0))
     budget = None
     if args.anytime:
-        budget = max(0.001, (args.quality_budget or args.timeout) - (time.monotonic() - t0))
+        limit = args.quality_budget or args.timeout
+        budget = max(0.001, limit - EXIT_MARGIN_S - (time.monotonic() - t0))
     count = 0
 
     def show(res) -> None:

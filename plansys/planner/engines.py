@@ -35,9 +35,7 @@ this module imports UP only inside functions, so :func:`available_engines` is ch
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
-import pickle
 import time
 from collections import OrderedDict
 from typing import Any
@@ -295,6 +293,9 @@ CACHE_SIZE = 8
 
 def model_key(domain, problem) -> tuple[bytes, bytes]:
     """``(digest, pickled models)``: the cache key and what a cache miss must transfer."""
+    import hashlib
+    import pickle
+
     blob = pickle.dumps((domain, problem), protocol=pickle.HIGHEST_PROTOCOL)
     return hashlib.blake2b(blob, digest_size=16).digest(), blob
 
