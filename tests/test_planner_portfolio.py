@@ -167,3 +167,18 @@ def test_classical_plans_keep_kairos_order_with_unit_steps(planner):
     p = parse_problem("(define (problem q) (:domain c) (:init) (:goal (b)))", domain=d)
     res = planner.solve(d, p, planner="kairos")
     assert [(i.start, i.name, i.duration) for i in res.plan.items] == [(0.0, "one", 0.0), (1.0, "two", 0.0)]
+
+
+def test_a_plan_that_needs_an_action_to_overlap_itself_comes_from_aries_or_tamer(planner):
+    # Kairos (as POPF) never overlaps an action with itself and calls this unsolvable; its
+    # explanation says so, and auto asks the engines that allow self-overlap
+    d, p = _load("overlap_domain.pddl", "overlap_problem.pddl")
+    alone = planner.solve(d, p, planner="kairos")
+    assert alone.status == "unsolvable" and "overlapping itself" in alone.message
+    assert alone.attempts[0]["proved"] is False
+    assert planner.warm_up(timeout=60)
+    res = planner.solve(d, p)
+    assert res.status == "solved" and res.engine in ("aries", "tamer"), res.attempts
+    first, second = res.plan.items
+    assert first.name == second.name == "pulse" and first.start < second.start < first.end
+    assert validate_plan(d, p, res.plan).ok

@@ -8,9 +8,9 @@ one last. Exit codes: 0 solved, 1 no plan (unsolvable / timeout / memout / unsup
 error), 2 bad input.
 
 ``--timeout T`` bounds the whole command from the process's start (interpreter start,
-imports and reading the files included): the planner gets what is left minus 0.15 s, and a
+imports and reading the files included): the planner gets what is left minus 0.25 s, and a
 watchdog prints a ``timeout`` result and exits (killing the UP workers' process groups) at
-T + 0.25 s if the planner has not returned by then.
+T + 0.1 s if the planner has not returned by then.
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ import sys
 import threading
 import time
 
-WATCHDOG_GRACE_S = 0.25
-EXIT_MARGIN_S = 0.15  # the planner's deadline comes this much before T: printing and exit
+WATCHDOG_GRACE_S = 0.1
+EXIT_MARGIN_S = 0.25  # the planner's deadline comes this much before T: printing and exit
 
 
 def _own_command() -> bool:

@@ -50,6 +50,7 @@ class KairosOutcome:
     status: str  # solved | unsolvable | timeout | memout | unsupported | error
     message: str = ""
     proved: bool = False  # unsolvable: proved (True) or only "no plan found" (False)
+    self_overlap_caveat: bool = False  # the proof assumes no durative action overlaps itself
     kairos_status: str = ""
     peak_memory_mb: float | None = None
     stats: dict = field(default_factory=dict)
@@ -149,7 +150,18 @@ def _outcome(result) -> KairosOutcome:
         status = "unsupported"
     elif st == S.CANCELLED:
         status = "timeout"
-    return KairosOutcome(status, text, proved, st.name.lower(), peak, info)
+    caveat = status == "unsolvable" and "overlapping itself" in text
+    if caveat:  # "no plan ... with no durative action overlapping itself (as in POPF)"
+        proved = False
+    return KairosOutcome(
+        status,
+        text,
+        proved=proved,
+        self_overlap_caveat=caveat,
+        kairos_status=st.name.lower(),
+        peak_memory_mb=peak,
+        stats=info,
+    )
 
 
 class KairosSearch:

@@ -13,6 +13,11 @@ What ``auto`` does, and why (figures: ``benchmarks/bench_planner.py``, this mach
    the in-process search (0.3 s), then the **UP engines** in warm workers (temporal: Fast
    Downward on the sequentialised problem, rescheduled, then aries, tamer, pyperplan),
    first validated plan wins.
+3. When Kairos's unsolvability proof assumes that no durative action overlaps itself (its
+   explanation says so), aries and tamer, which allow self-overlap, get
+   ``SELF_OVERLAP_BUDGET_S`` to find a plan that needs it (tests/data/planner/overlap_*:
+   Kairos "unsolvable" in 0.05 s, aries a plan in ~6 s cold); otherwise the answer is
+   ``unsolvable`` with both explanations.
 
 The in-process search (``planner="native"``) no longer runs before Kairos: Kairos is
 faster on every problem it was measured on (PlanSys2's ``simple``: 0.8 ms against 1.3 ms;
@@ -54,6 +59,9 @@ KAIROS = "kairos"
 _TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
+# Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
+# aries and tamer allow it and get this long to find a plan that needs it
+SELF_OVERLAP_BUDGET_S = 3.0
 
 _LIVE: weakref.WeakSet[Planner] = weakref.WeakSet()
 
@@ -311,6 +319,16 @@ class Planner:
         if name == KAIROS:
             last = attempts[-1]
             return done(last["status"], KAIROS, message=last["message"], peak=last.get("peak_memory_mb"))
+        kairos_att = next(a for a in attempts if a["strategy"] == KAIROS)
+        if kairos_att.get("self_overlap_caveat"):
+            # Kairos's proof assumes no action overlaps itself: ask the engines that allow it
+            order = [e for e in ("aries", "tamer") if e in self._order(domain, problem)]
+            cap = min(deadline, time.monotonic() + SELF_OVERLAP_BUDGET_S)
+            up = self._up_race(domain, problem, order, cap, attempts) if order else ("error",)
+            if up[0] == "solved":
+                return done(*up)
+            why = f"{res[3]} (aries and tamer, which allow it, found no plan in {SELF_OVERLAP_BUDGET_S:g} s)"
+            return done("unsolvable", KAIROS, None, why, res[4])
         # auto, Kairos could not answer: the in-process search (milliseconds), then the UP
         # engines (a worker's start costs ~1.5 s cold)
         got = self._native(domain, problem, deadline, attempts, budget=self.AUTO_NATIVE_BUDGET_S)
@@ -411,6 +429,9 @@ class Planner:
                 **out.stats,
             )
             res = (out.status, KAIROS, None, out.message, out.peak_memory_mb)
+            if out.self_overlap_caveat:
+                att["self_overlap_caveat"] = True
+                return res, True
             if out.status in ("timeout", "memout") or (out.status == "unsolvable" and out.proved):
                 return res, False
             return res, True

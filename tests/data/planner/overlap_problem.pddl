@@ -1,0 +1,1 @@
+(define (problem overlap1) (:domain overlap) (:init) (:goal (two)))
