@@ -180,6 +180,7 @@ class KairosSearch:
     ) -> None:
         import kairos
 
+        _bury_finished()
         self._planner = kairos.Planner()
         self._search = self._planner.start(
             kproblem,
@@ -204,8 +205,24 @@ class KairosSearch:
         return _outcome(self._search.wait())
 
     def abandon(self) -> None:
-        """Ask the search to stop and return at once (it ends by itself in its thread)."""
+        """Ask the search to stop and return at once (it ends by itself in its thread).
+
+        A search still running is kept in ``_ABANDONED`` until it has ended: dropping the
+        last reference to a running ``kairos.Search`` waits for its thread (measured: 0.44 s
+        past a 1 s limit on a 10-car factory, in the SAS+ translation)."""
         self._search.stop()
+        if self._search.running():
+            with _ABANDONED_LOCK:
+                _ABANDONED.append((self._search, self._planner))
+
+
+_ABANDONED: list = []
+_ABANDONED_LOCK = threading.Lock()
+
+
+def _bury_finished() -> None:
+    with _ABANDONED_LOCK:
+        _ABANDONED[:] = [(s, p) for s, p in _ABANDONED if s.running()]
 
 
 SOURCE_CHECK_MAX_BYTES = 1 << 20

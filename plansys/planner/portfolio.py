@@ -274,11 +274,11 @@ class Planner:
         files that still match them are handed over the same way
         (:func:`~plansys.planner.kairos_engine.source_texts`).
         """
+        t0 = time.monotonic()  # first: the imports below (pydantic: ~0.1-1.7 s cold) count too
         from plansys.planner.plan import PlanResult
 
         name = self.planner if planner is None else self._check_name(planner)
         limit = float(timeout) if timeout is not None else self.timeout
-        t0 = time.monotonic()
         deadline = t0 + limit
         attempts: list[dict] = []
         if anytime:
