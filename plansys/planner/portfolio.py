@@ -319,6 +319,13 @@ class Planner:
         if name == KAIROS:
             last = attempts[-1]
             return done(last["status"], KAIROS, message=last["message"], peak=last.get("peak_memory_mb"))
+
+        def fallback_done(*res):
+            result = done(*res)
+            if anytime and on_plan is not None and result.solved:  # its one (validated) plan
+                on_plan(result)
+            return result
+
         kairos_att = next(a for a in attempts if a["strategy"] == KAIROS)
         if kairos_att.get("self_overlap_caveat"):
             # Kairos's proof assumes no action overlaps itself: ask the engines that allow it
@@ -326,20 +333,20 @@ class Planner:
             cap = min(deadline, time.monotonic() + SELF_OVERLAP_BUDGET_S)
             up = self._up_race(domain, problem, order, cap, attempts) if order else ("error",)
             if up[0] == "solved":
-                return done(*up)
+                return fallback_done(*up)
             why = f"{res[3]} (aries and tamer, which allow it, found no plan in {SELF_OVERLAP_BUDGET_S:g} s)"
             return done("unsolvable", KAIROS, None, why, res[4])
         # auto, Kairos could not answer: the in-process search (milliseconds), then the UP
         # engines (a worker's start costs ~1.5 s cold)
         got = self._native(domain, problem, deadline, attempts, budget=self.AUTO_NATIVE_BUDGET_S)
         if got is not None:
-            return done(*got)
+            return fallback_done(*got)
         if time.monotonic() >= deadline:
             return done(*_summarise(attempts, [AUTO]))
         up = self._up_race(domain, problem, self._order(domain, problem), deadline, attempts)
         if up[0] != "solved" and res is not None:
             return done(*res)  # e.g. Kairos's "no plan found" says more than the UP failures
-        return done(*up)
+        return fallback_done(*up)
 
     # -- strategies --------------------------------------------------------------
     def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report, texts=None):
