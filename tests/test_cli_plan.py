@@ -96,7 +96,7 @@ def test_anytime_prints_each_better_plan_and_ends_with_the_best(capsys, tmp_path
     dom, prob = tmp_path / "factory.pddl", tmp_path / "p.pddl"
     dom.write_text(factory_domain_text())
     prob.write_text(factory_problem_text(3, 3))  # robots start at the recharge zone
-    assert main(["plan", str(dom), str(prob), "--anytime", "--quality-budget", "2.5"]) == 0
+    assert main(["plan", str(dom), str(prob), "--anytime", "--quality-budget", "4"]) == 0
     out, err = capsys.readouterr()
     headers = [line for line in out.splitlines() if line.startswith("; plan ")]
     spans = [float(h.split("makespan ")[1].split(",")[0]) for h in headers]

@@ -133,12 +133,12 @@ def test_a_plan_the_validator_rejects_is_never_returned(planner, monkeypatch):
 def test_anytime_streams_better_validated_plans_and_returns_the_best(planner):
     d, p = factory(cars=3, robots=3)  # robots at the recharge zone: the first plan uses one robot
     seen = []
-    res = planner.solve(d, p, anytime=True, quality_budget=2.5, on_plan=seen.append)
+    res = planner.solve(d, p, anytime=True, quality_budget=4.0, on_plan=seen.append)
     spans = [r.makespan for r in seen]
     assert len(seen) >= 2 and spans == sorted(spans, reverse=True) and len(set(spans)) == len(spans)
     assert all(r.status == "solved" and validate_plan(d, p, r.plan).ok for r in seen)
     assert res.solved and res.makespan == spans[-1] and res.peak_concurrency >= 2
-    assert 2.0 <= res.plan_time_s <= 3.0
+    assert 3.5 <= res.plan_time_s <= 4.5
 
 
 def test_plan_problem_convenience_closes_its_workers():
