@@ -25,7 +25,7 @@ makespan: per problem, the best valid makespan of any solver divided by the solv
 
 Usage::
 
-    python benchmarks/bench_planning_suite.py --quick          # < 2 min: small sizes, 3 s limit
+    python benchmarks/bench_planning_suite.py --quick          # < 2 min: p01 of each family, sizes 10 and 50, 2 s limit
     python benchmarks/bench_planning_suite.py                  # ipc + scaled, 20 s limit, 10 s budget
     python benchmarks/bench_planning_suite.py --sets scaled --sizes 10,1000,20000 --limit 20
     ... --solvers plansys-auto,kairos-first --json out.json --details
@@ -180,7 +180,8 @@ def child_plansys(solver: str, domain: str, problem: str, limit: float, budget: 
     t0 = time.perf_counter()
     if solver == "plansys-anytime":
 
-        def on_plan(plan, *_args) -> None:
+        def on_plan(result, *_args) -> None:
+            plan = getattr(result, "plan", result)  # a PlanResult (the contract) or a Plan
             items = getattr(plan, "items", None)
             plans.append((time.perf_counter() - t0, _makespan(_plan_items_plansys(plan)) if items else -1.0))
 
@@ -723,13 +724,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--solvers", default=",".join(DEFAULT_SOLVERS), help=f"of {', '.join(ALL_SOLVERS)}")
     ap.add_argument("--families", default="", help="only these families (comma separated)")
     ap.add_argument(
-        "--quick", action="store_true", help="first IPC instance per family, sizes 10 and 50, 3 s"
+        "--quick",
+        action="store_true",
+        help="first IPC instance per family, sizes 10 and 50, 2 s limit, 0.5 s budget",
     )
     ap.add_argument("--details", action="store_true", help="a line per problem")
     ap.add_argument("--json", type=Path, help="write every run here")
     args = ap.parse_args(argv)
-    limit = args.limit or (3.0 if args.quick else 20.0)
-    budget = args.budget or (1.0 if args.quick else 10.0)
+    limit = args.limit or (2.0 if args.quick else 20.0)
+    budget = args.budget or (0.5 if args.quick else 10.0)
     sizes = args.sizes or (QUICK_SCALED_SIZES if args.quick else SCALED_SIZES)
     solvers = [s for s in args.solvers.split(",") if s]
     unknown = [s for s in solvers if s not in ALL_SOLVERS]
