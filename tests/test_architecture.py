@@ -28,9 +28,6 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
     "executor engine/monitor/recovery (helper exec)": frozenset(
         {"plansys.executor.engine", "plansys.executor.monitor", "plansys.executor.recovery"}
     ),
-    "planner engines <-> up_validate (helper plan)": frozenset(
-        {"plansys.planner.engines", "plansys.planner.up_validate"}
-    ),
     "navigation simulation <-> skill (helper nav)": frozenset(
         {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
     ),
