@@ -28,9 +28,6 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
     "executor engine/monitor/recovery (helper exec)": frozenset(
         {"plansys.executor.engine", "plansys.executor.monitor", "plansys.executor.recovery"}
     ),
-    "navigation simulation <-> skill (helper nav)": frozenset(
-        {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
-    ),
 }
 # Framework modules allowed to import the application layer: none (issue 8 moved the study
 # to plansys.apps.socialnav behind plugins).
