@@ -24,13 +24,8 @@ ROOTS = {
 }
 APPLICATION = ("plansys.mission", "plansys.apps.socialnav")
 
-# Known cycles in other helpers' areas, being removed in parallel (issue 8). The lead
-# deletes each entry when merging the branch that removes it; a cycle not listed fails.
-KNOWN_CYCLES: dict[str, frozenset[str]] = {
-    "planner engines <-> up_validate (helper plan)": frozenset(
-        {"plansys.planner.engines", "plansys.planner.up_validate"}
-    ),
-}
+# No import cycle is tolerated (issue 8 removed the executor, planner and navigation ones).
+KNOWN_CYCLES: dict[str, frozenset[str]] = {}
 # Framework modules that still import the application layer (none since the study moved to
 # plansys.apps.socialnav); a module listed here that no longer does fails the test.
 KNOWN_APPLICATION_IMPORTS: frozenset[str] = frozenset()

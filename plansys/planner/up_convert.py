@@ -182,6 +182,7 @@ class _Converter:
         # flat_types: one UP type, membership as static fluents (engines without
         # hierarchical typing, e.g. tamer, can then still plan multi-level hierarchies)
         self.flat = flat_types
+        self._obj_root: bool | None = None  # computed on first need (_object_has_instances)
         self.member: dict[str, Any] = {}
 
     # -- names --------------------------------------------------------------
@@ -223,7 +224,7 @@ class _Converter:
 
     def _object_has_instances(self) -> bool:
         """When objects are declared of type 'object' itself, 'object' must be the root type."""
-        if not hasattr(self, "_obj_root"):
+        if self._obj_root is None:
             decls = list(self.d.constants.values()) + list(self.p.objects.values())
             params = (
                 [
@@ -730,9 +731,25 @@ def _args(ai, names: NameMap) -> list[str]:
     return [names.obj(p.object().name) for p in ai.actual_parameters]
 
 
+def exact_fraction(x: float):
+    """The simplest fraction whose nearest float is ``x`` (``10/3`` for 3.3333333333333335).
+
+    Why: UP's validators compute durations as exact fractions (``distance / speed`` is
+    ``Fraction(10, 3)``); the float a planner or a plan file gives is only the nearest
+    double, so ``Fraction(x)`` never equals it, and rounding (to 6 decimals) does not
+    either. A plan rounded before it reached us stays rounded (3.333333 -> 3333333/10^6)."""
+    from fractions import Fraction
+
+    exact = Fraction(x)
+    for limit in (10, 1_000, 100_000, 10_000_000, 1_000_000_000):
+        f = exact.limit_denominator(limit)
+        if float(f) == x:
+            return f
+    return exact
+
+
 def to_up_plan(plan, up_problem: Any, names: NameMap, temporal: bool):
     """Our Plan as a UP plan over ``up_problem`` (for UP's validators)."""
-    from fractions import Fraction
 
     from unified_planning.plans import ActionInstance, SequentialPlan, TimeTriggeredPlan
 
@@ -753,9 +770,9 @@ def to_up_plan(plan, up_problem: Any, names: NameMap, temporal: bool):
     return TimeTriggeredPlan(
         [
             (
-                Fraction(str(round(it.start, 6))),
+                exact_fraction(it.start),
                 ai,
-                Fraction(str(round(it.duration, 6))) if hasattr(ai.action, "duration") else None,
+                exact_fraction(it.duration) if hasattr(ai.action, "duration") else None,
             )
             for it, ai in ais
         ],
