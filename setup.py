@@ -33,6 +33,7 @@ setup(
     package_dir=package_dir,
     package_data={
         "plansys.skills": ["**/*.yaml", "**/*.pgm"],
+        "plansys.apps": ["**/*.yaml", "**/*.pgm"],
         "plansys.domains": ["*.pddl"],
         "plansys.problems": ["*.pddl"],
     },

@@ -52,17 +52,26 @@ class SocialNavSkills(Protocol):
 
     ``navigation`` is the navigation skill; ``person_id`` / ``waypoint_pose`` map PDDL
     object names to the world's person ids and (x, y, yaw) poses (raising
-    :class:`~plansys.errors.ConfigError` for unknown names); ``trace(event, **info)`` is
-    told ``issue`` / ``goal_active`` (wall time ``t``), ``radius`` (``person``, ``delta``)
-    and ``arrival`` (``kind``, ``target``, ``status``) so a world can measure reaction
-    times and record poses without the executors knowing how.
+    :class:`~plansys.errors.ConfigError` for unknown names); ``end_interaction(person)``
+    is called when the robot leaves a person (the world decides whether the person's
+    activity returns to neutral, closing the cooperation wedge); ``trace(event, **info)``
+    is told ``issue`` / ``goal_active`` (wall time ``t``), ``radius`` (``person``,
+    ``delta``) and ``arrival`` (``kind``, ``target``, ``status``) so a world can measure
+    reaction times and record poses without the executors knowing how.
+
+    ``performer_rate``: how the executors learn that their navigation ended: ``"event"``
+    (at once, through the handle's ``on_done``) or a rate in Hz at which each action
+    performer polls its handle, as PlanSys2's action performers do (the study's ran at 1 Hz).
     """
 
     navigation: Any
+    performer_rate: float | str
 
     def person_id(self, name: str) -> str: ...
 
     def waypoint_pose(self, name: str) -> tuple[float, float, float]: ...
+
+    def end_interaction(self, person: str) -> None: ...
 
     def trace(self, event: str, **info: Any) -> None: ...
 
@@ -103,9 +112,11 @@ def start_approach(world: SocialNavSkills, person: str) -> Any:
     return _tracked(world, "approach", person, handle)
 
 
-def start_return(world: SocialNavSkills, waypoint: str) -> Any:
-    """Navigate back to a named waypoint pose (e.g. home)."""
+def start_return(world: SocialNavSkills, waypoint: str, person: str | None = None) -> Any:
+    """Leave ``person`` (if given: the interaction ends) and navigate to a named waypoint pose."""
     x, y, yaw = world.waypoint_pose(waypoint)
+    if person is not None:
+        world.end_interaction(person)
     return _tracked(world, "return", waypoint, world.navigation.navigate_to_pose(x, y, yaw))
 
 
@@ -148,7 +159,13 @@ def cancel(handle: Any) -> None:
 # The executors
 # ---------------------------------------------------------------------------
 class _NavigationAction(ActionExecutor):
-    """Common part: start one skill request, report its status, cancel it on demand."""
+    """Common part: start one skill request, report its status, cancel it on demand.
+
+    With an event-driven world the outcome is reported the moment the navigation ends;
+    with a performer rate the action polls its handle at that rate (first poll one period
+    after the start) and only a poll reports, so the engine learns of the end up to one
+    period late, as with a 1 Hz PlanSys2 action performer.
+    """
 
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:
         self.context = context
@@ -157,7 +174,12 @@ class _NavigationAction(ActionExecutor):
         self.handle = self.begin(tuple(a.lower() for a in args))
         self.world.trace("goal_active", t=time.perf_counter())
         self._reported = False
-        on_done(self.handle, self._finished)
+        self._poll = None
+        rate = self.world.performer_rate
+        if rate == "event":
+            on_done(self.handle, self._finished)
+        else:
+            self._poll = context.clock.call_every(1.0 / float(rate), self._finished)
 
     def begin(self, args: tuple[str, ...]) -> Any:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -167,12 +189,16 @@ class _NavigationAction(ActionExecutor):
         if self._reported or st == RUNNING:
             return
         self._reported = True
+        if self._poll is not None:
+            self._poll.cancel()
         if st == SUCCEEDED:
             self.context.succeed()
         else:
             self.context.fail(f"navigation for {self.context.name} failed")
 
     def tick(self) -> Feedback:
+        if self._poll is not None and not self._reported:  # only the performer's poll reports
+            return Feedback(Status.RUNNING, progress_of(self.handle))
         st = status_of(self.handle)
         if st == SUCCEEDED:
             self._reported = True
@@ -183,6 +209,8 @@ class _NavigationAction(ActionExecutor):
         return Feedback(Status.RUNNING, progress_of(self.handle))
 
     def cancel(self) -> None:
+        if getattr(self, "_poll", None) is not None:
+            self._poll.cancel()
         cancel(getattr(self, "handle", None))
 
 
@@ -202,8 +230,8 @@ class ReturnExecutor(_NavigationAction):
     action = "return"
 
     def begin(self, args: tuple[str, ...]) -> Any:
-        _robot, _person, waypoint = args
-        return start_return(self.world, waypoint)
+        _robot, person, waypoint = args
+        return start_return(self.world, waypoint, person)
 
 
 class MoveAwayExecutor(_NavigationAction):

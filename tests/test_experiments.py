@@ -1,4 +1,4 @@
-"""Experiments: seeded trials, parallel workers, summaries with t-based CIs, the CLI's files."""
+"""Experiments: paired seeded trials, parallel workers, summaries with t-based CIs, the CLI's files."""
 
 from __future__ import annotations
 
@@ -13,15 +13,8 @@ from plansys.apps.socialnav.stats import summarize
 from plansys.cli.main import main
 
 # machine measurements: they differ between any two runs, whatever the seed
-MEASURED = {"cpu_s", "wall_s", "peak_rss_mb", "reaction_first_command_s", "reaction_goal_active_s"}
-
-
-def _strip(obj):
-    if isinstance(obj, dict):
-        return {k: _strip(v) for k, v in obj.items() if k not in MEASURED}
-    if isinstance(obj, list):
-        return [_strip(v) for v in obj]
-    return obj
+MEASURED = {*ex.MEASURED, "reaction_first_command_s", "reaction_goal_active_s"}
+FAST = ["--dwb-grid", "12x24", "--deliberation", "zero-cost"]
 
 
 def test_summary_is_mean_sd_and_a_t_distribution_interval():
@@ -34,15 +27,24 @@ def test_summary_is_mean_sd_and_a_t_distribution_interval():
     assert summarize([float("nan"), 1.0, 3.0])["n"] == 2
 
 
-def test_trial_seeds_depend_on_seed_configuration_and_index_only():
-    a = ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 3)
-    assert a == ex.trial_seed(7, {"controller": "dwb", "mission": "pddl"}, 3)
-    others = {
-        ex.trial_seed(8, {"mission": "pddl", "controller": "dwb"}, 3),
-        ex.trial_seed(7, {"mission": "bt", "controller": "dwb"}, 3),
-        ex.trial_seed(7, {"mission": "pddl", "controller": "dwb"}, 4),
-    }
-    assert a not in others and len(others) == 3
+def test_world_seeds_depend_on_seed_and_index_only_so_trials_are_paired():
+    a = ex.world_seed(7, 3)
+    assert a == ex.world_seed(7, 3) and len({a, ex.world_seed(8, 3), ex.world_seed(7, 4)}) == 3
+    tasks = ex.make_tasks("approach", ex.approach_configs(["pddl", "bt"], ["dwb", "teb"]), 3, seed=7)
+    by_index = {}
+    for t in tasks:
+        by_index.setdefault(t.index, set()).add(t.seed)
+    assert all(len(seeds) == 1 for seeds in by_index.values())  # one world per trial index
+    assert ex.mission_seed(7, {"mission": "bt"}, 3) != ex.world_seed(7, 3)  # a separate stream
+
+
+def test_settings_do_not_change_the_worlds():
+    from plansys.apps.socialnav.settings import StudySettings
+
+    cfg = ex.approach_configs(["pddl", "bt"], ["dwb"])
+    base = [t.seed for t in ex.make_tasks("approach", cfg, 2, 0)]
+    other = StudySettings(bt_rate="event", pddl_rate=10.0, deliberation="zero-cost")
+    assert [t.seed for t in ex.make_tasks("approach", cfg, 2, 0, other)] == base
 
 
 def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
@@ -67,20 +69,29 @@ def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
                 str(out),
                 "--quiet",
                 "--no-plots",
+                *FAST,
             ]
         )
         assert code == 0
         outs.append(out)
-    s1, s2 = (json.loads((o / "summary.json").read_text()) for o in outs)
-    assert _strip(s1) == _strip(s2)
+    s1, s2 = ((o / "summary.json").read_text() for o in outs)
+    assert s1 == s2  # byte-identical: machine measurements live in machine.json
+    s1 = json.loads(s1)
     rows1, rows2 = (
         [{k: v for k, v in r.items() if k not in MEASURED} for r in csv.DictReader(open(o / "trials.csv"))]
         for o in outs
     )
     assert rows1 == rows2 and len(rows1) == 4
     assert len({r["person_yaw"] for r in rows1 if r["mission"] == "pddl"}) == 2  # redrawn per trial
+    # paired: trial i of PDDL and of BT saw the same person
+    yaws = {(r["mission"], r["trial"]): r["person_yaw"] for r in rows1}
+    assert yaws[("pddl", "0")] == yaws[("bt", "0")] and yaws[("pddl", "1")] == yaws[("bt", "1")]
 
-    entry = s1[0]
+    assert s1["settings"]["dwb_grid"] == "12x24" and s1["settings"]["deliberation"] == "zero-cost"
+    (pair,) = s1["paired"]
+    assert pair["difference"] == "pddl - bt" and pair["pairs"] == 2
+    assert {"mean", "ci95", "t_p", "wilcoxon_p"} <= set(pair["tau"])
+    entry = s1["configurations"][0]
     assert {
         "mission",
         "controller",
@@ -91,20 +102,32 @@ def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
         "d_min",
         "psi_personal",
         "psi_intimate",
-        "cpu_s",
-        "peak_rss_mb",
+        "collisions",
     } <= set(entry)
     assert set(entry["tau"]) >= {"mean", "sd", "ci95"}
     assert entry["trials"] == 2 and entry["success_rate"] == 1.0
-    assert entry["cpu_s"] > 0 and entry["peak_rss_mb"] > 10
+    machine = json.loads((outs[0] / "machine.json").read_text())["configurations"][0]
+    assert machine["cpu_s"] > 0 and machine["peak_rss_mb"] > 10 and machine["cpu_user_s"] > 0
     md = (outs[0] / "summary.md").read_text()
     assert "89.28 (17.64)" in md and "72.52 (12.65)" in md  # the study's τ beside ours
+    assert "DWB 12x24 samples (fast grid, not the study's)" in md and "deliberation zero-cost" in md
+    assert "Paired differences" in md
 
 
 def test_dialog_experiment_summaries_and_plots(tmp_path):
+    from plansys.apps.socialnav.settings import StudySettings
+
     rows, summary, _wall = ex.run_dialog_experiment(
-        ["pddl"], [True, False], trials=1, seed=3, jobs=1, out_dir=tmp_path, progress=False
+        ["pddl"],
+        [True, False],
+        trials=1,
+        seed=3,
+        jobs=1,
+        out_dir=tmp_path,
+        progress=False,
+        settings=StudySettings(deliberation="zero-cost"),
     )
+    summary = summary["configurations"]
     by = {s["adaptive"]: s for s in summary}
     assert set(by) == {True, False}
     for s in summary:
@@ -132,8 +155,12 @@ def test_dialog_experiment_summaries_and_plots(tmp_path):
 
 
 def test_approach_plots_are_written(tmp_path):
+    from plansys.apps.socialnav.settings import StudySettings
+
+    fast = StudySettings(dwb_grid="12x24")
     rows = [
-        ex._run_task(t) for t in ex.make_tasks("approach", [{"mission": "bt", "controller": "dwb"}], 1, 5)
+        ex.run_task(t)
+        for t in ex.make_tasks("approach", [{"mission": "bt", "controller": "dwb"}], 1, 5, fast)
     ]
     from plansys.apps.socialnav import plots
 

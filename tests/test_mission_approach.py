@@ -7,9 +7,11 @@ import math
 import pytest
 
 from plansys.apps.socialnav.scenarios import approach_trial
+from plansys.apps.socialnav.settings import StudySettings
 from plansys.apps.socialnav.world_setup import HOME
 from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
+FAST = StudySettings(dwb_grid="12x24", deliberation="zero-cost")
 ROBOT_RADIUS = 0.22
 XY_TOLERANCE = 0.2  # the navigation skill's goal tolerance
 YAW_TOLERANCE = 0.3
@@ -18,7 +20,7 @@ YAW_TOLERANCE = 0.3
 @pytest.mark.parametrize("controller", ["dwb", "teb"])
 @pytest.mark.parametrize("mission", ["pddl", "bt"])
 def test_approach_mission_reaches_the_person_then_home(mission, controller):
-    row = approach_trial(mission, controller, seed=2, details=True)
+    row = approach_trial(mission, controller, seed=2, settings=FAST, details=True)
     world = row["_world"]
     assert row["success"], row["status"]
 
@@ -45,7 +47,7 @@ def test_approach_mission_reaches_the_person_then_home(mission, controller):
 
 
 def test_pddl_mission_plans_approach_before_return():
-    row = approach_trial("pddl", "dwb", seed=1, person_yaw=math.pi, details=True)
+    row = approach_trial("pddl", "dwb", seed=1, person_yaw=math.pi, settings=FAST, details=True)
     out = row["_out"]
     assert out["executed"] == ["approach tiago home person1", "return tiago person1 home"]
     assert out["log"].before("approach", "return")

@@ -12,9 +12,12 @@ import math
 import pytest
 
 from plansys.apps.socialnav.scenarios import dialog_trial
+from plansys.apps.socialnav.settings import StudySettings
 from tests.blackboard import _clean_blackboard  # noqa: F401  (autouse: an empty blackboard per test)
 
 SEED = 3
+# the 0.1 m tolerance: with Nav2's 0.2 m a 0.1 m "get close" step is already "arrived" (see dialog_trial)
+SETTINGS = StudySettings(goal_tolerance=0.1, deliberation="zero-cost")
 
 
 _cache: dict = {}
@@ -24,7 +27,7 @@ def trial(mission: str, adaptive: bool) -> dict:
     """One trial per configuration, shared by the tests of this file (they only read it)."""
     key = (mission, adaptive)
     if key not in _cache:
-        _cache[key] = dialog_trial(mission, adaptive, seed=SEED, details=True)
+        _cache[key] = dialog_trial(mission, adaptive, seed=SEED, settings=SETTINGS, details=True)
     return _cache[key]
 
 

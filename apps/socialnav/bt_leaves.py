@@ -56,8 +56,9 @@ def approach(world: Any, person: str) -> NavigateLeaf:
     return NavigateLeaf(f"Approach {person}", world, lambda: actions.start_approach(world, person))
 
 
-def return_to(world: Any, waypoint: str) -> NavigateLeaf:
-    return NavigateLeaf(f"Return {waypoint}", world, lambda: actions.start_return(world, waypoint))
+def return_to(world: Any, waypoint: str, person: str | None = None) -> NavigateLeaf:
+    """Leave ``person`` (the interaction ends) and go to ``waypoint``."""
+    return NavigateLeaf(f"Return {waypoint}", world, lambda: actions.start_return(world, waypoint, person))
 
 
 class ServeRequests(py_trees.behaviour.Behaviour):

@@ -21,7 +21,7 @@ def approach_and_return(
     return py_trees.composites.Sequence(
         "Approach and return",
         memory=True,
-        children=[leaves.approach(world, person), leaves.return_to(world, home)],
+        children=[leaves.approach(world, person), leaves.return_to(world, home, person)],
     )
 
 
@@ -35,7 +35,7 @@ def dialog(
     )
     children: list[py_trees.behaviour.Behaviour] = [interact]
     if home is not None:
-        children.append(leaves.return_to(world, home))
+        children.append(leaves.return_to(world, home, person))
     return py_trees.composites.Sequence("Dialog mission", memory=True, children=children)
 
 

@@ -1,16 +1,22 @@
-"""The study's experiments: trial runner, parallel workers, per-trial rows, summaries.
+"""The study's experiments: paired trials, parallel workers, per-trial rows, summaries.
 
 Why this design:
 
-* **Determinism independent of workers.** Every trial's seed is derived from
-  ``(seed, configuration, trial index)`` by hashing (:func:`trial_seed`), never from a
-  worker id or the order in which workers finish; rows are re-sorted by (configuration,
-  index). The same seed therefore gives the same ``trials.csv`` and the same metric
-  summaries whatever ``--jobs`` is. (CPU seconds and peak memory are *measurements* of the
-  machine, reported beside the results; they naturally differ between runs.)
-* **One process per worker, fork-started**, each trial a pure function of its task, so a
-  worker can run any trial; the parent only collects results and draws the progress bar.
-* The study's numbers (:mod:`study_values`) are written beside ours in ``summary.md``.
+* **Paired trials.** Trial *i* of every configuration gets the same world seed,
+  :func:`world_seed` of ``(seed, i)`` only: the same person heading, people and noise for
+  PDDL and BT, DWB and TEB, whatever the tick rates or other settings. Differences between
+  configurations are then measured per pair (:func:`paired_differences`: mean, 95 % CI
+  and paired tests), which resolves effects far below the trial-to-trial spread. The
+  decision layers draw no random numbers of their own (the native planner and the trees
+  are deterministic); one that does must seed itself from :func:`mission_seed`, a
+  separate stream, so it cannot disturb the world's.
+* **Determinism independent of workers.** Rows are sorted back into task order, so the
+  same seed gives the same ``trials.csv`` and summaries with any ``--jobs`` or a Dask
+  cluster (``--scheduler``). Machine measurements (CPU, memory, wall time, reaction time,
+  charged deliberation) are reported beside the results, never mixed into them; with
+  ``deliberation="charged"`` the simulated world itself depends on the measured wall time
+  (by design), so byte-identical results need ``zero-cost``.
+* **One process per worker, fork-started**, each trial a pure function of its task.
 """
 
 from __future__ import annotations
@@ -27,71 +33,105 @@ from pathlib import Path
 from typing import Any
 
 from plansys.apps.socialnav import study_values
-from plansys.apps.socialnav.stats import summarize
+from plansys.apps.socialnav.settings import StudySettings, describe
+from plansys.apps.socialnav.stats import paired, summarize
 
 APPROACH_METRICS = ("tau", "d_t", "d_min", "psi_personal", "psi_intimate")
 # the authors' variants (social cost under the robot centre), compared with the same study values
 AUTHORS_VARIANTS = {"psi_personal_costmap": "psi_personal", "psi_intimate_costmap": "psi_intimate"}
 DIALOG_METRICS = ("psi_personal", "psi_intimate", "d_min")
+MEASURED = ("cpu_s", "cpu_user_s", "cpu_system_s", "wall_s", "peak_rss_mb", "charged_s")
 
 
-def trial_seed(seed: int, config: dict, index: int) -> int:
-    """A 63-bit seed from (seed, configuration, trial index): stable across processes and runs."""
-    key = json.dumps([int(seed), sorted(config.items()), int(index)], sort_keys=True, default=str)
+def _hash(*parts: Any) -> int:
+    key = json.dumps(parts, sort_keys=True, default=str)
     return int.from_bytes(hashlib.sha256(key.encode()).digest()[:8], "big") >> 1
+
+
+def world_seed(seed: int, index: int) -> int:
+    """The world of trial ``index``: a 63-bit seed from (seed, index) only (paired design)."""
+    return _hash("world", int(seed), int(index))
+
+
+def mission_seed(seed: int, config: dict, index: int) -> int:
+    """A separate stream for a decision layer's own randomness (none of ours draws any)."""
+    return _hash("mission", int(seed), sorted(config.items()), int(index))
 
 
 @dataclass(frozen=True, slots=True)
 class Task:
-    scenario: str  # "approach" | "dialog"
+    scenario: str  # "approach" | "dialog" | "idle"
     config: tuple[tuple[str, Any], ...]  # sorted (key, value) pairs: hashable, picklable
     index: int
-    seed: int
+    seed: int  # the world seed
+    settings: tuple[tuple[str, Any], ...] = ()
 
     @property
     def config_dict(self) -> dict:
         return dict(self.config)
 
 
-def make_tasks(scenario: str, configs: Iterable[dict], trials: int, seed: int) -> list[Task]:
-    tasks = []
-    for cfg in configs:
-        items = tuple(sorted(cfg.items()))
-        for i in range(trials):
-            tasks.append(Task(scenario, items, i, trial_seed(seed, cfg, i)))
-    return tasks
+def make_tasks(
+    scenario: str,
+    configs: Iterable[dict],
+    trials: int,
+    seed: int,
+    settings: StudySettings | None = None,
+    first: int = 0,
+) -> list[Task]:
+    st = tuple(sorted((settings or StudySettings()).to_dict().items()))
+    return [
+        Task(scenario, tuple(sorted(cfg.items())), i, world_seed(seed, i), st)
+        for cfg in configs
+        for i in range(first, first + trials)
+    ]
 
 
-def _run_task(task: Task) -> dict:
-    """Worker body: run one trial, measure its CPU time, return a flat row (+ series)."""
+def run_task(task: Task) -> dict:
+    """Worker body: run one trial, measure its CPU time and memory, return a flat row."""
     import resource
 
-    cpu0 = time.process_time()
-    wall0 = time.perf_counter()
     from plansys.apps.socialnav import scenarios
 
-    fn = scenarios.approach_trial if task.scenario == "approach" else scenarios.dialog_trial
-    row = fn(seed=task.seed, **task.config_dict)
+    scenarios.warm_up()
+    r0 = resource.getrusage(resource.RUSAGE_SELF)
+    wall0 = time.perf_counter()
+    settings = StudySettings(**dict(task.settings))
+    if task.scenario == "idle":
+        row = scenarios.idle_trial(seed=task.seed, settings=settings, **task.config_dict)
+    else:
+        fn = scenarios.approach_trial if task.scenario == "approach" else scenarios.dialog_trial
+        row = fn(seed=task.seed, settings=settings, **task.config_dict)
     for k in [k for k in row if k.startswith("_")]:
         row.pop(k)
+    r1 = resource.getrusage(resource.RUSAGE_SELF)
     row.update(task.config_dict)
     row["trial"] = task.index
     row["seed"] = task.seed
-    row["cpu_s"] = time.process_time() - cpu0
+    row["cpu_user_s"] = r1.ru_utime - r0.ru_utime
+    row["cpu_system_s"] = r1.ru_stime - r0.ru_stime
+    row["cpu_s"] = row["cpu_user_s"] + row["cpu_system_s"]
     row["wall_s"] = time.perf_counter() - wall0
-    row["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    row["peak_rss_mb"] = r1.ru_maxrss / 1024.0
     return row
 
 
-def run_tasks(tasks: list[Task], jobs: int = 1, progress: bool = True) -> list[dict]:
-    """Run every task on ``jobs`` worker processes (1: in this process); rows in task order."""
+def run_tasks(
+    tasks: list[Task], jobs: int = 1, progress: bool = True, scheduler: str | None = None
+) -> list[dict]:
+    """Run every task on ``jobs`` local worker processes (1: in this process) or on the Dask
+    cluster at ``scheduler`` (``tcp://HOST:PORT``); rows come back in task order."""
+    if scheduler:
+        from plansys.apps.socialnav.cluster import run_on_cluster
+
+        return run_on_cluster(tasks, scheduler, progress)
     jobs = max(1, min(int(jobs), len(tasks) or 1))
     results: list[dict | None] = [None] * len(tasks)
-    bar = _Progress(len(tasks), enabled=progress)
+    bar = Progress(len(tasks), enabled=progress)
     try:
         if jobs == 1:
             for i, t in enumerate(tasks):
-                results[i] = _run_task(t)
+                results[i] = run_task(t)
                 bar.advance()
         else:
             import multiprocessing as mp
@@ -108,10 +148,10 @@ def run_tasks(tasks: list[Task], jobs: int = 1, progress: bool = True) -> list[d
 
 def _indexed(item: tuple[int, Task]) -> tuple[int, dict]:
     i, task = item
-    return i, _run_task(task)
+    return i, run_task(task)
 
 
-class _Progress:
+class Progress:
     """A progress bar on stderr (rich when it is a terminal, a plain counter otherwise)."""
 
     def __init__(self, total: int, enabled: bool) -> None:
@@ -119,9 +159,9 @@ class _Progress:
         self._rich = None
         self._t0 = time.perf_counter()
         if self.enabled and sys.stderr.isatty():
-            from rich.progress import Progress
+            from rich.progress import Progress as RichProgress
 
-            self._rich = Progress(transient=True)
+            self._rich = RichProgress(transient=True)
             self._rich.start()
             self._task = self._rich.add_task("trials", total=total)
 
@@ -141,10 +181,31 @@ class _Progress:
 
 
 # ---------------------------------------------------------------------------
-# Scenario 1: approach and return
+# Summaries
 # ---------------------------------------------------------------------------
-def approach_configs(missions: list[str], controllers: list[str]) -> list[dict]:
-    return [{"mission": m, "controller": c} for m in missions for c in controllers]
+def _config_keys(rows: list[dict], names: tuple[str, ...]) -> list[tuple]:
+    seen: list[tuple] = []
+    for r in rows:
+        k = tuple(r[n] for n in names)
+        if k not in seen:
+            seen.append(k)
+    return seen
+
+
+def _machine(group: list[dict]) -> dict:
+    """Machine measurements of a group of trials (never part of the seed-determined results)."""
+    sim = sum(r.get("tau") or 0.0 for r in group)
+    cpu = sum(r["cpu_s"] for r in group)
+    return {
+        "cpu_s": round(cpu, 3),
+        "cpu_user_s": round(sum(r["cpu_user_s"] for r in group), 3),
+        "cpu_system_s": round(sum(r["cpu_system_s"] for r in group), 3),
+        "wall_s": round(sum(r["wall_s"] for r in group), 3),
+        "sim_per_wall": round(sim / max(1e-9, sum(r["wall_s"] for r in group)), 1),
+        "peak_rss_mb": round(max(r["peak_rss_mb"] for r in group), 1),
+        "charged_s": summarize(r.get("charged_s") for r in group),
+        "reaction_first_command_s": summarize(r.get("reaction_first_command_s") for r in group),
+    }
 
 
 def summarize_approach(rows: list[dict]) -> list[dict]:
@@ -157,19 +218,65 @@ def summarize_approach(rows: list[dict]) -> list[dict]:
             "controller": key[1],
             "trials": len(group),
             "success_rate": round(len(ok) / len(group), 6) if group else 0.0,
+            "collisions": sum(int(r["collisions"]) for r in group),
         }
         for m in (*APPROACH_METRICS, *AUTHORS_VARIANTS):
             entry[m] = summarize(r[m] for r in ok)
-        entry["reaction_first_command_s"] = summarize(r.get("reaction_first_command_s") for r in group)
-        entry["cpu_s"] = round(sum(r["cpu_s"] for r in group), 3)
-        entry["peak_rss_mb"] = round(max(r["peak_rss_mb"] for r in group), 1)
         entry["study"] = {m: list(v) for m, v in study_values.TABLE1.get(key, {}).items()}
+        entry["machine"] = _machine(group)
         out.append(entry)
     return out
 
 
-def approach_table_md(summary: list[dict]) -> str:
-    """Table-1-style markdown: ours as mean (sd) [95 % CI] beside the study's mean (sd)."""
+def paired_differences(
+    rows: list[dict], by: str, a: str, b: str, within: str, metrics: Iterable[str]
+) -> list[dict]:
+    """Per-pair ``a − b`` of each metric (pairs: same trial index, same ``within`` value,
+    both trials successful), e.g. by="mission", a="pddl", b="bt", within="controller"."""
+    out = []
+    for w in sorted({r[within] for r in rows}, key=str):
+        left = {r["trial"]: r for r in rows if r[by] == a and r[within] == w and r["success"]}
+        right = {r["trial"]: r for r in rows if r[by] == b and r[within] == w and r["success"]}
+        common = sorted(set(left) & set(right))
+        if not common:
+            continue
+        entry: dict[str, Any] = {"difference": f"{a} - {b}", within: w, "pairs": len(common)}
+        for m in metrics:
+            entry[m] = paired([left[i][m] for i in common], [right[i][m] for i in common])
+        out.append(entry)
+    return out
+
+
+def approach_pairs(rows: list[dict]) -> list[dict]:
+    missions = {r["mission"] for r in rows}
+    controllers = {r["controller"] for r in rows}
+    metrics = (*APPROACH_METRICS, *AUTHORS_VARIANTS)
+    out = []
+    if {"pddl", "bt"} <= missions:
+        out += paired_differences(rows, "mission", "pddl", "bt", "controller", metrics)
+    if {"dwb", "teb"} <= controllers:
+        out += paired_differences(rows, "controller", "dwb", "teb", "mission", metrics)
+    return out
+
+
+def _fmt(s: dict | None) -> str:
+    if not s or s.get("mean") is None:
+        return "–"
+    lo, hi = s["ci95"]
+    return f"{s['mean']:.3g} ({s['sd']:.2g}) [{lo:.3g}, {hi:.3g}]"
+
+
+def _fmt_diff(s: dict) -> str:
+    if s.get("mean") is None:
+        return "–"
+    lo, hi = s["ci95"]
+    p = "" if s.get("t_p") is None else f", p={s['t_p']:.2g}"
+    return f"{s['mean']:+.3g} [{lo:+.3g}, {hi:+.3g}]{p}"
+
+
+def approach_table_md(summary: list[dict], pairs: list[dict] | None = None) -> str:
+    """Table-1-style markdown: ours as mean (sd) [95 % CI] beside the study's mean (sd), then
+    the paired differences (mean [95 % CI], paired t-test p)."""
     lines = [
         "| metric | "
         + " | ".join(f"{s['mission'].upper()}+{s['controller'].upper()} ours | study" for s in summary)
@@ -191,16 +298,31 @@ def approach_table_md(summary: list[dict]) -> str:
             f"| {study_values.METRIC_LABELS[base]}, authors' costmap variant | " + " | ".join(cells) + " |"
         )
     lines.append("| success rate | " + " | ".join(f"{s['success_rate']:.2f} | –" for s in summary) + " |")
-    lines.append("| CPU s (all trials) | " + " | ".join(f"{s['cpu_s']:.1f} | –" for s in summary) + " |")
+    lines.append("| collisions | " + " | ".join(f"{s['collisions']} | –" for s in summary) + " |")
     lines.append(
-        "| peak RSS MB (worker) | " + " | ".join(f"{s['peak_rss_mb']:.0f} | –" for s in summary) + " |"
+        "| CPU s, all trials (machine) | "
+        + " | ".join(f"{s['machine']['cpu_s']:.1f} | –" for s in summary)
+        + " |"
     )
-    return "\n".join(lines) + "\n"
+    lines.append(
+        "| charged deliberation s/trial (machine) | "
+        + " | ".join(f"{_fmt(s['machine']['charged_s'])} | –" for s in summary)
+        + " |"
+    )
+    text = "\n".join(lines) + "\n"
+    if pairs:
+        text += "\nPaired differences (same world per trial index; mean [95 % CI], paired t-test p):\n\n"
+        text += "| difference | pairs | " + " | ".join(
+            study_values.METRIC_LABELS[m] for m in APPROACH_METRICS
+        )
+        text += " |\n|---|---|" + "---|" * len(APPROACH_METRICS) + "\n"
+        for p in pairs:
+            where = p.get("controller") or p.get("mission")
+            text += f"| {p['difference'].upper()} ({str(where).upper()}) | {p['pairs']} | "
+            text += " | ".join(_fmt_diff(p[m]) for m in APPROACH_METRICS) + " |\n"
+    return text
 
 
-# ---------------------------------------------------------------------------
-# Scenario 2: dialog requests
-# ---------------------------------------------------------------------------
 def summarize_dialog(rows: list[dict]) -> list[dict]:
     out = []
     for key in _config_keys(rows, ("mission", "adaptive")):
@@ -228,8 +350,7 @@ def summarize_dialog(rows: list[dict]) -> list[dict]:
                 }
             )
         entry["per_interaction"] = per
-        entry["cpu_s"] = round(sum(r["cpu_s"] for r in all_trials), 3)
-        entry["peak_rss_mb"] = round(max(r["peak_rss_mb"] for r in all_trials), 1)
+        entry["machine"] = _machine(all_trials)
         out.append(entry)
     return out
 
@@ -247,7 +368,6 @@ def dialog_table_md(summary: list[dict]) -> str:
         )
     lines += ["", "The study reports scenario 2 as a figure (fig. 14), without a table of numbers.", ""]
     lines += [
-        "",
         "Per interaction (Ψ against the person's current zones; distance = mean robot-person distance):",
         "",
         "| configuration | interaction | Ψ personal (%) | Ψ intimate (%) | distance (m) |",
@@ -268,7 +388,10 @@ def dialog_table_md(summary: list[dict]) -> str:
 SERIES_KEYS = ("series", "trajectory", "per_interaction", "interaction_windows")
 
 
-def write_results(out_dir: Path, rows: list[dict], summary: list[dict], table_md: str, title: str) -> None:
+def write_results(out_dir: Path, rows: list[dict], summary: dict, table_md: str, title: str) -> None:
+    """``trials.csv`` (one row per trial), ``summary.json`` (seed-determined results: no
+    machine measurement in it), ``machine.json`` (CPU, memory, wall, charged time),
+    ``summary.md`` (title naming the settings, then the tables)."""
     out_dir.mkdir(parents=True, exist_ok=True)
     flat = [{k: v for k, v in r.items() if k not in SERIES_KEYS} for r in rows]
     cols: list[str] = []
@@ -279,24 +402,21 @@ def write_results(out_dir: Path, rows: list[dict], summary: list[dict], table_md
         w.writeheader()
         for r in flat:
             w.writerow({k: (f"{v:.9g}" if isinstance(v, float) else v) for k, v in r.items()})
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    results, machine = split_machine(summary)
+    (out_dir / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
+    (out_dir / "machine.json").write_text(json.dumps(machine, indent=2) + "\n")
     (out_dir / "summary.md").write_text(f"# {title}\n\n{table_md}")
 
 
-def _config_keys(rows: list[dict], names: tuple[str, ...]) -> list[tuple]:
-    seen: list[tuple] = []
-    for r in rows:
-        k = tuple(r[n] for n in names)
-        if k not in seen:
-            seen.append(k)
-    return seen
-
-
-def _fmt(s: dict) -> str:
-    if s.get("mean") is None:
-        return "–"
-    lo, hi = s["ci95"]
-    return f"{s['mean']:.3g} ({s['sd']:.2g}) [{lo:.3g}, {hi:.3g}]"
+def split_machine(summary: dict) -> tuple[dict, dict]:
+    """(results without machine measurements, the measurements per configuration)."""
+    results = json.loads(json.dumps(summary))
+    machine = []
+    for entry in results.get("configurations", []):
+        m = entry.pop("machine", None)
+        if m is not None:
+            machine.append({k: entry[k] for k in ("mission", "controller", "adaptive") if k in entry} | m)
+    return results, {"configurations": machine}
 
 
 def default_jobs() -> int:
@@ -309,19 +429,8 @@ def default_jobs() -> int:
 # ---------------------------------------------------------------------------
 # Whole experiments (what the CLI runs)
 # ---------------------------------------------------------------------------
-def with_bt_rate(configs: list[dict], bt_rate: float | str) -> list[dict]:
-    """Give BT configurations a tick rate other than the study's 1 Hz.
-
-    The rate enters a configuration (and so its trial seeds) only when it differs from the
-    default, so results with the default stay identical to runs made before the option.
-    """
-    if bt_rate == 1.0:
-        return configs
-    return [dict(c, rate=bt_rate) if c.get("mission") == "bt" else c for c in configs]
-
-
-def _bt_rate_label(bt_rate: float | str) -> str:
-    return "event-driven" if bt_rate == "event" else f"{float(bt_rate):g} Hz"
+def approach_configs(missions: list[str], controllers: list[str]) -> list[dict]:
+    return [{"mission": m, "controller": c} for m in missions for c in controllers]
 
 
 def run_approach_experiment(
@@ -333,27 +442,39 @@ def run_approach_experiment(
     out_dir: Path | None = None,
     plots: bool = True,
     progress: bool = True,
-    bt_rate: float | str = 1.0,
-) -> tuple[list[dict], list[dict], float]:
+    settings: StudySettings | None = None,
+    scheduler: str | None = None,
+    scene: str = "house",
+    title: str | None = None,
+) -> tuple[list[dict], dict, float]:
     """Scenario 1 for every mission x controller; returns (rows, summary, wall seconds)."""
+    settings = settings or StudySettings()
     t0 = time.perf_counter()
-    tasks = make_tasks(
-        "approach", with_bt_rate(approach_configs(missions, controllers), bt_rate), trials, seed
-    )
-    rows = run_tasks(tasks, jobs, progress)
-    summary = summarize_approach(rows)
+    configs = approach_configs(missions, controllers)
+    if scene != "house":
+        configs = [dict(c, scene=scene) for c in configs]
+    rows = run_tasks(make_tasks("approach", configs, trials, seed, settings), jobs, progress, scheduler)
+    summary = {
+        "scenario": "approach",
+        "scene": scene,
+        "seed": seed,
+        "trials_per_configuration": trials,
+        "settings": settings.to_dict(),
+        "configurations": summarize_approach(rows),
+        "paired": approach_pairs(rows),
+    }
     wall = time.perf_counter() - t0
     if out_dir is not None:
-        title = (
-            f"Scenario 1 (approach and return): {trials} trials per configuration, seed {seed}, "
-            f"BT ticked at {_bt_rate_label(bt_rate)}"
+        title = title or (
+            f"Scenario 1 (approach and return, {scene}): {trials} trials per configuration, seed {seed}"
         )
-        write_results(out_dir, rows, summary, approach_table_md(summary), title)
+        table = approach_table_md(summary["configurations"], summary["paired"])
+        write_results(out_dir, rows, summary, table, f"{title}\n\nSettings: {describe(settings)}")
         if plots:
             from plansys.apps.socialnav import plots as _plots
-            from plansys.apps.socialnav.world_setup import PERSON_XY
+            from plansys.apps.socialnav.world_setup import scene_of
 
-            _plots.approach_plots(rows, out_dir, [PERSON_XY])
+            _plots.approach_plots(rows, out_dir, [scene_of(scene).person_xy])
     return rows, summary, wall
 
 
@@ -367,25 +488,32 @@ def run_dialog_experiment(
     plots: bool = True,
     progress: bool = True,
     controller: str = "teb",
-    bt_rate: float | str = 1.0,
-) -> tuple[list[dict], list[dict], float]:
+    settings: StudySettings | None = None,
+    scheduler: str | None = None,
+) -> tuple[list[dict], dict, float]:
     """Scenario 2 for every mission x (adaptive, ignoring); returns (rows, summary, wall seconds)."""
+    settings = settings or StudySettings()
     t0 = time.perf_counter()
-    configs = with_bt_rate(
-        [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive], bt_rate
-    )
-    rows = run_tasks(make_tasks("dialog", configs, trials, seed), jobs, progress)
-    summary = summarize_dialog(rows)
+    configs = [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive]
+    rows = run_tasks(make_tasks("dialog", configs, trials, seed, settings), jobs, progress, scheduler)
+    summary = {
+        "scenario": "dialog",
+        "seed": seed,
+        "trials_per_configuration": trials,
+        "controller": controller,
+        "settings": settings.to_dict(),
+        "configurations": summarize_dialog(rows),
+    }
     wall = time.perf_counter() - t0
     if out_dir is not None:
         title = (
             f"Scenario 2 (dialog: 2x move away, 3x get close): {trials} trials per configuration, "
-            f"seed {seed}, controller {controller}, BT ticked at {_bt_rate_label(bt_rate)}"
+            f"seed {seed}, controller {controller}\n\nSettings: {describe(settings)}"
         )
-        write_results(out_dir, rows, summary, dialog_table_md(summary), title)
+        write_results(out_dir, rows, summary, dialog_table_md(summary["configurations"]), title)
         if plots:
             from plansys.apps.socialnav import plots as _plots
             from plansys.apps.socialnav.world_setup import PERSON_XY
 
-            _plots.dialog_plots(rows, summary, out_dir, [PERSON_XY])
+            _plots.dialog_plots(rows, summary["configurations"], out_dir, [PERSON_XY])
     return rows, summary, wall

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from plansys.apps.socialnav.deliberation import DeliberationClock
 from plansys.resources import domain_file, problem_file
 
 # shipped as package data (plansys.domains / plansys.problems): found after a wheel install too
@@ -35,7 +36,9 @@ DIALOG_PROBLEM = problem_file("dialog.pddl")
 
 
 class TimedPlanner:
-    """Wraps a planner to record when each ``solve`` returned (reaction breakdown)."""
+    """Wraps a planner to record when each ``solve`` returned (reaction breakdown) and, on a
+    charging :class:`~plansys.apps.socialnav.deliberation.DeliberationClock`, to charge the
+    planning time to the simulated world before the plan can be dispatched."""
 
     def __init__(self, planner: Any, world: Any) -> None:
         self.planner = planner
@@ -50,12 +53,15 @@ class TimedPlanner:
             else self.planner.solve(domain, problem, timeout=timeout)
         )
         t1 = time.perf_counter()
+        clock = self.world.clock
+        if isinstance(clock, DeliberationClock):
+            clock.charge(t1 - t0)
         self.world.reaction.mark("planned", t1)
-        self.calls.append((t1 - t0, t1, getattr(res, "status", "?")))
+        self.calls.append((t1 - t0, t1, res.status))
         return res
 
     def close(self) -> None:
-        close = getattr(self.planner, "close", None)
+        close = getattr(self.planner, "close", None)  # a user's planner object may have none
         if close is not None:
             close()
 

@@ -153,3 +153,54 @@ def dialog_plots(rows: list[dict], summary: list[dict], out_dir: Path, people: A
         psi_per_interaction(summary, out_dir / "psi_per_interaction.png"),
         trajectories(rows, out_dir / "trajectories.png", people),
     ]
+
+
+def resource_bars(summary: dict, out_dir: Path) -> list[Path]:
+    """Fig. 15 (CPU user / system per configuration) and fig. 16 (peak memory), idle baseline
+    first, bars = mean, error bars = sd over the fresh-process trials."""
+    plt = _plt()
+    confs = summary["configurations"]
+    names = [c["configuration"] for c in confs]
+    xs = list(range(len(names)))
+
+    def ms(c: dict, key: str) -> tuple[float, float]:
+        s = c[key]
+        return (s["mean"] or 0.0, s["sd"] or 0.0)
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    w = 0.38
+    user = [ms(c, "cpu_user_pct") for c in confs]
+    system = [ms(c, "cpu_system_pct") for c in confs]
+    ax.bar(
+        [x - w / 2 for x in xs], [m for m, _ in user], w, yerr=[s for _, s in user], capsize=3, label="user"
+    )
+    ax.bar(
+        [x + w / 2 for x in xs],
+        [m for m, _ in system],
+        w,
+        yerr=[s for _, s in system],
+        capsize=3,
+        label="system",
+    )
+    ax.set_xticks(xs, names)
+    ax.set_ylabel("% of one core at real-time speed")
+    ax.set_title("CPU per configuration (cf. study fig. 15)")
+    ax.legend()
+    fig.tight_layout()
+    cpu = out_dir / "fig15_cpu.png"
+    fig.savefig(cpu, dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    mem = [ms(c, "peak_rss_mb") for c in confs]
+    ax.bar(xs, [m for m, _ in mem], 0.6, yerr=[s for _, s in mem], capsize=3, color="tab:green")
+    ax.axhline(mem[0][0], color="k", lw=0.8, ls="--", label="idle baseline")
+    ax.set_xticks(xs, names)
+    ax.set_ylabel("peak RSS (MB)")
+    ax.set_title("Peak memory per configuration (cf. study fig. 16)")
+    ax.legend()
+    fig.tight_layout()
+    memory = out_dir / "fig16_memory.png"
+    fig.savefig(memory, dpi=110)
+    plt.close(fig)
+    return [cpu, memory]

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from plansys.apps.socialnav.settings import StudySettings
 from plansys.apps.socialnav.world_setup import PERSON, build_world
 from plansys.skills.dialog import RADIUS_DELTA, STUDY_FIRST_DELAY_S, STUDY_SPACING_S, study_script
 from plansys.skills.navigation.proxemics import INTIMATE_RADIUS, PERSONAL_RADIUS
@@ -32,7 +33,11 @@ def run_mission(
     keep_alive: Any = None,
     planner: Any = "native",
 ) -> dict:
-    """Run one mission with the PDDL or the BT front-end; returns status and log bits."""
+    """Run one mission with the PDDL or the BT front-end; returns status and log bits.
+
+    ``rate``: the behaviour tree's tick rate (the PDDL performers' rate is the world's
+    ``performer_rate``); ``planner``: a planner name or object (PDDL).
+    """
     if mission == "pddl":
         from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, DIALOG_PROBLEM, PddlMission
 
@@ -88,10 +93,64 @@ def run_mission(
 
 
 def metric_columns(metrics: Any) -> dict:
-    """A trial's metric columns: :meth:`TrialMetrics.to_dict` without the nested breakdown."""
+    """A trial's metric columns: :meth:`TrialMetrics.to_dict`, its τ breakdown flattened to the
+    kinematic floor (d_t / v_max) and the time lost above it per phase (``lost_<phase>``)."""
     d = metrics.to_dict()
-    d.pop("tau_breakdown")
+    br = d.pop("tau_breakdown")
+    if br:
+        d["tau_floor"] = br["floor"]
+        d.update({f"lost_{k}": v for k, v in br["lost"].items()})
     return d
+
+
+_WARM = False
+
+
+def warm_up() -> None:
+    """Pay this process's one-time costs (imports, the planner's first call, py_trees) before
+    a trial, so a charged trial is not charged for the module loading of whichever trial a
+    worker happens to run first."""
+    global _WARM
+    if _WARM:
+        return
+    import py_trees  # noqa: F401
+
+    from plansys.apps.socialnav.pddl_mission import APPROACH_PROBLEM, PddlMission
+    from plansys.executor import engine  # noqa: F401
+    from plansys.executor.clock import SimClock
+
+    world = build_world("teb", seed=0, person_yaw=math.pi, clock=SimClock())
+    mission = PddlMission(world, APPROACH_PROBLEM)
+    mission.pe.set_goal(mission.goal)
+    mission.planner.solve(mission.de.domain, mission.pe.to_problem())
+    mission.close()
+    _WARM = True
+
+
+def trial_world(
+    controller: str,
+    seed: int,
+    settings: StudySettings,
+    person_yaw: float | None = None,
+    dialog_script: Any = None,
+    scene: str = "house",
+) -> Any:
+    """The world of one trial, built with the run's settings on a deliberation clock."""
+    from plansys.apps.socialnav.deliberation import DeliberationClock
+
+    return build_world(
+        controller,
+        seed=seed,
+        person_yaw=person_yaw,
+        dialog_script=dialog_script,
+        clock=DeliberationClock(settings.deliberation),
+        nav_config=settings.nav_config(),
+        controller_params=settings.controller_params(controller),
+        person_radius=settings.person_radius,
+        performer_rate=settings.pddl_rate,
+        interaction_end=settings.interaction_end,
+        scene=scene,
+    )
 
 
 def approach_trial(
@@ -99,18 +158,24 @@ def approach_trial(
     controller: str = "dwb",
     seed: int = 0,
     person_yaw: float | None = None,
-    rate: Any = 1.0,
+    settings: StudySettings | None = None,
     series: bool = True,
     details: bool = False,
+    planner: Any = None,
+    scene: str = "house",
 ) -> dict:
+    """Scenario 1 (approach, return home) in ``scene``; the person's heading is drawn from ``seed``."""
     from plansys.skills.navigation.trial import measure_trial
 
-    world = build_world(controller, seed=seed, person_yaw=person_yaw)
+    settings = settings or StudySettings()
+    world = trial_world(controller, seed, settings, person_yaw, scene=scene)
     world.start()
     box: dict = {}
 
     def drive() -> bool:
-        box["out"] = run_mission(world, mission, "approach", rate=rate)
+        box["out"] = run_mission(
+            world, mission, "approach", rate=settings.bt_rate, planner=planner or settings.planner
+        )
         return box["out"]["status"] == "succeeded" and _approach_then_home(world)
 
     person = world.sim.world.person(world.person_id(PERSON))
@@ -121,6 +186,7 @@ def approach_trial(
         **metric_columns(m),
         "status": out["status"],
         "person_yaw": person.yaw,
+        "charged_s": world.clock.charged_s,
         "reaction_first_command_s": rt["first_command_s"],
         "reaction_goal_active_s": rt["goal_active_s"],
         "approach_end_s": next((a["t"] for a in world.arrivals if a["kind"] == "approach"), None),
@@ -131,6 +197,18 @@ def approach_trial(
     if details:
         row["_out"], row["_world"] = out, world
     return row
+
+
+def idle_trial(
+    seed: int = 0, controller: str = "dwb", duration_s: float = 30.0, settings: StudySettings | None = None
+) -> dict:
+    """The resource baseline: the same world, stepped for ``duration_s`` with no mission."""
+    settings = settings or StudySettings()
+    world = trial_world(controller, seed, settings)
+    world.start()
+    world.clock.run_until(lambda: False, timeout=duration_s)
+    world.stop()
+    return {"success": True, "tau": world.now(), "mission": "idle", "charged_s": 0.0}
 
 
 def _approach_then_home(world: Any) -> bool:
@@ -154,13 +232,6 @@ def _downsample_series(series: list[tuple[float, float]], period: float = 1.0) -
 # ---------------------------------------------------------------------------
 # Scenario 2
 # ---------------------------------------------------------------------------
-DIALOG_NAV = {"xy_goal_tolerance": 0.1}
-"""Re-positioning steps are 0.2 m / 0.1 m; Nav2's default 0.2 m goal tolerance would call
-the robot "arrived" before it moved, so the dialog scenario uses a finer tolerance (skill
-and controller). Scenario 2 defaults to TEB, as the study's real-robot runs did (DWB also
-works at this tolerance since its rotate-to-goal deadlock was fixed)."""
-
-
 def preferred_radius(t: float, requests: list[tuple[float, str, str]]) -> float:
     """The person's preferred intimate radius at time t: 0.45 m changed by every request so far."""
     r = INTIMATE_RADIUS
@@ -177,22 +248,23 @@ def dialog_trial(
     controller: str = "teb",
     first_delay: float = STUDY_FIRST_DELAY_S,
     spacing: float = STUDY_SPACING_S,
-    rate: Any = 1.0,
     person_yaw: float | None = None,
+    settings: StudySettings | None = None,
     details: bool = False,
 ) -> dict:
-    """Scenario 2. The person roughly faces the robot's home (heading π ± π/4, from the seed)."""
-    if person_yaw is None:
-        from plansys.skills.navigation.trial import draw_person_yaw
+    """Scenario 2. The person roughly faces the robot's home (heading π ± π/4, from the seed).
 
+    With the study's 0.2 m goal tolerance a "get close" request (0.1 m closer) is within
+    tolerance of the new pose at once, so the adaptive robot need not move for it (Nav2's
+    behaviour); ``settings.goal_tolerance`` 0.1 makes it re-position for every request.
+    """
+    from plansys.skills.navigation.trial import draw_person_yaw, measure_trial
+
+    settings = settings or StudySettings()
+    if person_yaw is None:
         person_yaw = draw_person_yaw(seed, math.pi - math.pi / 4, math.pi + math.pi / 4)
-    world = build_world(
-        controller,
-        seed=seed,
-        person_yaw=person_yaw,
-        dialog_script=study_script(first_delay, spacing),
-        nav_config=DIALOG_NAV,
-        controller_params=DIALOG_NAV,
+    world = trial_world(
+        controller, seed, settings, person_yaw, dialog_script=study_script(first_delay, spacing)
     )
     n_requests = len(world.dialog.script)
 
@@ -202,10 +274,22 @@ def dialog_trial(
         return world.now() < world.requests[-1][0] + spacing if world.requests else False
 
     world.start()
-    world.sim.start_recording()
-    out = run_mission(world, mission, "dialog", adaptive=adaptive, rate=rate, keep_alive=keep_alive)
-    samples = world.sim.stop_recording()
-    m = world.sim.metrics(out["status"] == "succeeded")
+    box: dict = {}
+
+    def drive() -> bool:
+        box["out"] = run_mission(
+            world,
+            mission,
+            "dialog",
+            adaptive=adaptive,
+            rate=settings.bt_rate,
+            keep_alive=keep_alive,
+            planner=settings.planner,
+        )
+        return box["out"]["status"] == "succeeded"
+
+    result = measure_trial(world.sim, drive, seed=seed, person_yaw=person_yaw)
+    out, m, samples = box["out"], result.metrics, result.samples
     reqs = list(world.requests)
     t_reach = next(
         (a["t"] for a in world.arrivals if a["kind"] == "approach" and a["status"] == "succeeded"), None

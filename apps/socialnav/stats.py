@@ -49,3 +49,34 @@ def median(values: Iterable[float]) -> float:
 def _r(x: float) -> float:
     """Round for JSON: enough digits to be exact for comparisons, stable across runs."""
     return round(x, 9)
+
+
+def paired(a: Iterable[float], b: Iterable[float]) -> dict:
+    """Per-pair differences a − b: ``{"mean", "sd", "ci95", "n", "t_p", "wilcoxon_p"}``.
+
+    Pairs with a non-finite side are dropped. ``t_p`` is the two-sided paired t-test's
+    p-value (scipy ``ttest_rel``), ``wilcoxon_p`` the signed-rank test's (None when every
+    difference is zero or there are fewer than two pairs).
+    """
+    pairs = [
+        (float(x), float(y))
+        for x, y in zip(a, b)
+        if x is not None and y is not None and math.isfinite(float(x)) and math.isfinite(float(y))
+    ]
+    diffs = [x - y for x, y in pairs]
+    out = summarize(diffs)
+    out["t_p"] = out["wilcoxon_p"] = None
+    if len(diffs) >= 2 and any(d != 0.0 for d in diffs):
+        import warnings
+
+        from scipy import stats  # lazy: heavy
+
+        xs, ys = zip(*pairs)
+        with warnings.catch_warnings():  # constant differences: scipy warns, the p-value is still defined
+            warnings.simplefilter("ignore", RuntimeWarning)
+            warnings.simplefilter("ignore", UserWarning)
+            t = stats.ttest_rel(xs, ys)
+            w = stats.wilcoxon(diffs)
+        out["t_p"] = _r(float(t.pvalue)) if math.isfinite(float(t.pvalue)) else None
+        out["wilcoxon_p"] = _r(float(w.pvalue)) if math.isfinite(float(w.pvalue)) else None
+    return out

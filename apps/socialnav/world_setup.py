@@ -15,8 +15,10 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
+from plansys.apps.socialnav.deliberation import DeliberationClock
 from plansys.errors import ConfigError
 
 # The study's scene (robot home pose, where the person stands) is defined once, by the
@@ -24,6 +26,43 @@ from plansys.errors import ConfigError
 from plansys.skills.navigation.world import HOME_POSE as HOME
 from plansys.skills.navigation.world import PERSON_POSITION as PERSON_XY
 
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """Where a scenario happens: the map (None: the house), the robot's home, the person."""
+
+    name: str
+    home: tuple[float, float, float]
+    person_xy: tuple[float, float]
+    map_yaml: str | None = None  # file in plansys.apps.socialnav.maps
+
+    def occupancy(self) -> Any:
+        if self.map_yaml is None:
+            return None
+        from importlib.resources import files
+
+        from plansys.skills.navigation.map_io import load_map
+
+        return load_map(Path(str(files("plansys.apps.socialnav.maps").joinpath(self.map_yaml))))
+
+
+SCENES = {
+    "house": Scene("house", HOME, PERSON_XY),
+    # Table 2: the smaller room modelled on the study's real-robot scenario (see its generator)
+    "small_room": Scene("small_room", (-1.0, -3.0, 0.0), (2.0, -3.0), "small_room.yaml"),
+}
+
+
+def scene_of(name: str) -> Scene:
+    try:
+        return SCENES[name]
+    except KeyError:
+        raise ConfigError(f"unknown scene {name!r}; choose one of: {', '.join(SCENES)}") from None
+
+
+INTERACTION_ENDS = ("neutral", "keep")
+"""What a person's activity does when the robot leaves them: back to "default" (neutral:
+the cooperation wedge closes) or it keeps the interaction's shape (wedge stays open)."""
 ROBOT = "tiago"
 PERSON = "person1"  # PDDL name; the simulation calls it "person"
 SIM_PERSON = "person"
@@ -53,7 +92,15 @@ class SocialWorld:
         people: dict[str, str],
         waypoints: dict[str, tuple[float, float, float]],
         robot: str = ROBOT,
+        performer_rate: float | str = "event",
+        interaction_end: str = "neutral",
     ) -> None:
+        if interaction_end not in INTERACTION_ENDS:
+            raise ConfigError(
+                f"unknown interaction end {interaction_end!r}; choose one of: {', '.join(INTERACTION_ENDS)}"
+            )
+        self.performer_rate = performer_rate
+        self.interaction_end = interaction_end
         self.sim = sim
         self.clock = clock
         self.navigation = sim.navigation
@@ -95,6 +142,12 @@ class SocialWorld:
                 f"no skill {name!r} in this mission (skills: {', '.join(self.skills)})"
             ) from None
 
+    def end_interaction(self, person: str) -> None:
+        """The robot leaves ``person``: their activity returns to neutral (unless ``keep``)."""
+        if self.interaction_end == "neutral":
+            self.sim.world.person(self.person_id(person)).activity = "default"
+            self.sim.refresh_costmap()
+
     def trace(self, event: str, **info: Any) -> None:
         """Instrumentation hook of the social executors and BT leaves (see
         :class:`plansys.executors.social_nav.SocialNavSkills`)."""
@@ -113,6 +166,8 @@ class SocialWorld:
         """Start stepping the world on the clock (idempotent)."""
         if self._timer is None:
             self._timer = self.clock.call_every(self.sim.dt, self.step)
+            if isinstance(self.clock, DeliberationClock):
+                self.clock.set_world_timer(self._timer)
 
     def stop(self) -> None:
         if self._timer is not None:
@@ -120,6 +175,12 @@ class SocialWorld:
             self._timer = None
 
     def step(self) -> None:
+        if isinstance(self.clock, DeliberationClock):
+            self.clock.world_step(self._step)
+        else:
+            self._step()
+
+    def _step(self) -> None:
         self.sim.step()
         now = self.clock.now()
         for name, s in self.skills.items():
@@ -244,6 +305,11 @@ def build_world(
     registry: Any = None,
     nav_config: dict | None = None,
     controller_params: dict | None = None,
+    sim_options: dict | None = None,
+    person_radius: float | None = None,
+    performer_rate: float | str = "event",
+    interaction_end: str = "neutral",
+    scene: str = "house",
 ) -> SocialWorld:
     """The study's scene: robot at home (−1, −3, 0), one standing person at (2.5, −3).
 
@@ -251,6 +317,9 @@ def build_world(
     (scenario 1 redraws it every trial). ``dialog_script``: (time after start, request)
     pairs for the dialog skill (scenario 2), None for no dialog. ``skills``: extra skill
     plugins (entry-point names) to create as ``cls(world, **skill_config[name])``.
+    ``sim_options``: further :class:`Simulation` keyword options; ``person_radius``: the
+    person's body radius (None: the navigation skill's default); ``performer_rate`` and
+    ``interaction_end``: see :class:`SocialWorld`.
     """
     from plansys.executor.clock import SimClock
     from plansys.skills.navigation.people import Person
@@ -260,20 +329,37 @@ def build_world(
         from plansys.skills.navigation.trial import draw_person_yaw
 
         person_yaw = draw_person_yaw(seed)
-    people = [Person(SIM_PERSON, PERSON_XY[0], PERSON_XY[1], float(person_yaw))]
+    where = scene_of(scene)
+    body = {} if person_radius is None else {"body_radius": float(person_radius)}
+    people = [Person(SIM_PERSON, where.person_xy[0], where.person_xy[1], float(person_yaw), **body)]
+    occupancy = where.occupancy()
+    world_kw: dict[str, Any] = {}
+    if occupancy is not None:
+        from plansys.skills.navigation.world import World
+
+        world_kw["world"] = World(occupancy, robot_pose=where.home, people=people, seed=int(seed) % (2**31))
     sim = Simulation(
         controller,
         people=people,
-        robot_pose=HOME,
+        robot_pose=where.home,
+        **world_kw,
         dt=dt,
         seed=int(seed) % (2**31),
         controller_params=controller_params,
+        **(sim_options or {}),
     )
     if nav_config:
         from plansys.skills.navigation.skill import NavigationSkill
 
         NavigationSkill(sim, **nav_config)  # attaches itself as sim.navigation
-    world = SocialWorld(sim, clock if clock is not None else SimClock(), {PERSON: SIM_PERSON}, {"home": HOME})
+    world = SocialWorld(
+        sim,
+        clock if clock is not None else SimClock(),
+        {PERSON: SIM_PERSON},
+        {"home": where.home},
+        performer_rate=performer_rate,
+        interaction_end=interaction_end,
+    )
     if dialog_script is not None:
         _attach_dialog(world, list(dialog_script), registry)
     names = [n for n in skills if n not in ("navigation", "dialog")]

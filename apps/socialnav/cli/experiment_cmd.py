@@ -1,9 +1,10 @@
-"""``plansys experiment approach|dialog``: the social-navigation study's experiments.
+"""``plansys experiment approach|dialog|table2|resources|all``: the social-navigation study's experiments.
 
-Writes ``DIR/trials.csv`` (one row per trial), ``DIR/summary.json``, ``DIR/summary.md``
-(our numbers beside the study's) and PNG plots. Trials run on ``--jobs`` worker processes;
-each trial's seed comes from (``--seed``, configuration, trial index), so results do not
-depend on the number of workers.
+Writes ``DIR/trials.csv`` (one row per trial), ``DIR/summary.json`` (results; the settings
+used are in it), ``DIR/machine.json`` (CPU, memory, wall time), ``DIR/summary.md`` (our
+numbers beside the study's, the settings named above the table) and PNG plots. Trial *i*
+of every configuration sees the same world (paired design), seeded from (``--seed``, i),
+so results do not depend on the number of workers or on a Dask cluster (``--scheduler``).
 """
 
 from __future__ import annotations
@@ -14,12 +15,18 @@ from pathlib import Path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from plansys.apps.socialnav import settings as st
+
     sub = parser.add_subparsers(dest="scenario", metavar="SCENARIO", required=True)
-    a = sub.add_parser("approach", help="scenario 1: approach the person and return home")
+    a = sub.add_parser("approach", help="scenario 1 (Table 1): approach the person and return home")
     a.add_argument("--mission", choices=("pddl", "bt", "both"), default="both")
     a.add_argument("--controller", choices=("dwb", "teb", "both"), default="both")
-    d = sub.add_parser("dialog", help="scenario 2: two 'move away' then three 'get close' requests")
-    d.add_argument("--mission", choices=("pddl", "bt", "both"), default="pddl")
+    a.add_argument("--scene", choices=("house", "small_room"), default="house", help="where (default house)")
+    t2 = sub.add_parser(
+        "table2", help="Table 2: the approach mission in the small room, PDDL+TEB (simulated)"
+    )
+    d = sub.add_parser("dialog", help="scenario 2 (fig. 14): two 'move away' then three 'get close' requests")
+    d.add_argument("--mission", choices=("pddl", "bt", "both"), default="both")
     d.add_argument(
         "--adaptive",
         action=argparse.BooleanOptionalAction,
@@ -30,29 +37,40 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     d.add_argument(
         "--controller", choices=("dwb", "teb"), default="teb", help="local controller (default teb)"
     )
-    for p in (a, d):
+    r = sub.add_parser(
+        "resources", help="fig. 15/16: CPU and peak memory per configuration against an idle baseline"
+    )
+    al = sub.add_parser("all", help="every table and figure, plus report.md beside the study's numbers")
+    defaults = {"approach": 100, "table2": 100, "dialog": 25, "resources": 5, "all": 100}
+    for name, p in (("approach", a), ("table2", t2), ("dialog", d), ("resources", r), ("all", al)):
         p.add_argument(
-            "--trials", type=int, default=10, metavar="N", help="trials per configuration (default 10)"
+            "--trials",
+            type=int,
+            default=defaults[name],
+            metavar="N",
+            help=f"trials per configuration (default {defaults[name]})",
         )
         p.add_argument("--seed", type=int, default=0, metavar="S", help="experiment seed (default 0)")
         p.add_argument(
             "--jobs", type=int, default=None, metavar="J", help="worker processes (default: available cores)"
         )
         p.add_argument(
+            "--scheduler",
+            default=None,
+            metavar="tcp://HOST:PORT",
+            help="run the trials on this Dask distributed scheduler (pip install 'plansys[cluster]')",
+        )
+        p.add_argument(
             "--out", default=None, metavar="DIR", help="output folder (default results/<scenario>)"
         )
         p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
         p.add_argument("--quiet", action="store_true", help="no progress bar")
-        p.add_argument(
-            "--bt-rate",
-            default="1",
-            metavar="HZ|event",
-            help="tick rate of the behavior tree: 1 (the study's, default), any rate in Hz, or 'event'",
-        )
+        st.add_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
     from plansys.apps.socialnav import experiments as ex
+    from plansys.apps.socialnav import settings as st
     from plansys.errors import ConfigError
 
     if args.trials < 1:
@@ -60,56 +78,52 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs if args.jobs is not None else ex.default_jobs()
     if jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, not {jobs}")
-    bt_rate = _bt_rate(args.bt_rate)
+    if args.scheduler is not None and not args.scheduler.startswith("tcp://"):
+        raise ConfigError(f"--scheduler must look like tcp://HOST:PORT, not {args.scheduler!r}")
+    settings = st.from_args(args)
     out = Path(args.out or f"results/{args.scenario}")
-    missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
+    common = dict(
+        seed=args.seed,
+        jobs=jobs,
+        out_dir=out,
+        plots=not args.no_plots,
+        progress=not args.quiet,
+        settings=settings,
+        scheduler=args.scheduler,
+    )
     if args.scenario == "approach":
+        missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
         controllers = ["dwb", "teb"] if args.controller == "both" else [args.controller]
         _rows, summary, wall = ex.run_approach_experiment(
-            missions,
-            controllers,
-            args.trials,
-            args.seed,
-            jobs,
-            out,
-            plots=not args.no_plots,
-            progress=not args.quiet,
-            bt_rate=bt_rate,
+            missions, controllers, args.trials, scene=args.scene, **common
         )
-        table = ex.approach_table_md(summary)
-    else:
+        print(ex.approach_table_md(summary["configurations"], summary["paired"]))
+        n = sum(s["trials"] for s in summary["configurations"])
+    elif args.scenario == "table2":
+        from plansys.apps.socialnav import report
+
+        _rows, summary, wall = report.run_table2(args.trials, **common)
+        print(report.table2_md(summary))
+        n = sum(s["trials"] for s in summary["configurations"])
+    elif args.scenario == "dialog":
+        missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
         adaptive = [True, False] if args.adaptive is None else [bool(args.adaptive)]
         _rows, summary, wall = ex.run_dialog_experiment(
-            missions,
-            adaptive,
-            args.trials,
-            args.seed,
-            jobs,
-            out,
-            plots=not args.no_plots,
-            progress=not args.quiet,
-            controller=args.controller,
-            bt_rate=bt_rate,
+            missions, adaptive, args.trials, controller=args.controller, **common
         )
-        table = ex.dialog_table_md(summary)
-    print(table)
-    print(
-        f"plansys: {sum(s['trials'] for s in summary)} trials in {wall:.1f} s on {jobs} worker(s); results in {out}/",
-        file=sys.stderr,
-    )
+        print(ex.dialog_table_md(summary["configurations"]))
+        n = sum(s["trials"] for s in summary["configurations"])
+    elif args.scenario == "resources":
+        from plansys.apps.socialnav import resources
+
+        summary, wall = resources.run_resources(args.trials, **common)
+        print(resources.resources_md(summary))
+        n = sum(c["trials"] for c in summary["configurations"])
+    else:
+        from plansys.apps.socialnav import report
+
+        n, wall = report.run_all(args.trials, **common)
+        print((out / "report.md").read_text())
+    where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{jobs} worker(s)"
+    print(f"plansys: {n} trials in {wall:.1f} s on {where}; results in {out}/", file=sys.stderr)
     return 0
-
-
-def _bt_rate(text: str) -> float | str:
-    """``event`` or a positive number of ticks per second."""
-    from plansys.errors import ConfigError
-
-    if text.strip().lower() == "event":
-        return "event"
-    try:
-        rate = float(text)
-    except ValueError:
-        rate = float("nan")
-    if not rate > 0 or rate == float("inf"):
-        raise ConfigError(f"--bt-rate must be a positive number of ticks per second or 'event', not {text!r}")
-    return rate

@@ -1,0 +1,161 @@
+"""Fig. 15/16: CPU (user / system) and peak memory per configuration against an idle baseline.
+
+Why fresh processes: a process's peak resident memory only ever grows, so a worker that ran
+a BT trial after a PDDL one would report the larger of both. Every trial here runs in its
+own spawned interpreter (imports, world and mission built inside it), and the idle
+baseline is measured the same way in the same run: the same world stepped with no mission.
+
+What the numbers mean: the study measured the whole ROS 2 + Gazebo stack in real time. Our
+stack runs faster than real time, so CPU is reported as the share of one core the trial
+would use *if it ran in real time*: CPU seconds (user, system) per simulated second × 100.
+Memory is the process's peak RSS (Python, numpy, the planner, the world), not a ROS stack.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from plansys.apps.socialnav.settings import StudySettings, describe
+from plansys.apps.socialnav.stats import summarize
+
+CONFIGS = [
+    {"scenario": "idle", "config": {"controller": "dwb"}},
+    {"scenario": "approach", "config": {"mission": "pddl", "controller": "dwb"}},
+    {"scenario": "approach", "config": {"mission": "pddl", "controller": "teb"}},
+    {"scenario": "approach", "config": {"mission": "bt", "controller": "dwb"}},
+    {"scenario": "approach", "config": {"mission": "bt", "controller": "teb"}},
+]
+
+
+def label(c: dict) -> str:
+    cfg = c["config"]
+    if c["scenario"] == "idle":
+        return "idle"
+    return f"{cfg['mission']}_{cfg['controller']}"
+
+
+def run_resources(
+    trials: int,
+    seed: int = 0,
+    jobs: int = 1,
+    out_dir: Path | None = None,
+    plots: bool = True,
+    progress: bool = True,
+    settings: StudySettings | None = None,
+    scheduler: str | None = None,
+) -> tuple[dict, float]:
+    """``trials`` fresh-process trials per configuration (idle baseline included)."""
+    import multiprocessing as mp
+
+    from plansys.apps.socialnav.experiments import Progress, Task, world_seed
+
+    settings = settings or StudySettings()
+    st = tuple(sorted(settings.to_dict().items()))
+    tasks = [
+        (label(c), Task(c["scenario"], tuple(sorted(c["config"].items())), i, world_seed(seed, i), st))
+        for c in CONFIGS
+        for i in range(trials)
+    ]
+    t0 = time.perf_counter()
+    rows: list[dict | None] = [None] * len(tasks)
+    bar = Progress(len(tasks), enabled=progress)
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(max(1, jobs), maxtasksperchild=1) as pool:
+        for i, row in pool.imap_unordered(_measure, list(enumerate(t for _, t in tasks)), chunksize=1):
+            rows[i] = dict(row, configuration=tasks[i][0])
+            bar.advance()
+    bar.close()
+    wall = time.perf_counter() - t0
+    summary = summarize_resources([r for r in rows if r is not None], trials, seed, settings)
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "resources.json").write_text(json.dumps(summary, indent=2) + "\n")
+        (out_dir / "resources.md").write_text(
+            f"# Resources per configuration (fig. 15/16), {trials} fresh-process trials each\n\n"
+            f"Settings: {describe(settings)}\n\n{resources_md(summary)}"
+        )
+        if plots:
+            from plansys.apps.socialnav import plots as _plots
+
+            _plots.resource_bars(summary, out_dir)
+    return summary, wall
+
+
+def _measure(item: tuple[int, Any]) -> tuple[int, dict]:
+    """One trial in this (fresh) process: CPU user/system per simulated second, peak RSS."""
+    import resource
+
+    from plansys.apps.socialnav.experiments import run_task
+
+    i, task = item
+    row = run_task(task)
+    usage = resource.getrusage(resource.RUSAGE_SELF)  # the whole process: imports included
+    sim = float(row.get("tau") or 0.0) or 1e-9
+    return i, {
+        "success": bool(row["success"]),
+        "sim_s": sim,
+        "cpu_user_pct": 100.0 * row["cpu_user_s"] / sim,
+        "cpu_system_pct": 100.0 * row["cpu_system_s"] / sim,
+        "process_cpu_user_s": usage.ru_utime,
+        "process_cpu_system_s": usage.ru_stime,
+        "peak_rss_mb": usage.ru_maxrss / 1024.0,
+        "wall_s": row["wall_s"],
+    }
+
+
+def summarize_resources(rows: list[dict], trials: int, seed: int, settings: StudySettings) -> dict:
+    from plansys.apps.socialnav import study_values
+
+    out = []
+    for c in CONFIGS:
+        name = label(c)
+        group = [r for r in rows if r["configuration"] == name]
+        entry = {
+            "configuration": name,
+            "trials": len(group),
+            "cpu_user_pct": summarize(r["cpu_user_pct"] for r in group),
+            "cpu_system_pct": summarize(r["cpu_system_pct"] for r in group),
+            "peak_rss_mb": summarize(r["peak_rss_mb"] for r in group),
+        }
+        if name != "idle":
+            m, ctl = name.split("_")
+            entry["study_cpu_user_pct"] = study_values.CPU_USER_PCT.get((m, ctl))
+            entry["study_memory_gb"] = study_values.MEMORY_GB.get(m)
+        else:
+            entry["study_memory_gb"] = study_values.MEMORY_GB["idle"]
+        out.append(entry)
+    return {
+        "seed": seed,
+        "trials_per_configuration": trials,
+        "settings": settings.to_dict(),
+        "configurations": out,
+    }
+
+
+def resources_md(summary: dict) -> str:
+    idle = next(c for c in summary["configurations"] if c["configuration"] == "idle")
+    base = idle["peak_rss_mb"]["mean"] or 0.0
+    lines = [
+        "CPU: % of one core if the trial ran in real time (CPU s per simulated s × 100); memory: peak RSS "
+        "of the trial's own process. The study measured the whole ROS 2 + Gazebo stack.",
+        "",
+        "| configuration | CPU user % | CPU system % | study CPU user % | peak RSS MB | above idle MB | study memory GB |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in summary["configurations"]:
+        rss = c["peak_rss_mb"]["mean"] or 0.0
+        lines.append(
+            f"| {c['configuration']} | {_ms(c['cpu_user_pct'])} | {_ms(c['cpu_system_pct'])} | "
+            f"{c.get('study_cpu_user_pct') if c.get('study_cpu_user_pct') is not None else '–'} | "
+            f"{_ms(c['peak_rss_mb'])} | {rss - base:+.1f} | {c.get('study_memory_gb', '–')} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _ms(s: dict) -> str:
+    if s.get("mean") is None:
+        return "–"
+    return f"{s['mean']:.3g} ({s['sd']:.2g})"

@@ -1,0 +1,177 @@
+"""The settings of one reproduction run: the study's by default, every one named in the output.
+
+Why one object: a number in a results table is only meaningful with the settings that
+produced it. :class:`StudySettings` is passed to every trial (so a worker needs nothing
+else), written into ``summary.json`` and printed above each table by :func:`describe`.
+Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
+
+* ``dwb_grid`` "40x80": DWB samples 40 linear × 80 angular velocities (the study);
+  "12x24" is the faster grid, selectable and labelled;
+* ``goal_tolerance`` 0.2 m: Nav2's default xy goal tolerance (the study gives none other);
+* ``bt_rate`` / ``pddl_rate`` 1 Hz: the behaviour tree's tick and the PDDL action
+  performers' poll (the study's; "event" for event-driven, or any rate in Hz);
+* ``deliberation`` "charged": the decision layer's measured wall time advances the
+  simulated world (see :mod:`plansys.apps.socialnav.deliberation`); "zero-cost" is free
+  deliberation (deterministic);
+* ``interaction_end`` "neutral": the person's activity returns to neutral when the robot
+  leaves (cooperation wedge closed); "keep" leaves the wedge open;
+* ``person_radius`` None: the navigation skill's default body radius (PedSim's agent radius).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import asdict, dataclass, fields, replace
+from typing import Any
+
+DWB_GRIDS = {"40x80": (40, 80), "12x24": (12, 24)}
+
+
+@dataclass(frozen=True, slots=True)
+class StudySettings:
+    dwb_grid: str = "40x80"
+    goal_tolerance: float = 0.2
+    bt_rate: float | str = 1.0
+    pddl_rate: float | str = 1.0
+    deliberation: str = "charged"
+    interaction_end: str = "neutral"
+    person_radius: float | None = None
+    planner: str = "native"
+
+    def __post_init__(self) -> None:
+        from plansys.apps.socialnav.deliberation import MODES
+        from plansys.apps.socialnav.world_setup import INTERACTION_ENDS
+        from plansys.errors import ConfigError
+
+        if self.dwb_grid not in DWB_GRIDS:
+            raise ConfigError(f"unknown DWB grid {self.dwb_grid!r}; choose one of: {', '.join(DWB_GRIDS)}")
+        if not self.goal_tolerance > 0:
+            raise ConfigError(f"the goal tolerance must be positive, not {self.goal_tolerance}")
+        if self.deliberation not in MODES:
+            raise ConfigError(
+                f"unknown deliberation mode {self.deliberation!r}; choose one of: {', '.join(MODES)}"
+            )
+        if self.interaction_end not in INTERACTION_ENDS:
+            raise ConfigError(
+                f"unknown interaction end {self.interaction_end!r}; choose one of: {', '.join(INTERACTION_ENDS)}"
+            )
+        if self.person_radius is not None and not self.person_radius > 0:
+            raise ConfigError(f"the person's radius must be positive, not {self.person_radius}")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    def with_(self, **changes: Any) -> StudySettings:
+        return replace(self, **changes)
+
+    # -- what the world is built with ------------------------------------------------------
+    def controller_params(self, controller: str) -> dict:
+        params: dict[str, Any] = {"xy_goal_tolerance": self.goal_tolerance}
+        if controller == "dwb":
+            vx, vth = DWB_GRIDS[self.dwb_grid]
+            params.update(vx_samples=vx, vtheta_samples=vth)
+        return params
+
+    def nav_config(self) -> dict:
+        return {"xy_goal_tolerance": self.goal_tolerance}
+
+
+def rate_label(rate: float | str) -> str:
+    return "event-driven" if rate == "event" else f"{float(rate):g} Hz"
+
+
+def describe(s: StudySettings) -> str:
+    """One line naming every setting, for the title of a results table."""
+    grid = f"DWB {s.dwb_grid} samples" + (
+        " (the study's)" if s.dwb_grid == "40x80" else " (fast grid, not the study's)"
+    )
+    radius = "skill default" if s.person_radius is None else f"{s.person_radius:g} m"
+    return (
+        f"{grid}; goal tolerance {s.goal_tolerance:g} m; BT ticked at {rate_label(s.bt_rate)}; "
+        f"PDDL performers at {rate_label(s.pddl_rate)}; deliberation {s.deliberation}; "
+        f"person's activity after the interaction: {s.interaction_end}; person body radius {radius}; "
+        f"planner {s.planner}"
+    )
+
+
+def parse_rate(text: str, option: str) -> float | str:
+    """``event`` or a positive number of ticks per second (CLI ``--bt-rate`` / ``--pddl-rate``)."""
+    from plansys.errors import ConfigError
+
+    if str(text).strip().lower() == "event":
+        return "event"
+    try:
+        rate = float(text)
+    except ValueError:
+        rate = float("nan")
+    if not rate > 0 or rate == float("inf"):
+        raise ConfigError(f"{option} must be a positive number of ticks per second or 'event', not {text!r}")
+    return rate
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The settings as CLI options (defaults: the study's)."""
+    d = StudySettings()
+    p.add_argument(
+        "--dwb-grid",
+        choices=tuple(DWB_GRIDS),
+        default=d.dwb_grid,
+        help="DWB velocity samples: 40x80 (the study's, default) or the faster 12x24",
+    )
+    p.add_argument(
+        "--goal-tolerance",
+        type=float,
+        default=None,
+        metavar="M",
+        help="xy goal tolerance in metres (default 0.2, Nav2's)",
+    )
+    p.add_argument(
+        "--bt-rate",
+        default="1",
+        metavar="HZ|event",
+        help="tick rate of the behavior tree: 1 (the study's, default), any rate in Hz, or 'event'",
+    )
+    p.add_argument(
+        "--pddl-rate",
+        default="1",
+        metavar="HZ|event",
+        help="poll rate of the PDDL action performers: 1 (the study's, default), any rate in Hz, or 'event'",
+    )
+    p.add_argument(
+        "--deliberation",
+        choices=("charged", "zero-cost"),
+        default=d.deliberation,
+        help="charged (default): the decision layer's measured wall time advances the simulated world; "
+        "zero-cost: deliberation is free (deterministic results)",
+    )
+    p.add_argument(
+        "--interaction-end",
+        choices=("neutral", "keep"),
+        default=d.interaction_end,
+        help="the person's activity when the robot leaves: neutral (default, wedge closed) or keep",
+    )
+    p.add_argument(
+        "--person-radius",
+        type=float,
+        default=None,
+        metavar="M",
+        help="the person's body radius (default: the navigation skill's, PedSim's agent radius)",
+    )
+
+
+def from_args(args: argparse.Namespace, **overrides: Any) -> StudySettings:
+    values = {
+        "dwb_grid": args.dwb_grid,
+        "bt_rate": parse_rate(args.bt_rate, "--bt-rate"),
+        "pddl_rate": parse_rate(args.pddl_rate, "--pddl-rate"),
+        "deliberation": args.deliberation,
+        "interaction_end": args.interaction_end,
+        "person_radius": args.person_radius,
+    }
+    if args.goal_tolerance is not None:
+        values["goal_tolerance"] = args.goal_tolerance
+    values.update(overrides)
+    return StudySettings(**values)
+
+
+SETTING_NAMES = tuple(f.name for f in fields(StudySettings))

@@ -1,0 +1,65 @@
+"""Deliberation costs time: in charged mode the decision layer's wall time advances the world."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from plansys.apps.socialnav.deliberation import DeliberationClock
+from plansys.apps.socialnav.report import SlowPlanner
+from plansys.apps.socialnav.scenarios import approach_trial
+from plansys.apps.socialnav.settings import StudySettings
+from plansys.errors import ConfigError
+
+
+def test_a_charge_steps_the_world_and_delays_everything_else():
+    clock = DeliberationClock("charged")
+    steps, events = [], []
+    world = clock.call_every(0.1, lambda: clock.world_step(lambda: steps.append(round(clock.now(), 6))))
+    clock.set_world_timer(world)
+    clock.call_at(0.2, lambda: events.append(("decision", clock.now())))
+    clock.call_at(0.25, lambda: events.append(("late", round(clock.now(), 6))))
+    clock.run_until(lambda: False, timeout=0.15)  # world step at 0.1
+    clock.charge(0.3)  # the decision layer thought for 0.3 s: the world runs to 0.45
+    assert steps == [0.1, 0.2, 0.3, 0.4] and events == [] and clock.now() == pytest.approx(0.45)
+    clock.run_until(lambda: len(events) == 2, timeout=1.0)
+    assert [e[0] for e in events] == ["decision", "late"]
+    # both ran late by the charge (plus the microseconds the first one was charged itself)
+    assert events[0][1] == pytest.approx(0.45, abs=1e-3) and events[1][1] == pytest.approx(0.45, abs=1e-3)
+
+
+def test_callbacks_are_charged_their_own_wall_time_but_not_the_worlds():
+    clock = DeliberationClock("charged")
+    world = clock.call_every(0.1, lambda: clock.world_step(lambda: time.sleep(0.002)))
+    clock.set_world_timer(world)
+    clock.call_at(0.05, lambda: time.sleep(0.02))  # 20 ms of "thinking"
+    clock.run_until(lambda: False, timeout=1.0)
+    assert clock.charged_s == pytest.approx(0.02, abs=0.015)  # the world's 2 ms steps are not charged
+
+
+def test_zero_cost_mode_charges_nothing():
+    clock = DeliberationClock("zero-cost")
+    clock.call_at(0.05, lambda: time.sleep(0.01))
+    clock.run_until(lambda: False, timeout=1.0)
+    clock.charge(5.0)
+    assert clock.charged_s == 0.0 and clock.now() == pytest.approx(0.05)  # nothing moved time on
+    with pytest.raises(ConfigError, match="deliberation mode"):
+        DeliberationClock("free")
+
+
+def test_a_planner_that_thinks_1_5_s_raises_tau_by_1_5_s_only_when_charged():
+    # event-driven performers: a 1 Hz poll would round the delay to whole seconds
+    fast = StudySettings(dwb_grid="12x24", pddl_rate="event")
+    charged, zero = fast.with_(deliberation="charged"), fast.with_(deliberation="zero-cost")
+    slow_charged = approach_trial(
+        "pddl", "teb", seed=3, settings=charged, series=False, planner=SlowPlanner(1.5)
+    )
+    slow_zero = approach_trial("pddl", "teb", seed=3, settings=zero, series=False, planner=SlowPlanner(1.5))
+    quick_zero = approach_trial("pddl", "teb", seed=3, settings=zero, series=False)
+    assert slow_charged["success"] and slow_zero["success"] and quick_zero["success"]
+    assert slow_zero["tau"] == quick_zero["tau"]  # free deliberation: the sleep changes nothing
+    # the dispatch lands on the next 0.1 s control step, and the skill's 2 Hz planner / 5 Hz goal
+    # updater then run at another phase of the motion: ±0.5 s around the charged 1.5 s
+    assert slow_charged["tau"] - slow_zero["tau"] == pytest.approx(1.5, abs=0.5)
+    assert slow_charged["charged_s"] == pytest.approx(1.5, abs=0.2)

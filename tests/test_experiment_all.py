@@ -1,0 +1,47 @@
+"""``plansys experiment all``: every table and figure, and report.md beside the study's numbers."""
+
+from __future__ import annotations
+
+import json
+
+from plansys.cli.main import main
+
+
+def test_the_small_room_is_smaller_and_holds_the_scene():
+    from plansys.apps.socialnav.world_setup import build_world
+
+    room = build_world("teb", seed=0, scene="small_room")
+    house = build_world("teb", seed=0)
+    free = lambda w: int((~w.sim.world.map.occupied).sum())  # noqa: E731
+    assert free(room) < free(house) / 3
+    person = room.sim.world.people[0]
+    assert (person.x, person.y) == (2.0, -3.0) and room.waypoint_pose("home") == (-1.0, -3.0, 0.0)
+    assert room.sim.world.clearance(person.x, person.y) > 1.9  # 2 m to the nearest wall
+
+
+def test_experiment_all_writes_every_table_figure_and_the_report(tmp_path, capsys):
+    out = tmp_path / "all"
+    argv = ["experiment", "all", "--trials", "1", "--dwb-grid", "12x24", "--quiet", "--out", str(out)]
+    assert main(argv) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert {"table1", "table1_zero_cost", "tau_both_ways", "table2", "dialog", "settings"} <= set(summary)
+    assert summary["table1"]["settings"]["deliberation"] == "charged"
+    assert summary["table1_zero_cost"]["settings"]["deliberation"] == "zero-cost"
+    assert summary["table2"]["scene"] == "small_room"
+    for name in (
+        "table1/social_cost.png",
+        "table2/summary.md",
+        "dialog/psi_per_interaction.png",
+        "resources/fig15_cpu.png",
+        "resources/fig16_memory.png",
+        "deliberation/deliberation.json",
+        "machine.json",
+    ):
+        assert (out / name).stat().st_size > 0, name
+    report = (out / "report.md").read_text()
+    for heading in ("## Table 1", "## τ both ways", "## Table 2", "## Fig. 14", "## Fig. 15/16"):
+        assert heading in report
+    assert "89.28 (17.64)" in report and "65.59" in report  # the study's values beside ours
+    assert "DWB 12x24 samples (fast grid, not the study's)" in report
+    delib = json.loads((out / "deliberation" / "deliberation.json").read_text())
+    assert delib["charged_minus_zero_cost"]["mean"] > 1.0  # the 1.5 s planner moved τ when charged
