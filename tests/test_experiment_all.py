@@ -16,7 +16,7 @@ def test_the_small_room_is_smaller_and_holds_the_scene():
     assert free(room) < free(house) / 3
     person = room.sim.world.people[0]
     assert (person.x, person.y) == (2.0, -3.0) and room.waypoint_pose("home") == (-1.0, -3.0, 0.0)
-    assert room.sim.world.clearance(person.x, person.y) > 1.9  # 2 m to the nearest wall
+    assert room.sim.world.clearance(person.x, person.y) > 1.8  # 2 m to the walls, 1.84 m to the plant pot
 
 
 def test_experiment_all_writes_every_table_figure_and_the_report(tmp_path, capsys):

@@ -98,9 +98,10 @@ def test_the_study_commands_run_from_an_empty_folder(wheel_venv):
     venv, env = wheel_venv
     empty = venv.parent / "empty"
     plansys = str(venv / "bin" / "plansys")
-    quick = ["--quiet", "--no-plots"]
+    quick = ["--quiet", "--no-plots", "--dwb-grid", "12x24"]  # the packaging is under test, not DWB
     _run([plansys, "experiment", "approach", "--trials", "2", *quick, "--out", "approach"], empty, env)
-    _run([plansys, "experiment", "dialog", "--trials", "1", *quick, "--out", "dialog"], empty, env)
+    dialog = [plansys, "experiment", "dialog", "--trials", "1", "--mission", "pddl", "--adaptive", *quick]
+    _run([*dialog, "--out", "dialog"], empty, env)
     assert (empty / "approach" / "summary.json").is_file() and (empty / "dialog" / "trials.csv").is_file()
     out = _run([plansys, "bench", "reaction", "--repeats", "20"], empty, env).stdout
     assert "pddl first_command" in out and "bt first_command" in out
