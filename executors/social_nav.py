@@ -24,7 +24,7 @@ from typing import Any, Protocol, runtime_checkable
 
 from plansys.errors import PluginError
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
-from plansys.skills.dialog import RADIUS_DELTA
+from plansys.skills.navigation.requests import RADIUS_DELTA
 
 __all__ = [
     "ApproachExecutor",

@@ -17,7 +17,7 @@ from typing import Any
 import py_trees
 
 from plansys.executors import social_nav as actions
-from plansys.skills.dialog import RADIUS_DELTA
+from plansys.skills.navigation.requests import RADIUS_DELTA
 
 Status = py_trees.common.Status
 

@@ -37,8 +37,14 @@ from plansys.apps.socialnav.settings import StudySettings, describe
 from plansys.apps.socialnav.stats import paired, summarize
 
 APPROACH_METRICS = ("tau", "d_t", "d_min", "psi_personal", "psi_intimate")
-# the authors' variants (social cost under the robot centre), compared with the same study values
-AUTHORS_VARIANTS = {"psi_personal_costmap": "psi_personal", "psi_intimate_costmap": "psi_intimate"}
+# variants of a study metric, each compared with the same study value: (study metric, label)
+VARIANTS = {
+    "d_min_interaction": ("d_min", "d_min at the interaction pose"),
+    "psi_personal_costmap_study": ("psi_personal", "authors' costmap variant at 1 Hz (as the study)"),
+    "psi_intimate_costmap_study": ("psi_intimate", "authors' costmap variant at 1 Hz (as the study)"),
+    "psi_personal_costmap": ("psi_personal", "authors' costmap variant at 10 Hz"),
+    "psi_intimate_costmap": ("psi_intimate", "authors' costmap variant at 10 Hz"),
+}
 DIALOG_METRICS = ("psi_personal", "psi_intimate", "d_min")
 MEASURED = ("cpu_s", "cpu_user_s", "cpu_system_s", "wall_s", "peak_rss_mb", "charged_s")
 
@@ -220,7 +226,7 @@ def summarize_approach(rows: list[dict]) -> list[dict]:
             "success_rate": round(len(ok) / len(group), 6) if group else 0.0,
             "collisions": sum(int(r["collisions"]) for r in group),
         }
-        for m in (*APPROACH_METRICS, *AUTHORS_VARIANTS):
+        for m in (*APPROACH_METRICS, *VARIANTS):
             entry[m] = summarize(r[m] for r in ok)
         entry["study"] = {m: list(v) for m, v in study_values.TABLE1.get(key, {}).items()}
         entry["machine"] = _machine(group)
@@ -250,7 +256,7 @@ def paired_differences(
 def approach_pairs(rows: list[dict]) -> list[dict]:
     missions = {r["mission"] for r in rows}
     controllers = {r["controller"] for r in rows}
-    metrics = (*APPROACH_METRICS, *AUTHORS_VARIANTS)
+    metrics = (*APPROACH_METRICS, *VARIANTS)
     out = []
     if {"pddl", "bt"} <= missions:
         out += paired_differences(rows, "mission", "pddl", "bt", "controller", metrics)
@@ -289,14 +295,12 @@ def approach_table_md(summary: list[dict], pairs: list[dict] | None = None) -> s
             st = study_values.TABLE1.get((s["mission"], s["controller"]), {}).get(m)
             cells += [_fmt(s[m]), f"{st[0]:g} ({st[1]:g})" if st else "–"]
         lines.append(f"| {study_values.METRIC_LABELS[m]} | " + " | ".join(cells) + " |")
-    for m, base in AUTHORS_VARIANTS.items():
+    for m, (base, label) in VARIANTS.items():
         cells = []
         for s in summary:
             st = study_values.TABLE1.get((s["mission"], s["controller"]), {}).get(base)
             cells += [_fmt(s[m]), f"{st[0]:g} ({st[1]:g})" if st else "–"]
-        lines.append(
-            f"| {study_values.METRIC_LABELS[base]}, authors' costmap variant | " + " | ".join(cells) + " |"
-        )
+        lines.append(f"| {study_values.METRIC_LABELS[base]}, {label} | " + " | ".join(cells) + " |")
     lines.append("| success rate | " + " | ".join(f"{s['success_rate']:.2f} | –" for s in summary) + " |")
     lines.append("| collisions | " + " | ".join(f"{s['collisions']} | –" for s in summary) + " |")
     lines.append(

@@ -17,8 +17,9 @@ from typing import Any
 
 from plansys.apps.socialnav.settings import StudySettings
 from plansys.apps.socialnav.world_setup import PERSON, build_world
-from plansys.skills.dialog import RADIUS_DELTA, STUDY_FIRST_DELAY_S, STUDY_SPACING_S, study_script
+from plansys.skills.dialog import STUDY_FIRST_DELAY_S, STUDY_SPACING_S, study_script
 from plansys.skills.navigation.proxemics import INTIMATE_RADIUS, PERSONAL_RADIUS
+from plansys.skills.navigation.requests import adjusted_radius
 
 TIMEOUT_S = 300.0
 
@@ -146,7 +147,7 @@ def trial_world(
         clock=DeliberationClock(settings.deliberation),
         nav_config=settings.nav_config(),
         controller_params=settings.controller_params(controller),
-        person_radius=settings.person_radius,
+        sim_options=settings.sim_options(),
         performer_rate=settings.pddl_rate,
         interaction_end=settings.interaction_end,
         scene=scene,
@@ -237,8 +238,8 @@ def preferred_radius(t: float, requests: list[tuple[float, str, str]]) -> float:
     r = INTIMATE_RADIUS
     for tr, kind, _p in requests:
         if tr <= t + 1e-9:
-            r += RADIUS_DELTA[kind]
-    return max(r, 0.05)
+            r = adjusted_radius(r, kind)
+    return r
 
 
 def dialog_trial(

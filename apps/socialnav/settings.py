@@ -15,7 +15,12 @@ Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
   deliberation (deterministic);
 * ``interaction_end`` "neutral": the person's activity returns to neutral when the robot
   leaves (cooperation wedge closed); "keep" leaves the wedge open;
-* ``person_radius`` None: the navigation skill's default body radius (PedSim's agent radius).
+* ``person_radius`` None: the navigation skill's default body radius (PedSim's agent radius);
+* ``dwb_oscillation`` "nav2": Nav2's OscillationCritic and critic reset on every new global
+  plan; "fixed" is ours (flags cleared on entering the in-place rotation, released when they
+  hold the robot at rest short of the goal yaw);
+* ``stop_on_collision`` True: a contact with a wall or person ends the navigation as failed
+  (the trial counts as a failure); False counts the collision and drives on.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 DWB_GRIDS = {"40x80": (40, 80), "12x24": (12, 24)}
+OSCILLATION = ("nav2", "fixed")
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,6 +42,8 @@ class StudySettings:
     deliberation: str = "charged"
     interaction_end: str = "neutral"
     person_radius: float | None = None
+    dwb_oscillation: str = "nav2"
+    stop_on_collision: bool = True
     planner: str = "native"
 
     def __post_init__(self) -> None:
@@ -55,6 +63,10 @@ class StudySettings:
             raise ConfigError(
                 f"unknown interaction end {self.interaction_end!r}; choose one of: {', '.join(INTERACTION_ENDS)}"
             )
+        if self.dwb_oscillation not in OSCILLATION:
+            raise ConfigError(
+                f"unknown DWB oscillation behaviour {self.dwb_oscillation!r}; choose one of: {', '.join(OSCILLATION)}"
+            )
         if self.person_radius is not None and not self.person_radius > 0:
             raise ConfigError(f"the person's radius must be positive, not {self.person_radius}")
 
@@ -69,8 +81,12 @@ class StudySettings:
         params: dict[str, Any] = {"xy_goal_tolerance": self.goal_tolerance}
         if controller == "dwb":
             vx, vth = DWB_GRIDS[self.dwb_grid]
-            params.update(vx_samples=vx, vtheta_samples=vth)
+            params.update(vx_samples=vx, vtheta_samples=vth, oscillation=self.dwb_oscillation)
         return params
+
+    def sim_options(self) -> dict:
+        """Simulation options: collisions, the person's body radius."""
+        return {"stop_on_collision": self.stop_on_collision, "person_radius": self.person_radius}
 
     def nav_config(self) -> dict:
         return {"xy_goal_tolerance": self.goal_tolerance}
@@ -85,12 +101,18 @@ def describe(s: StudySettings) -> str:
     grid = f"DWB {s.dwb_grid} samples" + (
         " (the study's)" if s.dwb_grid == "40x80" else " (fast grid, not the study's)"
     )
-    radius = "skill default" if s.person_radius is None else f"{s.person_radius:g} m"
+    from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS
+
+    radius = (
+        f"{PEDSIM_AGENT_RADIUS:g} m (PedSim's agentRadius)"
+        if s.person_radius is None
+        else f"{s.person_radius:g} m"
+    )
     return (
         f"{grid}; goal tolerance {s.goal_tolerance:g} m; BT ticked at {rate_label(s.bt_rate)}; "
         f"PDDL performers at {rate_label(s.pddl_rate)}; deliberation {s.deliberation}; "
         f"person's activity after the interaction: {s.interaction_end}; person body radius {radius}; "
-        f"planner {s.planner}"
+        f"collision {'ends the trial' if s.stop_on_collision else 'counted, trial goes on'}; planner {s.planner}"
     )
 
 
@@ -151,6 +173,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="the person's activity when the robot leaves: neutral (default, wedge closed) or keep",
     )
     p.add_argument(
+        "--dwb-oscillation",
+        choices=OSCILLATION,
+        default=d.dwb_oscillation,
+        help="DWB's oscillation critic: nav2 (default, Nav2's behaviour) or fixed (our reset/release)",
+    )
+    p.add_argument(
+        "--collisions",
+        choices=("end", "count"),
+        default="end",
+        help="a collision ends the trial as a failure (default) or is counted and the robot drives on",
+    )
+    p.add_argument(
         "--person-radius",
         type=float,
         default=None,
@@ -167,6 +201,8 @@ def from_args(args: argparse.Namespace, **overrides: Any) -> StudySettings:
         "deliberation": args.deliberation,
         "interaction_end": args.interaction_end,
         "person_radius": args.person_radius,
+        "dwb_oscillation": args.dwb_oscillation,
+        "stop_on_collision": args.collisions == "end",
     }
     if args.goal_tolerance is not None:
         values["goal_tolerance"] = args.goal_tolerance

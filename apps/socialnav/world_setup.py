@@ -276,6 +276,8 @@ class SocialWorld:
 
     # -- poses -------------------------------------------------------------------------
     def record_arrival(self, kind: str, target: str, status: str) -> None:
+        if kind == "approach" and status == "succeeded" and not self.sim.interaction_times:
+            self.sim.mark_interaction()  # the interaction begins: d_min at the interaction pose
         r = self.sim.robot
         pid = self.people.get(target)
         person = self.sim.world.person(pid) if pid else None
@@ -306,7 +308,6 @@ def build_world(
     nav_config: dict | None = None,
     controller_params: dict | None = None,
     sim_options: dict | None = None,
-    person_radius: float | None = None,
     performer_rate: float | str = "event",
     interaction_end: str = "neutral",
     scene: str = "house",
@@ -317,8 +318,8 @@ def build_world(
     (scenario 1 redraws it every trial). ``dialog_script``: (time after start, request)
     pairs for the dialog skill (scenario 2), None for no dialog. ``skills``: extra skill
     plugins (entry-point names) to create as ``cls(world, **skill_config[name])``.
-    ``sim_options``: further :class:`Simulation` keyword options; ``person_radius``: the
-    person's body radius (None: the navigation skill's default); ``performer_rate`` and
+    ``sim_options``: further :class:`Simulation` keyword options (``stop_on_collision``,
+    ``person_radius``, ...); ``performer_rate`` and
     ``interaction_end``: see :class:`SocialWorld`.
     """
     from plansys.executor.clock import SimClock
@@ -330,8 +331,7 @@ def build_world(
 
         person_yaw = draw_person_yaw(seed)
     where = scene_of(scene)
-    body = {} if person_radius is None else {"body_radius": float(person_radius)}
-    people = [Person(SIM_PERSON, where.person_xy[0], where.person_xy[1], float(person_yaw), **body)]
+    people = [Person(SIM_PERSON, where.person_xy[0], where.person_xy[1], float(person_yaw))]
     occupancy = where.occupancy()
     world_kw: dict[str, Any] = {}
     if occupancy is not None:
