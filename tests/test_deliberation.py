@@ -31,11 +31,12 @@ def test_a_charge_steps_the_world_and_delays_everything_else():
 
 def test_callbacks_are_charged_their_own_wall_time_but_not_the_worlds():
     clock = DeliberationClock("charged")
-    world = clock.call_every(0.1, lambda: clock.world_step(lambda: time.sleep(0.002)))
+    world = clock.call_every(0.1, lambda: clock.world_step(lambda: time.sleep(0.02)))
     clock.set_world_timer(world)
     clock.call_at(0.05, lambda: time.sleep(0.02))  # 20 ms of "thinking"
     clock.run_until(lambda: False, timeout=1.0)
-    assert clock.charged_s == pytest.approx(0.02, abs=0.015)  # the world's 2 ms steps are not charged
+    # the decision's 20 ms (plus scheduling noise on a loaded machine), not the world's 10 x 20 ms
+    assert 0.02 <= clock.charged_s < 0.1
 
 
 def test_zero_cost_mode_charges_nothing():

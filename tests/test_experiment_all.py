@@ -32,6 +32,7 @@ def test_experiment_all_writes_every_table_figure_and_the_report(tmp_path, capsy
         "table1/social_cost.png",
         "table2/summary.md",
         "dialog/psi_per_interaction.png",
+        "dialog_tolerance_0.1/summary.json",
         "resources/fig15_cpu.png",
         "resources/fig16_memory.png",
         "deliberation/deliberation.json",

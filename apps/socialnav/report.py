@@ -145,6 +145,7 @@ def run_all(
         both, ctls, trials, out_dir=out_dir / "table1_zero_cost", settings=zero, **common
     )
     both_ways = _both_ways(rows1, rows0)
+    breakdown = _breakdown(rows1)
     delib = deliberation_check(min(trials, 5), seed, settings)
     (out_dir / "deliberation").mkdir(parents=True, exist_ok=True)
     (out_dir / "deliberation" / "deliberation.json").write_text(json.dumps(delib, indent=2) + "\n")
@@ -153,6 +154,10 @@ def run_all(
     _rows3, dialog, _ = run_dialog_experiment(
         both, [True, False], dialog_trials, out_dir=out_dir / "dialog", settings=settings, **common
     )
+    fine = settings.with_(goal_tolerance=0.1)  # the variant in which every request re-positions the robot
+    _rows4, dialog_fine, _ = run_dialog_experiment(
+        both, [True, False], dialog_trials, out_dir=out_dir / "dialog_tolerance_0.1", settings=fine, **common
+    )
     from plansys.apps.socialnav.resources import run_resources
 
     res_trials = max(1, min(trials, 5))
@@ -160,15 +165,17 @@ def run_all(
         res_trials, seed, jobs, out_dir / "resources", plots, progress, settings, None
     )
     wall = time.perf_counter() - t0
-    n = 8 * trials + 2 * delib["trials"] + trials + 4 * dialog_trials + 5 * res_trials
+    n = 8 * trials + 2 * delib["trials"] + trials + 8 * dialog_trials + 5 * res_trials
     results = {
         "seed": seed,
         "settings": settings.to_dict(),
         "table1": split_machine(table1)[0],
         "table1_zero_cost": split_machine(table1_zero)[0],
         "tau_both_ways": both_ways,
+        "tau_breakdown": breakdown,
         "table2": split_machine(table2)[0],
         "dialog": split_machine(dialog)[0],
+        "dialog_tolerance_0.1": split_machine(dialog_fine)[0],
     }
     (out_dir / "summary.json").write_text(json.dumps(results, indent=2) + "\n")
     machine = {
@@ -181,12 +188,54 @@ def run_all(
         "table1": split_machine(table1)[1],
     }
     (out_dir / "machine.json").write_text(json.dumps(machine, indent=2) + "\n")
-    (out_dir / "report.md").write_text(
-        report_md(
-            settings, trials, seed, table1, table1_zero, both_ways, delib, table2, dialog, resources, machine
-        )
-    )
+    render_report(out_dir)
     return n, wall
+
+
+def render_report(out_dir: Path) -> Path:
+    """Write ``report.md`` from a finished run's ``summary.json`` and ``machine.json`` (so a
+    report can be re-rendered without running the trials again)."""
+    out_dir = Path(out_dir)
+    results = json.loads((out_dir / "summary.json").read_text())
+    machine = json.loads((out_dir / "machine.json").read_text())
+    table1 = json.loads(json.dumps(results["table1"]))
+    per = {(m["mission"], m["controller"]): m for m in machine["table1"]["configurations"]}
+    for entry in table1["configurations"]:
+        entry["machine"] = per[(entry["mission"], entry["controller"])]
+    text = report_md(
+        StudySettings(**results["settings"]),
+        table1["trials_per_configuration"],
+        results["seed"],
+        table1,
+        results["table1_zero_cost"],
+        results["tau_both_ways"],
+        results["tau_breakdown"],
+        machine["deliberation_check"],
+        results["table2"],
+        results["dialog"],
+        results["dialog_tolerance_0.1"],
+        machine["resources"],
+        machine,
+    )
+    path = out_dir / "report.md"
+    path.write_text(text)
+    return path
+
+
+PHASES = ("rotating", "stopped", "accelerating", "slow", "cruising")
+
+
+def _breakdown(rows: list[dict]) -> dict:
+    """Mean kinematic floor and time lost per phase, per configuration (successful trials)."""
+    out = {}
+    for m in ("pddl", "bt"):
+        for c in ("dwb", "teb"):
+            ok = [r for r in rows if r["mission"] == m and r["controller"] == c and r["success"]]
+            if not ok or "tau_floor" not in ok[0]:
+                continue
+            mean = lambda k: round(sum(r[k] for r in ok) / len(ok), 3)  # noqa: B023, E731
+            out[f"{m}_{c}"] = {"floor": mean("tau_floor"), **{p: mean(f"lost_{p}") for p in PHASES}}
+    return out
 
 
 def _both_ways(charged: list[dict], zero: list[dict]) -> list[dict]:
@@ -218,9 +267,11 @@ def report_md(
     table1: dict,
     table1_zero: dict,
     both_ways: list[dict],
+    breakdown: dict,
     delib: dict,
     table2: dict,
     dialog: dict,
+    dialog_fine: dict,
     resources: dict,
     machine: dict,
 ) -> str:
@@ -247,17 +298,31 @@ def report_md(
     ]
     for (m, c), s in by.items():
         st = study_values.TABLE1.get((m, c), {})
-        if s["tau"]["mean"] is None or "tau" not in st:
+        b = breakdown.get(f"{m}_{c}")
+        if s["tau"]["mean"] is None or "tau" not in st or b is None:
             continue
+        parts = ", ".join(f"{p} {b[p]:.1f} s" for p in PHASES if abs(b[p]) >= 0.05)
         lines.append(
-            f"- {m.upper()}+{c.upper()} τ {s['tau']['mean']:.1f} s vs {st['tau'][0]:g} s: ours is "
-            f"{s['tau']['mean'] - floor:+.1f} s above the kinematic floor d_t/v_max ≈ {floor:.0f} s, the study's "
-            f"{st['tau'][0] - floor:+.1f} s; our simulator has no Gazebo/ROS latency, no wheel slip and no "
-            "message delays, so the controller's time lost to rotations and stops is all there is."
+            f"- {m.upper()}+{c.upper()} τ {s['tau']['mean']:.1f} s vs the study's {st['tau'][0]:g} s: ours is the "
+            f"floor d_t/v_max {b['floor']:.1f} s plus the time lost in each phase ({parts}); the study's τ is "
+            f"{st['tau'][0] - floor:+.1f} s above its ≈{floor:.0f} s floor, {st['tau'][0] - s['tau']['mean']:+.1f} s "
+            "more than ours, lost to what our ideal unicycle does not model (Gazebo physics and ROS message "
+            "latency between the controller and the base; the study publishes no breakdown)."
+        )
+    for (m, c), s in by.items():
+        if s["d_min"]["mean"] is None or s["d_min_interaction"]["mean"] is None:
+            continue
+        where = (
+            "at the interaction pose"
+            if s["d_min"]["mean"] >= s["d_min_interaction"]["mean"] - 0.01
+            else "while driving past the person (to or from the pose), below the pose's distance"
+        )
+        lines.append(
+            f"- {m.upper()}+{c.upper()} d_min {s['d_min']['mean']:.2f} m (true minimum of the centre distance; the "
+            f"study's scripts reported a running average), at the interaction pose {s['d_min_interaction']['mean']:.2f} m: "
+            f"the closest approach happens {where}."
         )
     lines += [
-        "- d_min: ours is the true minimum centre distance (the study's scripts reported a running average); with "
-        "the wedge closed after the interaction it occurs at the interaction pose (0.67–0.89 m: I+R, I+2R).",
         "- Ψ personal by its definition (0.45–1.2 m) counts the interaction pose itself; the authors' costmap "
         "variant (cost under the robot centre, sampled as configured) counts the open cooperation wedge as free, "
         "which is why it is the one comparable to the study's 8 %.",
@@ -297,18 +362,40 @@ def report_md(
         "",
         dialog_table_md(dialog["configurations"]),
         "Mechanism: the robot that ignores the requests stays at the first interaction pose while the person's "
-        "preferred intimate radius grows by 0.4 m, so it sits inside it; with the study's 0.2 m goal tolerance "
-        "a 0.1 m 'get close' step is already within tolerance of the new pose, so the adaptive robot does not "
-        "move for it (Nav2 behaves the same).",
+        "preferred intimate radius grows by 0.4 m, so it sits inside it after the second 'move away'. With "
+        "Nav2's 0.2 m goal tolerance a re-positioning goal 0.1–0.2 m from where the robot stands is already "
+        "'reached', so the adaptive robot barely moves (Nav2 behaves the same); with a 0.1 m tolerance every "
+        "request moves it:",
         "",
+        "![fig 14, tolerance 0.1 m](dialog_tolerance_0.1/psi_per_interaction.png)",
+        "",
+        dialog_table_md(dialog_fine["configurations"]),
         "## Fig. 15/16 (CPU and memory per configuration, idle baseline)",
         "",
         "![fig 15](resources/fig15_cpu.png) ![fig 16](resources/fig16_memory.png)",
         "",
         resources_md(resources),
-        "Mechanism: the study's figures are the whole ROS 2 + Gazebo stack (2.17 GB idle); ours is one Python "
-        "process, so absolute numbers are not comparable; what carries over is the ordering between "
-        "configurations (TEB's optimiser costs more CPU than DWB's sampling, BT and PDDL cost about the same).",
+        _resources_mechanism(resources),
         "",
     ]
     return "\n".join(lines)
+
+
+def _resources_mechanism(resources: dict) -> str:
+    """One line from the measured figures: what differs between configurations and why."""
+    by = {c["configuration"]: c for c in resources["configurations"]}
+
+    def mean(name: str, key: str) -> float:
+        return by[name][key]["mean"] or 0.0
+
+    pddl = (mean("pddl_dwb", "peak_rss_mb") + mean("pddl_teb", "peak_rss_mb")) / 2
+    bt = (mean("bt_dwb", "peak_rss_mb") + mean("bt_teb", "peak_rss_mb")) / 2
+    teb = (mean("pddl_teb", "cpu_user_pct") + mean("bt_teb", "cpu_user_pct")) / 2
+    dwb = (mean("pddl_dwb", "cpu_user_pct") + mean("bt_dwb", "cpu_user_pct")) / 2
+    return (
+        f"Mechanism: the study's figures are the whole ROS 2 + Gazebo stack (2.17 GB idle); ours is one Python "
+        f"process per trial ({mean('idle', 'peak_rss_mb'):.0f} MB idle), so absolute numbers are not comparable. "
+        f"PDDL processes peak {pddl - bt:+.1f} MB above BT ones (the planner, knowledge base and executor they "
+        f"load; the study's BT stack used 1.6 GB more, in ROS nodes we do not have); TEB uses {teb:.2f} % of a "
+        f"core against DWB's {dwb:.2f} % (its optimiser against DWB's vectorised sampling)."
+    )

@@ -52,7 +52,9 @@ def run_resources(
 
     from plansys.apps.socialnav.experiments import Progress, Task, world_seed
 
-    settings = settings or StudySettings()
+    # zero-cost: without a warm-up a process's first planning call includes its imports, and
+    # charging those would lengthen the trial this process happens to measure
+    settings = (settings or StudySettings()).with_(deliberation="zero-cost")
     st = tuple(sorted(settings.to_dict().items()))
     tasks = [
         (label(c), Task(c["scenario"], tuple(sorted(c["config"].items())), i, world_seed(seed, i), st))
@@ -88,9 +90,11 @@ def _measure(item: tuple[int, Any]) -> tuple[int, dict]:
     """One trial in this (fresh) process: CPU user/system per simulated second, peak RSS."""
     import resource
 
+    from plansys.apps.socialnav import scenarios
     from plansys.apps.socialnav.experiments import run_task
 
     i, task = item
+    scenarios.skip_warm_up()  # an idle or BT process must not load the planner for a PDDL warm-up
     row = run_task(task)
     usage = resource.getrusage(resource.RUSAGE_SELF)  # the whole process: imports included
     sim = float(row.get("tau") or 0.0) or 1e-9
@@ -101,9 +105,21 @@ def _measure(item: tuple[int, Any]) -> tuple[int, dict]:
         "cpu_system_pct": 100.0 * row["cpu_system_s"] / sim,
         "process_cpu_user_s": usage.ru_utime,
         "process_cpu_system_s": usage.ru_stime,
-        "peak_rss_mb": usage.ru_maxrss / 1024.0,
+        "peak_rss_mb": _peak_rss_mb(usage.ru_maxrss),
         "wall_s": row["wall_s"],
     }
+
+
+def _peak_rss_mb(ru_maxrss_kb: int) -> float:
+    """This process's peak RSS since its exec: Linux's VmHWM (ru_maxrss survives exec, so in a
+    spawned child it would report the larger parent's peak), else ru_maxrss."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return ru_maxrss_kb / 1024.0
 
 
 def summarize_resources(rows: list[dict], trials: int, seed: int, settings: StudySettings) -> dict:

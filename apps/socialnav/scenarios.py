@@ -107,6 +107,12 @@ def metric_columns(metrics: Any) -> dict:
 _WARM = False
 
 
+def skip_warm_up() -> None:
+    """For resource measurements: a process should load only what its configuration needs."""
+    global _WARM
+    _WARM = True
+
+
 def warm_up() -> None:
     """Pay this process's one-time costs (imports, the planner's first call, py_trees) before
     a trial, so a charged trial is not charged for the module loading of whichever trial a

@@ -101,6 +101,9 @@ def describe(s: StudySettings) -> str:
     grid = f"DWB {s.dwb_grid} samples" + (
         " (the study's)" if s.dwb_grid == "40x80" else " (fast grid, not the study's)"
     )
+    grid += f", oscillation {s.dwb_oscillation}" + (
+        " (Nav2's)" if s.dwb_oscillation == "nav2" else " (our fix)"
+    )
     from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS
 
     radius = (
