@@ -32,13 +32,11 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import NamedTuple
 
-from plansys.domain_expert import _looks_like_text  # noqa: F401  (one text-or-path test for both experts)
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import (
     TRUE,
     And,
     Atom,
-    BinaryOp,
     Compare,
     Equals,
     Exists,
@@ -48,7 +46,6 @@ from plansys.pddl.model import (
     GroundAtom,
     Imply,
     Metric,
-    Negate,
     Not,
     ObjectDecl,
     ObjectRef,
@@ -57,6 +54,7 @@ from plansys.pddl.model import (
     TimedLiteral,
     Variable,
 )
+from plansys.pddl.visit import expr_nodes, walk_scoped
 from plansys.semantics.effects import Changes, compile_effects
 from plansys.semantics.evaluator import Condition
 from plansys.semantics.grounding import conjuncts, mentions
@@ -189,7 +187,7 @@ class ProblemExpert:
     def __init__(self, domain_expert, bind: bool = True) -> None:
         self.de = domain_expert
         d = domain_expert.domain
-        self._constants: dict[str, str] = {c.name: c.type for c in d.constants.values()}
+        self._constants: dict[str, str | tuple[str, ...]] = {c.name: c.type_key for c in d.constants.values()}
         self.universe = Universe(domain_expert.type_parents, self._constants)
         self.state = State(universe=self.universe)
         self.name = "problem"
@@ -277,7 +275,7 @@ class ProblemExpert:
             t = objs.get(a)
             if t is None:
                 raise KnowledgeBaseError(f"unknown object '{a}' in {_key_text(key)}")
-            if t not in allowed:
+            if (t not in allowed) if isinstance(t, str) else allowed.isdisjoint(t):
                 want = " or ".join(sorted(self._declared_types(key[0], i, what)))
                 raise KnowledgeBaseError(
                     f"argument {i + 1} of {_key_text(key)}: object '{a}' has type {t}, expected {want}"
@@ -318,7 +316,7 @@ class ProblemExpert:
             raise KnowledgeBaseError(f"unknown type '{type_}' for instance '{name}' (domain {self.de.name})")
         old = self.universe.type_of(n)
         if old is not None:
-            if old == t:
+            if old == t or t in self.universe.types_of(n):
                 return False
             where = "domain constant" if n in self._constants else "instance"
             raise KnowledgeBaseError(
@@ -442,7 +440,7 @@ class ProblemExpert:
             f = self._parse_goal_text(goal)
         else:
             f = goal
-            self._check_formula(f, set())
+            self._check_formula(f)
         self._set_goal_formula(f)
         self._emit(ChangeRecord("set_goal", goal_changed=True))
 
@@ -481,51 +479,51 @@ class ProblemExpert:
             inner = body
         else:
             inner = f"(:goal {body})"
-        objs = " ".join(f"{n} - {t}" for n, t in self.universe.objects().items() if n not in self._constants)
+        objs = " ".join(
+            f"{n} - {t}"
+            for n in self.universe.objects()
+            if n not in self._constants
+            for t in self.universe.types_of(n)
+        )
         src = f"(define (problem plansys-goal) (:domain {self.de.name}) (:objects {objs}) (:init) {inner})"
         try:
             return parse_problem(src, "<goal>", self.de.domain).goal
         except PlansysError as err:
             raise KnowledgeBaseError(f"bad goal {text.strip()!r}: {err.message}") from None
 
-    def _check_formula(self, f: Formula, bound: set[str]) -> None:
-        if isinstance(f, Atom):
-            d = self.de.domain
-            decl = d.predicates.get(f.predicate)
-            if decl is None and f.predicate in d.derived:
-                decl = d.derived[f.predicate][0].predicate
-            if decl is None:
-                raise KnowledgeBaseError(f"unknown predicate '{f.predicate}' in goal")
-            if len(decl.params) != len(f.args):
-                raise KnowledgeBaseError(
-                    f"predicate {f.predicate} takes {len(decl.params)} argument(s), got {len(f.args)}"
-                )
-            for a, p in zip(f.args, decl.params):
-                self._check_term(a, bound, p.types)
-        elif isinstance(f, Equals):
-            self._check_term(f.left, bound, None)
-            self._check_term(f.right, bound, None)
-        elif isinstance(f, Compare):
-            self._check_expr(f.left, bound)
-            self._check_expr(f.right, bound)
-        elif isinstance(f, Not):
-            self._check_formula(f.arg, bound)
-        elif isinstance(f, (And, Or)):
-            for a in f.args:
-                self._check_formula(a, bound)
-        elif isinstance(f, Imply):
-            self._check_formula(f.antecedent, bound)
-            self._check_formula(f.consequent, bound)
-        elif isinstance(f, (Exists, Forall)):
-            for p in f.params:
-                for t in p.types:
-                    if not self.universe.has_type(t):
-                        raise KnowledgeBaseError(f"unknown type '{t}' in goal quantifier")
-            self._check_formula(f.body, bound | {p.name for p in f.params})
-        else:
-            raise KnowledgeBaseError(f"not a goal formula: {f!r}")
+    def _check_formula(self, f: Formula, bound: frozenset[str] = frozenset()) -> None:
+        d = self.de.domain
+        for g, names in walk_scoped(f, bound):
+            t = type(g)
+            if t is Atom:
+                decl = d.predicates.get(g.predicate)
+                if decl is None and g.predicate in d.derived:
+                    decl = d.derived[g.predicate][0].predicate
+                if decl is None:
+                    raise KnowledgeBaseError(f"unknown predicate '{g.predicate}' in goal")
+                if len(decl.params) != len(g.args):
+                    raise KnowledgeBaseError(
+                        f"predicate {g.predicate} takes {len(decl.params)} argument(s), got {len(g.args)}"
+                    )
+                for a, p in zip(g.args, decl.params):
+                    self._check_term(a, names, p.types)
+            elif t is Equals:
+                self._check_term(g.left, names, None)
+                self._check_term(g.right, names, None)
+            elif t is Compare:
+                for side in (g.left, g.right):
+                    for e in expr_nodes(side):
+                        if type(e) is FluentExpr:
+                            self._check_fluent_term(e, names)
+            elif t is Exists or t is Forall:
+                for p in g.params:
+                    for ty in p.types:
+                        if not self.universe.has_type(ty):
+                            raise KnowledgeBaseError(f"unknown type '{ty}' in goal quantifier")
+            elif t not in (Not, And, Or, Imply):
+                raise KnowledgeBaseError(f"not a goal formula: {g!r}")
 
-    def _check_term(self, t, bound: set[str], types) -> None:
+    def _check_term(self, t, bound: frozenset[str], types) -> None:
         if isinstance(t, Variable):
             if t.name not in bound:
                 raise KnowledgeBaseError(f"free variable {t.name} in goal")
@@ -537,32 +535,26 @@ class ProblemExpert:
                     f"object '{t.name}' has type {self.universe.type_of(t.name)}, expected {' or '.join(types)}"
                 )
 
-    def _check_expr(self, e, bound: set[str]) -> None:
-        if isinstance(e, FluentExpr):
-            decl = self.de.domain.functions.get(e.name)
-            if decl is None:
-                raise KnowledgeBaseError(f"unknown function '{e.name}' in goal")
-            if len(decl.params) != len(e.args):
-                raise KnowledgeBaseError(
-                    f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}"
-                )
-            for a, p in zip(e.args, decl.params):
-                self._check_term(a, bound, p.types)
-        elif isinstance(e, BinaryOp):
-            self._check_expr(e.left, bound)
-            self._check_expr(e.right, bound)
-        elif isinstance(e, Negate):
-            self._check_expr(e.arg, bound)
+    def _check_fluent_term(self, e: FluentExpr, bound: frozenset[str]) -> None:
+        decl = self.de.domain.functions.get(e.name)
+        if decl is None:
+            raise KnowledgeBaseError(f"unknown function '{e.name}' in goal")
+        if len(decl.params) != len(e.args):
+            raise KnowledgeBaseError(
+                f"function {e.name} takes {len(decl.params)} argument(s), got {len(e.args)}"
+            )
+        for a, p in zip(e.args, decl.params):
+            self._check_term(a, bound, p.types)
 
     # ------------------------------------------------------------------ problems
     def load_problem(self, source) -> None:
         """Replace the knowledge base with a problem (path, PDDL text or :class:`Problem`)
         of this domain; all-or-nothing, one notification."""
-        from plansys.pddl import parse_problem, read_problem
+        from plansys.pddl.reader import is_pddl_text, parse_problem, read_problem
 
         if isinstance(source, Problem):
             prob = source
-        elif isinstance(source, os.PathLike) or (isinstance(source, str) and not _looks_like_text(source)):
+        elif isinstance(source, os.PathLike) or (isinstance(source, str) and not is_pddl_text(source)):
             prob = read_problem(Path(source), self.de.domain)
         elif isinstance(source, str):
             prob = parse_problem(source, None, self.de.domain)
@@ -577,13 +569,14 @@ class ProblemExpert:
         objects = dict(self._constants)
         for o in prob.objects.values():
             old = objects.get(o.name)
-            if old is not None and old != o.type:
+            if old is not None and old != o.type_key:
                 raise KnowledgeBaseError(
                     f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}"
                 )
-            if not self.universe.has_type(o.type):
-                raise KnowledgeBaseError(f"unknown type '{o.type}' for object '{o.name}'")
-            objects[o.name] = o.type
+            for t in o.types:
+                if not self.universe.has_type(t):
+                    raise KnowledgeBaseError(f"unknown type '{t}' for object '{o.name}'")
+            objects[o.name] = o.type_key
         snap = Snapshot(
             prob.name,
             objects,
@@ -682,8 +675,97 @@ class ProblemExpert:
         """Problem objects (domain constants excluded): name -> type."""
         return {n: t for n, t in self.universe.objects().items() if n not in self._constants}
 
+    # ------------------------------------------------------------------ shell / PlanSys2 queries
+    def clear_knowledge(self) -> None:
+        """Forget every instance, fact, fluent, timed literal and the goal (domain
+        constants stay): PlanSys2's ``clearKnowledge``. One ``clear_knowledge`` notification."""
+        empty = Snapshot(self.name, dict(self._constants), frozenset(), {}, TRUE, (), None)
+        self._restore_and_emit(empty, "clear_knowledge")
+
+    def all_facts(self, derived: bool = True) -> frozenset:
+        """The true facts, *including* the derived ones the domain's rules give in the
+        current state (``derived=False``: only the stored facts, same as :meth:`facts`)."""
+        stored = frozenset(self.state.facts)
+        if not derived or self.de.derived is None:
+            return stored
+        return stored | frozenset(self.de.derived.facts(self.state))
+
+    def derived_facts(self) -> frozenset:
+        """Only the facts the derived-predicate rules give in the current state."""
+        if self.de.derived is None:
+            return frozenset()
+        return frozenset(self.de.derived.facts(self.state))
+
+    def subgoals(self) -> tuple[Formula, ...]:
+        """The goal's top-level conjuncts in the order they were written (an empty tuple
+        when there is no goal); each is a model :class:`Formula`."""
+        if self._goal == TRUE:
+            return ()
+        return tuple(conjuncts(self._goal))
+
+    def subgoal_texts(self) -> list[str]:
+        """:meth:`subgoals` as PDDL text, one entry per conjunct."""
+        from plansys.semantics.grounding import formula_text
+
+        return [formula_text(g) for g in self.subgoals()]
+
+    def evaluate(self, expression) -> float:
+        """The value of a ground numeric expression in the current state: PDDL text such as
+        ``"(+ (battery_level r2d2) 10)"``, a number, or a model expression. Names and
+        argument types are checked as for the goal; an undefined fluent or a division by
+        zero is a :class:`~plansys.errors.KnowledgeBaseError`."""
+        from plansys.pddl.model import Number
+        from plansys.semantics.evaluator import EvaluationError, compile_expression
+
+        if isinstance(expression, (int, float)):
+            return float(expression)
+        if isinstance(expression, str):
+            text = expression.strip()
+            try:
+                return float(text)
+            except ValueError:
+                pass
+            cmp = self._parse_goal_text(f"(>= {text} 0)")
+            if not isinstance(cmp, Compare):
+                raise KnowledgeBaseError(f"not a numeric expression: {text!r}")
+            expr = cmp.left
+        else:
+            expr = expression
+            self._check_expr(expr, set())
+            text = repr(expression)
+        if isinstance(expr, Number):
+            return float(expr.value)
+        fn = compile_expression(expr)
+        try:
+            return float(fn(self.state, (), None))
+        except EvaluationError as err:
+            raise KnowledgeBaseError(f"cannot evaluate {text}: {err}") from None
+
+    def has_object(self, name: str) -> bool:
+        """True for a problem instance or a domain constant (case-insensitive)."""
+        return self.universe.type_of(str(name).lower()) is not None
+
+    def has_instance(self, name: str) -> bool:
+        """True for a problem instance only (domain constants excluded)."""
+        n = str(name).lower()
+        return n not in self._constants and self.universe.type_of(n) is not None
+
+    def is_constant(self, name: str) -> bool:
+        return str(name).lower() in self._constants
+
+    def type_of(self, name: str) -> str | None:
+        """The declared type of an instance or constant, ``None`` when unknown."""
+        return self.universe.type_of(str(name).lower())
+
+    def has_type(self, name: str) -> bool:
+        """True when the domain declares type ``name`` (``object`` always exists)."""
+        return self.universe.has_type(str(name).lower())
+
     def to_problem(self) -> Problem:
-        objs = {n: ObjectDecl(n, t) for n, t in self.instances().items()}
+        objs = {
+            n: ObjectDecl(n, t) if isinstance(t, str) else ObjectDecl(n, t[0], more_types=t[1:])
+            for n, t in self.instances().items()
+        }
         return Problem(
             name=self.name,
             domain_name=self.de.name,
