@@ -31,9 +31,6 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
     "planner engines <-> up_validate (helper plan)": frozenset(
         {"plansys.planner.engines", "plansys.planner.up_validate"}
     ),
-    "navigation simulation <-> skill (helper nav)": frozenset(
-        {"plansys.skills.navigation.simulation", "plansys.skills.navigation.skill"}
-    ),
 }
 # Framework modules allowed to import the application layer: none (issue 8 moved the study
 # to plansys.apps.socialnav behind plugins).
