@@ -21,6 +21,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "sim": ("sim_cmd", "run the navigation skill in the embedded 2-D world without a mission layer"),
     "experiment": ("experiment_cmd", "run the social-navigation study's experiments"),
     "bench": ("bench_cmd", "benchmarks (reaction time)"),
+    # remote performers over Zenoh (docs/remote.md)
+    "performer": ("performer_cmd", "serve action executors to remote `plansys run --remote`"),
+    "performers": ("performers_cmd", "list the live remote performers, their actions and states"),
 }
 
 

@@ -119,6 +119,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     world.add_argument(
         "--plot", metavar="FILE.png", help="write a picture of the trial (worlds that can draw one)"
     )
+    from plansys.remote.run_support import add_run_arguments  # remote performers (docs/remote.md)
+
+    add_run_arguments(parser)
 
 
 def _check_numbers(args: argparse.Namespace) -> None:
@@ -182,7 +185,14 @@ def run(args: argparse.Namespace) -> int:
         # portfolio's default native budget is a fraction of a second)
         extra = {"native_budget_s": args.timeout} if args.planner == "native" else {}
         planner = Planner(planner=args.planner, timeout=args.timeout, **extra)
+    result = None
+    remote = None
     try:
+        if getattr(args, "remote", False):  # remote performers: wall clock, bindings from liveliness
+            from plansys.remote.run_support import RemoteRun
+
+            remote = RemoteRun(args)
+            clock = remote.clock
         if plan is None:
             res = planner.solve(domain, problem)
             if not res.solved:
@@ -202,7 +212,18 @@ def run(args: argparse.Namespace) -> int:
             if not args.json:
                 print(f"plan ({len(plan.items)} actions, {res.planner}, {res.plan_time_s * 1000:.1f} ms):")
                 print(plan.to_text())
-        if args.dry_run:
+        if remote is not None:
+            registry = dry_run_registry(faults) if args.dry_run else ExecutorRegistry()
+            remote.prepare(registry, de, pe, plan)
+            missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
+            if missing:
+                raise PlanRejected(
+                    "no live performer offers "
+                    + ", ".join(missing)
+                    + f" (waited {args.wait_performers:g} s; start `plansys performer ...`, or check --connect/--listen/--namespace)"
+                )
+            skills = None
+        elif args.dry_run:
             registry = dry_run_registry(faults)
             skills = None
         else:
@@ -252,7 +273,15 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if planner is not None:
             planner.close()
-    metrics = _world_report(skills if not args.dry_run else None, result.succeeded, args.plot)
+        if remote is not None and result is None:  # no plan, rejected plan, interrupted
+            remote.close()
+    if remote is not None:  # the world (if any) is in the performer: ask it, then leave
+        try:
+            metrics = remote.metrics(result.succeeded)
+        finally:
+            remote.close()
+    else:
+        metrics = _world_report(skills if not args.dry_run else None, result.succeeded, args.plot)
     if args.json:
         out = result.to_json_dict()
         if metrics is not None:

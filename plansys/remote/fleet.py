@@ -1,0 +1,503 @@
+"""The executor side: remote performers as ordinary ``ActionExecutor`` bindings.
+
+Why proxies in a registry: the engine must not know about transports. :class:`RemoteFleet`
+watches the performers' liveliness tokens and registers, in every attached
+:class:`~plansys.executor.registry.ExecutorRegistry`, one binding per distinct
+``(action, specialized arguments)`` it has seen. The binding's executor is a
+:class:`RemoteActionExecutor` proxy: ``start`` picks a live performer (most specific
+match, then the lowest bid if any of them computes bids, then the least loaded), sends
+the start, and relays feedback and the result to the engine through its context, from
+the Zenoh thread (the context marshals onto the clock thread). Remote proxies mix with
+local executors under the registry's usual rule.
+
+Faults: when a performer's token for the action disappears (process killed: tens of ms;
+link cut: within the 1 s lease), its running dispatches fail at once with a message naming
+the performer, and the engine recovers as from any failure (replanning: the new dispatch
+goes to another live performer). A dispatch that finds no live performer waits up to
+``start_wait`` seconds for one to appear (a restarted performer is used again), then fails
+saying so. Bindings are never removed; a proxy whose performers are all gone refuses to
+bid, so a local executor or another binding is chosen when there is one.
+
+Executors that work remotely need a RealClock on this side (a SimClock jumps over time
+nobody scheduled); ``RemoteFleet`` creates one unless given a clock.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import threading
+import time
+import uuid
+from dataclasses import dataclass, field
+from typing import Any
+
+from plansys.errors import PlansysError
+from plansys.executor.api import ActionContext, ActionExecutor
+from plansys.remote import messages as m
+from plansys.remote.session import Keys, SessionSettings, open_session
+
+__all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
+
+log = logging.getLogger("plansys.remote.fleet")
+
+
+@dataclass(slots=True)
+class Offer:
+    """One live liveliness token: performer ``pid`` offers ``action`` for ``specialized``."""
+
+    pid: str
+    action: str
+    specialized: tuple[str | None, ...]
+    key: str
+    bids: bool = False
+
+    def specificity(self, args: tuple[str, ...]) -> int | None:
+        n = 0
+        for i, want in enumerate(self.specialized):
+            if want in (None, ""):
+                continue
+            if i >= len(args) or args[i] != want:
+                return None
+            n += 1
+        return n
+
+
+@dataclass(slots=True)
+class _Waiting:
+    proxy: RemoteActionExecutor
+    timer: Any = None
+    since: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+class RemoteActionExecutor(ActionExecutor):
+    """Proxy for one dispatch to a remote performer (created by the fleet's bindings)."""
+
+    polled = False  # reports arrive asynchronously; liveliness replaces the heartbeat
+
+    def __init__(self, fleet: RemoteFleet, action: str, specialized: tuple[str | None, ...]) -> None:
+        self.fleet = fleet
+        self.action_name = action
+        self.specialized = specialized
+        self.ctx: ActionContext | None = None
+        self.args: tuple[str, ...] = ()
+        self.dispatch = ""
+        self.performer: str | None = None
+        self.finished = False
+
+    @property
+    def label(self) -> str:
+        return "(" + " ".join((self.action_name, *self.args)) + ")"
+
+    def bid(self, args: tuple[str, ...], context: ActionContext) -> float:
+        return self.fleet.best_bid(self.action_name, tuple(args), context.planned_duration)
+
+    def start(self, args: tuple[str, ...], context: ActionContext) -> None:
+        self.ctx = context
+        self.args = tuple(args)
+        self.fleet._dispatch(self)
+
+    def cancel(self) -> None:
+        self.fleet._cancel(self, "cancelled by the executor")
+
+
+class RemoteFleet:
+    """Discovers performers and dispatches to them (see the module docstring)."""
+
+    def __init__(
+        self,
+        settings: SessionSettings | None = None,
+        *,
+        session: Any = None,
+        clock: Any = None,
+        start_wait: float = 5.0,
+        bid_timeout: float = 0.5,
+        client_id: str | None = None,
+    ) -> None:
+        from plansys.executor.clock import RealClock
+
+        self.settings = settings or SessionSettings()
+        self.keys: Keys = self.settings.keys()
+        self.clock = clock if clock is not None else RealClock()
+        self.start_wait = float(start_wait)
+        self.bid_timeout = float(bid_timeout)
+        self.client_id = client_id or uuid.uuid4().hex[:12]
+        self.mission: m.MissionInfo | None = None
+        self.mission_id = uuid.uuid4().hex[:12]
+        self._lock = threading.RLock()
+        self._offers: dict[str, Offer] = {}  # token key -> offer
+        self._inflight: dict[str, RemoteActionExecutor] = {}
+        self._load: dict[str, int] = {}
+        self._used: set[str] = set()
+        self._waiting: list[_Waiting] = []
+        self._registries: list[Any] = []
+        self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
+        self._seq = itertools.count(1)
+        self._publishers: dict[str, Any] = {}
+        self._changed = threading.Condition(self._lock)
+        self.vanished: list[tuple[float, str, str]] = []
+        """(time.monotonic(), performer, token key) of every token seen disappearing."""
+        self._own_session = session is None
+        self.session = session if session is not None else open_session(self.settings)
+        k, s = self.keys, self.session
+        self._decls = [
+            s.declare_subscriber(k.client(self.client_id, "feedback"), self._on_feedback),
+            s.declare_queryable(k.client(self.client_id, "mission"), self._on_mission_query),
+        ]
+        self._token = s.liveliness().declare_token(k.client_alive(self.client_id))
+        self._decls.append(s.liveliness().declare_subscriber(k.offers("*"), self._on_offer, history=True))
+        self._closed = False
+
+    # ------------------------------------------------------------------ discovery
+    def _on_offer(self, sample: Any) -> None:
+        import zenoh
+
+        key = str(sample.key_expr)
+        parsed = self.keys.parse_offer(key)
+        if parsed is None:
+            log.warning("refused a liveliness token with an unexpected key %s", key)
+            return
+        pid, action, spec = parsed
+        if sample.kind == zenoh.SampleKind.DELETE:
+            self._offer_gone(key, pid, action)
+            return
+        with self._lock:
+            known = any(o.pid == pid for o in self._offers.values())
+            self._offers[key] = Offer(pid, action, spec, key)
+            self._bind(action, spec)
+            waiting = list(self._waiting)
+            self._changed.notify_all()
+        if not known:
+            threading.Thread(target=self._fetch_info, args=(pid,), daemon=True).start()
+        for w in waiting:  # a performer (re)appeared: dispatches waiting for one go now
+            self.clock.call_soon_threadsafe(lambda w=w: self._retry_waiting(w))
+
+    def _fetch_info(self, pid: str) -> None:
+        """Learn whether the performer's executors compute bids (OfferedAction.bids)."""
+        info = self.performer_info(pid, timeout=1.0)
+        if info is None:
+            return
+        with self._lock:
+            for o in self._offers.values():
+                if o.pid != pid:
+                    continue
+                for a in info.actions:
+                    if a.action == o.action and tuple(a.specialized_arguments) == o.specialized:
+                        o.bids = a.bids
+
+    def performer_info(self, pid: str, timeout: float = 1.0) -> m.PerformerInfo | None:
+        for reply in self.session.get(self.keys.performer(pid, "info"), timeout=timeout):
+            if reply.ok is not None:
+                return m.decode(reply.ok.payload.to_bytes(), m.PerformerInfo, f"performer {pid} info")
+        return None
+
+    def _offer_gone(self, key: str, pid: str, action: str) -> None:
+        now = time.monotonic()
+        with self._lock:
+            self._offers.pop(key, None)
+            self.vanished.append((now, pid, key))
+            still = any(o.pid == pid and o.action == action for o in self._offers.values())
+            lost = (
+                []
+                if still
+                else [p for p in self._inflight.values() if p.performer == pid and p.action_name == action]
+            )
+            for p in lost:
+                self._forget(p)
+        for p in lost:
+            log.warning("performer %s vanished while running %s", pid, p.label)
+            assert p.ctx is not None
+            p.ctx.fail(f"performer {pid} vanished (its liveliness token disappeared) while running {p.label}")
+
+    def _bind(self, action: str, spec: tuple[str | None, ...]) -> None:
+        sig = (action, spec)
+        if sig in self._bound:
+            return
+        self._bound.add(sig)
+        for reg in self._registries:
+            self._register(reg, action, spec)
+
+    def _register(self, registry: Any, action: str, spec: tuple[str | None, ...]) -> None:
+        def factory(
+            fleet: RemoteFleet = self, action: str = action, spec: tuple = spec
+        ) -> RemoteActionExecutor:
+            return RemoteActionExecutor(fleet, action, spec)
+
+        pinned = ",".join(s or "*" for s in spec)
+        registry.register(
+            factory,
+            action=action,
+            specialized_arguments=spec,
+            label=f"remote {action}" + (f"[{pinned}]" if spec else ""),
+        )
+
+    def attach(self, registry: Any) -> Any:
+        """Register the remote bindings in ``registry`` (now and as performers appear)."""
+        with self._lock:
+            self._registries.append(registry)
+            for action, spec in sorted(self._bound, key=str):
+                self._register(registry, action, spec)
+        return registry
+
+    def live(self, action: str | None = None) -> list[Offer]:
+        with self._lock:
+            return [o for o in self._offers.values() if action is None or o.action == action]
+
+    def candidates(self, action: str, args: tuple[str, ...]) -> list[Offer]:
+        """Live offers matching ``args``, only the most specific ones."""
+        with self._lock:
+            scored = [(o.specificity(args), o) for o in self._offers.values() if o.action == action]
+        scored = [(s, o) for s, o in scored if s is not None]
+        if not scored:
+            return []
+        top = max(s for s, _ in scored)
+        return [o for s, o in scored if s == top]
+
+    def can_perform(self, action: str, args: tuple[str, ...]) -> bool:
+        return bool(self.candidates(action, tuple(args)))
+
+    def wait_for(self, actions: Any, timeout: float) -> list[str]:
+        """Wait until a live performer offers every ``(name, args)`` (or name); returns the
+        printable actions still missing after ``timeout`` seconds (empty: all covered)."""
+        wanted = [(a, ()) if isinstance(a, str) else (a[0], tuple(a[1])) for a in actions]
+        deadline = time.monotonic() + max(0.0, timeout)
+
+        def missing() -> list[str]:
+            out = []
+            for name, args in wanted:
+                if not self.can_perform(name, args):
+                    sig = "(" + " ".join((name, *args)) + ")"
+                    if sig not in out:
+                        out.append(sig)
+            return out
+
+        with self._changed:
+            while True:
+                left = missing()
+                rest = deadline - time.monotonic()
+                if not left or rest <= 0:
+                    return left
+                self._changed.wait(rest)
+
+    # ------------------------------------------------------------------ dispatch
+    def best_bid(self, action: str, args: tuple[str, ...], planned: float = 0.0) -> float:
+        cands = self.candidates(action, args)
+        if not cands:
+            raise PlansysError(f"no live performer offers ({' '.join((action, *args))})")
+        if not any(o.bids for o in cands):
+            return 0.0
+        answers = self._ask_bids(cands, action, args, planned)
+        bids = [b for b in answers.values() if b is not None]
+        if not bids:
+            raise PlansysError(f"no live performer bid for ({' '.join((action, *args))})")
+        return min(bids)
+
+    def _ask_bids(
+        self, cands: list[Offer], action: str, args: tuple[str, ...], planned: float
+    ) -> dict[str, float | None]:
+        req = m.encode(m.BidRequest(action=action, args=list(args), planned_duration=planned))
+        out: dict[str, float | None] = {}
+        for o in cands:
+            if not o.bids:
+                out[o.pid] = 0.0
+                continue
+            for reply in self.session.get(
+                self.keys.performer(o.pid, "bid"), payload=req, timeout=self.bid_timeout
+            ):
+                if reply.ok is not None:
+                    ans = m.decode(reply.ok.payload.to_bytes(), m.BidAnswer, f"performer {o.pid} bid")
+                    out[o.pid] = None if ans is None else ans.bid
+        return out
+
+    def _dispatch(self, proxy: RemoteActionExecutor) -> None:
+        """On the clock thread (from the proxy's start)."""
+        assert proxy.ctx is not None
+        if not proxy.dispatch:
+            proxy.dispatch = f"{self.client_id}:{next(self._seq)}"
+        cands = self.candidates(proxy.action_name, proxy.args)
+        if not cands:
+            self._wait_for_performer(proxy)
+            return
+        if len(cands) > 1 and any(o.bids for o in cands):
+            threading.Thread(target=self._bid_then_send, args=(proxy, cands), daemon=True).start()
+            return
+        with self._lock:
+            chosen = min(cands, key=lambda o: (self._load.get(o.pid, 0), o.pid))
+        self._send_start(proxy, chosen.pid)
+
+    def _bid_then_send(self, proxy: RemoteActionExecutor, cands: list[Offer]) -> None:
+        assert proxy.ctx is not None
+        answers = self._ask_bids(cands, proxy.action_name, proxy.args, proxy.ctx.planned_duration)
+        scored = sorted(
+            (b, self._load.get(pid, 0), pid) for pid, b in answers.items() if b is not None and b == b
+        )
+        if proxy.finished:
+            return
+        if not scored:
+            proxy.ctx.fail(
+                f"no live performer bid for {proxy.label} ({', '.join(o.pid for o in cands)} asked)"
+            )
+            return
+        self._send_start(proxy, scored[0][2])
+
+    def _send_start(self, proxy: RemoteActionExecutor, pid: str) -> None:
+        assert proxy.ctx is not None
+        req = m.StartRequest(
+            dispatch=proxy.dispatch,
+            client=self.client_id,
+            mission=self.mission_id,
+            action=proxy.action_name,
+            args=list(proxy.args),
+            planned_duration=proxy.ctx.planned_duration,
+        )
+        with self._lock:
+            if proxy.finished:
+                return
+            proxy.performer = pid
+            self._inflight[proxy.dispatch] = proxy
+            self._load[pid] = self._load.get(pid, 0) + 1
+            self._used.add(pid)
+            still = any(o.pid == pid and o.action == proxy.action_name for o in self._offers.values())
+        if not still:  # vanished between the choice and now
+            with self._lock:
+                self._forget(proxy)
+            proxy.ctx.fail(f"performer {pid} vanished before {proxy.label} could start")
+            return
+        self._put(self.keys.performer(pid, "start"), m.encode(req))
+
+    def _wait_for_performer(self, proxy: RemoteActionExecutor) -> None:
+        assert proxy.ctx is not None
+        w = _Waiting(proxy, since=time.monotonic())
+
+        def give_up() -> None:
+            with self._lock:
+                if w not in self._waiting:
+                    return
+                self._waiting.remove(w)
+            proxy.finished = True
+            assert proxy.ctx is not None
+            proxy.ctx.fail(f"no live performer offers {proxy.label} (waited {self.start_wait:g} s)")
+
+        with self._lock:
+            self._waiting.append(w)
+        w.timer = self.clock.call_later(self.start_wait, give_up)
+        log.info("no live performer offers %s yet; waiting up to %g s", proxy.label, self.start_wait)
+
+    def _retry_waiting(self, w: _Waiting) -> None:
+        with self._lock:
+            if w not in self._waiting or not self.candidates(w.proxy.action_name, w.proxy.args):
+                return
+            self._waiting.remove(w)
+        if w.timer is not None:
+            w.timer.cancel()
+        self._dispatch(w.proxy)
+
+    def _forget(self, proxy: RemoteActionExecutor) -> None:
+        """Under the lock: the dispatch is over."""
+        proxy.finished = True
+        if self._inflight.pop(proxy.dispatch, None) is not None and proxy.performer is not None:
+            self._load[proxy.performer] = max(0, self._load.get(proxy.performer, 1) - 1)
+
+    def _cancel(self, proxy: RemoteActionExecutor, reason: str) -> None:
+        with self._lock:
+            was = proxy.dispatch in self._inflight
+            self._forget(proxy)
+            for w in list(self._waiting):
+                if w.proxy is proxy:
+                    self._waiting.remove(w)
+                    if w.timer is not None:
+                        w.timer.cancel()
+        if was and proxy.performer is not None:
+            self._put(
+                self.keys.performer(proxy.performer, "cancel"),
+                m.encode(m.CancelRequest(dispatch=proxy.dispatch, reason=reason)),
+            )
+
+    def _put(self, key: str, payload: bytes) -> None:
+        pub = self._publishers.get(key)
+        if pub is None:
+            pub = self._publishers[key] = self.session.declare_publisher(key)
+        pub.put(payload)
+
+    # ------------------------------------------------------------------ messages in
+    def _on_feedback(self, sample: Any) -> None:
+        msg = m.decode(sample.payload.to_bytes(), (m.FeedbackMessage, m.ResultMessage), str(sample.key_expr))
+        if msg is None:
+            return
+        with self._lock:
+            proxy = self._inflight.get(msg.dispatch)
+            if proxy is None or proxy.performer != msg.performer:
+                return  # late, duplicated or foreign: the dispatch is not (or no longer) ours
+            if isinstance(msg, m.ResultMessage):
+                self._forget(proxy)
+        ctx = proxy.ctx
+        assert ctx is not None
+        if isinstance(msg, m.FeedbackMessage):
+            ctx.report_progress(msg.progress, msg.message)
+        elif msg.status == "succeeded":
+            ctx.succeed(msg.message)
+        else:
+            ctx.fail(
+                msg.message or f"performer {msg.performer} reported failure of {proxy.label}",
+                facts_true=msg.facts.facts_true,
+                facts_false=msg.facts.facts_false,
+            )
+
+    # ------------------------------------------------------------------ the mission's world
+    def set_mission(self, de: Any, pe: Any, world: dict[str, Any] | None = None) -> str:
+        """Describe the mission for performers whose world providers build its world."""
+        from plansys.pddl.writer import write_domain
+
+        self.mission = m.MissionInfo(
+            mission=self.mission_id,
+            domain_pddl=write_domain(de.domain),
+            problem_pddl=pe.to_pddl(),
+            world=dict(world or {}),
+        )
+        return self.mission_id
+
+    def _on_mission_query(self, query: Any) -> None:
+        if self.mission is None:
+            query.reply_err(b"no mission description")
+            return
+        query.reply(query.key_expr, m.encode(self.mission))
+
+    def reports(self, succeeded: bool, timeout: float = 5.0) -> dict[str, dict]:
+        """The world metrics of every performer that ran actions of this mission."""
+        req = m.encode(m.ReportRequest(mission=self.mission_id, succeeded=succeeded))
+        out: dict[str, dict] = {}
+        for pid in sorted(self._used):
+            for reply in self.session.get(self.keys.performer(pid, "report"), payload=req, timeout=timeout):
+                if reply.ok is None:
+                    continue
+                ans = m.decode(reply.ok.payload.to_bytes(), m.ReportAnswer, f"performer {pid} report")
+                if ans is not None and ans.metrics is not None:
+                    out[pid] = ans.metrics
+        return out
+
+    # ------------------------------------------------------------------ life cycle
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        with self._lock:
+            inflight = list(self._inflight.values())
+        for p in inflight:
+            self._cancel(p, "the executor is closing")
+        for d in self._decls:
+            try:
+                d.undeclare()
+            except Exception:
+                pass
+        self._token.undeclare()
+        for p in self._publishers.values():
+            p.undeclare()
+        if self._own_session:
+            self.session.close()
+
+    def __enter__(self) -> RemoteFleet:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

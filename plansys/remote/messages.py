@@ -1,0 +1,223 @@
+"""The wire protocol: one pydantic model per message, JSON on the wire, a version field.
+
+Why models at this boundary: a performer and an executor are separate programs, perhaps of
+different plansys versions, perhaps written by someone else (a ROS 2 node bridged through
+zenoh-bridge-ros2dds). Every payload is validated before it is used; one that is not JSON,
+has another ``protocol`` version or does not match its model is *refused*: logged with
+the key it came on and why, then dropped. Nothing a peer sends can crash the other side.
+
+Messages (``kind`` says which; see :class:`plansys.remote.session.Keys` for the keys)::
+
+    BidRequest / BidAnswer      executor <-> performer/PID/bid       (query / reply)
+    StartRequest                executor  -> performer/PID/start
+    CancelRequest               executor  -> performer/PID/cancel
+    FeedbackMessage             performer -> client/CID/feedback     (progress, heartbeat)
+    ResultMessage               performer -> client/CID/feedback     (with a FactReport)
+    PerformerInfo               performer -> performer/PID/info      (query reply)
+    MissionInfo                 executor  -> client/CID/mission      (query reply)
+    ReportRequest / ReportAnswer executor <-> performer/PID/report   (the world's metrics)
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from typing import Any, Literal, TypeVar
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+__all__ = [
+    "PROTOCOL_VERSION",
+    "Message",
+    "BidRequest",
+    "BidAnswer",
+    "StartRequest",
+    "CancelRequest",
+    "FeedbackMessage",
+    "FactReport",
+    "ResultMessage",
+    "OfferedAction",
+    "RunningAction",
+    "PerformerInfo",
+    "MissionInfo",
+    "ReportRequest",
+    "ReportAnswer",
+    "encode",
+    "decode",
+    "Refused",
+]
+
+PROTOCOL_VERSION = 1
+log = logging.getLogger("plansys.remote")
+
+
+class Message(BaseModel):
+    """Common part: the protocol version and the message kind."""
+
+    model_config = ConfigDict(extra="ignore", frozen=False)
+    protocol: int = PROTOCOL_VERSION
+
+
+class BidRequest(Message):
+    kind: Literal["bid"] = "bid"
+    action: str
+    args: list[str]
+    planned_duration: float = 0.0
+
+
+class BidAnswer(Message):
+    kind: Literal["bid_answer"] = "bid_answer"
+    performer: str
+    bid: float | None = None
+    """None: this performer cannot perform it (no matching executor, or its bid raised)."""
+    message: str = ""
+
+
+class StartRequest(Message):
+    kind: Literal["start"] = "start"
+    dispatch: str
+    """Unique per dispatch: ``CID:N``; every later message about it carries it."""
+    client: str
+    mission: str
+    action: str
+    args: list[str]
+    planned_duration: float = 0.0
+
+
+class CancelRequest(Message):
+    kind: Literal["cancel"] = "cancel"
+    dispatch: str
+    reason: str = ""
+
+
+class FeedbackMessage(Message):
+    kind: Literal["feedback"] = "feedback"
+    dispatch: str
+    performer: str
+    progress: float | None = None
+    message: str = ""
+
+
+class FactReport(Message):
+    """What really holds after a failed action (the executor's ``fail(facts_true=...)``)."""
+
+    kind: Literal["facts"] = "facts"
+    facts_true: list[list[str]] = Field(default_factory=list)
+    facts_false: list[list[str]] = Field(default_factory=list)
+
+
+class ResultMessage(Message):
+    kind: Literal["result"] = "result"
+    dispatch: str
+    performer: str
+    status: Literal["succeeded", "failed"]
+    message: str = ""
+    facts: FactReport = Field(default_factory=FactReport)
+
+
+class OfferedAction(BaseModel):
+    action: str
+    specialized_arguments: list[str | None] = Field(default_factory=list)
+    executor: str = ""
+    bids: bool = False
+    """True: the executor computes its own bid (the executor side asks before choosing)."""
+
+
+class RunningAction(BaseModel):
+    dispatch: str
+    action: str
+    args: list[str]
+    client: str
+    since: float
+    """Seconds since the performer started the action."""
+    progress: float | None = None
+
+
+class PerformerInfo(Message):
+    """Who a performer is, what it offers and what it is doing (``plansys performers``)."""
+
+    kind: Literal["performer"] = "performer"
+    id: str
+    host: str = ""
+    pid: int = 0
+    namespace: str = "plansys"
+    plansys_version: str = ""
+    actions: list[OfferedAction] = Field(default_factory=list)
+    running: list[RunningAction] = Field(default_factory=list)
+    completed: int = 0
+    failed: int = 0
+    uptime_s: float = 0.0
+
+    @property
+    def state(self) -> str:
+        return "busy" if self.running else "idle"
+
+
+class MissionInfo(Message):
+    """What a performer needs to build the mission's world (``plansys.worlds`` providers)."""
+
+    kind: Literal["mission"] = "mission"
+    mission: str
+    domain_pddl: str
+    problem_pddl: str
+    world: dict[str, Any] = Field(default_factory=dict)
+    """The run's world options (seed, controller, person_yaw, ...)."""
+
+
+class ReportRequest(Message):
+    kind: Literal["report"] = "report"
+    mission: str
+    succeeded: bool
+
+
+class ReportAnswer(Message):
+    kind: Literal["report_answer"] = "report_answer"
+    performer: str
+    mission: str
+    metrics: dict[str, Any] | None = None
+    message: str = ""
+
+
+M = TypeVar("M", bound=Message)
+
+
+class Refused(Exception):
+    """A payload that is not a valid message of the expected model (the reason is the text)."""
+
+
+def encode(msg: Message) -> bytes:
+    return msg.model_dump_json().encode("utf-8")
+
+
+def parse(payload: bytes | str, model: type[M] | tuple[type[Message], ...]) -> Any:
+    """The message, or :class:`Refused` saying why not (bad JSON, version, kind, fields).
+    ``model`` may be a tuple of models: the payload's ``kind`` picks one."""
+    try:
+        data = json.loads(payload)
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise Refused(f"not JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise Refused(f"not a JSON object but {type(data).__name__}")
+    version = data.get("protocol")
+    if version != PROTOCOL_VERSION:
+        raise Refused(f"protocol version {version!r}; this side speaks version {PROTOCOL_VERSION}")
+    models = model if isinstance(model, tuple) else (model,)
+    kinds = {m.model_fields["kind"].default: m for m in models}
+    chosen = kinds.get(data.get("kind"))
+    if chosen is None:
+        raise Refused(f"kind {data.get('kind')!r}, expected {' or '.join(map(repr, kinds))}")
+    try:
+        return chosen.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first.get("loc", ())) or "message"
+        raise Refused(f"invalid {data['kind']} message: {where}: {first.get('msg')}") from None
+
+
+def decode(payload: bytes | str, model: type[M] | tuple[type[Message], ...], key: str = "?") -> Any:
+    """:func:`parse`, but a refused payload is logged (with ``key``) and gives None."""
+    try:
+        return parse(payload, model)
+    except Refused as why:
+        log.warning("refused a message on %s: %s", key, why)
+        return None

@@ -1,0 +1,672 @@
+"""The performer side: serve action executors to remote executors over Zenoh.
+
+Why the same plugin API as local executors: a skill author writes one
+:class:`~plansys.executor.api.ActionExecutor`; ``plansys run`` can then load it in-process
+or reach it here, unchanged. The performer plays the engine's part towards the executor:
+it creates one instance per dispatch, calls ``start``, ticks it every ``tick_period``
+(unless ``polled = False``), forwards ``cancel``, and turns every report (``succeed`` /
+``fail(facts_true=...)`` / ``report_progress`` / ``heartbeat``) into a message.
+
+Time and worlds. Executors get ``context.clock`` and ``context.skills`` from a *runtime*:
+
+* by default a shared :class:`RealClock` run by one thread (``skills`` = None);
+* for a mission whose world a ``plansys.worlds`` provider builds (e.g. the social_nav
+  domain: the embedded navigation world), a runtime of its own: a :class:`SimClock`
+  stepped by the world and advanced **only while one of the mission's actions runs**,
+  as fast as the CPU allows. Between actions the world's time stands still, exactly as in
+  a local simulated run where the next action starts at the instant the previous one
+  ended, so the trial's metrics equal the local run's (same seed -> same numbers). The
+  executor process asks for the world's report at the end (``report`` queryable).
+
+``context.kb`` is None remotely: the knowledge base lives in the executor process (an
+executor that must change it reports facts with ``fail(facts_true=..., facts_false=...)``).
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import socket
+import threading
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
+from plansys.executor.registry import ExecutorRegistry
+from plansys.remote import messages as m
+from plansys.remote.session import Keys, SessionSettings, check_id, open_session
+
+__all__ = ["Performer", "serve", "default_performer_id"]
+
+log = logging.getLogger("plansys.remote.performer")
+
+
+def default_performer_id() -> str:
+    host = "".join(c if c.isalnum() or c in "-_." else "-" for c in socket.gethostname()) or "host"
+    return f"{host}-{os.getpid()}"
+
+
+# ---------------------------------------------------------------------------- runtimes
+class _RealRuntime:
+    """A RealClock and the thread that runs it: executors' timers in wall-clock time."""
+
+    world = None
+
+    def __init__(self, name: str) -> None:
+        from plansys.executor.clock import RealClock
+
+        self.clock = RealClock()
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        self.clock.run_until(lambda: self._closed)
+
+    def submit(self, fn: Callable[[], object]) -> None:
+        self.clock.call_soon_threadsafe(fn)
+
+    def activity(self, delta: int) -> None:
+        pass
+
+    def close(self) -> None:
+        self._closed = True
+        self.clock.stop()
+        self._thread.join(timeout=2.0)
+
+
+class _WorldRuntime:
+    """A mission's world on a SimClock advanced only while the mission's actions run."""
+
+    def __init__(self, name: str, clock: Any, world: Any) -> None:
+        self.clock = clock
+        self.world = world
+        self._inbox: list[Callable[[], object]] = []
+        self._cond = threading.Condition()
+        self._active = 0
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+        self._thread.start()
+
+    def submit(self, fn: Callable[[], object]) -> None:
+        with self._cond:
+            self._inbox.append(fn)
+            self._cond.notify()
+
+    def activity(self, delta: int) -> None:
+        """Called on the runtime thread when an action starts (+1) or ends (-1)."""
+        self._active += delta
+
+    def _drain(self) -> None:
+        with self._cond:
+            batch, self._inbox = self._inbox, []
+        for fn in batch:
+            try:
+                fn()
+            except Exception:
+                log.exception("performer callback failed")
+
+    def _run(self) -> None:
+        while True:
+            with self._cond:
+                while not self._inbox and not self._closed:
+                    self._cond.wait()
+                if self._closed:
+                    return
+            self._drain()
+            while self._active > 0 and not self._closed:
+                # time moves only while an action runs; a message (cancel, another start)
+                # interrupts, is handled at the current instant, and time goes on
+                progressed = self.clock.run_until(
+                    lambda: self._active <= 0 or bool(self._inbox) or self._closed
+                )
+                if self._inbox:
+                    self._drain()
+                elif not progressed and self._active > 0:
+                    with self._cond:  # nothing scheduled: only a message can change anything
+                        while not self._inbox and not self._closed:
+                            self._cond.wait()
+                    self._drain()
+
+    def close(self) -> None:
+        with self._cond:
+            self._closed = True
+            self._cond.notify()
+        self._thread.join(timeout=2.0)
+        stop = getattr(self.world, "stop", None)
+        if callable(stop):
+            stop()
+
+
+# ---------------------------------------------------------------------------- dispatches
+@dataclass(slots=True)
+class _Active:
+    req: m.StartRequest
+    executor: ActionExecutor
+    runtime: Any
+    label: str
+    t0: float
+    polled: bool
+    progress: float | None = None
+    sent_progress: float = -1.0
+    done: bool = False
+
+
+class _PerformerContext(ActionContext):
+    """The context a served executor gets: reports become messages at once, from any thread."""
+
+    def __init__(self, performer: Performer, active_ref: list, req: m.StartRequest, runtime: Any) -> None:
+        super().__init__(
+            0, req.action, tuple(req.args), req.planned_duration, runtime.clock, None, runtime.world, None
+        )  # type: ignore[arg-type]
+        self._performer = performer
+        self._ref = active_ref
+
+    def report(self, feedback: Feedback) -> None:
+        self._performer._on_report(self._ref[0], feedback)
+
+
+@dataclass(slots=True)
+class _Mission:
+    client: str
+    runtime: Any = None
+    pending: list[m.StartRequest] = field(default_factory=list)
+    ready: bool = False
+
+
+class Performer:
+    """Serves ``executors`` (ActionExecutor subclasses or zero-argument factories with an
+    ``action`` attribute) on a Zenoh session; see the module docstring. ``close()`` stops it
+    (running actions fail with "performer ... shutting down"); context manager."""
+
+    def __init__(
+        self,
+        executors: Iterable[Any] | ExecutorRegistry,
+        settings: SessionSettings | None = None,
+        *,
+        session: Any = None,
+        performer_id: str | None = None,
+        worlds: bool = True,
+        tick_period: float = 0.1,
+    ) -> None:
+        self.settings = settings or SessionSettings()
+        self.keys: Keys = self.settings.keys()
+        self.id = check_id(performer_id or default_performer_id())
+        if isinstance(executors, ExecutorRegistry):
+            self.registry = executors
+        else:
+            self.registry = ExecutorRegistry()
+            for ex in executors:
+                self.registry.register(ex)
+        self.offers = self._offers()
+        if not self.offers:
+            from plansys.errors import ConfigError
+
+            raise ConfigError("a performer needs at least one action executor")
+        self.worlds = worlds
+        self.tick_period = float(tick_period)
+        self._lock = threading.RLock()
+        self._active: dict[str, _Active] = {}
+        self._missions: dict[str, _Mission] = {}
+        self._completed = 0
+        self._failed = 0
+        self._t0 = time.monotonic()
+        self._closed = False
+        self._tick_timers: dict[int, Any] = {}
+        self._real = _RealRuntime(f"performer-{self.id}-clock")
+        self._own_session = session is None
+        self.session = session if session is not None else open_session(self.settings)
+        self._publishers: dict[str, Any] = {}
+        self._decls: list[Any] = []
+        k, s = self.keys, self.session
+        self._decls.append(s.declare_subscriber(k.performer(self.id, "start"), self._on_start))
+        self._decls.append(s.declare_subscriber(k.performer(self.id, "cancel"), self._on_cancel))
+        self._decls.append(s.declare_queryable(k.performer(self.id, "info"), self._on_info))
+        self._decls.append(s.declare_queryable(k.performer(self.id, "bid"), self._on_bid))
+        self._decls.append(s.declare_queryable(k.performer(self.id, "report"), self._on_report_query))
+        self._decls.append(
+            s.liveliness().declare_subscriber(k.client_alive("*"), self._on_client_alive, history=False)
+        )
+        self._tokens = [
+            s.liveliness().declare_token(k.offer(self.id, o.action, tuple(o.specialized_arguments)))
+            for o in self.offers
+        ]
+        self._closed_event = threading.Event()
+
+    # ------------------------------------------------------------------ description
+    def _offers(self) -> list[m.OfferedAction]:
+        out: list[m.OfferedAction] = []
+        seen = set()
+        for action in sorted(self.registry._bindings):  # noqa: SLF001 - our own registry
+            for b in self.registry.bindings(action):
+                key = (action, b.specialized_arguments)
+                if key in seen:
+                    continue
+                seen.add(key)
+                out.append(
+                    m.OfferedAction(
+                        action=action,
+                        specialized_arguments=list(b.specialized_arguments),
+                        executor=b.label,
+                        bids=self._bids(b),
+                    )
+                )
+        return out
+
+    def info(self) -> m.PerformerInfo:
+        from plansys import __version__ as version
+
+        now = time.monotonic()
+        with self._lock:
+            running = [
+                m.RunningAction(
+                    dispatch=a.req.dispatch,
+                    action=a.req.action,
+                    args=a.req.args,
+                    client=a.req.client,
+                    since=now - a.t0,
+                    progress=a.progress,
+                )
+                for a in self._active.values()
+            ]
+        return m.PerformerInfo(
+            id=self.id,
+            host=socket.gethostname(),
+            pid=os.getpid(),
+            namespace=self.keys.ns,
+            plansys_version=str(version),
+            actions=self.offers,
+            running=running,
+            completed=self._completed,
+            failed=self._failed,
+            uptime_s=now - self._t0,
+        )
+
+    # ------------------------------------------------------------------ messages in
+    def _on_start(self, sample: Any) -> None:
+        req = m.decode(sample.payload.to_bytes(), m.StartRequest, str(sample.key_expr))
+        if req is None or self._closed:
+            return
+        if not self.worlds:
+            self._real.submit(lambda: self._start(req, self._real))
+            return
+        with self._lock:
+            mission = self._missions.get(req.mission)
+            if mission is None:
+                mission = self._missions[req.mission] = _Mission(req.client)
+                mission.pending.append(req)
+                threading.Thread(
+                    target=self._resolve_mission, args=(req.mission, req.client), daemon=True
+                ).start()
+                return
+            if not mission.ready:
+                mission.pending.append(req)
+                return
+            runtime = mission.runtime
+        runtime.submit(lambda: self._start(req, runtime))
+
+    def _resolve_mission(self, mission_id: str, client: str) -> None:
+        """Ask the executor for the mission and let the world providers build its world
+        (none: the shared real-time runtime)."""
+        runtime: Any = self._real
+        try:
+            runtime = self._build_world(mission_id, client) or self._real
+        except Exception as exc:
+            log.error("performer %s: cannot build the world of mission %s: %s", self.id, mission_id, exc)
+        with self._lock:
+            mission = self._missions[mission_id]
+            mission.runtime, mission.ready = runtime, True
+            pending, mission.pending = mission.pending, []
+        for req in pending:
+            runtime.submit(lambda req=req: self._start(req, runtime))
+
+    def _build_world(self, mission_id: str, client: str) -> Any:
+        import argparse
+
+        info = None
+        for reply in self.session.get(self.keys.client(client, "mission"), timeout=3.0):
+            if reply.ok is not None:
+                info = m.decode(reply.ok.payload.to_bytes(), m.MissionInfo, "mission")
+                if info is not None:
+                    break
+        if info is None or info.mission != mission_id:
+            log.warning("performer %s: no mission description from client %s", self.id, client)
+            return None
+        from plansys.domain_expert import DomainExpert
+        from plansys.executor.clock import SimClock
+        from plansys.executor.plugins import load_entry_points
+        from plansys.pddl.reader import parse_domain, parse_problem
+        from plansys.problem_expert import ProblemExpert
+
+        domain = parse_domain(info.domain_pddl, file="<mission domain>")
+        problem = parse_problem(info.problem_pddl, file="<mission problem>", domain=domain)
+        de = DomainExpert(domain)
+        pe = ProblemExpert(de)
+        pe.load_problem(problem)
+        clock = SimClock()
+        args = argparse.Namespace(**info.world)
+        for provider in load_entry_points("plansys.worlds").values():
+            world = provider(de, pe, clock, args)  # type: ignore[operator]
+            if world is not None:
+                if callable(getattr(world, "start_report", None)):
+                    world.start_report()
+                log.info(
+                    "performer %s: mission %s runs in its world %s", self.id, mission_id, type(world).__name__
+                )
+                return _WorldRuntime(f"performer-{self.id}-world", clock, world)
+        return None
+
+    def _on_cancel(self, sample: Any) -> None:
+        req = m.decode(sample.payload.to_bytes(), m.CancelRequest, str(sample.key_expr))
+        if req is None:
+            return
+        with self._lock:
+            a = self._active.get(req.dispatch)
+        if a is not None:
+            a.runtime.submit(lambda: self._cancel(a))
+
+    def _on_client_alive(self, sample: Any) -> None:
+        import zenoh
+
+        if sample.kind != zenoh.SampleKind.DELETE:
+            return
+        cid = str(sample.key_expr).rsplit("/", 1)[-1]
+        with self._lock:
+            gone = [a for a in self._active.values() if a.req.client == cid]
+            missions = [k for k, v in self._missions.items() if v.client == cid]
+        for a in gone:
+            log.warning("performer %s: executor %s vanished; cancelling (%s)", self.id, cid, a.label)
+            a.runtime.submit(lambda a=a: self._cancel(a))
+        for k in missions:
+            mission = self._missions.pop(k, None)
+            if mission is not None and mission.runtime is not None and mission.runtime is not self._real:
+                threading.Thread(target=mission.runtime.close, daemon=True).start()
+
+    def _on_info(self, query: Any) -> None:
+        query.reply(query.key_expr, m.encode(self.info()))
+
+    def _on_bid(self, query: Any) -> None:
+        payload = query.payload.to_bytes() if query.payload is not None else b""
+        req = m.decode(payload, m.BidRequest, str(query.key_expr))
+        if req is None:
+            query.reply_err(b"refused: not a valid bid request")
+            return
+        ctx = ActionContext(
+            0,
+            req.action,
+            tuple(req.args),
+            req.planned_duration,
+            self._real.clock,
+            None,
+            None,
+            lambda *_: None,
+        )
+        try:
+            _, _, bid = self._choose(req.action, tuple(req.args), ctx)
+            answer = m.BidAnswer(performer=self.id, bid=bid)
+        except Exception as exc:
+            answer = m.BidAnswer(performer=self.id, bid=None, message=f"{type(exc).__name__}: {exc}")
+        query.reply(query.key_expr, m.encode(answer))
+
+    def _on_report_query(self, query: Any) -> None:
+        payload = query.payload.to_bytes() if query.payload is not None else b""
+        req = m.decode(payload, m.ReportRequest, str(query.key_expr))
+        if req is None:
+            query.reply_err(b"refused: not a valid report request")
+            return
+        with self._lock:
+            mission = self._missions.get(req.mission)
+        runtime = mission.runtime if mission is not None else None
+        world = getattr(runtime, "world", None)
+        if world is None or not callable(getattr(world, "report", None)):
+            answer = m.ReportAnswer(
+                performer=self.id, mission=req.mission, message="no world for this mission"
+            )
+        else:
+            box: dict[str, Any] = {}
+            done = threading.Event()
+
+            def make() -> None:
+                try:
+                    box["metrics"] = world.report(req.succeeded)
+                except Exception as exc:
+                    box["error"] = f"{type(exc).__name__}: {exc}"
+                done.set()
+
+            runtime.submit(make)
+            done.wait(5.0)
+            answer = m.ReportAnswer(
+                performer=self.id,
+                mission=req.mission,
+                metrics=box.get("metrics"),
+                message=box.get("error", "" if done.is_set() else "the world did not answer"),
+            )
+        query.reply(query.key_expr, m.encode(answer))
+
+    # ------------------------------------------------------------------ executors
+    def _choose(
+        self, action: str, args: tuple[str, ...], ctx: ActionContext
+    ) -> tuple[ActionExecutor, str, float]:
+        """The registry's selection rule (most specific, then lowest bid)."""
+        cands = self.registry.candidates(action, args)
+        if not cands:
+            raise LookupError(f"performer {self.id} has no executor for ({' '.join((action, *args))})")
+        top = cands[0].specificity(args)
+        best = [b for b in cands if b.specificity(args) == top]
+        scored = []
+        for k, b in enumerate(best):
+            inst = b.factory()
+            if len(best) == 1 and not self._bids(b):
+                return inst, b.label, 0.0
+            try:
+                bid = float(inst.bid(args, ctx))
+            except Exception:
+                continue
+            if bid == bid:  # not NaN
+                scored.append((bid, k, inst, b.label))
+        if not scored:
+            raise LookupError(
+                f"every executor of performer {self.id} for ({' '.join((action, *args))}) failed to bid"
+            )
+        scored.sort(key=lambda x: (x[0], x[1]))
+        return scored[0][2], scored[0][3], scored[0][0]
+
+    @staticmethod
+    def _bids(b: Any) -> bool:
+        f = b.factory
+        return isinstance(f, type) and getattr(f, "bid", ActionExecutor.bid) is not ActionExecutor.bid
+
+    def _start(self, req: m.StartRequest, runtime: Any) -> None:
+        """On the runtime thread: create the executor and start it."""
+        with self._lock:
+            if req.dispatch in self._active or self._closed:
+                return  # a duplicate start is ignored (idempotent)
+        ref: list = [None]
+        ctx = _PerformerContext(self, ref, req, runtime)
+        args = tuple(req.args)
+        try:
+            executor, label, _ = self._choose(req.action, args, ctx)
+        except Exception as exc:
+            self._send_result(req, "failed", str(exc))
+            return
+        a = _Active(req, executor, runtime, label, time.monotonic(), bool(getattr(executor, "polled", True)))
+        ref[0] = a
+        with self._lock:
+            self._active[req.dispatch] = a
+        runtime.activity(+1)
+        if a.polled:
+            self._ensure_ticking(runtime)
+        try:
+            executor.start(args, ctx)
+        except Exception as exc:
+            self._on_report(
+                a,
+                Feedback(
+                    Status.FAILED, None, f"executor {label} raised {type(exc).__name__} in start(): {exc}"
+                ),
+            )
+
+    def _cancel(self, a: _Active) -> None:
+        with self._lock:
+            if a.done:
+                return
+            a.done = True
+            self._active.pop(a.req.dispatch, None)
+        a.runtime.activity(-1)
+        try:
+            a.executor.cancel()
+        except Exception:
+            log.exception("executor %s raised in cancel()", a.label)
+
+    def _ensure_ticking(self, runtime: Any) -> None:
+        key = id(runtime)
+        if key not in self._tick_timers:
+            self._tick_timers[key] = runtime.clock.call_every(self.tick_period, lambda: self._tick(runtime))
+
+    def _tick(self, runtime: Any) -> None:
+        with self._lock:
+            polled = [a for a in self._active.values() if a.runtime is runtime and a.polled and not a.done]
+        if not polled:
+            t = self._tick_timers.pop(id(runtime), None)
+            if t is not None:
+                t.cancel()
+            return
+        for a in polled:
+            try:
+                fb = a.executor.tick()
+            except Exception as exc:
+                fb = Feedback(
+                    Status.FAILED, None, f"executor {a.label} raised {type(exc).__name__} in tick(): {exc}"
+                )
+            if fb is None:
+                continue
+            if isinstance(fb, Status):
+                fb = Feedback(fb)
+            if not isinstance(fb, Feedback) or not isinstance(fb.status, Status):
+                fb = Feedback(Status.FAILED, None, f"executor {a.label} returned an invalid status {fb!r}")
+            self._on_report(a, fb)
+
+    def _on_report(self, a: _Active | None, fb: Feedback) -> None:
+        """Any thread: turn one report into a message."""
+        if a is None:
+            return
+        if fb.status is Status.RUNNING:
+            if a.done:
+                return
+            p = fb.progress
+            if p is not None:
+                a.progress = p
+            # heartbeats and progress steps >= 1 % (like the engine's progress events)
+            if p is None or abs(p - a.sent_progress) >= 0.01 or fb.message:
+                if p is not None:
+                    a.sent_progress = p
+                self._publish(
+                    a.req.client,
+                    m.FeedbackMessage(
+                        dispatch=a.req.dispatch, performer=self.id, progress=p, message=fb.message
+                    ),
+                )
+            return
+        with self._lock:
+            if a.done:
+                return
+            a.done = True
+            self._active.pop(a.req.dispatch, None)
+            if fb.status is Status.SUCCEEDED:
+                self._completed += 1
+            else:
+                self._failed += 1
+        ok = fb.status is Status.SUCCEEDED
+        self._send_result(
+            a.req,
+            "succeeded" if ok else "failed",
+            fb.message,
+            m.FactReport(
+                facts_true=[list(f) for f in fb.facts_true], facts_false=[list(f) for f in fb.facts_false]
+            ),
+        )
+        rt = a.runtime
+        if threading.current_thread() is getattr(rt, "_thread", None):
+            rt.activity(-1)
+        else:
+            rt.submit(lambda: rt.activity(-1))
+
+    def _send_result(
+        self, req: m.StartRequest, status: str, message: str, facts: m.FactReport | None = None
+    ) -> None:
+        self._publish(
+            req.client,
+            m.ResultMessage(
+                dispatch=req.dispatch,
+                performer=self.id,
+                status=status,  # type: ignore[arg-type]
+                message=message,
+                facts=facts or m.FactReport(),
+            ),
+        )
+
+    def _publish(self, client: str, msg: m.Message) -> None:
+        key = self.keys.client(client, "feedback")
+        pub = self._publishers.get(key)
+        if pub is None:
+            pub = self._publishers[key] = self.session.declare_publisher(key)
+        try:
+            pub.put(m.encode(msg))
+        except Exception as exc:  # session closing
+            log.debug("performer %s: cannot publish to %s: %s", self.id, key, exc)
+
+    # ------------------------------------------------------------------ life cycle
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until :meth:`close` (True) or ``timeout`` seconds (False)."""
+        return self._closed_event.wait(timeout)
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        with self._lock:
+            active = list(self._active.values())
+        for a in active:  # tell the executor side first: its action fails at once, by name
+            self._on_report(a, Feedback(Status.FAILED, None, f"performer {self.id} is shutting down"))
+            try:
+                a.executor.cancel()
+            except Exception:
+                log.exception("executor %s raised in cancel()", a.label)
+        for t in self._tokens:
+            t.undeclare()
+        for d in self._decls:
+            try:
+                d.undeclare()
+            except Exception:
+                pass
+        for p in self._publishers.values():
+            p.undeclare()
+        for mission in list(self._missions.values()):
+            if mission.runtime is not None and mission.runtime is not self._real:
+                mission.runtime.close()
+        self._real.close()
+        if self._own_session:
+            self.session.close()
+        self._closed_event.set()
+
+    def __enter__(self) -> Performer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def serve(
+    executors: Iterable[Any] | ExecutorRegistry,
+    settings: SessionSettings | None = None,
+    *,
+    session: Any = None,
+    performer_id: str | None = None,
+    worlds: bool = True,
+) -> Performer:
+    """Start serving ``executors`` (returns at once; ``performer.wait()`` blocks, ``close()``
+    stops). ``session``: an open Zenoh session to share (e.g. a skill's own); otherwise one
+    is opened from ``settings`` (safe defaults, see :mod:`plansys.remote.session`)."""
+    return Performer(executors, settings, session=session, performer_id=performer_id, worlds=worlds)

@@ -1,0 +1,102 @@
+"""``plansys run --remote``: the options and the few steps ``run_cmd`` delegates here.
+
+Why a separate module: ``plansys run`` belongs to the executor's CLI; the remote part is
+three hooks (options, registry set-up before the plan is checked, metrics and clean-up at
+the end), so the edit there stays small and the transport stays out of the engine.
+
+With ``--remote`` the run uses a wall clock (remote work happens in real time), binds
+actions to live performers (discovered through liveliness, no static list) on top of the
+``--dry-run`` fallback when given, and builds no local world: a performer whose
+``plansys.worlds`` provider recognises the mission builds it and reports its metrics.
+Local entry-point executors are not loaded (they would win every tie against the same
+executor served remotely); embed :class:`~plansys.remote.fleet.RemoteFleet` in a program
+to mix remote performers with local executors.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+__all__ = ["add_run_arguments", "RemoteRun"]
+
+WORLD_OPTIONS = ("controller", "seed", "person_yaw")
+
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group(
+        "remote performers (Zenoh; no multicast scouting unless --config enables it)"
+    )
+    g.add_argument(
+        "--remote", action="store_true", help="dispatch actions to remote performers (plansys performer)"
+    )
+    g.add_argument("--connect", action="append", default=[], metavar="EP", help="endpoint to connect to")
+    g.add_argument(
+        "--listen",
+        action="append",
+        default=[],
+        metavar="EP",
+        help="endpoint to listen on, e.g. tcp/127.0.0.1:7447 (default: an ephemeral loopback port)",
+    )
+    g.add_argument("--config", metavar="FILE", help="Zenoh JSON5 configuration file")
+    g.add_argument(
+        "--namespace", default="plansys", metavar="NS", help="key-expression prefix (default plansys)"
+    )
+    g.add_argument(
+        "--wait-performers",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="wait up to S s for performers of the plan's actions (and for one to come back after a fault)",
+    )
+
+
+class RemoteRun:
+    """The remote part of one ``plansys run``."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        from plansys.errors import ConfigError
+        from plansys.executor.clock import RealClock
+        from plansys.remote.fleet import RemoteFleet
+        from plansys.remote.session import SessionSettings
+
+        if not args.wait_performers >= 0:
+            raise ConfigError(f"--wait-performers must be >= 0 seconds, not {args.wait_performers}")
+        self.args = args
+        self.clock = RealClock()
+        self.fleet = RemoteFleet(
+            SessionSettings.from_args(args), clock=self.clock, start_wait=max(1.0, args.wait_performers)
+        )
+
+    @staticmethod
+    def wanted(args: argparse.Namespace) -> bool:
+        return bool(getattr(args, "remote", False))
+
+    def prepare(self, registry: Any, de: Any, pe: Any, plan: Any) -> None:
+        """Bind the performers, describe the mission, wait until the plan is covered."""
+        self.fleet.attach(registry)
+        world = {k: getattr(self.args, k, None) for k in WORLD_OPTIONS}
+        self.fleet.set_mission(de, pe, world)
+        actions = [(it.name, tuple(it.args)) for it in plan.items]
+        if registry.fallback is None:
+            self.fleet.wait_for(actions, self.args.wait_performers)
+        else:  # dry-run fallback: use the performers that are there, wait less
+            self.fleet.wait_for(actions, min(self.args.wait_performers, 1.0))
+
+    def metrics(self, succeeded: bool) -> dict | None:
+        """The trial metrics of the performers' worlds (one world: its metrics)."""
+        reports = self.fleet.reports(succeeded)
+        if self.args.plot:
+            print(
+                "plansys: --plot is not available with --remote (the world is in the performer)",
+                file=sys.stderr,
+            )
+        if not reports:
+            return None
+        if len(reports) == 1:
+            return next(iter(reports.values()))
+        return {pid: r for pid, r in reports.items()}
+
+    def close(self) -> None:
+        self.fleet.close()
