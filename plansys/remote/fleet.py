@@ -35,7 +35,7 @@ from typing import Any
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, open_session
+from plansys.remote.session import Keys, SessionSettings, answering, open_session
 
 __all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
 
@@ -135,6 +135,7 @@ class RemoteFleet:
         self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
         self._seq = itertools.count(1)
         self._publishers: dict[str, Any] = {}
+        self._pub_lock = threading.Lock()
         self._changed = threading.Condition(self._lock)
         self.vanished: list[tuple[float, str, str]] = []
         """(time.monotonic(), performer, token key) of every token seen disappearing."""
@@ -415,10 +416,14 @@ class RemoteFleet:
             )
 
     def _put(self, key: str, payload: bytes) -> None:
-        pub = self._publishers.get(key)
-        if pub is None:
-            pub = self._publishers[key] = self.session.declare_publisher(key)
-        pub.put(payload)
+        try:
+            with self._pub_lock:
+                pub = self._publishers.get(key)
+                if pub is None:
+                    pub = self._publishers[key] = self.session.declare_publisher(key)
+                pub.put(payload)
+        except Exception as exc:  # session closing
+            log.debug("cannot publish to %s: %s", key, exc)
 
     # ------------------------------------------------------------------ messages in
     def _on_feedback(self, sample: Any) -> None:
@@ -457,6 +462,7 @@ class RemoteFleet:
         )
         return self.mission_id
 
+    @answering
     def _on_mission_query(self, query: Any) -> None:
         if self.mission is None:
             query.reply_err(b"no mission description")
@@ -491,8 +497,13 @@ class RemoteFleet:
             except Exception:
                 pass
         self._token.undeclare()
-        for p in self._publishers.values():
-            p.undeclare()
+        with self._pub_lock:
+            pubs, self._publishers = list(self._publishers.values()), {}
+        for p in pubs:
+            try:
+                p.undeclare()
+            except Exception:  # in use by a late put on another thread; the session closes it
+                pass
         if self._own_session:
             self.session.close()
 

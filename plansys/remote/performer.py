@@ -36,7 +36,7 @@ from typing import Any
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
 from plansys.executor.registry import ExecutorRegistry
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, check_id, open_session
+from plansys.remote.session import Keys, SessionSettings, answering, check_id, open_session
 
 __all__ = ["Performer", "serve", "default_performer_id"]
 
@@ -219,6 +219,7 @@ class Performer:
         self._own_session = session is None
         self.session = session if session is not None else open_session(self.settings)
         self._publishers: dict[str, Any] = {}
+        self._pub_lock = threading.Lock()
         self._decls: list[Any] = []
         k, s = self.keys, self.session
         self._decls.append(s.declare_subscriber(k.performer(self.id, "start"), self._on_start))
@@ -384,9 +385,11 @@ class Performer:
             if mission is not None and mission.runtime is not None and mission.runtime is not self._real:
                 threading.Thread(target=mission.runtime.close, daemon=True).start()
 
+    @answering
     def _on_info(self, query: Any) -> None:
         query.reply(query.key_expr, m.encode(self.info()))
 
+    @answering
     def _on_bid(self, query: Any) -> None:
         payload = query.payload.to_bytes() if query.payload is not None else b""
         req = m.decode(payload, m.BidRequest, str(query.key_expr))
@@ -410,6 +413,7 @@ class Performer:
             answer = m.BidAnswer(performer=self.id, bid=None, message=f"{type(exc).__name__}: {exc}")
         query.reply(query.key_expr, m.encode(answer))
 
+    @answering
     def _on_report_query(self, query: Any) -> None:
         payload = query.payload.to_bytes() if query.payload is not None else b""
         req = m.decode(payload, m.ReportRequest, str(query.key_expr))
@@ -609,11 +613,12 @@ class Performer:
 
     def _publish(self, client: str, msg: m.Message) -> None:
         key = self.keys.client(client, "feedback")
-        pub = self._publishers.get(key)
-        if pub is None:
-            pub = self._publishers[key] = self.session.declare_publisher(key)
         try:
-            pub.put(m.encode(msg))
+            with self._pub_lock:
+                pub = self._publishers.get(key)
+                if pub is None:
+                    pub = self._publishers[key] = self.session.declare_publisher(key)
+                pub.put(m.encode(msg))
         except Exception as exc:  # session closing
             log.debug("performer %s: cannot publish to %s: %s", self.id, key, exc)
 
@@ -641,8 +646,13 @@ class Performer:
                 d.undeclare()
             except Exception:
                 pass
-        for p in self._publishers.values():
-            p.undeclare()
+        with self._pub_lock:
+            pubs, self._publishers = list(self._publishers.values()), {}
+        for p in pubs:
+            try:
+                p.undeclare()
+            except Exception:  # in use by a late put on another thread; the session closes it
+                pass
         for mission in list(self._missions.values()):
             if mission.runtime is not None and mission.runtime is not self._real:
                 mission.runtime.close()

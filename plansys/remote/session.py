@@ -174,3 +174,26 @@ class Keys:
 
     def client(self, cid: str, what: str) -> str:
         return f"{self.ns}/client/{cid}/{what}"
+
+
+def answering(handler: Any) -> Any:
+    """Wrap a queryable callback: an exception becomes an error reply (never a crash of the
+    Zenoh thread), and the query is always finalised at once (``drop()``), so the asking
+    side's ``get`` returns as soon as the answer is there instead of at its timeout."""
+    import functools
+    import logging
+
+    @functools.wraps(handler)
+    def wrapped(self: Any, query: Any) -> None:
+        try:
+            handler(self, query)
+        except Exception as exc:
+            logging.getLogger("plansys.remote").exception("queryable %s failed", handler.__name__)
+            try:
+                query.reply_err(f"{type(exc).__name__}: {exc}".encode())
+            except Exception:
+                pass
+        finally:
+            query.drop()
+
+    return wrapped

@@ -1,0 +1,98 @@
+"""Helpers of the remote tests: free loopback ports, performer processes, orphan checks."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SHUTTLE_DOMAIN = """
+(define (domain shuttle)
+  (:requirements :strips :typing :durative-actions)
+  (:types robot room)
+  (:predicates (robot_at ?r - robot ?x - room) (connected ?a ?b - room) (visited ?r - robot ?x - room))
+  (:durative-action move
+    :parameters (?r - robot ?a ?b - room)
+    :duration (= ?duration 5)
+    :condition (and (at start (robot_at ?r ?a)) (at start (connected ?a ?b)))
+    :effect (and (at start (not (robot_at ?r ?a))) (at end (robot_at ?r ?b)) (at end (visited ?r ?b)))))
+"""
+
+
+def free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def endpoint(port: int) -> str:
+    return f"tcp/127.0.0.1:{port}"
+
+
+def shuttle(robots: int = 1, moves: int = 2):
+    """DomainExpert, ProblemExpert and a plan: each robot shuttles room0 <-> room1."""
+    from plansys.domain_expert import DomainExpert
+    from plansys.planner.plan import Plan, PlanItem
+    from plansys.problem_expert import ProblemExpert
+
+    de = DomainExpert(SHUTTLE_DOMAIN)
+    pe = ProblemExpert(de)
+    names = " ".join(f"r{i}" for i in range(robots))
+    init = " ".join(f"(robot_at r{i} room0)" for i in range(robots))
+    pe.load_problem(
+        f"(define (problem p) (:domain shuttle) (:objects {names} - robot room0 room1 - room)"
+        f" (:init {init} (connected room0 room1) (connected room1 room0)) (:goal (and)))"
+    )
+    items = []
+    for r in range(robots):
+        for i in range(moves):
+            a, b = ("room0", "room1") if i % 2 == 0 else ("room1", "room0")
+            items.append(PlanItem(start=i * 5.001, name="move", args=[f"r{r}", a, b], duration=5.0))
+    return de, pe, Plan(items=items)
+
+
+def spawn_performer(port: int, *args: str, pid: str, ready_timeout: float = 15.0) -> subprocess.Popen:
+    """A ``plansys performer`` process connected to ``port``, returned once it is ready."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "tests") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "plansys.cli.main", "performer", "--id", pid, "--connect", endpoint(port), *args],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
+    deadline = time.monotonic() + ready_timeout
+    assert proc.stderr is not None
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        if "ready" in line:
+            return proc
+        if not line and proc.poll() is not None:
+            break
+    proc.kill()
+    raise AssertionError(f"performer {pid} did not start: {proc.stderr.read() if proc.stderr else ''}")
+
+
+def stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(5)
+    if proc.stderr is not None:
+        proc.stderr.close()
+
+
+def living_children() -> list:
+    import psutil
+
+    return [p for p in psutil.Process().children(recursive=True) if p.status() != psutil.STATUS_ZOMBIE]

@@ -1,0 +1,252 @@
+"""Remote dispatch in one process: a Performer and a RemoteFleet on two Zenoh sessions over
+tcp/127.0.0.1 (no multicast). The engine only sees ActionExecutor bindings."""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import pytest
+
+from plansys.executor import ActionExecutor, Executor, ExecutorRegistry
+from plansys.remote import Performer, RemoteFleet, SessionSettings, list_performers
+from plansys.remote import messages as m
+from plansys.remote.simulated import simulated_executors
+from tests.remote_support import endpoint, free_port, shuttle
+
+
+@pytest.fixture
+def port():
+    return free_port()
+
+
+@pytest.fixture
+def closing():
+    """Close what the test opened, in reverse order, whatever happens."""
+    opened: list = []
+    yield opened.append
+    for x in reversed(opened):
+        x.close()
+
+
+def performer(port, executors, pid, closing, listen=False, **kw):
+    s = SessionSettings(listen=[endpoint(port)]) if listen else SessionSettings(connect=[endpoint(port)])
+    p = Performer(executors, s, performer_id=pid, worlds=False, **kw)
+    closing(p)
+    return p
+
+
+def fleet(port, closing, **kw):
+    f = RemoteFleet(SessionSettings(listen=[endpoint(port)]), **kw)
+    closing(f)
+    return f
+
+
+def run(fl, de, pe, plan, timeout=10.0, **kw):
+    reg = fl.attach(ExecutorRegistry())
+    assert fl.wait_for([(it.name, it.args) for it in plan.items], 5.0) == []
+    ex = Executor(de, pe, plan, reg, fl.clock, **kw)
+    return ex, ex.run(timeout=timeout)
+
+
+class QuickMove(ActionExecutor):
+    """A plain local executor class, used remotely unchanged: done after 10 ms of its clock."""
+
+    action = "move"
+    polled = False
+
+    def start(self, args, context):
+        context.clock.call_later(0.01, lambda: context.succeed(f"moved {args[0]}"))
+
+
+def test_a_plan_runs_on_a_remote_performer(port, closing):
+    fl = fleet(port, closing)
+    p = performer(port, [QuickMove], "p1", closing)
+    de, pe, plan = shuttle(robots=2, moves=3)
+    _, res = run(fl, de, pe, plan)
+    assert res.status == "succeeded", res.message
+    assert {a.executor for a in res.actions} == {"remote move"}
+    assert p.info().completed == 6
+    assert ("robot_at", "r0", "room1") in pe.state.facts  # effects applied on this side's KB
+
+
+class Pinned(QuickMove):
+    specialized_arguments = ("r1", None, None)
+
+
+def test_the_performer_specialized_for_the_arguments_gets_the_action(port, closing):
+    fl = fleet(port, closing)
+    generic = performer(port, [QuickMove], "generic", closing)
+    special = performer(port, [Pinned], "r1-robot", closing)
+    de, pe, plan = shuttle(robots=2, moves=2)
+    _, res = run(fl, de, pe, plan)
+    assert res.status == "succeeded", res.message
+    assert special.info().completed == 2  # the two moves of r1
+    assert generic.info().completed == 2  # the two moves of r0
+
+
+def bidder(value):
+    class Bidding(QuickMove):
+        def bid(self, args, context):
+            return value
+
+    return Bidding
+
+
+def test_the_lowest_bid_wins_among_performers(port, closing):
+    fl = fleet(port, closing)
+    dear = performer(port, [bidder(5.0)], "dear", closing)
+    cheap = performer(port, [bidder(1.0)], "cheap", closing)
+    de, pe, plan = shuttle(robots=1, moves=3)
+    time.sleep(0.3)  # both performers' info (which says they bid) has arrived
+    _, res = run(fl, de, pe, plan)
+    assert res.status == "succeeded", res.message
+    assert (cheap.info().completed, dear.info().completed) == (3, 0)
+
+
+class Blocked(ActionExecutor):
+    """Fails and says where the robot really is (facts reported over the wire)."""
+
+    action = "move"
+
+    def start(self, args, context):
+        context.fail("door closed", facts_true=[("robot_at", args[0], args[1])])
+
+
+def test_a_remote_failure_reports_facts_and_names_the_performer(port, closing):
+    fl = fleet(port, closing)
+    performer(port, [Blocked], "doorbot", closing)
+    de, pe, plan = shuttle(robots=1, moves=1)
+    _, res = run(fl, de, pe, plan)
+    assert res.status == "failed"
+    assert "door closed" in res.actions[0].message
+    assert ("robot_at", "r0", "room0") in pe.state.facts  # the reported fact, not a rollback guess
+
+
+class Endless(ActionExecutor):
+    action = "move"
+    started = threading.Event()
+    cancelled = threading.Event()
+
+    def start(self, args, context):
+        Endless.started.set()
+
+    def tick(self):
+        context_free = None  # noqa: F841 - polled: the performer ticks it, it keeps running
+        return None
+
+    def cancel(self):
+        Endless.cancelled.set()
+
+
+def test_cancel_reaches_the_remote_executor(port, closing):
+    Endless.started.clear()
+    Endless.cancelled.clear()
+    fl = fleet(port, closing)
+    p = performer(port, [Endless], "slow", closing)
+    de, pe, plan = shuttle(robots=1, moves=1)
+    reg = fl.attach(ExecutorRegistry())
+    assert fl.wait_for(["move"], 5.0) == []
+    ex = Executor(de, pe, plan, reg, fl.clock)
+    threading.Thread(
+        target=lambda: Endless.started.wait(5) and fl.clock.call_soon_threadsafe(lambda: ex.cancel("operator")),
+        daemon=True,
+    ).start()
+    res = ex.run(timeout=10)
+    assert res.status == "cancelled"
+    assert Endless.cancelled.wait(2.0)
+    deadline = time.monotonic() + 2
+    while p.info().running and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert p.info().running == []
+
+
+def test_no_live_performer_fails_the_action_after_the_wait_saying_so(port, closing):
+    fl = fleet(port, closing, start_wait=0.3)
+    pid_perf = performer(port, [QuickMove], "once", closing)
+    reg = fl.attach(ExecutorRegistry())
+    assert fl.wait_for(["move"], 5.0) == []
+    pid_perf.close()  # its binding stays in the registry; the performer is gone
+    deadline = time.monotonic() + 3
+    while fl.live("move") and time.monotonic() < deadline:
+        time.sleep(0.01)
+    de, pe, plan = shuttle(robots=1, moves=1)
+    res = Executor(de, pe, plan, reg, fl.clock).run(timeout=5)
+    assert res.status == "failed"
+    assert "no live performer offers (move r0 room0 room1) (waited 0.3 s)" in res.actions[0].message
+
+
+def test_a_performer_that_comes_back_is_used_again(port, closing):
+    fl = fleet(port, closing, start_wait=5.0)
+    first = performer(port, [QuickMove], "back", closing)
+    reg = fl.attach(ExecutorRegistry())
+    assert fl.wait_for(["move"], 5.0) == []
+    first.close()
+    de, pe, plan = shuttle(robots=1, moves=2)
+    ex = Executor(de, pe, plan, reg, fl.clock)
+    threading.Timer(0.3, lambda: performer(port, [QuickMove], "back", closing)).start()
+    res = ex.run(timeout=10)
+    assert res.status == "succeeded", res.message
+
+
+def test_performers_are_listed_with_actions_and_state(port, closing):
+    fl = fleet(port, closing)
+    Endless.started.clear()
+    performer(port, [Endless], "busy-one", closing)
+    performer(port, [Pinned], "idle-one", closing)
+    de, pe, plan = shuttle(robots=1, moves=1)
+    reg = fl.attach(ExecutorRegistry())
+    assert fl.wait_for(["move"], 5.0) == []
+    fl.clock.call_later(0.0, lambda: None)
+    ex = Executor(de, pe, plan, reg, fl.clock)
+    ex.start()
+    t = threading.Thread(target=lambda: fl.clock.run_until(lambda: ex.done, timeout=5), daemon=True)
+    t.start()
+    assert Endless.started.wait(5)
+    found = list_performers(SessionSettings(connect=[endpoint(port)], mode="client"))
+    by_id = {p.id: p for p in found}
+    assert set(by_id) == {"busy-one", "idle-one"}
+    assert by_id["busy-one"].state == "busy"
+    assert by_id["busy-one"].running[0].args == ["r0", "room0", "room1"]
+    assert by_id["idle-one"].state == "idle"
+    assert by_id["idle-one"].actions[0].specialized_arguments == ["r1", None, None]
+    fl.clock.call_soon_threadsafe(lambda: ex.cancel("test over"))
+    t.join(5)
+
+
+def test_garbage_on_every_key_is_refused_and_both_sides_go_on(port, closing, caplog):
+    fl = fleet(port, closing)
+    p = performer(port, [QuickMove], "robust", closing)
+    k = fl.keys
+    with caplog.at_level(logging.WARNING, logger="plansys.remote"):
+        s = fl.session
+        s.put(k.performer("robust", "start"), b"not json at all")
+        s.put(k.performer("robust", "start"), b'{"protocol": 7, "kind": "start"}')
+        s.put(k.performer("robust", "cancel"), b'{"protocol": 1, "kind": "cancel"}')
+        p.session.put(k.client(fl.client_id, "feedback"), b'{"protocol": 1, "kind": "result", "status": "maybe"}')
+        p.session.put(k.client(fl.client_id, "feedback"), b"\x00\x01")
+        replies = list(s.get(k.performer("robust", "bid"), payload=b"{}", timeout=2.0))
+        assert replies and replies[0].err is not None  # a refused bid request gets an error reply
+        # a well-formed result for a dispatch nobody started is ignored too
+        p.session.put(
+            k.client(fl.client_id, "feedback"),
+            m.encode(m.ResultMessage(dispatch="nobody:1", performer="robust", status="succeeded")),
+        )
+        time.sleep(0.3)
+    refused = [r.getMessage() for r in caplog.records if "refused" in r.getMessage()]
+    assert len(refused) >= 5, refused
+    assert any("protocol version 7" in r for r in refused)
+    de, pe, plan = shuttle(robots=1, moves=2)
+    _, res = run(fl, de, pe, plan)
+    assert res.status == "succeeded", res.message
+
+
+def test_simulated_executors_take_the_planned_duration_times_the_scale(port, closing):
+    fl = fleet(port, closing)
+    performer(port, simulated_executors(["move"], time_scale=0.02), "sim", closing)  # 5 s -> 0.1 s
+    de, pe, plan = shuttle(robots=1, moves=2)
+    _, res = run(fl, de, pe, plan)
+    assert res.status == "succeeded", res.message
+    durations = [a.finished - a.started for a in res.actions]
+    assert all(0.09 <= d < 0.5 for d in durations), durations

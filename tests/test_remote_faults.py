@@ -1,0 +1,159 @@
+"""Faults across processes: performers (``plansys performer`` processes) killed with SIGKILL
+mid-action, restarted, again and again. The mission goes on through another performer or a
+replan; nothing is lost; no process outlives its test."""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from plansys.executor import Executor, ExecutorRegistry
+from plansys.remote import RemoteFleet, SessionSettings
+from tests.remote_support import endpoint, free_port, living_children, shuttle, spawn_performer, stop
+
+
+@pytest.fixture
+def procs():
+    """Performer processes of the test; all stopped at the end, and none may survive."""
+    started: list = []
+    yield started
+    for p in started:
+        stop(p)
+    assert living_children() == []
+
+
+def goal_problem(moves: int):
+    """The shuttle robot must visit room1 and be back in room0 (a replan can restore it)."""
+    de, pe, plan = shuttle(robots=1, moves=moves)
+    pe.set_goal("(and (visited r0 room1) (robot_at r0 room0))")
+    return de, pe, plan
+
+
+def performer_of_running(fleet: RemoteFleet, timeout: float = 10.0) -> str:
+    """Wait until an action runs remotely; the performer running it."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with fleet._lock:
+            running = [p.performer for p in fleet._inflight.values() if p.performer]
+        if running:
+            return running[0]
+        time.sleep(0.005)
+    raise AssertionError("no action started remotely")
+
+
+def test_sigkill_mid_action_is_noticed_within_a_second_and_another_performer_finishes(procs):
+    from plansys.planner import Planner
+
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    try:
+        by_id = {}
+        for pid in ("alpha", "beta"):
+            by_id[pid] = spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid)
+            procs.append(by_id[pid])
+        reg = fleet.attach(ExecutorRegistry())
+        assert fleet.wait_for(["move"], 10) == []
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            time.sleep(0.01)
+        de, pe, plan = goal_problem(moves=2)
+        events = []
+        with Planner("native", timeout=10) as planner:
+            ex = Executor(de, pe, plan, reg, fleet.clock, planner, max_replans=2)
+            ex.subscribe(lambda e: events.append((time.monotonic(), e)))
+            killed = {}
+
+            def killer():
+                victim = performer_of_running(fleet)
+                killed["pid"], killed["t"] = victim, time.monotonic()
+                os.kill(by_id[victim].pid, signal.SIGKILL)
+
+            t = threading.Thread(target=killer, daemon=True)
+            t.start()
+            res = ex.run(timeout=20)
+            t.join(5)
+        assert res.status == "succeeded", res.message
+        assert res.replans == 1
+        failed = [(t, e) for t, e in events if e.event == "action_failed"]
+        assert len(failed) == 1
+        t_failed, ev = failed[0]
+        assert f"performer {killed['pid']} vanished" in ev.message
+        assert t_failed - killed["t"] <= 1.0, f"noticed after {t_failed - killed['t']:.3f} s"
+        assert ("robot_at", "r0", "room0") in pe.state.facts and ("visited", "r0", "room1") in pe.state.facts
+    finally:
+        fleet.close()
+
+
+def test_twenty_kill_restart_cycles_lose_nothing(procs):
+    """Each cycle: an action starts on one of two performers, that performer is SIGKILLed
+    and restarted under the same id, the action is replanned and done on a live one."""
+    from plansys.planner import Planner
+
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), start_wait=10.0)
+    cycles = 20
+    by_id = {}
+    try:
+        for pid in ("alpha", "beta"):
+            by_id[pid] = spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.04", pid=pid)
+            procs.append(by_id[pid])
+        reg = fleet.attach(ExecutorRegistry())
+        assert fleet.wait_for(["move"], 10) == []
+        de, pe, plan = goal_problem(moves=2)
+        kills: list[str] = []
+        stop_killing = threading.Event()
+
+        def killer():
+            while len(kills) < cycles and not stop_killing.is_set():
+                victim = performer_of_running(fleet, timeout=15)
+                os.kill(by_id[victim].pid, signal.SIGKILL)
+                by_id[victim].wait(5)
+                kills.append(victim)
+                by_id[victim] = spawn_performer(
+                    port, "--dry-run", "--actions", "move", "--time-scale", "0.04", pid=victim
+                )
+                procs.append(by_id[victim])
+                # wait until the action is replanned and running elsewhere before the next kill
+                deadline = time.monotonic() + 10
+                while time.monotonic() < deadline and not stop_killing.is_set():
+                    with fleet._lock:
+                        if any(p.performer for p in fleet._inflight.values()):
+                            break
+                    time.sleep(0.005)
+
+        # enough work for 20 interruptions: the goal is re-set after each replan below
+        with Planner("native", timeout=10) as planner:
+            t0 = time.monotonic()
+            failed: list[str] = []
+
+            def on_event(e):
+                if e.event == "action_failed":
+                    failed.append(e.message)
+
+            ex = Executor(de, pe, plan, reg, fleet.clock, planner, max_replans=cycles + 5)
+            ex.subscribe(on_event)
+            t = threading.Thread(target=killer, daemon=True)
+            t.start()
+            results = []
+            res = ex.run(timeout=60)
+            results.append(res)
+            while len(kills) < cycles and time.monotonic() - t0 < 50:  # next round of the same mission
+                de, pe, plan = goal_problem(moves=2)
+                ex = Executor(de, pe, plan, reg, fleet.clock, planner, max_replans=cycles + 5)
+                ex.subscribe(on_event)
+                results.append(ex.run(timeout=60))
+            stop_killing.set()
+            t.join(20)
+        assert len(kills) == cycles, f"only {len(kills)} kills in {time.monotonic() - t0:.1f} s"
+        assert all(r.status == "succeeded" for r in results), [r.message for r in results]
+        assert sum(r.replans for r in results) == len(failed)  # every failure was recovered by a replan
+        assert len(failed) >= cycles - 1  # each kill hit a running action (one may race its end)
+        assert all("vanished (its liveliness token disappeared)" in msg for msg in failed), failed
+        for r in results:  # nothing lost or duplicated: each run's final plan was done exactly once
+            done = [a for a in r.actions if a.state == "succeeded"]
+            assert len({a.id for a in done}) == len(done)
+    finally:
+        fleet.close()
