@@ -61,7 +61,17 @@ def spawn_performer(port: int, *args: str, pid: str, ready_timeout: float = 15.0
     """A ``plansys performer`` process connected to ``port``, returned once it is ready."""
     env = dict(os.environ, PYTHONPATH=str(ROOT / "tests") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen(
-        [sys.executable, "-m", "plansys.cli.main", "performer", "--id", pid, "--connect", endpoint(port), *args],
+        [
+            sys.executable,
+            "-m",
+            "plansys.cli.main",
+            "performer",
+            "--id",
+            pid,
+            "--connect",
+            endpoint(port),
+            *args,
+        ],
         stderr=subprocess.PIPE,
         stdout=subprocess.DEVNULL,
         text=True,

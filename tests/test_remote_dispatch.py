@@ -150,7 +150,9 @@ def test_cancel_reaches_the_remote_executor(port, closing):
     assert fl.wait_for(["move"], 5.0) == []
     ex = Executor(de, pe, plan, reg, fl.clock)
     threading.Thread(
-        target=lambda: Endless.started.wait(5) and fl.clock.call_soon_threadsafe(lambda: ex.cancel("operator")),
+        target=lambda: (
+            Endless.started.wait(5) and fl.clock.call_soon_threadsafe(lambda: ex.cancel("operator"))
+        ),
         daemon=True,
     ).start()
     res = ex.run(timeout=10)
@@ -224,7 +226,9 @@ def test_garbage_on_every_key_is_refused_and_both_sides_go_on(port, closing, cap
         s.put(k.performer("robust", "start"), b"not json at all")
         s.put(k.performer("robust", "start"), b'{"protocol": 7, "kind": "start"}')
         s.put(k.performer("robust", "cancel"), b'{"protocol": 1, "kind": "cancel"}')
-        p.session.put(k.client(fl.client_id, "feedback"), b'{"protocol": 1, "kind": "result", "status": "maybe"}')
+        p.session.put(
+            k.client(fl.client_id, "feedback"), b'{"protocol": 1, "kind": "result", "status": "maybe"}'
+        )
         p.session.put(k.client(fl.client_id, "feedback"), b"\x00\x01")
         replies = list(s.get(k.performer("robust", "bid"), payload=b"{}", timeout=2.0))
         assert replies and replies[0].err is not None  # a refused bid request gets an error reply

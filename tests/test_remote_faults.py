@@ -53,7 +53,9 @@ def test_sigkill_mid_action_is_noticed_within_a_second_and_another_performer_fin
     try:
         by_id = {}
         for pid in ("alpha", "beta"):
-            by_id[pid] = spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid)
+            by_id[pid] = spawn_performer(
+                port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid
+            )
             procs.append(by_id[pid])
         reg = fleet.attach(ExecutorRegistry())
         assert fleet.wait_for(["move"], 10) == []
@@ -98,7 +100,9 @@ def test_twenty_kill_restart_cycles_lose_nothing(procs):
     by_id = {}
     try:
         for pid in ("alpha", "beta"):
-            by_id[pid] = spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.04", pid=pid)
+            by_id[pid] = spawn_performer(
+                port, "--dry-run", "--actions", "move", "--time-scale", "0.04", pid=pid
+            )
             procs.append(by_id[pid])
         reg = fleet.attach(ExecutorRegistry())
         assert fleet.wait_for(["move"], 10) == []
@@ -157,3 +161,36 @@ def test_twenty_kill_restart_cycles_lose_nothing(procs):
             assert len({a.id for a in done}) == len(done)
     finally:
         fleet.close()
+
+
+def test_a_hung_performer_is_noticed_through_the_lease_within_a_second(procs):
+    """SIGSTOP freezes the process with its TCP link open (as a cut cable would): only the
+    Zenoh lease (0.8 s by default) can tell; the action fails naming the performer."""
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    frozen = None
+    try:
+        frozen = spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "1", pid="frozen")
+        procs.append(frozen)
+        reg = fleet.attach(ExecutorRegistry())
+        assert fleet.wait_for(["move"], 10) == []
+        de, pe, plan = shuttle(robots=1, moves=1)
+        ex = Executor(de, pe, plan, reg, fleet.clock)
+        t_stop = {}
+
+        def freeze():
+            performer_of_running(fleet)
+            t_stop["t"] = time.monotonic()
+            os.kill(frozen.pid, signal.SIGSTOP)
+
+        threading.Thread(target=freeze, daemon=True).start()
+        res = ex.run(timeout=10)
+        noticed = time.monotonic() - t_stop["t"]
+        assert res.status == "failed"
+        assert "performer frozen vanished" in res.actions[0].message
+        assert noticed <= 1.0, f"noticed after {noticed:.3f} s"
+    finally:
+        fleet.close()
+        if frozen is not None and frozen.poll() is None:
+            frozen.kill()  # a stopped process ignores SIGTERM until continued
+            frozen.wait(5)

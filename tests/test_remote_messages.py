@@ -15,7 +15,9 @@ def test_every_message_round_trips_through_json():
     msgs = [
         m.BidRequest(action="move", args=["r2d2", "a", "b"], planned_duration=5.0),
         m.BidAnswer(performer="p1", bid=2.5),
-        m.StartRequest(dispatch="c:1", client="c", mission="x", action="move", args=["r2d2"], planned_duration=5),
+        m.StartRequest(
+            dispatch="c:1", client="c", mission="x", action="move", args=["r2d2"], planned_duration=5
+        ),
         m.CancelRequest(dispatch="c:1", reason="replanning"),
         m.FeedbackMessage(dispatch="c:1", performer="p1", progress=0.5),
         m.ResultMessage(
@@ -25,7 +27,9 @@ def test_every_message_round_trips_through_json():
             message="blocked",
             facts=m.FactReport(facts_true=[["robot_at", "r2d2", "a"]]),
         ),
-        m.PerformerInfo(id="p1", actions=[m.OfferedAction(action="move", specialized_arguments=["r2d2", None])]),
+        m.PerformerInfo(
+            id="p1", actions=[m.OfferedAction(action="move", specialized_arguments=["r2d2", None])]
+        ),
         m.MissionInfo(mission="x", domain_pddl="(define (domain d))", problem_pddl="", world={"seed": 3}),
         m.ReportRequest(mission="x", succeeded=True),
         m.ReportAnswer(performer="p1", mission="x", metrics={"tau": 32.0}),
@@ -44,7 +48,10 @@ def test_every_message_round_trips_through_json():
         (b'{"kind": "start", "dispatch": "c:1"}', "protocol version None"),
         (b'{"protocol": 99, "kind": "start"}', "protocol version 99; this side speaks version 1"),
         (b'{"protocol": 1, "kind": "cancel", "dispatch": "c:1"}', "kind 'cancel', expected 'start'"),
-        (b'{"protocol": 1, "kind": "start", "dispatch": "c:1"}', "invalid start message: client: Field required"),
+        (
+            b'{"protocol": 1, "kind": "start", "dispatch": "c:1"}',
+            "invalid start message: client: Field required",
+        ),
         (
             b'{"protocol": 1, "kind": "start", "dispatch": "c:1", "client": "c", "mission": "m", "action": "move", "args": "r2d2"}',
             "invalid start message: args",
@@ -58,7 +65,10 @@ def test_a_bad_payload_is_refused_with_the_reason(payload, reason):
 
 def test_decode_logs_a_refused_message_and_returns_none(caplog):
     with caplog.at_level(logging.WARNING, logger="plansys.remote"):
-        assert m.decode(b'{"protocol": 2, "kind": "result"}', m.ResultMessage, "plansys/client/c/feedback") is None
+        assert (
+            m.decode(b'{"protocol": 2, "kind": "result"}', m.ResultMessage, "plansys/client/c/feedback")
+            is None
+        )
     assert "refused a message on plansys/client/c/feedback: protocol version 2" in caplog.text
 
 
@@ -89,15 +99,15 @@ def test_ids_and_namespaces_must_be_key_expression_chunks():
         SessionSettings(namespace="a//b").keys()
 
 
-def test_default_zenoh_config_has_no_multicast_and_a_one_second_lease(tmp_path):
+def test_default_zenoh_config_has_no_multicast_and_a_short_lease(tmp_path):
     conf = SessionSettings(connect=["tcp/127.0.0.1:7447"]).zenoh_config()
     assert json.loads(conf.get_json("scouting/multicast/enabled")) is False
-    assert json.loads(conf.get_json("transport/link/tx/lease")) == 1000
+    assert json.loads(conf.get_json("transport/link/tx/lease")) == 800
     assert json.loads(conf.get_json("listen/endpoints")) == ["tcp/127.0.0.1:0"]  # loopback only
     assert json.loads(conf.get_json("connect/endpoints")) == ["tcp/127.0.0.1:7447"]
     # a config file decides what it mentions
     f = tmp_path / "z.json5"
-    f.write_text('{ scouting: { multicast: { enabled: true } } }')
+    f.write_text("{ scouting: { multicast: { enabled: true } } }")
     conf = SessionSettings(config_file=str(f)).zenoh_config()
     assert json.loads(conf.get_json("scouting/multicast/enabled")) is True
 

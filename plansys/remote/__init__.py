@@ -21,7 +21,7 @@ Wire: key expressions under one namespace (default ``plansys``), JSON payloads v
 the pydantic models of :mod:`plansys.remote.messages` (protocol version field; a malformed
 or wrong-version message is logged and refused). Liveness: one Zenoh liveliness token per
 action a performer offers; a performer that vanishes is noticed when its tokens disappear
-(SIGKILL: tens of milliseconds; a cut link: within the 1 s lease). See docs/remote.md.
+(SIGKILL: tens of milliseconds; a cut link: within the 0.8 s lease). See docs/remote.md.
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ the Zenoh thread (the context marshals onto the clock thread). Remote proxies mi
 local executors under the registry's usual rule.
 
 Faults: when a performer's token for the action disappears (process killed: tens of ms;
-link cut: within the 1 s lease), its running dispatches fail at once with a message naming
+link cut: within the 0.8 s lease), its running dispatches fail at once with a message naming
 the performer, and the engine recovers as from any failure (replanning: the new dispatch
 goes to another live performer). A dispatch that finds no live performer waits up to
 ``start_wait`` seconds for one to appear (a restarted performer is used again), then fails

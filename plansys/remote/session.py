@@ -4,7 +4,7 @@ Why defaults here and not in each command: every process of a mission (``plansys
 --remote``, ``plansys performer``, ``plansys performers``, a skill embedding
 :func:`~plansys.remote.performer.serve`) must agree on them, and the safe ones are not
 Zenoh's: multicast scouting is OFF (peers find each other only through explicit
-endpoints or a config file), the link lease is 1 s (a cut link is noticed within 1 s,
+endpoints or a config file), the link lease is 0.8 s (a cut link is noticed within 1 s,
 Zenoh's default is 10 s), and a process that names no ``--listen`` endpoint listens on an
 ephemeral *loopback* port only, so peers on one machine still form a full mesh through
 Zenoh's gossip (peers do not route for each other) without opening a port to the network.
@@ -27,7 +27,7 @@ from plansys.errors import ConfigError
 __all__ = ["SessionSettings", "Keys", "open_session", "check_id", "DEFAULT_NAMESPACE", "LEASE_MS"]
 
 DEFAULT_NAMESPACE = "plansys"
-LEASE_MS = 1000
+LEASE_MS = 800
 _ID = re.compile(r"^[A-Za-z0-9_.\-]+$")
 _ENDPOINT = re.compile(r"^[a-z0-9]+/.+$")
 

@@ -1,0 +1,250 @@
+"""Remote performers over Zenoh on loopback: dispatch latency, hand-over, throughput, faults.
+
+Run: ``python benchmarks/bench_remote.py [--quick]``. Every performer is a separate
+``plansys performer`` process connected to this process over tcp/127.0.0.1 (no multicast).
+Prints medians and p99 with the machine's load (``uptime``), and a floor measured in the
+same run (one Zenoh query round trip to a performer).
+
+1. Dispatch latency: engine's ``action_started`` (the action is due and its proxy's
+   ``start`` is called) -> the remote executor's ``start`` in the performer process
+   (both stamped with ``time.perf_counter``, CLOCK_MONOTONIC, comparable across processes).
+2. End -> successor start across processes: a chain whose actions alternate between two
+   performer processes; the remote executor's ``succeed`` -> the next one's ``start``.
+3. Throughput: 1,000 dry-run actions (time scale 0) of 20 robots over 4 performer processes;
+   every action must succeed once (the performers' completed counts add up to 1,000).
+4. Faults: SIGKILL of a performer -> the executor side notices its liveliness token gone.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from plansys.executor.api import ActionExecutor
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT))
+
+
+class _Stamp(ActionExecutor):
+    """Stamps its start and end (perf_counter) into the success message; planned × 0.002 s."""
+
+    action = "move"
+    polled = False
+
+    def start(self, args, context):
+        t_start = time.perf_counter()
+
+        def done():
+            context.succeed(f"{t_start:.9f} {time.perf_counter():.9f}")
+
+        context.clock.call_later(context.planned_duration * 0.002, done)
+
+
+class StampFromRoom0(_Stamp):
+    specialized_arguments = (None, "room0", None)
+
+
+class StampFromRoom1(_Stamp):
+    specialized_arguments = (None, "room1", None)
+
+
+def load() -> str:
+    return (
+        subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip().split("load average:")[-1]
+    )
+
+
+def pct(xs: list[float], q: float) -> float:
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))]
+
+
+def spawn(port: int, pid: str, *args: str) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(HERE) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "plansys.cli.main",
+            "performer",
+            "--id",
+            pid,
+            "--connect",
+            f"tcp/127.0.0.1:{port}",
+            *args,
+        ],
+        stderr=subprocess.PIPE,
+        stdout=subprocess.DEVNULL,
+        text=True,
+        cwd=ROOT,
+        env=env,
+    )
+    assert proc.stderr is not None
+    for line in proc.stderr:
+        if "ready" in line:
+            return proc
+    raise RuntimeError(f"performer {pid} did not start")
+
+
+def stop(procs: list[subprocess.Popen]) -> None:
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGTERM)
+    for p in procs:
+        try:
+            p.wait(5)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+        if p.stderr:
+            p.stderr.close()
+
+
+def fleet_on_free_port():
+    from plansys.remote import RemoteFleet, SessionSettings
+    from tests.remote_support import free_port
+
+    port = free_port()
+    return port, RemoteFleet(SessionSettings(listen=[f"tcp/127.0.0.1:{port}"]))
+
+
+def bench_latency(quick: bool) -> None:
+    from plansys.executor import Executor, ExecutorRegistry
+    from tests.remote_support import shuttle
+
+    n = 100 if quick else 400
+    port, fleet = fleet_on_free_port()
+    procs = [spawn(port, "a", "bench_remote:StampFromRoom0"), spawn(port, "b", "bench_remote:StampFromRoom1")]
+    try:
+        reg = fleet.attach(ExecutorRegistry())
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            time.sleep(0.01)
+        rtt = []
+        for _ in range(50):
+            t = time.perf_counter()
+            assert fleet.performer_info("a") is not None
+            rtt.append(time.perf_counter() - t)
+        de, pe, plan = shuttle(robots=1, moves=n)
+        started: dict[int, float] = {}
+        ex = Executor(de, pe, plan, reg, fleet.clock)
+        ex.subscribe(
+            lambda e: (
+                started.__setitem__(e.action_id, time.perf_counter()) if e.event == "action_started" else None
+            )
+        )
+        res = ex.run(timeout=120)
+        assert res.status == "succeeded", res.message
+        acts = sorted(res.actions, key=lambda a: a.started)
+        stamps = [tuple(map(float, a.message.split())) for a in acts]
+        dispatch = [s[0] - started[a.id] for a, s in zip(acts, stamps)]
+        handover = [stamps[i + 1][0] - stamps[i][1] for i in range(len(stamps) - 1)]
+        print(f"load (1, 5, 15 min):{load()}")
+        print(
+            f"floor: one Zenoh query round trip to a performer process (info): median {pct(rtt, 0.5) * 1e3:.3f} ms"
+        )
+        print(
+            f"dispatch latency (action due -> remote start), {len(dispatch)} actions: "
+            f"median {pct(dispatch, 0.5) * 1e3:.3f} ms, p99 {pct(dispatch, 0.99) * 1e3:.3f} ms "
+            f"(target <= 2 ms / <= 10 ms)"
+        )
+        print(
+            f"end -> successor start across processes, {len(handover)} hand-overs: "
+            f"median {pct(handover, 0.5) * 1e3:.3f} ms, p99 {pct(handover, 0.99) * 1e3:.3f} ms (target <= 3 ms)"
+        )
+    finally:
+        fleet.close()
+        stop(procs)
+
+
+def bench_throughput(quick: bool) -> None:
+    from plansys.executor import Executor, ExecutorRegistry
+    from tests.remote_support import shuttle
+
+    robots, moves = 20, 50
+    port, fleet = fleet_on_free_port()
+    ids = ["p1", "p2", "p3", "p4"]
+    procs = [spawn(port, pid, "--dry-run", "--actions", "move", "--time-scale", "0") for pid in ids]
+    try:
+        reg = fleet.attach(ExecutorRegistry())
+        while len({o.pid for o in fleet.live("move")}) < 4:
+            time.sleep(0.01)
+        rates = []
+        for _ in range(1 if quick else 3):
+            before = {pid: fleet.performer_info(pid).completed for pid in ids}
+            de, pe, plan = shuttle(robots=robots, moves=moves)
+            ex = Executor(de, pe, plan, reg, fleet.clock)
+            t0 = time.perf_counter()
+            res = ex.run(timeout=120)
+            wall = time.perf_counter() - t0
+            assert res.status == "succeeded", res.message
+            done = {pid: fleet.performer_info(pid).completed - before[pid] for pid in ids}
+            n = len(res.actions)
+            ok = sum(a.state == "succeeded" for a in res.actions)
+            assert ok == n == robots * moves, (ok, n)
+            assert sum(done.values()) == n, (
+                f"performers completed {done}, expected {n} in all (lost or duplicated)"
+            )
+            rates.append(n / wall)
+            last = (n, wall, done)
+        n, wall, done = last
+        print(f"load (1, 5, 15 min):{load()}")
+        print(
+            f"throughput: {n} remote dry-run actions (time scale 0, {robots} robots in parallel) over 4 performer "
+            f"processes: median {pct(rates, 0.5):.0f} actions/s (last run {wall:.2f} s; per performer {done}; "
+            f"none lost or duplicated) (target >= 500/s)"
+        )
+    finally:
+        fleet.close()
+        stop(procs)
+
+
+def bench_faults(quick: bool) -> None:
+    port, fleet = fleet_on_free_port()
+    kills = 5 if quick else 10
+    procs: list[subprocess.Popen] = []
+    try:
+        for sig, what in (
+            (signal.SIGKILL, "SIGKILL (process killed)"),
+            (signal.SIGSTOP, "SIGSTOP (hung, like a cut link)"),
+        ):
+            detect = []
+            for i in range(kills if sig == signal.SIGKILL else max(2, kills // 3)):
+                pid = f"victim{sig}-{i}"
+                p = spawn(port, pid, "--dry-run", "--actions", "move")
+                procs.append(p)
+                while not any(o.pid == pid for o in fleet.live("move")):
+                    time.sleep(0.002)
+                n0 = len(fleet.vanished)
+                t = time.monotonic()
+                os.kill(p.pid, sig)
+                while len(fleet.vanished) == n0 and time.monotonic() - t < 10:
+                    time.sleep(0.0005)
+                detect.append(fleet.vanished[-1][0] - t)
+                if sig == signal.SIGSTOP:
+                    p.kill()
+                p.wait()
+            print(f"load (1, 5, 15 min):{load()}")
+            print(
+                f"{what} -> liveliness token gone on the executor side, {len(detect)} times: median "
+                f"{pct(detect, 0.5) * 1e3:.1f} ms, max {max(detect) * 1e3:.1f} ms (target <= 1 s)"
+            )
+    finally:
+        fleet.close()
+        stop(procs)
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    bench_latency(quick)
+    bench_throughput(quick)
+    bench_faults(quick)
+
+
+if __name__ == "__main__":
+    main()

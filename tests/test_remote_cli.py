@@ -1,0 +1,120 @@
+"""The remote commands: ``plansys performer``, ``plansys performers``, ``plansys run --remote``.
+
+The study's skills remote: the four social-navigation executors served by a performer
+process, whose world (built by the ``plansys.worlds`` provider) lives in that process,
+give the same trial metrics as the local run with the same seed."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from plansys.cli.main import main
+from tests.remote_support import endpoint, free_port, living_children, spawn_performer, stop
+
+WALL_CLOCK_METRICS = {"wall_time_s", "first_command_s", "goal_active_s"}  # measured, never equal
+
+
+@pytest.fixture
+def procs():
+    started: list = []
+    yield started
+    for p in started:
+        stop(p)
+    assert living_children() == []
+
+
+def run_json(capsys, *argv) -> tuple[int, dict]:
+    code = main(list(argv))
+    out = capsys.readouterr().out
+    return code, json.loads(out)
+
+
+def test_the_study_approach_remote_gives_the_local_trial_metrics(capsys, procs):
+    files = ("run", "domains/social_nav.pddl", "problems/approach.pddl", "--seed", "3", "--json")
+    code, local = run_json(capsys, *files)
+    assert code == 0
+    port = free_port()
+    procs.append(spawn_performer(port, "approach", "move_away", "get_close", "return", pid="nav"))
+    code, remote = run_json(capsys, *files, "--remote", "--listen", endpoint(port))
+    assert code == 0, remote
+    assert remote["status"] == "succeeded"
+    assert [a["name"] for a in remote["actions"]] == [a["name"] for a in local["actions"]]
+    same = {k: v for k, v in local["metrics"].items() if k not in WALL_CLOCK_METRICS}
+    assert {k: remote["metrics"][k] for k in same} == same
+    assert same["tau"] > 30 and same["success"] is True
+
+
+def test_performers_lists_who_is_alive_with_actions(capsys, procs):
+    port = free_port()
+    from plansys.remote import SessionSettings
+    from plansys.remote.performer import Performer
+    from plansys.remote.simulated import simulated_executors
+
+    with Performer(
+        simulated_executors(["move", "dock"]), SessionSettings(listen=[endpoint(port)]), performer_id="hub"
+    ):
+        procs.append(spawn_performer(port, "--dry-run", "--actions", "charge", pid="charger"))
+        code, listed = run_json(capsys, "performers", "--connect", endpoint(port), "--json")
+        assert code == 0
+        by_id = {p["id"]: p for p in listed}
+        assert set(by_id) == {"hub", "charger"}
+        assert sorted(a["action"] for a in by_id["hub"]["actions"]) == ["dock", "move"]
+        assert by_id["charger"]["state"] == "idle" and by_id["charger"]["pid"] == procs[0].pid
+        assert main(["performers", "--connect", endpoint(port)]) == 0
+        text = capsys.readouterr().out
+        assert "charger  [idle]" in text and "(charge)" in text
+
+
+def test_bad_performer_command_lines_are_one_line_errors(capsys):
+    assert main(["performer"]) == 2
+    assert "name at least one EXECUTOR" in capsys.readouterr().err
+    assert main(["performer", "no_such_skill"]) == 2
+    assert "no plugin named no_such_skill in group 'plansys.executors'" in capsys.readouterr().err
+    assert main(["performer", "os:path"]) == 2
+    assert "is not an ActionExecutor subclass" in capsys.readouterr().err
+    assert main(["performer", "--dry-run"]) == 2
+    assert "--dry-run needs --actions" in capsys.readouterr().err
+    assert main(["performer", "--dry-run", "--actions", "move", "--connect", "localhost:7447"]) == 2
+    assert "bad Zenoh endpoint 'localhost:7447'" in capsys.readouterr().err
+    assert main(["performers"]) == 2
+    assert "--connect EP" in capsys.readouterr().err
+
+
+def test_run_remote_without_performers_says_which_actions_nobody_offers(capsys):
+    port = free_port()
+    code = main(
+        [
+            "run",
+            "domains/simple.pddl",
+            "problems/simple.pddl",
+            "--remote",
+            "--listen",
+            endpoint(port),
+            "--wait-performers",
+            "0.2",
+        ]
+    )
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "no live performer offers (move r2d2 bedroom living), (move r2d2 living kitchen)" in err
+    assert "Traceback" not in err
+
+
+def test_run_remote_dry_run_uses_a_performer_process(capsys, procs):
+    port = free_port()
+    procs.append(spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.01", pid="mover"))
+    code, out = run_json(
+        capsys,
+        "run",
+        "domains/simple.pddl",
+        "problems/simple.pddl",
+        "--remote",
+        "--listen",
+        endpoint(port),
+        "--json",
+    )
+    assert code == 0, out
+    assert out["status"] == "succeeded"
+    assert all(a["state"] == "succeeded" for a in out["actions"])
