@@ -43,8 +43,8 @@ def fleet(port, closing, **kw):
     return f
 
 
-def run(fl, de, pe, plan, timeout=10.0, **kw):
-    reg = fl.attach(ExecutorRegistry())
+def run(fl, de, pe, plan, timeout=10.0, registry=None, **kw):
+    reg = fl.attach(registry if registry is not None else ExecutorRegistry())
     assert fl.wait_for([(it.name, it.args) for it in plan.items], 5.0) == []
     ex = Executor(de, pe, plan, reg, fl.clock, **kw)
     return ex, ex.run(timeout=timeout)
@@ -254,3 +254,37 @@ def test_simulated_executors_take_the_planned_duration_times_the_scale(port, clo
     assert res.status == "succeeded", res.message
     durations = [a.finished - a.started for a in res.actions]
     assert all(0.09 <= d < 0.5 for d in durations), durations
+
+
+class LocalR1(ActionExecutor):
+    """A local executor for robot r1's moves, beside remote performers for everyone else."""
+
+    action = "move"
+    specialized_arguments = ("r1",)
+    polled = False
+    count = 0
+
+    def start(self, args, context):
+        LocalR1.count += 1
+        context.clock.call_later(0.01, context.succeed)
+
+
+def test_remote_performers_mix_with_local_executors(port, closing):
+    LocalR1.count = 0
+    fl = fleet(port, closing)
+    p = performer(port, [QuickMove], "remote-all", closing)
+    reg = ExecutorRegistry()
+    reg.register(LocalR1)
+    de, pe, plan = shuttle(robots=2, moves=2)
+    _, res = run(fl, de, pe, plan, registry=reg)
+    assert res.status == "succeeded", res.message
+    assert (LocalR1.count, p.info().completed) == (2, 2)
+    assert {a.args[0]: a.executor for a in res.actions} == {"r0": "remote move", "r1": "LocalR1"}
+
+
+def test_a_simulated_clock_is_refused_for_remote_work(port):
+    from plansys.errors import ConfigError
+    from plansys.executor import SimClock
+
+    with pytest.raises(ConfigError, match="need|RealClock"):
+        RemoteFleet(SessionSettings(listen=[endpoint(port)]), clock=SimClock())

@@ -119,6 +119,15 @@ class RemoteFleet:
 
         self.settings = settings or SessionSettings()
         self.keys: Keys = self.settings.keys()
+        from plansys.executor.clock import SimClock
+
+        if isinstance(clock, SimClock):
+            from plansys.errors import ConfigError
+
+            raise ConfigError(
+                "remote performers work in real time: give the RemoteFleet (and the Executor) a RealClock, "
+                "not a SimClock (it would jump over the time the performers need)"
+            )
         self.clock = clock if clock is not None else RealClock()
         self.start_wait = float(start_wait)
         self.bid_timeout = float(bid_timeout)
