@@ -32,7 +32,8 @@ def run_json(capsys, *argv) -> tuple[int, dict]:
 
 
 def test_the_study_approach_remote_gives_the_local_trial_metrics(capsys, procs):
-    files = ("run", "domains/social_nav.pddl", "problems/approach.pddl", "--seed", "3", "--json")
+    files = ("run", "domains/social_nav.pddl", "problems/approach.pddl", "--seed", "7", "--controller", "teb")
+    files += ("--person-yaw", "1.2", "--json")  # the world options travel to the performer
     code, local = run_json(capsys, *files)
     assert code == 0
     port = free_port()
