@@ -11,7 +11,7 @@ import json
 import pytest
 
 from plansys.cli.main import main
-from tests.remote_support import endpoint, free_port, living_children, spawn_performer, stop
+from tests.remote_support import ROOT, endpoint, free_port, living_children, spawn_performer, stop
 
 WALL_CLOCK_METRICS = {"wall_time_s", "first_command_s", "goal_active_s"}  # measured, never equal
 
@@ -32,7 +32,15 @@ def run_json(capsys, *argv) -> tuple[int, dict]:
 
 
 def test_the_study_approach_remote_gives_the_local_trial_metrics(capsys, procs):
-    files = ("run", "domains/social_nav.pddl", "problems/approach.pddl", "--seed", "7", "--controller", "teb")
+    files = (
+        "run",
+        str(ROOT / "domains/social_nav.pddl"),
+        str(ROOT / "problems/approach.pddl"),
+        "--seed",
+        "7",
+        "--controller",
+        "teb",
+    )
     files += ("--person-yaw", "1.2", "--json")  # the world options travel to the performer
     code, local = run_json(capsys, *files)
     assert code == 0
@@ -88,8 +96,8 @@ def test_run_remote_without_performers_says_which_actions_nobody_offers(capsys):
     code = main(
         [
             "run",
-            "domains/simple.pddl",
-            "problems/simple.pddl",
+            str(ROOT / "domains/simple.pddl"),
+            str(ROOT / "problems/simple.pddl"),
             "--remote",
             "--listen",
             endpoint(port),
@@ -109,8 +117,8 @@ def test_run_remote_dry_run_uses_a_performer_process(capsys, procs):
     code, out = run_json(
         capsys,
         "run",
-        "domains/simple.pddl",
-        "problems/simple.pddl",
+        str(ROOT / "domains/simple.pddl"),
+        str(ROOT / "problems/simple.pddl"),
         "--remote",
         "--listen",
         endpoint(port),
