@@ -65,6 +65,12 @@ def test_performers_lists_who_is_alive_with_actions(capsys, procs):
         simulated_executors(["move", "dock"]), SessionSettings(listen=[endpoint(port)]), performer_id="hub"
     ):
         procs.append(spawn_performer(port, "--dry-run", "--actions", "charge", pid="charger"))
+        from plansys.remote import list_performers
+
+        settings = SessionSettings(connect=[endpoint(port)], mode="client")
+        for _ in range(50):  # the charger's token reaches the hub a moment after it is ready
+            if len(list_performers(settings)) == 2:
+                break
         code, listed = run_json(capsys, "performers", "--connect", endpoint(port), "--json")
         assert code == 0
         by_id = {p["id"]: p for p in listed}

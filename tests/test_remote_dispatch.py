@@ -43,6 +43,13 @@ def fleet(port, closing, **kw):
     return f
 
 
+def wait_until(predicate, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out"
+        time.sleep(0.005)
+
+
 def run(fl, de, pe, plan, timeout=10.0, registry=None, **kw):
     reg = fl.attach(registry if registry is not None else ExecutorRegistry())
     assert fl.wait_for([(it.name, it.args) for it in plan.items], 5.0) == []
@@ -79,6 +86,7 @@ def test_the_performer_specialized_for_the_arguments_gets_the_action(port, closi
     fl = fleet(port, closing)
     generic = performer(port, [QuickMove], "generic", closing)
     special = performer(port, [Pinned], "r1-robot", closing)
+    wait_until(lambda: {o.pid for o in fl.live("move")} == {"generic", "r1-robot"})
     de, pe, plan = shuttle(robots=2, moves=2)
     _, res = run(fl, de, pe, plan)
     assert res.status == "succeeded", res.message
@@ -99,7 +107,8 @@ def test_the_lowest_bid_wins_among_performers(port, closing):
     dear = performer(port, [bidder(5.0)], "dear", closing)
     cheap = performer(port, [bidder(1.0)], "cheap", closing)
     de, pe, plan = shuttle(robots=1, moves=3)
-    time.sleep(0.3)  # both performers' info (which says they bid) has arrived
+    # both performers seen, and their info (which says they compute bids) arrived
+    wait_until(lambda: sorted((o.pid, o.bids) for o in fl.live("move")) == [("cheap", True), ("dear", True)])
     _, res = run(fl, de, pe, plan)
     assert res.status == "succeeded", res.message
     assert (cheap.info().completed, dear.info().completed) == (3, 0)
@@ -197,6 +206,7 @@ def test_performers_are_listed_with_actions_and_state(port, closing):
     Endless.started.clear()
     performer(port, [Endless], "busy-one", closing)
     performer(port, [Pinned], "idle-one", closing)
+    wait_until(lambda: {o.pid for o in fl.live("move")} == {"busy-one", "idle-one"})
     de, pe, plan = shuttle(robots=1, moves=1)
     reg = fl.attach(ExecutorRegistry())
     assert fl.wait_for(["move"], 5.0) == []
@@ -220,6 +230,7 @@ def test_performers_are_listed_with_actions_and_state(port, closing):
 def test_garbage_on_every_key_is_refused_and_both_sides_go_on(port, closing, caplog):
     fl = fleet(port, closing)
     p = performer(port, [QuickMove], "robust", closing)
+    wait_until(lambda: fl.live("move"))  # its declarations have reached this side
     k = fl.keys
     with caplog.at_level(logging.WARNING, logger="plansys.remote"):
         s = fl.session
@@ -237,9 +248,9 @@ def test_garbage_on_every_key_is_refused_and_both_sides_go_on(port, closing, cap
             k.client(fl.client_id, "feedback"),
             m.encode(m.ResultMessage(dispatch="nobody:1", performer="robust", status="succeeded")),
         )
-        time.sleep(0.3)
+        wait_until(lambda: sum("refused" in r.getMessage() for r in caplog.records) >= 6)
     refused = [r.getMessage() for r in caplog.records if "refused" in r.getMessage()]
-    assert len(refused) >= 5, refused
+    assert len(refused) == 6, refused  # 3 on the performer, 2 on the executor side, the bid request
     assert any("protocol version 7" in r for r in refused)
     de, pe, plan = shuttle(robots=1, moves=2)
     _, res = run(fl, de, pe, plan)
