@@ -299,3 +299,23 @@ def test_a_simulated_clock_is_refused_for_remote_work(port):
 
     with pytest.raises(ConfigError, match="need|RealClock"):
         RemoteFleet(SessionSettings(listen=[endpoint(port)]), clock=SimClock())
+
+
+def test_a_performer_cancels_the_actions_of_an_executor_that_vanished(port, closing):
+    Endless.started.clear()
+    Endless.cancelled.clear()
+    fl = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    p = performer(port, [Endless], "orphaned", closing)
+    de, pe, plan = shuttle(robots=1, moves=1)
+    reg = fl.attach(ExecutorRegistry())
+    assert fl.wait_for(["move"], 5.0) == []
+    ex = Executor(de, pe, plan, reg, fl.clock)
+    ex.start()
+    t = threading.Thread(target=lambda: fl.clock.run_until(lambda: ex.done, timeout=3), daemon=True)
+    t.start()
+    assert Endless.started.wait(5)
+    fl.session.close()  # the executor process is gone: no cancel message, only its token disappears
+    assert Endless.cancelled.wait(2.0)
+    wait_until(lambda: p.info().running == [])
+    fl.clock.stop()
+    t.join(5)

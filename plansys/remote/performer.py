@@ -228,7 +228,7 @@ class Performer:
         self._decls.append(s.declare_queryable(k.performer(self.id, "bid"), self._on_bid))
         self._decls.append(s.declare_queryable(k.performer(self.id, "report"), self._on_report_query))
         self._decls.append(
-            s.liveliness().declare_subscriber(k.client_alive("*"), self._on_client_alive, history=False)
+            s.liveliness().declare_subscriber(k.client_alive("*"), self._on_client_alive, history=True)
         )
         self._tokens = [
             s.liveliness().declare_token(k.offer(self.id, o.action, tuple(o.specialized_arguments)))
@@ -333,7 +333,7 @@ class Performer:
                 if info is not None:
                     break
         if info is None or info.mission != mission_id:
-            log.warning("performer %s: no mission description from client %s", self.id, client)
+            log.info("performer %s: no mission description from client %s (no world)", self.id, client)
             return None
         from plansys.domain_expert import DomainExpert
         from plansys.executor.clock import SimClock
