@@ -505,7 +505,10 @@ class RemoteFleet:
                 d.undeclare()
             except Exception:
                 pass
-        self._token.undeclare()
+        try:
+            self._token.undeclare()
+        except Exception:  # the session is already closed
+            pass
         with self._pub_lock:
             pubs, self._publishers = list(self._publishers.values()), {}
         for p in pubs:

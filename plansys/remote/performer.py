@@ -640,7 +640,10 @@ class Performer:
             except Exception:
                 log.exception("executor %s raised in cancel()", a.label)
         for t in self._tokens:
-            t.undeclare()
+            try:
+                t.undeclare()
+            except Exception:  # the session is already closed
+                pass
         for d in self._decls:
             try:
                 d.undeclare()
