@@ -28,6 +28,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     # remote performers over Zenoh (docs/remote.md)
     "performer": ("performer_cmd", "serve action executors to remote `plansys run --remote`"),
     "performers": ("performers_cmd", "list the live remote performers, their actions and states"),
+    "shell": ("shell_cmd", "interactive shell over a knowledge base (PlanSys2's terminal commands)"),
 }
 
 
