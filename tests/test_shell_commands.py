@@ -441,6 +441,11 @@ def test_connect_lists_remote_performers_through_plansys_remote(ready, monkeypat
     fake.SessionSettings = lambda connect, mode: ("settings", tuple(connect), mode)
     fake.list_performers = list_performers
     monkeypatch.setitem(sys.modules, "plansys.remote", fake)
+    import plansys
+
+    # the real plansys.remote, once imported by another test, is also an attribute of plansys
+    # (which `import plansys.remote as remote` reads first)
+    monkeypatch.setattr(plansys, "remote", fake, raising=False)
     monkeypatch.setattr(actors, "actors_sources", list(actors.actors_sources))
     connect(ready.session, "tcp/127.0.0.1:7447")
     out = ready("check actors")[1]
