@@ -18,11 +18,12 @@ WALL_CLOCK_METRICS = {"wall_time_s", "first_command_s", "goal_active_s"}  # meas
 
 @pytest.fixture
 def procs():
+    already = {c.pid for c in living_children()}  # e.g. warm planner workers of earlier tests
     started: list = []
     yield started
     for p in started:
         stop(p)
-    assert living_children() == []
+    assert [c for c in living_children() if c.pid not in already] == []
 
 
 def run_json(capsys, *argv) -> tuple[int, dict]:

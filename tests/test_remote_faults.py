@@ -19,11 +19,12 @@ from tests.remote_support import endpoint, free_port, living_children, shuttle, 
 @pytest.fixture
 def procs():
     """Performer processes of the test; all stopped at the end, and none may survive."""
+    already = {c.pid for c in living_children()}  # e.g. warm planner workers of earlier tests
     started: list = []
     yield started
     for p in started:
         stop(p)
-    assert living_children() == []
+    assert [c for c in living_children() if c.pid not in already] == []
 
 
 def goal_problem(moves: int):

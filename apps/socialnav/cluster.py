@@ -13,6 +13,7 @@ worker machine needs the same plansys installed.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 
@@ -31,18 +32,18 @@ def client_for(scheduler: str) -> Any:
         raise ConfigError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
 
 
-def run_on_cluster(tasks: list, scheduler: str, progress: bool = True) -> list[dict]:
-    """Submit every task to the scheduler; rows in task order."""
-    from distributed import as_completed
+def run_on_cluster(tasks: list, scheduler: str, run_task: Callable[[Any], dict], bar: Any) -> list[dict]:
+    """Submit ``run_task(task)`` for every task to the scheduler; rows in task order.
 
-    from plansys.apps.socialnav.experiments import Progress, run_task
+    ``run_task`` and the progress ``bar`` (``advance()``, ``close()``) come from the
+    experiment runner, so this module does not import it back (no import cycle)."""
+    from distributed import as_completed
 
     client = client_for(scheduler)
     try:
         futures = client.map(run_task, tasks, pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
         rows: list[dict | None] = [None] * len(tasks)
-        bar = Progress(len(tasks), enabled=progress)
         try:
             for fut in as_completed(futures):
                 rows[index[fut.key]] = fut.result()

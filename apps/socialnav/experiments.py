@@ -130,7 +130,7 @@ def run_tasks(
     if scheduler:
         from plansys.apps.socialnav.cluster import run_on_cluster
 
-        return run_on_cluster(tasks, scheduler, progress)
+        return run_on_cluster(tasks, scheduler, run_task, Progress(len(tasks), enabled=progress))
     jobs = max(1, min(int(jobs), len(tasks) or 1))
     results: list[dict | None] = [None] * len(tasks)
     bar = Progress(len(tasks), enabled=progress)
