@@ -292,15 +292,18 @@ def _up_apply_conditional(cond, eff_fact, facts, fluents):
             pb.set_initial_value(k, 100)
     if ("g",) not in fluents:
         pb.set_initial_value(up_.g(), 100)
+    from unified_planning.exceptions import UPTypeError
+
     try:
         sim = UPSequentialSimulator(pb, error_on_failed_checks=False)
         s1 = sim.apply(sim.get_initial_state(), act)
-    except (AssertionError, ZeroDivisionError):
+    except (AssertionError, ZeroDivisionError, UPTypeError):
         # UP 1.3.0's simplifier crashes on a division by a fluent whose value is 0, when
         # building the simulator (static fluents folded to constants) and when applying the
         # action (a quantifier expanded over such a fluent: `assert right.constant_value() != 0`,
         # `integer modulo by zero`): UP gives no answer to compare with. Division by zero is
-        # specified in test_semantics_evaluator.
+        # specified in test_semantics_evaluator. Its substituter also rejects expanding
+        # `(exists (?v - s) (= a ?v))` when `a` is not of type s (UPTypeError): no answer either.
         assume(False)
     return s1.get_value(up_.p(up_.objs["a"])).bool_constant_value()
 
