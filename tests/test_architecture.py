@@ -28,9 +28,6 @@ KNOWN_CYCLES: dict[str, frozenset[str]] = {
     "executor engine/monitor/recovery (helper exec)": frozenset(
         {"plansys.executor.engine", "plansys.executor.monitor", "plansys.executor.recovery"}
     ),
-    "planner engines <-> up_validate (helper plan)": frozenset(
-        {"plansys.planner.engines", "plansys.planner.up_validate"}
-    ),
 }
 # Framework modules allowed to import the application layer: none (issue 8 moved the study
 # to plansys.apps.socialnav behind plugins).
