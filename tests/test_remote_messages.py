@@ -123,3 +123,11 @@ def test_bad_endpoints_and_config_files_are_clear_errors(tmp_path):
         SessionSettings(config_file=str(f)).zenoh_config()
     with pytest.raises(ConfigError, match="cannot read the Zenoh config"):
         SessionSettings(config_file=str(tmp_path / "missing.json5")).zenoh_config()
+
+
+def test_a_nan_metric_stays_nan_on_the_wire():
+    import math
+
+    answer = m.ReportAnswer(performer="p", mission="x", metrics={"d_min_interaction": float("nan")})
+    back = m.parse(m.encode(answer), m.ReportAnswer)
+    assert math.isnan(back.metrics["d_min_interaction"])

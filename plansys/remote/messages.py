@@ -54,7 +54,8 @@ log = logging.getLogger("plansys.remote")
 class Message(BaseModel):
     """Common part: the protocol version and the message kind."""
 
-    model_config = ConfigDict(extra="ignore", frozen=False)
+    # NaN and infinities travel as JSON5-style constants (a metric may be NaN: "not measured")
+    model_config = ConfigDict(extra="ignore", frozen=False, ser_json_inf_nan="constants")
     protocol: int = PROTOCOL_VERSION
 
 
