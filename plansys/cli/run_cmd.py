@@ -264,7 +264,9 @@ def run(args: argparse.Namespace) -> int:
 
                 execute = lambda: monitor_run(ex, pe, plan, timeout=args.time_limit)  # noqa: E731
             else:
-                ex.subscribe(ProgressView(ex))
+                view = ProgressView(ex)
+                if view.enabled:  # a terminal: a disabled view would only cost events
+                    ex.subscribe(view)
                 execute = lambda: ex.run(timeout=args.time_limit)  # noqa: E731
             try:
                 result = execute()

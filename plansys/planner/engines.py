@@ -35,12 +35,12 @@ this module imports UP only inside functions, so :func:`available_engines` is ch
 
 from __future__ import annotations
 
-import hashlib
 import importlib.util
-import pickle
 import time
 from collections import OrderedDict
 from typing import Any
+
+from plansys.planner.up_kind import memo_kind
 
 # engine name -> python module that provides it (a cheap "is it installed" check)
 _KNOWN = {
@@ -179,43 +179,6 @@ def _missing(engine_cls, kind) -> set[str]:
     return set(kind.features) - set(engine_cls.supported_kind().features)
 
 
-# ---------------------------------------------------------------------------
-# problem.kind, computed once per problem instance
-# ---------------------------------------------------------------------------
-_PATCHED: set[type] = set()
-
-
-def memo_kind(problem: Any) -> Any:
-    """Make ``problem.kind`` compute once for this instance (returns ``problem``).
-
-    Only for problems plansys owns and never mutates after this call (the cached UP
-    conversion and the compilers' results). The problem's class keeps its identity
-    (aries' protobuf writer dispatches on the exact class): its ``kind`` property is
-    wrapped once so that instances marked here store their first kind; every other
-    instance computes it as before. ``clone()`` makes an unmarked problem.
-    """
-    cls = type(problem)
-    if cls not in _PATCHED:
-        prop = getattr(cls, "kind", None)
-        if not isinstance(prop, property) or not hasattr(problem, "__dict__"):
-            return problem
-        base = prop.fget
-
-        def kind(self, _base=base):
-            d = self.__dict__
-            if d.get("_plansys_memo_kind"):
-                k = d.get("_plansys_kind")
-                if k is None:
-                    k = d["_plansys_kind"] = _base(self)
-                return k
-            return _base(self)
-
-        cls.kind = property(kind, doc=prop.__doc__)
-        _PATCHED.add(cls)
-    problem.__dict__["_plansys_memo_kind"] = True
-    return problem
-
-
 def compile_for(engine_name: str, up_problem: Any, kind: Any = None) -> tuple[Any, list[Any], list[str], str]:
     """Compile ``up_problem`` until ``engine_name`` supports it.
 
@@ -330,6 +293,9 @@ CACHE_SIZE = 8
 
 def model_key(domain, problem) -> tuple[bytes, bytes]:
     """``(digest, pickled models)``: the cache key and what a cache miss must transfer."""
+    import hashlib
+    import pickle
+
     blob = pickle.dumps((domain, problem), protocol=pickle.HIGHEST_PROTOCOL)
     return hashlib.blake2b(blob, digest_size=16).digest(), blob
 

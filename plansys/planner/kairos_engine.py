@@ -1,0 +1,272 @@
+"""Kairos (``kairos-planner``, PlanSys2's default planner) as a plansys engine, in this process.
+
+Path: plansys's model -> PDDL text (:mod:`plansys.pddl.writer`) -> ``kairos.parse_domain`` /
+``parse_problem`` -> a ``kairos.Planner`` search -> each plan mapped back onto plansys's
+names (lower case) as a :class:`~plansys.planner.plan.Plan`. The caller validates it.
+
+Why in this process and not in a warm worker (measured on this machine, 2 shared cores,
+``benchmarks/bench_planner.py``): the whole path costs ~0.6 ms on PlanSys2's small problems
+and ~13 ms on the 3-robot factory, where a worker round trip alone costs ~1-2 ms plus the
+pickling of the model. Kairos honours its own time limit in every phase we measured
+(grounding millions of facts included, 2-40 ms late), and a search that has not stopped
+yet when plansys's deadline comes is simply left behind: :meth:`KairosSearch.abandon` asks
+it to stop and returns at once (the C++ thread ends by itself; the longest measured
+was 1.5 s, inside the SAS+ translation of a large factory). The memory limit is Kairos's own
+``memory_limit_mb`` (it counts its allocations; RLIMIT_AS would limit the whole Python
+process, the caller's data included).
+
+Why ``Planner.start`` + ``wait_first`` and not ``Planner.solve``: ``solve`` returns ~5 ms
+after the search ends (its wait loop), ``wait_first`` as soon as the plan exists (0.6 ms
+against 5.2 ms on PlanSys2's ``simple`` problem).
+
+Parsed problems are cached by their PDDL text (the writer is ~0.1-0.3 ms, Kairos's parser
+about the same): a warm caller that plans the same knowledge base twice parses once.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Any
+
+from plansys.pddl import model as m
+
+KAIROS = "kairos"
+CACHE_SIZE = 8
+DEFAULT_MEMORY_MB = 2048
+_CACHE: OrderedDict[tuple[str, str], Any] = OrderedDict()
+_CACHE_LOCK = threading.Lock()
+
+
+class KairosInputError(Exception):
+    """Kairos rejected plansys's PDDL text (a feature or quirk it reads differently)."""
+
+
+@dataclass
+class KairosOutcome:
+    """How a Kairos search ended: a plansys status, Kairos's own words, its statistics."""
+
+    status: str  # solved | unsolvable | timeout | memout | unsupported | error
+    message: str = ""
+    proved: bool = False  # unsolvable: proved (True) or only "no plan found" (False)
+    self_overlap_caveat: bool = False  # the proof assumes no durative action overlaps itself
+    kairos_status: str = ""
+    peak_memory_mb: float | None = None
+    stats: dict = field(default_factory=dict)
+
+
+def available() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("kairos") is not None
+
+
+def _diagnostics_text(diags) -> str:
+    return "; ".join(str(d) for d in diags)
+
+
+def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] | None = None):
+    """The parsed ``kairos.Problem`` for plansys's model (cached by PDDL text).
+
+    ``texts``: the domain and problem files the model was read from, unchanged; Kairos then
+    reads exactly them. Why it matters: Kairos's search breaks ties in the order of the
+    text's declarations, and plansys's writer sorts the initial facts, so the same problem
+    written by plansys can take Kairos a different path (bench's IPC-style set: depots p02
+    first plan makespan 53.2 from the written text, 43.4 from the file; rovers p03 184.0
+    against 139.4; depots p03 the other way round, 67.3 against 82.3). With ``texts``,
+    ``planner="kairos"`` returns the plans Kairos alone returns. Raises :class:`KairosInputError` with Kairos's
+    diagnostics when it rejects the text."""
+    import kairos
+
+    from plansys.pddl.writer import write_domain, write_problem
+
+    key = texts if texts is not None else (write_domain(domain), write_problem(problem, domain))
+    with _CACHE_LOCK:
+        got = _CACHE.get(key)
+        if got is not None:
+            _CACHE.move_to_end(key)
+            return got
+    try:
+        kd = kairos.parse_domain(key[0], "domain.pddl")
+        kp = kairos.parse_problem(key[1], kd, "problem.pddl")
+    except kairos.PddlError as exc:
+        raise KairosInputError(f"Kairos does not read plansys's PDDL: {exc}") from None
+    with _CACHE_LOCK:
+        _CACHE[key] = kp
+        while len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    return kp
+
+
+def plan_from_kairos(kplan, temporal: bool):
+    """A Kairos plan as plansys's :class:`~plansys.planner.plan.Plan` (lower-case names).
+
+    Classical plans keep Kairos's step order with starts 0, 1, 2, ... (plansys's
+    convention for sequential plans) and duration 0."""
+    from plansys.planner.plan import Plan, PlanItem
+
+    items = []
+    for k, st in enumerate(kplan.steps):
+        name = st.name.lower()
+        args = [a.lower() for a in st.args]
+        if temporal:
+            items.append(PlanItem(start=float(st.time), name=name, args=args, duration=float(st.duration)))
+        else:
+            items.append(PlanItem(start=float(k), name=name, args=args, duration=0.0))
+    items.sort(key=lambda i: i.start)
+    return Plan(items=items)
+
+
+def _outcome(result) -> KairosOutcome:
+    import kairos
+
+    S = kairos.Status
+    st = result.status
+    text = _diagnostics_text(result.diagnostics)
+    stats = result.stats
+    peak = stats.peak_memory_bytes / 1e6 if stats.peak_memory_bytes else None
+    info = {
+        "ground_ms": stats.ground_ms,
+        "search_ms": stats.search_ms,
+        "total_ms": stats.total_ms,
+        "expanded": stats.expanded,
+        "actions": stats.actions,
+    }
+    status, proved = "error", False
+    if st == S.SOLVED:
+        status = "solved"
+    elif st == S.UNSOLVABLE:
+        status, proved = "unsolvable", True
+        text = text or "Kairos proved that no plan exists"
+    elif st == S.NO_PLAN_FOUND:
+        status = "unsolvable"
+        text = f"Kairos found no plan (not a proof): {text}" if text else "Kairos found no plan (not a proof)"
+    elif st == S.TIMEOUT:
+        status = "timeout"
+    elif st in (S.OUT_OF_MEMORY, S.GROUNDING_TOO_LARGE):
+        status = "memout"
+    elif st in (S.UNSUPPORTED, S.INVALID_INPUT):
+        status = "unsupported"
+    elif st == S.CANCELLED:
+        status = "timeout"
+    caveat = status == "unsolvable" and "overlapping itself" in text
+    if caveat:  # "no plan ... with no durative action overlapping itself (as in POPF)"
+        proved = False
+    return KairosOutcome(
+        status,
+        text,
+        proved=proved,
+        self_overlap_caveat=caveat,
+        kairos_status=st.name.lower(),
+        peak_memory_mb=peak,
+        stats=info,
+    )
+
+
+class KairosSearch:
+    """One Kairos search running in its own (C++) thread.
+
+    ``anytime=False``: stop at the first plan (:meth:`first`); ``anytime=True``: keep
+    improving until ``timeout`` (:meth:`next_plan` returns each better plan)."""
+
+    def __init__(
+        self,
+        kproblem,
+        timeout: float,
+        anytime: bool = False,
+        memory_limit_mb: int = DEFAULT_MEMORY_MB,
+        threads: int = 1,
+    ) -> None:
+        import kairos
+
+        _bury_finished()
+        self._planner = kairos.Planner()
+        self._search = self._planner.start(
+            kproblem,
+            timeout=max(0.001, float(timeout)),
+            anytime=anytime,
+            threads=threads,
+            memory_limit_mb=int(memory_limit_mb),
+        )
+
+    def first(self, timeout: float):
+        """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
+        return self._search.wait_first(max(0.0, timeout))
+
+    def next_plan(self, timeout: float):
+        return self._search.next_plan(max(0.0, timeout))
+
+    def running(self) -> bool:
+        return self._search.running()
+
+    def outcome(self) -> KairosOutcome:
+        """How the search ended (waits for its end: call when :meth:`running` is False)."""
+        return _outcome(self._search.wait())
+
+    def abandon(self) -> None:
+        """Ask the search to stop and return at once (it ends by itself in its thread).
+
+        A search still running is kept in ``_ABANDONED`` until it has ended: dropping the
+        last reference to a running ``kairos.Search`` waits for its thread (measured: 0.44 s
+        past a 1 s limit on a 10-car factory, in the SAS+ translation)."""
+        self._search.stop()
+        if self._search.running():
+            with _ABANDONED_LOCK:
+                _ABANDONED.append((self._search, self._planner))
+
+
+_ABANDONED: list = []
+_ABANDONED_LOCK = threading.Lock()
+
+
+def _bury_finished() -> None:
+    with _ABANDONED_LOCK:
+        _ABANDONED[:] = [(s, p) for s, p in _ABANDONED if s.running()]
+
+
+SOURCE_CHECK_MAX_BYTES = 1 << 20
+_SOURCES: OrderedDict[tuple, tuple] = OrderedDict()
+
+
+def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None:
+    """The files ``domain`` and ``problem`` were read from, when the models still say exactly
+    what those files say (compared with a fresh read, cached by path, size and mtime); else None.
+
+    Why: Kairos then reads the user's own files and searches as Kairos alone does (see
+    :func:`kairos_problem`), also for library callers that pass only the models. Files over
+    ``SOURCE_CHECK_MAX_BYTES`` are not re-read (the check would cost more than it saves)."""
+    import os
+
+    from plansys.pddl import parse_domain, parse_problem
+
+    ds, ps = domain.source, problem.source
+    if not ds or not ps:
+        return None
+    try:
+        st_d, st_p = os.stat(ds), os.stat(ps)
+    except OSError:
+        return None
+    if st_d.st_size + st_p.st_size > SOURCE_CHECK_MAX_BYTES:
+        return None
+    key = (ds, ps, st_d.st_size, st_d.st_mtime_ns, st_p.st_size, st_p.st_mtime_ns)
+    got = _SOURCES.get(key)
+    if got is None:
+        try:
+            with open(ds, encoding="utf-8") as f:
+                dt = f.read()
+            with open(ps, encoding="utf-8") as f:
+                pt = f.read()
+            d2 = parse_domain(dt, file=ds)
+            p2 = parse_problem(pt, file=ps, domain=d2)
+        except Exception:  # unreadable now: plansys's own text will do
+            got = (None, None, None, None)
+        else:
+            got = (dt, pt, d2, p2)
+        _SOURCES[key] = got
+        while len(_SOURCES) > 4:
+            _SOURCES.popitem(last=False)
+    dt, pt, d2, p2 = got
+    if d2 is None or not (domain is d2 or domain == d2) or not (problem is p2 or problem == p2):
+        return None
+    return dt, pt
