@@ -35,7 +35,7 @@ from typing import Any
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, answering, open_session
+from plansys.remote.session import Keys, SessionSettings, answering, open_session, undeclare_all
 
 __all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
 
@@ -500,22 +500,11 @@ class RemoteFleet:
             inflight = list(self._inflight.values())
         for p in inflight:
             self._cancel(p, "the executor is closing")
-        for d in self._decls:
-            try:
-                d.undeclare()
-            except Exception:
-                pass
-        try:
-            self._token.undeclare()
-        except Exception:  # the session is already closed
-            pass
+        undeclare_all(self._decls)
+        undeclare_all([self._token])
         with self._pub_lock:
             pubs, self._publishers = list(self._publishers.values()), {}
-        for p in pubs:
-            try:
-                p.undeclare()
-            except Exception:  # in use by a late put on another thread; the session closes it
-                pass
+        undeclare_all(pubs)
         if self._own_session:
             self.session.close()
 

@@ -36,7 +36,14 @@ from typing import Any
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
 from plansys.executor.registry import ExecutorRegistry
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, answering, check_id, open_session
+from plansys.remote.session import (
+    Keys,
+    SessionSettings,
+    answering,
+    check_id,
+    open_session,
+    undeclare_all,
+)
 
 __all__ = ["Performer", "serve", "default_performer_id"]
 
@@ -639,23 +646,11 @@ class Performer:
                 a.executor.cancel()
             except Exception:
                 log.exception("executor %s raised in cancel()", a.label)
-        for t in self._tokens:
-            try:
-                t.undeclare()
-            except Exception:  # the session is already closed
-                pass
-        for d in self._decls:
-            try:
-                d.undeclare()
-            except Exception:
-                pass
+        undeclare_all(self._tokens)
+        undeclare_all(self._decls)
         with self._pub_lock:
             pubs, self._publishers = list(self._publishers.values()), {}
-        for p in pubs:
-            try:
-                p.undeclare()
-            except Exception:  # in use by a late put on another thread; the session closes it
-                pass
+        undeclare_all(pubs)
         for mission in list(self._missions.values()):
             if mission.runtime is not None and mission.runtime is not self._real:
                 mission.runtime.close()

@@ -18,13 +18,22 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from plansys.errors import ConfigError
 
-__all__ = ["SessionSettings", "Keys", "open_session", "check_id", "DEFAULT_NAMESPACE", "LEASE_MS"]
+__all__ = [
+    "SessionSettings",
+    "Keys",
+    "open_session",
+    "check_id",
+    "undeclare_all",
+    "DEFAULT_NAMESPACE",
+    "LEASE_MS",
+]
 
 DEFAULT_NAMESPACE = "plansys"
 LEASE_MS = 800
@@ -174,6 +183,17 @@ class Keys:
 
     def client(self, cid: str, what: str) -> str:
         return f"{self.ns}/client/{cid}/{what}"
+
+
+def undeclare_all(entities: Iterable[Any]) -> None:
+    """Undeclare each Zenoh entity (token, queryable, subscriber, publisher), going on past
+    the ones that raise: at close the session may already be closed, or a publisher be in
+    use by a late put on another thread (the session closes it then)."""
+    for entity in entities:
+        try:
+            entity.undeclare()
+        except Exception:
+            pass
 
 
 def answering(handler: Any) -> Any:
