@@ -183,6 +183,15 @@ class _Mission:
     ready: bool = False
 
 
+def _request(query: Any, model: type, what: str) -> Any | None:
+    """The query's payload decoded as ``model``; None (after refusing the query) if it is not one."""
+    payload = query.payload.to_bytes() if query.payload is not None else b""
+    req = m.decode(payload, model, str(query.key_expr))
+    if req is None:
+        query.reply_err(f"refused: not a valid {what} request".encode())
+    return req
+
+
 class Performer:
     """Serves ``executors`` (ActionExecutor subclasses or zero-argument factories with an
     ``action`` attribute) on a Zenoh session; see the module docstring. ``close()`` stops it
@@ -398,10 +407,8 @@ class Performer:
 
     @answering
     def _on_bid(self, query: Any) -> None:
-        payload = query.payload.to_bytes() if query.payload is not None else b""
-        req = m.decode(payload, m.BidRequest, str(query.key_expr))
+        req = _request(query, m.BidRequest, "bid")
         if req is None:
-            query.reply_err(b"refused: not a valid bid request")
             return
         ctx = ActionContext(
             0,
@@ -422,10 +429,8 @@ class Performer:
 
     @answering
     def _on_report_query(self, query: Any) -> None:
-        payload = query.payload.to_bytes() if query.payload is not None else b""
-        req = m.decode(payload, m.ReportRequest, str(query.key_expr))
+        req = _request(query, m.ReportRequest, "report")
         if req is None:
-            query.reply_err(b"refused: not a valid report request")
             return
         with self._lock:
             mission = self._missions.get(req.mission)
