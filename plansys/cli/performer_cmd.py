@@ -16,25 +16,10 @@ import sys
 
 def add_session_arguments(parser: argparse.ArgumentParser, listen: bool = True) -> None:
     """``--connect/--listen/--config/--namespace``, shared by the remote commands."""
-    g = parser.add_argument_group("Zenoh session (no multicast scouting unless --config enables it)")
-    g.add_argument(
-        "--connect",
-        action="append",
-        default=[],
-        metavar="EP",
-        help="endpoint to connect to, e.g. tcp/127.0.0.1:7447",
-    )
-    if listen:
-        g.add_argument(
-            "--listen",
-            action="append",
-            default=[],
-            metavar="EP",
-            help="endpoint to listen on (default: an ephemeral loopback port)",
-        )
-    g.add_argument("--config", metavar="FILE", help="Zenoh JSON5 configuration file")
-    g.add_argument(
-        "--namespace", default="plansys", metavar="NS", help="key-expression prefix (default plansys)"
+    from plansys.remote.session import add_session_options
+
+    add_session_options(
+        parser.add_argument_group("Zenoh session (no multicast scouting unless --config enables it)"), listen
     )
 
 

@@ -31,18 +31,9 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--remote", action="store_true", help="dispatch actions to remote performers (plansys performer)"
     )
-    g.add_argument("--connect", action="append", default=[], metavar="EP", help="endpoint to connect to")
-    g.add_argument(
-        "--listen",
-        action="append",
-        default=[],
-        metavar="EP",
-        help="endpoint to listen on, e.g. tcp/127.0.0.1:7447 (default: an ephemeral loopback port)",
-    )
-    g.add_argument("--config", metavar="FILE", help="Zenoh JSON5 configuration file")
-    g.add_argument(
-        "--namespace", default="plansys", metavar="NS", help="key-expression prefix (default plansys)"
-    )
+    from plansys.remote.session import add_session_options
+
+    add_session_options(g)
     g.add_argument(
         "--wait-performers",
         type=float,

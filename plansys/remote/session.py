@@ -31,6 +31,7 @@ __all__ = [
     "open_session",
     "check_id",
     "undeclare_all",
+    "add_session_options",
     "DEFAULT_NAMESPACE",
     "LEASE_MS",
 ]
@@ -39,6 +40,33 @@ DEFAULT_NAMESPACE = "plansys"
 LEASE_MS = 800
 _ID = re.compile(r"^[A-Za-z0-9_.\-]+$")
 _ENDPOINT = re.compile(r"^[a-z0-9]+/.+$")
+
+
+def add_session_options(group: Any, listen: bool = True) -> None:
+    """``--connect/--listen/--config/--namespace`` on an argparse group: every remote command
+    reads them into :class:`SessionSettings`, so they are spelled once."""
+    group.add_argument(
+        "--connect",
+        action="append",
+        default=[],
+        metavar="EP",
+        help="endpoint to connect to, e.g. tcp/127.0.0.1:7447",
+    )
+    if listen:
+        group.add_argument(
+            "--listen",
+            action="append",
+            default=[],
+            metavar="EP",
+            help="endpoint to listen on (default: an ephemeral loopback port)",
+        )
+    group.add_argument("--config", metavar="FILE", help="Zenoh JSON5 configuration file")
+    group.add_argument(
+        "--namespace",
+        default=DEFAULT_NAMESPACE,
+        metavar="NS",
+        help=f"key-expression prefix (default {DEFAULT_NAMESPACE})",
+    )
 
 
 def check_id(value: str, what: str = "performer id") -> str:
