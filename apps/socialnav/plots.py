@@ -25,6 +25,14 @@ def _plt():
     return plt
 
 
+def _save(fig: Any, path: Path) -> Path:
+    """Lay out, write (110 dpi, the size every figure of the report uses) and release ``fig``."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+    return path
+
+
 def _label(row_or_summary: dict) -> str:
     if "controller" in row_or_summary:
         return f"{row_or_summary['mission'].upper()}+{row_or_summary['controller'].upper()}"
@@ -58,10 +66,7 @@ def social_cost_over_time(rows: list[dict], path: Path) -> Path:
     ax.set_ylabel("accumulated social cost")
     ax.set_title("Accumulated social cost over time (cf. study fig. 13)")
     ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def psi_per_interaction(summary: list[dict], path: Path) -> Path:
@@ -87,10 +92,7 @@ def psi_per_interaction(summary: list[dict], path: Path) -> Path:
         ax.set_title(title)
     axes[0].legend(fontsize=8)
     fig.suptitle("Ψ per interaction against the person's current zones (cf. study fig. 14)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def trajectories(rows: list[dict], path: Path, people: list[tuple[float, float]] | None = None) -> Path:
@@ -109,10 +111,7 @@ def trajectories(rows: list[dict], path: Path, people: list[tuple[float, float]]
             ax.plot([px], [py], "ko")
         ax.set_title(label)
         ax.set_aspect("equal")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def reaction_times(samples: dict[str, list[float]], path: Path) -> Path:
@@ -126,10 +125,7 @@ def reaction_times(samples: dict[str, list[float]], path: Path) -> Path:
     ax.set_ylabel("count")
     ax.set_title("Reaction time: mission start -> robot base")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def approach_plots(
@@ -167,6 +163,13 @@ def resource_bars(summary: dict, out_dir: Path) -> list[Path]:
         s = c[key]
         return (s["mean"] or 0.0, s["sd"] or 0.0)
 
+    def finish(fig: Any, ax: Any, ylabel: str, title: str, name: str) -> Path:
+        ax.set_xticks(xs, names)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend()
+        return _save(fig, out_dir / name)
+
     fig, ax = plt.subplots(figsize=(7, 4))
     w = 0.38
     user = [ms(c, "cpu_user_pct") for c in confs]
@@ -182,25 +185,19 @@ def resource_bars(summary: dict, out_dir: Path) -> list[Path]:
         capsize=3,
         label="system",
     )
-    ax.set_xticks(xs, names)
-    ax.set_ylabel("% of one core at real-time speed")
-    ax.set_title("CPU per configuration (cf. study fig. 15)")
-    ax.legend()
-    fig.tight_layout()
-    cpu = out_dir / "fig15_cpu.png"
-    fig.savefig(cpu, dpi=110)
-    plt.close(fig)
+    cpu = finish(
+        fig,
+        ax,
+        "% of one core at real-time speed",
+        "CPU per configuration (cf. study fig. 15)",
+        "fig15_cpu.png",
+    )
 
     fig, ax = plt.subplots(figsize=(7, 4))
     mem = [ms(c, "peak_rss_mb") for c in confs]
     ax.bar(xs, [m for m, _ in mem], 0.6, yerr=[s for _, s in mem], capsize=3, color="tab:green")
     ax.axhline(mem[0][0], color="k", lw=0.8, ls="--", label="idle baseline")
-    ax.set_xticks(xs, names)
-    ax.set_ylabel("peak RSS (MB)")
-    ax.set_title("Peak memory per configuration (cf. study fig. 16)")
-    ax.legend()
-    fig.tight_layout()
-    memory = out_dir / "fig16_memory.png"
-    fig.savefig(memory, dpi=110)
-    plt.close(fig)
+    memory = finish(
+        fig, ax, "peak RSS (MB)", "Peak memory per configuration (cf. study fig. 16)", "fig16_memory.png"
+    )
     return [cpu, memory]
