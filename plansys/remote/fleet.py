@@ -35,7 +35,14 @@ from typing import Any
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, answering, open_session, undeclare_all
+from plansys.remote.session import (
+    Keys,
+    Publishers,
+    SessionSettings,
+    answering,
+    open_session,
+    undeclare_all,
+)
 
 __all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
 
@@ -143,13 +150,12 @@ class RemoteFleet:
         self._registries: list[Any] = []
         self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
         self._seq = itertools.count(1)
-        self._publishers: dict[str, Any] = {}
-        self._pub_lock = threading.Lock()
         self._changed = threading.Condition(self._lock)
         self.vanished: list[tuple[float, str, str]] = []
         """(time.monotonic(), performer, token key) of every token seen disappearing."""
         self._own_session = session is None
         self.session = session if session is not None else open_session(self.settings)
+        self._publishers = Publishers(self.session)
         k, s = self.keys, self.session
         self._decls = [
             s.declare_subscriber(k.client(self.client_id, "feedback"), self._on_feedback),
@@ -426,11 +432,7 @@ class RemoteFleet:
 
     def _put(self, key: str, payload: bytes) -> None:
         try:
-            with self._pub_lock:
-                pub = self._publishers.get(key)
-                if pub is None:
-                    pub = self._publishers[key] = self.session.declare_publisher(key)
-                pub.put(payload)
+            self._publishers.put(key, payload)
         except Exception as exc:  # session closing
             log.debug("cannot publish to %s: %s", key, exc)
 
@@ -502,9 +504,7 @@ class RemoteFleet:
             self._cancel(p, "the executor is closing")
         undeclare_all(self._decls)
         undeclare_all([self._token])
-        with self._pub_lock:
-            pubs, self._publishers = list(self._publishers.values()), {}
-        undeclare_all(pubs)
+        self._publishers.close()
         if self._own_session:
             self.session.close()
 

@@ -38,6 +38,7 @@ from plansys.executor.registry import ExecutorRegistry
 from plansys.remote import messages as m
 from plansys.remote.session import (
     Keys,
+    Publishers,
     SessionSettings,
     answering,
     check_id,
@@ -234,8 +235,7 @@ class Performer:
         self._real = _RealRuntime(f"performer-{self.id}-clock")
         self._own_session = session is None
         self.session = session if session is not None else open_session(self.settings)
-        self._publishers: dict[str, Any] = {}
-        self._pub_lock = threading.Lock()
+        self._publishers = Publishers(self.session)
         self._decls: list[Any] = []
         k, s = self.keys, self.session
         self._decls.append(s.declare_subscriber(k.performer(self.id, "start"), self._on_start))
@@ -626,11 +626,7 @@ class Performer:
     def _publish(self, client: str, msg: m.Message) -> None:
         key = self.keys.client(client, "feedback")
         try:
-            with self._pub_lock:
-                pub = self._publishers.get(key)
-                if pub is None:
-                    pub = self._publishers[key] = self.session.declare_publisher(key)
-                pub.put(m.encode(msg))
+            self._publishers.put(key, m.encode(msg))
         except Exception as exc:  # session closing
             log.debug("performer %s: cannot publish to %s: %s", self.id, key, exc)
 
@@ -653,9 +649,7 @@ class Performer:
                 log.exception("executor %s raised in cancel()", a.label)
         undeclare_all(self._tokens)
         undeclare_all(self._decls)
-        with self._pub_lock:
-            pubs, self._publishers = list(self._publishers.values()), {}
-        undeclare_all(pubs)
+        self._publishers.close()
         for mission in list(self._missions.values()):
             if mission.runtime is not None and mission.runtime is not self._real:
                 mission.runtime.close()

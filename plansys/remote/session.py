@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import re
+import threading
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +32,7 @@ __all__ = [
     "open_session",
     "check_id",
     "undeclare_all",
+    "Publishers",
     "add_session_options",
     "DEFAULT_NAMESPACE",
     "LEASE_MS",
@@ -222,6 +224,29 @@ def undeclare_all(entities: Iterable[Any]) -> None:
             entity.undeclare()
         except Exception:
             pass
+
+
+class Publishers:
+    """One Zenoh publisher per key expression, declared on first use and reused: a process
+    sends many messages to few keys, and a fresh publisher per message would re-announce
+    the key each time. Thread-safe; :meth:`close` undeclares them all."""
+
+    def __init__(self, session: Any) -> None:
+        self._session = session
+        self._lock = threading.Lock()
+        self._by_key: dict[str, Any] = {}
+
+    def put(self, key: str, payload: bytes) -> None:
+        with self._lock:
+            pub = self._by_key.get(key)
+            if pub is None:
+                pub = self._by_key[key] = self._session.declare_publisher(key)
+            pub.put(payload)
+
+    def close(self) -> None:
+        with self._lock:
+            pubs, self._by_key = list(self._by_key.values()), {}
+        undeclare_all(pubs)
 
 
 def answering(handler: Any) -> Any:
