@@ -35,14 +35,7 @@ from typing import Any
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
-from plansys.remote.session import (
-    Keys,
-    Publishers,
-    SessionSettings,
-    answering,
-    open_session,
-    undeclare_all,
-)
+from plansys.remote.session import Keys, Publishers, SessionSettings, answering, open_session, undeclare_all
 
 __all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
 
