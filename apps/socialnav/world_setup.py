@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from plansys.apps.socialnav.deliberation import DeliberationClock
 from plansys.errors import ConfigError
@@ -82,6 +82,20 @@ class ReactionProbe:
         self.marks.clear()
 
 
+_V = TypeVar("_V")
+
+
+def _named(table: dict[str, _V], name: str, what: str, plural: str) -> _V:
+    """``table[name]`` case-insensitively; a ConfigError listing the known names otherwise
+    (mission text names people and waypoints, and a typo must say what exists)."""
+    try:
+        return table[name.lower()]
+    except KeyError:
+        raise ConfigError(
+            f"no {what} {name!r} in this world ({plural}: {', '.join(table) or 'none'})"
+        ) from None
+
+
 class SocialWorld:
     """The skills and the embedded simulation of one mission (see module docstring)."""
 
@@ -119,20 +133,10 @@ class SocialWorld:
 
     # -- names -------------------------------------------------------------------------
     def person_id(self, name: str) -> str:
-        try:
-            return self.people[name.lower()]
-        except KeyError:
-            raise ConfigError(
-                f"no person {name!r} in this world (people: {', '.join(self.people) or 'none'})"
-            ) from None
+        return _named(self.people, name, "person", "people")
 
     def waypoint_pose(self, name: str) -> tuple[float, float, float]:
-        try:
-            return self.waypoints[name.lower()]
-        except KeyError:
-            raise ConfigError(
-                f"no waypoint {name!r} in this world (waypoints: {', '.join(self.waypoints) or 'none'})"
-            ) from None
+        return _named(self.waypoints, name, "waypoint", "waypoints")
 
     def skill(self, name: str) -> Any:
         try:
