@@ -154,13 +154,10 @@ def _world(de: Any, pe: Any, clock: Any, args: argparse.Namespace) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
-    from plansys.cli.common import load_domain_and_problem, print_json, read_text
+    from plansys.cli.common import load_domain_and_problem
     from plansys.domain_expert import DomainExpert
-    from plansys.executor import Executor, ExecutorRegistry, RealClock, SimClock
-    from plansys.executor.dryrun import dry_run_registry, parse_fail_spec
-    from plansys.executor.graph import PlanRejected
-    from plansys.executor.log import JsonlLog
-    from plansys.executor.progress import ProgressView
+    from plansys.executor import Executor, RealClock, SimClock
+    from plansys.executor.dryrun import parse_fail_spec
     from plansys.problem_expert import ProblemExpert
 
     _check_numbers(args)
@@ -171,16 +168,8 @@ def run(args: argparse.Namespace) -> int:
     pe.load_problem(problem)
     clock = RealClock() if args.realtime else SimClock()
 
+    plan = _plan_file(args, de, pe) if args.plan else None
     planner = None
-    plan = None
-    if args.plan:
-        from plansys.planner.plan import parse_plan_text
-        from plansys.semantics.validate import validate_plan
-
-        plan = parse_plan_text(read_text(args.plan), file=args.plan)
-        report = validate_plan(de, pe, plan)
-        if not report.ok:
-            raise PlanRejected(f"{args.plan}: the plan is not valid for this problem: {report.message}")
     if plan is None or args.max_replans > 0:
         from plansys.planner import Planner
 
@@ -190,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
         planner = Planner(planner=args.planner, timeout=args.timeout, **extra)
     result = None
     remote = None
+    skills = None
     try:
         if getattr(args, "remote", False):  # remote performers: wall clock, bindings from liveliness
             from plansys.remote.run_support import RemoteRun
@@ -197,51 +187,10 @@ def run(args: argparse.Namespace) -> int:
             remote = RemoteRun(args)
             clock = remote.clock
         if plan is None:
-            res = planner.solve(domain, problem)
-            if not res.solved:
-                print(f"plansys: no plan ({res.status} by {res.planner}): {res.message}", file=sys.stderr)
-                if args.json:
-                    print_json(
-                        {
-                            "status": "failed",
-                            "replans": 0,
-                            "makespan": 0.0,
-                            "actions": [],
-                            "message": f"no plan: {res.status} {res.message}".strip(),
-                        }
-                    )
+            plan = _first_plan(args, planner, domain, problem)
+            if plan is None:
                 return 1
-            plan = res.plan
-            if not args.json:
-                print(f"plan ({len(plan.items)} actions, {res.planner}, {res.plan_time_s * 1000:.1f} ms):")
-                print(plan.to_text())
-        if remote is not None:
-            registry = dry_run_registry(faults) if args.dry_run else ExecutorRegistry()
-            remote.prepare(registry, de, pe, plan)
-            missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
-            if missing:
-                raise PlanRejected(
-                    "no live performer offers "
-                    + ", ".join(missing)
-                    + f" (waited {args.wait_performers:g} s; start `plansys performer ...`, or check --connect/--listen/--namespace)"
-                )
-            skills = None
-        elif args.dry_run:
-            registry = dry_run_registry(faults)
-            skills = None
-        else:
-            registry = ExecutorRegistry()
-            registry.load_entry_points()
-            missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
-            if missing:
-                raise PlanRejected(
-                    "no action executor for "
-                    + ", ".join(missing)
-                    + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)"
-                )
-            skills = _world(de, pe, clock, args)
-            if skills is not None and callable(getattr(skills, "start_report", None)):
-                skills.start_report()
+        registry, skills = _performers(args, faults, de, pe, plan, clock, remote)
         ex = Executor(
             de,
             pe,
@@ -255,32 +204,7 @@ def run(args: argparse.Namespace) -> int:
             overrun_pct=args.overrun_pct,
             skills=skills,
         )
-        log_stream = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
-        try:
-            if log_stream is not None:
-                ex.subscribe(JsonlLog(log_stream))
-            if args.monitor:  # full-screen view; the run goes on a thread, the UI samples its events
-                from plansys.monitor import monitor_run
-
-                execute = lambda: monitor_run(ex, pe, plan, timeout=args.time_limit)  # noqa: E731
-            else:
-                view = ProgressView(ex)
-                if view.enabled:  # a terminal: a disabled view would only cost events
-                    ex.subscribe(view)
-                execute = lambda: ex.run(timeout=args.time_limit)  # noqa: E731
-            try:
-                result = execute()
-            except KeyboardInterrupt:
-                ex.cancel("interrupted")  # every running executor gets its cancel() before we exit
-                raise
-        finally:
-            if log_stream is not None:
-                log_stream.close()
-        if args.dot:
-            from plansys.executor.dot import executor_dot
-
-            with open(args.dot, "w", encoding="utf-8") as fh:
-                fh.write(executor_dot(ex))
+        result = _execute(args, ex, pe, plan)
     finally:
         if planner is not None:
             planner.close()
@@ -293,6 +217,124 @@ def run(args: argparse.Namespace) -> int:
             remote.close()
     else:
         metrics = _world_report(skills if not args.dry_run else None, result.succeeded, args.plot)
+    _print_result(args, result, metrics)
+    return 0 if result.succeeded else 1
+
+
+def _plan_file(args: argparse.Namespace, de: Any, pe: Any) -> Any:
+    """The plan of ``--plan FILE``, refused unless it is valid for the problem."""
+    from plansys.cli.common import read_text
+    from plansys.executor.graph import PlanRejected
+    from plansys.planner.plan import parse_plan_text
+    from plansys.semantics.validate import validate_plan
+
+    plan = parse_plan_text(read_text(args.plan), file=args.plan)
+    report = validate_plan(de, pe, plan)
+    if not report.ok:
+        raise PlanRejected(f"{args.plan}: the plan is not valid for this problem: {report.message}")
+    return plan
+
+
+def _first_plan(args: argparse.Namespace, planner: Any, domain: Any, problem: Any) -> Any:
+    """Plan before executing; None (after saying why) when there is no plan."""
+    from plansys.cli.common import print_json
+
+    res = planner.solve(domain, problem)
+    if not res.solved:
+        print(f"plansys: no plan ({res.status} by {res.planner}): {res.message}", file=sys.stderr)
+        if args.json:
+            print_json(
+                {
+                    "status": "failed",
+                    "replans": 0,
+                    "makespan": 0.0,
+                    "actions": [],
+                    "message": f"no plan: {res.status} {res.message}".strip(),
+                }
+            )
+        return None
+    if not args.json:
+        print(f"plan ({len(res.plan.items)} actions, {res.planner}, {res.plan_time_s * 1000:.1f} ms):")
+        print(res.plan.to_text())
+    return res.plan
+
+
+def _performers(
+    args: argparse.Namespace, faults: Any, de: Any, pe: Any, plan: Any, clock: Any, remote: Any
+) -> tuple[Any, Any]:
+    """The executor registry (remote performers, dry-run executors or entry points) and the
+    skills of the embedded world, if the domain has one; refuses a plan with an action no
+    executor offers."""
+    from plansys.executor import ExecutorRegistry
+    from plansys.executor.dryrun import dry_run_registry
+    from plansys.executor.graph import PlanRejected
+
+    actions = [(it.name, tuple(it.args)) for it in plan.items]
+    if remote is not None:
+        registry = dry_run_registry(faults) if args.dry_run else ExecutorRegistry()
+        remote.prepare(registry, de, pe, plan)
+        missing = registry.missing(actions)
+        if missing:
+            raise PlanRejected(
+                "no live performer offers "
+                + ", ".join(missing)
+                + f" (waited {args.wait_performers:g} s; start `plansys performer ...`, or check --connect/--listen/--namespace)"
+            )
+        return registry, None
+    if args.dry_run:
+        return dry_run_registry(faults), None
+    registry = ExecutorRegistry()
+    registry.load_entry_points()
+    missing = registry.missing(actions)
+    if missing:
+        raise PlanRejected(
+            "no action executor for "
+            + ", ".join(missing)
+            + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)"
+        )
+    skills = _world(de, pe, clock, args)
+    if skills is not None and callable(getattr(skills, "start_report", None)):
+        skills.start_report()
+    return registry, skills
+
+
+def _execute(args: argparse.Namespace, ex: Any, pe: Any, plan: Any) -> Any:
+    """Run the executor with the log, the progress view or the live monitor; write the DOT."""
+    from plansys.executor.log import JsonlLog
+    from plansys.executor.progress import ProgressView
+
+    log_stream = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
+    try:
+        if log_stream is not None:
+            ex.subscribe(JsonlLog(log_stream))
+        if args.monitor:  # full-screen view; the run goes on a thread, the UI samples its events
+            from plansys.monitor import monitor_run
+
+            execute = lambda: monitor_run(ex, pe, plan, timeout=args.time_limit)  # noqa: E731
+        else:
+            view = ProgressView(ex)
+            if view.enabled:  # a terminal: a disabled view would only cost events
+                ex.subscribe(view)
+            execute = lambda: ex.run(timeout=args.time_limit)  # noqa: E731
+        try:
+            result = execute()
+        except KeyboardInterrupt:
+            ex.cancel("interrupted")  # every running executor gets its cancel() before we exit
+            raise
+    finally:
+        if log_stream is not None:
+            log_stream.close()
+    if args.dot:
+        from plansys.executor.dot import executor_dot
+
+        with open(args.dot, "w", encoding="utf-8") as fh:
+            fh.write(executor_dot(ex))
+    return result
+
+
+def _print_result(args: argparse.Namespace, result: Any, metrics: dict | None) -> None:
+    from plansys.cli.common import print_json
+
     if args.json:
         out = result.to_json_dict()
         if metrics is not None:
@@ -315,7 +357,6 @@ def run(args: argparse.Namespace) -> int:
         + (f": {result.message}" if result.message and not result.succeeded else ""),
         file=sys.stderr,
     )
-    return 0 if result.succeeded else 1
 
 
 def _world_report(world: Any, succeeded: bool, plot: str | None) -> dict | None:
