@@ -105,7 +105,7 @@ def test_tamer_plans_multi_level_types_through_flattening(planner):
     assert [i.name for i in res.plan.items].count("drive") == 2 and "wash" in [i.name for i in res.plan.items]
     from plansys.semantics.validate import validate_plan
 
-    assert validate_plan(d, p, res.plan).ok  # the team's validator agrees with UP's
+    assert validate_plan(d, p, res.plan).ok  # plansys's validator agrees with UP's
 
 
 # ---------------------------------------------------------------------------

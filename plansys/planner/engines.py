@@ -8,7 +8,7 @@ problem, solves, maps the plan back through the compilers, and validates the pla
 is returned against the *original* model (engines have returned invalid plans). When a
 feature is still missing the result is ``unsupported`` with a one-line reason.
 
-Validation (why native by default): every returned plan is checked by the team's
+Validation (why native by default): every returned plan is checked by plansys's
 validator :func:`plansys.semantics.validate.validate_plan` on our own, original
 ``Domain`` / ``Problem`` (the engine's plan is mapped back through the compilers and the
 name map first, so it is exactly the plan that is returned, and no UP conversion is

@@ -2,7 +2,7 @@
 
 Why: the mission layer must go from mission start to the first velocity command in
 ≤ 20 ms, and its problems are tiny. Any UP engine costs ~1.4 s of imports (or an IPC
-round trip and ~10-80 ms of engine start). This search uses the team's one semantics
+round trip and ~10-80 ms of engine start). This search uses plansys's one semantics
 (:mod:`plansys.semantics`: compiled conditions and effects) directly, so a small problem
 is planned in about a millisecond, and its plan is checked by the same semantics'
 validator.
@@ -104,7 +104,7 @@ def _numeric_value(e: m.NumExpr, env: dict[str, str], fluents: dict) -> float:
 
 
 class _Schema:
-    """One action schema compiled with the team's semantics."""
+    """One action schema compiled with plansys's semantics."""
 
     def __init__(self, act, universe, derived) -> None:
         from plansys.semantics.effects import compile_effects

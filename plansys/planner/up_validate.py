@@ -1,6 +1,6 @@
 """Validate a plan with unified-planning's own validators.
 
-Why a second validator beside :mod:`plansys.semantics.validate`: the team's native
+Why a second validator beside :mod:`plansys.semantics.validate`: plansys's native
 validator is property-tested against this one, ``validate="up"`` makes every returned
 plan pass both, and when the native validator rejects an engine's plan (engines have
 returned invalid plans) UP's verdict is recorded next to it, so a disagreement is
