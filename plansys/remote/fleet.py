@@ -35,7 +35,7 @@ from typing import Any
 from plansys.errors import PlansysError
 from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, answering, open_session
+from plansys.remote.session import Keys, Publishers, SessionSettings, answering, open_session, undeclare_all
 
 __all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
 
@@ -143,13 +143,12 @@ class RemoteFleet:
         self._registries: list[Any] = []
         self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
         self._seq = itertools.count(1)
-        self._publishers: dict[str, Any] = {}
-        self._pub_lock = threading.Lock()
         self._changed = threading.Condition(self._lock)
         self.vanished: list[tuple[float, str, str]] = []
         """(time.monotonic(), performer, token key) of every token seen disappearing."""
         self._own_session = session is None
         self.session = session if session is not None else open_session(self.settings)
+        self._publishers = Publishers(self.session)
         k, s = self.keys, self.session
         self._decls = [
             s.declare_subscriber(k.client(self.client_id, "feedback"), self._on_feedback),
@@ -426,11 +425,7 @@ class RemoteFleet:
 
     def _put(self, key: str, payload: bytes) -> None:
         try:
-            with self._pub_lock:
-                pub = self._publishers.get(key)
-                if pub is None:
-                    pub = self._publishers[key] = self.session.declare_publisher(key)
-                pub.put(payload)
+            self._publishers.put(key, payload)
         except Exception as exc:  # session closing
             log.debug("cannot publish to %s: %s", key, exc)
 
@@ -500,22 +495,9 @@ class RemoteFleet:
             inflight = list(self._inflight.values())
         for p in inflight:
             self._cancel(p, "the executor is closing")
-        for d in self._decls:
-            try:
-                d.undeclare()
-            except Exception:
-                pass
-        try:
-            self._token.undeclare()
-        except Exception:  # the session is already closed
-            pass
-        with self._pub_lock:
-            pubs, self._publishers = list(self._publishers.values()), {}
-        for p in pubs:
-            try:
-                p.undeclare()
-            except Exception:  # in use by a late put on another thread; the session closes it
-                pass
+        undeclare_all(self._decls)
+        undeclare_all([self._token])
+        self._publishers.close()
         if self._own_session:
             self.session.close()
 

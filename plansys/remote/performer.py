@@ -36,7 +36,15 @@ from typing import Any
 from plansys.executor.api import ActionContext, ActionExecutor, Feedback, Status
 from plansys.executor.registry import ExecutorRegistry
 from plansys.remote import messages as m
-from plansys.remote.session import Keys, SessionSettings, answering, check_id, open_session
+from plansys.remote.session import (
+    Keys,
+    Publishers,
+    SessionSettings,
+    answering,
+    check_id,
+    open_session,
+    undeclare_all,
+)
 
 __all__ = ["Performer", "serve", "default_performer_id"]
 
@@ -176,6 +184,15 @@ class _Mission:
     ready: bool = False
 
 
+def _request(query: Any, model: type, what: str) -> Any | None:
+    """The query's payload decoded as ``model``; None (after refusing the query) if it is not one."""
+    payload = query.payload.to_bytes() if query.payload is not None else b""
+    req = m.decode(payload, model, str(query.key_expr))
+    if req is None:
+        query.reply_err(f"refused: not a valid {what} request".encode())
+    return req
+
+
 class Performer:
     """Serves ``executors`` (ActionExecutor subclasses or zero-argument factories with an
     ``action`` attribute) on a Zenoh session; see the module docstring. ``close()`` stops it
@@ -218,8 +235,7 @@ class Performer:
         self._real = _RealRuntime(f"performer-{self.id}-clock")
         self._own_session = session is None
         self.session = session if session is not None else open_session(self.settings)
-        self._publishers: dict[str, Any] = {}
-        self._pub_lock = threading.Lock()
+        self._publishers = Publishers(self.session)
         self._decls: list[Any] = []
         k, s = self.keys, self.session
         self._decls.append(s.declare_subscriber(k.performer(self.id, "start"), self._on_start))
@@ -391,10 +407,8 @@ class Performer:
 
     @answering
     def _on_bid(self, query: Any) -> None:
-        payload = query.payload.to_bytes() if query.payload is not None else b""
-        req = m.decode(payload, m.BidRequest, str(query.key_expr))
+        req = _request(query, m.BidRequest, "bid")
         if req is None:
-            query.reply_err(b"refused: not a valid bid request")
             return
         ctx = ActionContext(
             0,
@@ -415,10 +429,8 @@ class Performer:
 
     @answering
     def _on_report_query(self, query: Any) -> None:
-        payload = query.payload.to_bytes() if query.payload is not None else b""
-        req = m.decode(payload, m.ReportRequest, str(query.key_expr))
+        req = _request(query, m.ReportRequest, "report")
         if req is None:
-            query.reply_err(b"refused: not a valid report request")
             return
         with self._lock:
             mission = self._missions.get(req.mission)
@@ -614,11 +626,7 @@ class Performer:
     def _publish(self, client: str, msg: m.Message) -> None:
         key = self.keys.client(client, "feedback")
         try:
-            with self._pub_lock:
-                pub = self._publishers.get(key)
-                if pub is None:
-                    pub = self._publishers[key] = self.session.declare_publisher(key)
-                pub.put(m.encode(msg))
+            self._publishers.put(key, m.encode(msg))
         except Exception as exc:  # session closing
             log.debug("performer %s: cannot publish to %s: %s", self.id, key, exc)
 
@@ -639,23 +647,9 @@ class Performer:
                 a.executor.cancel()
             except Exception:
                 log.exception("executor %s raised in cancel()", a.label)
-        for t in self._tokens:
-            try:
-                t.undeclare()
-            except Exception:  # the session is already closed
-                pass
-        for d in self._decls:
-            try:
-                d.undeclare()
-            except Exception:
-                pass
-        with self._pub_lock:
-            pubs, self._publishers = list(self._publishers.values()), {}
-        for p in pubs:
-            try:
-                p.undeclare()
-            except Exception:  # in use by a late put on another thread; the session closes it
-                pass
+        undeclare_all(self._tokens)
+        undeclare_all(self._decls)
+        self._publishers.close()
         for mission in list(self._missions.values()):
             if mission.runtime is not None and mission.runtime is not self._real:
                 mission.runtime.close()

@@ -18,18 +18,57 @@ from __future__ import annotations
 
 import json
 import re
+import threading
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from plansys.errors import ConfigError
 
-__all__ = ["SessionSettings", "Keys", "open_session", "check_id", "DEFAULT_NAMESPACE", "LEASE_MS"]
+__all__ = [
+    "SessionSettings",
+    "Keys",
+    "open_session",
+    "check_id",
+    "undeclare_all",
+    "Publishers",
+    "add_session_options",
+    "DEFAULT_NAMESPACE",
+    "LEASE_MS",
+]
 
 DEFAULT_NAMESPACE = "plansys"
 LEASE_MS = 800
 _ID = re.compile(r"^[A-Za-z0-9_.\-]+$")
 _ENDPOINT = re.compile(r"^[a-z0-9]+/.+$")
+
+
+def add_session_options(group: Any, listen: bool = True) -> None:
+    """``--connect/--listen/--config/--namespace`` on an argparse group: every remote command
+    reads them into :class:`SessionSettings`, so they are spelled once."""
+    group.add_argument(
+        "--connect",
+        action="append",
+        default=[],
+        metavar="EP",
+        help="endpoint to connect to, e.g. tcp/127.0.0.1:7447",
+    )
+    if listen:
+        group.add_argument(
+            "--listen",
+            action="append",
+            default=[],
+            metavar="EP",
+            help="endpoint to listen on (default: an ephemeral loopback port)",
+        )
+    group.add_argument("--config", metavar="FILE", help="Zenoh JSON5 configuration file")
+    group.add_argument(
+        "--namespace",
+        default=DEFAULT_NAMESPACE,
+        metavar="NS",
+        help=f"key-expression prefix (default {DEFAULT_NAMESPACE})",
+    )
 
 
 def check_id(value: str, what: str = "performer id") -> str:
@@ -174,6 +213,40 @@ class Keys:
 
     def client(self, cid: str, what: str) -> str:
         return f"{self.ns}/client/{cid}/{what}"
+
+
+def undeclare_all(entities: Iterable[Any]) -> None:
+    """Undeclare each Zenoh entity (token, queryable, subscriber, publisher), going on past
+    the ones that raise: at close the session may already be closed, or a publisher be in
+    use by a late put on another thread (the session closes it then)."""
+    for entity in entities:
+        try:
+            entity.undeclare()
+        except Exception:
+            pass
+
+
+class Publishers:
+    """One Zenoh publisher per key expression, declared on first use and reused: a process
+    sends many messages to few keys, and a fresh publisher per message would re-announce
+    the key each time. Thread-safe; :meth:`close` undeclares them all."""
+
+    def __init__(self, session: Any) -> None:
+        self._session = session
+        self._lock = threading.Lock()
+        self._by_key: dict[str, Any] = {}
+
+    def put(self, key: str, payload: bytes) -> None:
+        with self._lock:
+            pub = self._by_key.get(key)
+            if pub is None:
+                pub = self._by_key[key] = self._session.declare_publisher(key)
+            pub.put(payload)
+
+    def close(self) -> None:
+        with self._lock:
+            pubs, self._by_key = list(self._by_key.values()), {}
+        undeclare_all(pubs)
 
 
 def answering(handler: Any) -> Any:
