@@ -468,3 +468,29 @@ def test_get_problem_text_follows_every_change(ready):
         assert seen in sh("get problem")[1], line
     sh("undo")
     assert "(:goal (and (robot_at r2d2 cook)))" in sh("get problem")[1]
+
+
+def test_a_goal_may_name_an_object_declared_with_two_types(tmp_path):
+    """The goal is read with its objects declared: one declared with two types (IPC
+    machine-shop) is declared once per type, not as the text of a tuple."""
+    import io
+    from pathlib import Path
+
+    from plansys.shell.commands import execute_line
+    from plansys.shell.session import Session, Settings
+
+    quirks = Path(__file__).resolve().parent / "data" / "quirks"
+    out, err = io.StringIO(), io.StringIO()
+    session = Session(
+        [str(quirks / "machine_shop_domain.pddl")],
+        str(quirks / "machine_shop_problem.pddl"),
+        settings=Settings(planner="native", timeout=5.0),
+        out=out,
+        err=err,
+    )
+    try:
+        assert session.pe.universe.types_of("kiln0") == ("kiln8", "kiln20")
+        assert execute_line(session, "set goal (and (ready8 kiln0) (ready20 kiln0))"), err.getvalue()
+        assert session.pe.goal_text() == "(and (ready8 kiln0) (ready20 kiln0))"
+    finally:
+        session.close()

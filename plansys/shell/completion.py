@@ -91,7 +91,7 @@ class ShellCompleter(Completer):
         p = partial.lower()
         for o in objs:
             if o.startswith(p):
-                yield Completion(o, start_position=-len(partial), display_meta=u.type_of(o) or "")
+                yield Completion(o, start_position=-len(partial), display_meta=", ".join(u.types_of(o)))
 
     def _signature(self, decl: Any) -> str:
         from plansys.shell.views import signature

@@ -144,7 +144,11 @@ def read_goal(pe, line: Line, usage: str):
     # declare only the objects the goal names: the reader's checks are the same, and the
     # cost does not grow with the knowledge base (10,000 objects would take ~40 ms)
     named = set(re.findall(r"[^\s()]+", line.tail.lower()))
-    objs = " ".join(f"{n} - {pe.type_of(n)}" for n in sorted(named) if pe.has_instance(n))
+    # one "name - type" per declared type: an object declared with two types (IPC
+    # machine-shop) is declared twice, as its problem file does
+    objs = " ".join(
+        f"{n} - {t}" for n in sorted(named) if pe.has_instance(n) for t in pe.universe.types_of(n)
+    )
     src = f"(define (problem plansys-shell-goal) (:domain {pe.de.name}) (:objects {objs}) (:init)\n(:goal\n{line.tail}\n))"
     try:
         return parse_problem(src, None, pe.de.domain).goal
