@@ -179,9 +179,10 @@ class SimClock(Clock):
         return self._next_when() is not None
 
 
-def _pop_due(clock: Clock, deadline: float) -> TimerHandle | None:
-    """Pop the next timer due no later than ``deadline`` (one lock), or None. A periodic
-    timer is re-armed for its next period at once and a one-shot view of this run returned."""
+def _take_due(clock: Clock, deadline: float) -> tuple[TimerHandle, float] | None:
+    """Pop the next live timer due no later than ``deadline`` (one lock) with its due time, or
+    None. A periodic timer is re-armed for its next period at once (so its ``when`` has moved
+    on: the due time of this run is the second item)."""
     with clock._lock:
         heap = clock._heap
         while heap and heap[0].cancelled:
@@ -189,36 +190,39 @@ def _pop_due(clock: Clock, deadline: float) -> TimerHandle | None:
         if not heap or heap[0].when > deadline:
             return None
         h = heapq.heappop(heap)
-        if h.period is None:
-            return h
         due = h.when
-        h.when = due + h.period
-        h._seq = next(clock._seq)
-        heapq.heappush(heap, h)  # same object: the caller's handle still cancels it
-    periodic = h
-    return TimerHandle(due, lambda: None if periodic.cancelled else periodic.fn(), None, -1)
+        if h.period is not None:
+            h.when = due + h.period
+            h._seq = next(clock._seq)
+            heapq.heappush(heap, h)  # same object: the caller's handle still cancels it
+    return h, due
+
+
+def _this_run(h: TimerHandle, due: float) -> TimerHandle:
+    """A one-shot view of the run of periodic timer ``h`` due at ``due`` (cancelling ``h``
+    before it runs still stops it); a one-shot timer is its own run."""
+    if h.period is None:
+        return h
+    return TimerHandle(due, lambda: None if h.cancelled else h.fn(), None, -1)
+
+
+def _pop_due(clock: Clock, deadline: float) -> TimerHandle | None:
+    """Pop the next timer due no later than ``deadline``, or None; a periodic timer is
+    re-armed for its next period at once and a one-shot view of this run returned."""
+    taken = _take_due(clock, deadline)
+    return None if taken is None else _this_run(*taken)
 
 
 def _pop_periodic_safe(clock: Clock, now: float) -> TimerHandle | None:
     """Pop the due timer; for a periodic one, set clock time to its due time *before* it is
     moved to its next period, and return a one-shot view that runs its function."""
-    with clock._lock:
-        heap = clock._heap
-        while heap and heap[0].cancelled:
-            heapq.heappop(heap)
-        if not heap or heap[0].when > now:
-            return None
-        h = heapq.heappop(heap)
-        if h.period is None:
-            return h
-        due = h.when
-        h.when = due + h.period
-        h._seq = next(clock._seq)
-        heapq.heappush(heap, h)  # same object: the caller's handle still cancels it
-    if isinstance(clock, SimClock):
+    taken = _take_due(clock, now)
+    if taken is None:
+        return None
+    h, due = taken
+    if h.period is not None and isinstance(clock, SimClock):
         clock._now = max(clock._now, due)
-    periodic = h
-    return TimerHandle(due, lambda: None if periodic.cancelled else periodic.fn(), None, -1)
+    return _this_run(h, due)
 
 
 class RealClock(Clock):
