@@ -90,3 +90,26 @@ def test_the_lexer_colours_names_objects_numbers_and_unknowns(sh):
     assert by_text["robot_at"] == "class:pred" and by_text["r2d2"] == "class:obj"
     assert by_text["garage"] == "class:bad" and by_text["3"] == "class:num"
     assert "".join(t for _, t in styled) == line  # nothing lost or added
+
+
+def test_an_object_with_two_types_shows_both(tmp_path):
+    import io
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from plansys.shell.session import Session, Settings
+
+    quirks = Path(__file__).resolve().parent / "data" / "quirks"
+    session = Session(
+        [str(quirks / "machine_shop_domain.pddl")],
+        str(quirks / "machine_shop_problem.pddl"),
+        settings=Settings(planner="native", timeout=5.0),
+        out=io.StringIO(),
+        err=io.StringIO(),
+    )
+    try:
+        assert complete(SimpleNamespace(session=session), "set predicate (ready8 k") == [
+            ("kiln0", "kiln8, kiln20")
+        ]
+    finally:
+        session.close()
