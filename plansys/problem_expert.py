@@ -59,6 +59,7 @@ from plansys.semantics.effects import Changes, compile_effects
 from plansys.semantics.evaluator import Condition
 from plansys.semantics.grounding import conjuncts, mentions
 from plansys.semantics.state import State, Universe
+from plansys.semantics.validate import problem_objects
 
 log = logging.getLogger(__name__)
 _NAME = re.compile(r"[a-z][a-z0-9_\-]*\Z")
@@ -562,21 +563,7 @@ class ProblemExpert:
             raise KnowledgeBaseError(
                 f"a problem is a path, PDDL text or a Problem, not {type(source).__name__}"
             )
-        if prob.domain_name != self.de.name:
-            raise KnowledgeBaseError(
-                f"problem {prob.name} is for domain '{prob.domain_name}', not '{self.de.name}'"
-            )
-        objects = dict(self._constants)
-        for o in prob.objects.values():
-            old = objects.get(o.name)
-            if old is not None and old != o.type_key:
-                raise KnowledgeBaseError(
-                    f"object '{o.name}' of type {o.type} clashes with the domain constant of type {old}"
-                )
-            for t in o.types:
-                if not self.universe.has_type(t):
-                    raise KnowledgeBaseError(f"unknown type '{t}' for object '{o.name}'")
-            objects[o.name] = o.type_key
+        objects = problem_objects(prob, self.de.name, self._constants, self.universe)
         snap = Snapshot(
             prob.name,
             objects,

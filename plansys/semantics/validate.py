@@ -97,18 +97,18 @@ class KnowledgeBase(Protocol):
     def timed_literals(self) -> list[tuple[float, Changes]]: ...
 
 
-def initial_world(
-    grounder: Grounder, problem: Problem
-) -> tuple[State, Universe, Condition, list[tuple[float, Changes]]]:
-    """The initial state (with its universe), the compiled goal and the timed initial
-    literals (``(time, Changes)`` in time order) of a problem model."""
-    domain = grounder.domain
-    if problem.domain_name != domain.name:
+def problem_objects(
+    problem: Problem, domain_name: str, constants: dict[str, str | tuple[str, ...]], universe: Universe
+) -> dict[str, str | tuple[str, ...]]:
+    """The domain ``constants`` (name -> type key, a copy) with the problem's objects added,
+    after the checks loading a problem makes wherever it is loaded (the validator and the
+    knowledge base must refuse the same problems): it is for this domain, no object clashes
+    with a constant of another type, every type is declared in ``universe``."""
+    if problem.domain_name != domain_name:
         raise KnowledgeBaseError(
-            f"problem {problem.name} is for domain '{problem.domain_name}', not '{domain.name}'"
+            f"problem {problem.name} is for domain '{problem.domain_name}', not '{domain_name}'"
         )
-    universe = Universe(type_parents_of(domain), {c.name: c.type_key for c in domain.constants.values()})
-    objects = universe.objects()
+    objects = dict(constants)
     for o in problem.objects.values():
         old = objects.get(o.name)
         if old is not None and old != o.type_key:
@@ -119,7 +119,17 @@ def initial_world(
             if not universe.has_type(t):
                 raise KnowledgeBaseError(f"unknown type '{t}' for object '{o.name}'")
         objects[o.name] = o.type_key
-    universe.set_objects(objects)
+    return objects
+
+
+def initial_world(
+    grounder: Grounder, problem: Problem
+) -> tuple[State, Universe, Condition, list[tuple[float, Changes]]]:
+    """The initial state (with its universe), the compiled goal and the timed initial
+    literals (``(time, Changes)`` in time order) of a problem model."""
+    domain = grounder.domain
+    universe = Universe(type_parents_of(domain), {c.name: c.type_key for c in domain.constants.values()})
+    universe.set_objects(problem_objects(problem, domain.name, universe.objects(), universe))
     state = State((g.key() for g in problem.init_facts), problem.init_fluents, universe)
     empty = State(universe=universe)
     tils = [
