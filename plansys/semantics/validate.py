@@ -139,6 +139,12 @@ def initial_world(
     return state, universe, grounder.compile(problem.goal), tils
 
 
+def _event_failure(ev: _Event, message: str, now: float, state: State) -> ValidationReport:
+    """The report of a plan that fails at event ``ev``: it names the plan step, or no step
+    when the event is a timed initial literal (negative index)."""
+    return ValidationReport(False, message, ev.index if ev.index >= 0 else None, now, state)
+
+
 def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan) -> ValidationReport:
     """Validate ``plan`` (a :class:`~plansys.planner.plan.Plan` or anything with ``items``
     of ``start``/``name``/``args``/``duration``) for ``problem`` (a
@@ -207,24 +213,14 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
                     ch = _same_action_union(per_source[src][1], ch, state)
                 per_source[src] = (ev, ch)
         except EffectError as err:
-            return ValidationReport(
-                False,
-                f"{_who(ev)} at {_fmt(now)}: {err.message}",
-                ev.index if ev.index >= 0 else None,
-                now,
-                state,
-            )
+            return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
         merged = Changes()
         for ev, ch in per_source.values():
             try:
                 merged = merged.merge(ch, state)
             except EffectError as err:
-                return ValidationReport(
-                    False,
-                    f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}",
-                    ev.index if ev.index >= 0 else None,
-                    now,
-                    state,
+                return _event_failure(
+                    ev, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}", now, state
                 )
         before = state
         state = state.copy()
