@@ -19,6 +19,7 @@ from plansys.pddl.visit import (
     FormulaMap,
     atoms,
     expr_nodes,
+    free_variables,
     mentions,
     signed_atoms,
     substitute,
@@ -99,3 +100,12 @@ def test_walk_is_iterative_for_deep_formulas():
     for _ in range(5000):
         f = Not(f)
     assert sum(1 for _ in walk(f)) == 5001
+
+
+def test_free_variables_are_those_no_quantifier_binds():
+    battery = Compare(">", FluentExpr("battery", (Variable("?b"),)), Number(5))
+    body = And((Atom("at", (Variable("?r"), Variable("?l"))), Not(battery), Atom("at", (ObjectRef("dock"),))))
+    f = Exists((Parameter("?l", ("room",)),), body)
+    assert free_variables(f) == {"?r", "?b"}
+    assert free_variables(f, frozenset({"?r"})) == {"?b"}
+    assert free_variables(body) == {"?r", "?l", "?b"}

@@ -45,6 +45,7 @@ __all__ = [
     "walk_scoped",
     "expr_nodes",
     "terms",
+    "free_variables",
     "atoms",
     "signed_atoms",
     "mentions",
@@ -125,6 +126,16 @@ def terms(f: Formula) -> Iterator[Term]:
     """Every term of ``f``: atom and equality arguments, function arguments in comparisons."""
     for g in walk(f):
         yield from _leaf_terms(g)
+
+
+def free_variables(f: Formula, bound: frozenset[str] = frozenset()) -> set[str]:
+    """The names of the variables of ``f`` that no quantifier inside it (nor ``bound``) binds."""
+    return {
+        t.name
+        for g, b in walk_scoped(f, bound)
+        for t in _leaf_terms(g)
+        if isinstance(t, Variable) and t.name not in b
+    }
 
 
 def atoms(f: Formula) -> Iterator[Atom]:

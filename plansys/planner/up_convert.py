@@ -81,7 +81,7 @@ def recursive_derived(domain: m.Domain) -> list[str]:
 
 
 # The one substitute of the model (variables -> terms, quantified variables shadow).
-from plansys.pddl.visit import substitute  # noqa: E402
+from plansys.pddl.visit import free_variables, substitute  # noqa: E402
 
 
 def inline_derived(f: m.Formula, domain: m.Domain, _depth: int = 0) -> m.Formula:
@@ -103,8 +103,7 @@ def inline_derived(f: m.Formula, domain: m.Domain, _depth: int = 0) -> m.Formula
         for r in rules:
             heads = [p.name for p in r.predicate.params]
             sub = dict(zip(heads, f.args))
-            free: set[str] = set()
-            _free_vars(r.body, set(), free)
+            free = free_variables(r.body)
             if free - set(heads):
                 raise UnsupportedFeature(
                     f"derived predicate {f.predicate}: body uses variables {sorted(free - set(heads))} not in its head"
@@ -122,42 +121,6 @@ def inline_derived(f: m.Formula, domain: m.Domain, _depth: int = 0) -> m.Formula
     if isinstance(f, (m.Exists, m.Forall)):
         return type(f)(f.params, rec(f.body))
     return f
-
-
-def _free_vars(f: m.Formula, bound: set[str], out: set[str]) -> None:
-    def term(t: m.Term) -> None:
-        if isinstance(t, m.Variable) and t.name not in bound:
-            out.add(t.name)
-
-    def num(e: m.NumExpr) -> None:
-        if isinstance(e, m.FluentExpr):
-            for a in e.args:
-                term(a)
-        elif isinstance(e, m.BinaryOp):
-            num(e.left)
-            num(e.right)
-        elif isinstance(e, m.Negate):
-            num(e.arg)
-
-    if isinstance(f, m.Atom):
-        for a in f.args:
-            term(a)
-    elif isinstance(f, m.Equals):
-        term(f.left)
-        term(f.right)
-    elif isinstance(f, m.Compare):
-        num(f.left)
-        num(f.right)
-    elif isinstance(f, m.Not):
-        _free_vars(f.arg, bound, out)
-    elif isinstance(f, (m.And, m.Or)):
-        for a in f.args:
-            _free_vars(a, bound, out)
-    elif isinstance(f, m.Imply):
-        _free_vars(f.antecedent, bound, out)
-        _free_vars(f.consequent, bound, out)
-    elif isinstance(f, (m.Exists, m.Forall)):
-        _free_vars(f.body, bound | {p.name for p in f.params}, out)
 
 
 # ---------------------------------------------------------------------------
