@@ -142,6 +142,21 @@ def _check_numbers(args: argparse.Namespace) -> None:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
 
 
+_PLUGIN_GROUP = "entry-point group 'plansys.executors'"
+
+
+def entry_point_registry(plan: Any) -> tuple[Any, str | None]:
+    """The registry of the installed executor plugins, and ``no action executor for ...``
+    naming the plan's actions none of them performs (None when every one has a performer);
+    'plansys run' and the shell's 'run' refuse such a plan before it starts."""
+    from plansys.executor import ExecutorRegistry
+
+    registry = ExecutorRegistry()
+    registry.load_entry_points()
+    missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
+    return registry, ("no action executor for " + ", ".join(missing)) if missing else None
+
+
 def _world(de: Any, pe: Any, clock: Any, args: argparse.Namespace) -> Any:
     from plansys.executor.plugins import load_entry_points
 
@@ -230,15 +245,9 @@ def run(args: argparse.Namespace) -> int:
             registry = dry_run_registry(faults)
             skills = None
         else:
-            registry = ExecutorRegistry()
-            registry.load_entry_points()
-            missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
+            registry, missing = entry_point_registry(plan)
             if missing:
-                raise PlanRejected(
-                    "no action executor for "
-                    + ", ".join(missing)
-                    + " (install a plugin in entry-point group 'plansys.executors', or use --dry-run)"
-                )
+                raise PlanRejected(f"{missing} (install a plugin in {_PLUGIN_GROUP}, or use --dry-run)")
             skills = _world(de, pe, clock, args)
             if skills is not None and callable(getattr(skills, "start_report", None)):
                 skills.start_report()

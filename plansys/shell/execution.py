@@ -32,22 +32,15 @@ def world_args(**over: Any) -> argparse.Namespace:
 
 
 def _registry_and_world(session: Any, plan: Any, clock: Any) -> tuple[Any, Any]:
-    from plansys.executor import ExecutorRegistry
     from plansys.executor.dryrun import FaultInjector, dry_run_registry
 
     if session.settings.dry_run:
         return dry_run_registry(FaultInjector()), None
-    registry = ExecutorRegistry()
-    registry.load_entry_points()
-    missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
-    if missing:
-        raise ShellError(
-            "no action executor for "
-            + ", ".join(missing)
-            + " (install a plugin in entry-point group 'plansys.executors', or 'set dry-run on')"
-        )
-    from plansys.cli.run_cmd import _world  # the providers 'plansys run' asks
+    from plansys.cli.run_cmd import _PLUGIN_GROUP, _world, entry_point_registry  # as 'plansys run' does
 
+    registry, missing = entry_point_registry(plan)
+    if missing:
+        raise ShellError(f"{missing} (install a plugin in {_PLUGIN_GROUP}, or 'set dry-run on')")
     args = session.world_args if session.world_args is not None else world_args()
     return registry, _world(session.de, session.pe, clock, args)
 
