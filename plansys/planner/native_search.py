@@ -107,29 +107,21 @@ class _Schema:
     """One action schema compiled with the team's semantics."""
 
     def __init__(self, act, universe, derived) -> None:
-        from plansys.semantics.effects import compile_effects
-        from plansys.semantics.evaluator import compile_condition
+        from plansys.semantics.actions import CompiledAction
 
         self.act = act
         self.name = act.name
-        names = tuple(p.name for p in act.params)
-        self.param_names = names
-        self.durative = isinstance(act, m.DurativeActionDecl)
-        cc = lambda f: compile_condition(f, names, universe, derived)  # noqa: E731
-        ce = lambda e: compile_effects(e, names, universe, derived)  # noqa: E731
+        # the conditions and effects compiled as the knowledge base and the validator do
+        c = CompiledAction(act, universe, derived)
+        self.param_names = c.params
+        self.durative = c.durative
+        self.c_start, self.c_all, self.c_end = c.at_start, c.over_all, c.at_end
+        self.e_start, self.e_end = c.eff_start, c.eff_end
         if self.durative:
-            self.c_start, self.c_all, self.c_end = (
-                cc(act.condition_start),
-                cc(act.condition_overall),
-                cc(act.condition_end),
-            )
-            self.e_start, self.e_end = ce(act.effects_start), ce(act.effects_end)
             self.dur = self._duration_rule(act)
             self.pos_start = _top_atoms(act.condition_start)
             self.pos_later = _top_atoms(act.condition_overall) + _top_atoms(act.condition_end)
         else:
-            self.c_start = cc(act.precondition)
-            self.e_start = ce(act.effects)
             self.pos_start = _top_atoms(act.precondition)
             self.pos_later = []
 
