@@ -494,3 +494,31 @@ def test_a_goal_may_name_an_object_declared_with_two_types(tmp_path):
         assert session.pe.goal_text() == "(and (ready8 kiln0) (ready20 kiln0))"
     finally:
         session.close()
+
+
+def test_set_instance_accepts_either_type_of_an_object_declared_with_two_types():
+    """`set instance kiln0 kiln20` names one of kiln0's two declared types: nothing to refuse;
+    another type is refused naming both it already has."""
+    import io
+    from pathlib import Path
+
+    from plansys.shell.commands import execute_line
+    from plansys.shell.session import Session, Settings
+
+    quirks = Path(__file__).resolve().parent / "data" / "quirks"
+    out, err = io.StringIO(), io.StringIO()
+    session = Session(
+        [str(quirks / "machine_shop_domain.pddl")],
+        str(quirks / "machine_shop_problem.pddl"),
+        settings=Settings(planner="native", timeout=5.0),
+        out=out,
+        err=err,
+    )
+    try:
+        assert execute_line(session, "set instance kiln0 kiln20"), err.getvalue()
+        assert session.pe.universe.types_of("kiln0") == ("kiln8", "kiln20")
+        other = next(t for t in session.de.types() if t not in ("kiln8", "kiln20", "object"))
+        assert not execute_line(session, f"set instance kiln0 {other}")
+        assert "already a kiln8, kiln20" in err.getvalue()
+    finally:
+        session.close()

@@ -151,11 +151,11 @@ def cmd_set(s: Any, line: Line) -> None:
                 f"unknown type '{line.words[3].raw}'{kbtext.suggest(typ, s.de.types())} (types: {', '.join(s.de.types()) or 'object'})",
                 line.words[3].column,
             )
-        old = s.pe.type_of(name)
-        if old is not None and old != typ:
+        old = s.pe.universe.types_of(name.lower())  # several for an object declared with two types
+        if old and typ.lower() not in old:
             kind = "domain constant" if s.pe.is_constant(name) else "instance"
             raise ShellError(
-                f"{kind} '{name}' is already a {old}; it cannot also be a {typ} (remove it first)",
+                f"{kind} '{name}' is already a {', '.join(old)}; it cannot also be a {typ} (remove it first)",
                 line.words[2].column,
             )
         try:
