@@ -470,24 +470,32 @@ def test_get_problem_text_follows_every_change(ready):
     assert "(:goal (and (robot_at r2d2 cook)))" in sh("get problem")[1]
 
 
-def test_a_goal_may_name_an_object_declared_with_two_types(tmp_path):
-    """The goal is read with its objects declared: one declared with two types (IPC
-    machine-shop) is declared once per type, not as the text of a tuple."""
+def _machine_shop_session():
+    """A shell over IPC machine-shop's quirk files (kiln0 is declared as kiln8 and kiln20);
+    returns the session and its error stream."""
     import io
     from pathlib import Path
 
-    from plansys.shell.commands import execute_line
     from plansys.shell.session import Session, Settings
 
     quirks = Path(__file__).resolve().parent / "data" / "quirks"
-    out, err = io.StringIO(), io.StringIO()
+    err = io.StringIO()
     session = Session(
         [str(quirks / "machine_shop_domain.pddl")],
         str(quirks / "machine_shop_problem.pddl"),
         settings=Settings(planner="native", timeout=5.0),
-        out=out,
+        out=io.StringIO(),
         err=err,
     )
+    return session, err
+
+
+def test_a_goal_may_name_an_object_declared_with_two_types(tmp_path):
+    """The goal is read with its objects declared: one declared with two types (IPC
+    machine-shop) is declared once per type, not as the text of a tuple."""
+    from plansys.shell.commands import execute_line
+
+    session, err = _machine_shop_session()
     try:
         assert session.pe.universe.types_of("kiln0") == ("kiln8", "kiln20")
         assert execute_line(session, "set goal (and (ready8 kiln0) (ready20 kiln0))"), err.getvalue()
@@ -499,21 +507,9 @@ def test_a_goal_may_name_an_object_declared_with_two_types(tmp_path):
 def test_set_instance_accepts_either_type_of_an_object_declared_with_two_types():
     """`set instance kiln0 kiln20` names one of kiln0's two declared types: nothing to refuse;
     another type is refused naming both it already has."""
-    import io
-    from pathlib import Path
-
     from plansys.shell.commands import execute_line
-    from plansys.shell.session import Session, Settings
 
-    quirks = Path(__file__).resolve().parent / "data" / "quirks"
-    out, err = io.StringIO(), io.StringIO()
-    session = Session(
-        [str(quirks / "machine_shop_domain.pddl")],
-        str(quirks / "machine_shop_problem.pddl"),
-        settings=Settings(planner="native", timeout=5.0),
-        out=out,
-        err=err,
-    )
+    session, err = _machine_shop_session()
     try:
         assert execute_line(session, "set instance kiln0 kiln20"), err.getvalue()
         assert session.pe.universe.types_of("kiln0") == ("kiln8", "kiln20")
