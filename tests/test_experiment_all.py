@@ -24,9 +24,16 @@ def test_experiment_all_writes_every_table_figure_and_the_report(tmp_path, capsy
     argv = ["experiment", "all", "--trials", "1", "--dwb-grid", "12x24", "--quiet", "--out", str(out)]
     assert main(argv) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert {"table1", "table1_zero_cost", "tau_both_ways", "table2", "dialog", "settings"} <= set(summary)
-    assert summary["table1"]["settings"]["deliberation"] == "charged"
+    assert {"table1", "table1_measured", "table1_zero_cost", "tau_modes", "table2", "dialog"} <= set(summary)
+    assert summary["table1"]["settings"]["deliberation"] == "modelled"
+    assert summary["table1"]["settings"]["deliberation_costs"]["plan_call_ms"] > 0  # the constants used
+    assert summary["table1_measured"]["settings"]["deliberation"] == "measured"
     assert summary["table1_zero_cost"]["settings"]["deliberation"] == "zero-cost"
+    assert {d["difference"] for d in summary["tau_modes"]} == {
+        "modelled - measured",
+        "modelled - zero-cost",
+        "measured - zero-cost",
+    }
     assert summary["table2"]["scene"] == "small_room"
     for name in (
         "table1/social_cost.png",
@@ -40,9 +47,16 @@ def test_experiment_all_writes_every_table_figure_and_the_report(tmp_path, capsy
     ):
         assert (out / name).stat().st_size > 0, name
     report = (out / "report.md").read_text()
-    for heading in ("## Table 1", "## τ both ways", "## Table 2", "## Fig. 14", "## Fig. 15/16"):
+    for heading in (
+        "## Table 1",
+        "## τ in every deliberation mode",
+        "## Table 2",
+        "## Fig. 14",
+        "## Fig. 15/16",
+    ):
         assert heading in report
     assert "89.28 (17.64)" in report and "65.59" in report  # the study's values beside ours
     assert "DWB 12x24 samples (fast grid, not the study's)" in report
     delib = json.loads((out / "deliberation" / "deliberation.json").read_text())
-    assert delib["charged_minus_zero_cost"]["mean"] > 1.0  # the 1.5 s planner moved τ when charged
+    assert delib["measured_minus_zero_cost"]["mean"] > 1.0  # the 1.5 s planner moved τ when measured
+    assert delib["modelled_minus_zero_cost"]["mean"] > 1.0  # and the model told a call costs 1.5 s

@@ -114,6 +114,23 @@ def test_same_seed_same_results_with_one_and_two_workers(tmp_path):
     assert "Paired differences" in md
 
 
+def test_the_default_settings_give_byte_identical_summaries_with_one_and_two_workers(tmp_path):
+    """The study's defaults (40x80 DWB, deliberation modelled) are deterministic: the cost model
+    charges the same simulated time whatever the machine's load or the worker a trial ran on."""
+    texts, charged = [], []
+    for jobs in (1, 2):
+        out = tmp_path / f"j{jobs}"
+        argv = ["experiment", "approach", "--trials", "1", "--seed", "4", "--jobs", str(jobs)]
+        assert main([*argv, "--out", str(out), "--quiet", "--no-plots"]) == 0
+        texts.append((out / "summary.json").read_text())
+        charged.append([r["charged_s"] for r in csv.DictReader(open(out / "trials.csv"))])
+    assert texts[0] == texts[1]
+    s = json.loads(texts[0])
+    assert s["settings"]["deliberation"] == "modelled" and s["settings"]["dwb_grid"] == "40x80"
+    assert len(s["configurations"]) == 4 and all(c["success_rate"] == 1.0 for c in s["configurations"])
+    assert charged[0] == charged[1] and all(float(c) > 0 for c in charged[0])  # charged, identically
+
+
 def test_dialog_experiment_summaries_and_plots(tmp_path):
     from plansys.apps.socialnav.settings import StudySettings
 

@@ -14,7 +14,7 @@ def test_defaults_are_the_studys():
     s = st.StudySettings()
     assert (s.dwb_grid, s.goal_tolerance, s.bt_rate, s.pddl_rate) == ("40x80", 0.2, 1.0, 1.0)
     assert (s.deliberation, s.interaction_end, s.dwb_oscillation, s.stop_on_collision) == (
-        "charged",
+        "modelled",
         "neutral",
         "nav2",
         True,
@@ -25,7 +25,12 @@ def test_defaults_are_the_studys():
         "vtheta_samples": 80,
         "oscillation": "nav2",
     }
-    assert s.controller_params("teb") == {"xy_goal_tolerance": 0.2}
+    teb = s.controller_params("teb")
+    assert (
+        teb["xy_goal_tolerance"] == 0.2 and teb["limits"].min_vel_x == -0.2
+    )  # TEB may reverse, as TEB's default
+    assert st.StudySettings(teb_backwards=0.0).controller_params("teb")["limits"].min_vel_x == 0.0
+    assert s.teb_backwards == 0.2 and s.deliberation_costs.plan_call_ms > 0
 
 
 def test_every_setting_is_named_in_the_description():
@@ -36,7 +41,8 @@ def test_every_setting_is_named_in_the_description():
         "goal tolerance 0.2 m",
         "BT ticked at 1 Hz",
         "PDDL performers at event-driven",
-        "deliberation charged",
+        "deliberation modelled (ms: planning call",
+        "TEB backwards up to 0.2 m/s (teb_local_planner's default)",
         "after the interaction: neutral",
         "0.2 m (PedSim's agentRadius)",
         "collision counted, trial goes on",
@@ -51,6 +57,9 @@ def test_cli_options_build_the_settings():
     s = st.from_args(args)
     assert s.pddl_rate == 10.0 and s.stop_on_collision is False and s.goal_tolerance == 0.1
     assert st.from_args(p.parse_args([])) == st.StudySettings()
+    s = st.from_args(p.parse_args(["--deliberation-costs", "bt_tick_ms=2", "--teb-backwards", "0"]))
+    assert s.deliberation_costs.bt_tick_ms == 2.0 and s.teb_backwards == 0.0
+    assert st.StudySettings(**s.to_dict()) == s  # a worker rebuilds the settings from summary.json's dict
 
 
 @pytest.mark.parametrize(
@@ -62,6 +71,8 @@ def test_cli_options_build_the_settings():
         {"interaction_end": "forever"},
         {"person_radius": -1.0},
         {"dwb_oscillation": "ros1"},
+        {"teb_backwards": -0.1},
+        {"deliberation_costs": "bt_tick_ms=-1"},
     ],
 )
 def test_bad_settings_are_user_errors(bad):

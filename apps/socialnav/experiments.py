@@ -12,10 +12,11 @@ Why this design:
   separate stream, so it cannot disturb the world's.
 * **Determinism independent of workers.** Rows are sorted back into task order, so the
   same seed gives the same ``trials.csv`` and summaries with any ``--jobs`` or a Dask
-  cluster (``--scheduler``). Machine measurements (CPU, memory, wall time, reaction time,
-  charged deliberation) are reported beside the results, never mixed into them; with
-  ``deliberation="charged"`` the simulated world itself depends on the measured wall time
-  (by design), so byte-identical results need ``zero-cost``.
+  cluster (``--scheduler``). Machine measurements (CPU, memory, wall time, reaction time)
+  are reported beside the results, never mixed into them. The default deliberation mode,
+  ``modelled``, charges a deterministic cost model, so results are byte-identical; with
+  ``deliberation="measured"`` the simulated world itself depends on the measured wall time
+  (by design) and is not.
 * **One process per worker, fork-started**, each trial a pure function of its task.
 """
 

@@ -38,7 +38,8 @@ DIALOG_PROBLEM = problem_file("dialog.pddl")
 class TimedPlanner:
     """Wraps a planner to record when each ``solve`` returned (reaction breakdown) and, on a
     charging :class:`~plansys.apps.socialnav.deliberation.DeliberationClock`, to charge the
-    planning time to the simulated world before the plan can be dispatched."""
+    planning call (its measured time, or the cost model's price for a call returning that
+    many actions) to the simulated world before the plan can be dispatched."""
 
     def __init__(self, planner: Any, world: Any) -> None:
         self.planner = planner
@@ -55,7 +56,8 @@ class TimedPlanner:
         t1 = time.perf_counter()
         clock = self.world.clock
         if isinstance(clock, DeliberationClock):
-            clock.charge(t1 - t0)
+            plan = getattr(res, "plan", None)
+            clock.charge_planning(t1 - t0, len(plan.items) if plan is not None else 0)
         self.world.reaction.mark("planned", t1)
         self.calls.append((t1 - t0, t1, res.status))
         return res

@@ -2,11 +2,14 @@
 
 Parts (each in its own sub-folder of ``--out``, with its trials, summary and plots):
 
-* ``table1/`` — scenario 1, PDDL/BT × DWB/TEB, the study's settings (deliberation charged);
-* ``table1_zero_cost/`` — the same trials (same worlds) with free deliberation: τ both ways,
-  and the per-pair charged − zero-cost difference;
-* ``deliberation/`` — PDDL + TEB with a planner that sleeps 1.5 s per call, charged vs
-  zero-cost: shows the decision layer *can* move τ here;
+* ``table1/`` — scenario 1, PDDL/BT × DWB/TEB, the study's settings (deliberation
+  modelled: the deterministic cost model);
+* ``table1_measured/``, ``table1_zero_cost/`` — the same trials (same worlds) with the
+  measured wall time charged and with free deliberation: τ in every mode, and the per-pair
+  differences (modelled − measured shows the cost model is faithful to the machine);
+* ``deliberation/`` — PDDL + TEB with a planner that sleeps 1.5 s per call, measured vs
+  zero-cost, and the cost model with a 1.5 s planning call: shows the decision layer *can*
+  move τ here;
 * ``table2/`` — the approach mission in the small room (Table 2), PDDL + TEB, simulated;
 * ``dialog/`` — scenario 2 (fig. 14): adaptive vs ignoring robots, per interaction;
 * ``resources/`` — fig. 15/16: CPU and peak memory against an idle baseline.
@@ -25,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from plansys.apps.socialnav import study_values
+from plansys.apps.socialnav.deliberation import MODES
 from plansys.apps.socialnav.experiments import (
     APPROACH_METRICS,
     approach_table_md,
@@ -33,7 +37,7 @@ from plansys.apps.socialnav.experiments import (
     run_dialog_experiment,
     split_machine,
 )
-from plansys.apps.socialnav.settings import StudySettings, describe
+from plansys.apps.socialnav.settings import StudySettings, describe, describe_deliberation
 from plansys.apps.socialnav.stats import summarize
 
 DELAY_S = 1.5
@@ -100,24 +104,33 @@ class SlowPlanner:
 
 
 def deliberation_check(trials: int, seed: int, settings: StudySettings, delay_s: float = DELAY_S) -> dict:
-    """PDDL + TEB with a slow planner, charged vs zero-cost, same worlds: τ per mode."""
+    """PDDL + TEB, same worlds: a planner that sleeps ``delay_s`` per call, measured vs
+    zero-cost, and the cost model told that a planning call costs ``delay_s`` ("modelled")."""
     from plansys.apps.socialnav.experiments import world_seed
     from plansys.apps.socialnav.scenarios import approach_trial
+    from plansys.apps.socialnav.stats import paired
 
     out: dict[str, Any] = {"delay_s": delay_s, "trials": trials}
+    slow_model = settings.deliberation_costs.__class__.from_value(
+        {**settings.deliberation_costs.to_dict(), "plan_call_ms": 1000.0 * delay_s}
+    )
+    variants = {
+        "measured": (settings.with_(deliberation="measured"), True),
+        "zero-cost": (settings.with_(deliberation="zero-cost"), True),
+        "modelled": (settings.with_(deliberation="modelled", deliberation_costs=slow_model), False),
+    }
     taus: dict[str, list[float]] = {}
-    for mode in ("charged", "zero-cost"):
-        s = settings.with_(deliberation=mode)
+    for mode, (s, sleeps) in variants.items():
         taus[mode] = []
         for i in range(trials):
+            planner = SlowPlanner(delay_s) if sleeps else None
             row = approach_trial(
-                "pddl", "teb", world_seed(seed, i), settings=s, series=False, planner=SlowPlanner(delay_s)
+                "pddl", "teb", world_seed(seed, i), settings=s, series=False, planner=planner
             )
             taus[mode].append(row["tau"] if row["success"] else float("nan"))
         out[mode] = summarize(taus[mode])
-    from plansys.apps.socialnav.stats import paired
-
-    out["charged_minus_zero_cost"] = paired(taus["charged"], taus["zero-cost"])
+    out["measured_minus_zero_cost"] = paired(taus["measured"], taus["zero-cost"])
+    out["modelled_minus_zero_cost"] = paired(taus["modelled"], taus["zero-cost"])
     return out
 
 
@@ -140,11 +153,16 @@ def run_all(
     rows1, table1, _ = run_approach_experiment(
         both, ctls, trials, out_dir=out_dir / "table1", settings=settings, **common
     )
-    zero = settings.with_(deliberation="zero-cost")
-    rows0, table1_zero, _ = run_approach_experiment(
-        both, ctls, trials, out_dir=out_dir / "table1_zero_cost", settings=zero, **common
-    )
-    both_ways = _both_ways(rows1, rows0)
+    # the same trials in the other deliberation modes: τ every way (folders table1_<mode>)
+    by_mode = {settings.deliberation: rows1}
+    other_tables = {}
+    for mode in (m for m in MODES if m != settings.deliberation):
+        key = mode_key(mode)
+        rows_m, other_tables[key], _ = run_approach_experiment(
+            both, ctls, trials, out_dir=out_dir / key, settings=settings.with_(deliberation=mode), **common
+        )
+        by_mode[mode] = rows_m
+    modes = _tau_modes(by_mode)
     breakdown = _breakdown(rows1)
     delib = deliberation_check(min(trials, 5), seed, settings)
     (out_dir / "deliberation").mkdir(parents=True, exist_ok=True)
@@ -165,13 +183,13 @@ def run_all(
         res_trials, seed, jobs, out_dir / "resources", plots, progress, settings, None
     )
     wall = time.perf_counter() - t0
-    n = 8 * trials + 2 * delib["trials"] + trials + 8 * dialog_trials + 5 * res_trials
+    n = 4 * len(MODES) * trials + 3 * delib["trials"] + trials + 8 * dialog_trials + 5 * res_trials
     results = {
         "seed": seed,
         "settings": settings.to_dict(),
         "table1": split_machine(table1)[0],
-        "table1_zero_cost": split_machine(table1_zero)[0],
-        "tau_both_ways": both_ways,
+        **{key: split_machine(t)[0] for key, t in other_tables.items()},
+        "tau_modes": modes,
         "tau_breakdown": breakdown,
         "table2": split_machine(table2)[0],
         "dialog": split_machine(dialog)[0],
@@ -186,6 +204,7 @@ def run_all(
         "deliberation_check": delib,
         "resources": resources,
         "table1": split_machine(table1)[1],
+        **{key: split_machine(t)[1] for key, t in other_tables.items()},
     }
     (out_dir / "machine.json").write_text(json.dumps(machine, indent=2) + "\n")
     render_report(out_dir)
@@ -207,8 +226,8 @@ def render_report(out_dir: Path) -> Path:
         table1["trials_per_configuration"],
         results["seed"],
         table1,
-        results["table1_zero_cost"],
-        results["tau_both_ways"],
+        {m: results[mode_key(m)] for m in MODES if mode_key(m) in results},
+        results["tau_modes"],
         results["tau_breakdown"],
         machine["deliberation_check"],
         results["table2"],
@@ -238,15 +257,36 @@ def _breakdown(rows: list[dict]) -> dict:
     return out
 
 
-def _both_ways(charged: list[dict], zero: list[dict]) -> list[dict]:
-    """τ charged − zero-cost per configuration, paired by trial index (same world)."""
+def mode_key(mode: str) -> str:
+    """The folder / summary key of Table 1 in another deliberation mode: ``table1_zero_cost``."""
+    return "table1_" + mode.replace("-", "_")
+
+
+def _tau_modes(by_mode: dict[str, list[dict]]) -> list[dict]:
+    """τ per pair of deliberation modes (modelled − measured, modelled − zero-cost, measured −
+    zero-cost) per configuration, paired by trial index (same world)."""
     out = []
-    for m in ("pddl", "bt"):
-        for c in ("dwb", "teb"):
-            a = [dict(r, mode="charged") for r in charged if r["mission"] == m and r["controller"] == c]
-            b = [dict(r, mode="zero-cost") for r in zero if r["mission"] == m and r["controller"] == c]
-            for d in paired_differences(a + b, "mode", "charged", "zero-cost", "mission", ["tau"]):
-                out.append({"mission": m, "controller": c, "pairs": d["pairs"], "tau": d["tau"]})
+    present = [m for m in MODES if m in by_mode]
+    for i, a in enumerate(present):
+        for b in present[i + 1 :]:
+            for m in ("pddl", "bt"):
+                for c in ("dwb", "teb"):
+                    rows = [
+                        dict(r, mode=mode)
+                        for mode in (a, b)
+                        for r in by_mode[mode]
+                        if r["mission"] == m and r["controller"] == c
+                    ]
+                    for d in paired_differences(rows, "mode", a, b, "mission", ["tau"]):
+                        out.append(
+                            {
+                                "difference": f"{a} - {b}",
+                                "mission": m,
+                                "controller": c,
+                                "pairs": d["pairs"],
+                                "tau": d["tau"],
+                            }
+                        )
     return out
 
 
@@ -254,6 +294,18 @@ def _ms(s: dict | None) -> str:
     if not s or s.get("mean") is None:
         return "–"
     return f"{s['mean']:.3g} ({s['sd']:.2g})"
+
+
+def _fmt_ci(s: dict | None) -> str:
+    if not s or s.get("mean") is None:
+        return "–"
+    return f"{s['mean']:.2f} ({s['sd']:.2g}) [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
+
+
+def _diff(d: dict) -> str:
+    if d.get("mean") is None:
+        return "–"
+    return f"{d['mean']:+.2f} s [{d['ci95'][0]:+.2f}, {d['ci95'][1]:+.2f}]"
 
 
 def _by(summary: dict) -> dict[tuple[str, str], dict]:
@@ -265,8 +317,8 @@ def report_md(
     trials: int,
     seed: int,
     table1: dict,
-    table1_zero: dict,
-    both_ways: list[dict],
+    other_modes: dict[str, dict],
+    tau_modes: list[dict],
     breakdown: dict,
     delib: dict,
     table2: dict,
@@ -279,6 +331,8 @@ def report_md(
     from plansys.apps.socialnav.resources import resources_md
 
     by = _by(table1)
+    tables_by_mode = {settings.deliberation: table1, **other_modes}
+    tables_by_mode = {m: tables_by_mode[m] for m in MODES if m in tables_by_mode}
     floor = study_values.KINEMATIC_FLOOR_S
     lines = [
         "# The study, reproduced: every table and figure",
@@ -327,24 +381,42 @@ def report_md(
         "variant (cost under the robot centre, sampled as configured) counts the open cooperation wedge as free, "
         "which is why it is the one comparable to the study's 8 %.",
         "",
-        "## τ both ways: deliberation charged vs free (same worlds, paired)",
+        "## τ in every deliberation mode (same worlds, paired)",
         "",
-        "| configuration | pairs | τ charged − τ zero-cost (s) [95 % CI], p |",
-        "|---|---|---|",
+        f"Modes: modelled = the cost model ({describe_deliberation(settings.with_(deliberation='modelled'))}, "
+        "constants measured by `benchmarks/bench_deliberation.py`; deterministic, the default); measured = each "
+        "callback's and planning call's wall time on this machine (not byte-reproducible); zero-cost = free.",
+        "",
+        "| configuration | " + " | ".join(f"τ {m} (s)" for m in tables_by_mode) + " |",
+        "|---|" + "---|" * len(tables_by_mode),
     ]
-    for d in both_ways:
+    for m, c in by:
+        cells = []
+        for t in tables_by_mode.values():
+            entry = _by(t).get((m, c))
+            cells.append(_fmt_ci(entry["tau"]) if entry else "–")
+        lines.append(f"| {m.upper()}+{c.upper()} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "| difference | configuration | pairs | τ difference (s) [95 % CI], p |",
+        "|---|---|---|---|",
+    ]
+    for d in tau_modes:
         t = d["tau"]
         ci = "–" if t["mean"] is None else f"{t['mean']:+.4f} [{t['ci95'][0]:+.4f}, {t['ci95'][1]:+.4f}]"
         p = "" if t.get("t_p") is None else f", p={t['t_p']:.2g}"
-        lines.append(f"| {d['mission'].upper()}+{d['controller'].upper()} | {d['pairs']} | {ci}{p} |")
-    dd = delib["charged_minus_zero_cost"]
+        lines.append(
+            f"| {d['difference']} | {d['mission'].upper()}+{d['controller'].upper()} | {d['pairs']} | {ci}{p} |"
+        )
+    dm, dd = delib["measured_minus_zero_cost"], delib["modelled_minus_zero_cost"]
     lines += [
         "",
-        f"Mechanism: our planner answers in ~1–2 ms and a BT tick takes ~0.1 ms, against a 0.1 s control "
-        "period, so charging the measured time rarely moves the world by even one step. Check with a planner "
-        f"that sleeps {delib['delay_s']} s per call (PDDL+TEB, {delib['trials']} paired trials): τ charged "
-        f"{_ms(delib['charged'])} s, zero-cost {_ms(delib['zero-cost'])} s, difference "
-        f"{(dd['mean'] or 0):+.2f} s [{(dd['ci95'][0] or 0):+.2f}, {(dd['ci95'][1] or 0):+.2f}].",
+        "Mechanism: our planner answers in ~2 ms and a BT tick takes ~0.1 ms, against a 0.1 s control "
+        "period, so charging deliberation rarely moves the world by even one step and τ hardly differs between "
+        f"modes. Check with a planner that sleeps {delib['delay_s']} s per call (PDDL+TEB, {delib['trials']} "
+        f"paired trials): τ measured {_ms(delib['measured'])} s, zero-cost {_ms(delib['zero-cost'])} s, "
+        f"difference {_diff(dm)}; the cost model with a {delib['delay_s']} s planning call: τ "
+        f"{_ms(delib['modelled'])} s, difference to zero-cost {_diff(dd)}.",
         "",
         "## Table 2 (the approach mission in a smaller room; SIMULATED, PDDL+TEB)",
         "",

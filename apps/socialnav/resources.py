@@ -52,9 +52,11 @@ def run_resources(
 
     from plansys.apps.socialnav.experiments import Progress, Task, world_seed
 
-    # zero-cost: without a warm-up a process's first planning call includes its imports, and
-    # charging those would lengthen the trial this process happens to measure
-    settings = (settings or StudySettings()).with_(deliberation="zero-cost")
+    # not "measured": without a warm-up a process's first planning call includes its imports,
+    # and charging those would lengthen the trial this process happens to measure
+    settings = settings or StudySettings()
+    if settings.deliberation == "measured":
+        settings = settings.with_(deliberation="modelled")
     st = tuple(sorted(settings.to_dict().items()))
     tasks = [
         (label(c), Task(c["scenario"], tuple(sorted(c["config"].items())), i, world_seed(seed, i), st))

@@ -150,7 +150,7 @@ def trial_world(
         seed=seed,
         person_yaw=person_yaw,
         dialog_script=dialog_script,
-        clock=DeliberationClock(settings.deliberation),
+        clock=DeliberationClock(settings.deliberation, costs=settings.deliberation_costs),
         nav_config=settings.nav_config(),
         controller_params=settings.controller_params(controller),
         sim_options=settings.sim_options(),
@@ -327,6 +327,7 @@ def dialog_trial(
         "person_yaw": person_yaw,
         "executed": " | ".join(out["executed"]),
         "final_radius": world.navigation.intimate_radius(world.person_id(PERSON)),
+        "charged_s": world.clock.charged_s,
         "per_interaction": per,
         "trajectory": [(round(s.x, 3), round(s.y, 3)) for s in samples[::10]],
     }

@@ -10,9 +10,13 @@ Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
 * ``goal_tolerance`` 0.2 m: Nav2's default xy goal tolerance (the study gives none other);
 * ``bt_rate`` / ``pddl_rate`` 1 Hz: the behaviour tree's tick and the PDDL action
   performers' poll (the study's; "event" for event-driven, or any rate in Hz);
-* ``deliberation`` "charged": the decision layer's measured wall time advances the
-  simulated world (see :mod:`plansys.apps.socialnav.deliberation`); "zero-cost" is free
-  deliberation (deterministic);
+* ``deliberation`` "modelled": the decision layer's work advances the simulated world by
+  the cost model ``deliberation_costs`` (constants measured on the development machine;
+  deterministic); "measured" charges the measured wall time instead (not byte-reproducible);
+  "zero-cost" is free deliberation (see :mod:`plansys.apps.socialnav.deliberation`);
+* ``teb_backwards`` 0.2 m/s: TEB may reverse at up to this speed (teb_local_planner's
+  ``max_vel_x_backwards`` default, which the study's parameter file leaves unchanged); 0 is
+  forward only (our earlier TEB);
 * ``interaction_end`` "neutral": the person's activity returns to neutral when the robot
   leaves (cooperation wedge closed); "keep" leaves the wedge open;
 * ``person_radius`` None: the navigation skill's default body radius (PedSim's agent radius);
@@ -26,7 +30,7 @@ Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
 from __future__ import annotations
 
 import argparse
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 DWB_GRIDS = {"40x80": (40, 80), "12x24": (12, 24)}
@@ -39,15 +43,17 @@ class StudySettings:
     goal_tolerance: float = 0.2
     bt_rate: float | str = 1.0
     pddl_rate: float | str = 1.0
-    deliberation: str = "charged"
+    deliberation: str = "modelled"
+    deliberation_costs: Any = field(default_factory=lambda: _cost_model())
     interaction_end: str = "neutral"
     person_radius: float | None = None
     dwb_oscillation: str = "nav2"
     stop_on_collision: bool = True
     planner: str = "native"
+    teb_backwards: float = 0.2
 
     def __post_init__(self) -> None:
-        from plansys.apps.socialnav.deliberation import MODES
+        from plansys.apps.socialnav.deliberation import MODES, CostModel
         from plansys.apps.socialnav.world_setup import INTERACTION_ENDS
         from plansys.errors import ConfigError
 
@@ -69,6 +75,10 @@ class StudySettings:
             )
         if self.person_radius is not None and not self.person_radius > 0:
             raise ConfigError(f"the person's radius must be positive, not {self.person_radius}")
+        if not 0 <= self.teb_backwards < float("inf"):
+            raise ConfigError(f"TEB's backwards speed must be >= 0 m/s, not {self.teb_backwards}")
+        # from summary.json / a worker's task the costs arrive as a dict
+        object.__setattr__(self, "deliberation_costs", CostModel.from_value(self.deliberation_costs))
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -82,6 +92,10 @@ class StudySettings:
         if controller == "dwb":
             vx, vth = DWB_GRIDS[self.dwb_grid]
             params.update(vx_samples=vx, vtheta_samples=vth, oscillation=self.dwb_oscillation)
+        elif controller == "teb":
+            from plansys.skills.navigation.controllers.teb import TEBConfig
+
+            params["limits"] = replace(TEBConfig().limits, min_vel_x=-float(self.teb_backwards))
         return params
 
     def sim_options(self) -> dict:
@@ -90,6 +104,12 @@ class StudySettings:
 
     def nav_config(self) -> dict:
         return {"xy_goal_tolerance": self.goal_tolerance}
+
+
+def _cost_model() -> Any:
+    from plansys.apps.socialnav.deliberation import CostModel
+
+    return CostModel()
 
 
 def rate_label(rate: float | str) -> str:
@@ -113,9 +133,25 @@ def describe(s: StudySettings) -> str:
     )
     return (
         f"{grid}; goal tolerance {s.goal_tolerance:g} m; BT ticked at {rate_label(s.bt_rate)}; "
-        f"PDDL performers at {rate_label(s.pddl_rate)}; deliberation {s.deliberation}; "
+        f"PDDL performers at {rate_label(s.pddl_rate)}; deliberation {describe_deliberation(s)}; "
+        f"TEB backwards up to {s.teb_backwards:g} m/s"
+        + (" (teb_local_planner's default)" if s.teb_backwards == 0.2 else "")
+        + "; "
         f"person's activity after the interaction: {s.interaction_end}; person body radius {radius}; "
         f"collision {'ends the trial' if s.stop_on_collision else 'counted, trial goes on'}; planner {s.planner}"
+    )
+
+
+def describe_deliberation(s: StudySettings) -> str:
+    if s.deliberation != "modelled":
+        return s.deliberation + (
+            " (wall time, not byte-reproducible)" if s.deliberation == "measured" else ""
+        )
+    c = s.deliberation_costs
+    return (
+        f"modelled (ms: planning call {c.plan_call_ms:g} + {c.plan_action_ms:g}/action, executor callback "
+        f"{c.executor_callback_ms:g}, skill request {c.dispatch_ms:g}, performer poll {c.performer_poll_ms:g}, "
+        f"BT tick {c.bt_tick_ms:g}, other {c.other_callback_ms:g})"
     )
 
 
@@ -164,10 +200,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--deliberation",
-        choices=("charged", "zero-cost"),
+        choices=("modelled", "measured", "zero-cost"),
         default=d.deliberation,
-        help="charged (default): the decision layer's measured wall time advances the simulated world; "
-        "zero-cost: deliberation is free (deterministic results)",
+        help="modelled (default): the decision layer's work advances the simulated world by a cost model "
+        "measured on this machine (deterministic); measured: by its measured wall time (not "
+        "byte-reproducible); zero-cost: deliberation is free",
+    )
+    p.add_argument(
+        "--deliberation-costs",
+        default=None,
+        metavar="NAME=MS,...",
+        help="cost model constants in milliseconds (names: plan_call_ms, plan_action_ms, executor_callback_ms, "
+        "dispatch_ms, performer_poll_ms, bt_tick_ms, other_callback_ms; benchmarks/bench_deliberation.py "
+        "prints them for this machine)",
+    )
+    p.add_argument(
+        "--teb-backwards",
+        type=float,
+        default=d.teb_backwards,
+        metavar="M/S",
+        help="TEB's max_vel_x_backwards (default 0.2, teb_local_planner's; 0: forward only)",
     )
     p.add_argument(
         "--interaction-end",
@@ -206,7 +258,12 @@ def from_args(args: argparse.Namespace, **overrides: Any) -> StudySettings:
         "person_radius": args.person_radius,
         "dwb_oscillation": args.dwb_oscillation,
         "stop_on_collision": args.collisions == "end",
+        "teb_backwards": args.teb_backwards,
     }
+    if args.deliberation_costs:
+        from plansys.apps.socialnav.deliberation import CostModel
+
+        values["deliberation_costs"] = CostModel.from_value(args.deliberation_costs)
     if args.goal_tolerance is not None:
         values["goal_tolerance"] = args.goal_tolerance
     values.update(overrides)

@@ -154,7 +154,10 @@ class SocialWorld:
 
     def trace(self, event: str, **info: Any) -> None:
         """Instrumentation hook of the social executors and BT leaves (see
-        :class:`plansys.executors.social_nav.SocialNavSkills`)."""
+        :class:`plansys.executors.social_nav.SocialNavSkills`). A skill request (a
+        navigation goal issued, a radius changed) is one ``dispatch`` of the cost model."""
+        if event in ("issue", "radius") and isinstance(self.clock, DeliberationClock):
+            self.clock.note("dispatch")
         if event in ("issue", "goal_active"):
             self.reaction.mark(event, info.get("t"))
         elif event == "radius":
