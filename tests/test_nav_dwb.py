@@ -197,3 +197,24 @@ def test_vectorised_scoring_matches_the_reference_near_the_map_edge_and_when_blo
         assert a.last_status is b.last_status
         assert a.last_scores == pytest.approx(b.last_scores)
         np.testing.assert_allclose(a.last_trajectory, b.last_trajectory, atol=1e-9)
+
+
+def test_nav2s_critic_sum_stops_the_final_rotation_short_so_rotate_only_is_the_default():
+    """Nav2 keeps every critic in the sum inside the goal tolerance; at the study's scales
+    GoalAlign's pull on the nose outweighs RotateToGoal and the robot comes to rest short of
+    the yaw tolerance. Our default scores the final rotation by RotateToGoal alone."""
+    from plansys.skills.navigation.controllers import make_controller
+    from plansys.skills.navigation.controllers.dwb import DWBConfig
+    from plansys.skills.navigation.simulation import Simulation, default_people
+
+    assert DWBConfig().goal_critics == "rotate-only" and DWBConfig().path_align_forward_point == 0.1
+    out = {}
+    for critics in ("nav2", "rotate-only"):
+        sim = Simulation(
+            make_controller("dwb", goal_critics=critics, **STUDY_GRID), people=default_people(2.0), seed=3
+        )
+        h = sim.navigation.navigate_to_person("person")
+        sim.run_until(lambda: h.done, 60.0)  # noqa: B023 (called at once)
+        out[critics] = h
+    assert out["rotate-only"].status == "succeeded"
+    assert out["nav2"].status == "failed" and "stalled while rotating to the goal yaw" in out["nav2"].message

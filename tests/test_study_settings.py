@@ -24,6 +24,7 @@ def test_defaults_are_the_studys():
         "vx_samples": 40,
         "vtheta_samples": 80,
         "oscillation": "nav2",
+        "goal_critics": "rotate-only",
     }
     teb = s.controller_params("teb")
     assert (
@@ -38,6 +39,8 @@ def test_every_setting_is_named_in_the_description():
     for part in (
         "DWB 12x24 samples (fast grid, not the study's)",
         "oscillation nav2 (Nav2's)",
+        "critics in the final rotation RotateToGoal only (ours, not Nav2's)",
+        "Nav2 recovery behaviours off",
         "goal tolerance 0.2 m",
         "BT ticked at 1 Hz",
         "PDDL performers at event-driven",
@@ -72,6 +75,7 @@ def test_cli_options_build_the_settings():
         {"person_radius": -1.0},
         {"dwb_oscillation": "ros1"},
         {"teb_backwards": -0.1},
+        {"dwb_goal_critics": "none"},
         {"deliberation_costs": "bt_tick_ms=-1"},
     ],
 )

@@ -23,6 +23,13 @@ Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
 * ``dwb_oscillation`` "nav2": Nav2's OscillationCritic and critic reset on every new global
   plan; "fixed" is ours (flags cleared on entering the in-place rotation, released when they
   hold the robot at rest short of the goal yaw);
+* ``dwb_goal_critics`` "rotate-only": inside the goal tolerance DWB scores the final
+  rotation with RotateToGoal and BaseObstacle only (a named deviation: with Nav2's sum of
+  every critic at the study's scales the rotation stops short of the yaw tolerance, see
+  :mod:`plansys.skills.navigation.controllers.dwb`); "nav2" is Nav2's sum;
+* ``nav_recoveries`` False: a navigation whose controller makes no progress fails (the
+  mission layer replans or gives up); True runs Nav2's recovery behaviours first (retry,
+  spin 1.57 rad, wait 5 s, back up 0.15 m; 6 rounds), as the study's bt_navigator did;
 * ``stop_on_collision`` True: a contact with a wall or person ends the navigation as failed
   (the trial counts as a failure); False counts the collision and drives on.
 """
@@ -35,6 +42,7 @@ from typing import Any
 
 DWB_GRIDS = {"40x80": (40, 80), "12x24": (12, 24)}
 OSCILLATION = ("nav2", "fixed")
+GOAL_CRITICS = ("nav2", "rotate-only")
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,6 +59,8 @@ class StudySettings:
     stop_on_collision: bool = True
     planner: str = "native"
     teb_backwards: float = 0.2
+    dwb_goal_critics: str = "rotate-only"
+    nav_recoveries: bool = False
 
     def __post_init__(self) -> None:
         from plansys.apps.socialnav.deliberation import MODES, CostModel
@@ -75,6 +85,10 @@ class StudySettings:
             )
         if self.person_radius is not None and not self.person_radius > 0:
             raise ConfigError(f"the person's radius must be positive, not {self.person_radius}")
+        if self.dwb_goal_critics not in GOAL_CRITICS:
+            raise ConfigError(
+                f"unknown DWB goal-phase critics {self.dwb_goal_critics!r}; choose one of: {', '.join(GOAL_CRITICS)}"
+            )
         if not 0 <= self.teb_backwards < float("inf"):
             raise ConfigError(f"TEB's backwards speed must be >= 0 m/s, not {self.teb_backwards}")
         # from summary.json / a worker's task the costs arrive as a dict
@@ -91,7 +105,12 @@ class StudySettings:
         params: dict[str, Any] = {"xy_goal_tolerance": self.goal_tolerance}
         if controller == "dwb":
             vx, vth = DWB_GRIDS[self.dwb_grid]
-            params.update(vx_samples=vx, vtheta_samples=vth, oscillation=self.dwb_oscillation)
+            params.update(
+                vx_samples=vx,
+                vtheta_samples=vth,
+                oscillation=self.dwb_oscillation,
+                goal_critics=self.dwb_goal_critics,
+            )
         elif controller == "teb":
             from plansys.skills.navigation.controllers.teb import TEBConfig
 
@@ -103,7 +122,7 @@ class StudySettings:
         return {"stop_on_collision": self.stop_on_collision, "person_radius": self.person_radius}
 
     def nav_config(self) -> dict:
-        return {"xy_goal_tolerance": self.goal_tolerance}
+        return {"xy_goal_tolerance": self.goal_tolerance, "recoveries": self.nav_recoveries}
 
 
 def _cost_model() -> Any:
@@ -124,6 +143,9 @@ def describe(s: StudySettings) -> str:
     grid += f", oscillation {s.dwb_oscillation}" + (
         " (Nav2's)" if s.dwb_oscillation == "nav2" else " (our fix)"
     )
+    grid += ", critics in the final rotation " + (
+        "all (Nav2's)" if s.dwb_goal_critics == "nav2" else "RotateToGoal only (ours, not Nav2's)"
+    )
     from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS
 
     radius = (
@@ -138,7 +160,8 @@ def describe(s: StudySettings) -> str:
         + (" (teb_local_planner's default)" if s.teb_backwards == 0.2 else "")
         + "; "
         f"person's activity after the interaction: {s.interaction_end}; person body radius {radius}; "
-        f"collision {'ends the trial' if s.stop_on_collision else 'counted, trial goes on'}; planner {s.planner}"
+        f"collision {'ends the trial' if s.stop_on_collision else 'counted, trial goes on'}; "
+        f"Nav2 recovery behaviours {'on' if s.nav_recoveries else 'off'}; planner {s.planner}"
     )
 
 
@@ -234,6 +257,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="DWB's oscillation critic: nav2 (default, Nav2's behaviour) or fixed (our reset/release)",
     )
     p.add_argument(
+        "--dwb-goal-critics",
+        choices=GOAL_CRITICS,
+        default=d.dwb_goal_critics,
+        help="DWB's critics inside the goal tolerance: rotate-only (default: path and goal critics off) or "
+        "nav2 (every critic stays in the sum, as Nav2; stalls short of the goal yaw at the study's scales)",
+    )
+    p.add_argument(
+        "--nav-recoveries",
+        action="store_true",
+        help="run Nav2's recovery behaviours (retry, spin, wait, back up; 6 rounds) before a navigation fails",
+    )
+    p.add_argument(
         "--collisions",
         choices=("end", "count"),
         default="end",
@@ -259,6 +294,8 @@ def from_args(args: argparse.Namespace, **overrides: Any) -> StudySettings:
         "dwb_oscillation": args.dwb_oscillation,
         "stop_on_collision": args.collisions == "end",
         "teb_backwards": args.teb_backwards,
+        "dwb_goal_critics": args.dwb_goal_critics,
+        "nav_recoveries": args.nav_recoveries,
     }
     if args.deliberation_costs:
         from plansys.apps.socialnav.deliberation import CostModel

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 from plansys.skills.navigation.global_planner import PlanningError
@@ -28,6 +29,18 @@ from plansys.skills.navigation.requests import MIN_INTIMATE_RADIUS
 STATUSES = ("active", "succeeded", "failed", "cancelled")
 STALL_DISTANCE = 0.02  # m: the stall watchdog's "moved" ...
 STALL_ANGLE = 0.05  # rad: ... and "turned" thresholds (over movement_time_allowance)
+
+# Nav2's recovery behaviours as the study ran them (bt_navigator's default tree
+# navigate_w_replanning_and_recovery.xml and the study's recoveries_server parameters):
+# a failed FollowPath is retried once (after clearing the local costmap); when it fails
+# again the robot spins 1.57 rad, waits 5 s and backs up 0.15 m, and the navigation starts
+# over, at most 6 times.
+RECOVERY_RETRIES = 6
+SPIN_ANGLE = 1.57  # rad (Spin's spin_dist)
+SPIN_SPEED = 1.0  # rad/s (recoveries_server max_rotational_vel)
+WAIT_S = 5.0
+BACKUP_DISTANCE = 0.15  # m (BackUp's backup_dist)
+BACKUP_SPEED = 0.025  # m/s (BackUp's backup_speed)
 
 
 def _wrap(a: float) -> float:
@@ -93,6 +106,7 @@ class NavigationSkill:
         planning_patience: float = 1.0,
         planner_rate: float | None = None,
         goal_rate: float | None = None,
+        recoveries: bool = False,
     ) -> None:
         if world is None:
             from plansys.errors import ConfigError
@@ -104,6 +118,8 @@ class NavigationSkill:
         self.required_movement_radius = required_movement_radius
         self.movement_time_allowance = movement_time_allowance
         self.planning_patience = planning_patience
+        self.recoveries = recoveries
+        self.recovery_log: list[tuple[float, str]] = []  # (sim time, what) of every recovery step
         self.planner_period = 1.0 / (planner_rate or world.planner_rate)
         self.goal_period = 1.0 / (goal_rate or world.goal_rate)
         self.goal_updater = GoalUpdater(robot_radius=world.world.robot.radius)
@@ -195,6 +211,9 @@ class NavigationSkill:
         self._still_t = 0.0
         self._last_cmd = (0.0, 0.0)
         self._goal_version = 0
+        self._recovery: list[list] = []  # pending recovery steps: [kind, amount, progress, start]
+        self._recovery_rounds = 0
+        self._follow_retried = False
         self.goal_updater.reset()
 
     def _start(self, handle: NavHandle) -> NavHandle:
@@ -281,6 +300,8 @@ class NavigationSkill:
                     handle, "failed", f"no reachable interaction pose around person {handle.target!r}"
                 )
             return 0.0, 0.0
+        if self._recovery:
+            return self._recover(t)
         r = self.sim.world.robot
         gx, gy, gyaw = handle.goal
         if not self._xy_latched and math.hypot(r.x - gx, r.y - gy) <= self.xy_goal_tolerance:
@@ -308,12 +329,10 @@ class NavigationSkill:
         ):
             self._anchor, self._anchor_t = (r.x, r.y), t
         elif not self._xy_latched and t - self._anchor_t > self.movement_time_allowance:
-            self._finish(
+            return self._controller_failed(
                 handle,
-                "failed",
                 f"no progress: moved less than {self.required_movement_radius} m in {self.movement_time_allowance} s",
             )
-            return 0.0, 0.0
         # stall watchdog, in every phase (the progress checker above is off while rotating
         # to the goal yaw): a robot that neither moves nor turns, e.g. because the
         # controller keeps commanding (0, 0), must end the navigation, never hang it
@@ -326,14 +345,12 @@ class NavigationSkill:
         elif t - self._still_t > self.movement_time_allowance:
             phase = "rotating to the goal yaw" if self._xy_latched else "driving to the goal"
             v0, w0 = self._last_cmd
-            self._finish(
+            return self._controller_failed(
                 handle,
-                "failed",
                 f"stalled while {phase}: the robot neither moved {STALL_DISTANCE} m nor turned {STALL_ANGLE} rad"
                 f" in {self.movement_time_allowance} s (last command v={v0:.3f} m/s, w={w0:.3f} rad/s,"
                 f" yaw error {abs(_wrap(r.yaw - gyaw)):.2f} rad)",
             )
-            return 0.0, 0.0
         ctrl = self.sim.controller
         v, w = ctrl.compute_velocity(
             pose=r.pose,
@@ -345,10 +362,71 @@ class NavigationSkill:
         )
         status = getattr(getattr(ctrl, "last_status", None), "value", None)
         if status == "stuck":
-            self._finish(handle, "failed", f"local controller {getattr(ctrl, 'name', '')} is stuck")
-            return 0.0, 0.0
+            return self._controller_failed(handle, f"local controller {getattr(ctrl, 'name', '')} is stuck")
         self._last_cmd = (float(v), float(w))
         return float(v), float(w)
+
+    # -- Nav2's recovery behaviours ---------------------------------------------------------
+    def _controller_failed(self, handle: NavHandle, message: str) -> tuple[float, float]:
+        """The controller made no progress: fail, or (``recoveries``) recover as Nav2 does."""
+        if not self.recoveries or self._recovery_rounds >= RECOVERY_RETRIES:
+            rounds = f" (after {self._recovery_rounds} recoveries)" if self.recoveries else ""
+            self._finish(handle, "failed", message + rounds)
+            return 0.0, 0.0
+        t = self.sim.time
+        if not self._follow_retried:  # FollowPath's own RecoveryNode: clear the local costmap, retry
+            self._follow_retried = True
+            self.recovery_log.append((t, "retry"))
+        else:
+            self._follow_retried = False
+            self._recovery_rounds += 1
+            self._recovery = [["spin", SPIN_ANGLE, 0.0, None], ["wait", WAIT_S, 0.0, None]]
+            self._recovery.append(["backup", BACKUP_DISTANCE, 0.0, None])
+            self.recovery_log.append((t, "recovery"))
+        handle.message = f"recovering: {message}"
+        self._restart_follow(t)
+        return 0.0, 0.0
+
+    def _restart_follow(self, t: float) -> None:
+        """A new FollowPath: progress checker, goal checker latch and controller start afresh."""
+        self._anchor = None
+        self._still = None
+        self._xy_latched = False
+        self._next_plan = t
+        reset = getattr(self.sim.controller, "reset", None)
+        if reset is not None:
+            reset()
+
+    def _recover(self, t: float) -> tuple[float, float]:
+        """One control period of the current recovery step (spin, wait, back up)."""
+        step = self._recovery[0]
+        kind, amount, done, start = step
+        r = self.sim.world.robot
+        if kind == "spin":
+            if start is not None:
+                done += abs(_wrap(r.yaw - start))
+            step[3] = r.yaw
+            cmd = (0.0, SPIN_SPEED)
+        elif kind == "wait":
+            if start is None:
+                step[3] = t
+            done = t - step[3]
+            cmd = (0.0, 0.0)
+        else:  # back up: the base takes a reverse command (Nav2's BackUp drives the base directly)
+            if start is None:
+                step[3] = (r.x, r.y, r.limits)
+                r.limits = replace(r.limits, min_vel_x=min(r.limits.min_vel_x, -BACKUP_SPEED))
+            done = math.hypot(r.x - step[3][0], r.y - step[3][1])
+            cmd = (-BACKUP_SPEED, 0.0)
+        step[2] = done
+        if done + 1e-9 < amount:
+            return cmd
+        self._recovery.pop(0)
+        if kind == "backup":
+            r.limits = step[3][2]
+        if not self._recovery:
+            self._restart_follow(t)
+        return 0.0, 0.0
 
 
 def _advance(due: float, period: float, now: float) -> float:

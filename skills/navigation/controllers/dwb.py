@@ -20,15 +20,27 @@ Critics, with the study's scales:
   every ``path_spacing``) and the straight-line distance to the local goal. They agree in
   open space; next to obstacles between the rollout end and the plan the BFS value is
   larger (and diagonal offsets count √2 less here than Manhattan steps do).
-* PathAlign (260): PathDist of a point ``path_align_forward_point`` (0.325 m, Nav2's
-  default) ahead of the last pose, scaled like Nav2 by resolution/2, and switched off
-  within that distance of the goal. GoalAlign (20): GoalDist of a point
+* PathAlign (260): PathDist of a point ``path_align_forward_point`` (0.1 m, the study's
+  ``PathAlign.forward_point_distance``; Nav2's default is 0.325 m) ahead of the last pose,
+  scaled like Nav2 by resolution/2, and switched off within that distance of the goal. GoalAlign (20): GoalDist of a point
   ``goal_align_forward_point`` (0.1 m, the study's value) ahead of the last pose, towards
   the local goal pushed forward along the robot→goal bearing, as Nav2 does.
 * RotateToGoal (32, slowing factor 5): inside the xy goal tolerance (latched), while the
   robot is faster than ``trans_stopped_velocity`` rollouts must be slower than now and
   score slowing_factor·v² + yaw error; once slow, any translation is illegal and the score
-  is the yaw error of the last pose. Path and goal critics are off in this phase.
+  is the yaw error of the last pose. ``goal_critics`` says what the other critics do in
+  this phase. ``"nav2"`` keeps every critic in the sum, as Nav2's DWB does (its
+  RotateToGoalCritic only adds its own score and makes translations illegal; PathAlign
+  zeroes its scale only within ``path_align_forward_point`` of the goal; GoalAlign,
+  PathDist and GoalDist never do), so while the robot turns in place GoalAlign (and
+  PathAlign beyond 0.1 m) pull its nose towards the goal bearing. At the study's scales
+  that pull, 20 per cell on a point 0.1 m ahead (up to ≈ 40 per radian), outweighs
+  RotateToGoal's 32 per radian of yaw error, and a robot whose goal yaw differs from the
+  bearing by much comes to rest short of the yaw tolerance: 0 of 10 PDDL+DWB approach
+  trials succeeded, also with Nav2's recovery behaviours (the skill's ``recoveries``) and
+  with Nav2's integer Manhattan cell distances. ``"rotate-only"`` (default, a named
+  deviation from Nav2) switches the path and goal critics off in this phase, so only the
+  yaw error (and BaseObstacle) chooses the turn.
 * Oscillation, two behaviours (``oscillation=``):
 
   - ``"nav2"`` (default), Nav2's OscillationCritic: after each command the x trend
@@ -82,6 +94,7 @@ from .local_path import as_path, distance_near_vertex, distance_to_polyline, loc
 
 _TWO_PI = 2.0 * math.pi
 OSCILLATION_MODES = ("nav2", "fixed")
+GOAL_CRITICS = ("nav2", "rotate-only")
 SCORING_MODES = ("vectorised", "reference")
 STUDY_GRID = {"vx_samples": 40, "vtheta_samples": 80}  # the study's DWB velocity samples
 FAST_GRID = {"vx_samples": 12, "vtheta_samples": 24}  # the default, ~3x cheaper per cycle
@@ -108,7 +121,7 @@ class DWBConfig(CommonConfig):
     time_granularity: float = 0.2
     local_path_length: float = 1.5
     path_spacing: float = 0.05
-    path_align_forward_point: float = 0.325
+    path_align_forward_point: float = 0.1
     goal_align_forward_point: float = 0.1
     base_obstacle_scale: float = 1.0
     obstacle_sum_scores: bool = False
@@ -124,6 +137,7 @@ class DWBConfig(CommonConfig):
     trans_stopped_velocity: float = 0.25
     oscillation: str = "nav2"
     scoring: str = "vectorised"
+    goal_critics: str = "rotate-only"  # or "nav2" (Nav2's sum): see the module docstring
 
 
 def _window_samples(v0: float, lo: float, hi: float, acc: float, dt: float, count: int) -> np.ndarray:
@@ -414,6 +428,10 @@ class DWBController(LocalController):
             raise ConfigError(
                 f"unknown DWB oscillation behaviour {cfg.oscillation!r}; choose one of: {', '.join(OSCILLATION_MODES)}"
             )
+        if cfg.goal_critics not in GOAL_CRITICS:
+            raise ConfigError(
+                f"unknown DWB goal-phase critics {cfg.goal_critics!r}; choose one of: {', '.join(GOAL_CRITICS)}"
+            )
         if cfg.scoring not in SCORING_MODES:
             raise ConfigError(
                 f"unknown DWB scoring {cfg.scoring!r}; choose one of: {', '.join(SCORING_MODES)}"
@@ -565,6 +583,27 @@ class DWBController(LocalController):
         scores.update(GoalDist=gdist, GoalAlign=galign)
         return idx[chosen], self._total(obst, pdist, palign, gdist, galign), scores
 
+    def _goal_phase(self, pose, goal, plan, last, obstacle, rot, illegal, res):
+        """Totals inside the goal tolerance: (totals with inf where illegal, scores, idx).
+
+        ``goal_critics="nav2"``: every critic stays in the sum, as in Nav2's DWB (computed
+        for the legal rollouts only, with the straightforward scorer: in-place turns leave
+        ~80); ``"rotate-only"``: BaseObstacle and RotateToGoal alone (our earlier rule).
+        """
+        cfg: DWBConfig = self.config
+        if cfg.goal_critics != "nav2":
+            total = cfg.base_obstacle_scale * obstacle + cfg.rotate_to_goal_scale * rot
+            return np.where(illegal, np.inf, total), {"BaseObstacle": obstacle, "RotateToGoal": rot}, None
+        idx = np.flatnonzero(~illegal)
+        masked = np.full(len(illegal), np.inf)
+        if not len(idx):
+            return masked, {}, idx
+        lx, ly, lth = (a[idx] for a in last)
+        part, scores = self._path_scores(pose, goal, plan, lx, ly, lth, obstacle[idx], res)
+        masked[idx] = part + cfg.rotate_to_goal_scale * rot[idx]
+        scores["RotateToGoal"] = rot[idx]
+        return masked, scores, idx
+
     def _command(self, pose, velocity, path, goal, costmap, dt, at_goal):
         cfg: DWBConfig = self.config
         lim = cfg.limits
@@ -595,6 +634,7 @@ class DWBController(LocalController):
         res = costmap.resolution
 
         idx = None  # the samples the critic arrays describe (None: all of them)
+        plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length, cfg.path_spacing)
         if at_goal:
             if not self._rotating and abs(v0) <= cfg.trans_stopped_velocity:
                 self._rotating = True
@@ -613,12 +653,11 @@ class DWBController(LocalController):
             else:
                 illegal |= (v * v >= v0 * v0) & (v > 0.0)
                 rot = cfg.slowing_factor * v * v + yaw_err
-            total = cfg.base_obstacle_scale * obstacle + cfg.rotate_to_goal_scale * rot
-            scores = {"BaseObstacle": obstacle, "RotateToGoal": rot}
-            masked = np.where(illegal, np.inf, total)
+            masked, scores, idx = self._goal_phase(
+                pose, goal, plan, (lx, ly, lth), obstacle, rot, illegal, res
+            )
         else:
             self._rotating = False
-            plan = local_path(as_path(path, goal), pose[0], pose[1], cfg.local_path_length, cfg.path_spacing)
             if vectorised:
                 idx = np.flatnonzero(~illegal)
                 idx, part, scores = self._path_scores_bounded(
@@ -631,7 +670,6 @@ class DWBController(LocalController):
             else:
                 masked = np.full(len(v), np.inf)
                 masked[idx] = part
-            total = masked
 
         best = int(np.argmin(masked))
         if (
@@ -650,7 +688,9 @@ class DWBController(LocalController):
             self.oscillation_events["release"] += 1
             self._osc.reset_flags()
             illegal = base_illegal | (np.abs(v) > 1e-9)
-            masked = np.where(illegal, np.inf, total)
+            masked, scores, idx = self._goal_phase(
+                pose, goal, plan, (lx, ly, lth), obstacle, rot, illegal, res
+            )
             best = int(np.argmin(masked))
         if not math.isfinite(float(masked[best])):
             self.last_trajectory = None
