@@ -134,16 +134,8 @@ def test_the_default_settings_give_byte_identical_summaries_with_one_and_two_wor
 def test_dialog_experiment_summaries_and_plots(tmp_path):
     from plansys.apps.socialnav.settings import StudySettings
 
-    rows, summary, _wall = ex.run_dialog_experiment(
-        ["pddl"],
-        [True, False],
-        trials=1,
-        seed=3,
-        jobs=1,
-        out_dir=tmp_path,
-        progress=False,
-        settings=StudySettings(deliberation="zero-cost"),
-    )
+    opts = ex.RunOptions(trials=1, seed=3, out_dir=tmp_path, progress=False, settings=StudySettings())
+    rows, summary, _wall = ex.run_dialog_experiment(["pddl"], [True, False], opts)
     summary = summary["configurations"]
     by = {s["adaptive"]: s for s in summary}
     assert set(by) == {True, False}

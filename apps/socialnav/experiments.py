@@ -29,7 +29,7 @@ import os
 import sys
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +63,27 @@ def world_seed(seed: int, index: int) -> int:
 def mission_seed(seed: int, config: dict, index: int) -> int:
     """A separate stream for a decision layer's own randomness (none of ours draws any)."""
     return _hash("mission", int(seed), sorted(config.items()), int(index))
+
+
+@dataclass(frozen=True, slots=True)
+class RunOptions:
+    """How to run an experiment, whichever it is: trials per configuration, seed, workers
+    (``jobs`` local processes or a Dask ``scheduler``), where to write (``out_dir``; None:
+    nowhere), PNG ``plots``, a ``progress`` bar, and the study ``settings``. Every runner
+    (:func:`run_approach_experiment`, :func:`run_dialog_experiment`, ``report.run_table2``,
+    ``report.run_all``, ``resources.run_resources``) takes one, so a new knob is added once."""
+
+    trials: int
+    seed: int = 0
+    jobs: int = 1
+    out_dir: Path | None = None
+    plots: bool = True
+    progress: bool = True
+    settings: StudySettings = field(default_factory=StudySettings)
+    scheduler: str | None = None
+
+    def with_(self, **changes: Any) -> RunOptions:
+        return replace(self, **changes)
 
 
 @dataclass(frozen=True, slots=True)
@@ -441,24 +462,19 @@ def approach_configs(missions: list[str], controllers: list[str]) -> list[dict]:
 def run_approach_experiment(
     missions: list[str],
     controllers: list[str],
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
+    opts: RunOptions,
     scene: str = "house",
     title: str | None = None,
 ) -> tuple[list[dict], dict, float]:
     """Scenario 1 for every mission x controller; returns (rows, summary, wall seconds)."""
-    settings = settings or StudySettings()
+    trials, seed, settings, out_dir = opts.trials, opts.seed, opts.settings, opts.out_dir
     t0 = time.perf_counter()
     configs = approach_configs(missions, controllers)
     if scene != "house":
         configs = [dict(c, scene=scene) for c in configs]
-    rows = run_tasks(make_tasks("approach", configs, trials, seed, settings), jobs, progress, scheduler)
+    rows = run_tasks(
+        make_tasks("approach", configs, trials, seed, settings), opts.jobs, opts.progress, opts.scheduler
+    )
     summary = {
         "scenario": "approach",
         "scene": scene,
@@ -475,7 +491,7 @@ def run_approach_experiment(
         )
         table = approach_table_md(summary["configurations"], summary["paired"])
         write_results(out_dir, rows, summary, table, f"{title}\n\nSettings: {describe(settings)}")
-        if plots:
+        if opts.plots:
             from plansys.apps.socialnav import plots as _plots
             from plansys.apps.socialnav.world_setup import scene_of
 
@@ -486,21 +502,16 @@ def run_approach_experiment(
 def run_dialog_experiment(
     missions: list[str],
     adaptive: list[bool],
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
+    opts: RunOptions,
     controller: str = "teb",
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
 ) -> tuple[list[dict], dict, float]:
     """Scenario 2 for every mission x (adaptive, ignoring); returns (rows, summary, wall seconds)."""
-    settings = settings or StudySettings()
+    trials, seed, settings, out_dir = opts.trials, opts.seed, opts.settings, opts.out_dir
     t0 = time.perf_counter()
     configs = [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive]
-    rows = run_tasks(make_tasks("dialog", configs, trials, seed, settings), jobs, progress, scheduler)
+    rows = run_tasks(
+        make_tasks("dialog", configs, trials, seed, settings), opts.jobs, opts.progress, opts.scheduler
+    )
     summary = {
         "scenario": "dialog",
         "seed": seed,
@@ -516,7 +527,7 @@ def run_dialog_experiment(
             f"seed {seed}, controller {controller}\n\nSettings: {describe(settings)}"
         )
         write_results(out_dir, rows, summary, dialog_table_md(summary["configurations"]), title)
-        if plots:
+        if opts.plots:
             from plansys.apps.socialnav import plots as _plots
             from plansys.apps.socialnav.world_setup import PERSON_XY
 

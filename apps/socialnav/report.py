@@ -31,43 +31,28 @@ from plansys.apps.socialnav import study_values
 from plansys.apps.socialnav.deliberation import MODES
 from plansys.apps.socialnav.experiments import (
     APPROACH_METRICS,
+    RunOptions,
     approach_table_md,
     paired_differences,
     run_approach_experiment,
     run_dialog_experiment,
     split_machine,
 )
-from plansys.apps.socialnav.settings import StudySettings, describe, describe_deliberation
+from plansys.apps.socialnav.settings import StudySettings, cost_text, describe
 from plansys.apps.socialnav.stats import summarize
 
 DELAY_S = 1.5
 
 
-def run_table2(
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
-) -> tuple[list[dict], dict, float]:
+def run_table2(opts: RunOptions) -> tuple[list[dict], dict, float]:
     """Table 2: PDDL + TEB in the small room (labelled simulated)."""
     return run_approach_experiment(
         ["pddl"],
         ["teb"],
-        trials,
-        seed,
-        jobs,
-        out_dir,
-        plots,
-        progress,
-        settings,
-        scheduler,
+        opts,
         scene="small_room",
         title=f"Table 2 (SIMULATED small room, 6.0 m x 4.0 m, modelled on the study's real-robot scenario): "
-        f"PDDL+TEB, {trials} trials, seed {seed}",
+        f"PDDL+TEB, {opts.trials} trials, seed {opts.seed}",
     )
 
 
@@ -134,53 +119,42 @@ def deliberation_check(trials: int, seed: int, settings: StudySettings, delay_s:
     return out
 
 
-def run_all(
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
-) -> tuple[int, float]:
+def run_all(opts: RunOptions) -> tuple[int, float]:
     """Every part (see the module docstring); returns (number of trials, wall seconds)."""
-    out_dir = Path(out_dir or "results/all")
-    settings = settings or StudySettings()
+    out_dir = Path(opts.out_dir or "results/all")
+    trials, seed, settings = opts.trials, opts.seed, opts.settings
+    load0 = list(os.getloadavg())
     t0 = time.perf_counter()
-    common = dict(seed=seed, jobs=jobs, plots=plots, progress=progress, scheduler=scheduler)
     both, ctls = ["pddl", "bt"], ["dwb", "teb"]
-    rows1, table1, _ = run_approach_experiment(
-        both, ctls, trials, out_dir=out_dir / "table1", settings=settings, **common
+    walls: dict[str, float] = {}  # wall seconds per part (machine.json)
+    rows1, table1, walls["table1"] = run_approach_experiment(
+        both, ctls, opts.with_(out_dir=out_dir / "table1")
     )
     # the same trials in the other deliberation modes: τ every way (folders table1_<mode>)
     by_mode = {settings.deliberation: rows1}
     other_tables = {}
     for mode in (m for m in MODES if m != settings.deliberation):
         key = mode_key(mode)
-        rows_m, other_tables[key], _ = run_approach_experiment(
-            both, ctls, trials, out_dir=out_dir / key, settings=settings.with_(deliberation=mode), **common
-        )
+        mode_opts = opts.with_(out_dir=out_dir / key, settings=settings.with_(deliberation=mode))
+        rows_m, other_tables[key], walls[key] = run_approach_experiment(both, ctls, mode_opts)
         by_mode[mode] = rows_m
     modes = _tau_modes(by_mode)
     breakdown = _breakdown(rows1)
     delib = deliberation_check(min(trials, 5), seed, settings)
     (out_dir / "deliberation").mkdir(parents=True, exist_ok=True)
     (out_dir / "deliberation" / "deliberation.json").write_text(json.dumps(delib, indent=2) + "\n")
-    _rows2, table2, _ = run_table2(trials, out_dir=out_dir / "table2", settings=settings, **common)
+    _rows2, table2, walls["table2"] = run_table2(opts.with_(out_dir=out_dir / "table2"))
     dialog_trials = max(1, trials // 4)
-    _rows3, dialog, _ = run_dialog_experiment(
-        both, [True, False], dialog_trials, out_dir=out_dir / "dialog", settings=settings, **common
-    )
+    dialog_opts = opts.with_(trials=dialog_trials, out_dir=out_dir / "dialog")
+    _rows3, dialog, walls["dialog"] = run_dialog_experiment(both, [True, False], dialog_opts)
     fine = settings.with_(goal_tolerance=0.1)  # the variant in which every request re-positions the robot
-    _rows4, dialog_fine, _ = run_dialog_experiment(
-        both, [True, False], dialog_trials, out_dir=out_dir / "dialog_tolerance_0.1", settings=fine, **common
-    )
+    fine_opts = dialog_opts.with_(out_dir=out_dir / "dialog_tolerance_0.1", settings=fine)
+    _rows4, dialog_fine, walls["dialog_tolerance_0.1"] = run_dialog_experiment(both, [True, False], fine_opts)
     from plansys.apps.socialnav.resources import run_resources
 
     res_trials = max(1, min(trials, 5))
-    resources, _ = run_resources(
-        res_trials, seed, jobs, out_dir / "resources", plots, progress, settings, None
+    resources, walls["resources"] = run_resources(
+        opts.with_(trials=res_trials, out_dir=out_dir / "resources", scheduler=None)
     )
     wall = time.perf_counter() - t0
     n = 4 * len(MODES) * trials + 3 * delib["trials"] + trials + 8 * dialog_trials + 5 * res_trials
@@ -199,7 +173,9 @@ def run_all(
     machine = {
         "wall_s": round(wall, 1),
         "trials": n,
-        "jobs": jobs,
+        "jobs": opts.jobs,
+        "wall_s_per_part": {k: round(v, 1) for k, v in walls.items()},
+        "load_average_start": load0,
         "load_average": list(os.getloadavg()),
         "deliberation_check": delib,
         "resources": resources,
@@ -339,8 +315,9 @@ def report_md(
         "",
         f"Generated by `plansys experiment all --trials {trials} --seed {seed}` in {machine['wall_s']:.0f} s "
         f"({machine['trials']} trials, {machine['jobs']} worker(s), load average at the end "
-        f"{machine['load_average'][0]:.2f}). All numbers are simulated (the embedded 2-D world), "
-        "mean (sd) [95 % CI] over successful trials.",
+        f"{machine['load_average'][0]:.2f}; Table 1, {4 * trials} trials: "
+        f"{machine.get('wall_s_per_part', {}).get('table1', float('nan')):.0f} s). All numbers are simulated "
+        "(the embedded 2-D world), mean (sd) [95 % CI] over successful trials.",
         "",
         f"Settings (the study's unless stated): {describe(settings)}.",
         "",
@@ -383,8 +360,8 @@ def report_md(
         "",
         "## τ in every deliberation mode (same worlds, paired)",
         "",
-        f"Modes: modelled = the cost model ({describe_deliberation(settings.with_(deliberation='modelled'))}, "
-        "constants measured by `benchmarks/bench_deliberation.py`; deterministic, the default); measured = each "
+        f"Modes: modelled = the cost model (ms: {cost_text(settings.deliberation_costs)}; constants measured by "
+        "`benchmarks/bench_deliberation.py`; deterministic, the default); measured = each "
         "callback's and planning call's wall time on this machine (not byte-reproducible); zero-cost = free.",
         "",
         "| configuration | " + " | ".join(f"τ {m} (s)" for m in tables_by_mode) + " |",
@@ -442,6 +419,8 @@ def report_md(
         "![fig 14, tolerance 0.1 m](dialog_tolerance_0.1/psi_per_interaction.png)",
         "",
         dialog_table_md(dialog_fine["configurations"]),
+        _reversing_note(settings),
+        "",
         "## Fig. 15/16 (CPU and memory per configuration, idle baseline)",
         "",
         "![fig 15](resources/fig15_cpu.png) ![fig 16](resources/fig16_memory.png)",
@@ -451,6 +430,25 @@ def report_md(
         "",
     ]
     return "\n".join(lines)
+
+
+def _reversing_note(settings: StudySettings) -> str:
+    """Why a 'move away' re-positioning can fail (the BT dialog failures of earlier runs)."""
+    if settings.teb_backwards > 0:
+        return (
+            f"TEB reverses at up to {settings.teb_backwards:g} m/s here (teb_local_planner's `max_vel_x_backwards` "
+            "default, which the study's parameter file keeps). A second 'move away' asks for a pose ~0.23 m "
+            "behind a robot that faces the person; backing up reaches it. Forward-only (`--teb-backwards 0`, our "
+            "earlier TEB), the band converges to that reverse, which may not be driven, the command is (0, 0), and "
+            "the navigation fails after the progress checker's 10 s: the PDDL executor replans and the next "
+            "attempt (now facing away) succeeds, the behaviour tree's ServeRequests fails the mission (BT adaptive "
+            "23/25 in the run before this change, 25/25 with reversing)."
+        )
+    return (
+        "TEB is forward-only in this run (`--teb-backwards 0`): a 'move away' goal ~0.23 m behind a robot that faces "
+        "the person can leave it standing still (the band converges to a reverse it may not drive) until the "
+        "progress checker fails the navigation; PDDL replans, the behaviour tree fails the mission."
+    )
 
 
 def _resources_mechanism(resources: dict) -> str:

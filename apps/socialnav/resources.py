@@ -16,9 +16,12 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from plansys.apps.socialnav.settings import StudySettings, describe
+
+if TYPE_CHECKING:
+    from plansys.apps.socialnav.experiments import RunOptions
 from plansys.apps.socialnav.stats import summarize
 
 CONFIGS = [
@@ -37,24 +40,19 @@ def label(c: dict) -> str:
     return f"{cfg['mission']}_{cfg['controller']}"
 
 
-def run_resources(
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
-) -> tuple[dict, float]:
-    """``trials`` fresh-process trials per configuration (idle baseline included)."""
+def run_resources(opts: RunOptions) -> tuple[dict, float]:
+    """``opts.trials`` fresh-process trials per configuration (idle baseline included), on
+    ``opts.jobs`` local processes (a Dask scheduler is not used: the measurement is of this
+    machine)."""
     import multiprocessing as mp
 
     from plansys.apps.socialnav.experiments import Progress, Task, world_seed
 
+    trials, seed, jobs, out_dir = opts.trials, opts.seed, opts.jobs, opts.out_dir
+
     # not "measured": without a warm-up a process's first planning call includes its imports,
     # and charging those would lengthen the trial this process happens to measure
-    settings = settings or StudySettings()
+    settings = opts.settings
     if settings.deliberation == "measured":
         settings = settings.with_(deliberation="modelled")
     st = tuple(sorted(settings.to_dict().items()))
@@ -65,7 +63,7 @@ def run_resources(
     ]
     t0 = time.perf_counter()
     rows: list[dict | None] = [None] * len(tasks)
-    bar = Progress(len(tasks), enabled=progress)
+    bar = Progress(len(tasks), enabled=opts.progress)
     ctx = mp.get_context("spawn")
     with ctx.Pool(max(1, jobs), maxtasksperchild=1) as pool:
         for i, row in pool.imap_unordered(_measure, list(enumerate(t for _, t in tasks)), chunksize=1):
@@ -81,7 +79,7 @@ def run_resources(
             f"# Resources per configuration (fig. 15/16), {trials} fresh-process trials each\n\n"
             f"Settings: {describe(settings)}\n\n{resources_md(summary)}"
         )
-        if plots:
+        if opts.plots:
             from plansys.apps.socialnav import plots as _plots
 
             _plots.resource_bars(summary, out_dir)

@@ -170,11 +170,15 @@ def describe_deliberation(s: StudySettings) -> str:
         return s.deliberation + (
             " (wall time, not byte-reproducible)" if s.deliberation == "measured" else ""
         )
-    c = s.deliberation_costs
+    return f"modelled (ms: {cost_text(s.deliberation_costs)})"
+
+
+def cost_text(c: Any) -> str:
+    """The cost model's constants in one line (milliseconds)."""
     return (
-        f"modelled (ms: planning call {c.plan_call_ms:g} + {c.plan_action_ms:g}/action, executor callback "
+        f"planning call {c.plan_call_ms:g} + {c.plan_action_ms:g}/action, executor callback "
         f"{c.executor_callback_ms:g}, skill request {c.dispatch_ms:g}, performer poll {c.performer_poll_ms:g}, "
-        f"BT tick {c.bt_tick_ms:g}, other {c.other_callback_ms:g})"
+        f"BT tick {c.bt_tick_ms:g}, other {c.other_callback_ms:g}"
     )
 
 

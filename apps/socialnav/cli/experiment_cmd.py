@@ -82,7 +82,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--scheduler must look like tcp://HOST:PORT, not {args.scheduler!r}")
     settings = st.from_args(args)
     out = Path(args.out or f"results/{args.scenario}")
-    common = dict(
+    opts = ex.RunOptions(
+        trials=args.trials,
         seed=args.seed,
         jobs=jobs,
         out_dir=out,
@@ -94,35 +95,31 @@ def run(args: argparse.Namespace) -> int:
     if args.scenario == "approach":
         missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
         controllers = ["dwb", "teb"] if args.controller == "both" else [args.controller]
-        _rows, summary, wall = ex.run_approach_experiment(
-            missions, controllers, args.trials, scene=args.scene, **common
-        )
+        _rows, summary, wall = ex.run_approach_experiment(missions, controllers, opts, scene=args.scene)
         print(ex.approach_table_md(summary["configurations"], summary["paired"]))
         n = sum(s["trials"] for s in summary["configurations"])
     elif args.scenario == "table2":
         from plansys.apps.socialnav import report
 
-        _rows, summary, wall = report.run_table2(args.trials, **common)
+        _rows, summary, wall = report.run_table2(opts)
         print(report.table2_md(summary))
         n = sum(s["trials"] for s in summary["configurations"])
     elif args.scenario == "dialog":
         missions = ["pddl", "bt"] if args.mission == "both" else [args.mission]
         adaptive = [True, False] if args.adaptive is None else [bool(args.adaptive)]
-        _rows, summary, wall = ex.run_dialog_experiment(
-            missions, adaptive, args.trials, controller=args.controller, **common
-        )
+        _rows, summary, wall = ex.run_dialog_experiment(missions, adaptive, opts, controller=args.controller)
         print(ex.dialog_table_md(summary["configurations"]))
         n = sum(s["trials"] for s in summary["configurations"])
     elif args.scenario == "resources":
         from plansys.apps.socialnav import resources
 
-        summary, wall = resources.run_resources(args.trials, **common)
+        summary, wall = resources.run_resources(opts)
         print(resources.resources_md(summary))
         n = sum(c["trials"] for c in summary["configurations"])
     else:
         from plansys.apps.socialnav import report
 
-        n, wall = report.run_all(args.trials, **common)
+        n, wall = report.run_all(opts)
         print((out / "report.md").read_text())
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{jobs} worker(s)"
     print(f"plansys: {n} trials in {wall:.1f} s on {where}; results in {out}/", file=sys.stderr)
