@@ -105,3 +105,32 @@ def test_specialized_arguments_select_per_robot_and_wildcards_match_anything():
 def test_register_without_an_action_name_is_an_error():
     with pytest.raises(PluginError, match="names no PDDL action"):
         ExecutorRegistry().register(lambda: None)
+
+
+def test_register_from_other_threads_while_choosing_loses_no_binding():
+    """ExecutorRegistry is thread-safe: remote performers register bindings from Zenoh's
+    callback threads while the clock thread chooses; no binding is lost or half-seen."""
+    import threading
+
+    from plansys.executor.api import ActionExecutor
+    from plansys.executor.registry import ExecutorRegistry
+
+    class Move(ActionExecutor):
+        action = "move"
+
+    reg = ExecutorRegistry()
+    reg.register(Move)
+
+    def add(k: int) -> None:
+        for i in range(200):
+            reg.register(Move, specialized_arguments=(f"r{k}_{i}",))
+
+    threads = [threading.Thread(target=add, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    chosen = [reg.choose("move", ("r0_5",), lambda: None)[0] for _ in range(300)]
+    for t in threads:
+        t.join()
+    assert len(reg.bindings("move")) == 1 + 4 * 200
+    assert reg.candidates("move", ("r3_199",))[0].specialized_arguments == ("r3_199",)
+    assert all(isinstance(e, Move) for e in chosen)

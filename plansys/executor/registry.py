@@ -4,11 +4,18 @@ Selection rule (documented contract): among the bindings for the action name, ke
 whose specialized arguments match; prefer the most specific (most pinned arguments); among
 those, the lowest ``bid(args, context)`` wins (ties: registration order). A ``fallback``
 factory (e.g. the dry-run performer) serves every action with no binding.
+
+Thread safety (documented guarantee): every method may be called from any thread. Remote
+performers are discovered on Zenoh's callback threads, which call :meth:`register` while
+the clock thread calls :meth:`choose`; one lock guards the bindings, and the readers work
+on a copy taken under it, so a binding registered during a choice is either seen whole or
+not at all. Factories and bids are called outside the lock (a bid may take time).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable, Iterable, Sequence
 
 from plansys.errors import PluginError
@@ -24,6 +31,7 @@ class ExecutorRegistry:
 
     def __init__(self, fallback: Callable[[], ActionExecutor] | None = None) -> None:
         self._bindings: dict[str, list[Binding]] = {}
+        self._lock = threading.Lock()
         self.fallback = fallback
 
     def register(
@@ -51,7 +59,8 @@ class ExecutorRegistry:
             tuple(None if s in (None, "") else str(s).lower() for s in spec),
             label or getattr(factory, "__name__", repr(factory)),
         )
-        self._bindings.setdefault(name, []).append(b)
+        with self._lock:
+            self._bindings.setdefault(name, []).append(b)
         return b
 
     def load_entry_points(
@@ -74,12 +83,18 @@ class ExecutorRegistry:
         return list(loaded)
 
     def bindings(self, action: str) -> list[Binding]:
-        return list(self._bindings.get(action, ()))
+        with self._lock:
+            return list(self._bindings.get(action, ()))
+
+    def actions(self) -> list[str]:
+        """The action names with at least one binding, sorted."""
+        with self._lock:
+            return sorted(self._bindings)
 
     def candidates(self, action: str, args: Sequence[str]) -> list[Binding]:
         """Matching bindings, most specific first (registration order within a level)."""
         scored = []
-        for i, b in enumerate(self._bindings.get(action, ())):
+        for i, b in enumerate(self.bindings(action)):
             s = b.specificity(args)
             if s is not None:
                 scored.append((-s, i, b))

@@ -256,7 +256,7 @@ class Performer:
     def _offers(self) -> list[m.OfferedAction]:
         out: list[m.OfferedAction] = []
         seen = set()
-        for action in sorted(self.registry._bindings):  # noqa: SLF001 - our own registry
+        for action in self.registry.actions():
             for b in self.registry.bindings(action):
                 key = (action, b.specialized_arguments)
                 if key in seen:
