@@ -134,3 +134,57 @@ def test_run_remote_dry_run_uses_a_performer_process(capsys, procs):
     assert code == 0, out
     assert out["status"] == "succeeded"
     assert all(a["state"] == "succeeded" for a in out["actions"])
+
+
+def performed_by(actions: list[dict]) -> dict[str, str]:
+    """``from-room -> "ClassName in pid N"`` for each action of a --json run."""
+    return {a["args"][1]: a["message"] for a in actions}
+
+
+def test_run_remote_mixes_local_executors_with_a_performer_process(capsys, procs):
+    """--local executors beside remote performers: the more specific local one takes the
+    first move, the performer process the other."""
+    import os
+
+    port = free_port()
+    procs.append(spawn_performer(port, "remote_executors:DearMove", pid="mover"))
+    code, out = run_json(
+        capsys,
+        "run",
+        str(ROOT / "domains/simple.pddl"),
+        str(ROOT / "problems/simple.pddl"),
+        "--remote",
+        "--listen",
+        endpoint(port),
+        "--local",
+        "tests.remote_executors:MoveFromBedroom",
+        "--json",
+    )
+    assert code == 0, out
+    assert performed_by(out["actions"]) == {
+        "bedroom": f"MoveFromBedroom in pid {os.getpid()}",
+        "living": f"DearMove in pid {procs[0].pid}",
+    }
+
+
+def test_run_remote_gives_each_action_to_the_lowest_bid_local_or_remote(capsys, procs):
+    import os
+
+    port = free_port()
+    procs.append(spawn_performer(port, "remote_executors:CheapMove", pid="cheap"))
+    argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl"), "--json"]
+    argv += ["--remote", "--listen", endpoint(port), "--wait-performers", "10"]
+    # the performer bids 1, the local executor 5: the performer gets both moves
+    code, out = run_json(capsys, *argv, "--local", "tests.remote_executors:DearMove")
+    assert code == 0, out
+    assert set(performed_by(out["actions"]).values()) == {f"CheapMove in pid {procs[0].pid}"}
+    # a local executor bidding 0 beats it
+    code, out = run_json(capsys, *argv, "--local", "tests.remote_executors:MoveFromBedroom,all")
+    assert code == 0, out
+    assert performed_by(out["actions"])["bedroom"] == f"MoveFromBedroom in pid {os.getpid()}"
+
+
+def test_local_without_remote_is_refused(capsys):
+    argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl")]
+    assert main([*argv, "--dry-run", "--local", "all"]) == 2
+    assert "--local mixes local executors with remote performers; add --remote" in capsys.readouterr().err

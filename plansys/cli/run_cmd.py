@@ -138,6 +138,8 @@ def _check_numbers(args: argparse.Namespace) -> None:
         raise ConfigError(f"--overrun-pct must be >= 0, not {args.overrun_pct}")
     if args.fail_action and not args.dry_run:
         raise ConfigError("--fail-action injects faults into the dry-run performer; add --dry-run")
+    if getattr(args, "local", None) and not getattr(args, "remote", False):
+        raise ConfigError("--local mixes local executors with remote performers; add --remote")
     if not args.timeout > 0:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
 

@@ -2,7 +2,9 @@
 
 Selection rule (documented contract): among the bindings for the action name, keep those
 whose specialized arguments match; prefer the most specific (most pinned arguments); among
-those, the lowest ``bid(args, context)`` wins (ties: registration order). A ``fallback``
+those, the lowest ``bid(args, context)`` wins (ties: registration order); when one of them
+bids over the network (a remote performer), the choice is a
+:class:`~plansys.executor.registry_async.DeferredChoice`, made off the clock thread. A ``fallback``
 factory (e.g. the dry-run performer) serves every action with no binding.
 
 Thread safety (documented guarantee): every method may be called from any thread. Remote
@@ -20,6 +22,7 @@ from collections.abc import Callable, Iterable, Sequence
 
 from plansys.errors import PluginError
 from plansys.executor.api import ActionContext, ActionExecutor, Binding
+from plansys.executor.registry_async import DeferredChoice, bids_remotely
 
 __all__ = ["ExecutorRegistry", "ENTRY_POINT_GROUP"]
 
@@ -118,16 +121,20 @@ class ExecutorRegistry:
         best = [b for b in cands if b.specificity(args) == top]
         if len(best) == 1:
             return best[0].factory(), best[0].label
+        instances = [(b.factory(), b.label) for b in best]
+        if any(bids_remotely(inst, args) for inst, _ in instances):
+            # a remote bid is a round trip: never wait for it here, on the clock thread
+            chosen = DeferredChoice(instances, action)
+            return chosen, chosen.label
         ctx = context()
         scored = []
-        for k, b in enumerate(best):
-            inst = b.factory()
+        for k, (inst, blabel) in enumerate(instances):
             try:
                 bid = float(inst.bid(args, ctx))
             except Exception:
                 continue  # a broken bidder does not get the job
             if not math.isnan(bid):
-                scored.append((bid, k, inst, b.label))
+                scored.append((bid, k, inst, blabel))
         if not scored:
             raise PluginError(f"every executor bidding for ({label}) failed to bid")
         scored.sort(key=lambda x: (x[0], x[1]))

@@ -51,6 +51,8 @@ class Offer:
     specialized: tuple[str | None, ...]
     key: str
     bids: bool = False
+    known: bool = False
+    """True once the performer's info (does it compute bids?) was asked."""
 
     def specificity(self, args: tuple[str, ...]) -> int | None:
         n = 0
@@ -84,6 +86,8 @@ class RemoteActionExecutor(ActionExecutor):
         self.args: tuple[str, ...] = ()
         self.dispatch = ""
         self.performer: str | None = None
+        self.preferred: str | None = None
+        """The performer whose bid won in :meth:`bid_async` (dispatch goes there if alive)."""
         self.finished = False
 
     @property
@@ -91,7 +95,34 @@ class RemoteActionExecutor(ActionExecutor):
         return "(" + " ".join((self.action_name, *self.args)) + ")"
 
     def bid(self, args: tuple[str, ...], context: ActionContext) -> float:
+        """Blocking (a query round trip when a performer computes bids): the registry
+        uses :meth:`bid_async` instead whenever :meth:`bids_remotely` says so."""
         return self.fleet.best_bid(self.action_name, tuple(args), context.planned_duration)
+
+    def bids_remotely(self, args: tuple[str, ...]) -> bool:
+        """True when a live performer for ``args`` computes its own bid (a round trip)."""
+        return any(o.bids for o in self.fleet.candidates(self.action_name, tuple(args)))
+
+    def bid_async(self, args: tuple[str, ...], context: ActionContext, reply: Any) -> None:
+        """Ask the performers' bids on a thread of our own; ``reply(best or None)`` from it.
+        The best performer is remembered, so a won dispatch does not ask again."""
+
+        def ask() -> None:
+            best: float | None = None
+            try:
+                cands = self.fleet.candidates(self.action_name, tuple(args))
+                answers = self.fleet._ask_bids(cands, self.action_name, tuple(args), context.planned_duration)
+                scored = sorted(
+                    (b, self.fleet._load.get(pid, 0), pid)
+                    for pid, b in answers.items()
+                    if b is not None and b == b
+                )
+                if scored:
+                    best, self.preferred = scored[0][0], scored[0][2]
+            finally:
+                reply(best)
+
+        threading.Thread(target=ask, name="plansys-remote-bid", daemon=True).start()
 
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:
         self.ctx = context
@@ -172,8 +203,11 @@ class RemoteFleet:
             self._offer_gone(key, pid, action)
             return
         with self._lock:
-            known = any(o.pid == pid for o in self._offers.values())
+            same = [o for o in self._offers.values() if o.pid == pid]
+            known = bool(same)
             self._offers[key] = Offer(pid, action, spec, key)
+            if same and all(o.known for o in same):  # its info arrived already; ask again for this one
+                known = False
             self._bind(action, spec)
             waiting = list(self._waiting)
             self._changed.notify_all()
@@ -184,16 +218,20 @@ class RemoteFleet:
 
     def _fetch_info(self, pid: str) -> None:
         """Learn whether the performer's executors compute bids (OfferedAction.bids)."""
-        info = self.performer_info(pid, timeout=1.0)
-        if info is None:
-            return
-        with self._lock:
+        try:
+            info = self.performer_info(pid, timeout=1.0)
+        except Exception as exc:  # session closing
+            log.debug("cannot ask performer %s for its info: %s", pid, exc)
+            info = None
+        with self._changed:
             for o in self._offers.values():
                 if o.pid != pid:
                     continue
-                for a in info.actions:
+                o.known = True
+                for a in info.actions if info is not None else ():
                     if a.action == o.action and tuple(a.specialized_arguments) == o.specialized:
                         o.bids = a.bids
+            self._changed.notify_all()
 
     def performer_info(self, pid: str, timeout: float = 1.0) -> m.PerformerInfo | None:
         for reply in self.session.get(self.keys.performer(pid, "info"), timeout=timeout):
@@ -275,7 +313,8 @@ class RemoteFleet:
         def missing() -> list[str]:
             out = []
             for name, args in wanted:
-                if not self.can_perform(name, args):
+                cands = self.candidates(name, args)
+                if not cands or not all(o.known for o in cands):
                     sig = "(" + " ".join((name, *args)) + ")"
                     if sig not in out:
                         out.append(sig)
@@ -327,6 +366,9 @@ class RemoteFleet:
         cands = self.candidates(proxy.action_name, proxy.args)
         if not cands:
             self._wait_for_performer(proxy)
+            return
+        if proxy.preferred is not None and any(o.pid == proxy.preferred for o in cands):
+            self._send_start(proxy, proxy.preferred)  # its bid won already (bid_async)
             return
         if len(cands) > 1 and any(o.bids for o in cands):
             threading.Thread(target=self._bid_then_send, args=(proxy, cands), daemon=True).start()

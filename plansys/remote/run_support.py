@@ -8,9 +8,15 @@ With ``--remote`` the run uses a wall clock (remote work happens in real time), 
 actions to live performers (discovered through liveliness, no static list) on top of the
 ``--dry-run`` fallback when given, and builds no local world: a performer whose
 ``plansys.worlds`` provider recognises the mission builds it and reports its metrics.
-Local entry-point executors are not loaded (they would win every tie against the same
-executor served remotely); embed :class:`~plansys.remote.fleet.RemoteFleet` in a program
-to mix remote performers with local executors.
+
+Local executors mix in with ``--local EXECUTOR`` (entry-point names of ``plansys.executors``
+or ``module:Class``; ``--local all``: every installed entry point). They are registered
+before the remote bindings, so the registry's rule decides per action: the most specific
+binding, then the lowest bid (a remote performer's bid is asked off the clock thread, see
+:mod:`plansys.executor.registry_async`), then the local one on a tie. Why not every entry
+point by default: the same plugin is usually installed on both sides (``pip install
+plansys`` brings the study's executors), and the local copy would win every tie against
+the robot's performer without having the robot's world.
 """
 
 from __future__ import annotations
@@ -34,6 +40,13 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     from plansys.remote.session import add_session_options
 
     add_session_options(g)
+    g.add_argument(
+        "--local",
+        action="append",
+        default=[],
+        metavar="EXECUTOR",
+        help="with --remote: also load this local executor (entry-point name, module:Class, or 'all')",
+    )
     g.add_argument(
         "--wait-performers",
         type=float,
@@ -64,16 +77,35 @@ class RemoteRun:
     def wanted(args: argparse.Namespace) -> bool:
         return bool(getattr(args, "remote", False))
 
+    def local_executors(self, registry: Any) -> None:
+        """Register the ``--local`` executors (before the remote bindings: they win ties)."""
+        specs = [s for spec in self.args.local for s in spec.split(",") if s.strip()]
+        if not specs:
+            return
+        if "all" in specs:
+            registry.load_entry_points()
+            specs = [s for s in specs if s != "all"]
+        from plansys.cli.performer_cmd import load_executors
+
+        for cls in load_executors(specs):
+            registry.register(cls, label=f"local {cls.__module__}.{cls.__name__}")
+
     def prepare(self, registry: Any, de: Any, pe: Any, plan: Any) -> None:
-        """Bind the performers, describe the mission, wait until the plan is covered."""
+        """Bind the local and the remote performers, describe the mission, wait until the
+        plan is covered."""
+        self.local_executors(registry)
         self.fleet.attach(registry)
         world = {k: getattr(self.args, k, None) for k in WORLD_OPTIONS}
         self.fleet.set_mission(de, pe, world)
         actions = [(it.name, tuple(it.args)) for it in plan.items]
+        local = [a for a in actions if registry.candidates(*a)]
+        remote_only = [a for a in actions if a not in local]
         if registry.fallback is None:
-            self.fleet.wait_for(actions, self.args.wait_performers)
+            self.fleet.wait_for(remote_only, self.args.wait_performers)
         else:  # dry-run fallback: use the performers that are there, wait less
-            self.fleet.wait_for(actions, min(self.args.wait_performers, 1.0))
+            self.fleet.wait_for(remote_only, min(self.args.wait_performers, 1.0))
+        # actions a local executor can do: a performer may still bid lower; wait briefly
+        self.fleet.wait_for(local, min(self.args.wait_performers, 1.0))
 
     def metrics(self, succeeded: bool) -> dict | None:
         """The trial metrics of the performers' worlds (one world: its metrics)."""
