@@ -46,11 +46,58 @@ def performer_of_running(fleet: RemoteFleet, timeout: float = 10.0) -> str:
     raise AssertionError("no action started remotely")
 
 
-def test_sigkill_mid_action_is_noticed_within_a_second_and_another_performer_finishes(procs):
+def test_sigkill_mid_action_is_retried_on_the_other_performer_without_a_replan(procs):
+    """max_replans=0: only the direct re-dispatch to the live performer can save the mission."""
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    try:
+        by_id = {}
+        for pid in ("alpha", "beta"):
+            by_id[pid] = spawn_performer(
+                port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid
+            )
+            procs.append(by_id[pid])
+        reg = fleet.attach(ExecutorRegistry())
+        assert fleet.wait_for(["move"], 10) == []
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            time.sleep(0.01)
+        de, pe, plan = goal_problem(moves=2)
+        events = []
+        ex = Executor(de, pe, plan, reg, fleet.clock, max_replans=0)
+        ex.subscribe(lambda e: events.append((time.monotonic(), e)))
+        killed = {}
+
+        def killer():
+            victim = performer_of_running(fleet)
+            killed["pid"], killed["t"] = victim, time.monotonic()
+            os.kill(by_id[victim].pid, signal.SIGKILL)
+
+        t = threading.Thread(target=killer, daemon=True)
+        t.start()
+        res = ex.run(timeout=20)
+        t.join(5)
+        assert res.status == "succeeded", res.message
+        assert res.replans == 0
+        assert not [e for _, e in events if e.event == "action_failed"]
+        other = ({"alpha", "beta"} - {killed["pid"]}).pop()
+        retries = [(t, e) for t, e in events if e.event == "action_progress" and "retry" in (e.message or "")]
+        assert len(retries) == 1
+        t_retry, ev = retries[0]
+        assert f"performer {killed['pid']} vanished" in ev.message
+        assert f"retry 1 of 2 on performer {other}" in ev.message
+        assert t_retry - killed["t"] <= 1.0, f"noticed after {t_retry - killed['t']:.3f} s"
+        assert [(a, b) for _, a, b, _ in fleet.retried] == [(killed["pid"], other)]
+        assert ("robot_at", "r0", "room0") in pe.state.facts and ("visited", "r0", "room1") in pe.state.facts
+        assert len([a for a in res.actions if a.state == "succeeded"]) == 2
+    finally:
+        fleet.close()
+
+
+def test_without_retries_a_sigkill_is_recovered_by_a_replan_on_the_other_performer(procs):
     from plansys.planner import Planner
 
     port = free_port()
-    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), retries=0)
     try:
         by_id = {}
         for pid in ("alpha", "beta"):
@@ -96,7 +143,7 @@ def test_twenty_kill_restart_cycles_lose_nothing(procs):
     from plansys.planner import Planner
 
     port = free_port()
-    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), start_wait=10.0)
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), start_wait=10.0, retries=0)
     cycles = 20
     by_id = {}
     try:

@@ -609,8 +609,9 @@ class Executor:
             p = min(1.0, max(0.0, float(p)))
         r.last_heard = self.clock.now()
         if fb.status is Status.RUNNING:
-            if p is not None and p - r.rec.completion >= 0.01:
-                r.rec.completion = p
+            if p is not None and (p - r.rec.completion >= 0.01 or fb.message):
+                # a step of 1 %, or news (e.g. a remote retry: progress starts over, said once)
+                r.rec.completion = max(r.rec.completion, p)
                 self._emit_action("action_progress", r, fb.message, {"completion": round(p, 4)})
         elif fb.status is Status.SUCCEEDED:
             self._complete(r, fb.message)

@@ -11,9 +11,11 @@ the Zenoh thread (the context marshals onto the clock thread). Remote proxies mi
 local executors under the registry's usual rule.
 
 Faults: when a performer's token for the action disappears (process killed: tens of ms;
-link cut: within the 0.8 s lease), its running dispatches fail at once with a message naming
-the performer, and the engine recovers as from any failure (replanning: the new dispatch
-goes to another live performer). A dispatch that finds no live performer waits up to
+link cut: within the 0.8 s lease), each of its running dispatches is sent at once to another
+live performer that offers the action (a *retry*, at most ``retries`` per action, reported
+as the action's progress message naming both performers); with none left it fails with a
+message naming the performer, and the engine recovers as from any failure (replanning:
+the new dispatch goes to a performer that is alive by then). A dispatch that finds no live performer waits up to
 ``start_wait`` seconds for one to appear (a restarted performer is used again), then fails
 saying so. Bindings are never removed; a proxy whose performers are all gone refuses to
 bid, so a local executor or another binding is chosen when there is one.
@@ -86,6 +88,9 @@ class RemoteActionExecutor(ActionExecutor):
         self.args: tuple[str, ...] = ()
         self.dispatch = ""
         self.performer: str | None = None
+        self.retries = 0
+        """Re-dispatches after a performer vanished while running this action."""
+        self.tried: set[str] = set()
         self.preferred: str | None = None
         """The performer whose bid won in :meth:`bid_async` (dispatch goes there if alive)."""
         self.finished = False
@@ -144,6 +149,7 @@ class RemoteFleet:
         clock: Any = None,
         start_wait: float = 5.0,
         bid_timeout: float = 0.5,
+        retries: int = 2,
         client_id: str | None = None,
     ) -> None:
         from plansys.executor.clock import RealClock
@@ -162,6 +168,11 @@ class RemoteFleet:
         self.clock = clock if clock is not None else RealClock()
         self.start_wait = float(start_wait)
         self.bid_timeout = float(bid_timeout)
+        self.retries = int(retries)
+        """How often one action is re-dispatched to another live performer after the one
+        running it vanished, before it fails (and recovery replans)."""
+        self.retried: list[tuple[float, str, str, str]] = []
+        """(time.monotonic(), vanished performer, performer retried on, action) per retry."""
         self.client_id = client_id or uuid.uuid4().hex[:12]
         self.mission: m.MissionInfo | None = None
         self.mission_id = uuid.uuid4().hex[:12]
@@ -250,12 +261,35 @@ class RemoteFleet:
                 if still
                 else [p for p in self._inflight.values() if p.performer == pid and p.action_name == action]
             )
-            for p in lost:
-                self._forget(p)
-        for p in lost:
-            log.warning("performer %s vanished while running %s", pid, p.label)
+            moved = [(p, self._redispatch(p, pid)) for p in lost]
+        for p, other in moved:
+            why = f"performer {pid} vanished (its liveliness token disappeared) while running {p.label}"
             assert p.ctx is not None
-            p.ctx.fail(f"performer {pid} vanished (its liveliness token disappeared) while running {p.label}")
+            if other is None:
+                log.warning("performer %s vanished while running %s", pid, p.label)
+                p.ctx.fail(why)
+                continue
+            log.warning("performer %s vanished while running %s; retrying on %s", pid, p.label, other)
+            self.retried.append((now, pid, other, p.label))
+            p.ctx.report_progress(0.0, f"{why}; retry {p.retries} of {self.retries} on performer {other}")
+            self._send_start(p, other)
+
+    def _redispatch(self, proxy: RemoteActionExecutor, gone: str) -> str | None:
+        """Under the lock: end the dispatch to the vanished performer ``gone``; the live
+        performer to retry the action on (a new dispatch id, so anything late from the old
+        one is ignored), or None (no retry left or no other performer: the action fails)."""
+        self._forget(proxy)
+        proxy.tried.add(gone)
+        if proxy.retries >= self.retries:
+            return None
+        others = [o for o in self.candidates(proxy.action_name, proxy.args) if o.pid not in proxy.tried]
+        if not others:
+            return None
+        proxy.retries += 1
+        proxy.finished = False
+        proxy.preferred = None
+        proxy.dispatch = f"{self.client_id}:{next(self._seq)}"
+        return min(others, key=lambda o: (self._load.get(o.pid, 0), o.pid)).pid
 
     def _bind(self, action: str, spec: tuple[str | None, ...]) -> None:
         sig = (action, spec)
@@ -410,10 +444,13 @@ class RemoteFleet:
             self._load[pid] = self._load.get(pid, 0) + 1
             self._used.add(pid)
             still = any(o.pid == pid and o.action == proxy.action_name for o in self._offers.values())
-        if not still:  # vanished between the choice and now
+        if not still:  # vanished between the choice and now: retry elsewhere, or fail
             with self._lock:
-                self._forget(proxy)
-            proxy.ctx.fail(f"performer {pid} vanished before {proxy.label} could start")
+                other = self._redispatch(proxy, pid)
+            if other is None:
+                proxy.ctx.fail(f"performer {pid} vanished before {proxy.label} could start")
+            else:
+                self._send_start(proxy, other)
             return
         self._put(self.keys.performer(pid, "start"), m.encode(req))
 

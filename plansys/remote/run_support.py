@@ -48,6 +48,13 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         help="with --remote: also load this local executor (entry-point name, module:Class, or 'all')",
     )
     g.add_argument(
+        "--performer-retries",
+        type=int,
+        default=2,
+        metavar="N",
+        help="re-dispatch an action up to N times to another live performer when the one running it vanishes (default 2)",
+    )
+    g.add_argument(
         "--wait-performers",
         type=float,
         default=5.0,
@@ -69,8 +76,13 @@ class RemoteRun:
             raise ConfigError(f"--wait-performers must be >= 0 seconds, not {args.wait_performers}")
         self.args = args
         self.clock = RealClock()
+        if args.performer_retries < 0:
+            raise ConfigError(f"--performer-retries must be >= 0, not {args.performer_retries}")
         self.fleet = RemoteFleet(
-            SessionSettings.from_args(args), clock=self.clock, start_wait=max(1.0, args.wait_performers)
+            SessionSettings.from_args(args),
+            clock=self.clock,
+            start_wait=max(1.0, args.wait_performers),
+            retries=args.performer_retries,
         )
 
     @staticmethod
