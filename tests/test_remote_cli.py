@@ -188,3 +188,38 @@ def test_local_without_remote_is_refused(capsys):
     argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl")]
     assert main([*argv, "--dry-run", "--local", "all"]) == 2
     assert "--local mixes local executors with remote performers; add --remote" in capsys.readouterr().err
+
+
+def test_the_study_dialog_remote_gives_the_local_trial_metrics_and_picture(capsys, procs, tmp_path):
+    """Scenario 2 with the world (navigation and the dialog skill) in a performer process:
+    each request the person makes there becomes facts and a goal in the executor's knowledge
+    base (a KnowledgeUpdate), the planner answers it with move_away / get_close, and the
+    world stands still while the executor reacts: the same trial as the local run."""
+    files = ("run", str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/dialog.pddl"))
+    files += ("--seed", "7", "--controller", "teb", "--json")
+    code, local = run_json(capsys, *files)
+    assert code == 0
+    assert [a["name"] for a in local["actions"]] == ["approach"] + ["move_away"] * 2 + ["get_close"] * 3
+    port = free_port()
+    procs.append(spawn_performer(port, "approach", "move_away", "get_close", "return", pid="tiago"))
+    png = tmp_path / "dialog.png"
+    code, remote = run_json(capsys, *files, "--remote", "--listen", endpoint(port), "--plot", str(png))
+    assert code == 0, remote
+    assert remote["status"] == "succeeded"
+    assert [(a["name"], a["args"]) for a in remote["actions"]] == [
+        (a["name"], a["args"]) for a in local["actions"]
+    ]
+    same = {k: v for k, v in local["metrics"].items() if k not in WALL_CLOCK_METRICS}
+    assert {k: remote["metrics"][k] for k in same} == same
+    assert same["tau"] > 60 and same["psi_intimate"] > 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # drawn by the performer, written here
+
+
+def test_plot_with_remote_and_no_world_says_why(capsys, procs, tmp_path):
+    port = free_port()
+    procs.append(spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0", pid="mover"))
+    png = tmp_path / "x.png"
+    argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl")]
+    assert main([*argv, "--remote", "--listen", endpoint(port), "--plot", str(png)]) == 0
+    assert "--plot: no picture written (no performer ran a world for this mission)" in capsys.readouterr().err
+    assert not png.exists()

@@ -208,20 +208,36 @@ def run(args: argparse.Namespace) -> int:
             if plan is None:
                 return 1
         registry, skills = _performers(args, faults, de, pe, plan, clock, remote)
-        ex = Executor(
-            de,
-            pe,
-            plan,
-            registry,
-            clock,
-            planner,
-            mode=args.mode,
-            max_replans=args.max_replans,
-            start_wait=args.start_wait,
-            overrun_pct=args.overrun_pct,
-            skills=skills,
-        )
-        result = _execute(args, ex, pe, plan)
+
+        def execution(plan: Any, k: int = 0) -> Any:
+            ex = Executor(
+                de,
+                pe,
+                plan,
+                registry,
+                clock,
+                planner,
+                mode=args.mode,
+                max_replans=args.max_replans,
+                start_wait=args.start_wait,
+                overrun_pct=args.overrun_pct,
+                skills=skills,
+            )
+            return _execute(args, ex, pe, plan, append=k > 0)
+
+        result = execution(plan)
+        keep_alive = remote.keep_alive() if remote is not None else getattr(skills, "keep_alive", None)
+        if callable(keep_alive):  # the world goes on after the goal (e.g. a dialog): run_mission
+            from plansys.cli.run_mission import run_mission
+
+            if planner is None:
+                from plansys.planner import Planner
+
+                planner = Planner(planner=args.planner, timeout=args.timeout)
+            count = iter(range(1, 1_000_000))
+            result = run_mission(
+                result, lambda: execution(None, next(count)), pe, clock, keep_alive, args.time_limit
+            )
     finally:
         if planner is not None:
             planner.close()
@@ -309,12 +325,13 @@ def _performers(
     return registry, skills
 
 
-def _execute(args: argparse.Namespace, ex: Any, pe: Any, plan: Any) -> Any:
-    """Run the executor with the log, the progress view or the live monitor; write the DOT."""
+def _execute(args: argparse.Namespace, ex: Any, pe: Any, plan: Any, append: bool = False) -> Any:
+    """Run the executor with the log, the progress view or the live monitor; write the DOT
+    (``append``: a later execution of the same mission adds to the log)."""
     from plansys.executor.log import JsonlLog
     from plansys.executor.progress import ProgressView
 
-    log_stream = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
+    log_stream = open(args.log, "a" if append else "w", encoding="utf-8") if args.log else None  # noqa: SIM115
     try:
         if log_stream is not None:
             ex.subscribe(JsonlLog(log_stream))

@@ -39,7 +39,7 @@ from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
 from plansys.remote.session import Keys, Publishers, SessionSettings, answering, open_session, undeclare_all
 
-__all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
+__all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer", "apply_knowledge"]
 
 log = logging.getLogger("plansys.remote.fleet")
 
@@ -186,6 +186,10 @@ class RemoteFleet:
         self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
         self._seq = itertools.count(1)
         self._changed = threading.Condition(self._lock)
+        self.on_knowledge: Any = None
+        """``fn(KnowledgeUpdate)`` on the clock thread: applies a world's knowledge writes
+        (e.g. :func:`apply_knowledge` to a ProblemExpert); raising refuses the update."""
+        self._world_alive: dict[str, bool] = {}
         self.vanished: list[tuple[float, str, str]] = []
         """(time.monotonic(), performer, token key) of every token seen disappearing."""
         self._own_session = session is None
@@ -262,6 +266,8 @@ class RemoteFleet:
                 else [p for p in self._inflight.values() if p.performer == pid and p.action_name == action]
             )
             moved = [(p, self._redispatch(p, pid)) for p in lost]
+        if not any(o.pid == pid for o in self.live()):  # its world (if any) went with it
+            self.clock.call_soon_threadsafe(lambda: self._world_alive.pop(pid, None))
         for p, other in moved:
             why = f"performer {pid} vanished (its liveliness token disappeared) while running {p.label}"
             assert p.ctx is not None
@@ -509,10 +515,29 @@ class RemoteFleet:
             log.debug("cannot publish to %s: %s", key, exc)
 
     # ------------------------------------------------------------------ messages in
+    _FEEDBACK_KINDS = (m.FeedbackMessage, m.ResultMessage, m.KnowledgeUpdate, m.WorldStatus)
+
     def _on_feedback(self, sample: Any) -> None:
-        msg = m.decode(sample.payload.to_bytes(), (m.FeedbackMessage, m.ResultMessage), str(sample.key_expr))
+        msg = m.decode(sample.payload.to_bytes(), self._FEEDBACK_KINDS, str(sample.key_expr))
         if msg is None:
             return
+        if isinstance(msg, m.KnowledgeUpdate):
+            self.clock.call_soon_threadsafe(lambda: self._apply_knowledge(msg))
+            return
+        if isinstance(msg, m.WorldStatus):
+            self.clock.call_soon_threadsafe(
+                lambda: self._world_alive.__setitem__(msg.performer, msg.keep_alive)
+            )
+            return
+        try:
+            self._relay(msg)
+        finally:
+            if isinstance(msg, m.ResultMessage) and msg.ack:
+                # after the result's own callback (queued first): the world may go on once
+                # the engine applied it and dispatched what follows
+                self.clock.call_soon_threadsafe(lambda: self._send_ack(msg.performer, msg.ack))
+
+    def _relay(self, msg: Any) -> None:
         with self._lock:
             proxy = self._inflight.get(msg.dispatch)
             if proxy is None or proxy.performer != msg.performer:
@@ -531,6 +556,32 @@ class RemoteFleet:
                 facts_true=msg.facts.facts_true,
                 facts_false=msg.facts.facts_false,
             )
+
+    def _send_ack(self, pid: str, ack: str) -> None:
+        """On the clock thread; on the performer's start key, so it follows the starts sent
+        before it (one publisher, in order)."""
+        self._put(self.keys.performer(pid, "start"), m.encode(m.Ack(ids=[ack])))
+
+    def _apply_knowledge(self, update: m.KnowledgeUpdate) -> None:
+        """On the clock thread: a performer's world wrote into the knowledge base."""
+        try:
+            if update.mission != self.mission_id:
+                log.warning("refused a knowledge update of another mission from %s", update.performer)
+            elif self.on_knowledge is None:
+                log.warning("performer %s reported knowledge, but nobody applies it here", update.performer)
+            else:
+                self.on_knowledge(update)
+        except Exception as exc:  # a bad update: refused as a whole (the KB transaction rolled back)
+            log.warning("refused a knowledge update from performer %s: %s", update.performer, exc)
+        finally:
+            # the next clock turn: after the loop that reacts to the change (a new execution
+            # and its first dispatches) has run
+            self.clock.call_later(0.0, lambda: self._send_ack(update.performer, update.ack))
+
+    def keeps_alive(self) -> bool:
+        """True while a performer's world says the mission goes on after its goal (a
+        dialog still going on; :class:`~plansys.remote.messages.WorldStatus`)."""
+        return any(self._world_alive.values())
 
     # ------------------------------------------------------------------ the mission's world
     def set_mission(self, de: Any, pe: Any, world: dict[str, Any] | None = None) -> str:
@@ -552,17 +603,18 @@ class RemoteFleet:
             return
         query.reply(query.key_expr, m.encode(self.mission))
 
-    def reports(self, succeeded: bool, timeout: float = 5.0) -> dict[str, dict]:
-        """The world metrics of every performer that ran actions of this mission."""
-        req = m.encode(m.ReportRequest(mission=self.mission_id, succeeded=succeeded))
-        out: dict[str, dict] = {}
+    def reports(self, succeeded: bool, timeout: float = 5.0, plot: bool = False) -> dict[str, m.ReportAnswer]:
+        """The world reports (metrics, and the picture when ``plot``) of every performer that
+        ran actions of this mission and has a world for it."""
+        req = m.encode(m.ReportRequest(mission=self.mission_id, succeeded=succeeded, plot=plot))
+        out: dict[str, m.ReportAnswer] = {}
         for pid in sorted(self._used):
             for reply in self.session.get(self.keys.performer(pid, "report"), payload=req, timeout=timeout):
                 if reply.ok is None:
                     continue
                 ans = m.decode(reply.ok.payload.to_bytes(), m.ReportAnswer, f"performer {pid} report")
                 if ans is not None and ans.metrics is not None:
-                    out[pid] = ans.metrics
+                    out[pid] = ans
         return out
 
     # ------------------------------------------------------------------ life cycle
@@ -585,3 +637,22 @@ class RemoteFleet:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def apply_knowledge(pe: Any, update: m.KnowledgeUpdate) -> None:
+    """Write a performer's :class:`~plansys.remote.messages.KnowledgeUpdate` into the
+    ProblemExpert ``pe`` in one transaction (all or nothing: a bad name raises and nothing
+    changes), as the world's own writes into its local copy were."""
+    with pe.transaction():
+        for name, type_ in update.instances_added:
+            pe.add_instance(name, type_)
+        for f in update.facts.facts_false:
+            pe.remove_fact(tuple(f))
+        for f in update.facts.facts_true:
+            pe.add_fact(tuple(f))
+        for key, value in update.fluents:
+            pe.set_fluent(tuple(key), value)
+        if update.goal is not None:
+            pe.set_goal(update.goal)
+        for name in update.instances_removed:
+            pe.remove_instance(name)

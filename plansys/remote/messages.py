@@ -16,6 +16,9 @@ Messages (``kind`` says which; see :class:`plansys.remote.session.Keys` for the 
     PerformerInfo               performer -> performer/PID/info      (query reply)
     MissionInfo                 executor  -> client/CID/mission      (query reply)
     ReportRequest / ReportAnswer executor <-> performer/PID/report   (the world's metrics)
+    KnowledgeUpdate             performer -> client/CID/feedback     (a world's KB writes)
+    WorldStatus                 performer -> client/CID/feedback     (does the world go on?)
+    Ack                         executor  -> performer/PID/start     (caught up: world may go on)
 """
 
 from __future__ import annotations
@@ -42,6 +45,9 @@ __all__ = [
     "MissionInfo",
     "ReportRequest",
     "ReportAnswer",
+    "KnowledgeUpdate",
+    "WorldStatus",
+    "Ack",
     "encode",
     "decode",
     "Refused",
@@ -114,6 +120,44 @@ class ResultMessage(Message):
     status: Literal["succeeded", "failed"]
     message: str = ""
     facts: FactReport = Field(default_factory=FactReport)
+    ack: str = ""
+    """Non-empty: the performer's world stands still until the executor sends ``Ack(ids=[ack])``
+    (after it applied the result and dispatched what follows)."""
+
+
+class KnowledgeUpdate(Message):
+    """What a performer's world wrote into its copy of the mission's knowledge base (one
+    committed transaction), for the executor to apply to the real one, all or nothing.
+    Why: skills that observe the world (a person's dialog requests, perception) run where
+    the world is; the knowledge base lives in the executor process."""
+
+    kind: Literal["knowledge"] = "knowledge"
+    mission: str
+    performer: str
+    ack: str
+    """The executor answers ``Ack(ids=[ack])`` once applied; the world stands still until then."""
+    instances_added: list[list[str]] = Field(default_factory=list)
+    """[name, type] pairs."""
+    instances_removed: list[str] = Field(default_factory=list)
+    facts: FactReport = Field(default_factory=FactReport)
+    fluents: list[tuple[list[str], float | None]] = Field(default_factory=list)
+    goal: str | None = None
+    """The new goal (PDDL text) when it changed."""
+
+
+class WorldStatus(Message):
+    """Whether a mission's world goes on after the goal is reached (e.g. a dialog is still
+    going on: the mission waits and replans when the world changes the knowledge base)."""
+
+    kind: Literal["world"] = "world"
+    mission: str
+    performer: str
+    keep_alive: bool
+
+
+class Ack(Message):
+    kind: Literal["ack"] = "ack"
+    ids: list[str]
 
 
 class OfferedAction(BaseModel):
@@ -169,6 +213,8 @@ class ReportRequest(Message):
     kind: Literal["report"] = "report"
     mission: str
     succeeded: bool
+    plot: bool = False
+    """True: also draw the trial (worlds with ``plot(path, succeeded)``), PNG in the answer."""
 
 
 class ReportAnswer(Message):
@@ -177,6 +223,8 @@ class ReportAnswer(Message):
     mission: str
     metrics: dict[str, Any] | None = None
     message: str = ""
+    plot_png: str = ""
+    """The trial's picture, base64 PNG, when asked for and the world can draw one."""
 
 
 M = TypeVar("M", bound=Message)

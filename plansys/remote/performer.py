@@ -86,17 +86,32 @@ class _RealRuntime:
 
 
 class _WorldRuntime:
-    """A mission's world on a SimClock advanced only while the mission's actions run."""
+    """A mission's world on a SimClock that advances only while it must (module docstring).
 
-    def __init__(self, name: str, clock: Any, world: Any) -> None:
+    Time moves while (an action of the mission runs, or the world says it goes on:
+    ``world.keep_alive()``, e.g. a dialog still going on) and nothing is *held*. A hold is
+    an answer the executor owes: after a result or a knowledge update the world stands
+    still until the executor's :class:`~plansys.remote.messages.Ack`, which it sends once it
+    has applied the message and dispatched what follows. So the executor reacts at the
+    same world instant as in a local simulated run, however long the network and the
+    planner take."""
+
+    def __init__(self, name: str, clock: Any, world: Any, on_status: Callable[[bool], None]) -> None:
         self.clock = clock
         self.world = world
         self._inbox: list[Callable[[], object]] = []
         self._cond = threading.Condition()
         self._active = 0
+        self._holds: set[str] = {self.FIRST}  # until the starts that made the world are in
+        keep = getattr(world, "keep_alive", None)
+        self._keep_alive: Callable[[], bool] = keep if callable(keep) else (lambda: False)
+        self._on_status = on_status
+        self._alive_sent: bool | None = None
         self._closed = False
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
+
+    FIRST = "first start"
 
     def submit(self, fn: Callable[[], object]) -> None:
         with self._cond:
@@ -107,6 +122,23 @@ class _WorldRuntime:
         """Called on the runtime thread when an action starts (+1) or ends (-1)."""
         self._active += delta
 
+    def hold(self, ack: str) -> None:
+        """On the runtime thread: stand still until :meth:`release` of ``ack``."""
+        self._holds.add(ack)
+
+    def release(self, acks: Iterable[str]) -> None:
+        """On the runtime thread (submitted): the executor caught up."""
+        self._holds.difference_update(acks)
+
+    def _should_run(self) -> bool:
+        return not self._holds and (self._active > 0 or bool(self._keep_alive()))
+
+    def _status(self) -> None:
+        alive = bool(self._keep_alive())
+        if alive != self._alive_sent:
+            self._alive_sent = alive
+            self._on_status(alive)
+
     def _drain(self) -> None:
         with self._cond:
             batch, self._inbox = self._inbox, []
@@ -116,27 +148,27 @@ class _WorldRuntime:
             except Exception:
                 log.exception("performer callback failed")
 
+    def _wait_inbox(self) -> None:
+        with self._cond:
+            while not self._inbox and not self._closed:
+                self._cond.wait()
+
     def _run(self) -> None:
-        while True:
-            with self._cond:
-                while not self._inbox and not self._closed:
-                    self._cond.wait()
-                if self._closed:
-                    return
+        self._status()
+        while not self._closed:
             self._drain()
-            while self._active > 0 and not self._closed:
-                # time moves only while an action runs; a message (cancel, another start)
-                # interrupts, is handled at the current instant, and time goes on
-                progressed = self.clock.run_until(
-                    lambda: self._active <= 0 or bool(self._inbox) or self._closed
-                )
-                if self._inbox:
-                    self._drain()
-                elif not progressed and self._active > 0:
-                    with self._cond:  # nothing scheduled: only a message can change anything
-                        while not self._inbox and not self._closed:
-                            self._cond.wait()
-                    self._drain()
+            if self._closed:
+                return
+            if not self._should_run():
+                self._status()
+                self._wait_inbox()
+                continue
+            # a message (cancel, another start, an ack) interrupts, is handled at the
+            # current instant, and time goes on
+            self.clock.run_until(lambda: not self._should_run() or bool(self._inbox) or self._closed)
+            self._status()
+            if self._should_run() and not self._inbox and self.clock._next_when() is None:
+                self._wait_inbox()  # nothing scheduled: only a message can change anything
 
     def close(self) -> None:
         with self._cond:
@@ -146,6 +178,18 @@ class _WorldRuntime:
         stop = getattr(self.world, "stop", None)
         if callable(stop):
             stop()
+
+
+def _picture(world: Any, succeeded: bool) -> str:
+    """The world's trial picture (``world.plot(path, succeeded)``) as base64 PNG."""
+    import base64
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory(prefix="plansys-plot-") as tmp:
+        path = Path(tmp) / "trial.png"
+        world.plot(str(path), succeeded)
+        return base64.b64encode(path.read_bytes()).decode("ascii")
 
 
 # ---------------------------------------------------------------------------- dispatches
@@ -232,6 +276,8 @@ class Performer:
         self._t0 = time.monotonic()
         self._closed = False
         self._tick_timers: dict[int, Any] = {}
+        self._acks: dict[str, Any] = {}  # ack id -> the world runtime standing still for it
+        self._ack_seq = 0
         self._real = _RealRuntime(f"performer-{self.id}-clock")
         self._own_session = session is None
         self.session = session if session is not None else open_session(self.settings)
@@ -303,8 +349,14 @@ class Performer:
 
     # ------------------------------------------------------------------ messages in
     def _on_start(self, sample: Any) -> None:
-        req = m.decode(sample.payload.to_bytes(), m.StartRequest, str(sample.key_expr))
+        req = m.decode(sample.payload.to_bytes(), (m.StartRequest, m.Ack), str(sample.key_expr))
         if req is None or self._closed:
+            return
+        if isinstance(req, m.Ack):  # same key as the starts: it comes after the starts it follows
+            with self._lock:
+                held = [(a, self._acks.pop(a)) for a in req.ids if a in self._acks]
+            for ack, runtime in held:
+                runtime.submit(lambda runtime=runtime, ack=ack: runtime.release([ack]))
             return
         if not self.worlds:
             self._real.submit(lambda: self._start(req, self._real))
@@ -338,6 +390,8 @@ class Performer:
             pending, mission.pending = mission.pending, []
         for req in pending:
             runtime.submit(lambda req=req: self._start(req, runtime))
+        if isinstance(runtime, _WorldRuntime):  # a world that goes on by itself waited for these
+            runtime.submit(lambda: runtime.release([_WorldRuntime.FIRST]))
 
     def _build_world(self, mission_id: str, client: str) -> Any:
         import argparse
@@ -372,8 +426,43 @@ class Performer:
                 log.info(
                     "performer %s: mission %s runs in its world %s", self.id, mission_id, type(world).__name__
                 )
-                return _WorldRuntime(f"performer-{self.id}-world", clock, world)
+                runtime = _WorldRuntime(
+                    f"performer-{self.id}-world",
+                    clock,
+                    world,
+                    lambda alive: self._publish(
+                        client, m.WorldStatus(mission=mission_id, performer=self.id, keep_alive=alive)
+                    ),
+                )
+                # what the world writes into its copy of the knowledge base goes to the real one
+                pe.subscribe(lambda rec, rt=runtime: self._forward_knowledge(rec, pe, mission_id, client, rt))
+                return runtime
         return None
+
+    def _next_ack(self, runtime: Any) -> str:
+        with self._lock:
+            self._ack_seq += 1
+            ack = f"{self.id}:{self._ack_seq}"
+            self._acks[ack] = runtime
+        runtime.hold(ack)
+        return ack
+
+    def _forward_knowledge(self, rec: Any, pe: Any, mission: str, client: str, runtime: Any) -> None:
+        """A committed change of the mission's knowledge-base copy -> one KnowledgeUpdate."""
+        update = m.KnowledgeUpdate(
+            mission=mission,
+            performer=self.id,
+            ack=self._next_ack(runtime),
+            instances_added=[[n, t if isinstance(t, str) else t[0]] for n, t in rec.instances_added.items()],
+            instances_removed=sorted(rec.instances_removed),
+            facts=m.FactReport(
+                facts_true=[list(f) for f in sorted(rec.added_facts)],
+                facts_false=[list(f) for f in sorted(rec.removed_facts)],
+            ),
+            fluents=[(list(k), v) for k, v in sorted(rec.fluents_changed.items())],
+            goal=pe.goal_text() if rec.goal_changed else None,
+        )
+        self._publish(client, update)
 
     def _on_cancel(self, sample: Any) -> None:
         req = m.decode(sample.payload.to_bytes(), m.CancelRequest, str(sample.key_expr))
@@ -447,6 +536,8 @@ class Performer:
             def make() -> None:
                 try:
                     box["metrics"] = world.report(req.succeeded)
+                    if req.plot and callable(getattr(world, "plot", None)):
+                        box["png"] = _picture(world, req.succeeded)
                 except Exception as exc:
                     box["error"] = f"{type(exc).__name__}: {exc}"
                 done.set()
@@ -458,6 +549,7 @@ class Performer:
                 mission=req.mission,
                 metrics=box.get("metrics"),
                 message=box.get("error", "" if done.is_set() else "the world did not answer"),
+                plot_png=box.get("png", ""),
             )
         query.reply(query.key_expr, m.encode(answer))
 
@@ -505,7 +597,7 @@ class Performer:
         try:
             executor, label, _ = self._choose(req.action, args, ctx)
         except Exception as exc:
-            self._send_result(req, "failed", str(exc))
+            self._send_result(req, "failed", str(exc), runtime=runtime)
             return
         a = _Active(req, executor, runtime, label, time.monotonic(), bool(getattr(executor, "polled", True)))
         ref[0] = a
@@ -602,6 +694,7 @@ class Performer:
             m.FactReport(
                 facts_true=[list(f) for f in fb.facts_true], facts_false=[list(f) for f in fb.facts_false]
             ),
+            a.runtime,
         )
         rt = a.runtime
         if threading.current_thread() is getattr(rt, "_thread", None):
@@ -610,8 +703,15 @@ class Performer:
             rt.submit(lambda: rt.activity(-1))
 
     def _send_result(
-        self, req: m.StartRequest, status: str, message: str, facts: m.FactReport | None = None
+        self,
+        req: m.StartRequest,
+        status: str,
+        message: str,
+        facts: m.FactReport | None = None,
+        runtime: Any = None,
     ) -> None:
+        """The result; a world runtime stands still until the executor acknowledges it."""
+        ack = self._next_ack(runtime) if isinstance(runtime, _WorldRuntime) and not self._closed else ""
         self._publish(
             req.client,
             m.ResultMessage(
@@ -620,6 +720,7 @@ class Performer:
                 status=status,  # type: ignore[arg-type]
                 message=message,
                 facts=facts or m.FactReport(),
+                ack=ack,
             ),
         )
 

@@ -107,6 +107,9 @@ class RemoteRun:
         plan is covered."""
         self.local_executors(registry)
         self.fleet.attach(registry)
+        from plansys.remote.fleet import apply_knowledge
+
+        self.fleet.on_knowledge = lambda update: apply_knowledge(pe, update)
         world = {k: getattr(self.args, k, None) for k in WORLD_OPTIONS}
         self.fleet.set_mission(de, pe, world)
         actions = [(it.name, tuple(it.args)) for it in plan.items]
@@ -119,19 +122,29 @@ class RemoteRun:
         # actions a local executor can do: a performer may still bid lower; wait briefly
         self.fleet.wait_for(local, min(self.args.wait_performers, 1.0))
 
+    def keep_alive(self) -> Any:
+        """``fn() -> bool``: does a performer's world go on after the goal (a dialog)?"""
+        return self.fleet.keeps_alive
+
     def metrics(self, succeeded: bool) -> dict | None:
-        """The trial metrics of the performers' worlds (one world: its metrics)."""
-        reports = self.fleet.reports(succeeded)
+        """The trial metrics of the performers' worlds (one world: its metrics); with
+        ``--plot`` the world's picture, drawn where the world is, written here."""
+        reports = self.fleet.reports(succeeded, plot=bool(self.args.plot))
         if self.args.plot:
-            print(
-                "plansys: --plot is not available with --remote (the world is in the performer)",
-                file=sys.stderr,
-            )
+            pictures = [r.plot_png for r in reports.values() if r.plot_png]
+            if pictures:
+                import base64
+                from pathlib import Path
+
+                Path(self.args.plot).write_bytes(base64.b64decode(pictures[0]))
+            else:
+                why = "no performer ran a world for this mission" if not reports else "its world cannot draw"
+                print(f"plansys: --plot: no picture written ({why})", file=sys.stderr)
         if not reports:
             return None
         if len(reports) == 1:
-            return next(iter(reports.values()))
-        return {pid: r for pid, r in reports.items()}
+            return next(iter(reports.values())).metrics
+        return {pid: r.metrics for pid, r in reports.items()}
 
     def close(self) -> None:
         self.fleet.close()
