@@ -106,3 +106,76 @@ def living_children() -> list:
     import psutil
 
     return [p for p in psutil.Process().children(recursive=True) if p.status() != psutil.STATUS_ZOMBIE]
+
+
+class LinkForwarder:
+    """A loopback TCP forwarder standing for the network between two processes: a peer
+    connects to ``tcp/127.0.0.1:port`` and its bytes go to ``target`` and back. ``cut()``
+    stops forwarding with the TCP connections left open (a cable pulled out: nothing
+    arrives, nothing fails; only Zenoh's lease can tell); ``close()`` also closes them (the
+    far end sees the connection drop). Threads are daemons and end with ``close()``."""
+
+    def __init__(self, target_port: int) -> None:
+        import threading
+
+        self.target_port = target_port
+        self.server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        self.server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        self.server.bind(("127.0.0.1", 0))
+        self.server.listen(8)
+        self.port = self.server.getsockname()[1]
+        self.forwarding = threading.Event()
+        self.forwarding.set()
+        self.closed = False
+        self.sockets: list[socket.socket] = []
+        self.bytes = 0
+        threading.Thread(target=self._accept, daemon=True).start()
+
+    def _accept(self) -> None:
+        import threading
+
+        while not self.closed:
+            try:
+                client, _ = self.server.accept()
+            except OSError:
+                return
+            if not self.forwarding.is_set():  # cut: the connection attempt goes nowhere
+                self.sockets.append(client)
+                continue
+            try:
+                upstream = socket.create_connection(("127.0.0.1", self.target_port), timeout=2)
+            except OSError:
+                client.close()
+                continue
+            self.sockets += [client, upstream]
+            for a, b in ((client, upstream), (upstream, client)):
+                threading.Thread(target=self._pump, args=(a, b), daemon=True).start()
+
+    def _pump(self, src: socket.socket, dst: socket.socket) -> None:
+        while True:
+            try:
+                data = src.recv(65536)
+            except OSError:
+                return
+            if not data:
+                return
+            if not self.forwarding.is_set():
+                continue  # dropped on the floor
+            try:
+                dst.sendall(data)
+                self.bytes += len(data)
+            except OSError:
+                return
+
+    def cut(self) -> None:
+        self.forwarding.clear()
+
+    def close(self) -> None:
+        self.closed = True
+        self.forwarding.clear()
+        for s in [self.server, *self.sockets]:
+            try:
+                s.shutdown(socket.SHUT_RDWR)
+            except OSError:
+                pass
+            s.close()

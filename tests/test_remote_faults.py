@@ -242,3 +242,64 @@ def test_a_hung_performer_is_noticed_through_the_lease_within_a_second(procs):
         if frozen is not None and frozen.poll() is None:
             frozen.kill()  # a stopped process ignores SIGTERM until continued
             frozen.wait(5)
+
+
+def far_performer_config(tmp_path) -> str:
+    """A performer whose one way to the executor is the forwarder: it listens nowhere and
+    does not follow Zenoh's gossip to other peers' addresses."""
+    path = tmp_path / "far.json5"
+    path.write_text("{ listen: { endpoints: [] }, scouting: { gossip: { enabled: false } } }\n")
+    return str(path)
+
+
+@pytest.mark.parametrize("how", ["cut", "close"])
+def test_a_cut_link_fails_the_running_action_within_a_second_and_the_mission_recovers(procs, tmp_path, how):
+    """The far performer reaches the executor only through a TCP forwarder. Mid-action the
+    forwarder stops passing bytes (``cut``: connections stay open, only the 0.8 s lease can
+    tell) or closes them: the action is re-dispatched to the near performer within 1 s."""
+    from tests.remote_support import LinkForwarder
+
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    link = LinkForwarder(port)
+    try:
+        far = [
+            "--dry-run",
+            "--actions",
+            "move",
+            "--time-scale",
+            "1",
+            "--config",
+            far_performer_config(tmp_path),
+        ]
+        procs.append(spawn_performer(link.port, *far, pid="a-far"))
+        procs.append(
+            spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.05", pid="b-near")
+        )
+        reg = fleet.attach(ExecutorRegistry())
+        deadline = time.monotonic() + 10
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            assert time.monotonic() < deadline, "performers not seen"
+            time.sleep(0.01)
+        de, pe, plan = shuttle(robots=1, moves=1)
+        ex = Executor(de, pe, plan, reg, fleet.clock, max_replans=0)
+        cut = {}
+
+        def cutter():
+            assert performer_of_running(fleet) == "a-far"  # least loaded, then by id
+            time.sleep(0.2)
+            cut["t"] = time.monotonic()
+            link.cut() if how == "cut" else link.close()
+
+        t = threading.Thread(target=cutter, daemon=True)
+        t.start()
+        res = ex.run(timeout=20)
+        t.join(5)
+        assert res.status == "succeeded", res.message
+        assert [(a, b) for _, a, b, _ in fleet.retried] == [("a-far", "b-near")]
+        noticed = fleet.retried[0][0] - cut["t"]
+        assert noticed <= 1.0, f"noticed after {noticed:.3f} s"
+        assert link.bytes > 0  # the far performer's traffic did go through the forwarder
+    finally:
+        fleet.close()
+        link.close()
