@@ -12,7 +12,15 @@ same run (one Zenoh query round trip to a performer).
    performer processes; the remote executor's ``succeed`` -> the next one's ``start``.
 3. Throughput: 1,000 dry-run actions (time scale 0) of 20 robots over 4 performer processes;
    every action must succeed once (the performers' completed counts add up to 1,000).
-4. Faults: SIGKILL of a performer -> the executor side notices its liveliness token gone.
+4. Faults: SIGKILL of a performer -> the executor side notices its liveliness token gone;
+   SIGSTOP (hung) and a cut link (a loopback TCP forwarder that stops passing bytes with its
+   connections open) -> noticed through the lease.
+5. 20 kill/restart cycles: an action runs on one of two performer processes, that process
+   is SIGKILLed (the action is re-dispatched to the other one), then restarted; nothing is
+   lost or done twice.
+6. Bids off the clock thread: a local and a remote executor of equal specificity, the
+   remote one computing its bid; the clock thread's time inside ``registry.choose`` and the
+   dispatch latency, with the remote bid deferred (DeferredChoice) and asked in place (before).
 """
 
 from __future__ import annotations
@@ -44,6 +52,26 @@ class _Stamp(ActionExecutor):
             context.succeed(f"{t_start:.9f} {time.perf_counter():.9f}")
 
         context.clock.call_later(context.planned_duration * 0.002, done)
+
+
+class BiddingStamp(_Stamp):
+    """A remote performer's executor that computes its bid (cheaper than the local one)."""
+
+    def bid(self, args, context):
+        return 1.0
+
+
+class LocalDearMove(ActionExecutor):
+    """The local competitor: bids 5, so the remote performer wins every choice."""
+
+    action = "move"
+    polled = False
+
+    def bid(self, args, context):
+        return 5.0
+
+    def start(self, args, context):
+        context.clock.call_later(0.001, context.succeed)
 
 
 class StampFromRoom0(_Stamp):
@@ -239,11 +267,149 @@ def bench_faults(quick: bool) -> None:
         stop(procs)
 
 
+def bench_link_cut(quick: bool) -> None:
+    import tempfile
+
+    from tests.remote_support import LinkForwarder
+
+    port, fleet = fleet_on_free_port()
+    procs: list[subprocess.Popen] = []
+    detect = []
+    with tempfile.TemporaryDirectory() as tmp:
+        conf = Path(tmp) / "far.json5"  # its only way to the executor is the forwarder
+        conf.write_text("{ listen: { endpoints: [] }, scouting: { gossip: { enabled: false } } }\n")
+        try:
+            for i in range(2 if quick else 5):
+                link = LinkForwarder(port)
+                pid = f"far{i}"
+                procs.append(spawn(link.port, pid, "--dry-run", "--actions", "move", "--config", str(conf)))
+                while not any(o.pid == pid for o in fleet.live("move")):
+                    time.sleep(0.002)
+                n0 = len(fleet.vanished)
+                t = time.monotonic()
+                link.cut()
+                while len(fleet.vanished) == n0 and time.monotonic() - t < 10:
+                    time.sleep(0.0005)
+                detect.append(fleet.vanished[-1][0] - t)
+                link.close()
+            print(f"load (1, 5, 15 min):{load()}")
+            print(
+                f"cut link (forwarder stops passing bytes, TCP open) -> token gone, {len(detect)} times: median "
+                f"{pct(detect, 0.5) * 1e3:.1f} ms, max {max(detect) * 1e3:.1f} ms (target <= 1 s)"
+            )
+        finally:
+            fleet.close()
+            stop(procs)
+
+
+def bench_kill_cycles(quick: bool) -> None:
+    from plansys.executor import Executor, ExecutorRegistry
+    from tests.remote_support import shuttle
+
+    cycles = 5 if quick else 20
+    port, fleet = fleet_on_free_port()
+    args = ("--dry-run", "--actions", "move", "--time-scale", "0.04")
+    procs = {pid: spawn(port, pid, *args) for pid in ("alpha", "beta")}
+    spawned = list(procs.values())
+    try:
+        reg = fleet.attach(ExecutorRegistry())
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            time.sleep(0.01)
+        noticed, lost, done_twice, failed = [], 0, 0, 0
+        t0 = time.monotonic()
+        for _ in range(cycles):
+            de, pe, plan = shuttle(robots=1, moves=1)
+            ex = Executor(de, pe, plan, reg, fleet.clock, max_replans=0)
+            ex.start()
+            fleet.clock.run_until(lambda: bool(fleet._inflight), timeout=10)  # noqa: B023
+            with fleet._lock:
+                victim = next(p.performer for p in fleet._inflight.values())
+            n_retry = len(fleet.retried)
+            t = time.monotonic()
+            os.kill(procs[victim].pid, signal.SIGKILL)
+            fleet.clock.run_until(lambda: ex.done, timeout=20)  # noqa: B023
+            procs[victim].wait(5)
+            if len(fleet.retried) > n_retry:
+                noticed.append(fleet.retried[-1][0] - t)
+            res = ex.result
+            ok = [a for a in res.actions if a.state == "succeeded"]
+            failed += res.status != "succeeded"
+            lost += len(res.actions) - len(ok)
+            done_twice += len(ok) - len({a.id for a in ok})
+            procs[victim] = spawn(port, victim, *args)  # restarted under the same id
+            spawned.append(procs[victim])
+            while len({o.pid for o in fleet.live("move")}) < 2:
+                time.sleep(0.005)
+        wall = time.monotonic() - t0
+        print(f"load (1, 5, 15 min):{load()}")
+        print(
+            f"{cycles} SIGKILL/restart cycles in a row ({wall:.1f} s): {cycles - failed} missions succeeded, "
+            f"{len(noticed)} actions re-dispatched to the other performer (kill -> retry median "
+            f"{pct(noticed, 0.5) * 1e3:.1f} ms, max {max(noticed) * 1e3:.1f} ms), {lost} lost, "
+            f"{done_twice} done twice"
+        )
+    finally:
+        fleet.close()
+        stop(spawned)
+
+
+def bench_bids(quick: bool) -> None:
+    from plansys.executor import Executor, ExecutorRegistry
+    from tests.remote_support import shuttle
+
+    n = 50 if quick else 200
+    port, fleet = fleet_on_free_port()
+    procs = [spawn(port, "bidder", "bench_remote:BiddingStamp")]
+    try:
+        out = {}
+        for defer in (False, True):
+            reg = ExecutorRegistry(defer_remote_bids=defer)
+            reg.register(LocalDearMove)
+            fleet.attach(reg)
+            assert fleet.wait_for(["move"], 10) == []
+            choose = reg.choose
+            blocked: list[float] = []
+            due: list[float] = []  # the engine begins choosing: the action is due
+
+            def timed(*a, choose=choose, blocked=blocked, due=due):
+                t = time.perf_counter()
+                due.append(t)
+                try:
+                    return choose(*a)
+                finally:
+                    blocked.append(time.perf_counter() - t)
+
+            reg.choose = timed  # type: ignore[method-assign]
+            de, pe, plan = shuttle(robots=1, moves=n)
+            ex = Executor(de, pe, plan, reg, fleet.clock)
+            res = ex.run(timeout=120)
+            assert res.status == "succeeded", res.message
+            assert all(a.message for a in res.actions), "the local executor got an action"
+            acts = sorted(res.actions, key=lambda a: a.started)  # a chain: one choice per action, in order
+            dispatch = [float(a.message.split()[0]) - t for a, t in zip(acts, due)]
+            out[defer] = (blocked, dispatch)
+        print(f"load (1, 5, 15 min):{load()}")
+        for defer, what in ((False, "before (bid asked in place)"), (True, "after (DeferredChoice)")):
+            blocked, dispatch = out[defer]
+            print(
+                f"local vs remote bidder, equal specificity, {len(dispatch)} actions, {what}: clock thread in "
+                f"choose() median {pct(blocked, 0.5) * 1e3:.3f} ms, max {max(blocked) * 1e3:.3f} ms; dispatch "
+                f"latency (choice begins -> remote start) median {pct(dispatch, 0.5) * 1e3:.3f} ms, "
+                f"p99 {pct(dispatch, 0.99) * 1e3:.3f} ms"
+            )
+    finally:
+        fleet.close()
+        stop(procs)
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     bench_latency(quick)
     bench_throughput(quick)
     bench_faults(quick)
+    bench_link_cut(quick)
+    bench_kill_cycles(quick)
+    bench_bids(quick)
 
 
 if __name__ == "__main__":

@@ -32,10 +32,15 @@ ENTRY_POINT_GROUP = "plansys.executors"
 class ExecutorRegistry:
     """Bindings from PDDL action names to executor factories."""
 
-    def __init__(self, fallback: Callable[[], ActionExecutor] | None = None) -> None:
+    def __init__(
+        self, fallback: Callable[[], ActionExecutor] | None = None, defer_remote_bids: bool = True
+    ) -> None:
         self._bindings: dict[str, list[Binding]] = {}
         self._lock = threading.Lock()
         self.fallback = fallback
+        self.defer_remote_bids = defer_remote_bids
+        """False: remote bids are asked in ``choose`` on the caller's (clock) thread, which
+        waits for them (the behaviour before DeferredChoice; benchmarks compare the two)."""
 
     def register(
         self,
@@ -122,7 +127,7 @@ class ExecutorRegistry:
         if len(best) == 1:
             return best[0].factory(), best[0].label
         instances = [(b.factory(), b.label) for b in best]
-        if any(bids_remotely(inst, args) for inst, _ in instances):
+        if self.defer_remote_bids and any(bids_remotely(inst, args) for inst, _ in instances):
             # a remote bid is a round trip: never wait for it here, on the clock thread
             chosen = DeferredChoice(instances, action)
             return chosen, chosen.label

@@ -127,7 +127,7 @@ class RemoteActionExecutor(ActionExecutor):
             finally:
                 reply(best)
 
-        threading.Thread(target=ask, name="plansys-remote-bid", daemon=True).start()
+        self.fleet._bid_pool().submit(ask)
 
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:
         self.ctx = context
@@ -186,6 +186,7 @@ class RemoteFleet:
         self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
         self._seq = itertools.count(1)
         self._changed = threading.Condition(self._lock)
+        self._bid_threads: Any = None
         self.on_knowledge: Any = None
         """``fn(KnowledgeUpdate)`` on the clock thread: applies a world's knowledge writes
         (e.g. :func:`apply_knowledge` to a ProblemExpert); raising refuses the update."""
@@ -380,6 +381,15 @@ class RemoteFleet:
         if not bids:
             raise PlansysError(f"no live performer bid for ({' '.join((action, *args))})")
         return min(bids)
+
+    def _bid_pool(self) -> Any:
+        """Threads that ask performers for bids (a pool: no thread start per choice)."""
+        with self._lock:
+            if self._bid_threads is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._bid_threads = ThreadPoolExecutor(max_workers=4, thread_name_prefix="plansys-remote-bid")
+            return self._bid_threads
 
     def _ask_bids(
         self, cands: list[Offer], action: str, args: tuple[str, ...], planned: float
@@ -629,6 +639,8 @@ class RemoteFleet:
         undeclare_all(self._decls)
         undeclare_all([self._token])
         self._publishers.close()
+        if self._bid_threads is not None:
+            self._bid_threads.shutdown(wait=False, cancel_futures=True)
         if self._own_session:
             self.session.close()
 
