@@ -403,6 +403,9 @@ def bench_bids(quick: bool) -> None:
 
 
 def main() -> None:
+    import logging
+
+    logging.getLogger("plansys.remote").setLevel(logging.ERROR)  # the faults are on purpose
     quick = "--quick" in sys.argv
     bench_latency(quick)
     bench_throughput(quick)

@@ -12,14 +12,18 @@ Time and worlds. Executors get ``context.clock`` and ``context.skills`` from a *
 * by default a shared :class:`RealClock` run by one thread (``skills`` = None);
 * for a mission whose world a ``plansys.worlds`` provider builds (e.g. the social_nav
   domain: the embedded navigation world), a runtime of its own: a :class:`SimClock`
-  stepped by the world and advanced **only while one of the mission's actions runs**,
-  as fast as the CPU allows. Between actions the world's time stands still, exactly as in
-  a local simulated run where the next action starts at the instant the previous one
-  ended, so the trial's metrics equal the local run's (same seed -> same numbers). The
-  executor process asks for the world's report at the end (``report`` queryable).
+  stepped by the world and advanced as fast as the CPU allows **only while one of the
+  mission's actions runs or the world says it goes on** (``world.keep_alive()``, e.g. a
+  dialog), and never while the executor owes an answer: after each result and each
+  knowledge update the world stands still until the executor's ``Ack``. So the executor
+  reacts at the same world instant as in a local simulated run and the trial's metrics
+  equal the local run's (same seed -> same numbers). The executor process asks for the
+  world's report (and picture) at the end (``report`` queryable).
 
 ``context.kb`` is None remotely: the knowledge base lives in the executor process (an
 executor that must change it reports facts with ``fail(facts_true=..., facts_false=...)``).
+A world provider is given a copy of the mission's knowledge base; each transaction the
+world commits on it is sent as a ``KnowledgeUpdate`` and applied to the real one.
 """
 
 from __future__ import annotations
