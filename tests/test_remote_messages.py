@@ -32,7 +32,18 @@ def test_every_message_round_trips_through_json():
         ),
         m.MissionInfo(mission="x", domain_pddl="(define (domain d))", problem_pddl="", world={"seed": 3}),
         m.ReportRequest(mission="x", succeeded=True),
-        m.ReportAnswer(performer="p1", mission="x", metrics={"tau": 32.0}),
+        m.ReportAnswer(performer="p1", mission="x", metrics={"tau": 32.0}, plot_png="iVBORw0KGgo="),
+        m.KnowledgeUpdate(
+            mission="x",
+            performer="p1",
+            ack="p1:3",
+            instances_added=[["req6", "request"]],
+            facts=m.FactReport(facts_true=[["pending_move_away", "person1", "req6"]]),
+            fluents=[(["battery", "r2d2"], 0.5)],
+            goal="(and (answered req6))",
+        ),
+        m.WorldStatus(mission="x", performer="p1", keep_alive=True),
+        m.Ack(ids=["p1:3"]),
     ]
     for msg in msgs:
         back = m.parse(m.encode(msg), type(msg))
@@ -131,3 +142,37 @@ def test_a_nan_metric_stays_nan_on_the_wire():
     answer = m.ReportAnswer(performer="p", mission="x", metrics={"d_min_interaction": float("nan")})
     back = m.parse(m.encode(answer), m.ReportAnswer)
     assert math.isnan(back.metrics["d_min_interaction"])
+
+
+def test_a_knowledge_update_is_applied_all_or_nothing():
+    """A world's writes reach the executor's knowledge base in one transaction; one bad name
+    refuses the whole update and leaves the knowledge base as it was."""
+    from plansys.errors import KnowledgeBaseError
+    from plansys.remote.fleet import apply_knowledge
+    from tests.remote_support import shuttle
+
+    _, pe, _ = shuttle(robots=1, moves=1)
+    good = m.KnowledgeUpdate(
+        mission="x",
+        performer="p1",
+        ack="p1:1",
+        instances_added=[["room2", "room"]],
+        facts=m.FactReport(
+            facts_true=[["connected", "room1", "room2"]], facts_false=[["robot_at", "r0", "room0"]]
+        ),
+        goal="(and (robot_at r0 room2))",
+    )
+    apply_knowledge(pe, good)
+    assert pe.has_instance("room2") and pe.has_fact(("connected", "room1", "room2"))
+    assert not pe.has_fact(("robot_at", "r0", "room0"))
+    assert pe.goal_text() == "(and (robot_at r0 room2))"
+    before = pe.snapshot()
+    bad = good.model_copy(
+        update={
+            "instances_added": [["room3", "room"]],
+            "facts": m.FactReport(facts_true=[["no_such", "room3"]]),
+        }
+    )
+    with pytest.raises(KnowledgeBaseError):
+        apply_knowledge(pe, bad)
+    assert pe.snapshot() == before
