@@ -236,9 +236,9 @@ def test_garbage_on_every_key_is_refused_and_both_sides_go_on(port, closing, cap
         s = fl.session
         s.put(k.performer("robust", "start"), b"not json at all")
         s.put(k.performer("robust", "start"), b'{"protocol": 7, "kind": "start"}')
-        s.put(k.performer("robust", "cancel"), b'{"protocol": 1, "kind": "cancel"}')
+        s.put(k.performer("robust", "cancel"), b'{"protocol": 2, "kind": "cancel"}')
         p.session.put(
-            k.client(fl.client_id, "feedback"), b'{"protocol": 1, "kind": "result", "status": "maybe"}'
+            k.client(fl.client_id, "feedback"), b'{"protocol": 2, "kind": "result", "status": "maybe"}'
         )
         p.session.put(k.client(fl.client_id, "feedback"), b"\x00\x01")
         replies = list(s.get(k.performer("robust", "bid"), payload=b"{}", timeout=2.0))

@@ -57,14 +57,14 @@ def test_every_message_round_trips_through_json():
         (b"\xff\xfe not json", "not JSON"),
         (b"[1, 2]", "not a JSON object"),
         (b'{"kind": "start", "dispatch": "c:1"}', "protocol version None"),
-        (b'{"protocol": 99, "kind": "start"}', "protocol version 99; this side speaks version 1"),
-        (b'{"protocol": 1, "kind": "cancel", "dispatch": "c:1"}', "kind 'cancel', expected 'start'"),
+        (b'{"protocol": 99, "kind": "start"}', "protocol version 99; this side speaks version 2"),
+        (b'{"protocol": 2, "kind": "cancel", "dispatch": "c:1"}', "kind 'cancel', expected 'start'"),
         (
-            b'{"protocol": 1, "kind": "start", "dispatch": "c:1"}',
+            b'{"protocol": 2, "kind": "start", "dispatch": "c:1"}',
             "invalid start message: client: Field required",
         ),
         (
-            b'{"protocol": 1, "kind": "start", "dispatch": "c:1", "client": "c", "mission": "m", "action": "move", "args": "r2d2"}',
+            b'{"protocol": 2, "kind": "start", "dispatch": "c:1", "client": "c", "mission": "m", "action": "move", "args": "r2d2"}',
             "invalid start message: args",
         ),
     ],
@@ -77,10 +77,10 @@ def test_a_bad_payload_is_refused_with_the_reason(payload, reason):
 def test_decode_logs_a_refused_message_and_returns_none(caplog):
     with caplog.at_level(logging.WARNING, logger="plansys.remote"):
         assert (
-            m.decode(b'{"protocol": 2, "kind": "result"}', m.ResultMessage, "plansys/client/c/feedback")
+            m.decode(b'{"protocol": 3, "kind": "result"}', m.ResultMessage, "plansys/client/c/feedback")
             is None
         )
-    assert "refused a message on plansys/client/c/feedback: protocol version 2" in caplog.text
+    assert "refused a message on plansys/client/c/feedback: protocol version 3" in caplog.text
 
 
 def test_one_key_carries_feedback_and_results_chosen_by_kind():

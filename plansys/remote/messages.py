@@ -53,7 +53,9 @@ __all__ = [
     "Refused",
 ]
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
+"""2: results carry ``ack``; knowledge updates, world status and acks (a version-1 peer would
+leave a performer's world waiting for acks it never sends, so it is refused instead)."""
 log = logging.getLogger("plansys.remote")
 
 
