@@ -184,10 +184,12 @@ def test_run_remote_gives_each_action_to_the_lowest_bid_local_or_remote(capsys, 
     assert performed_by(out["actions"])["bedroom"] == f"MoveFromBedroom in pid {os.getpid()}"
 
 
-def test_local_without_remote_is_refused(capsys):
+def test_local_without_remote_and_negative_retries_are_refused(capsys):
     argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl")]
     assert main([*argv, "--dry-run", "--local", "all"]) == 2
     assert "--local mixes local executors with remote performers; add --remote" in capsys.readouterr().err
+    assert main([*argv, "--remote", "--performer-retries", "-1"]) == 2
+    assert "--performer-retries must be >= 0, not -1" in capsys.readouterr().err
 
 
 def test_the_study_dialog_remote_gives_the_local_trial_metrics_and_picture(capsys, procs, tmp_path):

@@ -112,6 +112,9 @@ class RemoteActionExecutor(ActionExecutor):
         """Ask the performers' bids on a thread of our own; ``reply(best or None)`` from it.
         The best performer is remembered, so a won dispatch does not ask again."""
 
+        fleet = self.fleet
+        fleet._bidding += 1  # on the clock thread (DeferredChoice.start): acks wait for the choice
+
         def ask() -> None:
             best: float | None = None
             try:
@@ -125,7 +128,8 @@ class RemoteActionExecutor(ActionExecutor):
                 if scored:
                     best, self.preferred = scored[0][0], scored[0][2]
             finally:
-                reply(best)
+                reply(best)  # queues the choice on the clock thread, then:
+                fleet.clock.call_soon_threadsafe(fleet._bid_done)
 
         self.fleet._bid_pool().submit(ask)
 
@@ -187,6 +191,8 @@ class RemoteFleet:
         self._seq = itertools.count(1)
         self._changed = threading.Condition(self._lock)
         self._bid_threads: Any = None
+        self._bidding = 0  # remote bids in flight for deferred choices (clock thread)
+        self._acks_waiting: list[tuple[str, str]] = []
         self.on_knowledge: Any = None
         """``fn(KnowledgeUpdate)`` on the clock thread: applies a world's knowledge writes
         (e.g. :func:`apply_knowledge` to a ProblemExpert); raising refuses the update."""
@@ -569,8 +575,20 @@ class RemoteFleet:
 
     def _send_ack(self, pid: str, ack: str) -> None:
         """On the clock thread; on the performer's start key, so it follows the starts sent
-        before it (one publisher, in order)."""
+        before it (one publisher, in order). While a choice waits for remote bids the acks
+        wait too: its start must reach a world before the world is told to go on."""
+        if self._bidding:
+            self._acks_waiting.append((pid, ack))
+            return
         self._put(self.keys.performer(pid, "start"), m.encode(m.Ack(ids=[ack])))
+
+    def _bid_done(self) -> None:
+        """On the clock thread, after the choice the bid was for has been made."""
+        self._bidding = max(0, self._bidding - 1)
+        if not self._bidding:
+            waiting, self._acks_waiting = self._acks_waiting, []
+            for pid, ack in waiting:
+                self._send_ack(pid, ack)
 
     def _apply_knowledge(self, update: m.KnowledgeUpdate) -> None:
         """On the clock thread: a performer's world wrote into the knowledge base."""
