@@ -197,6 +197,10 @@ class RemoteFleet:
         """``fn(KnowledgeUpdate)`` on the clock thread: applies a world's knowledge writes
         (e.g. :func:`apply_knowledge` to a ProblemExpert); raising refuses the update."""
         self._world_alive: dict[str, bool] = {}
+        self._applying: str | None = None  # the performer whose update is being applied
+        self._world_peers: set[str] = set()  # performers that asked for the mission (clock thread)
+        self._mission_pe: Any = None
+        self._unwatch: Any = None
         self.vanished: list[tuple[float, str, str]] = []
         """(time.monotonic(), performer, token key) of every token seen disappearing."""
         self._own_session = session is None
@@ -598,13 +602,33 @@ class RemoteFleet:
             elif self.on_knowledge is None:
                 log.warning("performer %s reported knowledge, but nobody applies it here", update.performer)
             else:
+                self._applying = update.performer
                 self.on_knowledge(update)
         except Exception as exc:  # a bad update: refused as a whole (the KB transaction rolled back)
             log.warning("refused a knowledge update from performer %s: %s", update.performer, exc)
         finally:
+            self._applying = None
             # the next clock turn: after the loop that reacts to the change (a new execution
             # and its first dispatches) has run
             self.clock.call_later(0.0, lambda: self._send_ack(update.performer, update.ack))
+
+    def watch_knowledge(self, pe: Any) -> None:
+        """Keep the performers' world copies of ``pe`` in step: every committed change of
+        it (action effects, updates from elsewhere) goes to each performer with a world for
+        this mission, on its start key (so before the start or the ack that follows it);
+        the world's own updates are not sent back to it."""
+
+        def changed(rec: Any) -> None:
+            worlds = [
+                pid for pid in sorted(self._world_peers | set(self._world_alive)) if pid != self._applying
+            ]
+            if not worlds:
+                return
+            payload = m.encode(m.knowledge_update(rec, pe, self.mission_id, "executor"))
+            for pid in worlds:
+                self._put(self.keys.performer(pid, "start"), payload)
+
+        self._unwatch = pe.subscribe(changed)
 
     def keeps_alive(self) -> bool:
         """True while a performer's world says the mission goes on after its goal (a
@@ -622,14 +646,33 @@ class RemoteFleet:
             problem_pddl=pe.to_pddl(),
             world=dict(world or {}),
         )
+        self._mission_pe = pe
         return self.mission_id
 
     @answering
     def _on_mission_query(self, query: Any) -> None:
+        """The mission as the knowledge base is *now* (read on the clock thread, where it
+        changes), and from then on the asking performer (its id is the payload) gets every
+        change: its world's copy starts from the same state and stays in step."""
         if self.mission is None:
             query.reply_err(b"no mission description")
             return
-        query.reply(query.key_expr, m.encode(self.mission))
+        asker = query.payload.to_bytes().decode("utf-8", "replace") if query.payload is not None else ""
+        box: dict[str, Any] = {}
+        done = threading.Event()
+
+        def now() -> None:
+            try:
+                if self._mission_pe is not None and self.mission is not None:
+                    box["info"] = self.mission.model_copy(update={"problem_pddl": self._mission_pe.to_pddl()})
+                if asker:
+                    self._world_peers.add(asker)
+            finally:
+                done.set()
+
+        self.clock.call_soon_threadsafe(now)
+        done.wait(2.0)  # a clock nobody runs: the description from set_mission
+        query.reply(query.key_expr, m.encode(box.get("info", self.mission)))
 
     def reports(self, succeeded: bool, timeout: float = 5.0, plot: bool = False) -> dict[str, m.ReportAnswer]:
         """The world reports (metrics, and the picture when ``plot``) of every performer that
@@ -654,6 +697,8 @@ class RemoteFleet:
             inflight = list(self._inflight.values())
         for p in inflight:
             self._cancel(p, "the executor is closing")
+        if self._unwatch is not None:
+            self._unwatch()
         undeclare_all(self._decls)
         undeclare_all([self._token])
         self._publishers.close()

@@ -48,6 +48,7 @@ __all__ = [
     "KnowledgeUpdate",
     "WorldStatus",
     "Ack",
+    "knowledge_update",
     "encode",
     "decode",
     "Refused",
@@ -136,8 +137,10 @@ class KnowledgeUpdate(Message):
     kind: Literal["knowledge"] = "knowledge"
     mission: str
     performer: str
-    ack: str
-    """The executor answers ``Ack(ids=[ack])`` once applied; the world stands still until then."""
+    ack: str = ""
+    """Performer -> executor: the executor answers ``Ack(ids=[ack])`` once applied; the world
+    stands still until then. Executor -> performer (the executor's own writes, keeping the
+    world's copy in step): empty."""
     instances_added: list[list[str]] = Field(default_factory=list)
     """[name, type] pairs."""
     instances_removed: list[str] = Field(default_factory=list)
@@ -145,6 +148,23 @@ class KnowledgeUpdate(Message):
     fluents: list[tuple[list[str], float | None]] = Field(default_factory=list)
     goal: str | None = None
     """The new goal (PDDL text) when it changed."""
+
+
+def knowledge_update(rec: Any, pe: Any, mission: str, performer: str, ack: str = "") -> KnowledgeUpdate:
+    """The :class:`KnowledgeUpdate` of one committed ProblemExpert change record ``rec``."""
+    return KnowledgeUpdate(
+        mission=mission,
+        performer=performer,
+        ack=ack,
+        instances_added=[[n, t if isinstance(t, str) else t[0]] for n, t in rec.instances_added.items()],
+        instances_removed=sorted(rec.instances_removed),
+        facts=FactReport(
+            facts_true=[list(f) for f in sorted(rec.added_facts)],
+            facts_false=[list(f) for f in sorted(rec.removed_facts)],
+        ),
+        fluents=[(list(k), v) for k, v in sorted(rec.fluents_changed.items())],
+        goal=pe.goal_text() if rec.goal_changed else None,
+    )
 
 
 class WorldStatus(Message):

@@ -111,6 +111,10 @@ class _WorldRuntime:
         self._keep_alive: Callable[[], bool] = keep if callable(keep) else (lambda: False)
         self._on_status = on_status
         self._alive_sent: bool | None = None
+        self.pe: Any = None
+        """The world's copy of the mission's knowledge base (kept in step with the executor's)."""
+        self.applying = False
+        """True while the executor's writes are applied to ``pe`` (they are not sent back)."""
         self._closed = False
         self._thread = threading.Thread(target=self._run, name=name, daemon=True)
         self._thread.start()
@@ -229,6 +233,7 @@ class _Mission:
     client: str
     runtime: Any = None
     pending: list[m.StartRequest] = field(default_factory=list)
+    knowledge: list[m.KnowledgeUpdate] = field(default_factory=list)
     ready: bool = False
 
 
@@ -353,8 +358,13 @@ class Performer:
 
     # ------------------------------------------------------------------ messages in
     def _on_start(self, sample: Any) -> None:
-        req = m.decode(sample.payload.to_bytes(), (m.StartRequest, m.Ack), str(sample.key_expr))
+        req = m.decode(
+            sample.payload.to_bytes(), (m.StartRequest, m.Ack, m.KnowledgeUpdate), str(sample.key_expr)
+        )
         if req is None or self._closed:
+            return
+        if isinstance(req, m.KnowledgeUpdate):  # before the starts and acks that follow it
+            self._apply_executor_knowledge(req)
             return
         if isinstance(req, m.Ack):  # same key as the starts: it comes after the starts it follows
             with self._lock:
@@ -392,6 +402,9 @@ class Performer:
             mission = self._missions[mission_id]
             mission.runtime, mission.ready = runtime, True
             pending, mission.pending = mission.pending, []
+            knowledge, mission.knowledge = mission.knowledge, []
+        for update in knowledge:  # the executor's writes since its description: first
+            self._apply_executor_knowledge(update)
         for req in pending:
             runtime.submit(lambda req=req: self._start(req, runtime))
         if isinstance(runtime, _WorldRuntime):  # a world that goes on by itself waited for these
@@ -401,7 +414,9 @@ class Performer:
         import argparse
 
         info = None
-        for reply in self.session.get(self.keys.client(client, "mission"), timeout=3.0):
+        for reply in self.session.get(
+            self.keys.client(client, "mission"), payload=self.id.encode(), timeout=3.0
+        ):
             if reply.ok is not None:
                 info = m.decode(reply.ok.payload.to_bytes(), m.MissionInfo, "mission")
                 if info is not None:
@@ -439,6 +454,7 @@ class Performer:
                     ),
                 )
                 # what the world writes into its copy of the knowledge base goes to the real one
+                runtime.pe = pe
                 pe.subscribe(lambda rec, rt=runtime: self._forward_knowledge(rec, pe, mission_id, client, rt))
                 return runtime
         return None
@@ -452,21 +468,35 @@ class Performer:
         return ack
 
     def _forward_knowledge(self, rec: Any, pe: Any, mission: str, client: str, runtime: Any) -> None:
-        """A committed change of the mission's knowledge-base copy -> one KnowledgeUpdate."""
-        update = m.KnowledgeUpdate(
-            mission=mission,
-            performer=self.id,
-            ack=self._next_ack(runtime),
-            instances_added=[[n, t if isinstance(t, str) else t[0]] for n, t in rec.instances_added.items()],
-            instances_removed=sorted(rec.instances_removed),
-            facts=m.FactReport(
-                facts_true=[list(f) for f in sorted(rec.added_facts)],
-                facts_false=[list(f) for f in sorted(rec.removed_facts)],
-            ),
-            fluents=[(list(k), v) for k, v in sorted(rec.fluents_changed.items())],
-            goal=pe.goal_text() if rec.goal_changed else None,
-        )
-        self._publish(client, update)
+        """A committed change of the mission's knowledge-base copy -> one KnowledgeUpdate
+        (not the executor's own writes being applied to the copy: those came from there)."""
+        if runtime.applying:
+            return
+        self._publish(client, m.knowledge_update(rec, pe, mission, self.id, self._next_ack(runtime)))
+
+    def _apply_executor_knowledge(self, update: m.KnowledgeUpdate) -> None:
+        """The executor's own writes (effects, user updates): into the world's copy, in step."""
+        with self._lock:
+            mission = self._missions.get(update.mission)
+            if mission is not None and not mission.ready:  # its world is being built
+                mission.knowledge.append(update)
+                return
+        runtime = mission.runtime if mission is not None else None
+        if not isinstance(runtime, _WorldRuntime) or runtime.pe is None:
+            return
+
+        def apply() -> None:
+            from plansys.remote.fleet import apply_knowledge
+
+            runtime.applying = True
+            try:
+                apply_knowledge(runtime.pe, update)
+            except Exception as exc:
+                log.warning("performer %s: the world's knowledge copy refused an update: %s", self.id, exc)
+            finally:
+                runtime.applying = False
+
+        runtime.submit(apply)
 
     def _on_cancel(self, sample: Any) -> None:
         req = m.decode(sample.payload.to_bytes(), m.CancelRequest, str(sample.key_expr))

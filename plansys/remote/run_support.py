@@ -110,6 +110,7 @@ class RemoteRun:
         from plansys.remote.fleet import apply_knowledge
 
         self.fleet.on_knowledge = lambda update: apply_knowledge(pe, update)
+        self.fleet.watch_knowledge(pe)
         world = {k: getattr(self.args, k, None) for k in WORLD_OPTIONS}
         self.fleet.set_mission(de, pe, world)
         actions = [(it.name, tuple(it.args)) for it in plan.items]
