@@ -15,9 +15,9 @@ link cut: within the 0.8 s lease), each of its running dispatches is sent at onc
 live performer that offers the action (a *retry*, at most ``retries`` per action, reported
 as the action's progress message naming both performers); with none left it fails with a
 message naming the performer, and the engine recovers as from any failure (replanning:
-the new dispatch goes to a performer that is alive by then). A dispatch that finds no live performer waits up to
-``start_wait`` seconds for one to appear (a restarted performer is used again), then fails
-saying so. Bindings are never removed; a proxy whose performers are all gone refuses to
+the new dispatch goes to a performer that is alive by then). A dispatch that finds no live
+performer waits up to ``start_wait`` seconds for one to appear (a restarted performer is
+used again), then fails saying so. Bindings are never removed; a proxy whose performers are all gone refuses to
 bid, so a local executor or another binding is chosen when there is one.
 
 Executors that work remotely need a RealClock on this side (a SimClock jumps over time
@@ -109,7 +109,7 @@ class RemoteActionExecutor(ActionExecutor):
         return any(o.bids for o in self.fleet.candidates(self.action_name, tuple(args)))
 
     def bid_async(self, args: tuple[str, ...], context: ActionContext, reply: Any) -> None:
-        """Ask the performers' bids on a thread of our own; ``reply(best or None)`` from it.
+        """Ask the performers' bids on the fleet's bid threads; ``reply(best or None)`` from there.
         The best performer is remembered, so a won dispatch does not ask again."""
 
         fleet = self.fleet
