@@ -636,6 +636,16 @@ class RemoteFleet:
         return any(self._world_alive.values())
 
     # ------------------------------------------------------------------ the mission's world
+    def join_mission(self, de: Any, pe: Any, world: dict[str, Any] | None = None) -> str:
+        """Everything a front-end running a mission needs (``plansys run``, the shell's
+        ``run``): describe it (:meth:`set_mission`), apply the worlds' knowledge updates to
+        ``pe`` and keep their copies in step (:meth:`watch_knowledge`). Then wait while
+        :meth:`keeps_alive` as :func:`plansys.cli.run_mission.run_mission` does."""
+        mission = self.set_mission(de, pe, world)
+        self.on_knowledge = lambda update: apply_knowledge(pe, update)
+        self.watch_knowledge(pe)
+        return mission
+
     def set_mission(self, de: Any, pe: Any, world: dict[str, Any] | None = None) -> str:
         """Describe the mission for performers whose world providers build its world."""
         from plansys.pddl.writer import write_domain

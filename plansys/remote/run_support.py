@@ -107,12 +107,7 @@ class RemoteRun:
         plan is covered."""
         self.local_executors(registry)
         self.fleet.attach(registry)
-        from plansys.remote.fleet import apply_knowledge
-
-        self.fleet.on_knowledge = lambda update: apply_knowledge(pe, update)
-        self.fleet.watch_knowledge(pe)
-        world = {k: getattr(self.args, k, None) for k in WORLD_OPTIONS}
-        self.fleet.set_mission(de, pe, world)
+        self.fleet.join_mission(de, pe, {k: getattr(self.args, k, None) for k in WORLD_OPTIONS})
         actions = [(it.name, tuple(it.args)) for it in plan.items]
         local = [a for a in actions if registry.candidates(*a)]
         remote_only = [a for a in actions if a not in local]
