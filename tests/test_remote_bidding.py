@@ -112,3 +112,43 @@ def test_a_deferred_choice_with_no_bid_in_time_fails_the_action_saying_so():
     clock.run_until(lambda: bool(reports), timeout=2.0)
     assert reports and reports[0].status.value == "failed"
     assert "no executor bid for (move r0) in time (silent)" in reports[0].message
+
+
+def test_a_deferred_choice_keeps_a_self_reporting_winner_alive_for_the_engine():
+    """A polled local candidate makes the choice polled; once a remote proxy (which never
+    answers tick) wins, the choice answers tick for it, so the engine's heartbeat deadline
+    does not kill a long remote action that sends no progress."""
+    from plansys.executor import RealClock
+    from plansys.executor.api import ActionContext, Feedback, Status
+
+    class Polled(ActionExecutor):
+        action = "move"
+
+        def bid(self, args, context):
+            return 9.0
+
+        def start(self, args, context):
+            raise AssertionError("the remote one bids lower")
+
+    class Remote(ActionExecutor):
+        action = "move"
+        polled = False
+
+        def bids_remotely(self, args):
+            return True
+
+        def bid_async(self, args, context, reply):
+            reply(1.0)
+
+        def start(self, args, context):
+            self.started = True
+
+    clock = RealClock()
+    remote = Remote()
+    choice = DeferredChoice([(Polled(), "local"), (remote, "remote")], "move")
+    assert choice.polled
+    ctx = ActionContext(1, "move", ("r0",), 1.0, clock, None, None, lambda aid, fb: None)
+    choice.start(("r0",), ctx)
+    clock.run_until(lambda: choice.chosen is not None, timeout=2.0)
+    assert choice.chosen is remote and remote.started
+    assert choice.tick() == Feedback(Status.RUNNING, None)

@@ -110,10 +110,10 @@ class DeferredChoice(ActionExecutor):
             ctx.fail(f"executor {label} raised {type(exc).__name__} in start(): {exc}")
 
     def tick(self) -> Feedback | Status | None:
-        if self.chosen is None:
-            return Feedback(Status.RUNNING, None)  # still choosing: alive
-        if not getattr(self.chosen, "polled", True):
-            return None
+        if self.chosen is None or not getattr(self.chosen, "polled", True):
+            # still choosing, or the winner reports by itself (a remote proxy: its liveness
+            # is its performer's liveliness token): alive, no news
+            return Feedback(Status.RUNNING, None)
         return self.chosen.tick()
 
     def cancel(self) -> None:
