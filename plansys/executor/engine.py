@@ -212,6 +212,12 @@ class Executor:
     def replans(self) -> int:
         return self.recovery.replans
 
+    @property
+    def plan_started(self) -> float:
+        """Clock time the current plan was installed; its actions' ``planned_start`` count
+        from here (a monitor sampling :attr:`records` places them with it)."""
+        return self._plan_t0
+
     def subscribe(self, callback: Callable[[Event], None]) -> Callable[[], None]:
         """Receive every :class:`~plansys.executor.events.Event`; returns an unsubscribe."""
         return self.bus.subscribe(callback)

@@ -3,16 +3,18 @@
 
 Public API::
 
-    from plansys.monitor import monitor_run, EventBuffer, MonitorModel
-    result = monitor_run(executor, problem_expert, plan)   # blocks until the user closes it
+    from plansys.monitor import monitor_run, show_monitor
+    result = monitor_run(executor, problem_expert, plan)   # the view in its own process
 
-:mod:`~plansys.monitor.model` (buffer + fold, no UI, standard library only) and
-:mod:`~plansys.monitor.app` (textual, imported only when a monitor opens).
+The view runs in its own process (:mod:`~plansys.monitor.viewer`, textual) so it never
+holds the executor's GIL; the executor's side (:mod:`~plansys.monitor.feed`) appends each
+event to a list and a sender thread ships batches at most 20 times a second
+(:mod:`~plansys.monitor.wire`). :mod:`~plansys.monitor.model` (the fold, no UI) and
+:mod:`~plansys.monitor.inbox` (frames -> model) are standard library only;
+:mod:`~plansys.monitor.app` (textual) is imported only by the UI process and tests.
 """
 
 from __future__ import annotations
-
-from typing import Any
 
 from plansys._lazy import lazy_getattr
 
@@ -20,21 +22,16 @@ _WHERE = {
     "EventBuffer": "model",
     "MonitorModel": "model",
     "ActionRow": "model",
+    "MonitorFeed": "feed",
+    "KbSampler": "feed",
+    "Inbox": "inbox",
+    "local_link": "inbox",
     "MonitorApp": "app",
-    "run_with_monitor": "app",
-    "show_monitor": "app",
+    "MonitorProcess": "launch",
+    "monitor_run": "launch",
+    "show_monitor": "launch",
 }
 
-__all__ = sorted([*_WHERE, "monitor_run"])
+__all__ = sorted(_WHERE)
 
 __getattr__ = lazy_getattr(__name__, _WHERE, globals())
-
-
-def monitor_run(executor: Any, problem_expert: Any, plan: Any = None, timeout: float | None = None) -> Any:
-    """Run ``executor`` with the monitor on screen; returns the ExecutionResult."""
-    from plansys.monitor.app import run_with_monitor
-    from plansys.monitor.model import EventBuffer
-
-    events = EventBuffer()
-    executor.subscribe(events.push)
-    return run_with_monitor(executor, events, problem_expert, plan=plan, timeout=timeout)

@@ -6,31 +6,35 @@ message), **Plan monitor** (a Gantt of planned vs actual start/end; replans mark
 (instances, facts, fluents, goal; recent changes highlighted: ``+`` added, ``-`` removed,
 ``=`` value changed), and the **event log**.
 
-Why it never slows the run: the executor runs on its own thread and only appends events
-to an :class:`~plansys.monitor.model.EventBuffer`; this app samples the buffer on a timer
-(20 Hz at most), folds the events into a :class:`~plansys.monitor.model.MonitorModel`, and
-redraws only what changed, with work bounded by the screen, not by the plan (the action
-table updates only the rows that changed; the Gantt draws only the rows that fit).
+Why it never slows the run: this app runs in its own process (:mod:`plansys.monitor.viewer`),
+fed by the executor side's batches (:mod:`plansys.monitor.feed`) through an
+:class:`~plansys.monitor.inbox.Inbox`; it samples the inbox on a timer (20 Hz at most),
+folds the frames into a :class:`~plansys.monitor.model.MonitorModel`, and redraws only what
+changed, with work bounded by the screen, not by the plan (the Gantt and the action table
+draw only the rows that fit).
 
-Keys: ``q`` closes (cancelling a run that is still going), ``c`` cancels the run.
+Keys: ``q`` closes the view (a run still going goes on), ``c`` or Ctrl-C cancels the run.
 """
 
 from __future__ import annotations
 
-import threading
+import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 from rich.text import Text
 from textual.app import App, ComposeResult
+from textual.binding import Binding
 from textual.containers import Grid
 from textual.css.query import NoMatches
 from textual.widget import Widget
 from textual.widgets import Footer
 
-from plansys.monitor.model import EventBuffer, MonitorModel
+from plansys.monitor.inbox import Inbox
+from plansys.monitor.model import MonitorModel
 
-__all__ = ["MonitorApp", "run_with_monitor", "show_monitor", "MAX_HZ"]
+__all__ = ["MonitorApp", "MAX_HZ"]
 
 MAX_HZ = 20.0
 _STYLE = {
@@ -73,7 +77,9 @@ def _bar(frac: float, width: int = 10) -> str:
 
 
 class MonitorApp(App):
-    """See the module docstring. ``executor``: the running Executor (for ``c`` / ``q``)."""
+    """See the module docstring. ``control(word)`` tells the executor's side what the user
+    asked (``ready``, ``cancel``, ``quit``, ``shown``; see :mod:`plansys.monitor.wire`).
+    ``parent_pid``: close when that process is gone (the view never outlives its run)."""
 
     TITLE = "plansys monitor"
     CSS = """
@@ -82,32 +88,42 @@ class MonitorApp(App):
     .panel { border: round $accent; }
     #log { height: 9; border: round $accent; }
     """
-    BINDINGS = [("q", "close", "Close"), ("c", "cancel_run", "Cancel run")]
+    BINDINGS = [
+        ("q", "close", "Close (the run goes on)"),
+        ("c", "cancel_run", "Cancel run"),
+        Binding("ctrl+c", "cancel_run", "Cancel run", show=False, priority=True),
+    ]
 
     def __init__(
         self,
-        events: EventBuffer | None,
-        model: MonitorModel,
-        changes: EventBuffer | None = None,
-        executor: Any = None,
+        inbox: Inbox,
+        model: MonitorModel | None = None,
+        control: Callable[[str], Any] | None = None,
         hz: float = MAX_HZ,
-        runner: threading.Thread | None = None,
         cpu_budget: float = 0.05,
+        parent_pid: int | None = None,
     ) -> None:
         super().__init__()
-        self.events = events
-        self.changes = changes
-        self.model = model
-        self.executor = executor
+        self.inbox = inbox
+        self.model = model if model is not None else MonitorModel()
+        self.control = control
+        self.parent_pid = parent_pid
         self.period = 1.0 / min(float(hz), MAX_HZ)
-        self.runner = runner
         self._drawn_version = -1
         self._drawn_kb = -1
         self.samples = 0
         self.cpu_budget = cpu_budget
         self.current_period = self.period
         self._status = ""
+        self._shown = False
         self.sample_time = 0.0
+
+    def _tell(self, word: str) -> None:
+        if self.control is not None:
+            try:
+                self.control(word)
+            except OSError:  # the executor's side is gone
+                pass
 
     # ----------------------------------------------------------------- layout
     def compose(self) -> ComposeResult:
@@ -129,12 +145,7 @@ class MonitorApp(App):
         self._cpu_mark = (time.thread_time(), time.perf_counter())
         self.sample()
         self.set_timer(self.period, self._tick)
-        if self.runner is not None and not self.runner.is_alive():
-            self.call_after_refresh(self._start_runner)
-
-    def _start_runner(self) -> None:
-        if self.runner is not None and not self.runner.is_alive() and self.runner.ident is None:
-            self.runner.start()
+        self.call_after_refresh(self._tell, "ready")
 
     # ----------------------------------------------------------------- sampling
     def _tick(self) -> None:
@@ -142,6 +153,9 @@ class MonitorApp(App):
         textual's repaint, measured with ``thread_time``) stays within ``cpu_budget`` of
         the wall time: 20 Hz when little changes, fewer frames while a fast run floods
         events, never more than 20 Hz."""
+        if self.parent_pid is not None and os.getppid() != self.parent_pid:
+            self.exit()  # the executor's process died: no orphan view
+            return
         try:
             self.sample()
         except NoMatches:  # the screen is going away
@@ -156,31 +170,13 @@ class MonitorApp(App):
             self.current_period = max(self.period, self.current_period * 0.8)
         self.set_timer(self.current_period, self._tick)
 
-    def _clock_now(self) -> None:
-        """Between events, time still passes on a real clock: read the executor's clock
-        (a float read; the executor's state is never touched) so progress bars move."""
-        clock = getattr(self.executor, "clock", None)
-        m = self.model
-        if clock is None or m.t0 is None or m.finished:
-            return
-        try:
-            now = float(clock.now()) - m.t0
-        except Exception:  # a clock that cannot be read from here: events only
-            return
-        if now > m.now + 0.05:
-            m.now = now
-            m.version += 1
-
     def sample(self) -> None:
-        """Drain the buffers and redraw what changed (called at most 20 times a second)."""
+        """Fold what arrived and redraw what changed (called at most 20 times a second)."""
         t0 = time.perf_counter()
         self.samples += 1
         m = self.model
-        if self.events is not None:
-            m.apply(self.events.drain())
-        if self.changes is not None:
-            m.apply_changes(self.changes.drain())
-        self._clock_now()
+        inbox = self.inbox
+        inbox.apply(m)
         if m.version != self._drawn_version:
             self._drawn_version = m.version
             self._draw_actions()
@@ -193,10 +189,22 @@ class MonitorApp(App):
         counts = m.counts()
         summary = "  ".join(f"{k} {v}" for k, v in sorted(counts.items()))
         status = f" {m.status}  |  t={m.now:.2f}s  |  {summary}  |  replans {len(m.replans)}"
+        if inbox.ended and inbox.hold:
+            status += "  |  q closes"
         if status != self._status:
             self._status = status
             self.query_one("#status", Panel).show(status)
         self.sample_time += time.perf_counter() - t0
+        if inbox.closed:
+            self.exit()  # the executor's side closed the stream or died: no orphan view
+        elif inbox.ended and not self._shown:
+            self._shown = True
+            self.call_after_refresh(self._end_shown)
+
+    def _end_shown(self) -> None:
+        self._tell("shown")
+        if not self.inbox.hold:
+            self.exit()
 
     def _progress(self, row: Any) -> float:
         frac = row.progress
@@ -328,62 +336,9 @@ class MonitorApp(App):
 
     # ----------------------------------------------------------------- actions
     def action_cancel_run(self) -> None:
-        ex = self.executor
-        if ex is not None and not getattr(ex, "done", True):
-            ex.cancel_threadsafe("cancelled from the monitor")
+        if not self.inbox.ended:
+            self._tell("cancel")
 
     def action_close(self) -> None:
-        self.action_cancel_run()
-        if self.runner is not None and self.runner.is_alive():
-            self.runner.join(timeout=5.0)
+        self._tell("quit")
         self.exit()
-
-
-def prepare(
-    executor: Any, events: EventBuffer, pe: Any, plan: Any = None
-) -> tuple[MonitorModel, EventBuffer, Any]:
-    """Model with the plan and knowledge, and a change buffer subscribed to ``pe``."""
-    model = MonitorModel()
-    if plan is not None:
-        model.set_plan(plan)
-    model.set_knowledge(pe)
-    changes = EventBuffer()
-    unsubscribe = pe.subscribe(changes.push)
-    return model, changes, unsubscribe
-
-
-def run_with_monitor(
-    executor: Any, events: EventBuffer, pe: Any, plan: Any = None, timeout: float | None = None
-) -> Any:
-    """Run ``executor`` on a thread while the monitor is on screen; returns its result.
-    The monitor stays open after the run (status says so) until ``q``."""
-    model, changes, unsubscribe = prepare(executor, events, pe, plan)
-    box: dict = {}
-
-    def work() -> None:
-        try:
-            box["result"] = executor.run(timeout=timeout)
-        except BaseException as exc:  # reported after the screen is restored
-            box["error"] = exc
-
-    runner = threading.Thread(target=work, name="plansys-run", daemon=True)
-    app = MonitorApp(events, model, changes, executor=executor, runner=runner)
-    try:
-        app.run()
-    finally:
-        if runner.is_alive():
-            executor.cancel_threadsafe("monitor closed")
-            runner.join(timeout=10.0)
-        unsubscribe()
-    if "error" in box:
-        raise box["error"]
-    return box.get("result", getattr(executor, "result", None))
-
-
-def show_monitor(pe: Any, events: EventBuffer | None = None, plan: Any = None) -> None:
-    """The monitor with no run going: the knowledge base, and the last run's events if any."""
-    model = MonitorModel()
-    if plan is not None:
-        model.set_plan(plan)
-    model.set_knowledge(pe)
-    MonitorApp(events, model).run()

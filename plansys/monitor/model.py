@@ -1,11 +1,12 @@
 """What the monitor shows, folded from the executor's events (no UI code here).
 
-Why a buffer and a fold: the executor must never wait for the screen. Its callback
-(:meth:`EventBuffer.push`) only appends the event to a bounded deque (one atomic C call,
-no lock); the UI thread drains the deque at most 20 times a second and folds what it
-found into :class:`MonitorModel` (plain dicts and dataclasses), which the panels read.
-The knowledge panel works the same way on the knowledge base's change records, so the
-UI never iterates the live fact set while the executor's thread changes it.
+Why a fold: the UI thread receives events in batches (at most 20 a second, through
+:mod:`plansys.monitor.inbox`) and folds them into :class:`MonitorModel` (plain dicts and
+dataclasses), which the panels read; its work per sample is bounded by what changed.
+The events are :class:`~plansys.executor.events.Event` objects: the executor side
+(:class:`~plansys.monitor.feed.RecordSampler`) writes the ones the engine would have
+published, from its records. The knowledge panel is fed the knowledge base's net
+changes (:class:`~plansys.monitor.feed.KbSampler`), never the live fact set.
 
 Event fields are read tolerantly: an event may carry ``state``, ``planned_start``,
 ``planned_duration`` (or ``duration``), ``progress`` (or ``completion``), ``executor``
@@ -19,9 +20,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["EventBuffer", "ChangeBuffer", "MonitorModel", "ActionRow", "Performer"]
+__all__ = ["MonitorModel", "ActionRow", "Performer"]
 
-MAX_EVENTS = 200_000  # executor events kept between two samples (a 1,000-action run makes ~4,000)
 LOG_LINES = 500
 
 _DONE = frozenset({"succeeded", "failed", "cancelled", "dropped"})
@@ -34,33 +34,6 @@ _STATE_OF = {
     "action_failed": "failed",
     "action_cancelled": "cancelled",
 }
-
-
-class EventBuffer:
-    """Bounded, lock-free hand-over of events from the executor's thread to the UI."""
-
-    __slots__ = ("_q", "push")
-
-    def __init__(self, maxlen: int = MAX_EVENTS) -> None:
-        self._q: deque = deque(maxlen=maxlen)
-        self.push = self._q.append  # the subscriber: ex.subscribe(buffer.push)
-
-    def drain(self, limit: int | None = None) -> list:
-        out = []
-        pop = self._q.popleft
-        n = len(self._q) if limit is None else min(limit, len(self._q))
-        for _ in range(n):
-            try:
-                out.append(pop())
-            except IndexError:
-                break
-        return out
-
-    def __len__(self) -> int:
-        return len(self._q)
-
-
-ChangeBuffer = EventBuffer  # knowledge-base change records travel the same way
 
 
 def _field(ev: Any, *names: str) -> Any:
@@ -125,32 +98,64 @@ class MonitorModel:
     recent: dict = field(default_factory=dict)  # fact/fluent key -> ("+"|"-"|"=", time seen)
     kb_version: int = 0
     _planned: dict = field(default_factory=dict)  # label -> [ActionRow waiting for an id]
+    _pos: dict = field(default_factory=dict)  # row key -> its index in ``order``
     running: set = field(default_factory=set)  # row keys whose progress moves with time
     horizon: float = 0.0  # latest planned or actual end seen
     _first: int = 0
 
     # ----------------------------------------------------------------- plan
     def set_plan(self, plan: Any, revision: int = 1) -> None:
-        """Planned rows from a plan (``items`` with start/name/args/duration) before it runs."""
-        items = list(getattr(plan, "items", plan) or ())
-        for i, it in enumerate(sorted(items, key=lambda x: x.start)):
-            label = " ".join((it.name, *it.args))
+        """Planned rows before the plan runs: a plan (``items`` with start/name/args/duration)
+        or the wire's ``(name, args, start, duration)`` tuples."""
+        items = [
+            it if isinstance(it, tuple) else (it.name, tuple(it.args), it.start, it.duration)
+            for it in (getattr(plan, "items", plan) or ())
+        ]
+        for i, (name, args, start, duration) in enumerate(sorted(items, key=lambda x: x[2])):
+            label = " ".join((name, *args))
             key = ("planned", revision, i)
-            row = ActionRow(key, label, revision, "planned", float(it.start), float(it.duration))
+            row = ActionRow(key, label, revision, "planned", float(start), float(duration))
             self.rows[key] = row
+            self._pos[key] = len(self.order)
             self.order.append(key)
             self.horizon = max(self.horizon, row.planned_start + row.planned_duration)
             self._planned.setdefault(label, []).append(row)
         self.version += 1
 
-    def set_knowledge(self, pe: Any) -> None:
-        """Initial knowledge from a problem expert (call before the run starts)."""
-        snap = pe.snapshot()
-        self.instances = {n: t for n, t in snap.objects.items()}
-        self.facts = set(snap.facts)
-        self.fluents = dict(snap.fluents)
-        self.goal = pe.goal_text()
-        self._goal_of = pe.goal_text
+    def set_knowledge(self, objects: dict, facts: Iterable[tuple], fluents: dict, goal: str) -> None:
+        """The knowledge before the run: objects (name -> type), facts, fluents, goal text."""
+        self.instances = dict(objects)
+        self.facts = set(facts)
+        self.fluents = dict(fluents)
+        self.goal = goal
+        self.kb_version += 1
+
+    def apply_kb(self, diff: Any) -> None:
+        """Fold one sampled change of the knowledge (:class:`~plansys.monitor.wire.KbDiff`,
+        or its tuple): added and removed facts, changed and undefined fluents, the object
+        table and the goal when they changed. Changes are remembered for highlighting."""
+        added, removed, fluents, gone, objects, goal = diff
+        stamp = self.now
+        recent = self.recent
+        self.facts.difference_update(removed)
+        self.facts.update(added)
+        for k in removed:
+            recent[k] = ("-", stamp)
+        for k in added:
+            recent[k] = ("+", stamp)
+        for k in gone:
+            self.fluents.pop(k, None)
+            recent[("=", *k)] = ("=", stamp)
+        for k, v in fluents.items():
+            self.fluents[k] = v
+            recent[("=", *k)] = ("=", stamp)
+        if objects is not None:
+            self.instances = dict(objects)
+        if goal is not None:
+            self.goal = goal
+        if len(recent) > 2000:  # keep the highlight memory bounded
+            for k in list(recent)[:1000]:
+                del recent[k]
         self.kb_version += 1
 
     # ----------------------------------------------------------------- fold
@@ -173,10 +178,13 @@ class MonitorModel:
             row.id = aid
             del self.rows[old]
             self.rows[aid] = row
-            self.order[self.order.index(old)] = aid
+            pos = self._pos.pop(old)
+            self.order[pos] = aid
+            self._pos[aid] = pos
         else:
             row = ActionRow(aid, label, max(self.revision, 1), "waiting")
             self.rows[aid] = row
+            self._pos[aid] = len(self.order)
             self.order.append(aid)
         return row
 
@@ -246,36 +254,6 @@ class MonitorModel:
         if n:
             self.events_seen += n
             self.version += 1
-        return n
-
-    def apply_changes(self, records: Iterable[Any]) -> int:
-        """Fold knowledge-base :class:`~plansys.problem_expert.ChangeRecord` s."""
-        n = 0
-        stamp = self.now
-        for r in records:
-            n += 1
-            for k in r.removed_facts:
-                self.facts.discard(k)
-                self.recent[k] = ("-", stamp)
-            for k in r.added_facts:
-                self.facts.add(k)
-                self.recent[k] = ("+", stamp)
-            for k, v in r.fluents_changed.items():
-                if v is None:
-                    self.fluents.pop(k, None)
-                else:
-                    self.fluents[k] = v
-                self.recent[("=", *k)] = ("=", stamp)
-            for name in r.instances_removed:
-                self.instances.pop(name, None)
-            self.instances.update(r.instances_added)
-            if r.goal_changed and getattr(self, "_goal_of", None):
-                self.goal = self._goal_of()
-        if n:
-            if len(self.recent) > 2000:  # keep the highlight memory bounded
-                for k in list(self.recent)[:1000]:
-                    del self.recent[k]
-            self.kb_version += 1
         return n
 
     # ----------------------------------------------------------------- queries

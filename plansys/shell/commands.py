@@ -146,9 +146,9 @@ def cmd_monitor(s: Any, line: Line) -> None:
         raise ShellError(
             "the monitor is a full-screen view: it needs a terminal ('monitor on' makes 'run' open it)"
         )
-    from plansys.monitor.app import show_monitor
+    from plansys.monitor.launch import show_monitor
 
-    show_monitor(s.pe, s.events, plan=s.last_plan)
+    show_monitor(s.pe, s.last_executor, plan=s.last_plan)
 
 
 COMMANDS: dict[str, Command] = {

@@ -64,7 +64,6 @@ def execute(session: Any, plan: Any, partial: bool = False) -> Any:
     before it started). ``partial``: the plan need not reach the goal (``run action``,
     ``run num_actions``), success means every action succeeded."""
     from plansys.executor import Executor, RealClock, SimClock
-    from plansys.monitor.model import EventBuffer
 
     clock = RealClock() if session.settings.realtime else SimClock()
     registry, skills = _registry_and_world(session, plan, clock)
@@ -80,17 +79,15 @@ def execute(session: Any, plan: Any, partial: bool = False) -> Any:
         mode=session.settings.mode,
         skills=skills,
     )
-    buffer = EventBuffer()
-    session.events = buffer
-    ex.subscribe(buffer.push)
+    session.last_executor = ex  # 'monitor' shows what it did (its records; no subscriber costs the run)
     for hook in list(session.on_execution):
         hook(ex)
     session.remember("run")
     try:
         if session.settings.monitor and session.interactive:
-            from plansys.monitor.app import run_with_monitor
+            from plansys.monitor.launch import monitor_run  # the view in its own process
 
-            result = run_with_monitor(ex, buffer, session.pe, plan=plan)
+            result = monitor_run(ex, session.pe, plan)
         else:
             result = _run_here(session, ex)
     except PlansysError as err:  # rejected up front: nothing ran

@@ -65,7 +65,7 @@ class Session:
         self.last_plan = None  # plansys.planner.plan.Plan of the last 'get plan'
         self.last_result = None  # PlanResult
         self.last_execution = None  # ExecutionResult of the last 'run'
-        self.events = None  # plansys.monitor.model.EventBuffer of the last run (for 'monitor')
+        self.last_executor = None  # the last run's Executor ('monitor' shows its records)
         self._planner = None
         self._pddl: tuple | None = None
         self.quit = False

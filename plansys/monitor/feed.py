@@ -1,0 +1,303 @@
+"""The executor side of the live monitor: nothing per event, a sender thread that samples.
+
+Why sampling and not the event stream: measured on a 1,000-action dry run, merely having
+one subscriber (a ``list.append``) costs the run +17 % CPU (the engine builds every
+:class:`~plansys.executor.events.Event`, ~4 ms, and keeping them until the next batch
+costs ~3 ms of garbage collection), beyond the 10 % the monitor may cost. So the
+executor's process keeps only a sender thread that wakes at most :data:`MAX_HZ` times a
+second and reads what the executor already keeps for itself:
+
+* :class:`RecordSampler`: the executor's public :attr:`~plansys.executor.engine.Executor.records`
+  (one :class:`~plansys.executor.states.ActionRecord` per action: state, actual start and
+  end, completion, message, performer), its plan revision and its result; each change
+  since the last sample becomes the event the engine would have published (with the
+  record's own start/end times, so the log and the Gantt are exact);
+* :class:`KbSampler`: the knowledge base's facts and fluents (a set and a dict copy, one
+  C call each, only when the state's version moved).
+
+A batch is written with one ``marshal.dumps`` (:mod:`plansys.monitor.wire`); a control
+thread waits for the UI's answers (``ready``, ``cancel``, ``quit``, ``shown``). Both
+samplers' costs are bounded by the sampling rate, not by the number of events or changes.
+What sampling cannot see: a message that an action's record never holds (the "waiting
+for (fact)" notes, a replan's reason; the log shows the record's own messages), and a
+state that lasted less than one sample (its start and end times are still exact). A
+sample may fall between two facts of one effect; the next one (50 ms later) shows it whole.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from plansys.monitor.wire import KbDiff, frame
+
+__all__ = ["MonitorFeed", "KbSampler", "RecordSampler", "MAX_HZ"]
+
+MAX_HZ = 20.0
+GOAL_EVERY = 1.0  # seconds between two reads of the goal's text (the executor never changes it)
+_WAITING = "waiting"  # ActionState.WAITING is this str (a str enum): compared by value below
+_TERMINAL = {"succeeded": "action_succeeded", "failed": "action_failed", "cancelled": "action_cancelled"}
+
+
+class RecordSampler:
+    """Events (as wire tuples, :data:`~plansys.monitor.wire.EVENT_FIELDS`) for what
+    changed in an executor's records since the last :meth:`sample`."""
+
+    def __init__(self, executor: Any) -> None:
+        self.ex = executor
+        self._seen = 0  # records looked at (a replan appends the new plan's records)
+        self._open: dict[int, tuple | None] = {}  # index -> last (state, started, finished, ...) seen
+        self._revision = 0
+        self._finished = False
+
+    def _plan_event(self, kind: str, rev: int, t: float, n: int) -> tuple:
+        msg = f"{n} actions" if kind == "plan_accepted" else f"plan {rev} replaces plan {self._revision}"
+        return (t, kind, None, None, (), msg, {"revision": rev}, None, None, None, None, "", rev)
+
+    def _new_plans(self, recs: list, n: int, out: list) -> None:
+        """Records appended since the last sample: one group per plan revision, in order;
+        each gets its ``plan_accepted`` (and ``replan`` after the first) before its actions."""
+        ex = self.ex
+        groups: dict[int, list] = {}
+        for i in range(self._seen, n):
+            self._open[i] = None
+            groups.setdefault(recs[i].plan_revision, []).append(recs[i])
+        last = max(groups)
+        for rev in sorted(groups):
+            if rev == self._revision:
+                continue
+            for i, seen in list(self._open.items()):  # the old plan's never-reached actions
+                if (
+                    recs[i].plan_revision < rev
+                    and (seen is None or seen[1] is None)
+                    and recs[i].started is None
+                ):
+                    del self._open[i]  # were dropped by the replan (the UI marks them)
+            if rev == last:
+                t = float(ex.plan_started)
+            else:  # an earlier plan of this sample: its start from its actions' own times
+                starts = [r.started - r.planned_start for r in groups[rev] if r.started is not None]
+                t = min(starts) if starts else float(ex.plan_started)
+            if self._revision:
+                out.append(((t, rev, 0), self._plan_event("replan", rev, t, len(groups[rev]))))
+            out.append(((t, rev, 0), self._plan_event("plan_accepted", rev, t, len(groups[rev]))))
+            self._revision = rev
+        self._seen = n
+
+    def sample(self) -> list:
+        ex = self.ex
+        result = ex.result  # read first: when it is set, every record below is final
+        recs = ex.records
+        n = len(recs)
+        out: list = []  # (sort key, event): time, then the plan's revision, plan events first
+        if n > self._seen:
+            self._new_plans(recs, n, out)
+        now = float(ex.clock.now())
+        done = []
+        for i, last in self._open.items():
+            rec = recs[i]
+            if last is None and rec.started is None and rec.state == _WAITING and not rec.message:
+                continue  # planned, not reached yet (most records early in a long plan)
+            cur = (rec.state.value, rec.started, rec.finished, rec.completion, rec.message, rec.executor)
+            if cur == last:
+                continue
+            self._open[i] = cur
+            state, started, finished, completion, message, performer = cur
+            rev = rec.plan_revision
+            base = (rec.id, rec.name, rec.args)
+            tail = (rec.planned_start, rec.duration, completion, performer, rev)
+            if started is not None and (last is None or last[1] is None):
+                out.append(
+                    ((started, rev, 1), (started, "action_started", *base, performer, {}, "running", *tail))
+                )
+            end = _TERMINAL.get(state)
+            if end is not None:
+                if finished is None:  # read between the state and its end time: next sample
+                    self._open[i] = None
+                    continue
+                out.append(((finished, rev, 1), (finished, end, *base, message, {}, state, *tail)))
+                done.append(i)
+            elif state == "succeeded-pending-end" and (last is None or last[0] != state):
+                t = rec.executor_done if rec.executor_done is not None else now
+                out.append(((t, rev, 1), (t, "action_held", *base, message, {}, state, *tail)))
+            elif state == "waiting" or state == "dispatching":
+                out.append(((now, rev, 1), (now, "action_waiting", *base, message, {}, state, *tail)))
+            elif last is not None and (completion != last[3] or message != last[4]):
+                out.append(((now, rev, 1), (now, "action_progress", *base, message, {}, state, *tail)))
+        for i in done:
+            del self._open[i]
+        if len(out) > 1:
+            out.sort(key=lambda ke: ke[0])  # the records' own times: the log reads in order
+        events = [e for _, e in out]
+        if result is not None and not self._finished:
+            self._finished = True
+            data = {"status": result.status, "replans": result.replans, "makespan": result.makespan}
+            events.append(
+                (now, "finished", None, None, (), result.message, data, None, None, None, None, "", None)
+            )
+        return events
+
+
+class KbSampler:
+    """Net changes of a problem expert's knowledge between two calls of :meth:`diff`."""
+
+    def __init__(self, pe: Any) -> None:
+        self.pe = pe
+        self._version = -1
+        self._uversion = -1
+        self._facts: frozenset = frozenset()
+        self._fluents: dict = {}
+        self._goal = ""
+        self._goal_read = 0.0
+
+    def initial(self) -> tuple:
+        """``(objects, facts, fluents, goal)`` now; later diffs are relative to it."""
+        pe = self.pe
+        self._uversion = pe.universe.version
+        objects = pe.universe.objects()
+        self._version = pe.state.version
+        self._facts = frozenset(pe.state.facts)
+        self._fluents = pe.state.fluents.copy()
+        self._goal = pe.goal_text()
+        self._goal_read = time.monotonic()
+        return objects, self._facts, self._fluents, self._goal
+
+    def diff(self) -> KbDiff | None:
+        pe = self.pe
+        state = pe.state
+        objects = None
+        if pe.universe.version != self._uversion:
+            self._uversion = pe.universe.version
+            objects = pe.universe.objects()  # a copy, taken in one C call
+        goal = None
+        now = time.monotonic()
+        if now - self._goal_read >= GOAL_EVERY:
+            self._goal_read = now
+            text = pe.goal_text()
+            if text != self._goal:
+                self._goal = goal = text
+        if state.version == self._version and objects is None and goal is None:
+            return None
+        self._version = state.version
+        facts = frozenset(state.facts)  # one C call: never sees the set half-changed
+        fluents = state.fluents.copy()
+        old_facts, old_fluents = self._facts, self._fluents
+        self._facts, self._fluents = facts, fluents
+        return KbDiff(
+            facts - old_facts,
+            old_facts - facts,
+            dict(fluents.items() - old_fluents.items()),
+            tuple(old_fluents.keys() - fluents.keys()),
+            objects,
+            goal,
+        )
+
+
+class MonitorFeed:
+    """Stream an executor's progress and a knowledge base's changes to a monitor UI.
+
+    ``write(bytes)``: where frames go (a socket's ``sendall``, or an in-process
+    :func:`~plansys.monitor.inbox.local_link` in tests). ``hello()`` sends the plan and the
+    knowledge; ``start()`` starts the sender thread; ``finish()`` sends the last batch and
+    the end; ``control(word)`` is how the UI's answers arrive (``cancel`` cancels the run
+    through ``executor.cancel_threadsafe``).
+    """
+
+    def __init__(
+        self,
+        write: Callable[[bytes], Any],
+        executor: Any = None,
+        pe: Any = None,
+        plan: Any = None,
+        hold: bool = True,
+        hz: float = MAX_HZ,
+    ) -> None:
+        self._write = write
+        self.executor = executor
+        self.kb = KbSampler(pe) if pe is not None else None
+        self.records = RecordSampler(executor) if executor is not None else None
+        self.plan = plan
+        self.hold = hold
+        self.period = 1.0 / min(float(hz), MAX_HZ)
+        self._stop = threading.Event()
+        self._lock = threading.Lock()  # one writer at a time (sender thread, finish)
+        self._sampling = threading.Lock()  # one sampler at a time (sender thread, finish)
+        self._thread: threading.Thread | None = None
+        self.ready = threading.Event()
+        self.shown = threading.Event()
+        self.detached = threading.Event()  # the UI is gone (quit, crash): nothing more is sent
+        self.cancel_requested = False
+        self.batches = 0
+        self._last_now: float | None = None
+
+    # ------------------------------------------------------------------ lifecycle
+    def hello(self) -> None:
+        """The planned actions and the knowledge, before anything runs."""
+        rows = ()
+        if self.plan is not None:
+            items = getattr(self.plan, "items", self.plan) or ()
+            rows = tuple((it.name, tuple(it.args), float(it.start), float(it.duration)) for it in items)
+        kb = self.kb.initial() if self.kb is not None else ({}, frozenset(), {}, "")
+        self._send(("hello", rows, kb, self.hold))
+
+    def start(self) -> None:
+        """Start the sender thread (the executor is not subscribed to: it is sampled)."""
+        self._thread = threading.Thread(target=self._loop, name="plansys-monitor-feed", daemon=True)
+        self._thread.start()
+
+    def finish(self) -> None:
+        """Stop the sender, send what is left and the end frame."""
+        self._stop.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=5.0)
+        self._flush()
+        self._send(("end", self.hold))
+
+    def close(self) -> None:
+        """Stop everything without a last frame (the UI is gone or being killed)."""
+        self._stop.set()
+        self.detached.set()
+
+    # ------------------------------------------------------------------ UI answers
+    def control(self, word: str) -> None:
+        if word == "ready":
+            self.ready.set()
+        elif word == "shown":
+            self.shown.set()
+        elif word == "cancel":
+            self.cancel_requested = True
+            ex = self.executor
+            if ex is not None and not getattr(ex, "done", True):
+                ex.cancel_threadsafe("cancelled from the monitor")
+        elif word in ("quit", "eof"):
+            self.close()
+
+    # ------------------------------------------------------------------ sender
+    def _loop(self) -> None:
+        while not self._stop.wait(self.period):
+            self._flush()
+
+    def _flush(self) -> None:
+        if self.detached.is_set():
+            return
+        with self._sampling:
+            events = self.records.sample() if self.records is not None else []
+            diff = self.kb.diff() if self.kb is not None else None
+        now = None if self.executor is None else float(self.executor.clock.now())
+        if not events and diff is None and now == self._last_now:
+            return
+        self._last_now = now
+        self._send(("batch", now, events, None if diff is None else tuple(diff)))
+        self.batches += 1
+
+    def _send(self, obj: tuple) -> None:
+        if self.detached.is_set():
+            return
+        data = frame(obj)
+        with self._lock:
+            try:
+                self._write(data)
+            except OSError:  # the UI process is gone: the run goes on without it
+                self.close()
