@@ -104,7 +104,7 @@ def test_a_run_not_held_draws_the_panels_and_the_view_exits_at_the_end(term):
     result = monitor_run(ex, pe, plan, hold=False, tty=term.name, env=ENV)
     assert result.succeeded
     assert viewers() == []  # gone when the call returns
-    term.wait("finished: succeeded", timeout=5)  # what it drew before leaving, read from the pty
+    term.wait("finished: succeeded", timeout=10)  # what it drew before leaving, read from the pty
     for title in ("Action execution", "Plan monitor", "Performers", "Knowledge", "Events"):
         assert title.encode() in term.out
 

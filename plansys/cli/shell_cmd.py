@@ -6,7 +6,8 @@ the answers are printed (errors on stderr as ``<stdin>:LINE:COL: error: ...``), 
 the end, or 1 at the first failed command with ``--fail-fast``.
 
 ``--connect EP``: performers of a remote deployment (package ``plansys.remote``) join
-``check actors`` (see :mod:`plansys.shell.remote_actors`).
+``check actors`` (:mod:`plansys.shell.remote_actors`) and perform ``run``'s actions
+(:mod:`plansys.shell.remote_run`).
 """
 
 from __future__ import annotations
@@ -41,6 +42,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--connect", metavar="EP", help="remote performers' endpoint, e.g. tcp/127.0.0.1:7447"
     )
     parser.add_argument(
+        "--wait-performers",
+        type=float,
+        default=5.0,
+        metavar="S",
+        help="with --connect: 'run' waits up to S s for remote performers of the plan's actions",
+    )
+    parser.add_argument(
         "-c", "--command", action="append", default=[], metavar="LINE", help="run LINE (repeatable) and exit"
     )
 
@@ -54,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.timeout > 0:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
+    if not args.wait_performers >= 0:
+        raise ConfigError(f"--wait-performers must be >= 0 seconds, not {args.wait_performers}")
     files = list(args.files)
     problem = None
     if len(files) >= 2 and _looks_like_problem(read_text(files[-1])):
@@ -64,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
         timeout=args.timeout,
         realtime=args.realtime,
         monitor=args.monitor,
+        wait_performers=args.wait_performers,
     )
     if args.planner != "auto":
         from plansys.planner.portfolio import Planner

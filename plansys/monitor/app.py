@@ -203,8 +203,8 @@ class MonitorApp(App):
 
     def _end_shown(self) -> None:
         self._tell("shown")
-        if not self.inbox.hold:
-            self.exit()
+        if not self.inbox.hold:  # one more frame period: the last picture reaches the terminal
+            self.set_timer(self.period, self.exit)
 
     def _progress(self, row: Any) -> float:
         frac = row.progress

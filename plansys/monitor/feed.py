@@ -7,11 +7,12 @@ costs ~3 ms of garbage collection), beyond the 10 % the monitor may cost. So the
 executor's process keeps only a sender thread that wakes at most :data:`MAX_HZ` times a
 second and reads what the executor already keeps for itself:
 
-* :class:`RecordSampler`: the executor's public :attr:`~plansys.executor.engine.Executor.records`
-  (one :class:`~plansys.executor.states.ActionRecord` per action: state, actual start and
-  end, completion, message, performer), its plan revision and its result; each change
-  since the last sample becomes the event the engine would have published (with the
-  record's own start/end times, so the log and the Gantt are exact);
+* :class:`~plansys.monitor.records.RecordSampler`: the executor's public
+  :attr:`~plansys.executor.engine.Executor.records` (one
+  :class:`~plansys.executor.states.ActionRecord` per action: state, actual start and end,
+  completion, message, performer) and its result; the records that changed since the last
+  sample are sent as plain tuples, and the UI process turns each change into the event the
+  engine would have published (with the record's own times: the log and the Gantt are exact);
 * :class:`KbSampler`: the knowledge base's facts and fluents (a set and a dict copy, one
   C call each, only when the state's version moved).
 
@@ -31,113 +32,13 @@ import time
 from collections.abc import Callable
 from typing import Any
 
+from plansys.monitor.records import RecordSampler
 from plansys.monitor.wire import KbDiff, frame
 
-__all__ = ["MonitorFeed", "KbSampler", "RecordSampler", "MAX_HZ"]
+__all__ = ["MonitorFeed", "KbSampler", "MAX_HZ"]
 
 MAX_HZ = 20.0
 GOAL_EVERY = 1.0  # seconds between two reads of the goal's text (the executor never changes it)
-_WAITING = "waiting"  # ActionState.WAITING is this str (a str enum): compared by value below
-_TERMINAL = {"succeeded": "action_succeeded", "failed": "action_failed", "cancelled": "action_cancelled"}
-
-
-class RecordSampler:
-    """Events (as wire tuples, :data:`~plansys.monitor.wire.EVENT_FIELDS`) for what
-    changed in an executor's records since the last :meth:`sample`."""
-
-    def __init__(self, executor: Any) -> None:
-        self.ex = executor
-        self._seen = 0  # records looked at (a replan appends the new plan's records)
-        self._open: dict[int, tuple | None] = {}  # index -> last (state, started, finished, ...) seen
-        self._revision = 0
-        self._finished = False
-
-    def _plan_event(self, kind: str, rev: int, t: float, n: int) -> tuple:
-        msg = f"{n} actions" if kind == "plan_accepted" else f"plan {rev} replaces plan {self._revision}"
-        return (t, kind, None, None, (), msg, {"revision": rev}, None, None, None, None, "", rev)
-
-    def _new_plans(self, recs: list, n: int, out: list) -> None:
-        """Records appended since the last sample: one group per plan revision, in order;
-        each gets its ``plan_accepted`` (and ``replan`` after the first) before its actions."""
-        ex = self.ex
-        groups: dict[int, list] = {}
-        for i in range(self._seen, n):
-            self._open[i] = None
-            groups.setdefault(recs[i].plan_revision, []).append(recs[i])
-        last = max(groups)
-        for rev in sorted(groups):
-            if rev == self._revision:
-                continue
-            for i, seen in list(self._open.items()):  # the old plan's never-reached actions
-                if (
-                    recs[i].plan_revision < rev
-                    and (seen is None or seen[1] is None)
-                    and recs[i].started is None
-                ):
-                    del self._open[i]  # were dropped by the replan (the UI marks them)
-            if rev == last:
-                t = float(ex.plan_started)
-            else:  # an earlier plan of this sample: its start from its actions' own times
-                starts = [r.started - r.planned_start for r in groups[rev] if r.started is not None]
-                t = min(starts) if starts else float(ex.plan_started)
-            if self._revision:
-                out.append(((t, rev, 0), self._plan_event("replan", rev, t, len(groups[rev]))))
-            out.append(((t, rev, 0), self._plan_event("plan_accepted", rev, t, len(groups[rev]))))
-            self._revision = rev
-        self._seen = n
-
-    def sample(self) -> list:
-        ex = self.ex
-        result = ex.result  # read first: when it is set, every record below is final
-        recs = ex.records
-        n = len(recs)
-        out: list = []  # (sort key, event): time, then the plan's revision, plan events first
-        if n > self._seen:
-            self._new_plans(recs, n, out)
-        now = float(ex.clock.now())
-        done = []
-        for i, last in self._open.items():
-            rec = recs[i]
-            if last is None and rec.started is None and rec.state == _WAITING and not rec.message:
-                continue  # planned, not reached yet (most records early in a long plan)
-            cur = (rec.state.value, rec.started, rec.finished, rec.completion, rec.message, rec.executor)
-            if cur == last:
-                continue
-            self._open[i] = cur
-            state, started, finished, completion, message, performer = cur
-            rev = rec.plan_revision
-            base = (rec.id, rec.name, rec.args)
-            tail = (rec.planned_start, rec.duration, completion, performer, rev)
-            if started is not None and (last is None or last[1] is None):
-                out.append(
-                    ((started, rev, 1), (started, "action_started", *base, performer, {}, "running", *tail))
-                )
-            end = _TERMINAL.get(state)
-            if end is not None:
-                if finished is None:  # read between the state and its end time: next sample
-                    self._open[i] = None
-                    continue
-                out.append(((finished, rev, 1), (finished, end, *base, message, {}, state, *tail)))
-                done.append(i)
-            elif state == "succeeded-pending-end" and (last is None or last[0] != state):
-                t = rec.executor_done if rec.executor_done is not None else now
-                out.append(((t, rev, 1), (t, "action_held", *base, message, {}, state, *tail)))
-            elif state == "waiting" or state == "dispatching":
-                out.append(((now, rev, 1), (now, "action_waiting", *base, message, {}, state, *tail)))
-            elif last is not None and (completion != last[3] or message != last[4]):
-                out.append(((now, rev, 1), (now, "action_progress", *base, message, {}, state, *tail)))
-        for i in done:
-            del self._open[i]
-        if len(out) > 1:
-            out.sort(key=lambda ke: ke[0])  # the records' own times: the log reads in order
-        events = [e for _, e in out]
-        if result is not None and not self._finished:
-            self._finished = True
-            data = {"status": result.status, "replans": result.replans, "makespan": result.makespan}
-            events.append(
-                (now, "finished", None, None, (), result.message, data, None, None, None, None, "", None)
-            )
-        return events
 
 
 class KbSampler:
@@ -283,13 +184,15 @@ class MonitorFeed:
         if self.detached.is_set():
             return
         with self._sampling:
-            events = self.records.sample() if self.records is not None else []
+            new, rows, end = self.records.sample() if self.records is not None else ([], [], None)
             diff = self.kb.diff() if self.kb is not None else None
-        now = None if self.executor is None else float(self.executor.clock.now())
-        if not events and diff is None and now == self._last_now:
+        ex = self.executor
+        now = None if ex is None else float(ex.clock.now())
+        if not new and not rows and end is None and diff is None and now == self._last_now:
             return
         self._last_now = now
-        self._send(("batch", now, events, None if diff is None else tuple(diff)))
+        started = float(ex.plan_started) if new else None
+        self._send(("batch", now, started, new, rows, end, None if diff is None else tuple(diff)))
         self.batches += 1
 
     def _send(self, obj: tuple) -> None:

@@ -13,7 +13,8 @@ from collections import deque
 from collections.abc import Callable
 from typing import Any
 
-from plansys.monitor.wire import FrameReader, decode_events
+from plansys.monitor.records import RecordFold
+from plansys.monitor.wire import FrameReader
 
 __all__ = ["Inbox", "local_link"]
 
@@ -25,6 +26,7 @@ class Inbox:
         self.ended = False  # the run is over
         self.hold = True  # after the end, stay on screen until the user closes
         self.frames = 0
+        self._fold = RecordFold()
 
     def put(self, frame: tuple) -> None:
         self._frames.append(frame)
@@ -41,9 +43,9 @@ class Inbox:
             n += 1
             kind = frame[0]
             if kind == "batch":
-                _, now, events, diff = frame
-                if events:
-                    model.apply(decode_events(events))
+                _, now, started, new, rows, end, diff = frame
+                if new or rows or end is not None:
+                    model.apply(self._fold.fold(now, started, new, rows, end))
                 if diff is not None:
                     model.apply_kb(diff)
                 if now is not None and model.t0 is not None and not model.finished:

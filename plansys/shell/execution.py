@@ -6,6 +6,8 @@ otherwise the executors installed in entry-point group ``plansys.executors``, wi
 embedded world of a ``plansys.worlds`` provider when one claims the problem (the same
 providers ``plansys run`` asks, through :func:`plansys.cli.run_cmd._world`).
 
+With ``--connect EP`` the actions go to remote performers first (:mod:`plansys.shell.remote_run`).
+
 Ctrl-C while a plan runs cancels that run only: every running executor gets its
 ``cancel()`` and the knowledge base keeps what the finished actions did (``undo``
 returns to the state before the run).
@@ -48,7 +50,7 @@ def _registry_and_world(session: Any, plan: Any, clock: Any) -> tuple[Any, Any]:
 def no_performer_at_all(session: Any) -> list[str]:
     """Actions of the domain nobody can perform (empty in a dry run); when it is every
     action, ``run`` says so before planning (PlanSys2 would wait for performers forever)."""
-    if session.settings.dry_run:
+    if session.settings.dry_run or session.remote_endpoint:  # remote performers: asked at 'run'
         return []
     from plansys.executor import ExecutorRegistry
 
@@ -63,10 +65,30 @@ def execute(session: Any, plan: Any, partial: bool = False) -> Any:
     :class:`~plansys.executor.engine.ExecutionResult` (``None`` when cancelled by Ctrl-C
     before it started). ``partial``: the plan need not reach the goal (``run action``,
     ``run num_actions``), success means every action succeeded."""
-    from plansys.executor import Executor, RealClock, SimClock
+    from plansys.executor import RealClock, SimClock
 
-    clock = RealClock() if session.settings.realtime else SimClock()
-    registry, skills = _registry_and_world(session, plan, clock)
+    remote = None
+    if session.remote_endpoint:  # performers over Zenoh (plansys.shell.remote_run)
+        from plansys.shell.remote_run import RemoteRun
+
+        try:
+            remote = RemoteRun(session, plan, session.world_args or world_args())
+        except PlansysError as err:
+            raise ShellError(err.message) from None
+        clock, registry, skills = remote.clock, remote.registry, remote.skills
+    else:
+        clock = RealClock() if session.settings.realtime else SimClock()
+        registry, skills = _registry_and_world(session, plan, clock)
+    try:
+        return _execute(session, plan, partial, clock, registry, skills)
+    finally:
+        if remote is not None:
+            remote.close()
+
+
+def _execute(session: Any, plan: Any, partial: bool, clock: Any, registry: Any, skills: Any) -> Any:
+    from plansys.executor import Executor
+
     if skills is not None and callable(getattr(skills, "start_report", None)):
         skills.start_report()
     ex = Executor(

@@ -1,4 +1,4 @@
-"""``--connect EP``: remote performers in ``check actors``, through ``plansys.remote``.
+"""``--connect EP``: remote performers in ``check actors`` (and ``run``), through ``plansys.remote``.
 
 Why an adapter here: the shell must not import zenoh, and ``plansys.remote`` must not
 need to know the shell. When the remote package offers ``attach_shell(session, endpoint)``
@@ -24,6 +24,7 @@ def connect(session: Any, endpoint: str) -> None:
         import plansys.remote as remote
     except ImportError:
         raise ConfigError("--connect needs the plansys.remote package, which is not installed") from None
+    session.remote_endpoint = endpoint  # 'run' dispatches there (plansys.shell.remote_run)
     attach = getattr(remote, "attach_shell", None)
     if callable(attach):
         attach(session, endpoint)

@@ -30,6 +30,7 @@ class Settings:
     realtime: bool = False
     monitor: bool = False
     mode: str = "event"
+    wait_performers: float = 5.0  # with --connect: seconds 'run' waits for remote performers
     extra: dict = field(default_factory=dict)
 
 
@@ -71,6 +72,7 @@ class Session:
         self.quit = False
         self.interactive = False
         self.on_execution: list[Callable[[Any], None]] = []  # hooks given each new Executor
+        self.remote_endpoint: str | None = None  # --connect EP: 'run' dispatches to its performers
 
     # ----------------------------------------------------------------- output
     def print(self, text: str = "") -> None:
