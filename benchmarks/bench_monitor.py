@@ -13,6 +13,11 @@ process (executor thread + the monitor's sender and control threads) during the 
 UI process's CPU during the run (psutil); how long after the run's end the view showed
 it. Target: wall ratio <= 1.10.
 
+Then what a person sees, end to end in tmux: ``plansys run --plan FILE --dry-run --monitor``
+of the same 1,000 actions typed into a shell pane: the time until the five panels are on
+the pane, until ``finished: succeeded`` is, and from ``q`` to the shell's next line; beside
+the same command without ``--monitor`` (until it exits).
+
 Run: ``python benchmarks/bench_monitor.py [--quick] [--pairs N]`` (needs tmux).
 """
 
@@ -124,6 +129,83 @@ def with_monitor(pane: Pane, check: bool = False) -> dict:
     }
 
 
+TITLES = ("Action execution", "Plan monitor", "Performers", "Knowledge", "Events")
+
+
+def end_to_end(workdir: Path, monitor: bool) -> dict:
+    """One ``plansys run`` typed into a tmux pane; times read by polling the pane (from this
+    process, not the one that runs the plan)."""
+    name = f"plansys-e2e-{uuid.uuid4().hex[:8]}"
+    tmux = ["tmux", "-L", name]
+    w, h = SIZE
+    cmd = (
+        f"{sys.executable} -m plansys.cli.main run {workdir / 'domain.pddl'} {workdir / 'problem.pddl'}"
+        f" --plan {workdir / 'plan.txt'} --dry-run {'--monitor' if monitor else '> /dev/null'}; echo EXIT=$?"
+    )
+    env = dict(os.environ, TERM="tmux-256color")
+    subprocess.run(
+        [*tmux, "new-session", "-d", "-x", str(w), "-y", str(h), "bash --norc"], check=True, env=env
+    )
+
+    def screen() -> str:
+        return subprocess.run([*tmux, "capture-pane", "-p"], capture_output=True, text=True).stdout
+
+    def until(pred, timeout: float = 60.0) -> float:
+        end = time.perf_counter() + timeout
+        while time.perf_counter() < end:
+            if pred(screen()):
+                return time.perf_counter()
+            time.sleep(0.01)
+        raise AssertionError(f"timed out; the pane shows:\n{screen()}")
+
+    try:
+        time.sleep(0.3)  # the pane's shell is up
+        subprocess.run([*tmux, "send-keys", cmd, "Enter"], check=True)
+        t0 = time.perf_counter()
+        if not monitor:
+            return {"exit": until(lambda s: "EXIT=0" in s) - t0}
+        panels = until(lambda s: all(t in s for t in TITLES)) - t0
+        finished = until(lambda s: "finished: succeeded" in s and f"succeeded {N}" in s) - t0
+        subprocess.run([*tmux, "send-keys", "q"], check=True)
+        tq = time.perf_counter()
+        closed = until(lambda s: "EXIT=0" in s) - tq
+        return {"panels": panels, "finished": finished, "q_to_exit": closed}
+    finally:
+        subprocess.run([*tmux, "kill-server"], capture_output=True)
+
+
+def end_to_end_figures(pairs: int) -> None:
+    import tempfile
+
+    from bench_executor import SIMPLE2, SIMPLE2_PROBLEM
+
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        (d / "domain.pddl").write_text(SIMPLE2)
+        (d / "problem.pddl").write_text(SIMPLE2_PROBLEM)
+        (d / "plan.txt").write_text(shuttle_plan(N).to_text())
+        plain, mon = [], []
+        for _ in range(pairs):
+            plain.append(end_to_end(d, False))
+            mon.append(end_to_end(d, True))
+    med = statistics.median
+    print(
+        f"end to end in a {SIZE[0]}x{SIZE[1]} tmux pane, `plansys run --plan ({N} actions) --dry-run`, median of {pairs}:"
+    )
+    print(
+        f"   without --monitor: command to exit                 {med(r['exit'] for r in plain) * 1000:8.0f} ms"
+    )
+    print(
+        f"   --monitor: command to the five panels on the pane  {med(r['panels'] for r in mon) * 1000:8.0f} ms"
+    )
+    print(
+        f"   --monitor: command to 'finished: succeeded' shown  {med(r['finished'] for r in mon) * 1000:8.0f} ms"
+    )
+    print(
+        f"   --monitor: q to the shell's next line (EXIT=0)     {med(r['q_to_exit'] for r in mon) * 1000:8.0f} ms"
+    )
+
+
 def main() -> None:
     if shutil.which("tmux") is None:
         sys.exit("bench_monitor needs tmux (the UI draws into a tmux pane)")
@@ -168,8 +250,10 @@ def main() -> None:
     print(f"   view shows the end, after run    {m(mon, 'shown') * 1000:8.1f} ms")
     print(f"   UI process start to on screen    {m(mon, 'startup') * 1000:8.1f} ms (before the run)")
     print(f"   batches sent per run             {m(mon, 'batches'):8.0f}")
-    print("   (with 2 shared cores, the UI process and tmux compete with the run for a core: the")
-    print("    process-CPU lines show the executor side's own cost)")
+    print("   (UI CPU from psutil, 10 ms ticks; with 2 shared cores the UI process and tmux compete")
+    print("    with the run for a core: the process-CPU lines show the executor side's own cost)")
+    print(f"load: {os.getloadavg()[0]:.2f} (1 min)")
+    end_to_end_figures(2 if "--quick" in sys.argv else 5)
     print(f"load: {os.getloadavg()[0]:.2f} (1 min) at the end")
 
 

@@ -2,7 +2,10 @@
 
 Why a redraw on events rather than a timer: the view costs nothing while nothing changes
 and never slows the clock thread with periodic work. A plain ANSI cursor-up redraw (no
-dependency); progress events are rate-limited to ``min_interval`` seconds.
+dependency). Redraws are rate-limited to one per ``min_interval`` seconds (the end is
+always drawn) and show only the rows that fit the terminal, around the first action not
+finished: a 1,000-action dry run used to redraw all 1,000 rows on each of its 3,000
+events (19.8 s at a terminal instead of a fraction of a second).
 """
 
 from __future__ import annotations
@@ -13,6 +16,16 @@ from typing import IO, Any
 from plansys.executor.events import Event
 
 __all__ = ["ProgressView"]
+
+
+def _terminal_lines(stream: IO[str]) -> int:
+    import os
+
+    try:
+        return os.get_terminal_size(stream.fileno()).lines
+    except (AttributeError, OSError, ValueError):
+        return 24
+
 
 _MARK = {
     "waiting": " ",
@@ -38,16 +51,21 @@ class ProgressView:
         self.min_interval = min_interval
         self._last = -1e9
         self._lines = 0
+        self.max_rows = max(3, _terminal_lines(self.stream) - 3)  # head and "more" lines fit too
 
     def render(self) -> str:
+        recs = [r for r in self.ex.records if r.plan_revision == self.ex.revision]
+        first = next((i for i, r in enumerate(recs) if not r.state.terminal), len(recs))
+        start = max(0, min(first - 2, len(recs) - self.max_rows))
         rows = []
-        for rec in self.ex.records:
-            if rec.plan_revision != self.ex.revision:
-                continue
+        for rec in recs[start : start + self.max_rows]:
             bar = "#" * int(round(rec.completion * 10))
             rows.append(
                 f" [{_MARK.get(rec.state, '?')}] {rec.label:<48.48} {rec.state.value:<11} |{bar:<10}| {rec.message[:40]}"
             )
+        if len(recs) > self.max_rows:
+            done = sum(r.state.terminal for r in recs)
+            rows.append(f" rows {start + 1}-{start + len(rows)} of {len(recs)}, {done} finished")
         head = f"plansys run  t={self.ex.clock.now():8.2f}s  replans={self.ex.replans}"
         return "\n".join([head, *rows])
 
@@ -57,7 +75,7 @@ class ProgressView:
         import time
 
         now = time.monotonic()
-        if ev.event == "action_progress" and now - self._last < self.min_interval:
+        if ev.event != "finished" and now - self._last < self.min_interval:
             return
         self._last = now
         text = self.render()
