@@ -2,8 +2,9 @@
 
 Why a redraw on events rather than a timer: the view costs nothing while nothing changes
 and never slows the clock thread with periodic work. A plain ANSI cursor-up redraw (no
-dependency). Redraws are rate-limited to one per ``min_interval`` seconds (the end is
-always drawn) and show only the rows that fit the terminal, around the first action not
+dependency). Redraws are rate-limited to one per ``min_interval`` seconds (a change
+inside the interval is drawn by a trailing thread when it ends; the end is always drawn)
+and show only the rows that fit the terminal, around the first action not
 finished: a 1,000-action dry run used to redraw all 1,000 rows on each of its 3,000
 events (19.8 s at a terminal instead of a fraction of a second).
 """
@@ -11,6 +12,7 @@ events (19.8 s at a terminal instead of a fraction of a second).
 from __future__ import annotations
 
 import sys
+import threading
 from typing import IO, Any
 
 from plansys.executor.events import Event
@@ -52,6 +54,10 @@ class ProgressView:
         self._last = -1e9
         self._lines = 0
         self.max_rows = max(3, _terminal_lines(self.stream) - 3)  # head and "more" lines fit too
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._dirty = False
+        self._trailing: threading.Thread | None = None
 
     def render(self) -> str:
         recs = [r for r in self.ex.records if r.plan_revision == self.ex.revision]
@@ -74,10 +80,34 @@ class ProgressView:
             return
         import time
 
-        now = time.monotonic()
-        if ev.event != "finished" and now - self._last < self.min_interval:
+        if ev.event == "finished":  # the end is always drawn, and nothing after it
+            with self._lock:
+                self._stop.set()
+                self._draw()
             return
-        self._last = now
+        if time.monotonic() - self._last >= self.min_interval:
+            with self._lock:
+                self._draw()
+            return
+        self._dirty = True  # drawn by the trailing thread once the interval has passed
+        if self._trailing is None:
+            self._trailing = threading.Thread(target=self._trail, name="plansys-progress", daemon=True)
+            self._trailing.start()
+
+    def _trail(self) -> None:
+        """Redraw what changed after the last redraw, once per interval, until the end."""
+        while not self._stop.wait(self.min_interval):
+            with self._lock:
+                if self._stop.is_set() or self.ex.done:
+                    return
+                if self._dirty:
+                    self._draw()
+
+    def _draw(self) -> None:
+        import time
+
+        self._dirty = False
+        self._last = time.monotonic()
         text = self.render()
         out = self.stream
         if self._lines:

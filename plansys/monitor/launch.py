@@ -92,16 +92,18 @@ class MonitorProcess:
             return False
 
     def stop(self) -> None:
-        """The UI process is gone when this returns (terminated, then killed)."""
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            if not self.wait_exit(2.0):
-                self.proc.kill()
-                self.proc.wait()
+        """The UI process is gone when this returns: the end of the stream first (it leaves
+        by itself and restores the terminal), then SIGTERM (the same, from its handler),
+        then SIGKILL."""
         try:
             self.sock.shutdown(socket.SHUT_RDWR)
         except OSError:
             pass
+        if self.proc.poll() is None and not self.wait_exit(2.0):
+            self.proc.terminate()
+            if not self.wait_exit(2.0):
+                self.proc.kill()
+                self.proc.wait()
         self.sock.close()
         if self._control is not None:
             self._control.join(timeout=2.0)

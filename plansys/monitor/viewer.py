@@ -13,6 +13,7 @@ when the view is not held, and on ``q``.
 
 from __future__ import annotations
 
+import signal
 import socket
 import sys
 import threading
@@ -53,7 +54,9 @@ def main(argv: list[str] | None = None) -> int:
 
     from plansys.monitor.app import MonitorApp
 
-    MonitorApp(inbox, control=tell, parent_pid=parent).run()
+    app = MonitorApp(inbox, control=tell, parent_pid=parent)
+    signal.signal(signal.SIGTERM, lambda *_: app.exit())  # leave cleanly: the terminal is restored
+    app.run()
     try:
         sock.close()
     except OSError:
