@@ -16,8 +16,9 @@ second and reads what the executor already keeps for itself:
 * :class:`KbSampler`: the knowledge base's facts and fluents (a set and a dict copy, one
   C call each, only when the state's version moved).
 
-A batch is written with one ``marshal.dumps`` (:mod:`plansys.monitor.wire`); a control
-thread waits for the UI's answers (``ready``, ``cancel``, ``quit``, ``shown``). Both
+A batch is written with one ``marshal.dumps`` (:mod:`plansys.monitor.wire`); the UI's
+answers (``ready``, ``cancel``, ``quit``, ``shown``) come to :meth:`MonitorFeed.control`
+from a thread blocked on the socket (:class:`~plansys.monitor.launch.MonitorProcess`). Both
 samplers' costs are bounded by the sampling rate, not by the number of events or changes.
 What sampling cannot see: a message that an action's record never holds (the "waiting
 for (fact)" notes, a replan's reason; the log shows the record's own messages), and a
