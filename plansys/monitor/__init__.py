@@ -19,7 +19,6 @@ from __future__ import annotations
 from plansys._lazy import lazy_getattr
 
 _WHERE = {
-    "EventBuffer": "model",
     "MonitorModel": "model",
     "ActionRow": "model",
     "MonitorFeed": "feed",
