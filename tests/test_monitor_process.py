@@ -20,6 +20,7 @@ from pathlib import Path
 import psutil
 import pytest
 
+from tests.shell_fixtures import DOMAIN
 from tests.test_monitor import dry_executor, house
 
 REPO = Path(__file__).resolve().parent.parent
@@ -160,6 +161,7 @@ import sys
 sys.path.insert(0, {repo!r})
 from plansys.executor import RealClock
 from plansys.monitor.launch import monitor_run
+from tests.shell_fixtures import DOMAIN
 from tests.test_monitor import dry_executor, house
 de, pe, plan = house(3)
 ex = dry_executor(de, pe, plan, clock=RealClock())  # 15 s of 5 s actions
@@ -182,3 +184,19 @@ def test_the_view_exits_when_the_executors_process_is_killed(term):
         if parent.poll() is None:
             parent.kill()
             parent.wait()
+
+
+def test_plansys_run_monitor_without_a_terminal_runs_without_the_view(tmp_path):
+    from tests.test_shell_tmux import PROBLEM
+
+    (tmp_path / "d.pddl").write_text(DOMAIN)
+    (tmp_path / "p.pddl").write_text(
+        PROBLEM.replace("(= (battery r2d2) 50)", "(= (battery r2d2) 50) (charged r2d2)")
+    )
+    cmd = [sys.executable, "-m", "plansys.cli.main", "run", "--dry-run", "--monitor", "d.pddl", "p.pddl"]
+    out = subprocess.run(
+        cmd, cwd=tmp_path, capture_output=True, text=True, timeout=60, stdin=subprocess.DEVNULL
+    )
+    assert out.returncode == 0, out.stderr
+    assert "the monitor needs a terminal; running without it" in out.stderr
+    assert "succeeded" in out.stdout and "Traceback" not in out.stderr
