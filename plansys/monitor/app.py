@@ -303,7 +303,9 @@ class MonitorApp(App):
         out.append(
             f"Instances: {len(m.instances)}  Facts: {len(m.facts)}  Fluents: {len(m.fluents)}\n", style="dim"
         )
-        names = ", ".join(f"{n} ({t})" for n, t in list(m.instances.items())[:40])
+        names = ", ".join(
+            f"{n} ({t if isinstance(t, str) else ' '.join(t)})" for n, t in list(m.instances.items())[:40]
+        )
         out.append(f"{names}\n", style="cyan")
         recent = sorted(m.recent.items(), key=lambda kv: -kv[1][1])
         shown = 0
