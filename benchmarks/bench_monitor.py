@@ -18,7 +18,8 @@ of the same 1,000 actions typed into a shell pane: the time until the five panel
 the pane, until ``finished: succeeded`` is, and from ``q`` to the shell's next line; beside
 the same command without ``--monitor`` (until it exits).
 
-Run: ``python benchmarks/bench_monitor.py [--quick] [--pairs N]`` (needs tmux).
+Run: ``python benchmarks/bench_monitor.py [--quick] [--pairs N] [--actions N] [--no-e2e]``
+(needs tmux).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from bench_executor import shuttle_plan, simple_world  # noqa: E402  (the executor benchmark's world)
 
-N = 1_000
+N = int(sys.argv[sys.argv.index("--actions") + 1]) if "--actions" in sys.argv else 1_000
 SIZE = (160, 50)
 
 
@@ -233,7 +234,7 @@ def main() -> None:
     def m(rows, k):
         return med(r[k] for r in rows)
 
-    print(f"{N}-action dry run (SimClock), median of {pairs} interleaved pairs; UI process drawing")
+    print(f"{N:,}-action dry run (SimClock), median of {pairs} interleaved pairs; UI process drawing")
     print(f"into a {SIZE[0]}x{SIZE[1]} tmux pane:")
     a, b = m(plain, "wall"), m(mon, "wall")
     print(f"   wall, without monitor            {a * 1000:8.1f} ms")
@@ -253,7 +254,8 @@ def main() -> None:
     print("   (UI CPU from psutil, 10 ms ticks; with 2 shared cores the UI process and tmux compete")
     print("    with the run for a core: the process-CPU lines show the executor side's own cost)")
     print(f"load: {os.getloadavg()[0]:.2f} (1 min)")
-    end_to_end_figures(2 if "--quick" in sys.argv else 5)
+    if "--no-e2e" not in sys.argv:
+        end_to_end_figures(2 if "--quick" in sys.argv else 5)
     print(f"load: {os.getloadavg()[0]:.2f} (1 min) at the end")
 
 

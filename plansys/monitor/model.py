@@ -8,9 +8,9 @@ The events are :class:`~plansys.executor.events.Event` objects: the executor sid
 published, from its records. The knowledge panel is fed the knowledge base's net
 changes (:class:`~plansys.monitor.feed.KbSampler`), never the live fact set.
 
-Event fields are read tolerantly: an event may carry ``state``, ``planned_start``,
-``planned_duration`` (or ``duration``), ``progress`` (or ``completion``), ``executor``
-as attributes or in ``data``; what is missing is derived from the event name and the plan.
+Events are :class:`~plansys.executor.events.Event` objects; a field that is ``None``
+(``state``, ``planned_start``, ``duration``, ``progress``, ``executor``) is derived from the
+event's name and the plan.
 """
 
 from __future__ import annotations
@@ -34,17 +34,6 @@ _STATE_OF = {
     "action_failed": "failed",
     "action_cancelled": "cancelled",
 }
-
-
-def _field(ev: Any, *names: str) -> Any:
-    for n in names:
-        v = getattr(ev, n, None)
-        if v is not None:
-            return v
-        data = getattr(ev, "data", None)
-        if data and data.get(n) is not None:
-            return data[n]
-    return None
 
 
 @dataclass(slots=True)
@@ -169,8 +158,7 @@ class MonitorModel:
         row = self.rows.get(aid)
         if row is not None:
             return row
-        label = _field(ev, "label") if not ev.name else ev.label
-        label = label or f"action {aid}"
+        label = ev.label or f"action {aid}"
         waiting = self._planned.get(label)
         if waiting:
             row = waiting.pop(0)
@@ -214,21 +202,18 @@ class MonitorModel:
                 self.status = f"finished: {st} {ev.message}".strip()
             elif ev.action_id is not None:
                 row = self._row(ev)
-                state = _field(ev, "state") or _STATE_OF.get(kind, row.state)
+                state = ev.state or _STATE_OF.get(kind, row.state)
                 row.state = str(state)
-                ps = _field(ev, "planned_start")
-                if ps is not None:
-                    row.planned_start = float(ps)
-                pd = _field(ev, "planned_duration", "duration")
-                if pd is not None:
-                    row.planned_duration = float(pd)
-                prog = _field(ev, "progress", "completion")
-                if prog is not None:
-                    row.progress = float(prog)
+                if ev.planned_start is not None:
+                    row.planned_start = float(ev.planned_start)
+                if ev.duration is not None:
+                    row.planned_duration = float(ev.duration)
+                if ev.progress is not None:
+                    row.progress = float(ev.progress)
                 if kind == "action_started":
                     self.running.add(row.id)
                     row.started = t
-                    row.executor = str(_field(ev, "executor") or ev.message or row.executor)
+                    row.executor = str(ev.executor or ev.message or row.executor)
                     perf = self.performers.get(row.executor)
                     if perf is None:
                         perf = self.performers[row.executor] = Performer(row.executor)

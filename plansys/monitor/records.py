@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from plansys.executor.events import Event  # standard library only (dataclasses)
+
 __all__ = ["RecordSampler", "RecordFold"]
 
 _TERMINAL = {"succeeded": "action_succeeded", "failed": "action_failed", "cancelled": "action_cancelled"}
@@ -85,8 +87,6 @@ def _sort_key(item: tuple) -> tuple:
 
 def _event(static: tuple, row: tuple, t: float, kind: str, message: str, state: str) -> tuple:
     """``(sort key, Event)`` for one change of one record."""
-    from plansys.executor.events import Event
-
     aid, name, args, pstart, duration, rev = static
     completion, performer = row[4], row[6]
     e = Event(t, kind, aid, name, args, message, {}, state, pstart, duration, completion, performer, rev)
@@ -103,8 +103,6 @@ class RecordFold:
         self._finished = False
 
     def fold(self, now: float | None, plan_started: float | None, new: list, rows: list, end: Any) -> list:
-        from plansys.executor.events import Event
-
         out: list = []  # (sort key, event): time, then the plan's revision, plan events first
         if new:
             self._plans(new, rows, plan_started, out)
@@ -143,8 +141,6 @@ class RecordFold:
     def _plans(self, new: list, rows: list, plan_started: float | None, out: list) -> None:
         """New records, one group per plan revision in order: each group gets its
         ``plan_accepted`` (and ``replan`` after the first) before its actions."""
-        from plansys.executor.events import Event
-
         groups: dict[int, list[int]] = {}
         for i, aid, name, args, pstart, duration, rev in new:
             self._static[i] = (aid, name, tuple(args), pstart, duration, rev)

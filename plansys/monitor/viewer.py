@@ -13,6 +13,7 @@ when the view is not held, and on ``q``.
 
 from __future__ import annotations
 
+import gc
 import signal
 import socket
 import sys
@@ -53,6 +54,9 @@ def main(argv: list[str] | None = None) -> int:
         sock.sendall(f"{word}\n".encode())
 
     from plansys.monitor.app import MonitorApp
+
+    gc.freeze()  # textual's and plansys's modules: never traversed again
+    gc.set_threshold(20_000, 50, 100)  # a batch makes thousands of short-lived objects: fewer passes
 
     app = MonitorApp(inbox, control=tell, parent_pid=parent)
     signal.signal(signal.SIGTERM, lambda *_: app.exit())  # leave cleanly: the terminal is restored
