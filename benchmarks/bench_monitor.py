@@ -110,7 +110,13 @@ def with_monitor(pane: Pane, check: bool = False) -> dict:
         feed.finish()
         assert feed.shown.wait(10.0), "the view never showed the end"
         shown = time.perf_counter() - t0 - t
-        screen = pane.capture() if check else ""
+        screen = ""
+        deadline = time.perf_counter() + 10.0
+        while check and time.perf_counter() < deadline:  # the terminal shows it a little later
+            screen = pane.capture()
+            if "finished: succeeded" in screen:
+                break
+            time.sleep(0.05)
         assert ui.wait_exit(5.0), "the UI process did not exit after the end"
     finally:
         feed.close()

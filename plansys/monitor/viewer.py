@@ -6,7 +6,8 @@ the view in the same process). Here it owns the terminal and its own interpreter
 executor's process only sends batches (:mod:`plansys.monitor.feed`) over the socket
 ``FD`` it inherited, and reads the few words this process answers.
 
-It never outlives its run: it exits at the end of the stream (the executor's process
+It runs at a lower scheduling priority (``nice`` :data:`NICE`): when the cores are busy
+the executor's process gets them first, the view draws later. It never outlives its run: it exits at the end of the stream (the executor's process
 closed the socket or died), when ``PARENT_PID`` is no longer its parent, after the end
 when the view is not held, and on ``q``.
 """
@@ -14,12 +15,15 @@ when the view is not held, and on ``q``.
 from __future__ import annotations
 
 import gc
+import os
 import signal
 import socket
 import sys
 import threading
 
-__all__ = ["main"]
+__all__ = ["main", "NICE"]
+
+NICE = 10  # scheduling niceness of the view: below the executor's process when cores are short
 
 
 def _reader(sock: socket.socket, inbox) -> None:
@@ -55,6 +59,10 @@ def main(argv: list[str] | None = None) -> int:
 
     from plansys.monitor.app import MonitorApp
 
+    try:  # the view yields to the run: on a busy machine the run gets the CPU first
+        os.nice(NICE)
+    except OSError:
+        pass
     gc.freeze()  # textual's and plansys's modules: never traversed again
     gc.set_threshold(20_000, 50, 100)  # a batch makes thousands of short-lived objects: fewer passes
 
