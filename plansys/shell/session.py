@@ -30,6 +30,7 @@ class Settings:
     realtime: bool = False
     monitor: bool = False
     mode: str = "event"
+    wait_performers: float = 5.0  # with --connect: seconds 'run' waits for remote performers
     extra: dict = field(default_factory=dict)
 
 
@@ -65,12 +66,13 @@ class Session:
         self.last_plan = None  # plansys.planner.plan.Plan of the last 'get plan'
         self.last_result = None  # PlanResult
         self.last_execution = None  # ExecutionResult of the last 'run'
-        self.events = None  # plansys.monitor.model.EventBuffer of the last run (for 'monitor')
+        self.last_executor = None  # the last run's Executor ('monitor' shows its records)
         self._planner = None
         self._pddl: tuple | None = None
         self.quit = False
         self.interactive = False
         self.on_execution: list[Callable[[Any], None]] = []  # hooks given each new Executor
+        self.remote_endpoint: str | None = None  # --connect EP: 'run' dispatches to its performers
 
     # ----------------------------------------------------------------- output
     def print(self, text: str = "") -> None:
