@@ -46,11 +46,58 @@ def performer_of_running(fleet: RemoteFleet, timeout: float = 10.0) -> str:
     raise AssertionError("no action started remotely")
 
 
-def test_sigkill_mid_action_is_noticed_within_a_second_and_another_performer_finishes(procs):
+def test_sigkill_mid_action_is_retried_on_the_other_performer_without_a_replan(procs):
+    """max_replans=0: only the direct re-dispatch to the live performer can save the mission."""
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    try:
+        by_id = {}
+        for pid in ("alpha", "beta"):
+            by_id[pid] = spawn_performer(
+                port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid
+            )
+            procs.append(by_id[pid])
+        reg = fleet.attach(ExecutorRegistry())
+        assert fleet.wait_for(["move"], 10) == []
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            time.sleep(0.01)
+        de, pe, plan = goal_problem(moves=2)
+        events = []
+        ex = Executor(de, pe, plan, reg, fleet.clock, max_replans=0)
+        ex.subscribe(lambda e: events.append((time.monotonic(), e)))
+        killed = {}
+
+        def killer():
+            victim = performer_of_running(fleet)
+            killed["pid"], killed["t"] = victim, time.monotonic()
+            os.kill(by_id[victim].pid, signal.SIGKILL)
+
+        t = threading.Thread(target=killer, daemon=True)
+        t.start()
+        res = ex.run(timeout=20)
+        t.join(5)
+        assert res.status == "succeeded", res.message
+        assert res.replans == 0
+        assert not [e for _, e in events if e.event == "action_failed"]
+        other = ({"alpha", "beta"} - {killed["pid"]}).pop()
+        retries = [(t, e) for t, e in events if e.event == "action_progress" and "retry" in (e.message or "")]
+        assert len(retries) == 1
+        t_retry, ev = retries[0]
+        assert f"performer {killed['pid']} vanished" in ev.message
+        assert f"retry 1 of 2 on performer {other}" in ev.message
+        assert t_retry - killed["t"] <= 1.0, f"noticed after {t_retry - killed['t']:.3f} s"
+        assert [(a, b) for _, a, b, _ in fleet.retried] == [(killed["pid"], other)]
+        assert ("robot_at", "r0", "room0") in pe.state.facts and ("visited", "r0", "room1") in pe.state.facts
+        assert len([a for a in res.actions if a.state == "succeeded"]) == 2
+    finally:
+        fleet.close()
+
+
+def test_without_retries_a_sigkill_is_recovered_by_a_replan_on_the_other_performer(procs):
     from plansys.planner import Planner
 
     port = free_port()
-    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), retries=0)
     try:
         by_id = {}
         for pid in ("alpha", "beta"):
@@ -96,7 +143,7 @@ def test_twenty_kill_restart_cycles_lose_nothing(procs):
     from plansys.planner import Planner
 
     port = free_port()
-    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), start_wait=10.0)
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), start_wait=10.0, retries=0)
     cycles = 20
     by_id = {}
     try:
@@ -195,3 +242,64 @@ def test_a_hung_performer_is_noticed_through_the_lease_within_a_second(procs):
         if frozen is not None and frozen.poll() is None:
             frozen.kill()  # a stopped process ignores SIGTERM until continued
             frozen.wait(5)
+
+
+def far_performer_config(tmp_path) -> str:
+    """A performer whose one way to the executor is the forwarder: it listens nowhere and
+    does not follow Zenoh's gossip to other peers' addresses."""
+    path = tmp_path / "far.json5"
+    path.write_text("{ listen: { endpoints: [] }, scouting: { gossip: { enabled: false } } }\n")
+    return str(path)
+
+
+@pytest.mark.parametrize("how", ["cut", "close"])
+def test_a_cut_link_fails_the_running_action_within_a_second_and_the_mission_recovers(procs, tmp_path, how):
+    """The far performer reaches the executor only through a TCP forwarder. Mid-action the
+    forwarder stops passing bytes (``cut``: connections stay open, only the 0.8 s lease can
+    tell) or closes them: the action is re-dispatched to the near performer within 1 s."""
+    from tests.remote_support import LinkForwarder
+
+    port = free_port()
+    fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
+    link = LinkForwarder(port)
+    try:
+        far = [
+            "--dry-run",
+            "--actions",
+            "move",
+            "--time-scale",
+            "1",
+            "--config",
+            far_performer_config(tmp_path),
+        ]
+        procs.append(spawn_performer(link.port, *far, pid="a-far"))
+        procs.append(
+            spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.05", pid="b-near")
+        )
+        reg = fleet.attach(ExecutorRegistry())
+        deadline = time.monotonic() + 10
+        while len({o.pid for o in fleet.live("move")}) < 2:
+            assert time.monotonic() < deadline, "performers not seen"
+            time.sleep(0.01)
+        de, pe, plan = shuttle(robots=1, moves=1)
+        ex = Executor(de, pe, plan, reg, fleet.clock, max_replans=0)
+        cut = {}
+
+        def cutter():
+            assert performer_of_running(fleet) == "a-far"  # least loaded, then by id
+            time.sleep(0.2)
+            cut["t"] = time.monotonic()
+            link.cut() if how == "cut" else link.close()
+
+        t = threading.Thread(target=cutter, daemon=True)
+        t.start()
+        res = ex.run(timeout=20)
+        t.join(5)
+        assert res.status == "succeeded", res.message
+        assert [(a, b) for _, a, b, _ in fleet.retried] == [("a-far", "b-near")]
+        noticed = fleet.retried[0][0] - cut["t"]
+        assert noticed <= 1.0, f"noticed after {noticed:.3f} s"
+        assert link.bytes > 0  # the far performer's traffic did go through the forwarder
+    finally:
+        fleet.close()
+        link.close()

@@ -212,6 +212,12 @@ class Executor:
     def replans(self) -> int:
         return self.recovery.replans
 
+    @property
+    def plan_started(self) -> float:
+        """Clock time the current plan was installed; its actions' ``planned_start`` count
+        from here (a monitor sampling :attr:`records` places them with it)."""
+        return self._plan_t0
+
     def subscribe(self, callback: Callable[[Event], None]) -> Callable[[], None]:
         """Receive every :class:`~plansys.executor.events.Event`; returns an unsubscribe."""
         return self.bus.subscribe(callback)
@@ -609,8 +615,9 @@ class Executor:
             p = min(1.0, max(0.0, float(p)))
         r.last_heard = self.clock.now()
         if fb.status is Status.RUNNING:
-            if p is not None and p - r.rec.completion >= 0.01:
-                r.rec.completion = p
+            if p is not None and (p - r.rec.completion >= 0.01 or fb.message):
+                # a step of 1 %, or news (e.g. a remote retry: progress starts over, said once)
+                r.rec.completion = max(r.rec.completion, p)
                 self._emit_action("action_progress", r, fb.message, {"completion": round(p, 4)})
         elif fb.status is Status.SUCCEEDED:
             self._complete(r, fb.message)
