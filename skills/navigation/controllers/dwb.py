@@ -37,8 +37,9 @@ Critics, with the study's scales:
   that pull, 20 per cell on a point 0.1 m ahead (up to ≈ 40 per radian), outweighs
   RotateToGoal's 32 per radian of yaw error, and a robot whose goal yaw differs from the
   bearing by much comes to rest short of the yaw tolerance: 0 of 10 PDDL+DWB approach
-  trials succeeded, also with Nav2's recovery behaviours (the skill's ``recoveries``) and
-  with Nav2's integer Manhattan cell distances. ``"rotate-only"`` (default, a named
+  trials succeeded; with Nav2's recovery behaviours too (the skill's ``recoveries``) 2 of 5
+  (τ 112 and 165 s, the others hit the 300 s limit); with Nav2's integer Manhattan cell
+  distances instead of ours, 5 of 6 navigations to a person still stalled. ``"rotate-only"`` (default, a named
   deviation from Nav2) switches the path and goal critics off in this phase, so only the
   yaw error (and BaseObstacle) chooses the turn.
 * Oscillation, two behaviours (``oscillation=``):
