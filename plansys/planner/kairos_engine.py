@@ -227,6 +227,8 @@ def _bury_finished() -> None:
 
 SOURCE_CHECK_MAX_BYTES = 1 << 20
 _SOURCES: OrderedDict[tuple, tuple] = OrderedDict()
+# (file key, Snapshot(domain), Snapshot(problem), texts) of models found equal to their files
+_VERIFIED: list[tuple] = []
 
 
 def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None:
@@ -250,6 +252,9 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     if st_d.st_size + st_p.st_size > SOURCE_CHECK_MAX_BYTES:
         return None
     key = (ds, ps, st_d.st_size, st_d.st_mtime_ns, st_p.st_size, st_p.st_mtime_ns)
+    for vkey, dsnap, psnap, texts in _VERIFIED:  # the same models as last time: no deep comparison
+        if vkey == key and dsnap.matches(domain) and psnap.matches(problem):
+            return texts
     got = _SOURCES.get(key)
     if got is None:
         try:
@@ -269,4 +274,8 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     dt, pt, d2, p2 = got
     if d2 is None or not (domain is d2 or domain == d2) or not (problem is p2 or problem == p2):
         return None
+    from plansys.semantics.snapshot import Snapshot
+
+    _VERIFIED.insert(0, (key, Snapshot(domain), Snapshot(problem), (dt, pt)))
+    del _VERIFIED[4:]
     return dt, pt

@@ -282,6 +282,9 @@ class ActionLibrary:
         self.derived = derived
         self._compiled: dict[str, CompiledAction] = {}
         self._grounded: dict[tuple, GroundAction] = {}
+        # compiled formulas (goals) by formula: compiling generates and compiles Python source,
+        # ~0.1 ms per literal, the largest part of validating a short plan for a fixed goal
+        self._conditions: dict[tuple, Condition] = {}
 
     def decl(self, name: str) -> ActionDecl | DurativeActionDecl:
         """The declaration (case-insensitive); :class:`PDDLSemanticError` if unknown."""
@@ -332,4 +335,14 @@ class ActionLibrary:
 
     def compile(self, formula: Formula, param_names: Iterable[str] = ()) -> Condition:
         """Compile any formula (e.g. a goal) with this domain's derived predicates."""
-        return compile_condition(formula, tuple(param_names), self.universe, self.derived)
+        key = (formula, tuple(param_names))
+        try:
+            got = self._conditions.get(key)
+        except TypeError:  # an unhashable formula (not from the reader): compile it each time
+            return compile_condition(formula, key[1], self.universe, self.derived)
+        if got is None:
+            got = compile_condition(formula, key[1], self.universe, self.derived)
+            if len(self._conditions) > 256:  # bounded: a knowledge base's goals change over time
+                self._conditions.clear()
+            self._conditions[key] = got
+        return got

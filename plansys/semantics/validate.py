@@ -139,6 +139,35 @@ def initial_world(
     return state, universe, grounder.compile(problem.goal), tils
 
 
+_WORLDS: dict[tuple[int, int], tuple] = {}  # (id(grounder), id(problem)) -> (grounder, Snapshot, world)
+_WORLDS_MAX = 4
+
+
+def _initial_world_cached(
+    grounder: Grounder, problem: Problem
+) -> tuple[State, Universe, Condition, list[tuple[float, Changes]]]:
+    """:func:`initial_world`, reused while the grounder and the problem are unchanged.
+
+    Why: a warm planner validates every plan it returns, often for the same problem; building
+    the initial state and universe again costs ~0.3 ms on the IPC-style problems and, worse,
+    a fresh universe defeats the grounder's per-universe memo of ground actions. The state
+    handed out is a copy (callers may keep and change a report's state); the universe is
+    shared, as it is for every plan validated against one knowledge base."""
+    from plansys.semantics.snapshot import Snapshot
+
+    key = (id(grounder), id(problem))
+    got = _WORLDS.get(key)
+    if got is not None and got[0] is grounder and got[1].matches(problem):
+        state, universe, goal, tils = got[2]
+        return state.copy(), universe, goal, tils
+    world = initial_world(grounder, problem)
+    if len(_WORLDS) >= _WORLDS_MAX:
+        _WORLDS.clear()
+    _WORLDS[key] = (grounder, Snapshot(problem), world)
+    state, universe, goal, tils = world
+    return state.copy(), universe, goal, tils
+
+
 def _event_failure(ev: _Event, message: str, now: float, state: State) -> ValidationReport:
     """The report of a plan that fails at event ``ev``: it names the plan step, or no step
     when the event is a timed initial literal (negative index)."""
@@ -154,7 +183,7 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
     :class:`~plansys.domain_expert.DomainExpert`)."""
     de = ActionLibrary(domain) if isinstance(domain, Domain) else domain
     if isinstance(problem, Problem):
-        state, universe, goal_cond, tils = initial_world(de, problem)
+        state, universe, goal_cond, tils = _initial_world_cached(de, problem)
     else:
         state = problem.state.copy()
         universe = problem.universe
@@ -183,15 +212,18 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
             events.append(_Event(start, "instant", idx, ga, 0.0))
     for t, changes in tils:
         events.append(_Event(float(t), "til", -1, til=changes))
-    events.sort(key=lambda e: round(e.time, _TIME_DIGITS))
+    keys = [round(e.time, _TIME_DIGITS) for e in events]  # the happening of each event, once
+    order = sorted(range(len(events)), key=keys.__getitem__)
+    events = [events[k] for k in order]
+    keys = [keys[k] for k in order]
 
     start_states: dict[int, State] = {}
     active: dict[int, _Event] = {}  # index -> start event, for over-all checks
     i = 0
     while i < len(events):
-        t = round(events[i].time, _TIME_DIGITS)
+        t = keys[i]
         group: list[_Event] = []
-        while i < len(events) and round(events[i].time, _TIME_DIGITS) == t:
+        while i < len(events) and keys[i] == t:
             group.append(events[i])
             i += 1
         now = group[0].time
