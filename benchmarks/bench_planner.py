@@ -396,71 +396,121 @@ def factory_section(repeats: int) -> None:
     print(f"  warm  Kairos alone       {med(wk) * 1000:7.2f} ms  makespan {kplan.makespan():.3f}")
 
 
-def ratio_section(repeats: int, extra: list[Path], timeout: float) -> None:
+def ratio_cases(extra: list[Path], scaled_sizes: tuple[int, ...]) -> list[tuple[str, Path, Path]]:
+    """(name, domain file, problem file): the sets on disk, factory variants and the scaled set
+    (``gen_scaled.py``, written to a temporary folder) at ``scaled_sizes``."""
+    tmp = Path(tempfile.mkdtemp(prefix="plansys-ratio-"))
+    cases = list(problem_files(extra))
+    for k, (name, dt, pt) in enumerate(factory_cases()):
+        dom, prob = tmp / f"f{k}_domain.pddl", tmp / f"f{k}_problem.pddl"
+        dom.write_text(dt)
+        prob.write_text(pt)
+        cases.append((name, dom, prob))
+    if scaled_sizes:
+        from gen_scaled import write_suite
+
+        for sp in write_suite(tmp / "scaled", sizes=scaled_sizes):
+            cases.append((f"scaled/{sp.family}/{sp.size}", sp.domain, sp.problem))
+    return cases
+
+
+def ratio_section(repeats: int, extra: list[Path], timeout: float, scaled_sizes: tuple[int, ...]) -> None:
+    """Warm time to the first plan: ``auto`` (models read from files, as a library caller
+    reads them), ``auto`` on models without a source (Kairos reads plansys's written PDDL) and
+    Kairos alone on its parsed problem, interleaved in rotating order; medians. Fast problems
+    get more repetitions (up to ~1 s of Kairos time each, at most 25) so a median is not one
+    unlucky scheduling slice of a shared machine."""
     import kairos
 
-    from plansys.pddl import parse_domain, parse_problem
+    from plansys.pddl import parse_domain, parse_problem, read_domain, read_problem
     from plansys.planner import Planner
 
-    cases = [(n, d.read_text(), p.read_text()) for n, d, p in problem_files(extra)] + factory_cases()
-    print(f"\n[ratio] warm time to the first plan, ms (median of {repeats}; limit {timeout:g} s; {load()})")
+    cases = ratio_cases(extra, scaled_sizes)
     print(
-        f"  {'problem':40s} {'auto':>9s} {'auto+txt':>9s} {'kairos':>9s} {'ratio':>6s} {'r(txt)':>6s}  ok?  status / makespans"
+        f"\n[ratio] warm time to the first plan, ms (median of {repeats}-25 interleaved; limit {timeout:g} s; {load()})"
     )
-    worst = []
+    print(
+        f"  {'problem':40s} {'auto':>9s} {'kairos':>9s} {'ratio':>6s} {'target':>8s}  ok?  {'auto(w)':>9s}  "
+        "status [engine] makespans auto / kairos / auto(w)"
+    )
+    worst, checked = [], 0
     with Planner(timeout=timeout) as planner:
-        for name, dt, pt in cases:
+        for name, dfile, pfile in cases:
+            dt, pt = dfile.read_text(), pfile.read_text()
             try:
-                d = parse_domain(dt)
-                p = parse_problem(pt, domain=d)
+                d = read_domain(dfile)
+                p = read_problem(pfile, domain=d)
+                dw = parse_domain(dt)
+                pw = parse_problem(pt, domain=dw)
             except Exception as exc:
                 print(f"  {name:40s} plansys cannot read it: {str(exc)[:70]}")
                 continue
             try:
                 kp = kairos.parse_problem(pt, kairos.parse_domain(dt))
             except kairos.PddlError as exc:
-                kp = None
-                kmsg = str(exc)[:40]
-            a, b, k = [], [], []
-            ra = rb = None
-            kres = "-"
-            for _ in range(repeats):
-                t = time.perf_counter()
                 ra = planner.solve(d, p)
-                a.append(time.perf_counter() - t)
+                print(
+                    f"  {name:40s} {'-':>9s} Kairos refuses it ({str(exc)[:40]}); auto: {ra.status} [{ra.engine}]"
+                )
+                continue
+
+            def run_kairos(kp=kp):
                 t = time.perf_counter()
-                rb = planner.solve(d, p, pddl_texts=(dt, pt))
-                b.append(time.perf_counter() - t)
-                if kp is not None:
-                    t = time.perf_counter()
-                    s = kairos.Planner().start(kp, timeout=timeout, anytime=False, threads=1)
-                    kplan = s.wait_first(timeout + 1)
-                    if kplan is None:
-                        kres = s.wait().status.name.lower()
-                    else:
-                        kres = f"{kplan.makespan():.3f}"
-                        s.stop()
-                    k.append(time.perf_counter() - t)
-            am, bm = med(a) * 1000, med(b) * 1000
-            if k:
-                km = med(k) * 1000
-                both = ra.solved and kres not in ("-",) and not kres.isalpha() and "_" not in kres
-                target = 1.2 * km + 2.0
-                ok = "yes" if bm <= target else "NO"
-                if not both:
-                    ok = "  -"
-                elif ok == "NO":
-                    worst.append(name)
+                s = kairos.Planner().start(kp, timeout=timeout, anytime=False, threads=1)
+                kplan = s.wait_first(timeout + 1)
+                el = time.perf_counter() - t
+                res = s.wait().status.name.lower() if kplan is None else f"{kplan.makespan():.3f}"
+                s.stop()
+                return el, res, kplan is not None
+
+            def run_auto(dm, pm):
+                t = time.perf_counter()
+                r = planner.solve(dm, pm)
+                return time.perf_counter() - t, r
+
+            planner.solve(d, p)  # warm: parsed and compiled once, as for any warm caller
+            k0, kres, ksolved = run_kairos()
+            if not ksolved:  # nothing to compare: one run of auto says what it does
+                el, ra = run_auto(d, p)
                 print(
-                    f"  {name:40s} {am:9.2f} {bm:9.2f} {km:9.2f} {am / km:6.2f} {bm / km:6.2f}  {ok:3s}  "
-                    f"{ra.status} [{ra.engine}] {ra.makespan if ra.makespan is None else round(ra.makespan, 3)} / "
-                    f"{rb.makespan if rb.makespan is None else round(rb.makespan, 3)} / kairos {kres}"
+                    f"  {name:40s} {el * 1000:9.2f} {k0 * 1000:9.2f}  Kairos: {kres}; auto: {ra.status} [{ra.engine}]"
                 )
-            else:
-                print(
-                    f"  {name:40s} {am:9.2f} {bm:9.2f} {'-':>9s}   Kairos refuses it ({kmsg}); auto: {ra.status} [{ra.engine}]"
-                )
-    print(f"  over the target (auto+txt > 1.2 x kairos + 2 ms): {', '.join(worst) if worst else 'none'}")
+                continue
+            n = repeats if k0 > 1.0 else max(repeats, min(25, int(1.0 / max(k0, 1e-4))))
+            a, k, w = [], [k0], []
+            ra = rw = None
+            for i in range(n):
+                steps = ["a", "k", "w"] if k0 < 0.5 or i == 0 else ["a", "k"]  # auto(w): once when slow
+                for step in steps[i % len(steps) :] + steps[: i % len(steps)]:
+                    if step == "a":
+                        el, ra = run_auto(d, p)
+                        a.append(el)
+                    elif step == "k" and len(k) < n:
+                        el, kres, ksolved = run_kairos()
+                        k.append(el)
+                    elif step == "w":
+                        el, rw = run_auto(dw, pw)
+                        w.append(el)
+            am, km, wm = med(a) * 1000, med(k) * 1000, med(w) * 1000
+            target = 1.2 * km + 2.0
+            both = ra.solved and ksolved
+            ok = ("yes" if am <= target else "NO") if both else "  -"
+            if both:
+                checked += 1
+                if am > target:
+                    worst.append(f"{name} ({am:.1f} vs {km:.1f} ms)")
+
+            def ms(r):
+                return "-" if r is None or r.makespan is None else f"{r.makespan:.3f}"
+
+            print(
+                f"  {name:40s} {am:9.2f} {km:9.2f} {am / km:6.2f} {target:8.2f}  {ok:3s}  {wm:9.2f}  "
+                f"{ra.status} [{ra.engine}] {ms(ra)} / {kres} / {ms(rw)}"
+            )
+    print(
+        f"  within the target on {checked - len(worst)} of {checked} problems both solve; over it "
+        f"(auto > 1.2 x kairos + 2 ms): {', '.join(worst) if worst else 'none'}  ({load()})"
+    )
 
 
 def timeout_files_section(dirs: list[Path], limit: float) -> None:
@@ -587,6 +637,12 @@ def main() -> None:
     ap.add_argument("--only", default="floor,factory,ratio,timeout,anytime")
     ap.add_argument("--problems", action="append", type=Path, default=[])
     ap.add_argument("--timeout", type=float, default=10.0, help="per-problem limit in [ratio]")
+    ap.add_argument(
+        "--scaled-sizes",
+        type=lambda t: tuple(int(x) for x in t.split(",") if x),
+        default=(10, 100, 1000),
+        help="scaled-set sizes in [ratio] (gen_scaled.py; empty: none)",
+    )
     ap.add_argument("--budget", type=float, default=10.0, help="anytime budget in [anytime]")
     ap.add_argument("--timeout-dir", action="append", type=Path, default=[], help="[timeout-files] sets")
     ap.add_argument("--file-timeout", type=float, default=5.0, help="--timeout in [timeout-files]")
@@ -597,7 +653,7 @@ def main() -> None:
     if "factory" in only:
         factory_section(args.repeats)
     if "ratio" in only:
-        ratio_section(args.repeats, args.problems, args.timeout)
+        ratio_section(args.repeats, args.problems, args.timeout, args.scaled_sizes)
     if "timeout" in only:
         timeout_section()
     if "timeout-files" in only:

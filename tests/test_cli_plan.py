@@ -104,6 +104,29 @@ def test_anytime_prints_each_better_plan_and_ends_with_the_best(capsys, tmp_path
     assert f"makespan {spans[-1]:.3f}" in err and spans[-1] < 100  # three robots at work
 
 
+def test_a_first_plan_after_the_quality_budget_is_still_returned(capsys, tmp_path):
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from factory_problems import factory_domain_text, factory_problem_text
+
+    dom, prob = tmp_path / "factory.pddl", tmp_path / "p.pddl"
+    dom.write_text(factory_domain_text())
+    prob.write_text(factory_problem_text(3, 3))  # the first plan takes ~15-40 ms warm, more cold
+    argv = [
+        "plan",
+        str(dom),
+        str(prob),
+        "--anytime",
+        "--quality-budget",
+        "0.001",
+        "--timeout",
+        "20",
+        "--json",
+    ]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["status"] == "solved" and data["actions"]
+
+
 def test_bad_input_exits_2_with_one_paragraph(capsys):
     assert main(["plan", DOM, PROB, "--planner", "popf"]) == 2
     err = capsys.readouterr().err

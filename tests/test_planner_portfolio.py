@@ -141,6 +141,33 @@ def test_anytime_streams_better_validated_plans_and_returns_the_best(planner):
     assert 3.5 <= res.plan_time_s <= 4.5
 
 
+def test_the_quality_budget_never_caps_the_first_plan(planner):
+    # the first plan of this factory takes ~15-40 ms; a 1 ms budget ends long before it
+    d, p = factory(cars=3, robots=3)
+    seen = []
+    res = planner.solve(d, p, timeout=20.0, anytime=True, quality_budget=0.001, on_plan=seen.append)
+    assert res.solved and validate_plan(d, p, res.plan).ok
+    assert res.attempts[0]["first_plan_after_budget"] is True
+    assert [r.makespan for r in seen] == [res.makespan]
+
+
+def test_a_lama_partner_answers_when_kaiross_own_schedule_runs_out(planner, monkeypatch):
+    # as when Kairos's default schedule stops LAMA at its share of the limit and its later
+    # searches find nothing: here the main search times out at once, the partner plans
+    from plansys.planner import portfolio
+
+    class MainTimesOut(portfolio.KairosSearch):
+        def __init__(self, kproblem, timeout, search=None, **kw):
+            super().__init__(kproblem, timeout if search else 0.02, search=search, **kw)
+
+    monkeypatch.setattr(portfolio, "KairosSearch", MainTimesOut)
+    monkeypatch.setattr(portfolio, "PARTNER_AFTER_S", 0.0)
+    d, p = factory(cars=5, robots=3)  # its first plan takes ~0.1-0.5 s: longer than the main's 20 ms
+    res = planner.solve(d, p, timeout=20.0)
+    assert res.solved and res.engine == "kairos" and validate_plan(d, p, res.plan).ok
+    assert res.attempts[0]["partner"] == "lama" and res.attempts[0]["partner_found"] is True
+
+
 def test_plan_problem_convenience_closes_its_workers():
     d, p = _load("simple_domain.pddl", "simple_problem.pddl")
     res = plan_problem(d, p, planner="native", timeout=5)

@@ -65,7 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=None,
         metavar="SECONDS",
-        help="how long --anytime keeps improving (default: the timeout)",
+        help="how long --anytime looks for better plans (default: the timeout; a first plan "
+        "found later is still waited for, up to the timeout)",
     )
     parser.add_argument(
         "--memory", type=int, default=None, metavar="MB", help="memory limit of the planners (default 2048)"
@@ -113,9 +114,10 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
     if args.quality_budget is not None and not args.quality_budget > 0:
         raise ConfigError(f"--quality-budget must be a positive number of seconds, not {args.quality_budget}")
-    limit = args.quality_budget if args.anytime and args.quality_budget is not None else args.timeout
+    # the whole command ends by the timeout; --quality-budget bounds only the search for better
+    # plans (the first plan may take until the timeout)
     finished = threading.Event()
-    threading.Thread(target=_watchdog, args=(limit, t0, finished, args.json), daemon=True).start()
+    threading.Thread(target=_watchdog, args=(args.timeout, t0, finished, args.json), daemon=True).start()
     try:
         code = _plan(args, t0)
     finally:
@@ -141,7 +143,7 @@ def _plan(args: argparse.Namespace, t0: float) -> int:
     remaining = max(0.001, args.timeout - EXIT_MARGIN_S - (time.monotonic() - t0))
     budget = None
     if args.anytime:
-        limit = args.quality_budget or args.timeout
+        limit = min(args.quality_budget or args.timeout, args.timeout)
         budget = max(0.001, limit - EXIT_MARGIN_S - (time.monotonic() - t0))
     count = 0
 

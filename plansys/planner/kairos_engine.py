@@ -168,7 +168,8 @@ class KairosSearch:
     """One Kairos search running in its own (C++) thread.
 
     ``anytime=False``: stop at the first plan (:meth:`first`); ``anytime=True``: keep
-    improving until ``timeout`` (:meth:`next_plan` returns each better plan)."""
+    improving until ``timeout`` (:meth:`next_plan` returns each better plan). ``search``:
+    one of Kairos's searches (``lama``, ``ff``, ...) instead of its time-sliced default."""
 
     def __init__(
         self,
@@ -177,17 +178,20 @@ class KairosSearch:
         anytime: bool = False,
         memory_limit_mb: int = DEFAULT_MEMORY_MB,
         threads: int = 1,
+        search: str | None = None,
     ) -> None:
         import kairos
 
         _bury_finished()
         self._planner = kairos.Planner()
+        extra = {"search": search} if search else {}
         self._search = self._planner.start(
             kproblem,
             timeout=max(0.001, float(timeout)),
             anytime=anytime,
             threads=threads,
             memory_limit_mb=int(memory_limit_mb),
+            **extra,
         )
 
     def first(self, timeout: float):

@@ -52,6 +52,7 @@ from collections.abc import Callable
 from typing import Any
 
 from plansys.errors import PlannerError
+from plansys.planner.kairos_engine import KairosSearch
 
 NATIVE = "native"
 AUTO = "auto"
@@ -62,6 +63,9 @@ DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may s
 # Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
 # aries and tamer allow it and get this long to find a plan that needs it
 SELF_OVERLAP_BUDGET_S = 3.0
+# a first plan not found by then gets a partner Kairos search (LAMA alone): see Planner._race_partner
+PARTNER_AFTER_S = 0.5
+PARTNER_POLL_S = 0.005
 
 _LIVE: weakref.WeakSet[Planner] = weakref.WeakSet()
 
@@ -279,11 +283,11 @@ class Planner:
 
         name = self.planner if planner is None else self._check_name(planner)
         limit = float(timeout) if timeout is not None else self.timeout
-        deadline = t0 + limit
+        deadline = t0 + limit  # the first plan may take all of it
         attempts: list[dict] = []
-        if anytime:
-            budget = float(quality_budget) if quality_budget is not None else limit
-            deadline = t0 + budget
+        quality_deadline = deadline  # anytime: when to stop looking for better plans
+        if anytime and quality_budget is not None:
+            quality_deadline = t0 + min(limit, max(0.0, float(quality_budget)))
 
         def done(status, engine, plan=None, message="", peak=None):
             return PlanResult(
@@ -313,7 +317,9 @@ class Planner:
             if on_plan is not None:
                 on_plan(done("solved", KAIROS, plan, peak=peak))
 
-        res, fallback = self._kairos(domain, problem, t0, deadline, attempts, anytime, report, pddl_texts)
+        res, fallback = self._kairos(
+            domain, problem, t0, deadline, attempts, anytime, report, pddl_texts, quality_deadline
+        )
         if res is not None and (name == KAIROS or not fallback):
             return done(*res)
         if name == KAIROS:
@@ -349,9 +355,17 @@ class Planner:
         return fallback_done(*up)
 
     # -- strategies --------------------------------------------------------------
-    def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report, texts=None):
-        """Kairos in this process: ``(result tuple or None, fall_back_to_others)``."""
-        from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem, source_texts
+    def _kairos(
+        self, domain, problem, t0, deadline, attempts, anytime, report, texts=None, quality_deadline=None
+    ):
+        """Kairos in this process: ``(result tuple or None, fall_back_to_others)``.
+
+        Anytime: Kairos improves until ``quality_deadline`` with that as its own time limit
+        (so within the budget it searches exactly as Kairos anytime alone with that budget:
+        its phases are scheduled on its time limit). When the budget ends before any plan,
+        a first-plan search gets the rest of ``deadline``: the budget bounds the search for
+        *better* plans, never the first one."""
+        from plansys.planner.kairos_engine import KairosInputError, kairos_problem, source_texts
 
         t = time.monotonic()
         if texts is None:
@@ -364,9 +378,11 @@ class Planner:
         except KairosInputError as exc:
             att.update(status="unsupported", message=str(exc), time_s=time.monotonic() - t)
             return None, True
+        if quality_deadline is None:
+            quality_deadline = deadline
         search = KairosSearch(
             kp,
-            timeout=max(0.001, deadline - time.monotonic()),
+            timeout=max(0.001, (quality_deadline if anytime else deadline) - time.monotonic()),
             anytime=anytime,
             memory_limit_mb=self.memory_limit_mb,
             # the first plan: one thread (measured fastest); anytime: its phases at once, as
@@ -390,15 +406,20 @@ class Planner:
                 att["plans"] = att.get("plans", 0) + 1
                 report(plan, None)
 
+        partners: list = []
         try:
             if not anytime:
-                kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                kplan = search.first(min(PARTNER_AFTER_S, deadline - time.monotonic() + DEADLINE_GRACE_S))
+                if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
+                    kplan = self._race_partner(kp, search, deadline, att, partners)
                 if kplan is not None:
                     search.abandon()
                     consider(kplan)
             else:
-                while time.monotonic() < deadline + DEADLINE_GRACE_S:
-                    kplan = search.next_plan(min(0.25, deadline + DEADLINE_GRACE_S - time.monotonic()))
+                while time.monotonic() < quality_deadline + DEADLINE_GRACE_S:
+                    kplan = search.next_plan(
+                        min(0.25, quality_deadline + DEADLINE_GRACE_S - time.monotonic())
+                    )
                     if kplan is not None:
                         consider(kplan)
                     elif not search.running():
@@ -406,6 +427,22 @@ class Planner:
                         if kplan is None:
                             break
                         consider(kplan)
+                if best is None and not rejected and deadline - time.monotonic() > 0.01:
+                    ended = not search.running()
+                    if not ended or search.outcome().status == "timeout":  # the budget ran out first
+                        search.abandon()
+                        att["first_plan_after_budget"] = True
+                        search = KairosSearch(
+                            kp,
+                            timeout=max(0.001, deadline - time.monotonic()),
+                            anytime=False,
+                            memory_limit_mb=self.memory_limit_mb,
+                            threads=self.threads,
+                        )
+                        kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                        if kplan is not None:
+                            search.abandon()
+                            consider(kplan)
             att["time_s"] = time.monotonic() - t
             if best is not None and self.validate == "up":
                 verdict = self._validate_up(domain, problem, best[1], deadline + DEADLINE_GRACE_S)
@@ -444,6 +481,51 @@ class Planner:
             return res, True
         finally:
             search.abandon()
+            for other in partners:
+                other.abandon()
+
+    def _race_partner(self, kp, search, deadline: float, att: dict, partners: list):
+        """The first plan of ``search`` or of a partner Kairos search running LAMA alone.
+
+        Why: Kairos's default schedule gives its first search (LAMA) a fixed share of the
+        time limit (20-25 %), then moves on to others. A problem whose LAMA search needs a
+        little longer than that share - because the machine is loaded, or the limit short -
+        loses LAMA's plan: IPC-style turnandopen p03 needs LAMA for 2.2-2.9 s; with a 6 s
+        limit LAMA is stopped at 1.2 s and no later search finds a plan in 6 s; in a loaded
+        suite run with a 20 s limit ``auto`` timed out where Kairos alone, in luck, finished
+        LAMA at 3.8 s. The partner runs only for problems not solved in
+        ``PARTNER_AFTER_S`` (small problems keep one thread), in the second core; it finds
+        the plan LAMA finds, so it never makes the first plan worse than the LAMA plan."""
+        partner = KairosSearch(
+            kp,
+            timeout=max(0.001, deadline - time.monotonic()),
+            anytime=False,
+            memory_limit_mb=max(64, self.memory_limit_mb // 2),
+            threads=1,
+            search="lama",
+        )
+        partners.append(partner)
+        att["partner"] = "lama"
+        main_alive = True
+        while time.monotonic() < deadline + DEADLINE_GRACE_S:
+            if main_alive:
+                kplan = search.first(PARTNER_POLL_S)
+                if kplan is not None:
+                    return kplan
+                kplan = partner.first(0.0)
+            else:
+                kplan = partner.first(min(0.1, deadline + DEADLINE_GRACE_S - time.monotonic()))
+            if kplan is not None:
+                att["partner_found"] = True
+                return kplan
+            if main_alive and not search.running():
+                main_alive = False
+                out = search.outcome()
+                if out.status != "timeout" and not (out.status == "unsolvable" and not out.proved):
+                    return None  # a proof, unsupported, memout: the main search's answer stands
+            if not main_alive and not partner.running():
+                return partner.first(0.0)
+        return None
 
     def _up_race(self, domain, problem, order, deadline, attempts) -> tuple:
         why = _precheck(domain, problem)
