@@ -91,8 +91,14 @@ def test_models_read_from_unchanged_files_hand_kairos_the_files_themselves(tmp_p
     prob.write_text((data / "simple_problem.pddl").read_text())
     d = read_domain(dom)
     p = read_problem(prob, d)
-    assert source_texts(d, p) == (dom.read_text(), prob.read_text())
+    as_read = (dom.read_text(), prob.read_text())
+    assert source_texts(d, p) == as_read
     changed = dataclasses.replace(p, init_facts=frozenset(list(p.init_facts)[1:]))
     assert source_texts(d, changed) is None  # the KB moved on: plansys writes the PDDL itself
+    p.init_facts = changed.init_facts
+    assert source_texts(d, p) is None  # changed in place: the same
+    p = read_problem(prob, d)
     prob.write_text(prob.read_text().replace("kitchen)", "living)"))
-    assert source_texts(d, p) is None  # the file moved on
+    assert source_texts(d, p) == as_read  # the file moved on, the model did not: the text it was read from
+    p_parsed = parse_problem(as_read[1], file=str(prob), domain=d)  # not read by the reader's file call
+    assert source_texts(d, p_parsed) is None  # and its file no longer says what it says

@@ -68,3 +68,38 @@ def test_quantified_reads_are_wildcards():
     reads, _ = read_write_sets(d, "finish", [])
     assert ("p", "on", (None,)) in reads
     assert conflicts(read_write_sets(d, "flip", ["a"]), read_write_sets(d, "finish", []))
+
+
+def test_left_shift_removes_slack_and_keeps_what_the_validator_needs():
+    import time
+
+    from plansys.planner.reschedule import left_shift
+
+    slack = parse_plan_text("0: (move r2 b c) [5]\n20: (move r1 a b) [5]\n40: (move r1 b c) [5]")
+    valid = lambda plan: validate_plan(TWO_ROBOTS, PROBLEM_CHAIN, plan).ok  # noqa: E731
+    shifted = left_shift(slack, valid, time.monotonic() + 10)
+    # r1 can enter b at once (r2 leaves it at 0); its second move waits for its first to end
+    assert [(i.start, i.signature()) for i in shifted.items] == [
+        (0.0, "(move r2 b c)"),
+        (0.0, "(move r1 a b)"),
+        (5.001, "(move r1 b c)"),
+    ]
+    assert valid(shifted) and shifted.makespan < slack.makespan
+
+
+def test_left_shift_keeps_the_plan_when_no_move_validates():
+    import time
+
+    from plansys.planner.reschedule import left_shift
+
+    slack = parse_plan_text("0: (move r2 b c) [5]\n20: (move r1 a b) [5]")
+    assert left_shift(slack, lambda plan: False, time.monotonic() + 10) is slack
+
+
+PROBLEM_CHAIN = parse_problem(
+    """(define (problem chain) (:domain simple)
+  (:objects r1 r2 - robot a b c - room)
+  (:init (robot_at r1 a) (robot_at r2 b) (connected a b) (connected b c) (connected b a))
+  (:goal (and (robot_at r1 c) (robot_at r2 c))))""",
+    domain=TWO_ROBOTS,
+)

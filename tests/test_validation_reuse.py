@@ -8,8 +8,8 @@ import dataclasses
 from plansys.domain_expert import DomainExpert
 from plansys.pddl import model as m
 from plansys.pddl import parse_domain, parse_problem
+from plansys.pddl.snapshot import Snapshot
 from plansys.planner.plan import Plan, PlanItem
-from plansys.semantics.snapshot import Snapshot
 from plansys.semantics.validate import validate_plan
 
 DOMAIN = """(define (domain simple) (:requirements :strips :typing :durative-actions)

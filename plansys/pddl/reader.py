@@ -53,6 +53,7 @@ from plansys.pddl.model import (
 )
 from plansys.pddl.problem_sections import ProblemSectionReader
 from plansys.pddl.requirements import REQUIREMENTS
+from plansys.pddl.snapshot import remember_text
 from plansys.pddl.types import TypeHierarchy
 
 __all__ = [
@@ -153,13 +154,17 @@ def is_pddl_text(source: str) -> bool:
 def read_domain(path: str | os.PathLike, strict: bool = False) -> Domain:
     """Read a domain file (the file name appears in every error)."""
     name, text = _read_file(path)
-    return parse_domain(text, name, strict)
+    domain = parse_domain(text, name, strict)
+    remember_text(domain, text)  # the planner hands Kairos this text while the model is unchanged
+    return domain
 
 
 def read_problem(path: str | os.PathLike, domain: Domain | None = None, strict: bool = False) -> Problem:
     """Read a problem file, checked against ``domain`` when given."""
     name, text = _read_file(path)
-    return parse_problem(text, name, domain, strict)
+    problem = parse_problem(text, name, domain, strict)
+    remember_text(problem, text)
+    return problem
 
 
 def _read_file(path: str | os.PathLike) -> tuple[str, str]:

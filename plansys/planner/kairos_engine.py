@@ -79,9 +79,12 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
     diagnostics when it rejects the text."""
     import kairos
 
-    from plansys.pddl.writer import write_domain, write_problem
+    if texts is not None:
+        key = texts
+    else:
+        from plansys.pddl.writer import write_domain, write_problem
 
-    key = texts if texts is not None else (write_domain(domain), write_problem(problem, domain))
+        key = (write_domain(domain), write_problem(problem, domain))
     with _CACHE_LOCK:
         got = _CACHE.get(key)
         if got is not None:
@@ -97,6 +100,20 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
         while len(_CACHE) > CACHE_SIZE:
             _CACHE.popitem(last=False)
     return kp
+
+
+def kairos_accepts(kproblem, plan) -> bool:
+    """Does ``kairos.validate`` (VAL's semantics) accept plansys's ``plan`` for ``kproblem``?
+
+    Used where plansys changes a plan Kairos found (:func:`~plansys.planner.reschedule.left_shift`):
+    plansys's validator reads happenings as UP does and accepts two interfering actions at
+    one instant, which VAL rejects; a changed plan must satisfy both."""
+    import kairos
+
+    try:
+        return bool(kairos.validate(kproblem, kairos.parse_plan(plan.to_text())).valid)
+    except Exception:  # a plan Kairos cannot read back is not one to hand out
+        return False
 
 
 def plan_from_kairos(kplan, temporal: bool):
@@ -245,7 +262,11 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     import os
 
     from plansys.pddl import parse_domain, parse_problem
+    from plansys.pddl.snapshot import text_as_read
 
+    dt, pt = text_as_read(domain), text_as_read(problem)
+    if dt is not None and pt is not None:  # read by plansys's reader and unchanged since
+        return dt, pt
     ds, ps = domain.source, problem.source
     if not ds or not ps:
         return None
@@ -278,7 +299,7 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     dt, pt, d2, p2 = got
     if d2 is None or not (domain is d2 or domain == d2) or not (problem is p2 or problem == p2):
         return None
-    from plansys.semantics.snapshot import Snapshot
+    from plansys.pddl.snapshot import Snapshot
 
     _VERIFIED.insert(0, (key, Snapshot(domain), Snapshot(problem), (dt, pt)))
     del _VERIFIED[4:]

@@ -1,23 +1,32 @@
-"""Plan and planning-result models (pydantic: they cross the CLI / JSON boundary).
+"""Plan and planning-result models (the CLI's JSON and text forms are written from them).
 
 Text form, as PlanSys2 and POPF print it, one action per line::
 
     0.000: (move r2d2 bedroom living)  [5.000]
 
 Instantaneous actions have duration 0 (``[0.000]`` may be omitted when reading).
+
+Why plain dataclasses and not pydantic models: ``plansys plan`` imports this module on its
+cold path, and pydantic (with the class schemas of these three models) was a third of that
+command's start-up (~70 ms quiet, ~260 ms at load 8, ``python -X importtime``). The checks
+pydantic made are made here: numbers are coerced to ``float``, arguments to a list of
+``str``, a status must be one of :data:`STATUSES`; the JSON boundary (reading a plan) is
+checked field by field in :func:`parse_plan_text`. ``model_copy`` / ``model_dump`` keep the
+names callers used.
 """
 
 from __future__ import annotations
 
+import copy
 import json
 import re
+from dataclasses import asdict, dataclass, field, replace
 from typing import Literal
-
-from pydantic import BaseModel, Field
 
 from plansys.errors import PlanFormatError, SourceLocation
 
 PlanStatus = Literal["solved", "unsolvable", "timeout", "memout", "unsupported", "error"]
+STATUSES = ("solved", "unsolvable", "timeout", "memout", "unsupported", "error")
 
 
 def format_time(x: float) -> str:
@@ -31,13 +40,43 @@ def format_time(x: float) -> str:
     return short if abs(float(short) - x) <= 1e-9 * max(1.0, abs(x)) else repr(float(x))
 
 
-class PlanItem(BaseModel):
+class _Model:
+    """``model_copy`` / ``model_dump``, as callers of the former pydantic models use them."""
+
+    __slots__ = ()
+
+    def model_copy(self, update: dict | None = None, deep: bool = False):
+        out = copy.deepcopy(self) if deep else replace(self)
+        for k, v in (update or {}).items():
+            setattr(out, k, v)
+        return out
+
+    def model_dump(self) -> dict:
+        return asdict(self)
+
+
+@dataclass(slots=True)
+class PlanItem(_Model):
     """One action occurrence: start time, lower-case action name, object args, duration."""
 
     start: float = 0.0
-    name: str
-    args: list[str] = Field(default_factory=list)
+    name: str = ""
+    args: list[str] = field(default_factory=list)
     duration: float = 0.0
+
+    def __init__(self, start: float = 0.0, name: str = "", args=(), duration: float = 0.0) -> None:
+        if not name:
+            raise ValueError("a plan item needs an action name")
+        self.start = float(start)
+        self.name = str(name)
+        self.args = [str(a) for a in args]
+        self.duration = float(duration)
+
+    def model_copy(self, update: dict | None = None, deep: bool = False) -> PlanItem:
+        out = PlanItem(self.start, self.name, self.args, self.duration)
+        for k, v in (update or {}).items():
+            setattr(out, k, v)
+        return out
 
     @property
     def end(self) -> float:
@@ -50,10 +89,14 @@ class PlanItem(BaseModel):
         return f"{format_time(self.start)}: {self.signature()}  [{format_time(self.duration)}]"
 
 
-class Plan(BaseModel):
+@dataclass(slots=True)
+class Plan(_Model):
     """A (possibly temporal) plan, items sorted by start time."""
 
-    items: list[PlanItem] = Field(default_factory=list)
+    items: list[PlanItem] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.items = [i if isinstance(i, PlanItem) else PlanItem(**i) for i in self.items]
 
     @property
     def makespan(self) -> float:
@@ -96,21 +139,33 @@ class Plan(BaseModel):
         ]
 
 
-class PlanResult(BaseModel):
-    """What a planner call returns: never raises for unsolvable / timeout / unsupported."""
+@dataclass(slots=True)
+class PlanResult(_Model):
+    """What a planner call returns: never raises for unsolvable / timeout / unsupported.
+
+    ``planner``: the strategy asked for ('auto', 'kairos', 'native' or a UP engine);
+    ``engine``: who produced the result (the plan's finder, e.g. 'kairos');
+    ``peak_memory_mb``: peak resident memory of the planning process; ``attempts``: the
+    per-strategy outcomes (portfolio). ``makespan`` and ``peak_concurrency`` default to
+    the plan's."""
 
     status: PlanStatus
-    planner: str = Field(description="the strategy asked for: 'auto', 'kairos', 'native' or a UP engine")
-    engine: str = Field("", description="who produced the result (the plan's finder), e.g. 'kairos'")
+    planner: str
+    engine: str = ""
     plan_time_s: float = 0.0
     plan: Plan | None = None
     makespan: float | None = None
     peak_concurrency: int | None = None
-    peak_memory_mb: float | None = Field(None, description="peak resident memory of the planning process")
+    peak_memory_mb: float | None = None
     message: str = ""
-    attempts: list[dict] = Field(default_factory=list, description="per-strategy outcomes (portfolio)")
+    attempts: list[dict] = field(default_factory=list)
 
-    def model_post_init(self, _context) -> None:
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise ValueError(f"status must be one of {', '.join(STATUSES)}, not {self.status!r}")
+        self.plan_time_s = float(self.plan_time_s)
+        if isinstance(self.plan, dict):
+            self.plan = Plan(**self.plan)
         if self.plan is not None:
             if self.makespan is None:
                 self.makespan = self.plan.makespan

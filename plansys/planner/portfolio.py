@@ -98,6 +98,24 @@ def _domain_expert(domain):
     return _LAST_EXPERT[1]
 
 
+def _prepare_validation(domain, problem) -> None:
+    """Compile every action of ``domain`` and build ``problem``'s initial world for the
+    validator, while Kairos searches in its (C++) thread: on a problem the planner has not
+    seen, compiling the conditions (Python source, ~0.1 ms per literal) was the largest part
+    of the time between Kairos's plan and the validated result (bench_planning_suite: 10-25 ms
+    on the scaled set's 10-object problems, where Kairos plans in 5-14 ms). Cached, so a warm
+    caller pays nothing here."""
+    from plansys.semantics.validate import initial_world_cached
+
+    de = _domain_expert(domain)
+    try:
+        for name in (*domain.actions, *domain.durative_actions):
+            de.compiled(name)
+        initial_world_cached(de, problem)
+    except Exception:  # the validator will report it on the plan itself
+        pass
+
+
 def native_validate(domain, problem, plan) -> tuple[bool, str]:
     """plansys's validator on the original model: ``(ok, reason)``."""
     from plansys.semantics.validate import validate_plan
@@ -198,6 +216,8 @@ class Planner:
 
     @staticmethod
     def _check_name(planner: str) -> str:
+        if planner in (AUTO, NATIVE, KAIROS):  # no engine table needed (cold `plansys plan`)
+            return planner
         from plansys.planner.engines import available_engines, canonical_name, is_known_engine
 
         name = canonical_name(str(planner))
@@ -391,6 +411,7 @@ class Planner:
         )
         best = None  # (quality, plan)
         rejected: list[str] = []
+        shift_ok = temporal and _time_metric_only(problem) and not problem.timed_literals
 
         def consider(kplan) -> None:
             nonlocal best
@@ -400,6 +421,8 @@ class Planner:
             if not ok:
                 rejected.append(why)
                 return
+            if anytime and shift_ok:
+                plan = self._shifted(domain, problem, kp, plan, quality_deadline)
             q = plan_quality(domain, problem, plan, kplan.cost)
             if best is None or q < best[0] - 1e-9:
                 best = (q, plan)
@@ -408,6 +431,7 @@ class Planner:
 
         partners: list = []
         try:
+            _prepare_validation(domain, problem)  # meanwhile: Kairos searches in its own thread
             if not anytime:
                 kplan = search.first(min(PARTNER_AFTER_S, deadline - time.monotonic() + DEADLINE_GRACE_S))
                 if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
@@ -483,6 +507,21 @@ class Planner:
             search.abandon()
             for other in partners:
                 other.abandon()
+
+    @staticmethod
+    def _shifted(domain, problem, kp, plan, until: float):
+        """Anytime: ``plan`` with its slack removed (:func:`~plansys.planner.reschedule.left_shift`)
+        when that is shorter and both plansys's validator and Kairos's accept it; else ``plan``."""
+        from plansys.planner.kairos_engine import kairos_accepts
+        from plansys.planner.reschedule import left_shift
+
+        def valid(candidate) -> bool:
+            return native_validate(domain, problem, candidate)[0] and kairos_accepts(kp, candidate)
+
+        shifted = left_shift(plan, valid, until)
+        if shifted is not plan and shifted.makespan < plan.makespan - 1e-9 and valid(shifted):
+            return shifted
+        return plan
 
     def _race_partner(self, kp, search, deadline: float, att: dict, partners: list):
         """The first plan of ``search`` or of a partner Kairos search running LAMA alone.

@@ -174,3 +174,49 @@ def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_
         out.append(PlanItem(start=start, name=it.name, args=list(it.args), duration=it.duration))
     out.sort(key=lambda x: x.start)
     return Plan(items=out)
+
+
+def left_shift(plan, is_valid, deadline: float, eps: float = DEFAULT_EPS):
+    """``plan`` with each action, in start order, moved to the earliest time that keeps the
+    whole plan valid (``is_valid(plan) -> bool``, e.g. plansys's validator and Kairos's),
+    as long as ``time.monotonic() < deadline``. The same actions and durations; the
+    makespan never grows.
+
+    Why, beside :func:`reschedule`: a temporal planner's plan (Kairos's) is already parallel,
+    and its causal structure is finer than whole-action read/write sets (an action may need
+    another one *running*), so rescheduling it from scratch makes it longer. Moving one
+    action at a time and asking the validators keeps every interaction the planner built
+    and removes the slack its search left (IPC-style rovers p01: Kairos's first plan
+    125.76 -> 118.76; crewplanning p01 2310.0 -> 2145.0). Candidate times are 0 and the
+    other actions' ends + ``eps``; validity is not monotone in time, so a binary search over
+    the candidates proposes a time and only a validated one is kept."""
+    import time
+
+    from plansys.planner.plan import Plan, PlanItem
+
+    items = [
+        PlanItem(it.start, it.name, it.args, it.duration) for it in sorted(plan.items, key=lambda i: i.start)
+    ]
+    moved = False
+    for k in range(len(items)):
+        if time.monotonic() >= deadline:
+            break
+        it = items[k]
+        ends = {round(o.start + o.duration + eps, 6) for j, o in enumerate(items) if j != k}
+        cands = sorted(c for c in ends | {0.0} if c < it.start - 1e-9)
+        if not cands:
+            continue
+        orig, best = it.start, None
+        lo, hi = 0, len(cands) - 1
+        while lo <= hi and time.monotonic() < deadline:
+            mid = (lo + hi) // 2
+            it.start = cands[mid]
+            if is_valid(Plan(items=sorted(items, key=lambda i: i.start))):
+                best, hi = cands[mid], mid - 1
+            else:
+                lo = mid + 1
+        it.start = orig if best is None else best
+        moved = moved or best is not None
+    if not moved:
+        return plan
+    return Plan(items=sorted(items, key=lambda i: i.start))

@@ -143,7 +143,7 @@ _WORLDS: dict[tuple[int, int], tuple] = {}  # (id(grounder), id(problem)) -> (gr
 _WORLDS_MAX = 4
 
 
-def _initial_world_cached(
+def initial_world_cached(
     grounder: Grounder, problem: Problem
 ) -> tuple[State, Universe, Condition, list[tuple[float, Changes]]]:
     """:func:`initial_world`, reused while the grounder and the problem are unchanged.
@@ -153,7 +153,7 @@ def _initial_world_cached(
     a fresh universe defeats the grounder's per-universe memo of ground actions. The state
     handed out is a copy (callers may keep and change a report's state); the universe is
     shared, as it is for every plan validated against one knowledge base."""
-    from plansys.semantics.snapshot import Snapshot
+    from plansys.pddl.snapshot import Snapshot
 
     key = (id(grounder), id(problem))
     got = _WORLDS.get(key)
@@ -183,7 +183,7 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
     :class:`~plansys.domain_expert.DomainExpert`)."""
     de = ActionLibrary(domain) if isinstance(domain, Domain) else domain
     if isinstance(problem, Problem):
-        state, universe, goal_cond, tils = _initial_world_cached(de, problem)
+        state, universe, goal_cond, tils = initial_world_cached(de, problem)
     else:
         state = problem.state.copy()
         universe = problem.universe

@@ -10,6 +10,10 @@ and with ``==`` for the copied containers, where CPython's identity shortcut mak
 unchanged entries cost one pointer comparison each. Replacing a field or changing a
 container in place is seen; mutating an (immutable, frozen) entry is impossible.
 Standard library only.
+
+:func:`remember_text` / :func:`text_as_read`: the reader keeps the text of the last files it
+read with a snapshot of the model it made of each, so the planner can hand Kairos the
+user's own file without reading and parsing it again to prove the model still matches.
 """
 
 from __future__ import annotations
@@ -50,3 +54,21 @@ class Snapshot:
             if not isinstance(old, _CONTAINERS) or type(now) is not type(old) or now != old:
                 return False
         return True
+
+
+_AS_READ: list[tuple[Snapshot, str]] = []
+_AS_READ_MAX = 4
+
+
+def remember_text(model: Any, text: str) -> None:
+    """Record that ``model`` was read from ``text`` (called by the reader's file functions)."""
+    _AS_READ.insert(0, (Snapshot(model), text))
+    del _AS_READ[_AS_READ_MAX:]
+
+
+def text_as_read(model: Any) -> str | None:
+    """The text ``model`` was read from, while ``model`` is unchanged since; else None."""
+    for snap, text in _AS_READ:
+        if snap.matches(model):
+            return text
+    return None
