@@ -421,13 +421,18 @@ class Planner:
             if not ok:
                 rejected.append(why)
                 return
-            if anytime and shift_ok:
-                plan = self._shifted(domain, problem, kp, plan, quality_deadline)
             q = plan_quality(domain, problem, plan, kplan.cost)
             if best is None or q < best[0] - 1e-9:
                 best = (q, plan)
                 att["plans"] = att.get("plans", 0) + 1
                 report(plan, None)
+            if anytime and shift_ok:  # after reporting Kairos's plan: the shift takes validations
+                shifted = self._shifted(domain, problem, kp, plan, quality_deadline)
+                if shifted is not plan and shifted.makespan < best[0] - 1e-9:
+                    best = (shifted.makespan, shifted)
+                    att["plans"] += 1
+                    att["shifted"] = att.get("shifted", 0) + 1
+                    report(shifted, None)
 
         partners: list = []
         try:
