@@ -215,6 +215,10 @@ class KairosSearch:
         """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
         return self._search.wait_first(max(0.0, timeout))
 
+    def has_plan(self) -> bool:
+        """Has the search found a plan yet (without waiting)?"""
+        return self._search.best() is not None
+
     def next_plan(self, timeout: float):
         return self._search.next_plan(max(0.0, timeout))
 

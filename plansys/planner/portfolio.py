@@ -98,20 +98,25 @@ def _domain_expert(domain):
     return _LAST_EXPERT[1]
 
 
-def _prepare_validation(domain, problem) -> None:
-    """Compile every action of ``domain`` and build ``problem``'s initial world for the
-    validator, while Kairos searches in its (C++) thread: on a problem the planner has not
-    seen, compiling the conditions (Python source, ~0.1 ms per literal) was the largest part
-    of the time between Kairos's plan and the validated result (bench_planning_suite: 10-25 ms
-    on the scaled set's 10-object problems, where Kairos plans in 5-14 ms). Cached, so a warm
-    caller pays nothing here."""
+def _prepare_validation(domain, problem, stop: Callable[[], bool]) -> None:
+    """Build ``problem``'s initial world and compile ``domain``'s actions for the validator
+    while Kairos searches in its (C++) thread, until ``stop()`` (a plan is there).
+
+    Why: on a problem the planner has not seen, compiling the conditions (Python source,
+    1-3 ms per action) was the largest part of the time between Kairos's plan and the
+    validated result (bench_planning_suite: 10-25 ms on 10-object problems Kairos plans in
+    5-14 ms). Stopping at the plan bounds the delay to one action's compile; the actions the
+    plan uses and were not compiled yet are compiled by the validation itself. Cached: a
+    warm caller pays nothing here."""
     from plansys.semantics.validate import initial_world_cached
 
     de = _domain_expert(domain)
     try:
-        for name in (*domain.actions, *domain.durative_actions):
-            de.compiled(name)
         initial_world_cached(de, problem)
+        for name in (*domain.actions, *domain.durative_actions):
+            if stop():
+                return
+            de.compiled(name)
     except Exception:  # the validator will report it on the plan itself
         pass
 
@@ -436,7 +441,7 @@ class Planner:
 
         partners: list = []
         try:
-            _prepare_validation(domain, problem)  # meanwhile: Kairos searches in its own thread
+            _prepare_validation(domain, problem, search.has_plan)  # meanwhile: Kairos searches
             if not anytime:
                 kplan = search.first(min(PARTNER_AFTER_S, deadline - time.monotonic() + DEADLINE_GRACE_S))
                 if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
