@@ -73,3 +73,17 @@ def test_a_snapshot_matches_only_its_unchanged_object():
     assert not snap.matches(dataclasses.replace(p))  # equal, but another object
     p.init_fluents[("battery", "r2d2")] = 1.0
     assert not snap.matches(p)
+
+
+def test_an_at_end_effect_conditioned_at_start_reads_the_state_at_the_start():
+    # the validator changes its state in place; the state an effect conditioned "at start"
+    # reads must still be the one before the action's start deleted (flag)
+    d = parse_domain("""(define (domain w) (:requirements :strips :durative-actions :conditional-effects)
+      (:predicates (flag) (done))
+      (:durative-action go :parameters () :duration (= ?duration 5) :condition (and)
+        :effect (and (at start (not (flag))) (when (at start (flag)) (at end (done))))))""")
+    p = parse_problem("(define (problem q) (:domain w) (:init (flag)) (:goal (done)))", domain=d)
+    plan = Plan(items=[PlanItem(start=0.0, name="go", args=[], duration=5.0)])
+    assert validate_plan(DomainExpert(d), p, plan).ok
+    p2 = parse_problem("(define (problem q) (:domain w) (:init) (:goal (done)))", domain=d)
+    assert not validate_plan(DomainExpert(d), p2, plan).ok

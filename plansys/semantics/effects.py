@@ -142,6 +142,12 @@ def _names_by_index(scope: _Scope) -> tuple[str, ...]:
     return tuple(n or f"?_shadowed{i}" for i, n in enumerate(names))
 
 
+def _reads_start(items) -> bool:
+    return any(
+        (it.kind == "when" and it.cond_time == "start") or _reads_start(it.children or ()) for it in items
+    )
+
+
 class EffectProgram:
     """Compiled effects over parameters ``param_names``.
 
@@ -164,6 +170,8 @@ class EffectProgram:
         self.universe = universe
         self._derived = derived
         self._items = [self._compile(e, _Scope(param_names)) for e in self.effects]
+        #: does ``changes`` read ``start_state`` (an at-end ``(when (at start c) ...)``)?
+        self.reads_start_state = _reads_start(self._items)
 
     def _compile(self, e: Effect, scope: _Scope) -> _Item:
         if isinstance(e, (AddEffect, DeleteEffect)):

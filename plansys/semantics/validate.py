@@ -254,13 +254,18 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
                 return _event_failure(
                     ev, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}", now, state
                 )
-        before = state
-        state = state.copy()
+        # the state is changed in place (copying it per happening was most of the time on
+        # long plans); a start state is kept, as a copy, only for effects that read it
+        before = None
+        for ev in group:
+            if ev.kind == "start" and ev.ground.effects_end.program.reads_start_state:
+                if before is None:
+                    before = state.copy()
+                start_states[ev.index] = before
         merged.apply(state)
         for ev in group:
             if ev.kind == "start":
                 active[ev.index] = ev
-                start_states[ev.index] = before
             elif ev.kind == "end":
                 active.pop(ev.index, None)
         # 3. over-all conditions of running actions in the new state
