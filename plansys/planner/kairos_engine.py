@@ -37,6 +37,7 @@ CACHE_SIZE = 8
 DEFAULT_MEMORY_MB = 2048
 _CACHE: OrderedDict[tuple[str, str], Any] = OrderedDict()
 _CACHE_LOCK = threading.Lock()
+_DOMAINS: OrderedDict[str, Any] = OrderedDict()  # domain text -> kairos.Domain
 
 
 class KairosInputError(Exception):
@@ -91,7 +92,14 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
             _CACHE.move_to_end(key)
             return got
     try:
-        kd = kairos.parse_domain(key[0], "domain.pddl")
+        with _CACHE_LOCK:
+            kd = _DOMAINS.get(key[0])
+        if kd is None:  # a knowledge base's next problem has the same domain: parse it once
+            kd = kairos.parse_domain(key[0], "domain.pddl")
+            with _CACHE_LOCK:
+                _DOMAINS[key[0]] = kd
+                while len(_DOMAINS) > 4:
+                    _DOMAINS.popitem(last=False)
         kp = kairos.parse_problem(key[1], kd, "problem.pddl")
     except kairos.PddlError as exc:
         raise KairosInputError(f"Kairos does not read plansys's PDDL: {exc}") from None
