@@ -162,6 +162,7 @@ def test_a_lama_partner_answers_when_kaiross_own_schedule_runs_out(planner, monk
 
     monkeypatch.setattr(portfolio, "KairosSearch", MainTimesOut)
     monkeypatch.setattr(portfolio, "PARTNER_AFTER_S", 0.0)
+    monkeypatch.setattr(portfolio, "PARTNER_SHARE", 0.0)
     d, p = factory(cars=5, robots=3)  # its first plan takes ~0.1-0.5 s: longer than the main's 20 ms
     res = planner.solve(d, p, timeout=20.0)
     assert res.solved and res.engine == "kairos" and validate_plan(d, p, res.plan).ok

@@ -63,8 +63,13 @@ DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may s
 # Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
 # aries and tamer allow it and get this long to find a plan that needs it
 SELF_OVERLAP_BUDGET_S = 3.0
-# a first plan not found by then gets a partner Kairos search (LAMA alone): see Planner._race_partner
+# a first plan not found after PARTNER_SHARE of the time limit (at least PARTNER_AFTER_S) gets a
+# partner Kairos search, LAMA alone (see Planner._race_partner). Why that share: Kairos's
+# default schedule runs LAMA first for 20 % (temporal engine M3) to 25 % (M2) of its limit;
+# a partner started earlier only competes with a LAMA search that may still finish in time
+# (measured at load 6: depots p03 1.37 s with a partner from 0.5 s against 0.73 s alone)
 PARTNER_AFTER_S = 0.5
+PARTNER_SHARE = 0.2
 PARTNER_POLL_S = 0.005
 
 _LIVE: weakref.WeakSet[Planner] = weakref.WeakSet()
@@ -443,7 +448,9 @@ class Planner:
         try:
             _prepare_validation(domain, problem, search.has_plan)  # meanwhile: Kairos searches
             if not anytime:
-                kplan = search.first(min(PARTNER_AFTER_S, deadline - time.monotonic() + DEADLINE_GRACE_S))
+                # the partner starts when Kairos's own schedule is about to stop LAMA
+                wait = max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - time.monotonic()))
+                kplan = search.first(min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S))
                 if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
                     kplan = self._race_partner(kp, search, deadline, att, partners)
                 if kplan is not None:
@@ -542,9 +549,10 @@ class Planner:
         loses LAMA's plan: IPC-style turnandopen p03 needs LAMA for 2.2-2.9 s; with a 6 s
         limit LAMA is stopped at 1.2 s and no later search finds a plan in 6 s; in a loaded
         suite run with a 20 s limit ``auto`` timed out where Kairos alone, in luck, finished
-        LAMA at 3.8 s. The partner runs only for problems not solved in
-        ``PARTNER_AFTER_S`` (small problems keep one thread), in the second core; it finds
-        the plan LAMA finds, so it never makes the first plan worse than the LAMA plan."""
+        LAMA at 3.8 s. The partner runs in the second core; it finds
+        the plan LAMA finds, so it never makes the first plan worse than the LAMA plan.
+        It starts when LAMA's share of Kairos's schedule ends (``PARTNER_SHARE``), so a
+        problem Kairos alone solves inside that share never shares the CPU with it."""
         partner = KairosSearch(
             kp,
             timeout=max(0.001, deadline - time.monotonic()),
