@@ -90,17 +90,28 @@ def _precheck(domain, problem) -> str | None:
     return precheck(domain, problem)
 
 
-_LAST_EXPERT: list = [None, None]  # (domain, its DomainExpert): models are not hashable
+_EXPERTS: list = []  # (Snapshot(domain), its DomainExpert), most recent first: models are not hashable
+_EXPERTS_MAX = 4
 
 
 def _domain_expert(domain):
-    """The DomainExpert of the last domain validated against, by identity: its compiled
-    conditions and grounding caches make validating the next plan of that domain cheap."""
+    """The DomainExpert of a recent domain (the same object, unchanged since): its compiled
+    conditions and grounding caches make validating the next plan of that domain cheap.
+    Several are kept: a caller alternating two domains (two knowledge bases, or a benchmark's
+    interleaved runs) recompiled every action on each solve with only the last one kept
+    (rovers p01: 20 ms instead of 9)."""
     from plansys.domain_expert import DomainExpert
+    from plansys.pddl.snapshot import Snapshot
 
-    if _LAST_EXPERT[0] is not domain:
-        _LAST_EXPERT[:] = [domain, DomainExpert(domain)]
-    return _LAST_EXPERT[1]
+    for k, (snap, de) in enumerate(_EXPERTS):
+        if snap.matches(domain):
+            if k:
+                _EXPERTS.insert(0, _EXPERTS.pop(k))
+            return de
+    de = DomainExpert(domain)
+    _EXPERTS.insert(0, (Snapshot(domain), de))
+    del _EXPERTS[_EXPERTS_MAX:]
+    return de
 
 
 def _prepare_validation(domain, problem, stop: Callable[[], bool]) -> None:
