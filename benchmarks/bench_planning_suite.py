@@ -12,7 +12,8 @@ tree passes ``--memory``, and counts any process of the group that survives):
 * ``plansys-anytime``: the same with ``anytime=True, quality_budget=budget`` (issue 9's
   contract; reported as ``missing`` while ``Planner.solve`` lacks those parameters);
 * ``kairos-first``: ``kairos.Planner().solve(problem, timeout=limit, anytime=False)``;
-* ``kairos-anytime``: ``kairos.Planner().start(..., timeout=budget, anytime=True)``;
+* ``kairos-anytime``: ``kairos.Planner().start(..., timeout=limit, anytime=True, threads=cores up to 4)``
+  stopped at the budget (plansys's anytime also runs Kairos on the cores, up to 4);
 * ``plansys-kairos`` (not by default): ``planner="kairos"``, Kairos through plansys.
 
 Times: ``read`` is reading the files into the solver's own model (plansys's reader; Kairos's
@@ -228,7 +229,11 @@ def child_kairos(solver: str, domain: str, problem: str, limit: float, budget: f
 
         # the same contract as plansys's anytime call: the best plan by the budget, or the
         # first plan if it comes later (but within the limit)
-        search = planner.start(kp, timeout=limit, anytime=True, memory_limit_mb=memory_mb, on_plan=on_plan)
+        # threads as the kairos command's default (the cores, up to 4) and as plansys's anytime
+        threads = min(4, os.cpu_count() or 1)
+        search = planner.start(
+            kp, timeout=limit, anytime=True, memory_limit_mb=memory_mb, on_plan=on_plan, threads=threads
+        )
         if search.wait_first(limit) is not None:
             while search.running() and time.perf_counter() - t0 < budget:
                 time.sleep(0.01)
@@ -757,7 +762,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"# plansys vs Kairos: {len(cases)} problems x {len(solvers)} solvers, limit {limit:g} s, "
         f"budget {budget:g} s, memory {args.memory} MB\n"
-        f"kairos {kairos.version()} (API defaults: 1 thread), plansys {rev.stdout.strip() or '?'}, "
+        f"kairos {kairos.version()} (first plan: 1 thread; anytime: the cores, up to 4), plansys {rev.stdout.strip() or '?'}, "
         f"python {platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}\n"
         f"load at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
         f"({os.cpu_count()} cores)\n{_floors()}",
