@@ -11,11 +11,13 @@ the Zenoh thread (the context marshals onto the clock thread). Remote proxies mi
 local executors under the registry's usual rule.
 
 Faults: when a performer's token for the action disappears (process killed: tens of ms;
-link cut: within the 0.8 s lease), its running dispatches fail at once with a message naming
-the performer, and the engine recovers as from any failure (replanning: the new dispatch
-goes to another live performer). A dispatch that finds no live performer waits up to
-``start_wait`` seconds for one to appear (a restarted performer is used again), then fails
-saying so. Bindings are never removed; a proxy whose performers are all gone refuses to
+link cut: within the 0.8 s lease), each of its running dispatches is sent at once to another
+live performer that offers the action (a *retry*, at most ``retries`` per action, reported
+as the action's progress message naming both performers); with none left it fails with a
+message naming the performer, and the engine recovers as from any failure (replanning:
+the new dispatch goes to a performer that is alive by then). A dispatch that finds no live
+performer waits up to ``start_wait`` seconds for one to appear (a restarted performer is
+used again), then fails saying so. Bindings are never removed; a proxy whose performers are all gone refuses to
 bid, so a local executor or another binding is chosen when there is one.
 
 Executors that work remotely need a RealClock on this side (a SimClock jumps over time
@@ -37,7 +39,7 @@ from plansys.executor.api import ActionContext, ActionExecutor
 from plansys.remote import messages as m
 from plansys.remote.session import Keys, Publishers, SessionSettings, answering, open_session, undeclare_all
 
-__all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer"]
+__all__ = ["RemoteFleet", "RemoteActionExecutor", "Offer", "apply_knowledge"]
 
 log = logging.getLogger("plansys.remote.fleet")
 
@@ -51,6 +53,8 @@ class Offer:
     specialized: tuple[str | None, ...]
     key: str
     bids: bool = False
+    known: bool = False
+    """True once the performer's info (does it compute bids?) was asked."""
 
     def specificity(self, args: tuple[str, ...]) -> int | None:
         n = 0
@@ -84,6 +88,11 @@ class RemoteActionExecutor(ActionExecutor):
         self.args: tuple[str, ...] = ()
         self.dispatch = ""
         self.performer: str | None = None
+        self.retries = 0
+        """Re-dispatches after a performer vanished while running this action."""
+        self.tried: set[str] = set()
+        self.preferred: str | None = None
+        """The performer whose bid won in :meth:`bid_async` (dispatch goes there if alive)."""
         self.finished = False
 
     @property
@@ -91,7 +100,38 @@ class RemoteActionExecutor(ActionExecutor):
         return "(" + " ".join((self.action_name, *self.args)) + ")"
 
     def bid(self, args: tuple[str, ...], context: ActionContext) -> float:
+        """Blocking (a query round trip when a performer computes bids): the registry
+        uses :meth:`bid_async` instead whenever :meth:`bids_remotely` says so."""
         return self.fleet.best_bid(self.action_name, tuple(args), context.planned_duration)
+
+    def bids_remotely(self, args: tuple[str, ...]) -> bool:
+        """True when a live performer for ``args`` computes its own bid (a round trip)."""
+        return any(o.bids for o in self.fleet.candidates(self.action_name, tuple(args)))
+
+    def bid_async(self, args: tuple[str, ...], context: ActionContext, reply: Any) -> None:
+        """Ask the performers' bids on the fleet's bid threads; ``reply(best or None)`` from there.
+        The best performer is remembered, so a won dispatch does not ask again."""
+
+        fleet = self.fleet
+        fleet._bidding += 1  # on the clock thread (DeferredChoice.start): acks wait for the choice
+
+        def ask() -> None:
+            best: float | None = None
+            try:
+                cands = self.fleet.candidates(self.action_name, tuple(args))
+                answers = self.fleet._ask_bids(cands, self.action_name, tuple(args), context.planned_duration)
+                scored = sorted(
+                    (b, self.fleet._load.get(pid, 0), pid)
+                    for pid, b in answers.items()
+                    if b is not None and b == b
+                )
+                if scored:
+                    best, self.preferred = scored[0][0], scored[0][2]
+            finally:
+                reply(best)  # queues the choice on the clock thread, then:
+                fleet.clock.call_soon_threadsafe(fleet._bid_done)
+
+        self.fleet._bid_pool().submit(ask)
 
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:
         self.ctx = context
@@ -113,6 +153,7 @@ class RemoteFleet:
         clock: Any = None,
         start_wait: float = 5.0,
         bid_timeout: float = 0.5,
+        retries: int = 2,
         client_id: str | None = None,
     ) -> None:
         from plansys.executor.clock import RealClock
@@ -131,6 +172,11 @@ class RemoteFleet:
         self.clock = clock if clock is not None else RealClock()
         self.start_wait = float(start_wait)
         self.bid_timeout = float(bid_timeout)
+        self.retries = int(retries)
+        """How often one action is re-dispatched to another live performer after the one
+        running it vanished, before it fails (and recovery replans)."""
+        self.retried: list[tuple[float, str, str, str]] = []
+        """(time.monotonic(), vanished performer, performer retried on, action) per retry."""
         self.client_id = client_id or uuid.uuid4().hex[:12]
         self.mission: m.MissionInfo | None = None
         self.mission_id = uuid.uuid4().hex[:12]
@@ -144,6 +190,17 @@ class RemoteFleet:
         self._bound: set[tuple[str, tuple[str | None, ...]]] = set()
         self._seq = itertools.count(1)
         self._changed = threading.Condition(self._lock)
+        self._bid_threads: Any = None
+        self._bidding = 0  # remote bids in flight for deferred choices (clock thread)
+        self._acks_waiting: list[tuple[str, str]] = []
+        self.on_knowledge: Any = None
+        """``fn(KnowledgeUpdate)`` on the clock thread: applies a world's knowledge writes
+        (e.g. :func:`apply_knowledge` to a ProblemExpert); raising refuses the update."""
+        self._world_alive: dict[str, bool] = {}
+        self._applying: str | None = None  # the performer whose update is being applied
+        self._world_peers: set[str] = set()  # performers that asked for the mission (clock thread)
+        self._mission_pe: Any = None
+        self._unwatch: Any = None
         self.vanished: list[tuple[float, str, str]] = []
         """(time.monotonic(), performer, token key) of every token seen disappearing."""
         self._own_session = session is None
@@ -172,8 +229,11 @@ class RemoteFleet:
             self._offer_gone(key, pid, action)
             return
         with self._lock:
-            known = any(o.pid == pid for o in self._offers.values())
+            same = [o for o in self._offers.values() if o.pid == pid]
+            known = bool(same)
             self._offers[key] = Offer(pid, action, spec, key)
+            if same and all(o.known for o in same):  # its info arrived already; ask again for this one
+                known = False
             self._bind(action, spec)
             waiting = list(self._waiting)
             self._changed.notify_all()
@@ -184,16 +244,20 @@ class RemoteFleet:
 
     def _fetch_info(self, pid: str) -> None:
         """Learn whether the performer's executors compute bids (OfferedAction.bids)."""
-        info = self.performer_info(pid, timeout=1.0)
-        if info is None:
-            return
-        with self._lock:
+        try:
+            info = self.performer_info(pid, timeout=1.0)
+        except Exception as exc:  # session closing
+            log.debug("cannot ask performer %s for its info: %s", pid, exc)
+            info = None
+        with self._changed:
             for o in self._offers.values():
                 if o.pid != pid:
                     continue
-                for a in info.actions:
+                o.known = True
+                for a in info.actions if info is not None else ():
                     if a.action == o.action and tuple(a.specialized_arguments) == o.specialized:
                         o.bids = a.bids
+            self._changed.notify_all()
 
     def performer_info(self, pid: str, timeout: float = 1.0) -> m.PerformerInfo | None:
         for reply in self.session.get(self.keys.performer(pid, "info"), timeout=timeout):
@@ -212,12 +276,37 @@ class RemoteFleet:
                 if still
                 else [p for p in self._inflight.values() if p.performer == pid and p.action_name == action]
             )
-            for p in lost:
-                self._forget(p)
-        for p in lost:
-            log.warning("performer %s vanished while running %s", pid, p.label)
+            moved = [(p, self._redispatch(p, pid)) for p in lost]
+        if not any(o.pid == pid for o in self.live()):  # its world (if any) went with it
+            self.clock.call_soon_threadsafe(lambda: self._world_alive.pop(pid, None))
+        for p, other in moved:
+            why = f"performer {pid} vanished (its liveliness token disappeared) while running {p.label}"
             assert p.ctx is not None
-            p.ctx.fail(f"performer {pid} vanished (its liveliness token disappeared) while running {p.label}")
+            if other is None:
+                log.warning("performer %s vanished while running %s", pid, p.label)
+                p.ctx.fail(why)
+                continue
+            log.warning("performer %s vanished while running %s; retrying on %s", pid, p.label, other)
+            self.retried.append((now, pid, other, p.label))
+            p.ctx.report_progress(0.0, f"{why}; retry {p.retries} of {self.retries} on performer {other}")
+            self._send_start(p, other)
+
+    def _redispatch(self, proxy: RemoteActionExecutor, gone: str) -> str | None:
+        """Under the lock: end the dispatch to the vanished performer ``gone``; the live
+        performer to retry the action on (a new dispatch id, so anything late from the old
+        one is ignored), or None (no retry left or no other performer: the action fails)."""
+        self._forget(proxy)
+        proxy.tried.add(gone)
+        if proxy.retries >= self.retries:
+            return None
+        others = [o for o in self.candidates(proxy.action_name, proxy.args) if o.pid not in proxy.tried]
+        if not others:
+            return None
+        proxy.retries += 1
+        proxy.finished = False
+        proxy.preferred = None
+        proxy.dispatch = f"{self.client_id}:{next(self._seq)}"
+        return min(others, key=lambda o: (self._load.get(o.pid, 0), o.pid)).pid
 
     def _bind(self, action: str, spec: tuple[str | None, ...]) -> None:
         sig = (action, spec)
@@ -275,7 +364,8 @@ class RemoteFleet:
         def missing() -> list[str]:
             out = []
             for name, args in wanted:
-                if not self.can_perform(name, args):
+                cands = self.candidates(name, args)
+                if not cands or not all(o.known for o in cands):
                     sig = "(" + " ".join((name, *args)) + ")"
                     if sig not in out:
                         out.append(sig)
@@ -302,6 +392,15 @@ class RemoteFleet:
             raise PlansysError(f"no live performer bid for ({' '.join((action, *args))})")
         return min(bids)
 
+    def _bid_pool(self) -> Any:
+        """Threads that ask performers for bids (a pool: no thread start per choice)."""
+        with self._lock:
+            if self._bid_threads is None:
+                from concurrent.futures import ThreadPoolExecutor
+
+                self._bid_threads = ThreadPoolExecutor(max_workers=4, thread_name_prefix="plansys-remote-bid")
+            return self._bid_threads
+
     def _ask_bids(
         self, cands: list[Offer], action: str, args: tuple[str, ...], planned: float
     ) -> dict[str, float | None]:
@@ -327,6 +426,9 @@ class RemoteFleet:
         cands = self.candidates(proxy.action_name, proxy.args)
         if not cands:
             self._wait_for_performer(proxy)
+            return
+        if proxy.preferred is not None and any(o.pid == proxy.preferred for o in cands):
+            self._send_start(proxy, proxy.preferred)  # its bid won already (bid_async)
             return
         if len(cands) > 1 and any(o.bids for o in cands):
             threading.Thread(target=self._bid_then_send, args=(proxy, cands), daemon=True).start()
@@ -368,10 +470,13 @@ class RemoteFleet:
             self._load[pid] = self._load.get(pid, 0) + 1
             self._used.add(pid)
             still = any(o.pid == pid and o.action == proxy.action_name for o in self._offers.values())
-        if not still:  # vanished between the choice and now
+        if not still:  # vanished between the choice and now: retry elsewhere, or fail
             with self._lock:
-                self._forget(proxy)
-            proxy.ctx.fail(f"performer {pid} vanished before {proxy.label} could start")
+                other = self._redispatch(proxy, pid)
+            if other is None:
+                proxy.ctx.fail(f"performer {pid} vanished before {proxy.label} could start")
+            else:
+                self._send_start(proxy, other)
             return
         self._put(self.keys.performer(pid, "start"), m.encode(req))
 
@@ -430,10 +535,29 @@ class RemoteFleet:
             log.debug("cannot publish to %s: %s", key, exc)
 
     # ------------------------------------------------------------------ messages in
+    _FEEDBACK_KINDS = (m.FeedbackMessage, m.ResultMessage, m.KnowledgeUpdate, m.WorldStatus)
+
     def _on_feedback(self, sample: Any) -> None:
-        msg = m.decode(sample.payload.to_bytes(), (m.FeedbackMessage, m.ResultMessage), str(sample.key_expr))
+        msg = m.decode(sample.payload.to_bytes(), self._FEEDBACK_KINDS, str(sample.key_expr))
         if msg is None:
             return
+        if isinstance(msg, m.KnowledgeUpdate):
+            self.clock.call_soon_threadsafe(lambda: self._apply_knowledge(msg))
+            return
+        if isinstance(msg, m.WorldStatus):
+            self.clock.call_soon_threadsafe(
+                lambda: self._world_alive.__setitem__(msg.performer, msg.keep_alive)
+            )
+            return
+        try:
+            self._relay(msg)
+        finally:
+            if isinstance(msg, m.ResultMessage) and msg.ack:
+                # after the result's own callback (queued first): the world may go on once
+                # the engine applied it and dispatched what follows
+                self.clock.call_soon_threadsafe(lambda: self._send_ack(msg.performer, msg.ack))
+
+    def _relay(self, msg: Any) -> None:
         with self._lock:
             proxy = self._inflight.get(msg.dispatch)
             if proxy is None or proxy.performer != msg.performer:
@@ -453,7 +577,75 @@ class RemoteFleet:
                 facts_false=msg.facts.facts_false,
             )
 
+    def _send_ack(self, pid: str, ack: str) -> None:
+        """On the clock thread; on the performer's start key, so it follows the starts sent
+        before it (one publisher, in order). While a choice waits for remote bids the acks
+        wait too: its start must reach a world before the world is told to go on."""
+        if self._bidding:
+            self._acks_waiting.append((pid, ack))
+            return
+        self._put(self.keys.performer(pid, "start"), m.encode(m.Ack(ids=[ack])))
+
+    def _bid_done(self) -> None:
+        """On the clock thread, after the choice the bid was for has been made."""
+        self._bidding = max(0, self._bidding - 1)
+        if not self._bidding:
+            waiting, self._acks_waiting = self._acks_waiting, []
+            for pid, ack in waiting:
+                self._send_ack(pid, ack)
+
+    def _apply_knowledge(self, update: m.KnowledgeUpdate) -> None:
+        """On the clock thread: a performer's world wrote into the knowledge base."""
+        try:
+            if update.mission != self.mission_id:
+                log.warning("refused a knowledge update of another mission from %s", update.performer)
+            elif self.on_knowledge is None:
+                log.warning("performer %s reported knowledge, but nobody applies it here", update.performer)
+            else:
+                self._applying = update.performer
+                self.on_knowledge(update)
+        except Exception as exc:  # a bad update: refused as a whole (the KB transaction rolled back)
+            log.warning("refused a knowledge update from performer %s: %s", update.performer, exc)
+        finally:
+            self._applying = None
+            # the next clock turn: after the loop that reacts to the change (a new execution
+            # and its first dispatches) has run
+            self.clock.call_later(0.0, lambda: self._send_ack(update.performer, update.ack))
+
+    def watch_knowledge(self, pe: Any) -> None:
+        """Keep the performers' world copies of ``pe`` in step: every committed change of
+        it (action effects, updates from elsewhere) goes to each performer with a world for
+        this mission, on its start key (so before the start or the ack that follows it);
+        the world's own updates are not sent back to it."""
+
+        def changed(rec: Any) -> None:
+            worlds = [
+                pid for pid in sorted(self._world_peers | set(self._world_alive)) if pid != self._applying
+            ]
+            if not worlds:
+                return
+            payload = m.encode(m.knowledge_update(rec, pe, self.mission_id, "executor"))
+            for pid in worlds:
+                self._put(self.keys.performer(pid, "start"), payload)
+
+        self._unwatch = pe.subscribe(changed)
+
+    def keeps_alive(self) -> bool:
+        """True while a performer's world says the mission goes on after its goal (a
+        dialog still going on; :class:`~plansys.remote.messages.WorldStatus`)."""
+        return any(self._world_alive.values())
+
     # ------------------------------------------------------------------ the mission's world
+    def join_mission(self, de: Any, pe: Any, world: dict[str, Any] | None = None) -> str:
+        """Everything a front-end running a mission needs (``plansys run``, the shell's
+        ``run``): describe it (:meth:`set_mission`), apply the worlds' knowledge updates to
+        ``pe`` and keep their copies in step (:meth:`watch_knowledge`). Then wait while
+        :meth:`keeps_alive` as :func:`plansys.cli.run_mission.run_mission` does."""
+        mission = self.set_mission(de, pe, world)
+        self.on_knowledge = lambda update: apply_knowledge(pe, update)
+        self.watch_knowledge(pe)
+        return mission
+
     def set_mission(self, de: Any, pe: Any, world: dict[str, Any] | None = None) -> str:
         """Describe the mission for performers whose world providers build its world."""
         from plansys.pddl.writer import write_domain
@@ -464,26 +656,46 @@ class RemoteFleet:
             problem_pddl=pe.to_pddl(),
             world=dict(world or {}),
         )
+        self._mission_pe = pe
         return self.mission_id
 
     @answering
     def _on_mission_query(self, query: Any) -> None:
+        """The mission as the knowledge base is *now* (read on the clock thread, where it
+        changes), and from then on the asking performer (its id is the payload) gets every
+        change: its world's copy starts from the same state and stays in step."""
         if self.mission is None:
             query.reply_err(b"no mission description")
             return
-        query.reply(query.key_expr, m.encode(self.mission))
+        asker = query.payload.to_bytes().decode("utf-8", "replace") if query.payload is not None else ""
+        box: dict[str, Any] = {}
+        done = threading.Event()
 
-    def reports(self, succeeded: bool, timeout: float = 5.0) -> dict[str, dict]:
-        """The world metrics of every performer that ran actions of this mission."""
-        req = m.encode(m.ReportRequest(mission=self.mission_id, succeeded=succeeded))
-        out: dict[str, dict] = {}
+        def now() -> None:
+            try:
+                if self._mission_pe is not None and self.mission is not None:
+                    box["info"] = self.mission.model_copy(update={"problem_pddl": self._mission_pe.to_pddl()})
+                if asker:
+                    self._world_peers.add(asker)
+            finally:
+                done.set()
+
+        self.clock.call_soon_threadsafe(now)
+        done.wait(2.0)  # a clock nobody runs: the description from set_mission
+        query.reply(query.key_expr, m.encode(box.get("info", self.mission)))
+
+    def reports(self, succeeded: bool, timeout: float = 5.0, plot: bool = False) -> dict[str, m.ReportAnswer]:
+        """The world reports (metrics, and the picture when ``plot``) of every performer that
+        ran actions of this mission and has a world for it."""
+        req = m.encode(m.ReportRequest(mission=self.mission_id, succeeded=succeeded, plot=plot))
+        out: dict[str, m.ReportAnswer] = {}
         for pid in sorted(self._used):
             for reply in self.session.get(self.keys.performer(pid, "report"), payload=req, timeout=timeout):
                 if reply.ok is None:
                     continue
                 ans = m.decode(reply.ok.payload.to_bytes(), m.ReportAnswer, f"performer {pid} report")
                 if ans is not None and ans.metrics is not None:
-                    out[pid] = ans.metrics
+                    out[pid] = ans
         return out
 
     # ------------------------------------------------------------------ life cycle
@@ -495,9 +707,13 @@ class RemoteFleet:
             inflight = list(self._inflight.values())
         for p in inflight:
             self._cancel(p, "the executor is closing")
+        if self._unwatch is not None:
+            self._unwatch()
         undeclare_all(self._decls)
         undeclare_all([self._token])
         self._publishers.close()
+        if self._bid_threads is not None:
+            self._bid_threads.shutdown(wait=False, cancel_futures=True)
         if self._own_session:
             self.session.close()
 
@@ -506,3 +722,22 @@ class RemoteFleet:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def apply_knowledge(pe: Any, update: m.KnowledgeUpdate) -> None:
+    """Write a performer's :class:`~plansys.remote.messages.KnowledgeUpdate` into the
+    ProblemExpert ``pe`` in one transaction (all or nothing: a bad name raises and nothing
+    changes), as the world's own writes into its local copy were."""
+    with pe.transaction():
+        for name, type_ in update.instances_added:
+            pe.add_instance(name, type_)
+        for f in update.facts.facts_false:
+            pe.remove_fact(tuple(f))
+        for f in update.facts.facts_true:
+            pe.add_fact(tuple(f))
+        for key, value in update.fluents:
+            pe.set_fluent(tuple(key), value)
+        if update.goal is not None:
+            pe.set_goal(update.goal)
+        for name in update.instances_removed:
+            pe.remove_instance(name)
