@@ -37,6 +37,7 @@ CACHE_SIZE = 8
 DEFAULT_MEMORY_MB = 2048
 _CACHE: OrderedDict[tuple[str, str], Any] = OrderedDict()
 _CACHE_LOCK = threading.Lock()
+_DOMAINS: OrderedDict[str, Any] = OrderedDict()  # domain text -> kairos.Domain
 
 
 class KairosInputError(Exception):
@@ -79,16 +80,26 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
     diagnostics when it rejects the text."""
     import kairos
 
-    from plansys.pddl.writer import write_domain, write_problem
+    if texts is not None:
+        key = texts
+    else:
+        from plansys.pddl.writer import write_domain, write_problem
 
-    key = texts if texts is not None else (write_domain(domain), write_problem(problem, domain))
+        key = (write_domain(domain), write_problem(problem, domain))
     with _CACHE_LOCK:
         got = _CACHE.get(key)
         if got is not None:
             _CACHE.move_to_end(key)
             return got
     try:
-        kd = kairos.parse_domain(key[0], "domain.pddl")
+        with _CACHE_LOCK:
+            kd = _DOMAINS.get(key[0])
+        if kd is None:  # a knowledge base's next problem has the same domain: parse it once
+            kd = kairos.parse_domain(key[0], "domain.pddl")
+            with _CACHE_LOCK:
+                _DOMAINS[key[0]] = kd
+                while len(_DOMAINS) > 4:
+                    _DOMAINS.popitem(last=False)
         kp = kairos.parse_problem(key[1], kd, "problem.pddl")
     except kairos.PddlError as exc:
         raise KairosInputError(f"Kairos does not read plansys's PDDL: {exc}") from None
@@ -97,6 +108,20 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
         while len(_CACHE) > CACHE_SIZE:
             _CACHE.popitem(last=False)
     return kp
+
+
+def kairos_accepts(kproblem, plan) -> bool:
+    """Does ``kairos.validate`` (VAL's semantics) accept plansys's ``plan`` for ``kproblem``?
+
+    Used where plansys changes a plan Kairos found (:func:`~plansys.planner.reschedule.left_shift`):
+    plansys's validator reads happenings as UP does and accepts two interfering actions at
+    one instant, which VAL rejects; a changed plan must satisfy both."""
+    import kairos
+
+    try:
+        return bool(kairos.validate(kproblem, kairos.parse_plan(plan.to_text())).valid)
+    except Exception:  # a plan Kairos cannot read back is not one to hand out
+        return False
 
 
 def plan_from_kairos(kplan, temporal: bool):
@@ -168,7 +193,8 @@ class KairosSearch:
     """One Kairos search running in its own (C++) thread.
 
     ``anytime=False``: stop at the first plan (:meth:`first`); ``anytime=True``: keep
-    improving until ``timeout`` (:meth:`next_plan` returns each better plan)."""
+    improving until ``timeout`` (:meth:`next_plan` returns each better plan). ``search``:
+    one of Kairos's searches (``lama``, ``ff``, ...) instead of its time-sliced default."""
 
     def __init__(
         self,
@@ -177,22 +203,29 @@ class KairosSearch:
         anytime: bool = False,
         memory_limit_mb: int = DEFAULT_MEMORY_MB,
         threads: int = 1,
+        search: str | None = None,
     ) -> None:
         import kairos
 
         _bury_finished()
         self._planner = kairos.Planner()
+        extra = {"search": search} if search else {}
         self._search = self._planner.start(
             kproblem,
             timeout=max(0.001, float(timeout)),
             anytime=anytime,
             threads=threads,
             memory_limit_mb=int(memory_limit_mb),
+            **extra,
         )
 
     def first(self, timeout: float):
         """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
         return self._search.wait_first(max(0.0, timeout))
+
+    def has_plan(self) -> bool:
+        """Has the search found a plan yet (without waiting)?"""
+        return self._search.best() is not None
 
     def next_plan(self, timeout: float):
         return self._search.next_plan(max(0.0, timeout))
@@ -227,6 +260,8 @@ def _bury_finished() -> None:
 
 SOURCE_CHECK_MAX_BYTES = 1 << 20
 _SOURCES: OrderedDict[tuple, tuple] = OrderedDict()
+# (file key, Snapshot(domain), Snapshot(problem), texts) of models found equal to their files
+_VERIFIED: list[tuple] = []
 
 
 def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None:
@@ -239,7 +274,11 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     import os
 
     from plansys.pddl import parse_domain, parse_problem
+    from plansys.pddl.snapshot import text_as_read
 
+    dt, pt = text_as_read(domain), text_as_read(problem)
+    if dt is not None and pt is not None:  # read by plansys's reader and unchanged since
+        return dt, pt
     ds, ps = domain.source, problem.source
     if not ds or not ps:
         return None
@@ -250,6 +289,9 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     if st_d.st_size + st_p.st_size > SOURCE_CHECK_MAX_BYTES:
         return None
     key = (ds, ps, st_d.st_size, st_d.st_mtime_ns, st_p.st_size, st_p.st_mtime_ns)
+    for vkey, dsnap, psnap, texts in _VERIFIED:  # the same models as last time: no deep comparison
+        if vkey == key and dsnap.matches(domain) and psnap.matches(problem):
+            return texts
     got = _SOURCES.get(key)
     if got is None:
         try:
@@ -269,4 +311,8 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     dt, pt, d2, p2 = got
     if d2 is None or not (domain is d2 or domain == d2) or not (problem is p2 or problem == p2):
         return None
+    from plansys.pddl.snapshot import Snapshot
+
+    _VERIFIED.insert(0, (key, Snapshot(domain), Snapshot(problem), (dt, pt)))
+    del _VERIFIED[4:]
     return dt, pt
