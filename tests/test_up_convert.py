@@ -86,14 +86,26 @@ def test_recursive_derived_predicates_are_unsupported():
         to_up(d, p)
 
 
-def test_either_types_are_unsupported_with_a_reason():
-    d = parse_domain("""(define (domain e) (:requirements :typing) (:types a b)
-      (:predicates (p ?x - (either a b))) (:action act :parameters (?x - (either a b)) :precondition (p ?x) :effect (not (p ?x))))""")
+def test_either_types_become_a_disjunction_of_type_fluents():
+    """UP has no union types: the flat form guards ``?x - (either a b)`` with
+    ``is_a(x) or is_b(x)``; an object of a third type does not fit."""
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    from plansys.planner.up_validate import validate_up_plan
+
+    d = parse_domain("""(define (domain e) (:requirements :typing) (:types a b c)
+      (:predicates (p ?x)) (:action act :parameters (?x - (either a b)) :precondition (p ?x) :effect (not (p ?x))))""")
     p = parse_problem(
-        "(define (problem e1) (:domain e) (:objects x - a) (:init (p x)) (:goal (not (p x))))", domain=d
+        "(define (problem e1) (:domain e) (:objects x - a y - b z - c) (:init (p x) (p y) (p z)) (:goal (not (p x))))",
+        domain=d,
     )
-    with pytest.raises(UnsupportedFeature, match="either"):
-        to_up(d, p)
+    up, _ = to_up(d, p)
+    act = up.action("act")
+    verdicts = [validate_up_plan(up, SequentialPlan([ActionInstance(act, [up.object(o)])]))[0] for o in "xz"]
+    assert verdicts == [True, False]
+    # y (a b) fits too: act(y) then act(x) reaches the goal
+    plan = SequentialPlan([ActionInstance(act, [up.object("y")]), ActionInstance(act, [up.object("x")])])
+    assert validate_up_plan(up, plan)[0]
 
 
 def test_name_clashes_are_renamed_and_mapped_back():

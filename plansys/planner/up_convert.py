@@ -147,6 +147,7 @@ class _Converter:
         self.flat = flat_types
         self._obj_root: bool | None = None  # computed on first need (_object_has_instances)
         self.member: dict[str, Any] = {}
+        self._hierarchy = None  # TypeHierarchy, made on first need (_member_types)
 
     # -- names --------------------------------------------------------------
     def _unique(self, name: str, kind: dict[str, str]) -> str:
@@ -204,6 +205,8 @@ class _Converter:
         return self._obj_root
 
     def _param_type(self, p: m.Parameter):
+        if self.flat:
+            return self._type(m.OBJECT)  # 'either' too: the guard says which types fit
         if len(p.types) != 1:
             raise UnsupportedFeature(
                 f"parameter {p.name} has an 'either' type {p.types}; UP has no union types"
@@ -265,16 +268,22 @@ class _Converter:
             self.objects[decl.name] = o
             prob.add_object(o)
             if self.flat:
-                for t in self._ancestors(decl.type):
+                for t in self._member_types(decl):
                     prob.set_initial_value(self.member[t](o), True)
         return prob
 
-    def _ancestors(self, t: str) -> list[str]:
+    def _member_types(self, decl: m.ObjectDecl) -> list[str]:
+        """Every type an object has: each declared type and all their ancestors (every
+        parent, not just the first), ``object`` left out (it needs no guard)."""
+        if self._hierarchy is None:
+            from plansys.pddl.types import TypeHierarchy
+
+            self._hierarchy = TypeHierarchy(self.d)
         out: list[str] = []
-        while t and t != m.OBJECT and t not in out:
-            out.append(t)
-            decl = self.d.types.get(t)
-            t = decl.parent if decl is not None else None
+        for t in decl.types:
+            for u in (t, *self._hierarchy.ancestors(t)):
+                if u != m.OBJECT and u not in out:
+                    out.append(u)
         return out
 
     def guard(self, params: tuple[m.Parameter, ...], scope: dict[str, Any]):
@@ -284,12 +293,14 @@ class _Converter:
             return em.TRUE()
         parts = []
         for p in params:
-            self._param_type(p)  # still rejects 'either'
-            t = p.types[0]
-            if t != m.OBJECT:
+            if m.OBJECT in p.types:
+                continue  # every object fits
+            for t in p.types:
                 if t not in self.member:
                     raise UnsupportedFeature(f"unknown type {t!r}")
-                parts.append(self.member[t](scope[p.name]))
+            # (either a b): the object has one of the types
+            fits = [self.member[t](scope[p.name]) for t in p.types]
+            parts.append(fits[0] if len(fits) == 1 else em.Or(*fits))
         return em.And(*parts) if parts else em.TRUE()
 
     # -- expressions ----------------------------------------------------------
@@ -596,8 +607,8 @@ def precheck(domain: m.Domain, problem: m.Problem) -> str | None:
     """Why :func:`to_up` would refuse this model, found without importing UP (or None).
 
     Lets the portfolio answer ``unsupported`` at once instead of starting a UP worker
-    just to hear it. Covers recursive derived predicates, ``either`` types, object-valued
-    functions and ``#t``; :func:`to_up` remains the authority.
+    just to hear it. Covers recursive derived predicates, object-valued functions and
+    ``#t`` (``either`` types are converted in the flat form, see :func:`to_up`); :func:`to_up` remains the authority.
     """
     rec = recursive_derived(domain)
     if rec:
@@ -606,26 +617,40 @@ def precheck(domain: m.Domain, problem: m.Problem) -> str | None:
         if fn.type != m.NUMBER:
             return f"object-valued function {fn.name} is not supported"
     acts = list(domain.actions.values()) + list(domain.durative_actions.values())
-    decls = [pr.params for pr in domain.predicates.values()] + [fn.params for fn in domain.functions.values()]
-    decls += [a.params for a in acts]
-    for params in decls:
-        for p in params:
-            if len(p.types) != 1:
-                return f"parameter {p.name} has an 'either' type {p.types}; UP has no union types"
     if "TimeRef" in repr(acts):
         return "#t (continuous effects) is not supported"
     return None
+
+
+def needs_flat_types(domain: m.Domain, problem: m.Problem) -> bool:
+    """True when UP's types cannot say what the model's types say.
+
+    UP's user types form a tree (one father each) and a UP object has one type. A type
+    declared under two parents (IPC storage) or an object declared with two types (IPC
+    temporal-machine-shop) has no faithful tree form; the flat form (static ``is_<type>``
+    fluents true for every type an object has, ancestors through every parent) keeps the
+    semantics plansys's reader, validator and Kairos give them."""
+    if any(t.more_parents for t in domain.types.values()):
+        return True
+    return any(o.more_types for o in domain.constants.values()) or any(
+        o.more_types for o in problem.objects.values()
+    )
 
 
 def to_up(domain: m.Domain, problem: m.Problem, flat_types: bool = False) -> tuple[Any, NameMap]:
     """Build ``(unified_planning.model.Problem, NameMap)`` from our model.
 
     Raises :class:`UnsupportedFeature` when something cannot be expressed in UP 1.3
-    (recursive derived predicates, ``either`` types, object fluents, ``#t``, ...).
+    (recursive derived predicates, object fluents, ``#t``, ...).
     ``flat_types=True`` declares a single UP type and expresses the hierarchy with static
     ``is_<type>`` fluents guarding parameters and quantified variables (for engines
-    without hierarchical typing); plans are the same in both forms.
+    without hierarchical typing); plans are the same in both forms. The flat form is
+    also used, whatever ``flat_types`` says, when the model has multiple inheritance or
+    multi-typed objects (:func:`needs_flat_types`): a tree of UP types would lose them;
+    and for ``either`` types (UP has no union types): ``is_a(x) or is_b(x)``.
     """
+    if not flat_types and needs_flat_types(domain, problem):
+        flat_types = True
     rec = recursive_derived(domain)
     if rec:
         raise UnsupportedFeature(
@@ -635,6 +660,11 @@ def to_up(domain: m.Domain, problem: m.Problem, flat_types: bool = False) -> tup
 
     try:
         return _convert(domain, problem, flat_types)
+    except UnsupportedFeature as exc:
+        if flat_types or "'either' type" not in str(exc):
+            raise
+        # UP has no union types; the flat form states (either a b) as is_a(x) or is_b(x)
+        return _convert(domain, problem, True)
     except UPException as exc:
         if flat_types:
             raise UnsupportedFeature(f"unified-planning rejects the model: {exc}") from None
