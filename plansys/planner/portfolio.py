@@ -742,6 +742,8 @@ def _summarise(attempts: list[dict], order: list[str]) -> tuple:
     name = order[0] if len(order) == 1 else AUTO
     if any(s == "timeout" for s in sts):
         return ("timeout", name, None, msgs)
+    if any(s == "memout" for s in sts):  # a worker hit its memory limit (planner.worker)
+        return ("memout", name, None, msgs)
     if any(s == "unsolvable" for s in sts):
         return ("unsolvable", name, None, msgs)
     if sts and all(s in ("unsupported", "not-run") for s in sts):

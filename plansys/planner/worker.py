@@ -51,18 +51,26 @@ class Worker:
 
     ``memory_limit_mb``: the worker's address-space limit (RLIMIT_AS, inherited by the
     engines' children): an engine that allocates past it fails inside the worker, which
-    reports an error instead of taking the machine's memory."""
+    reports ``memout`` instead of taking the machine's memory. An engine that dies of it
+    (glibc's "cannot allocate memory" abort, a C++ ``bad_alloc``, Rust's "memory
+    allocation failed") takes the worker with it; :meth:`solve` then reads why in the
+    worker's stderr (a private temporary file, emptied at each request) and answers
+    ``memout`` as well."""
 
     def __init__(self, memory_limit_mb: int | None = None) -> None:
+        import tempfile
+
         env = dict(os.environ)
         env.setdefault("PYTHONWARNINGS", "ignore")
-        if memory_limit_mb:
-            env[MEMORY_ENV] = str(int(memory_limit_mb))
+        self.memory_limit_mb = int(memory_limit_mb) if memory_limit_mb else None
+        if self.memory_limit_mb:
+            env[MEMORY_ENV] = str(self.memory_limit_mb)
+        self._stderr = tempfile.TemporaryFile(prefix="plansys-worker-")
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "plansys.planner.worker"],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
-            stderr=subprocess.DEVNULL,
+            stderr=self._stderr,
             start_new_session=True,  # own process group: a timeout kills engines' children too
             close_fds=True,
             env=env,
@@ -131,11 +139,34 @@ class Worker:
         return self._recv(deadline)
 
     def solve(self, key: bytes, blob: bytes, request: dict, deadline: float | None) -> dict:
-        """A solve request by content digest; sends the pickled models only on a cache miss."""
-        reply = self.call(dict(request, op="solve", key=key), deadline)
-        if isinstance(reply, dict) and reply.get("need_model"):
-            reply = self.call(dict(request, op="solve", key=key, model=blob), deadline)
+        """A solve request by content digest; sends the pickled models only on a cache miss.
+
+        A worker that died of its memory limit is a ``memout`` reply (the caller still
+        finds it dead and replaces it); any other death raises :class:`WorkerDied`."""
+        try:
+            reply = self.call(dict(request, op="solve", key=key), deadline)
+            if isinstance(reply, dict) and reply.get("need_model"):
+                reply = self.call(dict(request, op="solve", key=key, model=blob), deadline)
+        except WorkerDied as exc:
+            if self.memory_limit_mb:
+                try:
+                    self.proc.wait(timeout=1.0)  # its stderr is complete once it is gone
+                except subprocess.TimeoutExpired:
+                    pass
+            why = out_of_memory_sign(self.stderr_tail()) if self.memory_limit_mb else None
+            if why is None:
+                raise
+            return memout_reply(request.get("engine", "the engine"), self.memory_limit_mb, f"{why}; {exc}")
         return reply
+
+    def stderr_tail(self, size: int = 8192) -> str:
+        """The end of what the worker (and the engines it started) wrote to stderr."""
+        try:
+            fd = self._stderr.fileno()
+            end = os.fstat(fd).st_size
+            return os.pread(fd, size, max(0, end - size)).decode("utf-8", "replace")
+        except (OSError, ValueError):
+            return ""
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -157,7 +188,7 @@ class Worker:
                 d.kill()
             except Exception:
                 pass
-        for stream in (self.proc.stdin, self.proc.stdout):
+        for stream in (self.proc.stdin, self.proc.stdout, self._stderr):
             try:
                 if stream:
                     stream.close()
@@ -277,6 +308,69 @@ class WorkerPool:
 
 
 # ---------------------------------------------------------------------------
+# Out of memory: how it shows, and the reply that says so
+# ---------------------------------------------------------------------------
+_OOM_SIGNS = (
+    "memoryerror",  # Python
+    "cannot allocate memory",  # glibc (threads, mmap), errno ENOMEM
+    "bad_alloc",  # C++ (tamer)
+    "memory allocation of",  # Rust's alloc error (up-aries)
+    "failed to map segment",  # the dynamic loader's mmap refused (an extension module's import)
+    "out of memory",
+)
+
+
+def out_of_memory_sign(text: str) -> str | None:
+    """The line of ``text`` that says memory ran out, or None."""
+    for line in reversed(text.splitlines()):
+        low = line.lower()
+        if any(sign in low for sign in _OOM_SIGNS):
+            return line.strip()[:200] or "out of memory"
+    return None
+
+
+def memout_reply(engine: str, limit_mb: int | None, detail: str) -> dict:
+    limit = f"{limit_mb} MB" if limit_mb else "the system's"
+    return {
+        "status": "memout",
+        "message": f"{engine} ran out of memory (worker limit {limit}, RLIMIT_AS; raise it with "
+        f"--memory / memory_limit_mb): {detail}",
+        "plan": None,
+    }
+
+
+def _as_memout(reply: dict, engine: str, stderr_tail: str) -> dict:
+    """An engine error caused by the memory limit becomes ``memout`` (child side)."""
+    if reply.get("status") != "error":
+        return reply
+    why = out_of_memory_sign(str(reply.get("message", ""))) or out_of_memory_sign(stderr_tail)
+    if why is None:
+        return reply
+    mb = os.environ.get(MEMORY_ENV)
+    return dict(reply, **memout_reply(engine, int(mb) if mb else None, reply.get("message") or why))
+
+
+def _own_stderr_tail(size: int = 8192) -> str:
+    try:
+        end = os.fstat(2).st_size
+        return os.pread(2, size, max(0, end - size)).decode("utf-8", "replace")
+    except OSError:
+        return ""
+
+
+def _empty_own_stderr() -> None:
+    """Start each request with an empty stderr file (bounded size; a death's tail is its own)."""
+    import stat
+
+    try:
+        if stat.S_ISREG(os.fstat(2).st_mode):
+            os.ftruncate(2, 0)
+            os.lseek(2, 0, os.SEEK_SET)
+    except OSError:
+        pass
+
+
+# ---------------------------------------------------------------------------
 # Child side
 # ---------------------------------------------------------------------------
 def _watch_parent(parent: int) -> None:
@@ -334,6 +428,7 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
         if body is None:
             return
         req = pickle.loads(body)
+        _empty_own_stderr()
         try:
             op = req.get("op")
             if op == "solve":
@@ -356,6 +451,7 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
                         validate=req.get("validate", "native"),
                         prepared=prep,
                     )
+                    reply = _as_memout(reply, req["engine"], _own_stderr_tail())
                     reply["worker_time_s"] = time.perf_counter() - t0
             elif op == "validate":
                 from plansys.planner.up_validate import validate_with_up
@@ -366,6 +462,9 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
                 reply = {"pong": True, "pid": os.getpid()}
             else:
                 reply = {"status": "error", "message": f"unknown worker request {op!r}"}
+        except MemoryError as exc:  # e.g. unpickling or preparing a model past the limit
+            mb = os.environ.get(MEMORY_ENV)
+            reply = memout_reply(str(req.get("engine", "the worker")), int(mb) if mb else None, repr(exc))
         except Exception as exc:  # report, keep serving
             reply = {"status": "error", "message": f"worker: {type(exc).__name__}: {exc}", "plan": None}
         send(reply)
