@@ -30,16 +30,30 @@ from plansys.semantics.evaluator import Condition
 from plansys.semantics.state import Universe
 
 
-def _load_domain(source) -> Domain:
+def _load_domain(source, strict: bool = False) -> Domain:
     from plansys.pddl.reader import is_pddl_text, parse_domain, read_domain
 
     if isinstance(source, Domain):
+        if strict and source.warnings:  # read leniently before: refuse its first quirk now
+            raise refused_in_strict_mode(source.warnings[0])
         return source
     if isinstance(source, os.PathLike):
-        return read_domain(source)
+        return read_domain(source, strict=strict)
     if isinstance(source, str):
-        return parse_domain(source) if is_pddl_text(source) else read_domain(Path(source))
+        return (
+            parse_domain(source, strict=strict)
+            if is_pddl_text(source)
+            else read_domain(Path(source), strict=strict)
+        )
     raise TypeError(f"a domain source is a path, PDDL text or a Domain, not {type(source).__name__}")
+
+
+def refused_in_strict_mode(warning) -> PDDLSemanticError:
+    """The error strict reading gives for a quirk a lenient read only warned about."""
+    from plansys.errors import SourceLocation
+
+    loc = SourceLocation(warning.file, warning.line, warning.column or 1) if warning.line else None
+    return PDDLSemanticError(f"{warning.message} (refused in strict mode)", loc, warning.code)
 
 
 class DomainExpert:
@@ -52,13 +66,15 @@ class DomainExpert:
     then uses for type checks unless another universe is passed.
     """
 
-    def __init__(self, *sources) -> None:
+    def __init__(self, *sources, strict: bool = False) -> None:
         flat: list = []
         for s in sources:
             flat.extend(s if isinstance(s, (list, tuple)) else [s])
         if not flat:
             raise PDDLSemanticError("DomainExpert needs at least one domain")
-        domains = [_load_domain(s) for s in flat]
+        domains = [_load_domain(s, strict) for s in flat]
+        #: the quirks the sources were read with (reader warnings), every source's
+        self.warnings: tuple = tuple(w for d in domains for w in d.warnings)
         if len(domains) == 1:
             self.domain = domains[0]
         else:
@@ -67,7 +83,7 @@ class DomainExpert:
             self.domain = merge_domains(domains)
         d = self.domain
         self.type_parents = type_parents_of(d)
-        self.universe = Universe(self.type_parents, {c.name: c.type for c in d.constants.values()})
+        self.universe = Universe(self.type_parents, {c.name: c.type_key for c in d.constants.values()})
         self._bound = self.universe
         self.derived = DerivedPredicates(d.derived, self.universe) if d.derived else None
         self.library = ActionLibrary(d, self.universe, self.derived)

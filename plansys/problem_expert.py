@@ -192,6 +192,7 @@ class ProblemExpert:
         self.universe = Universe(domain_expert.type_parents, self._constants)
         self.state = State(universe=self.universe)
         self.name = "problem"
+        self.warnings: tuple = ()  # reader warnings of the last loaded problem (load_problem)
         self._goal: Formula = TRUE
         self._goal_cond: Condition | None = None
         self._tils: tuple[TimedLiteral, ...] = ()
@@ -548,17 +549,23 @@ class ProblemExpert:
             self._check_term(a, bound, p.types)
 
     # ------------------------------------------------------------------ problems
-    def load_problem(self, source) -> None:
+    def load_problem(self, source, strict: bool = False) -> None:
         """Replace the knowledge base with a problem (path, PDDL text or :class:`Problem`)
-        of this domain; all-or-nothing, one notification."""
+        of this domain; all-or-nothing, one notification. ``strict``: refuse the PDDL
+        quirks (an object with two types, a bare 0-ary function) the reader otherwise
+        reads with a warning (``self.warnings`` keeps them)."""
         from plansys.pddl.reader import is_pddl_text, parse_problem, read_problem
 
         if isinstance(source, Problem):
             prob = source
+            if strict and prob.warnings:
+                from plansys.domain_expert import refused_in_strict_mode
+
+                raise refused_in_strict_mode(prob.warnings[0])
         elif isinstance(source, os.PathLike) or (isinstance(source, str) and not is_pddl_text(source)):
-            prob = read_problem(Path(source), self.de.domain)
+            prob = read_problem(Path(source), self.de.domain, strict=strict)
         elif isinstance(source, str):
-            prob = parse_problem(source, None, self.de.domain)
+            prob = parse_problem(source, None, self.de.domain, strict=strict)
         else:
             raise KnowledgeBaseError(
                 f"a problem is a path, PDDL text or a Problem, not {type(source).__name__}"
@@ -586,6 +593,7 @@ class ProblemExpert:
             raise
         self.universe.set_objects(saved)
         self._restore_and_emit(snap, "load_problem")
+        self.warnings = tuple(prob.warnings)  # the quirks the problem was read with
 
     def timed_literals(self) -> list[tuple[float, Changes]]:
         """Timed initial literals as ``(time, Changes)`` in time order."""

@@ -24,9 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "files", nargs="+", metavar="FILE", help="domain file(s) and problem file(s), in any order"
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object with every diagnostic")
-    parser.add_argument(
-        "--strict", action="store_true", help="refuse PDDL quirks that are otherwise read with a warning"
-    )
+    from plansys.cli.common import add_strict_argument
+
+    add_strict_argument(parser)
 
 
 def summarize(domain, problem) -> dict:

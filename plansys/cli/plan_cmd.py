@@ -48,6 +48,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file"
     )
+    from plansys.cli.common import add_strict_argument
+
+    add_strict_argument(parser)
     parser.add_argument(
         "--planner",
         default="auto",
@@ -87,7 +90,10 @@ def _watchdog(limit: float, t0: float, done: threading.Event, as_json: bool) -> 
 
     from plansys.planner import portfolio
 
-    msg = f"no answer within the {limit:g} s limit (reading, grounding and planning included)"
+    msg = (
+        f"no answer within the {limit:g} s limit (reading, grounding and planning included); "
+        f"stopped in {_main_thread_place()}"
+    )
     if as_json:
         import json
 
@@ -98,6 +104,18 @@ def _watchdog(limit: float, t0: float, done: threading.Event, as_json: bool) -> 
     for p in list(portfolio._LIVE):  # UP workers live in their own process groups
         p.kill_workers()
     os._exit(1)
+
+
+def _main_thread_place() -> str:
+    """Where the main thread is (its innermost plansys or kairos function): the phase a
+    timeout stopped, e.g. ``plansys.pddl.reader.parse_problem``."""
+    frame = sys._current_frames().get(threading.main_thread().ident)
+    while frame is not None:
+        mod = frame.f_globals.get("__name__", "")
+        if mod.startswith(("plansys.", "kairos")) and not mod.startswith("plansys.cli"):
+            return f"{mod}.{frame.f_code.co_name}"
+        frame = frame.f_back
+    return "the command (not yet planning)"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -134,7 +152,9 @@ def _plan(args: argparse.Namespace, t0: float) -> int:
     from plansys.planner.plan import format_time
     from plansys.planner.portfolio import Planner
 
-    domain, problem = load_domain_and_problem(list(args.files), need_problem=True)
+    domain, problem = load_domain_and_problem(
+        list(args.files), need_problem=True, strict=getattr(args, "strict", False)
+    )
     texts = None
     if len(args.files) == 2:  # one domain file: Kairos reads the files as they are
         texts = (read_text(args.files[0]), read_text(args.files[1]))

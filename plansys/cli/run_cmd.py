@@ -45,6 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "files", nargs="+", metavar="FILE", help="one or more domain files, then the problem file"
     )
+    from plansys.cli.common import add_strict_argument
+
+    add_strict_argument(parser)
     parser.add_argument(
         "--planner", default="auto", help="'auto' (default), 'native' or an installed UP engine"
     )
@@ -177,7 +180,9 @@ def run(args: argparse.Namespace) -> int:
 
     _check_numbers(args)
     faults = parse_fail_spec(args.fail_action)
-    domain, problem = load_domain_and_problem(list(args.files), need_problem=True)
+    domain, problem = load_domain_and_problem(
+        list(args.files), need_problem=True, strict=getattr(args, "strict", False)
+    )
     de = DomainExpert(domain)
     pe = ProblemExpert(de)
     pe.load_problem(problem)

@@ -19,6 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "files", nargs="+", metavar="FILE", help="one or more domain files, then optionally a problem"
     )
+    from plansys.cli.common import add_strict_argument
+
+    add_strict_argument(parser)
     parser.add_argument(
         "--dry-run", action="store_true", help="'run' simulates every performer (same as 'set dry-run on')"
     )
@@ -69,7 +72,10 @@ def run(args: argparse.Namespace) -> int:
         from plansys.planner.portfolio import Planner
 
         Planner._check_name(args.planner)
-    session = Session(files, problem, settings=settings)
+    from plansys.cli.common import strict_reading
+
+    with strict_reading(getattr(args, "strict", False)):  # the session reads the files through cli.common
+        session = Session(files, problem, settings=settings)
     try:
         if args.connect:
             _connect(session, args.connect)

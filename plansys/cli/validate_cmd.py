@@ -12,6 +12,9 @@ import argparse
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("files", nargs="+", metavar="FILE", help="DOMAIN... PROBLEM PLAN")
+    from plansys.cli.common import add_strict_argument
+
+    add_strict_argument(parser)
     parser.add_argument("--up", action="store_true", help="also validate with unified-planning's validator")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -25,7 +28,9 @@ def run(args: argparse.Namespace) -> int:
     if len(args.files) < 3:
         raise ConfigError("expected DOMAIN... PROBLEM PLAN")
     *pddl_files, plan_file = args.files
-    domain, problem = load_domain_and_problem(pddl_files, need_problem=True)
+    domain, problem = load_domain_and_problem(
+        pddl_files, need_problem=True, strict=getattr(args, "strict", False)
+    )
     plan = parse_plan_text(read_text(plan_file), file=plan_file)
     report = validate_plan(domain, problem, plan)
     out = {"valid": bool(report.ok), "message": report.message, "actions": len(plan.items)}
