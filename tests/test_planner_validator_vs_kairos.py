@@ -1,8 +1,11 @@
 """plansys's validator agrees with Kairos's (VAL semantics) on the corpus and on broken plans.
 
-For every PlanSys2 corpus case the reader loads and Kairos solves (plus the factory and the
-required-concurrency problem), the plan Kairos returns and 12 seeded random variants of it
-(one start shifted by -5.001 .. +5.001, one action dropped, two starts swapped) are checked by
+For every PlanSys2 corpus case the reader loads and Kairos solves (plus the factory, the
+required-concurrency problem, and the three PDDL quirks with the IPC families that have
+them: zenotravel's bare 0-ary functions, storage's type under two parents, tms's objects
+with two types), the plan Kairos returns, 12 seeded random variants of it (one start
+shifted by -5.001 .. +5.001, one action dropped, two starts swapped) and 6 with one
+argument replaced by another object (a type misuse, or the wrong object) are checked by
 ``plansys.semantics.validate.validate_plan`` and by ``kairos.validate``: the verdicts must be
 the same on every plan, with one explained exception:
 
@@ -58,6 +61,22 @@ def variants(plan: Plan, rng: random.Random, n: int = 12) -> list[tuple[str, Pla
     return out
 
 
+def retyped(plan: Plan, objects: list[str], rng: random.Random, n: int = 6) -> list[tuple[str, Plan]]:
+    """Plans with one argument of one action replaced by another object of the problem
+    (often of another type): both validators must refuse a type misuse alike."""
+    out = []
+    for _ in range(n):
+        items = [i.model_copy(deep=True) for i in plan.items]
+        with_args = [i for i in items if i.args]
+        if not with_args or len(objects) < 2:
+            break
+        it = rng.choice(with_args)
+        k = rng.randrange(len(it.args))
+        it.args[k] = rng.choice([o for o in objects if o != it.args[k]])
+        out.append(("retype", Plan(items=items)))
+    return out
+
+
 def _extra_cases():
     d, p = factory(cars=3, robots=3)
     cd = read_domain(DATA / "concurrency_domain.pddl")
@@ -83,7 +102,12 @@ def _check(name, domain, problem, planner, seed) -> tuple[int, list[str]]:
         return 0, []
     kp = kairos_problem(domain, problem)
     disagreements = []
-    plans = [("kairos's plan", res.plan), *variants(res.plan, random.Random(seed))]
+    objects = sorted({*domain.constants, *problem.objects})
+    plans = [
+        ("kairos's plan", res.plan),
+        *variants(res.plan, random.Random(seed)),
+        *retyped(res.plan, objects, random.Random(seed + 1)),
+    ]
     for kind, plan in plans:
         ours = validate_plan(domain, problem, plan)
         theirs = kairos.validate(kp, kairos.parse_plan(plan.to_text()))
@@ -110,4 +134,29 @@ def test_corpus_plans_and_their_variants_get_the_same_verdict(case, kairos_plann
 def test_temporal_plans_and_their_variants_get_the_same_verdict(name, kairos_planner):
     (_, d, p) = next(c for c in _extra_cases() if c[0] == name)
     checked, disagreements = _check(name, d, p, kairos_planner, seed=7)
-    assert checked == 13 and disagreements == []
+    assert checked == 19 and disagreements == []
+
+
+QUIRKS = Path(__file__).parent / "data" / "quirks"
+IPC = Path(__file__).resolve().parent.parent / "benchmarks" / "problems" / "ipc"
+# the three PDDL quirks (tests/data/quirks) and the IPC families that have them: zenotravel
+# (0-ary functions without parentheses), storage (a type under two parents), tms (objects
+# with two types)
+QUIRK_CASES = {
+    "bare function": (QUIRKS / "zeno_domain.pddl", QUIRKS / "zeno_problem.pddl"),
+    "type under two parents": (QUIRKS / "storage_domain.pddl", QUIRKS / "storage_problem.pddl"),
+    "object with two types": (QUIRKS / "machine_shop_domain.pddl", QUIRKS / "machine_shop_problem.pddl"),
+    **{
+        f"ipc {fam} {pn}": (IPC / fam / "domain.pddl", IPC / fam / f"{pn}.pddl")
+        for fam in ("zenotravel", "storage", "tms")
+        for pn in ("p01",)  # p02 and p03 take seconds each to plan: p01 keeps the file fast
+    },
+}
+
+
+@pytest.mark.parametrize("name", QUIRK_CASES)
+def test_quirk_families_plans_and_their_variants_get_the_same_verdict(name, kairos_planner):
+    dom, prob = QUIRK_CASES[name]
+    d = read_domain(dom)
+    checked, disagreements = _check(name, d, read_problem(prob, d), kairos_planner, seed=len(name))
+    assert checked >= 7 and disagreements == []
