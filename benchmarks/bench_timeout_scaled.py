@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -132,7 +131,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--families", default=",".join(FAMILIES))
     ap.add_argument("--modes", default="cli,library")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--out", type=Path, default=None, help="folder for the generated problems (default: temp)")
+    ap.add_argument(
+        "--out", type=Path, default=None, help="folder for the generated problems (default: temp)"
+    )
     args = ap.parse_args(argv)
     sizes = tuple(int(x) for x in args.sizes.split(","))
     out = args.out or Path(tempfile.mkdtemp(prefix="plansys-scaled-"))
@@ -152,14 +153,22 @@ def main(argv: list[str] | None = None) -> int:
     for sp in problems:
         for mode in modes:
             if mode == "cli":
-                run = watch([PLANSYS, "plan", str(sp.domain), str(sp.problem), "--timeout", str(limit), "--json"])
+                run = watch(
+                    [PLANSYS, "plan", str(sp.domain), str(sp.problem), "--timeout", str(limit), "--json"]
+                )
                 status, phase = _phase_cli(run)
                 elapsed = run["wall"]
             else:
-                run = watch([sys.executable, "-c", LIBRARY_CHILD, str(sp.domain), str(sp.problem), str(limit)])
+                run = watch(
+                    [sys.executable, "-c", LIBRARY_CHILD, str(sp.domain), str(sp.problem), str(limit)]
+                )
                 try:
                     res = json.loads(run["out"].strip().splitlines()[-1])
-                    status, phase, elapsed = res["status"], f"{res['engine']}: {res['message']}", res["call_s"]
+                    status, phase, elapsed = (
+                        res["status"],
+                        f"{res['engine']}: {res['message']}",
+                        res["call_s"],
+                    )
                 except (json.JSONDecodeError, IndexError, KeyError):
                     status, phase, elapsed = f"exit {run['code']}", run["err"].strip()[-40:], run["wall"]
             over = elapsed - limit

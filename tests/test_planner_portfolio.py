@@ -109,7 +109,7 @@ def test_unsolvable_is_proved_by_kairos_with_its_explanation(planner):
 def test_when_kairos_cannot_read_the_model_the_up_engines_answer(planner, monkeypatch):
     from plansys.planner import kairos_engine
 
-    def refuse(domain, problem, texts=None):
+    def refuse(domain, problem, texts=None, deadline=None):
         raise kairos_engine.KairosInputError("Kairos does not read plansys's PDDL: (a test refusal)")
 
     monkeypatch.setattr(kairos_engine, "kairos_problem", refuse)

@@ -43,6 +43,46 @@ class KairosInputError(Exception):
     """Kairos rejected plansys's PDDL text (a feature or quirk it reads differently)."""
 
 
+class KairosOutOfTime(Exception):
+    """Getting the task into Kairos (writing it, parsing it) would end past the deadline."""
+
+
+# kairos.parse_problem holds the GIL for the whole parse (measured: a 5 ms ticker thread
+# waits 0.56 s while it reads 6.1 MB), so nothing in the process (the CLI's watchdog
+# included) can act until it returns: a parse that cannot end before the deadline is not
+# started. Its throughput here: 11 MB/s at load 6, ~5.5 MB/s at load 12; the slow end is
+# assumed, so a parse that is started ends in time on a loaded machine too.
+PARSE_BYTES_PER_S = 4e6
+# models this big are written in a helper thread the deadline can abandon (the writer is
+# pure Python: 2.4 s for road_trip at 20,000 objects); smaller ones are written inline
+WRITE_IN_THREAD_ABOVE = 5000
+
+
+def _written(domain: m.Domain, problem: m.Problem, deadline: float | None) -> tuple[str, str]:
+    """plansys's PDDL text of the model; ``KairosOutOfTime`` when writing passes ``deadline``
+    (the writing thread is left to finish by itself; it changes nothing)."""
+    from plansys.pddl.writer import write_domain, write_problem
+
+    size = len(problem.init_facts) + len(problem.init_fluents) + len(problem.objects)
+    if deadline is None or size <= WRITE_IN_THREAD_ABOVE:
+        return write_domain(domain), write_problem(problem, domain)
+    import time
+
+    box: list = []
+    th = threading.Thread(
+        target=lambda: box.append((write_domain(domain), write_problem(problem, domain))),
+        name="plansys-pddl-writer",
+        daemon=True,
+    )
+    th.start()
+    th.join(max(0.0, deadline - time.monotonic()))
+    if not box:
+        raise KairosOutOfTime(
+            f"writing the model ({size} objects and initial values) as PDDL for Kairos did not finish in time"
+        )
+    return box[0]
+
+
 @dataclass
 class KairosOutcome:
     """How a Kairos search ended: a plansys status, Kairos's own words, its statistics."""
@@ -66,7 +106,9 @@ def _diagnostics_text(diags) -> str:
     return "; ".join(str(d) for d in diags)
 
 
-def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] | None = None):
+def kairos_problem(
+    domain: m.Domain, problem: m.Problem, texts: tuple[str, str] | None = None, deadline: float | None = None
+):
     """The parsed ``kairos.Problem`` for plansys's model (cached by PDDL text).
 
     ``texts``: the domain and problem files the model was read from, unchanged; Kairos then
@@ -76,17 +118,27 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
     first plan makespan 53.2 from the written text, 43.4 from the file; rovers p03 184.0
     against 139.4; depots p03 the other way round, 67.3 against 82.3). With ``texts``,
     ``planner="kairos"`` returns the plans Kairos alone returns. Raises :class:`KairosInputError` with Kairos's
-    diagnostics when it rejects the text."""
+    diagnostics when it rejects the text. ``deadline`` (monotonic s): raise
+    :class:`KairosOutOfTime` instead of writing or parsing past it (see
+    ``PARSE_BYTES_PER_S``)."""
     import kairos
 
-    from plansys.pddl.writer import write_domain, write_problem
-
-    key = texts if texts is not None else (write_domain(domain), write_problem(problem, domain))
+    key = texts if texts is not None else _written(domain, problem, deadline)
     with _CACHE_LOCK:
         got = _CACHE.get(key)
         if got is not None:
             _CACHE.move_to_end(key)
             return got
+    if deadline is not None:
+        import time
+
+        need = (len(key[0]) + len(key[1])) / PARSE_BYTES_PER_S
+        left = deadline - time.monotonic()
+        if need > left:
+            raise KairosOutOfTime(
+                f"Kairos's parser would need ~{need:.2f} s for {len(key[1]) / 1e6:.1f} MB of PDDL; "
+                f"{max(0.0, left):.2f} s were left"
+            )
     try:
         kd = kairos.parse_domain(key[0], "domain.pddl")
         kp = kairos.parse_problem(key[1], kd, "problem.pddl")

@@ -59,6 +59,7 @@ KAIROS = "kairos"
 _TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
+PARSE_GRACE_S = 0.2  # how far past the deadline Kairos's parser (which holds the GIL) may end
 # Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
 # aries and tamer allow it and get this long to find a plan that needs it
 SELF_OVERLAP_BUDGET_S = 3.0
@@ -351,7 +352,13 @@ class Planner:
     # -- strategies --------------------------------------------------------------
     def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report, texts=None):
         """Kairos in this process: ``(result tuple or None, fall_back_to_others)``."""
-        from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem, source_texts
+        from plansys.planner.kairos_engine import (
+            KairosInputError,
+            KairosOutOfTime,
+            KairosSearch,
+            kairos_problem,
+            source_texts,
+        )
 
         t = time.monotonic()
         if texts is None:
@@ -359,11 +366,14 @@ class Planner:
         att: dict = {"strategy": KAIROS, "status": "error", "time_s": 0.0, "message": ""}
         attempts.append(att)
         temporal = _temporal(domain, problem)
-        try:
-            kp = kairos_problem(domain, problem, texts)
+        try:  # a parse may end a little past the deadline: the call's own grace
+            kp = kairos_problem(domain, problem, texts, deadline=deadline + PARSE_GRACE_S)
         except KairosInputError as exc:
             att.update(status="unsupported", message=str(exc), time_s=time.monotonic() - t)
             return None, True
+        except KairosOutOfTime as exc:  # no plan can come before the deadline
+            att.update(status="timeout", message=str(exc), time_s=time.monotonic() - t)
+            return ("timeout", KAIROS, None, str(exc)), False
         search = KairosSearch(
             kp,
             timeout=max(0.001, deadline - time.monotonic()),
