@@ -21,6 +21,9 @@ import threading
 import time
 
 WATCHDOG_GRACE_S = 0.1
+# the backstop when the watchdog thread cannot get the GIL (a native call holding it: Kairos's
+# parser, a wait inside Kairos, pickle): faulthandler's C thread ends the process then
+HARD_STOP_S = 0.4
 EXIT_MARGIN_S = 0.25  # the planner's deadline comes this much before T: printing and exit
 
 
@@ -106,16 +109,88 @@ def _watchdog(limit: float, t0: float, done: threading.Event, as_json: bool) -> 
     os._exit(1)
 
 
+def _arm_hard_stop(limit: float, t0: float, as_json: bool) -> None:
+    """End the command at ``limit`` + ``HARD_STOP_S`` even if no Python thread can run.
+
+    Why: the watchdog thread needs the GIL, and a native call that holds it (measured:
+    ``kairos.parse_problem`` 0.56 s on 6 MB; a ``wait_first`` that returned 0.3 s past its
+    timeout) keeps it from acting. ``faulthandler``'s timer runs in a C thread without the
+    GIL and calls ``_exit(1)`` (the timeout exit code); its traceback dump goes into a pipe,
+    never to the user. A helper process forked now (one thread, nothing to deadlock on)
+    waits on that pipe: on EOF (the command ended) it leaves silently; on the dump it prints
+    the timeout result as the watchdog would and kills the UP workers' process groups."""
+    import faulthandler
+    import json
+    import os
+    import signal
+
+    parent = os.getpid()
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the helper process
+        try:
+            os.close(w)
+            if os.read(r, 64):
+                msg = (
+                    f"no answer within the {limit:g} s limit (reading, grounding and planning "
+                    "included); native code held the interpreter, stopped by the hard stop"
+                )
+                for child in _children_of(parent):
+                    try:
+                        os.killpg(child, signal.SIGKILL) if os.getpgid(child) == child else os.kill(
+                            child, signal.SIGKILL
+                        )
+                    except OSError:
+                        pass
+                if as_json:
+                    os.write(
+                        1,
+                        (
+                            json.dumps({"status": "timeout", "planner": "auto", "message": msg}) + "\n"
+                        ).encode(),
+                    )
+                os.write(2, f"plansys: timeout: {msg}\n".encode())
+        finally:
+            os._exit(0)
+    os.close(r)
+    faulthandler.dump_traceback_later(
+        max(0.001, t0 + limit + HARD_STOP_S - time.monotonic()), exit=True, file=w
+    )
+
+
+def _children_of(parent: int) -> list[int]:
+    """Pids whose parent is ``parent`` (from /proc; the helper itself excluded)."""
+    import os
+
+    out = []
+    for name in os.listdir("/proc"):
+        if not name.isdigit() or int(name) == os.getpid():
+            continue
+        try:
+            with open(f"/proc/{name}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == parent:
+            out.append(int(name))
+    return out
+
+
 def _main_thread_place() -> str:
     """Where the main thread is (its innermost plansys or kairos function): the phase a
     timeout stopped, e.g. ``plansys.pddl.reader.parse_problem``."""
     frame = sys._current_frames().get(threading.main_thread().ident)
+    first = cli = None
     while frame is not None:
         mod = frame.f_globals.get("__name__", "")
+        place = f"{mod}.{frame.f_code.co_name}"
         if mod.startswith(("plansys.", "kairos")) and not mod.startswith("plansys.cli"):
-            return f"{mod}.{frame.f_code.co_name}"
+            return place
+        if cli is None and mod.startswith("plansys.cli"):
+            cli = place
+        first = first or place
         frame = frame.f_back
-    return "the command (not yet planning)"
+    return cli or first or "the interpreter's start"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -133,6 +208,8 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--quality-budget must be a positive number of seconds, not {args.quality_budget}")
     limit = args.quality_budget if args.anytime and args.quality_budget is not None else args.timeout
     finished = threading.Event()
+    if own and hasattr(__import__("os"), "fork"):  # our process: a hard stop may end it
+        _arm_hard_stop(limit, t0, args.json)
     threading.Thread(target=_watchdog, args=(limit, t0, finished, args.json), daemon=True).start()
     try:
         code = _plan(args, t0)
