@@ -10,7 +10,9 @@ error), 2 bad input.
 ``--timeout T`` bounds the whole command from the process's start (interpreter start,
 imports and reading the files included): the planner gets what is left minus 0.25 s, and a
 watchdog prints a ``timeout`` result and exits (killing the UP workers' process groups) at
-T + 0.1 s if the planner has not returned by then.
+T + 0.1 s if the planner has not returned by then. A native call that holds the GIL keeps
+that thread from running; a hard stop that needs no GIL ends the command at T + 0.4 s
+(:func:`_arm_hard_stop`), with the same result, exit code and no process left.
 """
 
 from __future__ import annotations
