@@ -26,6 +26,10 @@ WATCHDOG_GRACE_S = 0.1
 # the backstop when the watchdog thread cannot get the GIL (a native call holding it: Kairos's
 # parser, a wait inside Kairos, pickle): faulthandler's C thread ends the process then
 HARD_STOP_S = 0.4
+# taken by the watchdog before it reports, and by the command when the planner answered:
+# whoever comes first prints, so a late answer and a timeout never mix on stdout
+_ANSWER_LOCK = threading.Lock()
+_HARD_STOP = [False]  # armed in this process (only when it is the plansys plan command)
 EXIT_MARGIN_S = 0.25  # the planner's deadline comes this much before T: printing and exit
 
 
@@ -91,6 +95,10 @@ def _watchdog(limit: float, t0: float, done: threading.Event, as_json: bool) -> 
     """At ``limit`` + grace: report a timeout and leave at once (the planner did not return)."""
     if done.wait(max(0.0, t0 + limit + WATCHDOG_GRACE_S - time.monotonic())):
         return
+    _ANSWER_LOCK.acquire()  # never released: this thread ends the process
+    if done.is_set():  # the planner answered meanwhile: its result is being printed
+        _ANSWER_LOCK.release()
+        return
     import os
 
     from plansys.planner import portfolio
@@ -124,6 +132,7 @@ def _arm_hard_stop(limit: float, t0: float, as_json: bool) -> None:
     import faulthandler
     import json
     import os
+    import select
     import signal
 
     parent = os.getpid()
@@ -132,12 +141,20 @@ def _arm_hard_stop(limit: float, t0: float, as_json: bool) -> None:
     if pid == 0:  # pragma: no cover - the helper process
         try:
             os.close(w)
+            kids: set[int] = set()
+            while True:  # near the stop, note the command's children (it dies first)
+                wait = t0 + limit + HARD_STOP_S - 0.15 - time.monotonic()
+                if wait <= 0:
+                    kids.update(_children_of(parent))
+                if select.select([r], [], [], max(wait, 0.02))[0]:
+                    break
             if os.read(r, 64):
+                kids.update(_children_of(parent))
                 msg = (
                     f"no answer within the {limit:g} s limit (reading, grounding and planning "
                     "included); native code held the interpreter, stopped by the hard stop"
                 )
-                for child in _children_of(parent):
+                for child in kids:
                     try:
                         os.killpg(child, signal.SIGKILL) if os.getpgid(child) == child else os.kill(
                             child, signal.SIGKILL
@@ -155,6 +172,7 @@ def _arm_hard_stop(limit: float, t0: float, as_json: bool) -> None:
         finally:
             os._exit(0)
     os.close(r)
+    _HARD_STOP[0] = True
     faulthandler.dump_traceback_later(
         max(0.001, t0 + limit + HARD_STOP_S - time.monotonic()), exit=True, file=w
     )
@@ -214,7 +232,7 @@ def run(args: argparse.Namespace) -> int:
         _arm_hard_stop(limit, t0, args.json)
     threading.Thread(target=_watchdog, args=(limit, t0, finished, args.json), daemon=True).start()
     try:
-        code = _plan(args, t0)
+        code = _plan(args, t0, finished)
     finally:
         finished.set()
     if own:  # skip the interpreter's teardown of a large model (100s of ms at 20,000 objects)
@@ -226,7 +244,7 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
-def _plan(args: argparse.Namespace, t0: float) -> int:
+def _plan(args: argparse.Namespace, t0: float, answered: threading.Event | None = None) -> int:
     from plansys.cli.common import load_domain_and_problem, print_json, read_text
     from plansys.planner.plan import format_time
     from plansys.planner.portfolio import Planner
@@ -263,6 +281,13 @@ def _plan(args: argparse.Namespace, t0: float) -> int:
             on_plan=show if args.anytime else None,
             pddl_texts=texts,
         )
+        if answered is not None:  # the answer is in: no timeout report from now on
+            with _ANSWER_LOCK:
+                answered.set()
+            if _HARD_STOP[0]:
+                import faulthandler
+
+                faulthandler.cancel_dump_traceback_later()
     import resource
 
     # the command's own peak RSS (Kairos plans in this process; UP workers are not counted)
