@@ -61,3 +61,24 @@ def test_the_planner_answers_timeout_at_once_when_no_parse_can_end_in_time(monke
         took = time.monotonic() - t
     assert res.status == "timeout" and "parser would need" in res.message
     assert took < 1.0  # it did not wait for the deadline either
+
+
+def test_a_plan_whose_validation_would_end_past_the_deadline_is_a_timeout(monkeypatch):
+    """Validating a big plan takes seconds (patrol at 1,000 objects: 2,515 actions, ~1 s):
+    a plan found just before the deadline must not make the call that late."""
+    from plansys.planner import portfolio
+
+    real = portfolio.tighten
+
+    def slow_tighten(domain, problem, plan):
+        time.sleep(1.5)
+        return real(domain, problem, plan)
+
+    monkeypatch.setattr(portfolio, "tighten", slow_tighten)
+    monkeypatch.setattr(portfolio, "BOUNDED_VALIDATION_ABOVE", 0)
+    with Planner("kairos", timeout=0.5) as planner:
+        t = time.monotonic()
+        res = planner.solve(*_simple())
+        took = time.monotonic() - t
+    assert res.status == "timeout" and "validating it did not end" in res.message
+    assert took < 1.0  # 0.5 s limit + the validation's 0.25 s grace, not the 1.5 s it needed

@@ -60,6 +60,8 @@ _TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
 PARSE_GRACE_S = 0.2  # how far past the deadline Kairos's parser (which holds the GIL) may end
+VALIDATE_GRACE_S = 0.25  # how far past the deadline a found plan's validation may end
+BOUNDED_VALIDATION_ABOVE = 100  # plans with more actions are validated under the deadline
 # Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
 # aries and tamer allow it and get this long to find a plan that needs it
 SELF_OVERLAP_BUDGET_S = 3.0
@@ -131,6 +133,32 @@ def tighten(domain, problem, plan):
         if t_ok:
             return tight, True, ""
     return plan, ok, why
+
+
+def within(deadline: float, fn: Callable[[], Any]) -> Any:
+    """``fn()`` in a helper thread, waited for until ``deadline`` (monotonic s); raises
+    ``TimeoutError`` then (the thread finishes by itself; ``fn`` must change nothing shared).
+
+    Why: validating a big plan is seconds of pure Python (patrol at 1,000 objects: a
+    2,515-action plan, ~1 s), and a plan found just before the deadline would otherwise
+    make the call return that much late."""
+    box: list = []
+    err: list = []
+
+    def run() -> None:
+        try:
+            box.append(fn())
+        except BaseException as exc:  # re-raised in the caller
+            err.append(exc)
+
+    th = threading.Thread(target=run, name="plansys-bounded", daemon=True)
+    th.start()
+    th.join(max(0.0, deadline - time.monotonic()))
+    if err:
+        raise err[0]
+    if not box:
+        raise TimeoutError
+    return box[0]
 
 
 def plan_quality(domain, problem, plan, kairos_cost: float | None = None) -> float:
@@ -385,12 +413,25 @@ class Planner:
         )
         best = None  # (quality, plan)
         rejected: list[str] = []
+        late: list[str] = []  # plans whose validation did not end before the deadline
 
         def consider(kplan) -> None:
             nonlocal best
             from plansys.planner.kairos_engine import plan_from_kairos
 
-            plan, ok, why = tighten(domain, problem, plan_from_kairos(kplan, temporal))
+            found = plan_from_kairos(kplan, temporal)
+            try:  # small plans validate in well under a millisecond: no thread for them
+                plan, ok, why = (
+                    tighten(domain, problem, found)
+                    if len(found) <= BOUNDED_VALIDATION_ABOVE
+                    else within(deadline + VALIDATE_GRACE_S, lambda: tighten(domain, problem, found))
+                )
+            except TimeoutError:
+                late.append(
+                    f"Kairos found a plan of {len(found)} actions, but validating it did not end "
+                    f"within the {deadline - t0:.3g} s limit"
+                )
+                return
             if not ok:
                 rejected.append(why)
                 return
@@ -417,6 +458,9 @@ class Planner:
                             break
                         consider(kplan)
             att["time_s"] = time.monotonic() - t
+            if best is None and late:  # no validated plan in time: the limit decides
+                att.update(status="timeout", message=late[0])
+                return ("timeout", KAIROS, None, late[0]), False
             if best is not None and self.validate == "up":
                 verdict = self._validate_up(domain, problem, best[1], deadline + DEADLINE_GRACE_S)
                 if verdict is None or not verdict[0]:
