@@ -2,17 +2,27 @@
 
 Selection rule (documented contract): among the bindings for the action name, keep those
 whose specialized arguments match; prefer the most specific (most pinned arguments); among
-those, the lowest ``bid(args, context)`` wins (ties: registration order). A ``fallback``
+those, the lowest ``bid(args, context)`` wins (ties: registration order); when one of them
+bids over the network (a remote performer), the choice is a
+:class:`~plansys.executor.registry_async.DeferredChoice`, made off the clock thread. A ``fallback``
 factory (e.g. the dry-run performer) serves every action with no binding.
+
+Thread safety (documented guarantee): every method may be called from any thread. Remote
+performers are discovered on Zenoh's callback threads, which call :meth:`register` while
+the clock thread calls :meth:`choose`; one lock guards the bindings, and the readers work
+on a copy taken under it, so a binding registered during a choice is either seen whole or
+not at all. Factories and bids are called outside the lock (a bid may take time).
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable, Iterable, Sequence
 
 from plansys.errors import PluginError
 from plansys.executor.api import ActionContext, ActionExecutor, Binding
+from plansys.executor.registry_async import DeferredChoice, bids_remotely
 
 __all__ = ["ExecutorRegistry", "ENTRY_POINT_GROUP"]
 
@@ -22,9 +32,15 @@ ENTRY_POINT_GROUP = "plansys.executors"
 class ExecutorRegistry:
     """Bindings from PDDL action names to executor factories."""
 
-    def __init__(self, fallback: Callable[[], ActionExecutor] | None = None) -> None:
+    def __init__(
+        self, fallback: Callable[[], ActionExecutor] | None = None, defer_remote_bids: bool = True
+    ) -> None:
         self._bindings: dict[str, list[Binding]] = {}
+        self._lock = threading.Lock()
         self.fallback = fallback
+        self.defer_remote_bids = defer_remote_bids
+        """False: remote bids are asked in ``choose`` on the caller's (clock) thread, which
+        waits for them (the behaviour before DeferredChoice; benchmarks compare the two)."""
 
     def register(
         self,
@@ -51,7 +67,8 @@ class ExecutorRegistry:
             tuple(None if s in (None, "") else str(s).lower() for s in spec),
             label or getattr(factory, "__name__", repr(factory)),
         )
-        self._bindings.setdefault(name, []).append(b)
+        with self._lock:
+            self._bindings.setdefault(name, []).append(b)
         return b
 
     def load_entry_points(
@@ -74,12 +91,18 @@ class ExecutorRegistry:
         return list(loaded)
 
     def bindings(self, action: str) -> list[Binding]:
-        return list(self._bindings.get(action, ()))
+        with self._lock:
+            return list(self._bindings.get(action, ()))
+
+    def actions(self) -> list[str]:
+        """The action names with at least one binding, sorted."""
+        with self._lock:
+            return sorted(self._bindings)
 
     def candidates(self, action: str, args: Sequence[str]) -> list[Binding]:
         """Matching bindings, most specific first (registration order within a level)."""
         scored = []
-        for i, b in enumerate(self._bindings.get(action, ())):
+        for i, b in enumerate(self.bindings(action)):
             s = b.specificity(args)
             if s is not None:
                 scored.append((-s, i, b))
@@ -103,16 +126,20 @@ class ExecutorRegistry:
         best = [b for b in cands if b.specificity(args) == top]
         if len(best) == 1:
             return best[0].factory(), best[0].label
+        instances = [(b.factory(), b.label) for b in best]
+        if self.defer_remote_bids and any(bids_remotely(inst, args) for inst, _ in instances):
+            # a remote bid is a round trip: never wait for it here, on the clock thread
+            chosen = DeferredChoice(instances, action)
+            return chosen, chosen.label
         ctx = context()
         scored = []
-        for k, b in enumerate(best):
-            inst = b.factory()
+        for k, (inst, blabel) in enumerate(instances):
             try:
                 bid = float(inst.bid(args, ctx))
             except Exception:
                 continue  # a broken bidder does not get the job
             if not math.isnan(bid):
-                scored.append((bid, k, inst, b.label))
+                scored.append((bid, k, inst, blabel))
         if not scored:
             raise PluginError(f"every executor bidding for ({label}) failed to bid")
         scored.sort(key=lambda x: (x[0], x[1]))
