@@ -109,7 +109,7 @@ def test_unsolvable_is_proved_by_kairos_with_its_explanation(planner):
 def test_when_kairos_cannot_read_the_model_the_up_engines_answer(planner, monkeypatch):
     from plansys.planner import kairos_engine
 
-    def refuse(domain, problem, texts=None):
+    def refuse(domain, problem, texts=None, deadline=None):
         raise kairos_engine.KairosInputError("Kairos does not read plansys's PDDL: (a test refusal)")
 
     monkeypatch.setattr(kairos_engine, "kairos_problem", refuse)
@@ -139,6 +139,34 @@ def test_anytime_streams_better_validated_plans_and_returns_the_best(planner):
     assert all(r.status == "solved" and validate_plan(d, p, r.plan).ok for r in seen)
     assert res.solved and res.makespan == spans[-1] and res.peak_concurrency >= 2
     assert 3.5 <= res.plan_time_s <= 4.5
+
+
+def test_the_quality_budget_never_caps_the_first_plan(planner):
+    # the first plan of this factory takes ~15-40 ms; a 1 ms budget ends long before it
+    d, p = factory(cars=3, robots=3)
+    seen = []
+    res = planner.solve(d, p, timeout=20.0, anytime=True, quality_budget=0.001, on_plan=seen.append)
+    assert res.solved and validate_plan(d, p, res.plan).ok
+    assert res.attempts[0]["first_plan_after_budget"] is True
+    assert [r.makespan for r in seen] == [res.makespan]
+
+
+def test_a_lama_partner_answers_when_kaiross_own_schedule_runs_out(planner, monkeypatch):
+    # as when Kairos's default schedule stops LAMA at its share of the limit and its later
+    # searches find nothing: here the main search times out at once, the partner plans
+    from plansys.planner import portfolio
+
+    class MainTimesOut(portfolio.KairosSearch):
+        def __init__(self, kproblem, timeout, search=None, **kw):
+            super().__init__(kproblem, timeout if search else 0.02, search=search, **kw)
+
+    monkeypatch.setattr(portfolio, "KairosSearch", MainTimesOut)
+    monkeypatch.setattr(portfolio, "PARTNER_AFTER_S", 0.0)
+    monkeypatch.setattr(portfolio, "PARTNER_SHARE", 0.0)
+    d, p = factory(cars=5, robots=3)  # its first plan takes ~0.1-0.5 s: longer than the main's 20 ms
+    res = planner.solve(d, p, timeout=20.0)
+    assert res.solved and res.engine == "kairos" and validate_plan(d, p, res.plan).ok
+    assert res.attempts[0]["partner"] == "lama" and res.attempts[0]["partner_found"] is True
 
 
 def test_plan_problem_convenience_closes_its_workers():

@@ -37,10 +37,51 @@ CACHE_SIZE = 8
 DEFAULT_MEMORY_MB = 2048
 _CACHE: OrderedDict[tuple[str, str], Any] = OrderedDict()
 _CACHE_LOCK = threading.Lock()
+_DOMAINS: OrderedDict[str, Any] = OrderedDict()  # domain text -> kairos.Domain
 
 
 class KairosInputError(Exception):
     """Kairos rejected plansys's PDDL text (a feature or quirk it reads differently)."""
+
+
+class KairosOutOfTime(Exception):
+    """Getting the task into Kairos (writing it, parsing it) would end past the deadline."""
+
+
+# kairos.parse_problem holds the GIL for the whole parse (measured: a 5 ms ticker thread
+# waits 0.56 s while it reads 6.1 MB), so nothing in the process (the CLI's watchdog
+# included) can act until it returns: a parse that cannot end before the deadline is not
+# started. Its throughput here: 11 MB/s at load 6, ~5.5 MB/s at load 12; the slow end is
+# assumed, so a parse that is started ends in time on a loaded machine too.
+PARSE_BYTES_PER_S = 4e6
+# models this big are written in a helper thread the deadline can abandon (the writer is
+# pure Python: 2.4 s for road_trip at 20,000 objects); smaller ones are written inline
+WRITE_IN_THREAD_ABOVE = 5000
+
+
+def _written(domain: m.Domain, problem: m.Problem, deadline: float | None) -> tuple[str, str]:
+    """plansys's PDDL text of the model; ``KairosOutOfTime`` when writing passes ``deadline``
+    (the writing thread is left to finish by itself; it changes nothing)."""
+    from plansys.pddl.writer import write_domain, write_problem
+
+    size = len(problem.init_facts) + len(problem.init_fluents) + len(problem.objects)
+    if deadline is None or size <= WRITE_IN_THREAD_ABOVE:
+        return write_domain(domain), write_problem(problem, domain)
+    import time
+
+    box: list = []
+    th = threading.Thread(
+        target=lambda: box.append((write_domain(domain), write_problem(problem, domain))),
+        name="plansys-pddl-writer",
+        daemon=True,
+    )
+    th.start()
+    th.join(max(0.0, deadline - time.monotonic()))
+    if not box:
+        raise KairosOutOfTime(
+            f"writing the model ({size} objects and initial values) as PDDL for Kairos did not finish in time"
+        )
+    return box[0]
 
 
 @dataclass
@@ -66,7 +107,9 @@ def _diagnostics_text(diags) -> str:
     return "; ".join(str(d) for d in diags)
 
 
-def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] | None = None):
+def kairos_problem(
+    domain: m.Domain, problem: m.Problem, texts: tuple[str, str] | None = None, deadline: float | None = None
+):
     """The parsed ``kairos.Problem`` for plansys's model (cached by PDDL text).
 
     ``texts``: the domain and problem files the model was read from, unchanged; Kairos then
@@ -76,19 +119,36 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
     first plan makespan 53.2 from the written text, 43.4 from the file; rovers p03 184.0
     against 139.4; depots p03 the other way round, 67.3 against 82.3). With ``texts``,
     ``planner="kairos"`` returns the plans Kairos alone returns. Raises :class:`KairosInputError` with Kairos's
-    diagnostics when it rejects the text."""
+    diagnostics when it rejects the text. ``deadline`` (monotonic s): raise
+    :class:`KairosOutOfTime` instead of writing or parsing past it (see
+    ``PARSE_BYTES_PER_S``)."""
     import kairos
 
-    from plansys.pddl.writer import write_domain, write_problem
-
-    key = texts if texts is not None else (write_domain(domain), write_problem(problem, domain))
+    key = texts if texts is not None else _written(domain, problem, deadline)
     with _CACHE_LOCK:
         got = _CACHE.get(key)
         if got is not None:
             _CACHE.move_to_end(key)
             return got
+    if deadline is not None:
+        import time
+
+        need = (len(key[0]) + len(key[1])) / PARSE_BYTES_PER_S
+        left = deadline - time.monotonic()
+        if need > left:
+            raise KairosOutOfTime(
+                f"Kairos's parser would need ~{need:.2f} s for {len(key[1]) / 1e6:.1f} MB of PDDL; "
+                f"{max(0.0, left):.2f} s were left"
+            )
     try:
-        kd = kairos.parse_domain(key[0], "domain.pddl")
+        with _CACHE_LOCK:
+            kd = _DOMAINS.get(key[0])
+        if kd is None:  # a knowledge base's next problem has the same domain: parse it once
+            kd = kairos.parse_domain(key[0], "domain.pddl")
+            with _CACHE_LOCK:
+                _DOMAINS[key[0]] = kd
+                while len(_DOMAINS) > 4:
+                    _DOMAINS.popitem(last=False)
         kp = kairos.parse_problem(key[1], kd, "problem.pddl")
     except kairos.PddlError as exc:
         raise KairosInputError(f"Kairos does not read plansys's PDDL: {exc}") from None
@@ -97,6 +157,20 @@ def kairos_problem(domain: m.Domain, problem: m.Problem, texts: tuple[str, str] 
         while len(_CACHE) > CACHE_SIZE:
             _CACHE.popitem(last=False)
     return kp
+
+
+def kairos_accepts(kproblem, plan) -> bool:
+    """Does ``kairos.validate`` (VAL's semantics) accept plansys's ``plan`` for ``kproblem``?
+
+    Used where plansys changes a plan Kairos found (:func:`~plansys.planner.reschedule.left_shift`):
+    plansys's validator reads happenings as UP does and accepts two interfering actions at
+    one instant, which VAL rejects; a changed plan must satisfy both."""
+    import kairos
+
+    try:
+        return bool(kairos.validate(kproblem, kairos.parse_plan(plan.to_text())).valid)
+    except Exception:  # a plan Kairos cannot read back is not one to hand out
+        return False
 
 
 def plan_from_kairos(kplan, temporal: bool):
@@ -168,7 +242,8 @@ class KairosSearch:
     """One Kairos search running in its own (C++) thread.
 
     ``anytime=False``: stop at the first plan (:meth:`first`); ``anytime=True``: keep
-    improving until ``timeout`` (:meth:`next_plan` returns each better plan)."""
+    improving until ``timeout`` (:meth:`next_plan` returns each better plan). ``search``:
+    one of Kairos's searches (``lama``, ``ff``, ...) instead of its time-sliced default."""
 
     def __init__(
         self,
@@ -177,22 +252,29 @@ class KairosSearch:
         anytime: bool = False,
         memory_limit_mb: int = DEFAULT_MEMORY_MB,
         threads: int = 1,
+        search: str | None = None,
     ) -> None:
         import kairos
 
         _bury_finished()
         self._planner = kairos.Planner()
+        extra = {"search": search} if search else {}
         self._search = self._planner.start(
             kproblem,
             timeout=max(0.001, float(timeout)),
             anytime=anytime,
             threads=threads,
             memory_limit_mb=int(memory_limit_mb),
+            **extra,
         )
 
     def first(self, timeout: float):
         """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
         return self._search.wait_first(max(0.0, timeout))
+
+    def has_plan(self) -> bool:
+        """Has the search found a plan yet (without waiting)?"""
+        return self._search.best() is not None
 
     def next_plan(self, timeout: float):
         return self._search.next_plan(max(0.0, timeout))
@@ -227,6 +309,8 @@ def _bury_finished() -> None:
 
 SOURCE_CHECK_MAX_BYTES = 1 << 20
 _SOURCES: OrderedDict[tuple, tuple] = OrderedDict()
+# (file key, Snapshot(domain), Snapshot(problem), texts) of models found equal to their files
+_VERIFIED: list[tuple] = []
 
 
 def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None:
@@ -239,7 +323,11 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     import os
 
     from plansys.pddl import parse_domain, parse_problem
+    from plansys.pddl.snapshot import text_as_read
 
+    dt, pt = text_as_read(domain), text_as_read(problem)
+    if dt is not None and pt is not None:  # read by plansys's reader and unchanged since
+        return dt, pt
     ds, ps = domain.source, problem.source
     if not ds or not ps:
         return None
@@ -250,6 +338,9 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     if st_d.st_size + st_p.st_size > SOURCE_CHECK_MAX_BYTES:
         return None
     key = (ds, ps, st_d.st_size, st_d.st_mtime_ns, st_p.st_size, st_p.st_mtime_ns)
+    for vkey, dsnap, psnap, texts in _VERIFIED:  # the same models as last time: no deep comparison
+        if vkey == key and dsnap.matches(domain) and psnap.matches(problem):
+            return texts
     got = _SOURCES.get(key)
     if got is None:
         try:
@@ -269,4 +360,8 @@ def source_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str] | None
     dt, pt, d2, p2 = got
     if d2 is None or not (domain is d2 or domain == d2) or not (problem is p2 or problem == p2):
         return None
+    from plansys.pddl.snapshot import Snapshot
+
+    _VERIFIED.insert(0, (key, Snapshot(domain), Snapshot(problem), (dt, pt)))
+    del _VERIFIED[4:]
     return dt, pt

@@ -52,6 +52,7 @@ from collections.abc import Callable
 from typing import Any
 
 from plansys.errors import PlannerError
+from plansys.planner.kairos_engine import KairosSearch
 
 NATIVE = "native"
 AUTO = "auto"
@@ -59,9 +60,20 @@ KAIROS = "kairos"
 _TEMPORAL_ORDER = ("fast-downward", "aries", "tamer", "pyperplan")
 _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
+PARSE_GRACE_S = 0.2  # how far past the deadline Kairos's parser (which holds the GIL) may end
+VALIDATE_GRACE_S = 0.25  # how far past the deadline a found plan's validation may end
+BOUNDED_VALIDATION_ABOVE = 100  # plans with more actions are validated under the deadline
 # Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
 # aries and tamer allow it and get this long to find a plan that needs it
 SELF_OVERLAP_BUDGET_S = 3.0
+# a first plan not found after PARTNER_SHARE of the time limit (at least PARTNER_AFTER_S) gets a
+# partner Kairos search, LAMA alone (see Planner._race_partner). Why that share: Kairos's
+# default schedule runs LAMA first for 20 % (temporal engine M3) to 25 % (M2) of its limit;
+# a partner started earlier only competes with a LAMA search that may still finish in time
+# (measured at load 6: depots p03 1.37 s with a partner from 0.5 s against 0.73 s alone)
+PARTNER_AFTER_S = 0.5
+PARTNER_SHARE = 0.2
+PARTNER_POLL_S = 0.005
 
 _LIVE: weakref.WeakSet[Planner] = weakref.WeakSet()
 
@@ -81,17 +93,51 @@ def _precheck(domain, problem) -> str | None:
     return precheck(domain, problem)
 
 
-_LAST_EXPERT: list = [None, None]  # (domain, its DomainExpert): models are not hashable
+_EXPERTS: list = []  # (Snapshot(domain), its DomainExpert), most recent first: models are not hashable
+_EXPERTS_MAX = 4
 
 
 def _domain_expert(domain):
-    """The DomainExpert of the last domain validated against, by identity: its compiled
-    conditions and grounding caches make validating the next plan of that domain cheap."""
+    """The DomainExpert of a recent domain (the same object, unchanged since): its compiled
+    conditions and grounding caches make validating the next plan of that domain cheap.
+    Several are kept: a caller alternating two domains (two knowledge bases, or a benchmark's
+    interleaved runs) recompiled every action on each solve with only the last one kept
+    (rovers p01: 20 ms instead of 9)."""
     from plansys.domain_expert import DomainExpert
+    from plansys.pddl.snapshot import Snapshot
 
-    if _LAST_EXPERT[0] is not domain:
-        _LAST_EXPERT[:] = [domain, DomainExpert(domain)]
-    return _LAST_EXPERT[1]
+    for k, (snap, de) in enumerate(_EXPERTS):
+        if snap.matches(domain):
+            if k:
+                _EXPERTS.insert(0, _EXPERTS.pop(k))
+            return de
+    de = DomainExpert(domain)
+    _EXPERTS.insert(0, (Snapshot(domain), de))
+    del _EXPERTS[_EXPERTS_MAX:]
+    return de
+
+
+def _prepare_validation(domain, problem, stop: Callable[[], bool]) -> None:
+    """Build ``problem``'s initial world and compile ``domain``'s actions for the validator
+    while Kairos searches in its (C++) thread, until ``stop()`` (a plan is there).
+
+    Why: on a problem the planner has not seen, compiling the conditions (Python source,
+    1-3 ms per action) was the largest part of the time between Kairos's plan and the
+    validated result (bench_planning_suite: 10-25 ms on 10-object problems Kairos plans in
+    5-14 ms). Stopping at the plan bounds the delay to one action's compile; the actions the
+    plan uses and were not compiled yet are compiled by the validation itself. Cached: a
+    warm caller pays nothing here."""
+    from plansys.semantics.validate import initial_world_cached
+
+    de = _domain_expert(domain)
+    try:
+        initial_world_cached(de, problem)
+        for name in (*domain.actions, *domain.durative_actions):
+            if stop():
+                return
+            de.compiled(name)
+    except Exception:  # the validator will report it on the plan itself
+        pass
 
 
 def native_validate(domain, problem, plan) -> tuple[bool, str]:
@@ -130,6 +176,32 @@ def tighten(domain, problem, plan):
         if t_ok:
             return tight, True, ""
     return plan, ok, why
+
+
+def within(deadline: float, fn: Callable[[], Any]) -> Any:
+    """``fn()`` in a helper thread, waited for until ``deadline`` (monotonic s); raises
+    ``TimeoutError`` then (the thread finishes by itself; ``fn`` must change nothing shared).
+
+    Why: validating a big plan is seconds of pure Python (patrol at 1,000 objects: a
+    2,515-action plan, ~1 s), and a plan found just before the deadline would otherwise
+    make the call return that much late."""
+    box: list = []
+    err: list = []
+
+    def run() -> None:
+        try:
+            box.append(fn())
+        except BaseException as exc:  # re-raised in the caller
+            err.append(exc)
+
+    th = threading.Thread(target=run, name="plansys-bounded", daemon=True)
+    th.start()
+    th.join(max(0.0, deadline - time.monotonic()))
+    if err:
+        raise err[0]
+    if not box:
+        raise TimeoutError
+    return box[0]
 
 
 def plan_quality(domain, problem, plan, kairos_cost: float | None = None) -> float:
@@ -194,6 +266,8 @@ class Planner:
 
     @staticmethod
     def _check_name(planner: str) -> str:
+        if planner in (AUTO, NATIVE, KAIROS):  # no engine table needed (cold `plansys plan`)
+            return planner
         from plansys.planner.engines import available_engines, canonical_name, is_known_engine
 
         name = canonical_name(str(planner))
@@ -279,11 +353,11 @@ class Planner:
 
         name = self.planner if planner is None else self._check_name(planner)
         limit = float(timeout) if timeout is not None else self.timeout
-        deadline = t0 + limit
+        deadline = t0 + limit  # the first plan may take all of it
         attempts: list[dict] = []
-        if anytime:
-            budget = float(quality_budget) if quality_budget is not None else limit
-            deadline = t0 + budget
+        quality_deadline = deadline  # anytime: when to stop looking for better plans
+        if anytime and quality_budget is not None:
+            quality_deadline = t0 + min(limit, max(0.0, float(quality_budget)))
 
         def done(status, engine, plan=None, message="", peak=None):
             return PlanResult(
@@ -313,7 +387,9 @@ class Planner:
             if on_plan is not None:
                 on_plan(done("solved", KAIROS, plan, peak=peak))
 
-        res, fallback = self._kairos(domain, problem, t0, deadline, attempts, anytime, report, pddl_texts)
+        res, fallback = self._kairos(
+            domain, problem, t0, deadline, attempts, anytime, report, pddl_texts, quality_deadline
+        )
         if res is not None and (name == KAIROS or not fallback):
             return done(*res)
         if name == KAIROS:
@@ -349,9 +425,22 @@ class Planner:
         return fallback_done(*up)
 
     # -- strategies --------------------------------------------------------------
-    def _kairos(self, domain, problem, t0, deadline, attempts, anytime, report, texts=None):
-        """Kairos in this process: ``(result tuple or None, fall_back_to_others)``."""
-        from plansys.planner.kairos_engine import KairosInputError, KairosSearch, kairos_problem, source_texts
+    def _kairos(
+        self, domain, problem, t0, deadline, attempts, anytime, report, texts=None, quality_deadline=None
+    ):
+        """Kairos in this process: ``(result tuple or None, fall_back_to_others)``.
+
+        Anytime: Kairos improves until ``quality_deadline`` with that as its own time limit
+        (so within the budget it searches exactly as Kairos anytime alone with that budget:
+        its phases are scheduled on its time limit). When the budget ends before any plan,
+        a first-plan search gets the rest of ``deadline``: the budget bounds the search for
+        *better* plans, never the first one."""
+        from plansys.planner.kairos_engine import (
+            KairosInputError,
+            KairosOutOfTime,
+            kairos_problem,
+            source_texts,
+        )
 
         t = time.monotonic()
         if texts is None:
@@ -359,14 +448,19 @@ class Planner:
         att: dict = {"strategy": KAIROS, "status": "error", "time_s": 0.0, "message": ""}
         attempts.append(att)
         temporal = _temporal(domain, problem)
-        try:
-            kp = kairos_problem(domain, problem, texts)
+        try:  # a parse may end a little past the deadline: the call's own grace
+            kp = kairos_problem(domain, problem, texts, deadline=deadline + PARSE_GRACE_S)
         except KairosInputError as exc:
             att.update(status="unsupported", message=str(exc), time_s=time.monotonic() - t)
             return None, True
+        except KairosOutOfTime as exc:  # no plan can come before the deadline
+            att.update(status="timeout", message=str(exc), time_s=time.monotonic() - t)
+            return ("timeout", KAIROS, None, str(exc)), False
+        if quality_deadline is None:
+            quality_deadline = deadline
         search = KairosSearch(
             kp,
-            timeout=max(0.001, deadline - time.monotonic()),
+            timeout=max(0.001, (quality_deadline if anytime else deadline) - time.monotonic()),
             anytime=anytime,
             memory_limit_mb=self.memory_limit_mb,
             # the first plan: one thread (measured fastest); anytime: its phases at once, as
@@ -375,12 +469,26 @@ class Planner:
         )
         best = None  # (quality, plan)
         rejected: list[str] = []
+        shift_ok = temporal and _time_metric_only(problem) and not problem.timed_literals
+        late: list[str] = []  # plans whose validation did not end before the deadline
 
         def consider(kplan) -> None:
             nonlocal best
             from plansys.planner.kairos_engine import plan_from_kairos
 
-            plan, ok, why = tighten(domain, problem, plan_from_kairos(kplan, temporal))
+            found = plan_from_kairos(kplan, temporal)
+            try:  # small plans validate in well under a millisecond: no thread for them
+                plan, ok, why = (
+                    tighten(domain, problem, found)
+                    if len(found) <= BOUNDED_VALIDATION_ABOVE
+                    else within(deadline + VALIDATE_GRACE_S, lambda: tighten(domain, problem, found))
+                )
+            except TimeoutError:
+                late.append(
+                    f"Kairos found a plan of {len(found)} actions, but validating it did not end "
+                    f"within the {deadline - t0:.3g} s limit"
+                )
+                return
             if not ok:
                 rejected.append(why)
                 return
@@ -389,16 +497,31 @@ class Planner:
                 best = (q, plan)
                 att["plans"] = att.get("plans", 0) + 1
                 report(plan, None)
+            if anytime and shift_ok:  # after reporting Kairos's plan: the shift takes validations
+                shifted = self._shifted(domain, problem, kp, plan, quality_deadline)
+                if shifted is not plan and shifted.makespan < best[0] - 1e-9:
+                    best = (shifted.makespan, shifted)
+                    att["plans"] += 1
+                    att["shifted"] = att.get("shifted", 0) + 1
+                    report(shifted, None)
 
+        partners: list = []
         try:
+            _prepare_validation(domain, problem, search.has_plan)  # meanwhile: Kairos searches
             if not anytime:
-                kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                # the partner starts when Kairos's own schedule is about to stop LAMA
+                wait = max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - time.monotonic()))
+                kplan = search.first(min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S))
+                if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
+                    kplan = self._race_partner(kp, search, deadline, att, partners)
                 if kplan is not None:
                     search.abandon()
                     consider(kplan)
             else:
-                while time.monotonic() < deadline + DEADLINE_GRACE_S:
-                    kplan = search.next_plan(min(0.25, deadline + DEADLINE_GRACE_S - time.monotonic()))
+                while time.monotonic() < quality_deadline + DEADLINE_GRACE_S:
+                    kplan = search.next_plan(
+                        min(0.25, quality_deadline + DEADLINE_GRACE_S - time.monotonic())
+                    )
                     if kplan is not None:
                         consider(kplan)
                     elif not search.running():
@@ -406,7 +529,26 @@ class Planner:
                         if kplan is None:
                             break
                         consider(kplan)
+                if best is None and not rejected and deadline - time.monotonic() > 0.01:
+                    ended = not search.running()
+                    if not ended or search.outcome().status == "timeout":  # the budget ran out first
+                        search.abandon()
+                        att["first_plan_after_budget"] = True
+                        search = KairosSearch(
+                            kp,
+                            timeout=max(0.001, deadline - time.monotonic()),
+                            anytime=False,
+                            memory_limit_mb=self.memory_limit_mb,
+                            threads=self.threads,
+                        )
+                        kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                        if kplan is not None:
+                            search.abandon()
+                            consider(kplan)
             att["time_s"] = time.monotonic() - t
+            if best is None and late:  # no validated plan in time: the limit decides
+                att.update(status="timeout", message=late[0])
+                return ("timeout", KAIROS, None, late[0]), False
             if best is not None and self.validate == "up":
                 verdict = self._validate_up(domain, problem, best[1], deadline + DEADLINE_GRACE_S)
                 if verdict is None or not verdict[0]:
@@ -444,6 +586,67 @@ class Planner:
             return res, True
         finally:
             search.abandon()
+            for other in partners:
+                other.abandon()
+
+    @staticmethod
+    def _shifted(domain, problem, kp, plan, until: float):
+        """Anytime: ``plan`` with its slack removed (:func:`~plansys.planner.reschedule.left_shift`)
+        when that is shorter and both plansys's validator and Kairos's accept it; else ``plan``."""
+        from plansys.planner.kairos_engine import kairos_accepts
+        from plansys.planner.reschedule import left_shift
+
+        def valid(candidate) -> bool:
+            return native_validate(domain, problem, candidate)[0] and kairos_accepts(kp, candidate)
+
+        shifted = left_shift(plan, valid, until)
+        if shifted is not plan and shifted.makespan < plan.makespan - 1e-9 and valid(shifted):
+            return shifted
+        return plan
+
+    def _race_partner(self, kp, search, deadline: float, att: dict, partners: list):
+        """The first plan of ``search`` or of a partner Kairos search running LAMA alone.
+
+        Why: Kairos's default schedule gives its first search (LAMA) a fixed share of the
+        time limit (20-25 %), then moves on to others. A problem whose LAMA search needs a
+        little longer than that share - because the machine is loaded, or the limit short -
+        loses LAMA's plan: IPC-style turnandopen p03 needs LAMA for 2.2-2.9 s; with a 6 s
+        limit LAMA is stopped at 1.2 s and no later search finds a plan in 6 s; in a loaded
+        suite run with a 20 s limit ``auto`` timed out where Kairos alone, in luck, finished
+        LAMA at 3.8 s. The partner runs in the second core; it finds
+        the plan LAMA finds, so it never makes the first plan worse than the LAMA plan.
+        It starts when LAMA's share of Kairos's schedule ends (``PARTNER_SHARE``), so a
+        problem Kairos alone solves inside that share never shares the CPU with it."""
+        partner = KairosSearch(
+            kp,
+            timeout=max(0.001, deadline - time.monotonic()),
+            anytime=False,
+            memory_limit_mb=max(64, self.memory_limit_mb // 2),
+            threads=1,
+            search="lama",
+        )
+        partners.append(partner)
+        att["partner"] = "lama"
+        main_alive = True
+        while time.monotonic() < deadline + DEADLINE_GRACE_S:
+            if main_alive:
+                kplan = search.first(PARTNER_POLL_S)
+                if kplan is not None:
+                    return kplan
+                kplan = partner.first(0.0)
+            else:
+                kplan = partner.first(min(0.1, deadline + DEADLINE_GRACE_S - time.monotonic()))
+            if kplan is not None:
+                att["partner_found"] = True
+                return kplan
+            if main_alive and not search.running():
+                main_alive = False
+                out = search.outcome()
+                if out.status != "timeout" and not (out.status == "unsolvable" and not out.proved):
+                    return None  # a proof, unsupported, memout: the main search's answer stands
+            if not main_alive and not partner.running():
+                return partner.first(0.0)
+        return None
 
     def _up_race(self, domain, problem, order, deadline, attempts) -> tuple:
         why = _precheck(domain, problem)
@@ -742,6 +945,8 @@ def _summarise(attempts: list[dict], order: list[str]) -> tuple:
     name = order[0] if len(order) == 1 else AUTO
     if any(s == "timeout" for s in sts):
         return ("timeout", name, None, msgs)
+    if any(s == "memout" for s in sts):  # a worker hit its memory limit (planner.worker)
+        return ("memout", name, None, msgs)
     if any(s == "unsolvable" for s in sts):
         return ("unsolvable", name, None, msgs)
     if sts and all(s in ("unsupported", "not-run") for s in sts):
