@@ -2,11 +2,14 @@
 
 Parts (each in its own sub-folder of ``--out``, with its trials, summary and plots):
 
-* ``table1/`` — scenario 1, PDDL/BT × DWB/TEB, the study's settings (deliberation charged);
-* ``table1_zero_cost/`` — the same trials (same worlds) with free deliberation: τ both ways,
-  and the per-pair charged − zero-cost difference;
-* ``deliberation/`` — PDDL + TEB with a planner that sleeps 1.5 s per call, charged vs
-  zero-cost: shows the decision layer *can* move τ here;
+* ``table1/`` — scenario 1, PDDL/BT × DWB/TEB, the study's settings (deliberation
+  modelled: the deterministic cost model);
+* ``table1_measured/``, ``table1_zero_cost/`` — the same trials (same worlds) with the
+  measured wall time charged and with free deliberation: τ in every mode, and the per-pair
+  differences (modelled − measured shows the cost model is faithful to the machine);
+* ``deliberation/`` — PDDL + TEB with a planner that sleeps 1.5 s per call, measured vs
+  zero-cost, and the cost model with a 1.5 s planning call: shows the decision layer *can*
+  move τ here;
 * ``table2/`` — the approach mission in the small room (Table 2), PDDL + TEB, simulated;
 * ``dialog/`` — scenario 2 (fig. 14): adaptive vs ignoring robots, per interaction;
 * ``resources/`` — fig. 15/16: CPU and peak memory against an idle baseline.
@@ -25,45 +28,31 @@ from pathlib import Path
 from typing import Any
 
 from plansys.apps.socialnav import study_values
+from plansys.apps.socialnav.deliberation import MODES
 from plansys.apps.socialnav.experiments import (
     APPROACH_METRICS,
+    RunOptions,
     approach_table_md,
     paired_differences,
     run_approach_experiment,
     run_dialog_experiment,
     split_machine,
 )
-from plansys.apps.socialnav.settings import StudySettings, describe
+from plansys.apps.socialnav.settings import StudySettings, cost_text, describe
 from plansys.apps.socialnav.stats import summarize
 
 DELAY_S = 1.5
 
 
-def run_table2(
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
-) -> tuple[list[dict], dict, float]:
+def run_table2(opts: RunOptions) -> tuple[list[dict], dict, float]:
     """Table 2: PDDL + TEB in the small room (labelled simulated)."""
     return run_approach_experiment(
         ["pddl"],
         ["teb"],
-        trials,
-        seed,
-        jobs,
-        out_dir,
-        plots,
-        progress,
-        settings,
-        scheduler,
+        opts,
         scene="small_room",
         title=f"Table 2 (SIMULATED small room, 6.0 m x 4.0 m, modelled on the study's real-robot scenario): "
-        f"PDDL+TEB, {trials} trials, seed {seed}",
+        f"PDDL+TEB, {opts.trials} trials, seed {opts.seed}",
     )
 
 
@@ -100,78 +89,81 @@ class SlowPlanner:
 
 
 def deliberation_check(trials: int, seed: int, settings: StudySettings, delay_s: float = DELAY_S) -> dict:
-    """PDDL + TEB with a slow planner, charged vs zero-cost, same worlds: τ per mode."""
+    """PDDL + TEB, same worlds: a planner that sleeps ``delay_s`` per call, measured vs
+    zero-cost, and the cost model told that a planning call costs ``delay_s`` ("modelled")."""
     from plansys.apps.socialnav.experiments import world_seed
     from plansys.apps.socialnav.scenarios import approach_trial
+    from plansys.apps.socialnav.stats import paired
 
     out: dict[str, Any] = {"delay_s": delay_s, "trials": trials}
+    slow_model = settings.deliberation_costs.__class__.from_value(
+        {**settings.deliberation_costs.to_dict(), "plan_call_ms": 1000.0 * delay_s}
+    )
+    variants = {
+        "measured": (settings.with_(deliberation="measured"), True),
+        "zero-cost": (settings.with_(deliberation="zero-cost"), True),
+        "modelled": (settings.with_(deliberation="modelled", deliberation_costs=slow_model), False),
+    }
     taus: dict[str, list[float]] = {}
-    for mode in ("charged", "zero-cost"):
-        s = settings.with_(deliberation=mode)
+    for mode, (s, sleeps) in variants.items():
         taus[mode] = []
         for i in range(trials):
+            planner = SlowPlanner(delay_s) if sleeps else None
             row = approach_trial(
-                "pddl", "teb", world_seed(seed, i), settings=s, series=False, planner=SlowPlanner(delay_s)
+                "pddl", "teb", world_seed(seed, i), settings=s, series=False, planner=planner
             )
             taus[mode].append(row["tau"] if row["success"] else float("nan"))
         out[mode] = summarize(taus[mode])
-    from plansys.apps.socialnav.stats import paired
-
-    out["charged_minus_zero_cost"] = paired(taus["charged"], taus["zero-cost"])
+    out["measured_minus_zero_cost"] = paired(taus["measured"], taus["zero-cost"])
+    out["modelled_minus_zero_cost"] = paired(taus["modelled"], taus["zero-cost"])
     return out
 
 
-def run_all(
-    trials: int,
-    seed: int = 0,
-    jobs: int = 1,
-    out_dir: Path | None = None,
-    plots: bool = True,
-    progress: bool = True,
-    settings: StudySettings | None = None,
-    scheduler: str | None = None,
-) -> tuple[int, float]:
+def run_all(opts: RunOptions) -> tuple[int, float]:
     """Every part (see the module docstring); returns (number of trials, wall seconds)."""
-    out_dir = Path(out_dir or "results/all")
-    settings = settings or StudySettings()
+    out_dir = Path(opts.out_dir or "results/all")
+    trials, seed, settings = opts.trials, opts.seed, opts.settings
+    load0 = list(os.getloadavg())
     t0 = time.perf_counter()
-    common = dict(seed=seed, jobs=jobs, plots=plots, progress=progress, scheduler=scheduler)
     both, ctls = ["pddl", "bt"], ["dwb", "teb"]
-    rows1, table1, _ = run_approach_experiment(
-        both, ctls, trials, out_dir=out_dir / "table1", settings=settings, **common
+    walls: dict[str, float] = {}  # wall seconds per part (machine.json)
+    rows1, table1, walls["table1"] = run_approach_experiment(
+        both, ctls, opts.with_(out_dir=out_dir / "table1")
     )
-    zero = settings.with_(deliberation="zero-cost")
-    rows0, table1_zero, _ = run_approach_experiment(
-        both, ctls, trials, out_dir=out_dir / "table1_zero_cost", settings=zero, **common
-    )
-    both_ways = _both_ways(rows1, rows0)
+    # the same trials in the other deliberation modes: τ every way (folders table1_<mode>)
+    by_mode = {settings.deliberation: rows1}
+    other_tables = {}
+    for mode in (m for m in MODES if m != settings.deliberation):
+        key = mode_key(mode)
+        mode_opts = opts.with_(out_dir=out_dir / key, settings=settings.with_(deliberation=mode))
+        rows_m, other_tables[key], walls[key] = run_approach_experiment(both, ctls, mode_opts)
+        by_mode[mode] = rows_m
+    modes = _tau_modes(by_mode)
     breakdown = _breakdown(rows1)
     delib = deliberation_check(min(trials, 5), seed, settings)
     (out_dir / "deliberation").mkdir(parents=True, exist_ok=True)
     (out_dir / "deliberation" / "deliberation.json").write_text(json.dumps(delib, indent=2) + "\n")
-    _rows2, table2, _ = run_table2(trials, out_dir=out_dir / "table2", settings=settings, **common)
+    _rows2, table2, walls["table2"] = run_table2(opts.with_(out_dir=out_dir / "table2"))
     dialog_trials = max(1, trials // 4)
-    _rows3, dialog, _ = run_dialog_experiment(
-        both, [True, False], dialog_trials, out_dir=out_dir / "dialog", settings=settings, **common
-    )
+    dialog_opts = opts.with_(trials=dialog_trials, out_dir=out_dir / "dialog")
+    _rows3, dialog, walls["dialog"] = run_dialog_experiment(both, [True, False], dialog_opts)
     fine = settings.with_(goal_tolerance=0.1)  # the variant in which every request re-positions the robot
-    _rows4, dialog_fine, _ = run_dialog_experiment(
-        both, [True, False], dialog_trials, out_dir=out_dir / "dialog_tolerance_0.1", settings=fine, **common
-    )
+    fine_opts = dialog_opts.with_(out_dir=out_dir / "dialog_tolerance_0.1", settings=fine)
+    _rows4, dialog_fine, walls["dialog_tolerance_0.1"] = run_dialog_experiment(both, [True, False], fine_opts)
     from plansys.apps.socialnav.resources import run_resources
 
     res_trials = max(1, min(trials, 5))
-    resources, _ = run_resources(
-        res_trials, seed, jobs, out_dir / "resources", plots, progress, settings, None
+    resources, walls["resources"] = run_resources(
+        opts.with_(trials=res_trials, out_dir=out_dir / "resources", scheduler=None)
     )
     wall = time.perf_counter() - t0
-    n = 8 * trials + 2 * delib["trials"] + trials + 8 * dialog_trials + 5 * res_trials
+    n = 4 * len(MODES) * trials + 3 * delib["trials"] + trials + 8 * dialog_trials + 5 * res_trials
     results = {
         "seed": seed,
         "settings": settings.to_dict(),
         "table1": split_machine(table1)[0],
-        "table1_zero_cost": split_machine(table1_zero)[0],
-        "tau_both_ways": both_ways,
+        **{key: split_machine(t)[0] for key, t in other_tables.items()},
+        "tau_modes": modes,
         "tau_breakdown": breakdown,
         "table2": split_machine(table2)[0],
         "dialog": split_machine(dialog)[0],
@@ -181,11 +173,14 @@ def run_all(
     machine = {
         "wall_s": round(wall, 1),
         "trials": n,
-        "jobs": jobs,
+        "jobs": opts.jobs,
+        "wall_s_per_part": {k: round(v, 1) for k, v in walls.items()},
+        "load_average_start": load0,
         "load_average": list(os.getloadavg()),
         "deliberation_check": delib,
         "resources": resources,
         "table1": split_machine(table1)[1],
+        **{key: split_machine(t)[1] for key, t in other_tables.items()},
     }
     (out_dir / "machine.json").write_text(json.dumps(machine, indent=2) + "\n")
     render_report(out_dir)
@@ -207,8 +202,8 @@ def render_report(out_dir: Path) -> Path:
         table1["trials_per_configuration"],
         results["seed"],
         table1,
-        results["table1_zero_cost"],
-        results["tau_both_ways"],
+        {m: results[mode_key(m)] for m in MODES if mode_key(m) in results},
+        results["tau_modes"],
         results["tau_breakdown"],
         machine["deliberation_check"],
         results["table2"],
@@ -238,15 +233,36 @@ def _breakdown(rows: list[dict]) -> dict:
     return out
 
 
-def _both_ways(charged: list[dict], zero: list[dict]) -> list[dict]:
-    """τ charged − zero-cost per configuration, paired by trial index (same world)."""
+def mode_key(mode: str) -> str:
+    """The folder / summary key of Table 1 in another deliberation mode: ``table1_zero_cost``."""
+    return "table1_" + mode.replace("-", "_")
+
+
+def _tau_modes(by_mode: dict[str, list[dict]]) -> list[dict]:
+    """τ per pair of deliberation modes (modelled − measured, modelled − zero-cost, measured −
+    zero-cost) per configuration, paired by trial index (same world)."""
     out = []
-    for m in ("pddl", "bt"):
-        for c in ("dwb", "teb"):
-            a = [dict(r, mode="charged") for r in charged if r["mission"] == m and r["controller"] == c]
-            b = [dict(r, mode="zero-cost") for r in zero if r["mission"] == m and r["controller"] == c]
-            for d in paired_differences(a + b, "mode", "charged", "zero-cost", "mission", ["tau"]):
-                out.append({"mission": m, "controller": c, "pairs": d["pairs"], "tau": d["tau"]})
+    present = [m for m in MODES if m in by_mode]
+    for i, a in enumerate(present):
+        for b in present[i + 1 :]:
+            for m in ("pddl", "bt"):
+                for c in ("dwb", "teb"):
+                    rows = [
+                        dict(r, mode=mode)
+                        for mode in (a, b)
+                        for r in by_mode[mode]
+                        if r["mission"] == m and r["controller"] == c
+                    ]
+                    for d in paired_differences(rows, "mode", a, b, "mission", ["tau"]):
+                        out.append(
+                            {
+                                "difference": f"{a} - {b}",
+                                "mission": m,
+                                "controller": c,
+                                "pairs": d["pairs"],
+                                "tau": d["tau"],
+                            }
+                        )
     return out
 
 
@@ -254,6 +270,18 @@ def _ms(s: dict | None) -> str:
     if not s or s.get("mean") is None:
         return "–"
     return f"{s['mean']:.3g} ({s['sd']:.2g})"
+
+
+def _fmt_ci(s: dict | None) -> str:
+    if not s or s.get("mean") is None:
+        return "–"
+    return f"{s['mean']:.2f} ({s['sd']:.2g}) [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
+
+
+def _diff(d: dict) -> str:
+    if d.get("mean") is None:
+        return "–"
+    return f"{d['mean']:+.2f} s [{d['ci95'][0]:+.2f}, {d['ci95'][1]:+.2f}]"
 
 
 def _by(summary: dict) -> dict[tuple[str, str], dict]:
@@ -265,8 +293,8 @@ def report_md(
     trials: int,
     seed: int,
     table1: dict,
-    table1_zero: dict,
-    both_ways: list[dict],
+    other_modes: dict[str, dict],
+    tau_modes: list[dict],
     breakdown: dict,
     delib: dict,
     table2: dict,
@@ -279,14 +307,17 @@ def report_md(
     from plansys.apps.socialnav.resources import resources_md
 
     by = _by(table1)
+    tables_by_mode = {settings.deliberation: table1, **other_modes}
+    tables_by_mode = {m: tables_by_mode[m] for m in MODES if m in tables_by_mode}
     floor = study_values.KINEMATIC_FLOOR_S
     lines = [
         "# The study, reproduced: every table and figure",
         "",
         f"Generated by `plansys experiment all --trials {trials} --seed {seed}` in {machine['wall_s']:.0f} s "
         f"({machine['trials']} trials, {machine['jobs']} worker(s), load average at the end "
-        f"{machine['load_average'][0]:.2f}). All numbers are simulated (the embedded 2-D world), "
-        "mean (sd) [95 % CI] over successful trials.",
+        f"{machine['load_average'][0]:.2f}; Table 1, {4 * trials} trials: "
+        f"{machine.get('wall_s_per_part', {}).get('table1', float('nan')):.0f} s). All numbers are simulated "
+        "(the embedded 2-D world), mean (sd) [95 % CI] over successful trials.",
         "",
         f"Settings (the study's unless stated): {describe(settings)}.",
         "",
@@ -327,24 +358,42 @@ def report_md(
         "variant (cost under the robot centre, sampled as configured) counts the open cooperation wedge as free, "
         "which is why it is the one comparable to the study's 8 %.",
         "",
-        "## τ both ways: deliberation charged vs free (same worlds, paired)",
+        "## τ in every deliberation mode (same worlds, paired)",
         "",
-        "| configuration | pairs | τ charged − τ zero-cost (s) [95 % CI], p |",
-        "|---|---|---|",
+        f"Modes: modelled = the cost model (ms: {cost_text(settings.deliberation_costs)}; constants measured by "
+        "`benchmarks/bench_deliberation.py`; deterministic, the default); measured = each "
+        "callback's and planning call's wall time on this machine (not byte-reproducible); zero-cost = free.",
+        "",
+        "| configuration | " + " | ".join(f"τ {m} (s)" for m in tables_by_mode) + " |",
+        "|---|" + "---|" * len(tables_by_mode),
     ]
-    for d in both_ways:
+    for m, c in by:
+        cells = []
+        for t in tables_by_mode.values():
+            entry = _by(t).get((m, c))
+            cells.append(_fmt_ci(entry["tau"]) if entry else "–")
+        lines.append(f"| {m.upper()}+{c.upper()} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "| difference | configuration | pairs | τ difference (s) [95 % CI], p |",
+        "|---|---|---|---|",
+    ]
+    for d in tau_modes:
         t = d["tau"]
         ci = "–" if t["mean"] is None else f"{t['mean']:+.4f} [{t['ci95'][0]:+.4f}, {t['ci95'][1]:+.4f}]"
         p = "" if t.get("t_p") is None else f", p={t['t_p']:.2g}"
-        lines.append(f"| {d['mission'].upper()}+{d['controller'].upper()} | {d['pairs']} | {ci}{p} |")
-    dd = delib["charged_minus_zero_cost"]
+        lines.append(
+            f"| {d['difference']} | {d['mission'].upper()}+{d['controller'].upper()} | {d['pairs']} | {ci}{p} |"
+        )
+    dm, dd = delib["measured_minus_zero_cost"], delib["modelled_minus_zero_cost"]
     lines += [
         "",
-        f"Mechanism: our planner answers in ~1–2 ms and a BT tick takes ~0.1 ms, against a 0.1 s control "
-        "period, so charging the measured time rarely moves the world by even one step. Check with a planner "
-        f"that sleeps {delib['delay_s']} s per call (PDDL+TEB, {delib['trials']} paired trials): τ charged "
-        f"{_ms(delib['charged'])} s, zero-cost {_ms(delib['zero-cost'])} s, difference "
-        f"{(dd['mean'] or 0):+.2f} s [{(dd['ci95'][0] or 0):+.2f}, {(dd['ci95'][1] or 0):+.2f}].",
+        "Mechanism: our planner answers in ~2 ms and a BT tick takes ~0.1 ms, against a 0.1 s control "
+        "period, so charging deliberation rarely moves the world by even one step and τ hardly differs between "
+        f"modes. Check with a planner that sleeps {delib['delay_s']} s per call (PDDL+TEB, {delib['trials']} "
+        f"paired trials): τ measured {_ms(delib['measured'])} s, zero-cost {_ms(delib['zero-cost'])} s, "
+        f"difference {_diff(dm)}; the cost model with a {delib['delay_s']} s planning call: τ "
+        f"{_ms(delib['modelled'])} s, difference to zero-cost {_diff(dd)}.",
         "",
         "## Table 2 (the approach mission in a smaller room; SIMULATED, PDDL+TEB)",
         "",
@@ -370,6 +419,8 @@ def report_md(
         "![fig 14, tolerance 0.1 m](dialog_tolerance_0.1/psi_per_interaction.png)",
         "",
         dialog_table_md(dialog_fine["configurations"]),
+        _reversing_note(settings),
+        "",
         "## Fig. 15/16 (CPU and memory per configuration, idle baseline)",
         "",
         "![fig 15](resources/fig15_cpu.png) ![fig 16](resources/fig16_memory.png)",
@@ -379,6 +430,25 @@ def report_md(
         "",
     ]
     return "\n".join(lines)
+
+
+def _reversing_note(settings: StudySettings) -> str:
+    """Why a 'move away' re-positioning can fail (the BT dialog failures of earlier runs)."""
+    if settings.teb_backwards > 0:
+        return (
+            f"TEB reverses at up to {settings.teb_backwards:g} m/s here (teb_local_planner's `max_vel_x_backwards` "
+            "default, which the study's parameter file keeps). A second 'move away' asks for a pose ~0.23 m "
+            "behind a robot that faces the person; backing up reaches it. Forward-only (`--teb-backwards 0`, our "
+            "earlier TEB), the band converges to that reverse, which may not be driven, the command is (0, 0), and "
+            "the navigation fails after the progress checker's 10 s: the PDDL executor replans and the next "
+            "attempt (now facing away) succeeds, the behaviour tree's ServeRequests fails the mission (BT adaptive "
+            "23/25 in the run before this change, 25/25 with reversing)."
+        )
+    return (
+        "TEB is forward-only in this run (`--teb-backwards 0`): a 'move away' goal ~0.23 m behind a robot that faces "
+        "the person can leave it standing still (the band converges to a reverse it may not drive) until the "
+        "progress checker fails the navigation; PDDL replans, the behaviour tree fails the mission."
+    )
 
 
 def _resources_mechanism(resources: dict) -> str:

@@ -10,15 +10,26 @@ Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
 * ``goal_tolerance`` 0.2 m: Nav2's default xy goal tolerance (the study gives none other);
 * ``bt_rate`` / ``pddl_rate`` 1 Hz: the behaviour tree's tick and the PDDL action
   performers' poll (the study's; "event" for event-driven, or any rate in Hz);
-* ``deliberation`` "charged": the decision layer's measured wall time advances the
-  simulated world (see :mod:`plansys.apps.socialnav.deliberation`); "zero-cost" is free
-  deliberation (deterministic);
+* ``deliberation`` "modelled": the decision layer's work advances the simulated world by
+  the cost model ``deliberation_costs`` (constants measured on the development machine;
+  deterministic); "measured" charges the measured wall time instead (not byte-reproducible);
+  "zero-cost" is free deliberation (see :mod:`plansys.apps.socialnav.deliberation`);
+* ``teb_backwards`` 0.2 m/s: TEB may reverse at up to this speed (teb_local_planner's
+  ``max_vel_x_backwards`` default, which the study's parameter file leaves unchanged); 0 is
+  forward only (our earlier TEB);
 * ``interaction_end`` "neutral": the person's activity returns to neutral when the robot
   leaves (cooperation wedge closed); "keep" leaves the wedge open;
 * ``person_radius`` None: the navigation skill's default body radius (PedSim's agent radius);
 * ``dwb_oscillation`` "nav2": Nav2's OscillationCritic and critic reset on every new global
   plan; "fixed" is ours (flags cleared on entering the in-place rotation, released when they
   hold the robot at rest short of the goal yaw);
+* ``dwb_goal_critics`` "rotate-only": inside the goal tolerance DWB scores the final
+  rotation with RotateToGoal and BaseObstacle only (a named deviation: with Nav2's sum of
+  every critic at the study's scales the rotation stops short of the yaw tolerance, see
+  :mod:`plansys.skills.navigation.controllers.dwb`); "nav2" is Nav2's sum;
+* ``nav_recoveries`` False: a navigation whose controller makes no progress fails (the
+  mission layer replans or gives up); True runs Nav2's recovery behaviours first (retry,
+  spin 1.57 rad, wait 5 s, back up 0.15 m; 6 rounds), as the study's bt_navigator did;
 * ``stop_on_collision`` True: a contact with a wall or person ends the navigation as failed
   (the trial counts as a failure); False counts the collision and drives on.
 """
@@ -26,11 +37,12 @@ Defaults are the study's (or Nav2's where the study relies on Nav2's defaults):
 from __future__ import annotations
 
 import argparse
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from typing import Any
 
 DWB_GRIDS = {"40x80": (40, 80), "12x24": (12, 24)}
 OSCILLATION = ("nav2", "fixed")
+GOAL_CRITICS = ("nav2", "rotate-only")
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,15 +51,19 @@ class StudySettings:
     goal_tolerance: float = 0.2
     bt_rate: float | str = 1.0
     pddl_rate: float | str = 1.0
-    deliberation: str = "charged"
+    deliberation: str = "modelled"
+    deliberation_costs: Any = field(default_factory=lambda: _cost_model())
     interaction_end: str = "neutral"
     person_radius: float | None = None
     dwb_oscillation: str = "nav2"
     stop_on_collision: bool = True
     planner: str = "native"
+    teb_backwards: float = 0.2
+    dwb_goal_critics: str = "rotate-only"
+    nav_recoveries: bool = False
 
     def __post_init__(self) -> None:
-        from plansys.apps.socialnav.deliberation import MODES
+        from plansys.apps.socialnav.deliberation import MODES, CostModel
         from plansys.apps.socialnav.world_setup import INTERACTION_ENDS
         from plansys.errors import ConfigError
 
@@ -69,6 +85,14 @@ class StudySettings:
             )
         if self.person_radius is not None and not self.person_radius > 0:
             raise ConfigError(f"the person's radius must be positive, not {self.person_radius}")
+        if self.dwb_goal_critics not in GOAL_CRITICS:
+            raise ConfigError(
+                f"unknown DWB goal-phase critics {self.dwb_goal_critics!r}; choose one of: {', '.join(GOAL_CRITICS)}"
+            )
+        if not 0 <= self.teb_backwards < float("inf"):
+            raise ConfigError(f"TEB's backwards speed must be >= 0 m/s, not {self.teb_backwards}")
+        # from summary.json / a worker's task the costs arrive as a dict
+        object.__setattr__(self, "deliberation_costs", CostModel.from_value(self.deliberation_costs))
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -81,7 +105,16 @@ class StudySettings:
         params: dict[str, Any] = {"xy_goal_tolerance": self.goal_tolerance}
         if controller == "dwb":
             vx, vth = DWB_GRIDS[self.dwb_grid]
-            params.update(vx_samples=vx, vtheta_samples=vth, oscillation=self.dwb_oscillation)
+            params.update(
+                vx_samples=vx,
+                vtheta_samples=vth,
+                oscillation=self.dwb_oscillation,
+                goal_critics=self.dwb_goal_critics,
+            )
+        elif controller == "teb":
+            from plansys.skills.navigation.controllers.teb import TEBConfig
+
+            params["limits"] = replace(TEBConfig().limits, min_vel_x=-float(self.teb_backwards))
         return params
 
     def sim_options(self) -> dict:
@@ -89,7 +122,13 @@ class StudySettings:
         return {"stop_on_collision": self.stop_on_collision, "person_radius": self.person_radius}
 
     def nav_config(self) -> dict:
-        return {"xy_goal_tolerance": self.goal_tolerance}
+        return {"xy_goal_tolerance": self.goal_tolerance, "recoveries": self.nav_recoveries}
+
+
+def _cost_model() -> Any:
+    from plansys.apps.socialnav.deliberation import CostModel
+
+    return CostModel()
 
 
 def rate_label(rate: float | str) -> str:
@@ -104,6 +143,9 @@ def describe(s: StudySettings) -> str:
     grid += f", oscillation {s.dwb_oscillation}" + (
         " (Nav2's)" if s.dwb_oscillation == "nav2" else " (our fix)"
     )
+    grid += ", critics in the final rotation " + (
+        "all (Nav2's)" if s.dwb_goal_critics == "nav2" else "RotateToGoal only (ours, not Nav2's)"
+    )
     from plansys.skills.navigation.people import PEDSIM_AGENT_RADIUS
 
     radius = (
@@ -113,9 +155,30 @@ def describe(s: StudySettings) -> str:
     )
     return (
         f"{grid}; goal tolerance {s.goal_tolerance:g} m; BT ticked at {rate_label(s.bt_rate)}; "
-        f"PDDL performers at {rate_label(s.pddl_rate)}; deliberation {s.deliberation}; "
+        f"PDDL performers at {rate_label(s.pddl_rate)}; deliberation {describe_deliberation(s)}; "
+        f"TEB backwards up to {s.teb_backwards:g} m/s"
+        + (" (teb_local_planner's default)" if s.teb_backwards == 0.2 else "")
+        + "; "
         f"person's activity after the interaction: {s.interaction_end}; person body radius {radius}; "
-        f"collision {'ends the trial' if s.stop_on_collision else 'counted, trial goes on'}; planner {s.planner}"
+        f"collision {'ends the trial' if s.stop_on_collision else 'counted, trial goes on'}; "
+        f"Nav2 recovery behaviours {'on' if s.nav_recoveries else 'off'}; planner {s.planner}"
+    )
+
+
+def describe_deliberation(s: StudySettings) -> str:
+    if s.deliberation != "modelled":
+        return s.deliberation + (
+            " (wall time, not byte-reproducible)" if s.deliberation == "measured" else ""
+        )
+    return f"modelled (ms: {cost_text(s.deliberation_costs)})"
+
+
+def cost_text(c: Any) -> str:
+    """The cost model's constants in one line (milliseconds)."""
+    return (
+        f"planning call {c.plan_call_ms:g} + {c.plan_action_ms:g}/action, executor callback "
+        f"{c.executor_callback_ms:g}, skill request {c.dispatch_ms:g}, performer poll {c.performer_poll_ms:g}, "
+        f"BT tick {c.bt_tick_ms:g}, other {c.other_callback_ms:g}"
     )
 
 
@@ -164,10 +227,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--deliberation",
-        choices=("charged", "zero-cost"),
+        choices=("modelled", "measured", "zero-cost"),
         default=d.deliberation,
-        help="charged (default): the decision layer's measured wall time advances the simulated world; "
-        "zero-cost: deliberation is free (deterministic results)",
+        help="modelled (default): the decision layer's work advances the simulated world by a cost model "
+        "measured on this machine (deterministic); measured: by its measured wall time (not "
+        "byte-reproducible); zero-cost: deliberation is free",
+    )
+    p.add_argument(
+        "--deliberation-costs",
+        default=None,
+        metavar="NAME=MS,...",
+        help="cost model constants in milliseconds (names: plan_call_ms, plan_action_ms, executor_callback_ms, "
+        "dispatch_ms, performer_poll_ms, bt_tick_ms, other_callback_ms; benchmarks/bench_deliberation.py "
+        "prints them for this machine)",
+    )
+    p.add_argument(
+        "--teb-backwards",
+        type=float,
+        default=d.teb_backwards,
+        metavar="M/S",
+        help="TEB's max_vel_x_backwards (default 0.2, teb_local_planner's; 0: forward only)",
     )
     p.add_argument(
         "--interaction-end",
@@ -180,6 +259,18 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         choices=OSCILLATION,
         default=d.dwb_oscillation,
         help="DWB's oscillation critic: nav2 (default, Nav2's behaviour) or fixed (our reset/release)",
+    )
+    p.add_argument(
+        "--dwb-goal-critics",
+        choices=GOAL_CRITICS,
+        default=d.dwb_goal_critics,
+        help="DWB's critics inside the goal tolerance: rotate-only (default: path and goal critics off) or "
+        "nav2 (every critic stays in the sum, as Nav2; stalls short of the goal yaw at the study's scales)",
+    )
+    p.add_argument(
+        "--nav-recoveries",
+        action="store_true",
+        help="run Nav2's recovery behaviours (retry, spin, wait, back up; 6 rounds) before a navigation fails",
     )
     p.add_argument(
         "--collisions",
@@ -206,7 +297,14 @@ def from_args(args: argparse.Namespace, **overrides: Any) -> StudySettings:
         "person_radius": args.person_radius,
         "dwb_oscillation": args.dwb_oscillation,
         "stop_on_collision": args.collisions == "end",
+        "teb_backwards": args.teb_backwards,
+        "dwb_goal_critics": args.dwb_goal_critics,
+        "nav_recoveries": args.nav_recoveries,
     }
+    if args.deliberation_costs:
+        from plansys.apps.socialnav.deliberation import CostModel
+
+        values["deliberation_costs"] = CostModel.from_value(args.deliberation_costs)
     if args.goal_tolerance is not None:
         values["goal_tolerance"] = args.goal_tolerance
     values.update(overrides)
