@@ -10,15 +10,15 @@ Why plain dataclasses and not pydantic models: ``plansys plan`` imports this mod
 cold path, and pydantic (with the class schemas of these three models) was a third of that
 command's start-up (~70 ms quiet, ~260 ms at load 8, ``python -X importtime``). The checks
 pydantic made are made here: numbers are coerced to ``float``, arguments to a list of
-``str``, a status must be one of :data:`STATUSES`; the JSON boundary (reading a plan) is
-checked field by field in :func:`parse_plan_text`. ``model_copy`` / ``model_dump`` keep the
-names callers used.
+``str``, a status must be one of :data:`STATUSES`. The JSON boundary (writing ``--json``,
+reading a JSON plan) goes through pydantic models in :mod:`plansys.planner.plan_json`,
+imported only when JSON is written or read. ``model_copy`` / ``model_dump`` keep the names
+callers used.
 """
 
 from __future__ import annotations
 
 import copy
-import json
 import re
 from dataclasses import asdict, dataclass, field, replace
 from typing import Literal
@@ -193,17 +193,11 @@ class PlanResult(_Model):
         return line
 
     def to_json_dict(self) -> dict:
-        return {
-            "status": self.status,
-            "planner": self.planner,
-            "engine": self.engine,
-            "plan_time_s": self.plan_time_s,
-            "makespan": self.makespan,
-            "peak_concurrency": self.peak_concurrency,
-            "peak_memory_mb": self.peak_memory_mb,
-            "actions": self.plan.actions_json() if self.plan else [],
-            "message": self.message,
-        }
+        """The ``plansys plan --json`` object, built through its pydantic schema
+        (:mod:`plansys.planner.plan_json`, imported only here: the text form stays light)."""
+        from plansys.planner.plan_json import result_to_json
+
+        return result_to_json(self)
 
 
 _LINE = re.compile(
@@ -240,29 +234,6 @@ def parse_plan_text(text: str, file: str | None = None) -> Plan:
 
 
 def _parse_plan_json(text: str, file: str | None) -> Plan:
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise PlanFormatError(
-            f"plan is not valid JSON: {exc.msg}", SourceLocation(file, exc.lineno, exc.colno)
-        ) from None
-    actions = data.get("actions") if isinstance(data, dict) else data
-    if not isinstance(actions, list):
-        raise PlanFormatError(
-            "JSON plan must be an object with an 'actions' list (the form 'plansys plan --json' prints)",
-            SourceLocation(file, 1, 1),
-        )
-    try:
-        items = [
-            PlanItem(
-                start=float(a.get("start", 0.0)),
-                name=str(a["name"]).lower(),
-                args=[str(x).lower() for x in a.get("args", [])],
-                duration=float(a.get("duration", 0.0)),
-            )
-            for a in actions
-        ]
-    except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        raise PlanFormatError(f"bad action entry in JSON plan: {exc}", SourceLocation(file, 1, 1)) from None
-    items.sort(key=lambda i: i.start)
-    return Plan(items=items)
+    from plansys.planner.plan_json import plan_from_json
+
+    return plan_from_json(text, file)
