@@ -234,6 +234,11 @@ def parse_plan_text(text: str, file: str | None = None) -> Plan:
 
 
 def _parse_plan_json(text: str, file: str | None) -> Plan:
-    from plansys.planner.plan_json import plan_from_json
+    from plansys.planner.plan_json import actions_from_json
 
-    return plan_from_json(text, file)
+    items = [
+        PlanItem(start=a.start, name=a.name.lower(), args=[x.lower() for x in a.args], duration=a.duration)
+        for a in actions_from_json(text, file)
+    ]
+    items.sort(key=lambda i: i.start)
+    return Plan(items=items)

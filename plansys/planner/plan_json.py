@@ -11,14 +11,11 @@ paths (``actions.3.start``), and the text form never pays for them.
 from __future__ import annotations
 
 import json
-from typing import TYPE_CHECKING, Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from plansys.errors import PlanFormatError, SourceLocation
-
-if TYPE_CHECKING:
-    from plansys.planner.plan import Plan, PlanResult
 
 
 class PlanActionJSON(BaseModel):
@@ -48,8 +45,10 @@ class PlanResultJSON(BaseModel):
     message: str = ""
 
 
-def result_to_json(result: PlanResult) -> dict:
-    """``result`` as the JSON object of ``plansys plan --json`` (checked by the schema)."""
+def result_to_json(result: Any) -> dict:
+    """``result`` (a :class:`plansys.planner.plan.PlanResult`; not imported here, which
+    imports this module) as the JSON object of ``plansys plan --json``, checked by the
+    schema."""
     doc = PlanResultJSON(
         status=result.status,
         planner=result.planner,
@@ -68,13 +67,12 @@ def _where(error: dict) -> str:
     return ".".join(str(p) for p in error["loc"]) or "plan"
 
 
-def plan_from_json(text: str, file: str | None = None) -> Plan:
-    """A plan from its JSON form: the ``plansys plan --json`` object or a bare list of actions.
+def actions_from_json(text: str, file: str | None = None) -> list[PlanActionJSON]:
+    """The actions of a plan's JSON form: the ``plansys plan --json`` object or a bare list
+    of actions (``plan.parse_plan_text`` makes the plan of them).
 
     Raises :class:`PlanFormatError` naming the file and, for a JSON syntax error, its line and
     column; for a schema error, the field's path (``actions.2.start: ...``)."""
-    from plansys.planner.plan import Plan, PlanItem
-
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
@@ -96,9 +94,4 @@ def plan_from_json(text: str, file: str | None = None) -> Plan:
         raise PlanFormatError(
             f"bad JSON plan: {_where(first)}: {first['msg']}{more}", SourceLocation(file, 1, 1)
         ) from None
-    items = [
-        PlanItem(start=a.start, name=a.name.lower(), args=[x.lower() for x in a.args], duration=a.duration)
-        for a in doc.actions
-    ]
-    items.sort(key=lambda i: i.start)
-    return Plan(items=items)
+    return doc.actions
