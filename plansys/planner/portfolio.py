@@ -430,11 +430,13 @@ class Planner:
     ):
         """Kairos in this process: ``(result tuple or None, fall_back_to_others)``.
 
-        Anytime: Kairos improves until ``quality_deadline`` with that as its own time limit
-        (so within the budget it searches exactly as Kairos anytime alone with that budget:
-        its phases are scheduled on its time limit). When the budget ends before any plan,
-        a first-plan search gets the rest of ``deadline``: the budget bounds the search for
-        *better* plans, never the first one."""
+        Anytime: one Kairos anytime search with the call's limit as its own time limit, asked
+        for better plans until ``quality_deadline`` and stopped there once it has one; when
+        the budget ends before any plan, the same search goes on until its first plan or
+        ``deadline``: the budget bounds the search for *better* plans, never the first one.
+        Why the same search and not a new first-plan search (as before): Kairos's anytime
+        runs its phases on several threads at once and finds first plans a one-thread
+        first-plan search does not (scaled factory at 50 objects: 1.0 s against a timeout)."""
         from plansys.planner.kairos_engine import (
             KairosInputError,
             KairosOutOfTime,
@@ -460,7 +462,7 @@ class Planner:
             quality_deadline = deadline
         search = KairosSearch(
             kp,
-            timeout=max(0.001, (quality_deadline if anytime else deadline) - time.monotonic()),
+            timeout=max(0.001, deadline - time.monotonic()),
             anytime=anytime,
             memory_limit_mb=self.memory_limit_mb,
             # the first plan: one thread (measured fastest); anytime: its phases at once, as
@@ -493,6 +495,8 @@ class Planner:
                 rejected.append(why)
                 return
             q = plan_quality(domain, problem, plan, kplan.cost)
+            if best is None and anytime and time.monotonic() > quality_deadline:
+                att["first_plan_after_budget"] = True
             if best is None or q < best[0] - 1e-9:
                 best = (q, plan)
                 att["plans"] = att.get("plans", 0) + 1
@@ -529,22 +533,11 @@ class Planner:
                         if kplan is None:
                             break
                         consider(kplan)
-                if best is None and not rejected and deadline - time.monotonic() > 0.01:
-                    ended = not search.running()
-                    if not ended or search.outcome().status == "timeout":  # the budget ran out first
-                        search.abandon()
-                        att["first_plan_after_budget"] = True
-                        search = KairosSearch(
-                            kp,
-                            timeout=max(0.001, deadline - time.monotonic()),
-                            anytime=False,
-                            memory_limit_mb=self.memory_limit_mb,
-                            threads=self.threads,
-                        )
-                        kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
-                        if kplan is not None:
-                            search.abandon()
-                            consider(kplan)
+                if best is None and not rejected and not late and search.running():
+                    # the budget ran out first: the same search goes on to its first plan
+                    kplan = search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                    if kplan is not None:
+                        consider(kplan)
             att["time_s"] = time.monotonic() - t
             if best is None and late:  # no validated plan in time: the limit decides
                 att.update(status="timeout", message=late[0])
