@@ -57,8 +57,11 @@ def shuttle(robots: int = 1, moves: int = 2):
     return de, pe, Plan(items=items)
 
 
-def spawn_performer(port: int, *args: str, pid: str, ready_timeout: float = 15.0) -> subprocess.Popen:
-    """A ``plansys performer`` process connected to ``port``, returned once it is ready."""
+def spawn_performer(
+    port: int, *args: str, pid: str, ready_timeout: float = 15.0, listen: bool = False
+) -> subprocess.Popen:
+    """A ``plansys performer`` process connected to ``port`` (or listening on it, for a
+    client such as the shell that connects), returned once it is ready."""
     env = dict(os.environ, PYTHONPATH=str(ROOT / "tests") + os.pathsep + os.environ.get("PYTHONPATH", ""))
     proc = subprocess.Popen(
         [
@@ -68,7 +71,7 @@ def spawn_performer(port: int, *args: str, pid: str, ready_timeout: float = 15.0
             "performer",
             "--id",
             pid,
-            "--connect",
+            "--listen" if listen else "--connect",
             endpoint(port),
             *args,
         ],

@@ -7,15 +7,13 @@ bounded in time and leaves no process behind (psutil).
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
 
 import pytest
 
 pytest.importorskip("zenoh")
 
-from tests.remote_support import ROOT, endpoint, free_port, living_children, stop  # noqa: E402
+from tests.remote_support import endpoint, free_port, living_children, spawn_performer, stop  # noqa: E402
 from tests.shell_fixtures import DOMAIN  # noqa: E402
 
 PROBLEM = """(define (problem p) (:domain house)
@@ -37,36 +35,12 @@ def performers_alive() -> list:
     return out
 
 
-def listening_performer(port: int, *args: str, pid: str, ready_timeout: float = 15.0) -> subprocess.Popen:
-    """A ``plansys performer`` process listening on ``port`` (the shell connects to it)."""
-    cmd = [
-        sys.executable,
-        "-m",
-        "plansys.cli.main",
-        "performer",
-        "--id",
-        pid,
-        "--listen",
-        endpoint(port),
-        *args,
-    ]
-    proc = subprocess.Popen(cmd, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True, cwd=ROOT)
-    deadline = time.monotonic() + ready_timeout
-    assert proc.stderr is not None
-    while time.monotonic() < deadline:
-        line = proc.stderr.readline()
-        if "ready" in line:
-            return proc
-        if not line and proc.poll() is not None:
-            break
-    stop(proc)
-    raise AssertionError(f"performer {pid} did not start")
-
-
 @pytest.fixture(scope="module")
 def mover():
     port = free_port()
-    proc = listening_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.01", pid="mover")
+    proc = spawn_performer(
+        port, "--dry-run", "--actions", "move", "--time-scale", "0.01", pid="mover", listen=True
+    )
     yield endpoint(port)
     stop(proc)
     assert proc.poll() is not None and performers_alive() == []  # no performer is left
@@ -132,7 +106,7 @@ def test_run_without_a_performer_names_the_actions_nobody_offers(files):
     from plansys.shell.commands import execute_line
 
     port = free_port()
-    quiet = listening_performer(port, "--dry-run", "--actions", "dock", pid="docker")  # not 'move'
+    quiet = spawn_performer(port, "--dry-run", "--actions", "dock", pid="docker", listen=True)  # not 'move'
     ep = endpoint(port)
     try:
         s, out, err = connected_session(files, ep, wait=0.3)
