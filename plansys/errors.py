@@ -94,3 +94,11 @@ class PluginError(PlansysError):
 
 class ConfigError(PlansysError):
     """Bad configuration or command-line values."""
+
+
+def check_choice(what: str, value: object, choices) -> None:
+    """Raise :class:`ConfigError` ``unknown WHAT 'value'; choose one of: a, b`` unless
+    ``value`` is one of ``choices``: one wording for every named option of the framework,
+    its skills and its applications."""
+    if value not in choices:
+        raise ConfigError(f"unknown {what} {value!r}; choose one of: {', '.join(map(str, choices))}")

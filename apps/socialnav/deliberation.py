@@ -150,10 +150,9 @@ class DeliberationClock(SimClock):
     ``("plan", actions, measured_s)``."""
 
     def __init__(self, mode: str = "modelled", start: float = 0.0, costs: Any = None) -> None:
-        if mode not in MODES:
-            from plansys.errors import ConfigError
+        from plansys.errors import check_choice
 
-            raise ConfigError(f"unknown deliberation mode {mode!r}; choose one of: {', '.join(MODES)}")
+        check_choice("deliberation mode", mode, MODES)
         super().__init__(start)
         self.mode = mode
         self.costs = CostModel.from_value(costs)

@@ -65,30 +65,17 @@ class StudySettings:
     def __post_init__(self) -> None:
         from plansys.apps.socialnav.deliberation import MODES, CostModel
         from plansys.apps.socialnav.world_setup import INTERACTION_ENDS
-        from plansys.errors import ConfigError
+        from plansys.errors import ConfigError, check_choice
 
-        if self.dwb_grid not in DWB_GRIDS:
-            raise ConfigError(f"unknown DWB grid {self.dwb_grid!r}; choose one of: {', '.join(DWB_GRIDS)}")
+        check_choice("DWB grid", self.dwb_grid, DWB_GRIDS)
         if not self.goal_tolerance > 0:
             raise ConfigError(f"the goal tolerance must be positive, not {self.goal_tolerance}")
-        if self.deliberation not in MODES:
-            raise ConfigError(
-                f"unknown deliberation mode {self.deliberation!r}; choose one of: {', '.join(MODES)}"
-            )
-        if self.interaction_end not in INTERACTION_ENDS:
-            raise ConfigError(
-                f"unknown interaction end {self.interaction_end!r}; choose one of: {', '.join(INTERACTION_ENDS)}"
-            )
-        if self.dwb_oscillation not in OSCILLATION:
-            raise ConfigError(
-                f"unknown DWB oscillation behaviour {self.dwb_oscillation!r}; choose one of: {', '.join(OSCILLATION)}"
-            )
+        check_choice("deliberation mode", self.deliberation, MODES)
+        check_choice("interaction end", self.interaction_end, INTERACTION_ENDS)
+        check_choice("DWB oscillation behaviour", self.dwb_oscillation, OSCILLATION)
         if self.person_radius is not None and not self.person_radius > 0:
             raise ConfigError(f"the person's radius must be positive, not {self.person_radius}")
-        if self.dwb_goal_critics not in GOAL_CRITICS:
-            raise ConfigError(
-                f"unknown DWB goal-phase critics {self.dwb_goal_critics!r}; choose one of: {', '.join(GOAL_CRITICS)}"
-            )
+        check_choice("DWB goal-phase critics", self.dwb_goal_critics, GOAL_CRITICS)
         if not 0 <= self.teb_backwards < float("inf"):
             raise ConfigError(f"TEB's backwards speed must be >= 0 m/s, not {self.teb_backwards}")
         # from summary.json / a worker's task the costs arrive as a dict

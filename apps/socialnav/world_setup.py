@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from plansys.apps.socialnav.deliberation import DeliberationClock
-from plansys.errors import ConfigError
+from plansys.errors import ConfigError, check_choice
 
 # The study's scene (robot home pose, where the person stands) is defined once, by the
 # navigation world whose defaults it is.
@@ -109,10 +109,7 @@ class SocialWorld:
         performer_rate: float | str = "event",
         interaction_end: str = "neutral",
     ) -> None:
-        if interaction_end not in INTERACTION_ENDS:
-            raise ConfigError(
-                f"unknown interaction end {interaction_end!r}; choose one of: {', '.join(INTERACTION_ENDS)}"
-            )
+        check_choice("interaction end", interaction_end, INTERACTION_ENDS)
         self.performer_rate = performer_rate
         self.interaction_end = interaction_end
         self.sim = sim

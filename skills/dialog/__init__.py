@@ -55,10 +55,9 @@ class ScriptEntry:
     delay: float = 0.0
 
     def __post_init__(self) -> None:
-        from plansys.errors import ConfigError
+        from plansys.errors import ConfigError, check_choice
 
-        if self.kind not in KINDS:
-            raise ConfigError(f"unknown dialog request {self.kind!r}; choose one of: {', '.join(KINDS)}")
+        check_choice("dialog request", self.kind, KINDS)
         if (self.at is None) == (self.after is None):
             raise ConfigError(
                 f"dialog request {self.kind!r} needs exactly one of 'at' (sim time) or 'after' (event)"
@@ -140,10 +139,9 @@ class DialogSkill:
 
     def say(self, kind: str, t: float | None = None) -> DialogRequest:
         """Emit an unscripted request now (does not consume the script)."""
-        if kind not in KINDS:
-            from plansys.errors import ConfigError
+        from plansys.errors import check_choice
 
-            raise ConfigError(f"unknown dialog request {kind!r}; choose one of: {', '.join(KINDS)}")
+        check_choice("dialog request", kind, KINDS)
         return self._emit(kind, self._now() if t is None else float(t), -1)
 
     @property

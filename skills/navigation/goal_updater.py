@@ -70,10 +70,9 @@ def candidates(
     approach: in front, facing the person (yaw - pi); follow: behind, facing the same way
     as the person; escort: beside (left, then right at each distance), facing the same way.
     """
-    if mode not in MODES:
-        from plansys.errors import ConfigError
+    from plansys.errors import check_choice
 
-        raise ConfigError(f"unknown navigation mode {mode!r}; choose one of: {', '.join(MODES)}")
+    check_choice("navigation mode", mode, MODES)
     out = []
     for d in candidate_distances(intimate_radius, robot_radius, personal_radius):
         if mode == "approach":

@@ -146,10 +146,9 @@ class NavigationSkill:
         following), which opens the cooperation wedge the goal updater aims into; the
         activity stays until changed (the robot remains in the interaction).
         """
-        if mode not in MODES:
-            from plansys.errors import ConfigError
+        from plansys.errors import check_choice
 
-            raise ConfigError(f"unknown navigation mode {mode!r}; choose one of: {', '.join(MODES)}")
+        check_choice("navigation mode", mode, MODES)
         person = self.sim.world.person(person_id)
         person.activity = ACTIVITY_OF_MODE[mode]
         self.sim.refresh_costmap()

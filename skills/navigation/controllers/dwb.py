@@ -423,20 +423,11 @@ class DWBController(LocalController):
     def __init__(self, config: DWBConfig | None = None) -> None:
         super().__init__(config or DWBConfig())
         cfg = self.config
-        from plansys.errors import ConfigError
+        from plansys.errors import check_choice
 
-        if cfg.oscillation not in OSCILLATION_MODES:
-            raise ConfigError(
-                f"unknown DWB oscillation behaviour {cfg.oscillation!r}; choose one of: {', '.join(OSCILLATION_MODES)}"
-            )
-        if cfg.goal_critics not in GOAL_CRITICS:
-            raise ConfigError(
-                f"unknown DWB goal-phase critics {cfg.goal_critics!r}; choose one of: {', '.join(GOAL_CRITICS)}"
-            )
-        if cfg.scoring not in SCORING_MODES:
-            raise ConfigError(
-                f"unknown DWB scoring {cfg.scoring!r}; choose one of: {', '.join(SCORING_MODES)}"
-            )
+        check_choice("DWB oscillation behaviour", cfg.oscillation, OSCILLATION_MODES)
+        check_choice("DWB goal-phase critics", cfg.goal_critics, GOAL_CRITICS)
+        check_choice("DWB scoring", cfg.scoring, SCORING_MODES)
         steps = max(1, int(math.ceil(cfg.sim_time / cfg.time_granularity - 1e-9)))
         self._t = np.linspace(cfg.sim_time / steps, cfg.sim_time, steps)
         # how often each oscillation rule acted since construction (the benchmark reports it):
