@@ -57,6 +57,21 @@ def fed(ex, pe, plan):
     return feed, inbox
 
 
+def run_behind_feed(ex, feed) -> threading.Thread:
+    """Start the run on a thread as ``plansys run --monitor`` does: once the view said it
+    is ready, the feed starts, the executor runs, the feed finishes (``ex.result`` after)."""
+
+    def work():
+        feed.ready.wait(10)
+        feed.start()
+        ex.run()
+        feed.finish()
+
+    runner = threading.Thread(target=work)
+    runner.start()
+    return runner
+
+
 def test_the_executor_gets_no_subscriber_from_the_monitor():
     de, pe, plan = house(2)
     ex = dry_executor(de, pe, plan)
@@ -236,14 +251,7 @@ def test_pilot_panels_show_actions_gantt_performers_knowledge_and_log():
     feed, inbox = fed(ex, pe, plan)
     app = MonitorApp(inbox, control=feed.control)
 
-    def work():
-        feed.ready.wait(10)
-        feed.start()
-        ex.run()
-        feed.finish()
-
-    runner = threading.Thread(target=work)
-    runner.start()
+    runner = run_behind_feed(ex, feed)
     panels = run_app(app, lambda: app.model.finished and inbox.pending() == 0 and feed.shown.is_set())
     runner.join(timeout=10)
     assert feed.ready.is_set() and feed.shown.is_set()  # the UI's answers reach the feed
@@ -268,14 +276,7 @@ def test_pilot_key_c_cancels_a_running_plan():
     feed, inbox = fed(ex, pe, plan)
     app = MonitorApp(inbox, control=feed.control)
 
-    def work():
-        feed.ready.wait(10)
-        feed.start()
-        ex.run()
-        feed.finish()
-
-    runner = threading.Thread(target=work)
-    runner.start()
+    runner = run_behind_feed(ex, feed)
     panels = run_app(app, lambda: app.model.finished, keys=[("c", lambda: bool(app.model.performers))])
     runner.join(timeout=10)
     assert ex.result.status == "cancelled" and "cancelled from the monitor" in ex.result.message
@@ -291,20 +292,11 @@ def test_pilot_q_closes_the_view_and_the_run_goes_on():
     ex = dry_executor(de, pe, plan, clock=RealClock())
     feed, inbox = fed(ex, pe, plan)
     app = MonitorApp(inbox, control=feed.control)
-    box = {}
-
-    def work():
-        feed.ready.wait(10)
-        feed.start()
-        box["result"] = ex.run()
-        feed.finish()
-
-    runner = threading.Thread(target=work)
-    runner.start()
+    runner = run_behind_feed(ex, feed)
     run_app(app, lambda: True, keys=[("q", lambda: bool(app.model.performers))])
     runner.join(timeout=10)
     assert feed.detached.is_set()  # nothing more is sent once the view is gone
-    assert box["result"].succeeded and not feed.cancel_requested
+    assert ex.result.succeeded and not feed.cancel_requested
 
 
 def test_redraw_rate_is_capped_at_20_hz():

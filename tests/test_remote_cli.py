@@ -16,6 +16,9 @@ from tests.remote_support import ROOT, endpoint, free_port, living_children, spa
 WALL_CLOCK_METRICS = {"wall_time_s", "first_command_s", "goal_active_s"}  # measured, never equal
 
 
+SIMPLE_RUN = ("run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl"))
+
+
 @pytest.fixture
 def procs():
     already = {c.pid for c in living_children()}  # e.g. warm planner workers of earlier tests
@@ -102,9 +105,7 @@ def test_run_remote_without_performers_says_which_actions_nobody_offers(capsys):
     port = free_port()
     code = main(
         [
-            "run",
-            str(ROOT / "domains/simple.pddl"),
-            str(ROOT / "problems/simple.pddl"),
+            *SIMPLE_RUN,
             "--remote",
             "--listen",
             endpoint(port),
@@ -123,9 +124,7 @@ def test_run_remote_dry_run_uses_a_performer_process(capsys, procs):
     procs.append(spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.01", pid="mover"))
     code, out = run_json(
         capsys,
-        "run",
-        str(ROOT / "domains/simple.pddl"),
-        str(ROOT / "problems/simple.pddl"),
+        *SIMPLE_RUN,
         "--remote",
         "--listen",
         endpoint(port),
@@ -150,9 +149,7 @@ def test_run_remote_mixes_local_executors_with_a_performer_process(capsys, procs
     procs.append(spawn_performer(port, "remote_executors:DearMove", pid="mover"))
     code, out = run_json(
         capsys,
-        "run",
-        str(ROOT / "domains/simple.pddl"),
-        str(ROOT / "problems/simple.pddl"),
+        *SIMPLE_RUN,
         "--remote",
         "--listen",
         endpoint(port),
@@ -172,7 +169,7 @@ def test_run_remote_gives_each_action_to_the_lowest_bid_local_or_remote(capsys, 
 
     port = free_port()
     procs.append(spawn_performer(port, "remote_executors:CheapMove", pid="cheap"))
-    argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl"), "--json"]
+    argv = [*SIMPLE_RUN, "--json"]
     argv += ["--remote", "--listen", endpoint(port), "--wait-performers", "10"]
     # the performer bids 1, the local executor 5: the performer gets both moves
     code, out = run_json(capsys, *argv, "--local", "tests.remote_executors:DearMove")
@@ -185,7 +182,7 @@ def test_run_remote_gives_each_action_to_the_lowest_bid_local_or_remote(capsys, 
 
 
 def test_local_without_remote_and_negative_retries_are_refused(capsys):
-    argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl")]
+    argv = list(SIMPLE_RUN)
     assert main([*argv, "--dry-run", "--local", "all"]) == 2
     assert "--local mixes local executors with remote performers; add --remote" in capsys.readouterr().err
     assert main([*argv, "--remote", "--performer-retries", "-1"]) == 2
@@ -221,7 +218,7 @@ def test_plot_with_remote_and_no_world_says_why(capsys, procs, tmp_path):
     port = free_port()
     procs.append(spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0", pid="mover"))
     png = tmp_path / "x.png"
-    argv = ["run", str(ROOT / "domains/simple.pddl"), str(ROOT / "problems/simple.pddl")]
+    argv = list(SIMPLE_RUN)
     assert main([*argv, "--remote", "--listen", endpoint(port), "--plot", str(png)]) == 0
     assert "--plot: no picture written (no performer ran a world for this mission)" in capsys.readouterr().err
     assert not png.exists()

@@ -46,34 +46,46 @@ def performer_of_running(fleet: RemoteFleet, timeout: float = 10.0) -> str:
     raise AssertionError("no action started remotely")
 
 
+def two_ready_movers(fleet: RemoteFleet, port: int, procs: list) -> tuple[dict, ExecutorRegistry]:
+    """Performers alpha and beta serving dry-run ``move`` on ``port``, both seen live by
+    ``fleet``; ``(processes by id, the registry they are attached to)``."""
+    by_id = {}
+    for pid in ("alpha", "beta"):
+        by_id[pid] = spawn_performer(port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid)
+        procs.append(by_id[pid])
+    reg = fleet.attach(ExecutorRegistry())
+    assert fleet.wait_for(["move"], 10) == []
+    while len({o.pid for o in fleet.live("move")}) < 2:
+        time.sleep(0.01)
+    return by_id, reg
+
+
+def kill_the_running_performer(fleet: RemoteFleet, by_id: dict) -> tuple[threading.Thread, dict]:
+    """A thread that SIGKILLs the performer as soon as it runs an action; the dict it fills
+    says which one (``pid``) and when (``t``, monotonic)."""
+    killed: dict = {}
+
+    def killer():
+        victim = performer_of_running(fleet)
+        killed["pid"], killed["t"] = victim, time.monotonic()
+        os.kill(by_id[victim].pid, signal.SIGKILL)
+
+    thread = threading.Thread(target=killer, daemon=True)
+    thread.start()
+    return thread, killed
+
+
 def test_sigkill_mid_action_is_retried_on_the_other_performer_without_a_replan(procs):
     """max_replans=0: only the direct re-dispatch to the live performer can save the mission."""
     port = free_port()
     fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]))
     try:
-        by_id = {}
-        for pid in ("alpha", "beta"):
-            by_id[pid] = spawn_performer(
-                port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid
-            )
-            procs.append(by_id[pid])
-        reg = fleet.attach(ExecutorRegistry())
-        assert fleet.wait_for(["move"], 10) == []
-        while len({o.pid for o in fleet.live("move")}) < 2:
-            time.sleep(0.01)
+        by_id, reg = two_ready_movers(fleet, port, procs)
         de, pe, plan = goal_problem(moves=2)
         events = []
         ex = Executor(de, pe, plan, reg, fleet.clock, max_replans=0)
         ex.subscribe(lambda e: events.append((time.monotonic(), e)))
-        killed = {}
-
-        def killer():
-            victim = performer_of_running(fleet)
-            killed["pid"], killed["t"] = victim, time.monotonic()
-            os.kill(by_id[victim].pid, signal.SIGKILL)
-
-        t = threading.Thread(target=killer, daemon=True)
-        t.start()
+        t, killed = kill_the_running_performer(fleet, by_id)
         res = ex.run(timeout=20)
         t.join(5)
         assert res.status == "succeeded", res.message
@@ -99,30 +111,13 @@ def test_without_retries_a_sigkill_is_recovered_by_a_replan_on_the_other_perform
     port = free_port()
     fleet = RemoteFleet(SessionSettings(listen=[endpoint(port)]), retries=0)
     try:
-        by_id = {}
-        for pid in ("alpha", "beta"):
-            by_id[pid] = spawn_performer(
-                port, "--dry-run", "--actions", "move", "--time-scale", "0.1", pid=pid
-            )
-            procs.append(by_id[pid])
-        reg = fleet.attach(ExecutorRegistry())
-        assert fleet.wait_for(["move"], 10) == []
-        while len({o.pid for o in fleet.live("move")}) < 2:
-            time.sleep(0.01)
+        by_id, reg = two_ready_movers(fleet, port, procs)
         de, pe, plan = goal_problem(moves=2)
         events = []
         with Planner("native", timeout=10) as planner:
             ex = Executor(de, pe, plan, reg, fleet.clock, planner, max_replans=2)
             ex.subscribe(lambda e: events.append((time.monotonic(), e)))
-            killed = {}
-
-            def killer():
-                victim = performer_of_running(fleet)
-                killed["pid"], killed["t"] = victim, time.monotonic()
-                os.kill(by_id[victim].pid, signal.SIGKILL)
-
-            t = threading.Thread(target=killer, daemon=True)
-            t.start()
+            t, killed = kill_the_running_performer(fleet, by_id)
             res = ex.run(timeout=20)
             t.join(5)
         assert res.status == "succeeded", res.message
