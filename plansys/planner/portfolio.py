@@ -637,8 +637,11 @@ class Planner:
                 out = search.outcome()
                 if out.status != "timeout" and not (out.status == "unsolvable" and not out.proved):
                     return None  # a proof, unsupported, memout: the main search's answer stands
-            if not main_alive and not partner.running():
-                return partner.first(0.0)
+            if not main_alive and not partner.running():  # its plan, if any, came between polls
+                kplan = partner.first(0.0)
+                if kplan is not None:
+                    att["partner_found"] = True
+                return kplan
         return None
 
     def _up_race(self, domain, problem, order, deadline, attempts) -> tuple:
