@@ -8,7 +8,12 @@ goes on this (the main) thread, the sender thread batches at 20 Hz. Without the 
 same run goes on the same thread with no subscriber.
 
 Pairs are interleaved and their order alternates (the load drifts); medians and ratios
-are printed with the load. Figures: wall time of ``Executor.run``; CPU of this whole
+are printed with the load. Both runs of a pair start after the same idle gap (``--settle``,
+default 0.3 s: about what the monitored run waits for the UI to be on screen). Without it
+the baseline starts with the caches and the core hot from building the plan and the
+monitored one after the wait, which alone measured ~5 % slower with no monitor running
+(a run after 0.6 s of sleep against one right after building it); ``--settle 0`` gives the
+unequal comparison, and both are worth reading. Figures: wall time of ``Executor.run``; CPU of this whole
 process (executor thread + the monitor's sender and control threads) during the run; the
 UI process's CPU during the run (psutil); how long after the run's end the view showed
 it. Target: wall ratio <= 1.10.
@@ -18,7 +23,7 @@ of the same 1,000 actions typed into a shell pane: the time until the five panel
 the pane, until ``finished: succeeded`` is, and from ``q`` to the shell's next line; beside
 the same command without ``--monitor`` (until it exits).
 
-Run: ``python benchmarks/bench_monitor.py [--quick] [--pairs N] [--actions N] [--no-e2e]``
+Run: ``python benchmarks/bench_monitor.py [--quick] [--pairs N] [--actions N] [--settle S] [--no-e2e]``
 (needs tmux).
 """
 
@@ -40,6 +45,7 @@ from bench_executor import shuttle_plan, simple_world  # noqa: E402  (the execut
 
 N = int(sys.argv[sys.argv.index("--actions") + 1]) if "--actions" in sys.argv else 1_000
 SIZE = (160, 50)
+SETTLE = float(sys.argv[sys.argv.index("--settle") + 1]) if "--settle" in sys.argv else 0.3
 
 
 def make():
@@ -82,6 +88,7 @@ class Pane:
 
 def without_monitor() -> dict:
     ex, _, _ = make()
+    time.sleep(SETTLE)
     t, p, c = timed(ex)
     return {"wall": t, "proc": p, "thread": c}
 
@@ -101,6 +108,7 @@ def with_monitor(pane: Pane, check: bool = False) -> dict:
         feed.hello()
         assert ui.wait_ready(feed), "the monitor's UI process did not start"
         startup = time.perf_counter() - s0
+        time.sleep(max(0.0, SETTLE - startup))
         feed.start()
         uip = psutil.Process(ui.pid)
         u0 = sum(uip.cpu_times()[:2])
@@ -216,7 +224,7 @@ def end_to_end_figures(pairs: int) -> None:
 def main() -> None:
     if shutil.which("tmux") is None:
         sys.exit("bench_monitor needs tmux (the UI draws into a tmux pane)")
-    pairs = 3 if "--quick" in sys.argv else 9
+    pairs = 5 if "--quick" in sys.argv else 31
     if "--pairs" in sys.argv:
         pairs = int(sys.argv[sys.argv.index("--pairs") + 1])
     load = os.getloadavg()
@@ -240,13 +248,14 @@ def main() -> None:
     def m(rows, k):
         return med(r[k] for r in rows)
 
-    print(f"{N:,}-action dry run (SimClock), median of {pairs} interleaved pairs; UI process drawing")
-    print(f"into a {SIZE[0]}x{SIZE[1]} tmux pane:")
+    print(f"{N:,}-action dry run (SimClock), median of {pairs} interleaved pairs, each run after")
+    print(f"{SETTLE:.2f} s idle; UI process drawing into a {SIZE[0]}x{SIZE[1]} tmux pane:")
     a, b = m(plain, "wall"), m(mon, "wall")
     print(f"   wall, without monitor            {a * 1000:8.1f} ms")
     print(f"   wall, monitor open               {b * 1000:8.1f} ms   ratio {b / a:.3f} (target <= 1.10)")
     ratios = sorted(y["wall"] / x["wall"] for x, y in zip(plain, mon))
     print(f"   per-pair wall ratios             {' '.join(f'{r:.2f}' for r in ratios)}")
+    print(f"   median of the per-pair ratios    {med(ratios):8.3f}")
     pa, pb = m(plain, "proc"), m(mon, "proc")
     print(f"   executor process CPU, without    {pa * 1000:8.1f} ms")
     print(f"   executor process CPU, monitor    {pb * 1000:8.1f} ms   ratio {pb / pa:.3f}")

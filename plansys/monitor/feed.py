@@ -185,7 +185,7 @@ class MonitorFeed:
         if self.detached.is_set():
             return
         with self._sampling:
-            new, rows, end = self.records.sample() if self.records is not None else ([], [], None)
+            new, rows, end = self.records.sample() if self.records is not None else (None, [], None)
             diff = self.kb.diff() if self.kb is not None else None
         ex = self.executor
         now = None if ex is None else float(ex.clock.now())

@@ -11,7 +11,10 @@ attributes of each unfinished record; nothing runs per event.
 
 Wire tuples (marshal-able):
 
-* new record: ``(index, id, name, args, planned_start, duration, revision)``, once;
+* new records: ``(first index, ids, names, args, planned starts, durations, revisions)``,
+  one list per field over the records appended since the last sample (once each: a
+  1,000-action plan is seven list comprehensions and seven marshalled lists, not a
+  thousand tuples, which halved the sender's first sample in a run);
 * changed record: ``(index, state, started, finished, completion, message, executor,
   executor_done)``;
 * result: ``(status, message, replans, makespan)``, once, when the run is over.
@@ -37,18 +40,25 @@ class RecordSampler:
         self._open: dict[int, tuple | None] = {}  # index -> last row sent (None: not yet)
         self._finished = False
 
-    def sample(self) -> tuple[list, list, tuple | None]:
-        """``(new records, changed records, result or None)`` as wire tuples."""
+    def sample(self) -> tuple[tuple | None, list, tuple | None]:
+        """``(new records or None, changed records, result or None)`` as wire tuples."""
         ex = self.ex
         result = ex.result  # read first: when it is set, every record below is final
         recs = ex.records
         n = len(recs)
-        new = []
+        new: tuple | None = None
         if n > self._seen:
-            for i in range(self._seen, n):
-                r = recs[i]
-                new.append((i, r.id, r.name, r.args, r.planned_start, r.duration, r.plan_revision))
-                self._open[i] = None
+            block = recs[self._seen : n]
+            new = (
+                self._seen,
+                [r.id for r in block],
+                [r.name for r in block],
+                [r.args for r in block],
+                [r.planned_start for r in block],
+                [r.duration for r in block],
+                [r.plan_revision for r in block],
+            )
+            self._open.update(dict.fromkeys(range(self._seen, n)))
             self._seen = n
         rows = []
         done = []
@@ -102,7 +112,9 @@ class RecordFold:
         self._revision = 0
         self._finished = False
 
-    def fold(self, now: float | None, plan_started: float | None, new: list, rows: list, end: Any) -> list:
+    def fold(
+        self, now: float | None, plan_started: float | None, new: tuple | None, rows: list, end: Any
+    ) -> list:
         out: list = []  # (sort key, event): time, then the plan's revision, plan events first
         if new:
             self._plans(new, rows, plan_started, out)
@@ -138,11 +150,14 @@ class RecordFold:
             events.append(Event(t_now, "finished", message=message, data=data))
         return events
 
-    def _plans(self, new: list, rows: list, plan_started: float | None, out: list) -> None:
+    def _plans(self, new: tuple, rows: list, plan_started: float | None, out: list) -> None:
         """New records, one group per plan revision in order: each group gets its
         ``plan_accepted`` (and ``replan`` after the first) before its actions."""
+        first, ids, names, argss, pstarts, durations, revs = new
         groups: dict[int, list[int]] = {}
-        for i, aid, name, args, pstart, duration, rev in new:
+        for i, aid, name, args, pstart, duration, rev in zip(
+            range(first, first + len(ids)), ids, names, argss, pstarts, durations, revs
+        ):
             self._static[i] = (aid, name, tuple(args), pstart, duration, rev)
             groups.setdefault(rev, []).append(i)
         started = {r[0]: r[2] for r in rows if r[2] is not None}
