@@ -123,3 +123,45 @@ def test_run_without_a_performer_names_the_actions_nobody_offers(files):
     assert "no performer for (move r2d2 hall cook)" in msg and ep in msg and "Traceback" not in msg
     assert s.pe.facts() >= {("robot_at", "r2d2", "hall")}  # nothing ran
     assert [p for p in performers_alive() if "docker" in p.cmdline()] == []  # stopped, not orphaned
+
+
+def test_a_performers_world_stays_in_step_with_the_shells_knowledge_base(monkeypatch):
+    """The performer builds the study's world from the shell's knowledge base, and every
+    action's effects reach the world's copy as in ``plansys run --remote``: both end in the
+    same state (approached, and back home after ``return``)."""
+    from plansys.executors.social_nav import (
+        ApproachExecutor,
+        GetCloseExecutor,
+        MoveAwayExecutor,
+        ReturnExecutor,
+    )
+    from plansys.remote import Performer, SessionSettings
+    from plansys.shell.commands import execute_line
+    from tests.remote_support import ROOT
+
+    port = free_port()
+    performer = Performer(
+        [ApproachExecutor, MoveAwayExecutor, GetCloseExecutor, ReturnExecutor],
+        SessionSettings(listen=[endpoint(port)]),
+        performer_id="tiago",
+    )
+    built = []
+    build = performer._build_world
+    monkeypatch.setattr(performer, "_build_world", lambda *a: built.append(build(*a)) or built[-1])
+    files = (str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/approach.pddl"))
+    try:
+        s, out, err = connected_session(files, endpoint(port))
+        try:
+            assert execute_line(s, "run"), err.getvalue()
+        finally:
+            s.close()
+        assert len(built) == 1, "the performer built no world for the shell's mission"
+        copy = built[0].pe
+        deadline = time.monotonic() + 2.0  # received; the world's own thread applies it
+        while copy.state.facts != s.pe.state.facts and time.monotonic() < deadline:
+            time.sleep(0.02)
+    finally:
+        performer.close()
+    assert "Successful finished" in out.getvalue()
+    assert copy.state.facts == s.pe.state.facts  # the executor's effects reached the world's copy
+    assert {("approached", "tiago", "person1"), ("robot_at", "tiago", "home")} <= copy.state.facts

@@ -630,6 +630,18 @@ class RemoteFleet:
 
         self._unwatch = pe.subscribe(changed)
 
+    def sync_worlds(self, timeout: float = 1.0) -> None:
+        """Return once every performer with a world for this mission has received the
+        knowledge updates sent to it so far: a query to each, sent after them on the same
+        link, is answered after they arrived. A front-end that closes right after its run
+        (the shell's ``run``) calls it first, so the last action's effects reach the worlds'
+        copies instead of being dropped with the session."""
+        for pid in sorted(self._world_peers | set(self._world_alive)):
+            try:
+                self.performer_info(pid, timeout=timeout)
+            except Exception as exc:  # the performer or the session is going away
+                log.debug("no sync with performer %s: %s", pid, exc)
+
     def keeps_alive(self) -> bool:
         """True while a performer's world says the mission goes on after its goal (a
         dialog still going on; :class:`~plansys.remote.messages.WorldStatus`)."""

@@ -10,8 +10,10 @@ to a live remote performer (bindings registered through the public
 ``RemoteFleet.attach(registry)``, most specific first, then bids); with ``set dry-run on``
 the dry-run performer takes the actions no performer offers; otherwise a local
 entry-point executor takes them (a local executor is only used for an action no remote
-performer offers: at equal specificity it would win every tie). Before the run the shell
-waits up to ``wait_performers`` seconds for performers of the plan's actions and refuses a
+performer offers: at equal specificity it would win every tie). A performer that builds
+the mission's world (a ``plansys.worlds`` provider claims it; not with ``--no-world``)
+builds it from the shell's knowledge base, and the two stay in step both ways
+(:meth:`RemoteFleet.join_mission`). Before the run the shell waits up to ``wait_performers`` seconds for performers of the plan's actions and refuses a
 plan some action of which nobody can perform, naming them.
 """
 
@@ -51,7 +53,9 @@ class RemoteRun:
             self.fleet.attach(self.registry)
             self.world_args = world_args  # the options 'plansys run' gives a world provider
             world = {k: getattr(world_args, k, None) for k in WORLD_OPTIONS}
-            self.fleet.set_mission(session.de, session.pe, world)
+            # as 'plansys run --remote': a performer's world gets the mission, its knowledge
+            # updates reach the shell's knowledge base, every change of it reaches the world
+            self.fleet.join_mission(session.de, session.pe, world)
             actions = [(it.name, tuple(it.args)) for it in plan.items]
             wait = session.settings.wait_performers
             missing = self.fleet.wait_for(actions, min(wait, 1.0) if dry else wait)
@@ -81,4 +85,5 @@ class RemoteRun:
             self.skills = _world(session.de, session.pe, self.clock, self.world_args)
 
     def close(self) -> None:
+        self.fleet.sync_worlds()  # the last effects reach the worlds' copies before the session goes
         self.fleet.close()
