@@ -76,6 +76,7 @@ def test_a_plan_whose_validation_would_end_past_the_deadline_is_a_timeout(monkey
 
     monkeypatch.setattr(portfolio, "tighten", slow_tighten)
     monkeypatch.setattr(portfolio, "BOUNDED_VALIDATION_ABOVE", 0)
+    monkeypatch.setattr(portfolio, "INLINE_VALIDATION_S_PER_ACTION", 1.0)  # 0.5 s left: not inline
     with Planner("kairos", timeout=0.5) as planner:
         t = time.monotonic()
         res = planner.solve(*_simple())

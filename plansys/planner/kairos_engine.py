@@ -181,15 +181,19 @@ def plan_from_kairos(kplan, temporal: bool):
     from plansys.planner.plan import Plan, PlanItem
 
     items = []
+    add = items.append
+    make = PlanItem.of  # (a memo of the lower-cased names measured slower than str.lower)
     for k, st in enumerate(kplan.steps):
-        name = st.name.lower()
-        args = [a.lower() for a in st.args]
         if temporal:
-            items.append(PlanItem(start=float(st.time), name=name, args=args, duration=float(st.duration)))
+            add(make(float(st.time), st.name.lower(), [a.lower() for a in st.args], float(st.duration)))
         else:
-            items.append(PlanItem(start=float(k), name=name, args=args, duration=0.0))
-    items.sort(key=lambda i: i.start)
+            add(make(float(k), st.name.lower(), [a.lower() for a in st.args], 0.0))
+    items.sort(key=_start)
     return Plan(items=items)
+
+
+def _start(item) -> float:
+    return item.start
 
 
 def _outcome(result) -> KairosOutcome:

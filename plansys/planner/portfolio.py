@@ -62,7 +62,10 @@ _CLASSICAL_ORDER = ("fast-downward", "tamer", "aries", "pyperplan")
 DEADLINE_GRACE_S = 0.1  # how long after the deadline Kairos's own timeout may still report
 PARSE_GRACE_S = 0.2  # how far past the deadline Kairos's parser (which holds the GIL) may end
 VALIDATE_GRACE_S = 0.25  # how far past the deadline a found plan's validation may end
-BOUNDED_VALIDATION_ABOVE = 100  # plans with more actions are validated under the deadline
+BOUNDED_VALIDATION_ABOVE = 100  # plans with more actions are validated under the deadline...
+# ...unless the time left is that many seconds per action (validating costs 5-400 us per
+# action on bench's sets; the helper thread ~0.3 ms, a tenth of a 237-action plan's check)
+INLINE_VALIDATION_S_PER_ACTION = 0.01
 # Kairos proves unsolvability assuming no durative action overlaps itself (as POPF does);
 # aries and tamer allow it and get this long to find a plan that needs it
 SELF_OVERLAP_BUDGET_S = 3.0
@@ -479,10 +482,12 @@ class Planner:
             from plansys.planner.kairos_engine import plan_from_kairos
 
             found = plan_from_kairos(kplan, temporal)
-            try:  # small plans validate in well under a millisecond: no thread for them
+            n = len(found)
+            try:  # small plans, or plenty of time left: no thread (it costs ~0.3 ms)
                 plan, ok, why = (
                     tighten(domain, problem, found)
-                    if len(found) <= BOUNDED_VALIDATION_ABOVE
+                    if n <= BOUNDED_VALIDATION_ABOVE
+                    or n * INLINE_VALIDATION_S_PER_ACTION <= deadline - time.monotonic()
                     else within(deadline + VALIDATE_GRACE_S, lambda: tighten(domain, problem, found))
                 )
             except TimeoutError:

@@ -245,17 +245,23 @@ class GroundAction:
     def duration_violation(self, state: State, d: float, tol: float = 1e-6) -> str | None:
         """``None`` if duration ``d`` satisfies every constraint in ``state``, else the
         first violated constraint as ground PDDL text."""
-        binding = dict(zip(self._c.params, self.args))
         for c, fn in self._c.durations:
             try:
                 v = float(fn(state, self.args, None))
             except EvaluationError as err:
                 return f"(duration constraint: {err})"
-            ok = {"=": abs(d - v) <= tol, "<=": d <= v + tol, ">=": d >= v - tol, "<": d < v, ">": d > v}[
-                c.op
-            ]
+            op = c.op  # checked once per start of every durative action a validated plan has
+            if op == "=":
+                ok = abs(d - v) <= tol
+            elif op == "<=":
+                ok = d <= v + tol
+            elif op == ">=":
+                ok = d >= v - tol
+            else:
+                ok = d < v if op == "<" else d > v
             if not ok:
-                return f"({c.op} ?duration {expr_text(c.value, binding)}) (= {v:g})"
+                binding = dict(zip(self._c.params, self.args))
+                return f"({op} ?duration {expr_text(c.value, binding)}) (= {v:g})"
         return None
 
     def __repr__(self) -> str:

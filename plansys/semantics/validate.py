@@ -218,14 +218,19 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
     keys = [keys[k] for k in order]
 
     start_states: dict[int, State] = {}
-    active: dict[int, _Event] = {}  # index -> start event, for over-all checks
+    # index -> (end time, over-all condition, start event) of each running action whose
+    # over-all condition is not the empty (and): checked after every happening
+    active: dict[int, tuple[float, Any, _Event]] = {}
+    eps = 10**-_TIME_DIGITS
+    n_events = len(events)
     i = 0
-    while i < len(events):
+    while i < n_events:
         t = keys[i]
-        group: list[_Event] = []
-        while i < len(events) and keys[i] == t:
-            group.append(events[i])
-            i += 1
+        j = i + 1
+        while j < n_events and keys[j] == t:
+            j += 1
+        group = events[i:j]
+        i = j
         now = group[0].time
         # 1. point conditions in the state before the happening
         for ev in group:
@@ -233,46 +238,57 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
             if fail is not None:
                 return ValidationReport(False, fail, ev.index, now, state)
         # 2. effects, all computed in the state before, applied together
-        per_source: dict[int, tuple[_Event, Changes]] = {}  # start+end of one action at one time: one source
-        til_no = -1
-        try:
-            for ev in group:
-                ch = _event_changes(ev, state, start_states)
-                src = ev.index
-                if src < 0:
-                    src, til_no = til_no, til_no - 1
-                if src in per_source:
-                    ch = _same_action_union(per_source[src][1], ch, state)
-                per_source[src] = (ev, ch)
-        except EffectError as err:
-            return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
-        merged = Changes()
-        for ev, ch in per_source.values():
+        if len(group) == 1:  # most happenings of a long plan: one source, nothing to merge
+            ev = group[0]
             try:
-                merged = merged.merge(ch, state)
+                merged = _event_changes(ev, state, start_states)
             except EffectError as err:
-                return _event_failure(
-                    ev, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}", now, state
-                )
+                return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
+        else:
+            per_source: dict[
+                int, tuple[_Event, Changes]
+            ] = {}  # start+end of one action at one time: one source
+            til_no = -1
+            try:
+                for ev in group:
+                    ch = _event_changes(ev, state, start_states)
+                    src = ev.index
+                    if src < 0:
+                        src, til_no = til_no, til_no - 1
+                    if src in per_source:
+                        ch = _same_action_union(per_source[src][1], ch, state)
+                    per_source[src] = (ev, ch)
+            except EffectError as err:
+                return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
+            merged = Changes()
+            for ev, ch in per_source.values():
+                try:
+                    merged = merged.merge(ch, state)
+                except EffectError as err:
+                    return _event_failure(
+                        ev, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}", now, state
+                    )
         # the state is changed in place (copying it per happening was most of the time on
         # long plans); a start state is kept, as a copy, only for effects that read it
         before = None
         for ev in group:
-            if ev.kind == "start" and ev.ground.effects_end.program.reads_start_state:
-                if before is None:
-                    before = state.copy()
-                start_states[ev.index] = before
-        merged.apply(state)
-        for ev in group:
-            if ev.kind == "start":
-                active[ev.index] = ev
-            elif ev.kind == "end":
+            kind = ev.kind
+            if kind == "start":
+                ga = ev.ground
+                if ga.effects_end.program.reads_start_state:
+                    if before is None:
+                        before = state.copy()
+                    start_states[ev.index] = before
+                cond = ga.over_all
+                if not _always(cond):  # an empty over-all needs no check
+                    active[ev.index] = (ev.time + ev.duration, cond, ev)
+            elif kind == "end" and active:
                 active.pop(ev.index, None)
+        merged.apply(state)
         # 3. over-all conditions of running actions in the new state
-        for idx, ev in active.items():
-            if ev.time + ev.duration <= now + 10**-_TIME_DIGITS:
+        for idx, (end, cond, ev) in active.items():
+            if end <= now + eps:
                 continue
-            cond = ev.ground.over_all
             if not cond.holds(state, ev.duration):
                 why = cond.explain(state, ev.duration)
                 return ValidationReport(
@@ -299,6 +315,20 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
         None,
         state,
     )
+
+
+_ALWAYS: dict[int, tuple[Any, bool]] = {}  # id(compiled condition) -> (it, is it the empty (and)?)
+
+
+def _always(cond: Any) -> bool:
+    """Is a ground condition the empty ``(and)`` (asked once per lifted condition)?"""
+    lifted = cond.condition
+    got = _ALWAYS.get(id(lifted))
+    if got is None or got[0] is not lifted:
+        if len(_ALWAYS) > 4096:
+            _ALWAYS.clear()
+        got = _ALWAYS[id(lifted)] = (lifted, cond.is_trivial())
+    return got[1]
 
 
 def _sig(item) -> str:
