@@ -103,3 +103,35 @@ PROBLEM_CHAIN = parse_problem(
   (:goal (and (robot_at r1 c) (robot_at r2 c))))""",
     domain=TWO_ROBOTS,
 )
+
+
+ONLY_R1 = parse_problem(
+    """(define (problem one) (:domain simple)
+  (:objects r1 r2 - robot a b c - room)
+  (:init (robot_at r1 a) (robot_at r2 b) (connected a b) (connected b c) (connected b a))
+  (:goal (and (robot_at r1 b))))""",
+    domain=TWO_ROBOTS,
+)
+
+
+def test_drop_redundant_leaves_out_an_action_the_goal_does_not_need():
+    import time
+
+    from plansys.planner.reschedule import drop_redundant
+
+    plan = parse_plan_text("0: (move r2 b c) [5]\n0: (move r1 a b) [5]")
+    valid = lambda p: validate_plan(TWO_ROBOTS, ONLY_R1, p).ok  # noqa: E731
+    lean = drop_redundant(plan, valid, time.monotonic() + 10)
+    assert [i.signature() for i in lean.items] == ["(move r1 a b)"]  # r2's move served nothing
+    assert valid(lean)
+
+
+def test_drop_redundant_keeps_every_action_a_valid_plan_needs():
+    import time
+
+    from plansys.planner.reschedule import drop_redundant
+
+    chain = parse_plan_text("0: (move r2 b c) [5]\n0: (move r1 a b) [5]\n5.001: (move r1 b c) [5]")
+    valid = lambda p: validate_plan(TWO_ROBOTS, PROBLEM_CHAIN, p).ok  # noqa: E731
+    assert valid(chain)
+    assert drop_redundant(chain, valid, time.monotonic() + 10) is chain

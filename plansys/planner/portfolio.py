@@ -589,18 +589,25 @@ class Planner:
 
     @staticmethod
     def _shifted(domain, problem, kp, plan, until: float):
-        """Anytime: ``plan`` with its slack removed (:func:`~plansys.planner.reschedule.left_shift`)
-        when that is shorter and both plansys's validator and Kairos's accept it; else ``plan``."""
+        """Anytime: ``plan`` with its slack removed (:func:`~plansys.planner.reschedule.left_shift`),
+        then its redundant actions (:func:`~plansys.planner.reschedule.drop_redundant`) and
+        the slack that leaves, when that is shorter and both plansys's validator and Kairos's
+        accept it; else ``plan``."""
         from plansys.planner.kairos_engine import kairos_accepts
-        from plansys.planner.reschedule import left_shift
+        from plansys.planner.reschedule import drop_redundant, left_shift
 
         def valid(candidate) -> bool:
             return native_validate(domain, problem, candidate)[0] and kairos_accepts(kp, candidate)
 
         shifted = left_shift(plan, valid, until)
-        if shifted is not plan and shifted.makespan < plan.makespan - 1e-9 and valid(shifted):
-            return shifted
-        return plan
+        if shifted is not plan and not (shifted.makespan < plan.makespan - 1e-9 and valid(shifted)):
+            shifted = plan
+        lean = drop_redundant(shifted, valid, until)
+        if lean is not shifted:
+            lean = left_shift(lean, valid, until)
+            if lean.makespan < shifted.makespan - 1e-9 and valid(lean):
+                shifted = lean
+        return shifted
 
     def _race_partner(self, kp, search, deadline: float, att: dict, partners: list):
         """The first plan of ``search`` or of a partner Kairos search running LAMA alone.
