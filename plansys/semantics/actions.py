@@ -312,7 +312,7 @@ class ActionLibrary:
 
     def ground(self, name: str, args: Iterable[str], universe: Universe) -> GroundAction:
         """Bind ``args`` to the action's parameters after checking arity and types."""
-        args = tuple(a.lower() for a in args)
+        args = tuple(map(str.lower, args))
         memo = (name, args, id(universe), universe.version)
         hit = self._grounded.get(memo)
         if hit is not None and hit.at_start.universe is universe:

@@ -60,7 +60,7 @@ class ValidationReport:
         return self.ok
 
 
-@dataclass
+@dataclass(slots=True)
 class _Event:
     time: float
     kind: str  # "start" | "end" | "instant" | "til"
@@ -378,6 +378,6 @@ def _event_changes(ev: _Event, state: State, start_states: dict[int, State]) -> 
         return ev.til
     ga = ev.ground
     d = ev.duration if ga.durative else None
-    if ev.kind == "end":
-        return ga.effects_end.changes(state, d, start_states.get(ev.index))
-    return ga.effects_start.changes(state, d)
+    if ev.kind == "end":  # the effect programs directly (one call level less per event)
+        return ga.effects_end.program.changes(state, ga.args, d, start_states.get(ev.index))
+    return ga.effects_start.program.changes(state, ga.args, d)
