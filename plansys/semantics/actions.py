@@ -31,6 +31,7 @@ __all__ = [
     "GroundAction",
     "GroundCondition",
     "GroundEffects",
+    "SetView",
     "type_parents_of",
 ]
 
@@ -126,6 +127,67 @@ class GroundEffects:
         return self.program.is_empty()
 
 
+class SetView:
+    """A plain-STRIPS ground action as frozen sets (see :meth:`GroundAction.set_view`).
+
+    Why: validating a long plan is mostly checking and applying a handful of facts per
+    happening; set operations (``pos <= facts``, ``facts.isdisjoint(neg)``) do it in C, and
+    the effects are one :class:`~plansys.semantics.effects.Changes` per phase, built once and
+    shared by every plan that uses the grounding. Each condition is ``(pos, neg)``."""
+
+    __slots__ = ("at_start", "over_all", "at_end", "start_changes", "end_changes")
+
+    def __init__(self, at_start, over_all, at_end, start_changes: Changes, end_changes: Changes) -> None:
+        self.at_start: tuple[frozenset, frozenset] = at_start
+        self.over_all: tuple[frozenset, frozenset] = over_all
+        self.at_end: tuple[frozenset, frozenset] = at_end
+        self.start_changes = start_changes
+        self.end_changes = end_changes
+
+
+def _conjunction_sets(cond: GroundCondition) -> tuple[frozenset, frozenset] | None:
+    """``(facts that must hold, facts that must not)`` of a ground condition that is a
+    conjunction of (negated) non-derived facts and object (in)equalities; else None."""
+    from plansys.pddl.model import And, Atom, Equals, Not
+
+    derived = cond.condition._derived
+    pos: set = set()
+    neg: set = set()
+    todo = [cond.formula]
+    while todo:
+        f = todo.pop()
+        if isinstance(f, And):
+            todo.extend(f.args)
+            continue
+        want = True
+        if isinstance(f, Not):
+            f, want = f.arg, False
+        if isinstance(f, Equals):
+            if (f.left == f.right) is not want:
+                return None  # never holds: the general path says why
+            continue
+        if not isinstance(f, Atom) or (derived is not None and derived.is_derived(f.predicate)):
+            return None
+        if any(not hasattr(a, "name") or a.name.startswith("?") for a in f.args):
+            return None
+        (pos if want else neg).add((f.predicate, *(a.name for a in f.args)))
+    return frozenset(pos), frozenset(neg)
+
+
+def _effect_changes(eff: GroundEffects) -> Changes | None:
+    if any(it.kind not in ("add", "del") for it in eff.program._items):
+        return None
+    return Changes(frozenset(eff.adds()), frozenset(eff.deletes()), {}, {})
+
+
+def _set_view(ga: GroundAction) -> SetView | None:
+    conds = [_conjunction_sets(c) for c in (ga.at_start, ga.over_all, ga.at_end)]
+    changes = [_effect_changes(e) for e in (ga.effects_start, ga.effects_end)]
+    if any(c is None for c in conds) or any(c is None for c in changes):
+        return None
+    return SetView(*conds, *changes)  # type: ignore[arg-type]
+
+
 class CompiledAction:
     """Per-action compiled pieces (shared by all groundings): conditions, effects and the
     duration constraints as ``(constraint, value_fn)`` pairs (see
@@ -185,6 +247,7 @@ class GroundAction:
         "effects_start",
         "effects_end",
         "_c",
+        "_sets",
     )
 
     def __init__(self, compiled: CompiledAction, args: tuple[str, ...], universe: Universe | None) -> None:
@@ -198,6 +261,15 @@ class GroundAction:
         self.at_end = GroundCondition(compiled.at_end, args, universe)
         self.effects_start = GroundEffects(compiled.eff_start, args, universe)
         self.effects_end = GroundEffects(compiled.eff_end, args, universe)
+        self._sets: SetView | None | bool = False  # not computed yet
+
+    def set_view(self) -> SetView | None:
+        """The action as sets of ground facts when it is plain STRIPS (conditions: conjunctions
+        of facts, negated facts and object equalities; effects: adds and deletes), else None.
+        Computed once per grounding; what the validator's fast path uses."""
+        if self._sets is False:
+            self._sets = _set_view(self)
+        return self._sets  # type: ignore[return-value]
 
     @property
     def signature(self) -> str:

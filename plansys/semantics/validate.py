@@ -68,6 +68,7 @@ class _Event:
     ground: Any = None  # GroundAction
     duration: float = 0.0
     til: Any = None  # Changes of a timed literal
+    sets: Any = None  # the action's SetView when it is plain STRIPS (the fast path)
 
 
 def _fmt(t: float) -> str:
@@ -204,12 +205,13 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
                 state,
             )
         start = float(item.start)
+        sets = ga.set_view()
         if ga.durative:
             dur = float(item.duration)
-            events.append(_Event(start, "start", idx, ga, dur))
-            events.append(_Event(start + dur, "end", idx, ga, dur))
+            events.append(_Event(start, "start", idx, ga, dur, None, sets))
+            events.append(_Event(start + dur, "end", idx, ga, dur, None, sets))
         else:
-            events.append(_Event(start, "instant", idx, ga, 0.0))
+            events.append(_Event(start, "instant", idx, ga, 0.0, None, sets))
     for t, changes in tils:
         events.append(_Event(float(t), "til", -1, til=changes))
     keys = [round(e.time, _TIME_DIGITS) for e in events]  # the happening of each event, once
@@ -232,8 +234,26 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
         group = events[i:j]
         i = j
         now = group[0].time
-        # 1. point conditions in the state before the happening
+        # 1. point conditions in the state before the happening; a plain-STRIPS event is
+        # checked with set operations (its SetView), and the general check says why it fails
+        facts = state.facts
         for ev in group:
+            sets = ev.sets
+            if sets is not None:
+                kind = ev.kind
+                pos, neg = sets.at_end if kind == "end" else sets.at_start
+                if (
+                    pos <= facts
+                    and facts.isdisjoint(neg)
+                    and (
+                        kind != "start"
+                        or (
+                            ev.duration >= 0
+                            and ev.ground.duration_violation(state, ev.duration, DURATION_TOLERANCE) is None
+                        )
+                    )
+                ):
+                    continue
             fail = _check_point(ev, state)
             if fail is not None:
                 return ValidationReport(False, fail, ev.index, now, state)
@@ -275,19 +295,31 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
             kind = ev.kind
             if kind == "start":
                 ga = ev.ground
+                sets = ev.sets
+                if sets is not None:  # plain adds and deletes read no start state
+                    facts_of = sets.over_all
+                    if facts_of[0] or facts_of[1]:
+                        active[ev.index] = (ev.time + ev.duration, ga.over_all, ev, facts_of)
+                    continue
                 if ga.effects_end.program.reads_start_state:
                     if before is None:
                         before = state.copy()
                     start_states[ev.index] = before
                 cond = ga.over_all
                 if not _always(cond):  # an empty over-all needs no check
-                    active[ev.index] = (ev.time + ev.duration, cond, ev)
+                    active[ev.index] = (ev.time + ev.duration, cond, ev, None)
             elif kind == "end" and active:
                 active.pop(ev.index, None)
         merged.apply(state)
         # 3. over-all conditions of running actions in the new state
-        for idx, (end, cond, ev) in active.items():
+        facts = state.facts
+        for idx, (end, cond, ev, facts_of) in active.items():
             if end <= now + eps:
+                continue
+            if facts_of is not None:
+                if facts_of[0] <= facts and facts.isdisjoint(facts_of[1]):
+                    continue
+            elif cond.holds(state, ev.duration):
                 continue
             if not cond.holds(state, ev.duration):
                 why = cond.explain(state, ev.duration)
@@ -376,6 +408,9 @@ def _same_action_union(a: Changes, b: Changes, base: State) -> Changes:
 def _event_changes(ev: _Event, state: State, start_states: dict[int, State]) -> Changes:
     if ev.kind == "til":
         return ev.til
+    sets = ev.sets
+    if sets is not None:  # built once per grounding, shared (never changed: merges copy)
+        return sets.end_changes if ev.kind == "end" else sets.start_changes
     ga = ev.ground
     d = ev.duration if ga.durative else None
     if ev.kind == "end":  # the effect programs directly (one call level less per event)
