@@ -182,3 +182,24 @@ class LinkForwarder:
             except OSError:
                 pass
             s.close()
+
+
+def social_nav_performer(settings, monkeypatch) -> tuple:
+    """An in-process performer "tiago" of the study's four executors, and the list that
+    collects each world it builds for a mission (tests read the world's copy of the
+    knowledge base from it)."""
+    from plansys.executors.social_nav import (
+        ApproachExecutor,
+        GetCloseExecutor,
+        MoveAwayExecutor,
+        ReturnExecutor,
+    )
+    from plansys.remote import Performer
+
+    performer = Performer(
+        [ApproachExecutor, MoveAwayExecutor, GetCloseExecutor, ReturnExecutor], settings, performer_id="tiago"
+    )
+    built: list = []
+    build = performer._build_world
+    monkeypatch.setattr(performer, "_build_world", lambda *a: built.append(build(*a)) or built[-1])
+    return performer, built

@@ -7,21 +7,13 @@ from __future__ import annotations
 import json
 
 from plansys.cli.main import main
-from plansys.executors.social_nav import ApproachExecutor, GetCloseExecutor, MoveAwayExecutor, ReturnExecutor
-from plansys.remote import Performer, SessionSettings
-from tests.remote_support import ROOT, endpoint, free_port
+from plansys.remote import SessionSettings
+from tests.remote_support import ROOT, endpoint, free_port, social_nav_performer
 
 
 def test_the_worlds_copy_of_the_knowledge_base_ends_as_the_executors(capsys, monkeypatch):
     port = free_port()
-    performer = Performer(
-        [ApproachExecutor, MoveAwayExecutor, GetCloseExecutor, ReturnExecutor],
-        SessionSettings(connect=[endpoint(port)]),
-        performer_id="tiago",
-    )
-    built = []
-    build = performer._build_world
-    monkeypatch.setattr(performer, "_build_world", lambda *a: built.append(build(*a)) or built[-1])
+    performer, built = social_nav_performer(SessionSettings(connect=[endpoint(port)]), monkeypatch)
     try:
         argv = ["run", str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/dialog.pddl"), "--json"]
         argv += ["--seed", "3", "--remote", "--listen", endpoint(port), "--log", "/dev/null"]

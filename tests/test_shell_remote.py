@@ -129,25 +129,12 @@ def test_a_performers_world_stays_in_step_with_the_shells_knowledge_base(monkeyp
     """The performer builds the study's world from the shell's knowledge base, and every
     action's effects reach the world's copy as in ``plansys run --remote``: both end in the
     same state (approached, and back home after ``return``)."""
-    from plansys.executors.social_nav import (
-        ApproachExecutor,
-        GetCloseExecutor,
-        MoveAwayExecutor,
-        ReturnExecutor,
-    )
-    from plansys.remote import Performer, SessionSettings
+    from plansys.remote import SessionSettings
     from plansys.shell.commands import execute_line
-    from tests.remote_support import ROOT
+    from tests.remote_support import ROOT, social_nav_performer
 
     port = free_port()
-    performer = Performer(
-        [ApproachExecutor, MoveAwayExecutor, GetCloseExecutor, ReturnExecutor],
-        SessionSettings(listen=[endpoint(port)]),
-        performer_id="tiago",
-    )
-    built = []
-    build = performer._build_world
-    monkeypatch.setattr(performer, "_build_world", lambda *a: built.append(build(*a)) or built[-1])
+    performer, built = social_nav_performer(SessionSettings(listen=[endpoint(port)]), monkeypatch)
     files = (str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/approach.pddl"))
     try:
         s, out, err = connected_session(files, endpoint(port))
