@@ -220,9 +220,10 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
     keys = [keys[k] for k in order]
 
     start_states: dict[int, State] = {}
-    # index -> (end time, over-all condition, start event) of each running action whose
-    # over-all condition is not the empty (and): checked after every happening
-    active: dict[int, tuple[float, Any, _Event]] = {}
+    # index -> (end time, over-all condition, start event, its (pos, neg) fact sets or None)
+    # of each running action whose over-all condition is not the empty (and): checked after
+    # every happening
+    active: dict[int, tuple[float, Any, _Event, Any]] = {}
     eps = 10**-_TIME_DIGITS
     n_events = len(events)
     i = 0
@@ -265,9 +266,8 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
             except EffectError as err:
                 return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
         else:
-            per_source: dict[
-                int, tuple[_Event, Changes]
-            ] = {}  # start+end of one action at one time: one source
+            # the start and end of one action at one time are one source
+            per_source: dict[int, tuple[_Event, Changes]] = {}
             til_no = -1
             try:
                 for ev in group:
