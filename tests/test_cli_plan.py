@@ -14,6 +14,7 @@ import pytest
 
 from plansys.cli.main import main
 from tests.corpus import corpus_file
+from tests.process_watch import descendants_until_exit
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = Path(__file__).parent / "data" / "planner"
@@ -152,14 +153,7 @@ def test_timeout_bounds_the_whole_command_and_leaves_no_process(tmp_path):
         stderr=subprocess.PIPE,
         text=True,
     )
-    ps = psutil.Process(proc.pid)
-    seen = set()
-    while proc.poll() is None:
-        try:
-            seen |= {c.pid for c in ps.children(recursive=True)}
-        except psutil.Error:
-            pass
-        time.sleep(0.02)
+    seen = descendants_until_exit(proc, every=0.02)
     out, err = proc.communicate()
     elapsed = time.monotonic() - t0
     assert proc.returncode == 1, err

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import psutil
 
+from tests.process_watch import descendants_until_exit
+
 DATA = Path(__file__).parent / "data" / "planner"
 
 
@@ -74,13 +76,7 @@ def test_a_command_that_ends_in_time_leaves_no_helper_behind():
     proc = psutil.Popen(
         [plansys, "plan", dom, prob, "--timeout", "5"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
-    seen = set()
-    while proc.poll() is None:
-        try:
-            seen |= {c.pid for c in proc.children(recursive=True)}
-        except psutil.Error:
-            pass
-        time.sleep(0.005)
+    seen = descendants_until_exit(proc, every=0.005)
     proc.communicate()
     assert proc.returncode == 0
     time.sleep(0.2)
