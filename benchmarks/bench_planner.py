@@ -27,7 +27,7 @@ Problem sets: the PlanSys2 corpus, ``tests/data/planner``, factory variants, and
 and scaled sets) or ``--problems DIR``.
 
 Usage: ``python benchmarks/bench_planner.py [--repeats N] [--only SECTIONS] [--problems DIR]
-[--timeout S] [--budget S]``.
+[--timeout S] [--budget S] [--match REGEX]``.
 """
 
 from __future__ import annotations
@@ -414,7 +414,9 @@ def ratio_cases(extra: list[Path], scaled_sizes: tuple[int, ...]) -> list[tuple[
     return cases
 
 
-def ratio_section(repeats: int, extra: list[Path], timeout: float, scaled_sizes: tuple[int, ...]) -> None:
+def ratio_section(
+    repeats: int, extra: list[Path], timeout: float, scaled_sizes: tuple[int, ...], match: str = ""
+) -> None:
     """Warm time to the first plan: ``auto`` (models read from files, as a library caller
     reads them), ``auto`` on models without a source (Kairos reads plansys's written PDDL) and
     Kairos alone on its parsed problem, interleaved in rotating order; medians. Fast problems
@@ -425,7 +427,7 @@ def ratio_section(repeats: int, extra: list[Path], timeout: float, scaled_sizes:
     from plansys.pddl import parse_domain, parse_problem, read_domain, read_problem
     from plansys.planner import Planner
 
-    cases = ratio_cases(extra, scaled_sizes)
+    cases = [c for c in ratio_cases(extra, scaled_sizes) if re.search(match, c[0])]
     print(
         f"\n[ratio] warm time to the first plan, ms (median of {repeats}-25 interleaved; limit {timeout:g} s; {load()})"
     )
@@ -643,6 +645,7 @@ def main() -> None:
         default=(10, 100, 1000),
         help="scaled-set sizes in [ratio] (gen_scaled.py; empty: none)",
     )
+    ap.add_argument("--match", default="", help="[ratio]: only problems whose name matches this regex")
     ap.add_argument("--budget", type=float, default=10.0, help="anytime budget in [anytime]")
     ap.add_argument("--timeout-dir", action="append", type=Path, default=[], help="[timeout-files] sets")
     ap.add_argument("--file-timeout", type=float, default=5.0, help="--timeout in [timeout-files]")
@@ -653,7 +656,7 @@ def main() -> None:
     if "factory" in only:
         factory_section(args.repeats)
     if "ratio" in only:
-        ratio_section(args.repeats, args.problems, args.timeout, args.scaled_sizes)
+        ratio_section(args.repeats, args.problems, args.timeout, args.scaled_sizes, args.match)
     if "timeout" in only:
         timeout_section()
     if "timeout-files" in only:
