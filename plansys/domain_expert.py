@@ -12,7 +12,7 @@ Standard library only at import time (the reader is imported on construction).
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 
 from plansys.errors import PDDLSemanticError
@@ -147,6 +147,12 @@ class DomainExpert:
         """Bind ``args`` to the action's parameters after checking arity and types
         against ``universe`` (default: the bound knowledge base's, else the constants)."""
         return self.library.ground(name, args, universe if universe is not None else self._bound)
+
+    def ground_each(
+        self, calls: Iterable[tuple[str, Sequence[str]]], universe: Universe
+    ) -> Iterator[GroundAction]:
+        """:meth:`ground` of each ``(name, args)`` against ``universe`` (the validator's bulk form)."""
+        return self.library.ground_each(calls, universe)
 
     def compile(self, formula: Formula, param_names: Iterable[str] = ()) -> Condition:
         """Compile any formula (e.g. a goal) with this domain's derived predicates."""

@@ -1,6 +1,6 @@
 """The validator's set fast path (a plain-STRIPS ground action checked and applied as frozen
 sets) says exactly what the general evaluation says: the same verdict, message, failed
-step and time on Kairos's plans and on their broken variants."""
+step, time and state on Kairos's plans and on their broken variants."""
 
 from __future__ import annotations
 
@@ -18,7 +18,8 @@ from tests.test_planner_validator_vs_kairos import QUIRK_CASES, _extra_cases, re
 
 def _report(domain, problem, plan):
     r = validate_plan(domain, problem, plan)
-    return r.ok, r.message, r.failed_action_index, r.time
+    facts = sorted(r.final_state.facts) if r.final_state is not None else None
+    return r.ok, r.message, r.failed_action_index, r.time, facts  # where it stopped, and what held there
 
 
 def _compare(domain, problem, planner, seed, monkeypatch) -> int:

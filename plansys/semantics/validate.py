@@ -69,6 +69,7 @@ class _Event:
     duration: float = 0.0
     til: Any = None  # Changes of a timed literal
     sets: Any = None  # the action's SetView when it is plain STRIPS (the fast path)
+    phase: Any = None  # then: its start_phase or end_phase, the sets this event checks and applies
 
 
 def _fmt(t: float) -> str:
@@ -193,25 +194,39 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
 
     items = list(getattr(plan, "items", plan))
     events: list[_Event] = []
-    for idx, item in enumerate(items):
-        try:
-            ga = de.ground(item.name, tuple(item.args), universe)
-        except PlansysError as err:
-            return ValidationReport(
-                False,
-                f"action {idx} {_sig(item)} at {_fmt(item.start)}: {err.message}",
-                idx,
-                float(item.start),
-                state,
-            )
-        start = float(item.start)
-        sets = ga.set_view()
-        if ga.durative:
-            dur = float(item.duration)
-            events.append(_Event(start, "start", idx, ga, dur, None, sets))
-            events.append(_Event(start + dur, "end", idx, ga, dur, None, sets))
-        else:
-            events.append(_Event(start, "instant", idx, ga, 0.0, None, sets))
+    add = events.append
+    bulk = getattr(de, "ground_each", None)
+    calls = [(item.name, item.args) for item in items]
+    grounded = (
+        bulk(calls, universe) if bulk is not None else (de.ground(n, tuple(a), universe) for n, a in calls)
+    )
+    idx = -1
+    try:
+        for idx, ga in enumerate(grounded):
+            item = items[idx]
+            start = float(item.start)
+            sets = ga.set_view()
+            first = None if sets is None else sets.start_phase
+            if ga.durative:
+                dur = float(item.duration)
+                add(_Event(start, "start", idx, ga, dur, None, sets, first))
+                add(
+                    _Event(
+                        start + dur, "end", idx, ga, dur, None, sets, None if sets is None else sets.end_phase
+                    )
+                )
+            else:
+                add(_Event(start, "instant", idx, ga, 0.0, None, sets, first))
+    except PlansysError as err:
+        idx += 1  # the step that failed: the one after the last grounded
+        item = items[idx]
+        return ValidationReport(
+            False,
+            f"action {idx} {_sig(item)} at {_fmt(item.start)}: {err.message}",
+            idx,
+            float(item.start),
+            state,
+        )
     for t, changes in tils:
         events.append(_Event(float(t), "til", -1, til=changes))
     keys = [round(e.time, _TIME_DIGITS) for e in events]  # the happening of each event, once
@@ -232,85 +247,40 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
         j = i + 1
         while j < n_events and keys[j] == t:
             j += 1
-        group = events[i:j]
-        i = j
-        now = group[0].time
-        # 1. point conditions in the state before the happening; a plain-STRIPS event is
-        # checked with set operations (its SetView), and the general check says why it fails
-        facts = state.facts
-        for ev in group:
-            sets = ev.sets
-            if sets is not None:
-                kind = ev.kind
-                pos, neg = sets.at_end if kind == "end" else sets.at_start
-                if (
-                    pos <= facts
-                    and facts.isdisjoint(neg)
-                    and (
-                        kind != "start"
-                        or (
-                            ev.duration >= 0
-                            and ev.ground.duration_violation(state, ev.duration, DURATION_TOLERANCE) is None
-                        )
-                    )
-                ):
-                    continue
-            fail = _check_point(ev, state)
-            if fail is not None:
-                return ValidationReport(False, fail, ev.index, now, state)
-        # 2. effects, all computed in the state before, applied together
-        if len(group) == 1:  # most happenings of a long plan: one source, nothing to merge
-            ev = group[0]
-            try:
-                merged = _event_changes(ev, state, start_states)
-            except EffectError as err:
-                return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
-        else:
-            # the start and end of one action at one time are one source
-            per_source: dict[int, tuple[_Event, Changes]] = {}
-            til_no = -1
-            try:
-                for ev in group:
-                    ch = _event_changes(ev, state, start_states)
-                    src = ev.index
-                    if src < 0:
-                        src, til_no = til_no, til_no - 1
-                    if src in per_source:
-                        ch = _same_action_union(per_source[src][1], ch, state)
-                    per_source[src] = (ev, ch)
-            except EffectError as err:
-                return _event_failure(ev, f"{_who(ev)} at {_fmt(now)}: {err.message}", now, state)
-            merged = Changes()
-            for ev, ch in per_source.values():
-                try:
-                    merged = merged.merge(ch, state)
-                except EffectError as err:
-                    return _event_failure(
-                        ev, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}", now, state
-                    )
-        # the state is changed in place (copying it per happening was most of the time on
-        # long plans); a start state is kept, as a copy, only for effects that read it
-        before = None
-        for ev in group:
+        if j == i + 1 and events[i].phase is not None:
+            # one plain-STRIPS event (most happenings of a long plan): set operations inline
+            ev = events[i]
+            i = j
+            now = ev.time
+            pos, neg, removes, adds, _ = ev.phase
+            facts = state.facts
             kind = ev.kind
+            if not (pos <= facts and facts.isdisjoint(neg) and (kind != "start" or _duration_ok(ev, state))):
+                why = _check_point(ev, state)
+                if why is not None:
+                    return ValidationReport(False, why, ev.index, now, state)
+            if removes or adds:
+                facts.difference_update(removes)
+                facts.update(adds)
+                state.version += 1
             if kind == "start":
-                ga = ev.ground
-                sets = ev.sets
-                if sets is not None:  # plain adds and deletes read no start state
-                    facts_of = sets.over_all
-                    if facts_of[0] or facts_of[1]:
-                        active[ev.index] = (ev.time + ev.duration, ga.over_all, ev, facts_of)
-                    continue
-                if ga.effects_end.program.reads_start_state:
-                    if before is None:
-                        before = state.copy()
-                    start_states[ev.index] = before
-                cond = ga.over_all
-                if not _always(cond):  # an empty over-all needs no check
-                    active[ev.index] = (ev.time + ev.duration, cond, ev, None)
+                facts_of = ev.sets.over_all
+                if facts_of[0] or facts_of[1]:
+                    active[ev.index] = (now + ev.duration, ev.ground.over_all, ev, facts_of)
             elif kind == "end" and active:
                 active.pop(ev.index, None)
-        merged.apply(state)
+        else:
+            group = events[i:j]
+            i = j
+            now = group[0].time
+            fail = _GENERAL
+            if all(ev.phase is not None for ev in group):  # plain-STRIPS events only: sets
+                fail = _set_happening(group, state, active)
+            if fail is _GENERAL:
+                fail = _general_happening(group, now, state, start_states, active)
+            if fail is not None:
+                ev, message = fail
+                return ValidationReport(False, message, ev.index if ev.index >= 0 else None, now, state)
         # 3. over-all conditions of running actions in the new state
         facts = state.facts
         for idx, (end, cond, ev, facts_of) in active.items():
@@ -347,6 +317,151 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
         None,
         state,
     )
+
+
+_GENERAL = object()  # _set_happening's answer when the happening needs the general path
+
+
+def _duration_ok(ev: _Event, state: State) -> bool:
+    """Does a start event's duration satisfy its action's constraints (in ``state``)?"""
+    d = ev.duration
+    fixed = ev.sets.fixed_duration
+    if fixed is not None:  # (= ?duration NUMBER): no expression to evaluate
+        return d >= 0 and abs(d - fixed) <= DURATION_TOLERANCE
+    return d >= 0 and ev.ground.duration_violation(state, d, DURATION_TOLERANCE) is None
+
+
+def _set_point_failure(ev: _Event, state: State) -> str | None:
+    """Why a plain-STRIPS event's point condition (and a start's duration) fails in
+    ``state``, or None: checked as sets; the general check words a failure."""
+    pos, neg = ev.phase[0], ev.phase[1]
+    facts = state.facts
+    if pos <= facts and facts.isdisjoint(neg) and (ev.kind != "start" or _duration_ok(ev, state)):
+        return None
+    return _check_point(ev, state)
+
+
+def _set_happening(group: list[_Event], state: State, active: dict) -> tuple[_Event, str] | None | object:
+    """One happening of several plain-STRIPS events (each has its SetView): conditions
+    checked and effects applied as set operations, in place. Returns ``(event, why)`` when a
+    condition fails, None when done, and ``_GENERAL`` (nothing changed) when two actions
+    write one fact: the general path then reports the conflict in its own words.
+
+    Same semantics as :func:`_general_happening`: every condition in the state before; the
+    start and end of one action at one time are one source (a delete and an add of one atom
+    leave it true); facts written by two sources are a conflict."""
+    for ev in group:
+        why = _set_point_failure(ev, state)
+        if why is not None:
+            return ev, why
+    written: dict[int, frozenset] = {}
+    for ev in group:
+        touched = ev.phase[4]
+        got = written.get(ev.index)
+        written[ev.index] = touched if got is None else got | touched
+    seen: set = set()
+    for touched in written.values():
+        if not seen.isdisjoint(touched):
+            return _GENERAL
+        seen |= touched
+    facts = state.facts
+    for ev in group:  # every removal first, then every addition
+        facts.difference_update(ev.phase[2])
+    for ev in group:
+        facts.update(ev.phase[3])
+        kind = ev.kind
+        if kind == "start":
+            facts_of = ev.sets.over_all
+            if facts_of[0] or facts_of[1]:
+                active[ev.index] = (ev.time + ev.duration, ev.ground.over_all, ev, facts_of)
+        elif kind == "end" and active:
+            active.pop(ev.index, None)
+    if seen:  # (once per happening: the counter only has to move when facts may have)
+        state.version += 1
+    return None
+
+
+def _general_happening(
+    group: list[_Event], now: float, state: State, start_states: dict[int, State], active: dict
+) -> tuple[_Event, str] | None:
+    """One happening, any events: conditions in the state before it, then every effect
+    computed in that state and applied together (conflicts between sources reported).
+    Returns ``(event, why)`` when something fails, else None."""
+    # 1. point conditions in the state before the happening; a plain-STRIPS event is
+    # checked with set operations (its SetView), and the general check says why it fails
+    facts = state.facts
+    for ev in group:
+        sets = ev.sets
+        if sets is not None:
+            kind = ev.kind
+            pos, neg = sets.at_end if kind == "end" else sets.at_start
+            if (
+                pos <= facts
+                and facts.isdisjoint(neg)
+                and (
+                    kind != "start"
+                    or (
+                        ev.duration >= 0
+                        and ev.ground.duration_violation(state, ev.duration, DURATION_TOLERANCE) is None
+                    )
+                )
+            ):
+                continue
+        fail = _check_point(ev, state)
+        if fail is not None:
+            return ev, fail
+    # 2. effects, all computed in the state before, applied together
+    if len(group) == 1:  # most happenings of a long plan: one source, nothing to merge
+        ev = group[0]
+        try:
+            merged = _event_changes(ev, state, start_states)
+        except EffectError as err:
+            return ev, f"{_who(ev)} at {_fmt(now)}: {err.message}"
+    else:
+        # the start and end of one action at one time are one source
+        per_source: dict[int, tuple[_Event, Changes]] = {}
+        til_no = -1
+        try:
+            for ev in group:
+                ch = _event_changes(ev, state, start_states)
+                src = ev.index
+                if src < 0:
+                    src, til_no = til_no, til_no - 1
+                if src in per_source:
+                    ch = _same_action_union(per_source[src][1], ch, state)
+                per_source[src] = (ev, ch)
+        except EffectError as err:
+            return ev, f"{_who(ev)} at {_fmt(now)}: {err.message}"
+        merged = Changes()
+        for ev, ch in per_source.values():
+            try:
+                merged = merged.merge(ch, state)
+            except EffectError as err:
+                return ev, f"conflicting effects at {_fmt(now)} ({_who(ev)}): {err.message}"
+    # the state is changed in place (copying it per happening was most of the time on
+    # long plans); a start state is kept, as a copy, only for effects that read it
+    before = None
+    for ev in group:
+        kind = ev.kind
+        if kind == "start":
+            ga = ev.ground
+            sets = ev.sets
+            if sets is not None:  # plain adds and deletes read no start state
+                facts_of = sets.over_all
+                if facts_of[0] or facts_of[1]:
+                    active[ev.index] = (ev.time + ev.duration, ga.over_all, ev, facts_of)
+                continue
+            if ga.effects_end.program.reads_start_state:
+                if before is None:
+                    before = state.copy()
+                start_states[ev.index] = before
+            cond = ga.over_all
+            if not _always(cond):  # an empty over-all needs no check
+                active[ev.index] = (ev.time + ev.duration, cond, ev, None)
+        elif kind == "end" and active:
+            active.pop(ev.index, None)
+    merged.apply(state)
+    return None
 
 
 _ALWAYS: dict[int, tuple[Any, bool]] = {}  # id(compiled condition) -> (it, is it the empty (and)?)
