@@ -50,7 +50,7 @@ def test_plansys2_factory_first_plan_uses_all_three_robots(planner):
     res = planner.solve(d, p)
     assert res.status == "solved" and res.engine == "kairos"
     assert len(res.plan) == 21 and res.makespan <= 45.008 + 1e-9
-    assert res.peak_concurrency == 3
+    assert res.peak_concurrency == res.plan.peak_concurrency == 3  # handed on from the check, and right
     assert {i.args[0] for i in res.plan.items} == {"robot1", "robot2", "robot3"}
     assert validate_plan(d, p, res.plan).ok
 
@@ -74,7 +74,7 @@ def test_a_sequentialised_plan_is_rescheduled_when_its_actions_can_overlap():
             PlanItem(start=5.001, name="move", args=["robot2", "recharge_zone", "body_car_zone"], duration=5),
         ]
     )
-    plan, ok, _ = tighten(d, p, seq)
+    plan, ok, _, _ = tighten(d, p, seq)
     assert ok and [i.start for i in plan.items] == [0.0, 0.0] and plan.peak_concurrency == 2
 
 

@@ -189,7 +189,7 @@ def plan_from_kairos(kplan, temporal: bool):
         else:
             add(make(float(k), st.name.lower(), [a.lower() for a in st.args], 0.0))
     items.sort(key=_start)
-    return Plan(items=items)
+    return Plan.of(items)
 
 
 def _start(item) -> float:

@@ -109,6 +109,14 @@ class Plan(_Model):
     def __post_init__(self) -> None:
         self.items = [i if isinstance(i, PlanItem) else PlanItem(**i) for i in self.items]
 
+    @classmethod
+    def of(cls, items: list[PlanItem]) -> Plan:
+        """A plan of ``items`` that are already :class:`PlanItem` (built with
+        :meth:`PlanItem.of`), taken as they are: no per-item check, no copy."""
+        plan = object.__new__(cls)
+        plan.items = items
+        return plan
+
     @property
     def makespan(self) -> float:
         return max((i.end for i in self.items), default=0.0)

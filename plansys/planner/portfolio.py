@@ -164,21 +164,26 @@ def tighten(domain, problem, plan):
     """The validated, earliest-start version of a sequential temporal ``plan`` when shorter.
 
     A plan whose actions never overlap (peak concurrency 1) may be a sequentialised plan
-    whose independent actions could run at once: it is rescheduled. Returns ``(plan_to_use, ok, reason)``: the rescheduled plan when it validates and has a
-    smaller makespan, else ``plan`` with its own verdict."""
+    whose independent actions could run at once: it is rescheduled. Returns ``(plan_to_use,
+    ok, reason, its peak concurrency or None)``: the rescheduled plan when it validates and
+    has a smaller makespan, else ``plan`` with its own verdict. (The peak is handed on so
+    the result does not count it again: ~0.15 ms on a 237-action plan.)"""
     ok, why = native_validate(domain, problem, plan)
     if not (_temporal(domain, problem) and _time_metric_only(problem) and not problem.timed_literals):
-        return plan, ok, why
-    if len(plan) < 2 or plan.peak_concurrency > 1:
-        return plan, ok, why  # already parallel: the planner scheduled it (rescheduling: O(n^2))
+        return plan, ok, why, None
+    if len(plan) < 2:
+        return plan, ok, why, None
+    peak = plan.peak_concurrency
+    if peak > 1:
+        return plan, ok, why, peak  # already parallel: the planner scheduled it (rescheduling: O(n^2))
     from plansys.planner.reschedule import reschedule
 
     tight = reschedule(domain, problem, plan)
     if tight.makespan < plan.makespan - 1e-9:
         t_ok, t_why = native_validate(domain, problem, tight)
         if t_ok:
-            return tight, True, ""
-    return plan, ok, why
+            return tight, True, "", None
+    return plan, ok, why, peak
 
 
 def within(deadline: float, fn: Callable[[], Any]) -> Any:
@@ -362,7 +367,7 @@ class Planner:
         if anytime and quality_budget is not None:
             quality_deadline = t0 + min(limit, max(0.0, float(quality_budget)))
 
-        def done(status, engine, plan=None, message="", peak=None):
+        def done(status, engine, plan=None, message="", peak=None, concurrency=None):
             return PlanResult(
                 status=status,
                 planner=name,
@@ -372,6 +377,7 @@ class Planner:
                 message=message,
                 attempts=attempts,
                 peak_memory_mb=peak,
+                peak_concurrency=concurrency,
             )
 
         if name == NATIVE:
@@ -472,7 +478,7 @@ class Planner:
             # the kairos command does (the cores, up to 4)
             threads=max(self.threads, min(4, os.cpu_count() or 1)) if anytime else self.threads,
         )
-        best = None  # (quality, plan)
+        best = None  # (quality, plan, its peak concurrency or None)
         rejected: list[str] = []
         shift_ok = temporal and _time_metric_only(problem) and not problem.timed_literals
         late: list[str] = []  # plans whose validation did not end before the deadline
@@ -484,7 +490,7 @@ class Planner:
             found = plan_from_kairos(kplan, temporal)
             n = len(found)
             try:  # small plans, or plenty of time left: no thread (it costs ~0.3 ms)
-                plan, ok, why = (
+                plan, ok, why, concurrency = (
                     tighten(domain, problem, found)
                     if n <= BOUNDED_VALIDATION_ABOVE
                     or n * INLINE_VALIDATION_S_PER_ACTION <= deadline - time.monotonic()
@@ -503,13 +509,13 @@ class Planner:
             if best is None and anytime and time.monotonic() > quality_deadline:
                 att["first_plan_after_budget"] = True
             if best is None or q < best[0] - 1e-9:
-                best = (q, plan)
+                best = (q, plan, concurrency)
                 att["plans"] = att.get("plans", 0) + 1
                 report(plan, None)
             if anytime and shift_ok:  # after reporting Kairos's plan: the shift takes validations
                 shifted = self._shifted(domain, problem, kp, plan, quality_deadline)
                 if shifted is not plan and shifted.makespan < best[0] - 1e-9:
-                    best = (shifted.makespan, shifted)
+                    best = (shifted.makespan, shifted, None)
                     att["plans"] += 1
                     att["shifted"] = att.get("shifted", 0) + 1
                     report(shifted, None)
@@ -557,7 +563,7 @@ class Planner:
                 att.update(status="solved", message="")
                 if rejected:
                     att["rejected_plans"] = rejected
-                return ("solved", KAIROS, best[1], ""), False
+                return ("solved", KAIROS, best[1], "", None, best[2]), False
             if rejected:
                 att.update(
                     status="error", message=f"Kairos's plan failed plansys's validation: {rejected[0]}"
