@@ -4,7 +4,9 @@ The limit is the worker's RLIMIT_AS (``Planner(memory_limit_mb=...)``, ``--memor
 shows in three ways: Python raises MemoryError inside the engine, a native engine dies
 (glibc "cannot allocate memory", C++ ``bad_alloc``, Rust "memory allocation of N bytes
 failed"), or the worker cannot even import unified-planning under it. Each is a
-``memout`` naming the limit.
+``memout`` naming the limit. Past the machine's memory, the kernel's OOM killer ends the
+worker (or an engine's process) with SIGKILL and nothing is written: the kernel's
+``oom_kill`` count going up while it ran says so, and that is a ``memout`` too.
 """
 
 from __future__ import annotations
@@ -60,3 +62,64 @@ def test_an_engine_that_allocates_past_the_limit_reports_memout():
     assert res.status == "memout", res.message
     assert f"{limit} MB" in res.message
     assert res.plan is None and alive  # the planner still has a live worker to serve the next solve
+
+
+def test_the_kernels_oom_kill_count_is_read_where_linux_has_it():
+    from plansys.planner.worker import kernel_oom_kills
+
+    count = kernel_oom_kills()
+    if not Path("/proc/vmstat").exists():
+        assert count is None
+    else:
+        assert isinstance(count, int) and count >= 0
+
+
+def _oom_counts(monkeypatch, *values: int) -> None:
+    """kernel_oom_kills() answers ``values`` in turn, then the last one for ever."""
+    import plansys.planner.worker as worker
+
+    seq = list(values)
+    monkeypatch.setattr(worker, "kernel_oom_kills", lambda: seq.pop(0) if len(seq) > 1 else seq[0])
+
+
+def _solve_while_the_worker_is_sigkilled():
+    import os
+    import signal
+    import threading
+
+    d, p = _factory(1000)  # pyperplan grounds it for seconds: the worker is busy when killed
+    with Planner("pyperplan", workers=1, timeout=30.0) as planner:
+        planner.warm_up()
+        pid = planner.worker_pids()[0]
+        killer = threading.Timer(1.0, os.kill, (pid, signal.SIGKILL))
+        killer.start()
+        try:
+            return planner.solve(d, p)
+        finally:
+            killer.cancel()
+
+
+def test_a_worker_the_oom_killer_ends_reports_memout_of_the_machines_memory(monkeypatch):
+    _oom_counts(monkeypatch, 7, 8)  # the kernel's count went up while the worker ran
+    res = _solve_while_the_worker_is_sigkilled()
+    assert res.status == "memout", res.message
+    assert "out-of-memory killer" in res.message and "SIGKILL" in res.message
+
+
+def test_a_worker_killed_without_the_oom_killer_is_not_called_memout(monkeypatch):
+    _oom_counts(monkeypatch, 7, 7)
+    res = _solve_while_the_worker_is_sigkilled()
+    assert res.status == "error" and "memory" not in res.message, res.message
+
+
+def test_an_engine_process_the_oom_killer_ends_is_memout_on_the_worker_side(monkeypatch):
+    from plansys.planner.worker import _as_memout
+
+    died = {"status": "error", "message": "aries: the engine's server closed the connection", "plan": None}
+    _oom_counts(monkeypatch, 3)
+    assert _as_memout(died, "aries", "", oom_kills_before=3) == died  # nothing was OOM-killed
+    assert _as_memout(died, "aries", "", oom_kills_before=None) == died  # no count to compare
+    _oom_counts(monkeypatch, 4)
+    got = _as_memout(died, "aries", "", oom_kills_before=3)
+    assert got["status"] == "memout" and "out-of-memory killer" in got["message"]
+    assert "closed the connection" in got["message"]  # the engine's own words are kept

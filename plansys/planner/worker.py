@@ -141,22 +141,27 @@ class Worker:
     def solve(self, key: bytes, blob: bytes, request: dict, deadline: float | None) -> dict:
         """A solve request by content digest; sends the pickled models only on a cache miss.
 
-        A worker that died of its memory limit is a ``memout`` reply (the caller still
-        finds it dead and replaces it); any other death raises :class:`WorkerDied`."""
+        A worker that died of its memory limit, or that the kernel's out-of-memory killer
+        ended (SIGKILL while the kernel's ``oom_kill`` count went up), is a ``memout`` reply
+        (the caller still finds it dead and replaces it); any other death raises
+        :class:`WorkerDied`."""
+        oom_before = kernel_oom_kills()
         try:
             reply = self.call(dict(request, op="solve", key=key), deadline)
             if isinstance(reply, dict) and reply.get("need_model"):
                 reply = self.call(dict(request, op="solve", key=key, model=blob), deadline)
         except WorkerDied as exc:
-            if self.memory_limit_mb:
-                try:
-                    self.proc.wait(timeout=1.0)  # its stderr is complete once it is gone
-                except subprocess.TimeoutExpired:
-                    pass
+            try:
+                self.proc.wait(timeout=1.0)  # its stderr is complete, and its exit known, once it is gone
+            except subprocess.TimeoutExpired:
+                pass
+            engine = request.get("engine", "the engine")
             why = out_of_memory_sign(self.stderr_tail()) if self.memory_limit_mb else None
-            if why is None:
-                raise
-            return memout_reply(request.get("engine", "the engine"), self.memory_limit_mb, f"{why}; {exc}")
+            if why is not None:
+                return memout_reply(engine, self.memory_limit_mb, f"{why}; {exc}")
+            if self.proc.returncode == -signal.SIGKILL and oom_killed(oom_before):
+                return machine_memout_reply(engine, f"its worker process {self.pid} (SIGKILL)")
+            raise
         return reply
 
     def stderr_tail(self, size: int = 8192) -> str:
@@ -329,6 +334,38 @@ def out_of_memory_sign(text: str) -> str | None:
     return None
 
 
+def kernel_oom_kills() -> int | None:
+    """How many processes the kernel's out-of-memory killer has ended since boot
+    (``oom_kill`` in ``/proc/vmstat``, Linux 4.13+), or None where it cannot be read.
+
+    Why: a process the OOM killer ends gets SIGKILL and writes nothing, so nothing in its
+    output says memory ran out; the counter going up while it ran does."""
+    try:
+        with open("/proc/vmstat", "rb") as f:
+            for line in f:
+                if line.startswith(b"oom_kill "):
+                    return int(line.split()[1])
+    except (OSError, ValueError):
+        pass
+    return None
+
+
+def oom_killed(before: int | None) -> bool:
+    """Did the OOM killer end a process since the count ``before`` (:func:`kernel_oom_kills`)?"""
+    now = kernel_oom_kills()
+    return before is not None and now is not None and now > before
+
+
+def machine_memout_reply(engine: str, detail: str) -> dict:
+    """``memout`` for a process the kernel ended because the machine ran out of memory."""
+    return {
+        "status": "memout",
+        "message": f"{engine} ran out of the machine's memory: the kernel's out-of-memory killer ended "
+        f"{detail} (set a lower --memory / memory_limit_mb to get a clean memout first)",
+        "plan": None,
+    }
+
+
 def memout_reply(engine: str, limit_mb: int | None, detail: str) -> dict:
     limit = f"{limit_mb} MB" if limit_mb else "the system's"
     return {
@@ -339,12 +376,18 @@ def memout_reply(engine: str, limit_mb: int | None, detail: str) -> dict:
     }
 
 
-def _as_memout(reply: dict, engine: str, stderr_tail: str) -> dict:
-    """An engine error caused by the memory limit becomes ``memout`` (child side)."""
+def _as_memout(reply: dict, engine: str, stderr_tail: str, oom_kills_before: int | None = None) -> dict:
+    """An engine error caused by memory becomes ``memout`` (child side): the limit's signs
+    in its words, or an engine process (e.g. ``up-aries serve``) the kernel's OOM killer
+    ended while it ran (``oom_kills_before``: :func:`kernel_oom_kills` at the request's start)."""
     if reply.get("status") != "error":
         return reply
     why = out_of_memory_sign(str(reply.get("message", ""))) or out_of_memory_sign(stderr_tail)
     if why is None:
+        if oom_killed(oom_kills_before):
+            return dict(
+                reply, **machine_memout_reply(engine, f"a process of it ({reply.get('message', '')})")
+            )
         return reply
     mb = os.environ.get(MEMORY_ENV)
     return dict(reply, **memout_reply(engine, int(mb) if mb else None, reply.get("message") or why))
@@ -433,6 +476,7 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
             op = req.get("op")
             if op == "solve":
                 t0 = time.perf_counter()
+                oom_before = kernel_oom_kills()
                 key = req.get("key")
                 prep = engines.cached(key) if key is not None else None
                 if prep is None and "model" in req:
@@ -451,7 +495,7 @@ def _serve() -> None:  # pragma: no cover - runs in the child process
                         validate=req.get("validate", "native"),
                         prepared=prep,
                     )
-                    reply = _as_memout(reply, req["engine"], _own_stderr_tail())
+                    reply = _as_memout(reply, req["engine"], _own_stderr_tail(), oom_before)
                     reply["worker_time_s"] = time.perf_counter() - t0
             elif op == "validate":
                 from plansys.planner.up_validate import validate_with_up
