@@ -15,7 +15,8 @@ Standard library only.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import Any
 
 from plansys.errors import PDDLSemanticError
 from plansys.pddl.model import TRUE, ActionDecl, Domain, DurativeActionDecl, Formula
@@ -219,7 +220,97 @@ def _effect_changes(eff: GroundEffects) -> Changes | None:
     return Changes(frozenset(eff.adds()), frozenset(eff.deletes()), {}, {})
 
 
+GROUND_MEMO_SIZE = 16384  # ground actions memoised per action library (up to ~6 KB each, with their views)
+
+
+class _NotPlain(Exception):
+    """A lifted action is not plain STRIPS: no set template."""
+
+
+def _set_maker(
+    c: CompiledAction, derived: DerivedPredicates | None
+) -> Callable[[tuple], tuple | None] | None:
+    """A function of a grounding's arguments giving its set view's parts, generated once per
+    lifted action, or None when the action is not plain STRIPS as written.
+
+    Why: grounding every condition's formula and walking it (``_conjunction_sets``) was
+    ~35 us per condition, most of validating a long plan of new groundings (patrol at
+    2,000 objects: 0.7 s of 1.2 s for 5,078 actions); the generated function builds the
+    same fact tuples directly. It returns ``(at_start, over_all, at_end, start (adds,
+    deletes), end (adds, deletes))``, or None for a grounding whose object (in)equality
+    never holds (the general path says why)."""
+    from plansys.pddl.model import AddEffect, And, Atom, DeleteEffect, Equals, Not, ObjectRef, Variable
+
+    decl = c.decl
+    if c.durative:
+        conds = (decl.condition_start, decl.condition_overall, decl.condition_end)
+        effs = (decl.effects_start, decl.effects_end)
+    else:
+        conds, effs = (decl.precondition, TRUE, TRUE), (decl.effects, ())
+    index = {p: i for i, p in enumerate(c.params)}
+
+    def term(t) -> str:
+        if type(t) is Variable and t.name in index:
+            return f"a[{index[t.name]}]"
+        if type(t) is ObjectRef:
+            return repr(t.name)
+        raise _NotPlain
+
+    def key(atom) -> str:
+        if derived is not None and derived.is_derived(atom.predicate):
+            raise _NotPlain
+        return "(" + repr(atom.predicate) + "".join(", " + term(x) for x in atom.args) + ",)"
+
+    def fs(keys: list[str]) -> str:
+        return "frozenset((" + "".join(k + ", " for k in keys) + "))"
+
+    checks: list[str] = []
+    parts: list[str] = []
+    try:
+        for cond in conds:
+            pos: list[str] = []
+            neg: list[str] = []
+            todo = [cond]
+            while todo:
+                f = todo.pop()
+                if isinstance(f, And):
+                    todo.extend(f.args)
+                    continue
+                want = True
+                if isinstance(f, Not):
+                    f, want = f.arg, False
+                if isinstance(f, Equals):
+                    checks.append(f"({term(f.left)} {'==' if want else '!='} {term(f.right)})")
+                elif isinstance(f, Atom):
+                    (pos if want else neg).append(key(f))
+                else:
+                    raise _NotPlain
+            parts.append(f"({fs(pos)}, {fs(neg)})")
+        for eff in effs:
+            adds = [key(e.atom) for e in eff if isinstance(e, AddEffect)]
+            dels = [key(e.atom) for e in eff if isinstance(e, DeleteEffect)]
+            if len(adds) + len(dels) != len(eff):
+                raise _NotPlain
+            parts.append(f"({fs(adds)}, {fs(dels)})")
+    except _NotPlain:
+        return None
+    body = "(" + ", ".join(parts) + ")"
+    if checks:
+        body = f"{body} if {' and '.join(checks)} else None"
+    return eval(compile(f"lambda a: {body}", "<plansys-set-view>", "eval"), {})  # noqa: S307
+
+
 def _set_view(ga: GroundAction) -> SetView | None:
+    c = ga._c
+    maker = c.set_maker()
+    if maker is not None:
+        made = maker(ga.args)
+        if made is None:
+            return None
+        at_start, over_all, at_end, (s_add, s_del), (e_add, e_del) = made
+        start = Changes(s_add, s_del, {}, {})
+        end = Changes(e_add, e_del, {}, {})
+        return SetView(at_start, over_all, at_end, start, end, _fixed_duration(c))
     conds = [_conjunction_sets(c) for c in (ga.at_start, ga.over_all, ga.at_end)]
     changes = [_effect_changes(e) for e in (ga.effects_start, ga.effects_end)]
     if any(c is None for c in conds) or any(c is None for c in changes):
@@ -243,6 +334,8 @@ class CompiledAction:
         "eff_end",
         "durations",
         "param_types",
+        "_derived",
+        "_set_maker",
     )
 
     def __init__(self, decl: ActionDecl | DurativeActionDecl, universe: Universe | None, derived) -> None:
@@ -250,6 +343,8 @@ class CompiledAction:
         self.durative = isinstance(decl, DurativeActionDecl)
         self.params = tuple(p.name for p in decl.params)
         self.param_types = tuple(tuple(p.types) for p in decl.params)
+        self._derived = derived
+        self._set_maker: Any = False  # not made yet
         cc = lambda f: compile_condition(f, self.params, universe, derived)  # noqa: E731
         ce = lambda e: compile_effects(e, self.params, universe, derived)  # noqa: E731
         if self.durative:
@@ -264,6 +359,13 @@ class CompiledAction:
             self.at_start, self.over_all, self.at_end = cc(decl.precondition), cc(TRUE), cc(TRUE)
             self.eff_start, self.eff_end = ce(decl.effects), ce(())
             self.durations = []
+
+    def set_maker(self) -> Callable[[tuple], tuple | None] | None:
+        """The generated builder of this action's set views (:func:`_set_maker`), made on
+        first use; None when the action is not plain STRIPS."""
+        if self._set_maker is False:
+            self._set_maker = _set_maker(self, self._derived)
+        return self._set_maker
 
 
 class GroundAction:
@@ -445,7 +547,10 @@ class ActionLibrary:
                     f"object '{a}' has type {shown}, but parameter {p} of action {c.decl.name} needs {want}"
                 )
         ga = GroundAction(c, args, universe)
-        if len(self._grounded) > 4096:  # a bounded memo: grounding is cheap, just not free
+        # a bounded memo (grounding is cheap, just not free), big enough for the plans plansys
+        # validates again and again (anytime, rescheduling): at 4,096 a 5,078-action plan
+        # was grounded afresh by every validation (0.25 s each instead of 0.1 s)
+        if len(self._grounded) > GROUND_MEMO_SIZE:
             self._grounded.clear()
         self._grounded[memo] = ga
         return ga
