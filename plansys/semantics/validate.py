@@ -40,6 +40,7 @@ from plansys.pddl.model import Domain, Problem
 from plansys.semantics.actions import ActionLibrary, GroundAction, type_parents_of
 from plansys.semantics.effects import Changes, EffectError, compile_effects
 from plansys.semantics.evaluator import Condition
+from plansys.semantics.gc_pause import paused_gc
 from plansys.semantics.state import State, Universe
 
 DURATION_TOLERANCE = 1e-6
@@ -183,6 +184,11 @@ def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, p
     :class:`~plansys.problem_expert.ProblemExpert`, validated from its current state) in
     ``domain`` (a :class:`~plansys.pddl.model.Domain`, or a grounder such as
     :class:`~plansys.domain_expert.DomainExpert`)."""
+    with paused_gc():  # (see plansys.semantics.gc_pause: the collector was most of a long plan's first check)
+        return _validate(domain, problem, plan)
+
+
+def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan) -> ValidationReport:
     de = ActionLibrary(domain) if isinstance(domain, Domain) else domain
     if isinstance(problem, Problem):
         state, universe, goal_cond, tils = initial_world_cached(de, problem)
