@@ -47,18 +47,17 @@ class GroundCondition:
     ``explain(state, duration=None)``, ``formula`` (the ground model formula),
     ``lifted`` (the action's formula), ``text`` (ground PDDL), ``literals()``."""
 
-    __slots__ = ("condition", "args", "universe", "_fn", "_text", "_formula")
+    __slots__ = ("condition", "args", "universe", "_text", "_formula")
 
     def __init__(self, condition: Condition, args: tuple[str, ...], universe: Universe | None) -> None:
         self.condition = condition
         self.args = args
         self.universe = universe
-        self._fn = condition.holds
         self._text: str | None = None
         self._formula: Formula | None = None
 
     def holds(self, state: State, duration: float | None = None) -> bool:
-        return self._fn(state, self.args, duration)
+        return self.condition.holds(state, self.args, duration)
 
     def explain(self, state: State, duration: float | None = None) -> str | None:
         return self.condition.explain(state, self.args, duration)
@@ -136,42 +135,62 @@ class SetView:
     the effects are one :class:`~plansys.semantics.effects.Changes` per phase, built once and
     shared by every plan that uses the grounding. Each condition is ``(pos, neg)``."""
 
-    __slots__ = (
-        "at_start",
-        "over_all",
-        "at_end",
-        "start_changes",
-        "end_changes",
-        "start_phase",
-        "end_phase",
-        "fixed_duration",
-    )
+    __slots__ = ("over_all", "start_phase", "end_phase", "fixed_duration")
 
     def __init__(
         self,
-        at_start,
-        over_all,
-        at_end,
-        start_changes: Changes,
-        end_changes: Changes,
+        at_start: tuple[frozenset, frozenset],
+        over_all: tuple[frozenset, frozenset],
+        at_end: tuple[frozenset, frozenset],
+        start_effects: tuple[frozenset, frozenset],
+        end_effects: tuple[frozenset, frozenset],
         fixed_duration: float | None = None,
     ) -> None:
-        self.at_start: tuple[frozenset, frozenset] = at_start
-        self.over_all: tuple[frozenset, frozenset] = over_all
-        self.at_end: tuple[frozenset, frozenset] = at_end
-        self.start_changes = start_changes
-        self.end_changes = end_changes
+        """Conditions as ``(pos, neg)``, effects as ``(adds, deletes)``. Only what the walk
+        reads is kept (a long plan's first validation keeps one per step, and every object
+        kept is one more for the garbage collector to walk); the rest is derived on use."""
+        self.over_all = over_all
         # each phase, as the validator walks it: (facts that must hold, facts that must not,
         # facts it removes, facts it adds, facts it writes); a delete and an add of one atom
         # leave it true (Changes.apply), so an added atom is never among the removed
-        self.start_phase = (*at_start, *_apply_sets(start_changes))
-        self.end_phase = (*at_end, *_apply_sets(end_changes))
+        self.start_phase = (*at_start, *_apply_sets(*start_effects))
+        self.end_phase = (*at_end, *_apply_sets(*end_effects))
         # the value of the action's only duration constraint when it is (= ?duration NUMBER)
         self.fixed_duration = fixed_duration
 
+    @property
+    def at_start(self) -> tuple[frozenset, frozenset]:
+        return self.start_phase[0], self.start_phase[1]
 
-def _apply_sets(ch: Changes) -> tuple[frozenset, frozenset, frozenset]:
-    return frozenset(ch.deletes - ch.adds), frozenset(ch.adds), frozenset(ch.adds | ch.deletes)
+    @property
+    def at_end(self) -> tuple[frozenset, frozenset]:
+        return self.end_phase[0], self.end_phase[1]
+
+    @property
+    def start_changes(self) -> Changes:
+        return _phase_changes(self.start_phase)
+
+    @property
+    def end_changes(self) -> Changes:
+        return _phase_changes(self.end_phase)
+
+
+_EMPTY: frozenset = frozenset()
+
+
+def _apply_sets(adds: frozenset, deletes: frozenset) -> tuple[frozenset, frozenset, frozenset]:
+    """(removed, added, written) of a phase's adds and deletes, sharing the sets it can."""
+    adds = frozenset(adds) if adds else _EMPTY
+    deletes = frozenset(deletes) if deletes else _EMPTY
+    removes = deletes - adds if adds and deletes else deletes
+    written = adds | deletes if adds and deletes else (adds or deletes)
+    return removes or _EMPTY, adds, written or _EMPTY
+
+
+def _phase_changes(phase: tuple) -> Changes:
+    """A phase's effects as a :class:`Changes` (its writes minus its removals are its adds)."""
+    adds, written = phase[3], phase[4]
+    return Changes(set(adds), set(written - adds), {}, {})
 
 
 def _fixed_duration(c: CompiledAction) -> float | None:
@@ -214,10 +233,10 @@ def _conjunction_sets(cond: GroundCondition) -> tuple[frozenset, frozenset] | No
     return frozenset(pos), frozenset(neg)
 
 
-def _effect_changes(eff: GroundEffects) -> Changes | None:
+def _effect_sets(eff: GroundEffects) -> tuple[frozenset, frozenset] | None:
     if any(it.kind not in ("add", "del") for it in eff.program._items):
         return None
-    return Changes(frozenset(eff.adds()), frozenset(eff.deletes()), {}, {})
+    return frozenset(eff.adds()), frozenset(eff.deletes())
 
 
 GROUND_MEMO_SIZE = 16384  # ground actions memoised per action library (up to ~6 KB each, with their views)
@@ -262,7 +281,7 @@ def _set_maker(
         return "(" + repr(atom.predicate) + "".join(", " + term(x) for x in atom.args) + ",)"
 
     def fs(keys: list[str]) -> str:
-        return "frozenset((" + "".join(k + ", " for k in keys) + "))"
+        return "frozenset((" + "".join(k + ", " for k in keys) + "))" if keys else "_E"
 
     checks: list[str] = []
     parts: list[str] = []
@@ -297,7 +316,7 @@ def _set_maker(
     body = "(" + ", ".join(parts) + ")"
     if checks:
         body = f"{body} if {' and '.join(checks)} else None"
-    return eval(compile(f"lambda a: {body}", "<plansys-set-view>", "eval"), {})  # noqa: S307
+    return eval(compile(f"lambda a: {body}", "<plansys-set-view>", "eval"), {"_E": _EMPTY})  # noqa: S307
 
 
 def _set_view(ga: GroundAction) -> SetView | None:
@@ -307,15 +326,12 @@ def _set_view(ga: GroundAction) -> SetView | None:
         made = maker(ga.args)
         if made is None:
             return None
-        at_start, over_all, at_end, (s_add, s_del), (e_add, e_del) = made
-        start = Changes(s_add, s_del, {}, {})
-        end = Changes(e_add, e_del, {}, {})
-        return SetView(at_start, over_all, at_end, start, end, _fixed_duration(c))
+        return SetView(*made, c.fixed_duration)
     conds = [_conjunction_sets(c) for c in (ga.at_start, ga.over_all, ga.at_end)]
-    changes = [_effect_changes(e) for e in (ga.effects_start, ga.effects_end)]
-    if any(c is None for c in conds) or any(c is None for c in changes):
+    effects = [_effect_sets(e) for e in (ga.effects_start, ga.effects_end)]
+    if any(c is None for c in conds) or any(e is None for e in effects):
         return None
-    return SetView(*conds, *changes, _fixed_duration(ga._c))  # type: ignore[arg-type]
+    return SetView(*conds, *effects, c.fixed_duration)  # type: ignore[arg-type]
 
 
 class CompiledAction:
@@ -359,6 +375,11 @@ class CompiledAction:
             self.at_start, self.over_all, self.at_end = cc(decl.precondition), cc(TRUE), cc(TRUE)
             self.eff_start, self.eff_end = ce(decl.effects), ce(())
             self.durations = []
+
+    @property
+    def fixed_duration(self) -> float | None:
+        """The value of the only duration constraint when it is ``(= ?duration NUMBER)``."""
+        return _fixed_duration(self)
 
     def set_maker(self) -> Callable[[tuple], tuple | None] | None:
         """The generated builder of this action's set views (:func:`_set_maker`), made on
