@@ -9,7 +9,8 @@ files are hand-written (``domain.pddl`` per family); this script writes the prob
 Three families carry the reader quirks of real IPC files (``quirk``): ``zenotravel-fuel``
 (a 0-ary function used without parentheses), ``storage`` (a type under two parents) and
 ``tms`` (objects declared with two types). Three need concurrent actions
-(``required_concurrency``): ``tms``, ``turnandopen``, ``matchcellar``.
+(``required_concurrency``): ``tms``, ``turnandopen``, ``matchcellar``. One needs an action
+to overlap itself (``self_overlap``): ``relay``, which Kairos alone cannot solve.
 
 Usage: ``python benchmarks/gen_ipc_style.py [--out DIR] [--seed N] [--check]``: writes
 ``pNN.pddl`` next to each domain (default: the committed folder, seed 1); ``--check``
@@ -39,6 +40,7 @@ class Family:
     sizes: tuple[int, ...]
     quirk: str | None = None
     required_concurrency: bool = False
+    self_overlap: bool = False  # a plan needs one ground durative action to overlap itself
 
 
 def _problem(name: str, domain: str, objects: dict[str, list[str]], init: list[str], goal: list[str]) -> str:
@@ -594,6 +596,16 @@ def gen_pegsol(size: int, rng: random.Random) -> str:
     return _problem(f"pegsol-{size}", "pegsol", {"location": [name[x] for x in cells]}, init, goal)
 
 
+def gen_relay(size: int, rng: random.Random) -> str:
+    """``size`` stations; a quarter of them (at random) have relayed already; the goal is
+    every station relayed: two overlapping pulses of each of the others."""
+    stations = [f"s{k}" for k in range(1, size + 1)]
+    done = sorted(rng.sample(range(size), size // 4))
+    init = [f"(relayed {stations[k]})" for k in done]
+    goal = [f"(relayed {s})" for s in stations]
+    return _problem(f"relay-{size}", "relay", {"station": stations}, init, goal)
+
+
 FAMILIES: tuple[Family, ...] = (
     Family("zenotravel", gen_zenotravel, (2, 4, 7)),
     Family("zenotravel-fuel", gen_zenotravel_fuel, (2, 4, 7), quirk="zeroary-function-without-parens"),
@@ -611,6 +623,7 @@ FAMILIES: tuple[Family, ...] = (
     Family("openstacks", gen_openstacks, (2, 5, 9)),
     Family("floortile", gen_floortile, (2, 3, 4)),
     Family("pegsol", gen_pegsol, (4, 8, 14)),
+    Family("relay", gen_relay, (3, 6, 12), self_overlap=True),
 )
 
 

@@ -54,6 +54,17 @@ def test_the_ipc_style_set_has_the_size_of_the_held_out_one():
         "turnandopen",
         "matchcellar",
     }
+    assert {f.name for f in gen_ipc_style.FAMILIES if f.self_overlap} == {"relay"}
+
+
+def test_the_relay_family_needs_an_action_to_overlap_itself_which_kairos_alone_never_does():
+    from plansys.planner import Planner
+
+    d = read_domain(gen_ipc_style.IPC_DIR / "relay" / "domain.pddl")
+    p = read_problem(gen_ipc_style.IPC_DIR / "relay" / "p01.pddl", d)
+    with Planner("kairos", timeout=10.0) as planner:
+        alone = planner.solve(d, p)
+    assert alone.status == "unsolvable" and alone.attempts[0].get("self_overlap_caveat"), alone.message
 
 
 def test_committed_set_stays_small():

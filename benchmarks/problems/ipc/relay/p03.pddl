@@ -1,0 +1,22 @@
+(define (problem relay-12)
+  (:domain relay)
+  (:objects
+    s1 s2 s3 s4 s5 s6 s7 s8 s9 s10 s11 s12 - station)
+  (:init
+    (relayed s4)
+    (relayed s8)
+    (relayed s11))
+  (:goal (and
+      (relayed s1)
+      (relayed s2)
+      (relayed s3)
+      (relayed s4)
+      (relayed s5)
+      (relayed s6)
+      (relayed s7)
+      (relayed s8)
+      (relayed s9)
+      (relayed s10)
+      (relayed s11)
+      (relayed s12)))
+  (:metric minimize (total-time)))
