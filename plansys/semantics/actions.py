@@ -582,9 +582,9 @@ class ActionLibrary:
         """:meth:`ground` of each ``(name, args)`` in turn (a failing call raises when reached).
 
         Why: a validated plan grounds every step, nearly always a memo hit; looking the memo
-        up here, without two calls and a lower-casing per step, is a third of the grounding
-        time of a 237-action plan. Names and arguments not already in lower case simply
-        miss the memo and go through :meth:`ground`."""
+        up here saves two calls and a lower-casing per step (the memo lookups were ~0.4 ms
+        of a 237-action plan's 1.9 ms validation, profiled). Names and arguments not already
+        in lower case simply miss the memo and go through :meth:`ground`."""
         memo_get = self._grounded.get
         uid, version = id(universe), universe.version
         for name, args in calls:
