@@ -204,41 +204,6 @@ def _fixed_duration(c: CompiledAction) -> float | None:
     return float(constraint.value.value)
 
 
-def _conjunction_sets(cond: GroundCondition) -> tuple[frozenset, frozenset] | None:
-    """``(facts that must hold, facts that must not)`` of a ground condition that is a
-    conjunction of (negated) non-derived facts and object (in)equalities; else None."""
-    from plansys.pddl.model import And, Atom, Equals, Not
-
-    derived = cond.condition._derived
-    pos: set = set()
-    neg: set = set()
-    todo = [cond.formula]
-    while todo:
-        f = todo.pop()
-        if isinstance(f, And):
-            todo.extend(f.args)
-            continue
-        want = True
-        if isinstance(f, Not):
-            f, want = f.arg, False
-        if isinstance(f, Equals):
-            if (f.left == f.right) is not want:
-                return None  # never holds: the general path says why
-            continue
-        if not isinstance(f, Atom) or (derived is not None and derived.is_derived(f.predicate)):
-            return None
-        if any(not hasattr(a, "name") or a.name.startswith("?") for a in f.args):
-            return None
-        (pos if want else neg).add((f.predicate, *(a.name for a in f.args)))
-    return frozenset(pos), frozenset(neg)
-
-
-def _effect_sets(eff: GroundEffects) -> tuple[frozenset, frozenset] | None:
-    if any(it.kind not in ("add", "del") for it in eff.program._items):
-        return None
-    return frozenset(eff.adds()), frozenset(eff.deletes())
-
-
 GROUND_MEMO_SIZE = 16384  # ground actions memoised per action library (up to ~6 KB each, with their views)
 
 
@@ -252,7 +217,7 @@ def _set_maker(
     """A function of a grounding's arguments giving its set view's parts, generated once per
     lifted action, or None when the action is not plain STRIPS as written.
 
-    Why: grounding every condition's formula and walking it (``_conjunction_sets``) was
+    Why: grounding every condition's formula and walking it (how set views were first built) was
     ~35 us per condition, most of validating a long plan of new groundings (patrol at
     2,000 objects: 0.7 s of 1.2 s for 5,078 actions); the generated function builds the
     same fact tuples directly. It returns ``(at_start, over_all, at_end, start (adds,
@@ -322,16 +287,8 @@ def _set_maker(
 def _set_view(ga: GroundAction) -> SetView | None:
     c = ga._c
     maker = c.set_maker()
-    if maker is not None:
-        made = maker(ga.args)
-        if made is None:
-            return None
-        return SetView(*made, c.fixed_duration)
-    conds = [_conjunction_sets(c) for c in (ga.at_start, ga.over_all, ga.at_end)]
-    effects = [_effect_sets(e) for e in (ga.effects_start, ga.effects_end)]
-    if any(c is None for c in conds) or any(e is None for e in effects):
-        return None
-    return SetView(*conds, *effects, c.fixed_duration)  # type: ignore[arg-type]
+    made = None if maker is None else maker(ga.args)
+    return None if made is None else SetView(*made, c.fixed_duration)
 
 
 class CompiledAction:
@@ -352,6 +309,7 @@ class CompiledAction:
         "param_types",
         "_derived",
         "_set_maker",
+        "fixed_duration",
     )
 
     def __init__(self, decl: ActionDecl | DurativeActionDecl, universe: Universe | None, derived) -> None:
@@ -375,11 +333,8 @@ class CompiledAction:
             self.at_start, self.over_all, self.at_end = cc(decl.precondition), cc(TRUE), cc(TRUE)
             self.eff_start, self.eff_end = ce(decl.effects), ce(())
             self.durations = []
-
-    @property
-    def fixed_duration(self) -> float | None:
-        """The value of the only duration constraint when it is ``(= ?duration NUMBER)``."""
-        return _fixed_duration(self)
+        # the value of the only duration constraint when it is (= ?duration NUMBER), else None
+        self.fixed_duration = _fixed_duration(self)
 
     def set_maker(self) -> Callable[[tuple], tuple | None] | None:
         """The generated builder of this action's set views (:func:`_set_maker`), made on
