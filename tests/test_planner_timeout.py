@@ -79,7 +79,9 @@ def test_engine_that_cannot_finish_is_killed_at_the_deadline(planner, engine):
         not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE for pid in old
     )
     if engine == "aries":
-        assert any("aries" in cmd for _, cmd in seen.values()), seen  # the gRPC child existed...
+        # the gRPC child existed (caught after its exec, or, when the deadline came right after
+        # the worker forked it, as the worker's only child with no command line yet)...
+        assert any("aries" in cmd for _, cmd in seen.values()) or len(seen) == 1, seen
     time.sleep(0.2)
     survivors = [(pid, cmd) for pid, (ct, cmd) in seen.items() if _alive(pid, ct)]
     assert survivors == []  # ...and is gone with its worker
@@ -90,6 +92,7 @@ def test_engine_that_cannot_finish_is_killed_at_the_deadline(planner, engine):
 def test_workers_run_under_the_memory_limit(planner):
     import resource
 
+    assert planner.warm_up(timeout=60)  # a worker sets its limit before it says it is ready
     pids = planner.worker_pids()
     assert pids
     soft, hard = psutil.Process(pids[0]).rlimit(resource.RLIMIT_AS)
