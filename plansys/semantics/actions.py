@@ -131,9 +131,10 @@ class SetView:
     """A plain-STRIPS ground action as frozen sets (see :meth:`GroundAction.set_view`).
 
     Why: validating a long plan is mostly checking and applying a handful of facts per
-    happening; set operations (``pos <= facts``, ``facts.isdisjoint(neg)``) do it in C, and
-    the effects are one :class:`~plansys.semantics.effects.Changes` per phase, built once and
-    shared by every plan that uses the grounding. Each condition is ``(pos, neg)``."""
+    happening; set operations (``pos <= facts``, ``facts.isdisjoint(neg)``) do it in C, on
+    sets built once per grounding and shared by every plan that uses it. Each condition is
+    ``(pos, neg)``; a phase's :class:`~plansys.semantics.effects.Changes`, which only the
+    general path needs, is built when asked for."""
 
     __slots__ = ("over_all", "start_phase", "end_phase", "fixed_duration")
 
@@ -188,7 +189,8 @@ def _apply_sets(adds: frozenset, deletes: frozenset) -> tuple[frozenset, frozens
 
 
 def _phase_changes(phase: tuple) -> Changes:
-    """A phase's effects as a :class:`Changes` (its writes minus its removals are its adds)."""
+    """A phase's effects as a :class:`Changes`: its adds, and as deletes its writes that are
+    not adds (an atom both deleted and added ends up true either way, see Changes.apply)."""
     adds, written = phase[3], phase[4]
     return Changes(set(adds), set(written - adds), {}, {})
 

@@ -171,12 +171,6 @@ def initial_world_cached(
     return state.copy(), universe, goal, tils
 
 
-def _event_failure(ev: _Event, message: str, now: float, state: State) -> ValidationReport:
-    """The report of a plan that fails at event ``ev``: it names the plan step, or no step
-    when the event is a timed initial literal (negative index)."""
-    return ValidationReport(False, message, ev.index if ev.index >= 0 else None, now, state)
-
-
 def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan) -> ValidationReport:
     """Validate ``plan`` (a :class:`~plansys.planner.plan.Plan` or anything with ``items``
     of ``start``/``name``/``args``/``duration``) for ``problem`` (a
@@ -395,25 +389,8 @@ def _general_happening(
     Returns ``(event, why)`` when something fails, else None."""
     # 1. point conditions in the state before the happening; a plain-STRIPS event is
     # checked with set operations (its SetView), and the general check says why it fails
-    facts = state.facts
     for ev in group:
-        sets = ev.sets
-        if sets is not None:
-            kind = ev.kind
-            pos, neg = sets.at_end if kind == "end" else sets.at_start
-            if (
-                pos <= facts
-                and facts.isdisjoint(neg)
-                and (
-                    kind != "start"
-                    or (
-                        ev.duration >= 0
-                        and ev.ground.duration_violation(state, ev.duration, DURATION_TOLERANCE) is None
-                    )
-                )
-            ):
-                continue
-        fail = _check_point(ev, state)
+        fail = _set_point_failure(ev, state) if ev.phase is not None else _check_point(ev, state)
         if fail is not None:
             return ev, fail
     # 2. effects, all computed in the state before, applied together
