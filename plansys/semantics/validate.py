@@ -32,6 +32,7 @@ knowledge base, which the experts do) and never imports them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -201,20 +202,22 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
         bulk(calls, universe) if bulk is not None else (de.ground(n, tuple(a), universe) for n, a in calls)
     )
     idx = -1
+    last = -math.inf  # the plan's last event, its makespan (for the verdict's message)
     try:
         for idx, ga in enumerate(grounded):
             item = items[idx]
             start = float(item.start)
+            if start > last:
+                last = start
             sets = ga.set_view()
             first = None if sets is None else sets.start_phase
             if ga.durative:
                 dur = float(item.duration)
+                end = start + dur
+                if end > last:
+                    last = end
                 add(_Event(start, "start", idx, ga, dur, None, sets, first))
-                add(
-                    _Event(
-                        start + dur, "end", idx, ga, dur, None, sets, None if sets is None else sets.end_phase
-                    )
-                )
+                add(_Event(end, "end", idx, ga, dur, None, sets, None if sets is None else sets.end_phase))
             else:
                 add(_Event(start, "instant", idx, ga, 0.0, None, sets, first))
     except PlansysError as err:
@@ -312,7 +315,7 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
         )
     return ValidationReport(
         True,
-        f"plan valid ({len(items)} actions, makespan {_fmt(max((e.time for e in events if e.index >= 0), default=0.0))})",
+        f"plan valid ({len(items)} actions, makespan {_fmt(last if items else 0.0)})",
         None,
         None,
         state,
