@@ -102,3 +102,27 @@ def test_models_read_from_unchanged_files_hand_kairos_the_files_themselves(tmp_p
     assert source_texts(d, p) == as_read  # the file moved on, the model did not: the text it was read from
     p_parsed = parse_problem(as_read[1], file=str(prob), domain=d)  # not read by the reader's file call
     assert source_texts(d, p_parsed) is None  # and its file no longer says what it says
+
+
+def test_kairos_steps_become_lower_case_plan_items_in_start_order():
+    from types import SimpleNamespace as Step
+
+    from plansys.planner.kairos_engine import plan_from_kairos
+
+    steps = [
+        Step(time=5.0, name="Move", args=["R1", "wp2", "WP3"], duration=2.5),
+        Step(time=0.0, name="patrol", args=["r1", "wp1"], duration=5.0),
+        Step(time=5.0, name="patrol", args=["r2", "9"], duration=1.0),
+    ]
+    temporal = plan_from_kairos(Step(steps=steps), temporal=True)
+    assert [(i.start, i.signature(), i.duration) for i in temporal.items] == [
+        (0.0, "(patrol r1 wp1)", 5.0),
+        (5.0, "(move r1 wp2 wp3)", 2.5),
+        (5.0, "(patrol r2 9)", 1.0),
+    ]
+    classical = plan_from_kairos(Step(steps=steps), temporal=False)
+    assert [(i.start, i.signature(), i.duration) for i in classical.items] == [
+        (0.0, "(move r1 wp2 wp3)", 0.0),
+        (1.0, "(patrol r1 wp1)", 0.0),
+        (2.0, "(patrol r2 9)", 0.0),
+    ]

@@ -25,6 +25,7 @@ about the same): a warm caller that plans the same knowledge base twice parses o
 
 from __future__ import annotations
 
+import math
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -183,12 +184,24 @@ def plan_from_kairos(kplan, temporal: bool):
     items = []
     add = items.append
     make = PlanItem.of  # (a memo of the lower-cased names measured slower than str.lower)
+    last = -math.inf
+    ordered = True  # Kairos lists a plan's steps by start: no sort then
     for k, st in enumerate(kplan.steps):
+        name, args = st.name, st.args
+        if not name.islower():  # (a check, not a copy: names are lower case in most files)
+            name = name.lower()
+        if not all(map(str.islower, args)):
+            args = [a.lower() for a in args]
         if temporal:
-            add(make(float(st.time), st.name.lower(), [a.lower() for a in st.args], float(st.duration)))
+            start = float(st.time)
+            if start < last:
+                ordered = False
+            last = start
+            add(make(start, name, args, float(st.duration)))
         else:
-            add(make(float(k), st.name.lower(), [a.lower() for a in st.args], 0.0))
-    items.sort(key=_start)
+            add(make(float(k), name, args, 0.0))
+    if not ordered:
+        items.sort(key=_start)
     return Plan.of(items)
 
 

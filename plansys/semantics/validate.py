@@ -201,6 +201,10 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
     grounded = (
         bulk(calls, universe) if bulk is not None else (de.ground(n, tuple(a), universe) for n, a in calls)
     )
+    keys: list[float] = []  # the happening of each event (its time rounded), made once
+    key = keys.append
+    digits = _TIME_DIGITS
+    event = _Event
     idx = -1
     last = -math.inf  # the plan's last event, its makespan (for the verdict's message)
     try:
@@ -211,15 +215,17 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
                 last = start
             sets = ga.set_view()
             first = None if sets is None else sets.start_phase
+            key(round(start, digits))
             if ga.durative:
                 dur = float(item.duration)
                 end = start + dur
                 if end > last:
                     last = end
-                add(_Event(start, "start", idx, ga, dur, None, sets, first))
-                add(_Event(end, "end", idx, ga, dur, None, sets, None if sets is None else sets.end_phase))
+                add(event(start, "start", idx, ga, dur, None, sets, first))
+                add(event(end, "end", idx, ga, dur, None, sets, None if sets is None else sets.end_phase))
+                key(round(end, digits))
             else:
-                add(_Event(start, "instant", idx, ga, 0.0, None, sets, first))
+                add(event(start, "instant", idx, ga, 0.0, None, sets, first))
     except PlansysError as err:
         idx += 1  # the step that failed: the one after the last grounded
         item = items[idx]
@@ -232,7 +238,7 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
         )
     for t, changes in tils:
         events.append(_Event(float(t), "til", -1, til=changes))
-    keys = [round(e.time, _TIME_DIGITS) for e in events]  # the happening of each event, once
+        key(round(float(t), digits))
     order = sorted(range(len(events)), key=keys.__getitem__)
     events = [events[k] for k in order]
     keys = [keys[k] for k in order]
