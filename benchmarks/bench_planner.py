@@ -471,6 +471,12 @@ def ratio_section(
                 return time.perf_counter() - t, r
 
             planner.solve(d, p)  # warm: parsed and compiled once, as for any warm caller
+            if planner.worker_pids():
+                # a UP race (an earlier problem, or this warm-up) replaces the workers it stopped;
+                # a replacement imports UP in the background (~1.5 s of a core), which is not
+                # this problem's time: measured after it (data/speed after data/overlap's race:
+                # auto 3.2 ms against 0.8 ms otherwise)
+                planner.warm_up()
             k0, kres, ksolved = run_kairos()
             if not ksolved:  # nothing to compare: one run of auto says what it does
                 el, ra = run_auto(d, p)
