@@ -81,7 +81,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "found later is still waited for, up to the timeout)",
     )
     parser.add_argument(
-        "--memory", type=int, default=None, metavar="MB", help="memory limit of the planners (default 2048)"
+        "--memory",
+        type=int,
+        default=None,
+        metavar="MB",
+        help="memory limit of each planner search and worker (default 2048; with a LAMA partner search: up to 1.5x)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the text plan")
     parser.add_argument(

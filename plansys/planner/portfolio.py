@@ -229,8 +229,11 @@ class Planner:
     in-process search) or any installed UP engine name
     (:func:`plansys.planner.engines.available_engines`). ``timeout``: default seconds per
     :meth:`solve`. ``workers``: number of warm UP worker processes (default 2, one per
-    core; started only when a UP engine is needed). ``memory_limit_mb``: Kairos's memory
-    limit and the address-space limit (RLIMIT_AS) of the UP workers. ``threads``: Kairos's
+    core; started only when a UP engine is needed). ``memory_limit_mb``: each Kairos
+    search's memory limit (the LAMA partner that joins a first-plan search still running
+    after a fifth of the timeout gets half of it, so this process may reach 1.5 times the
+    limit: scaled factory at 100 objects, 3.1 GB at 2 GB) and the address-space limit
+    (RLIMIT_AS) of the UP workers. ``threads``: Kairos's
     search threads (1: measured fastest to the first plan on 2 cores).
     ``native_budget_s`` / ``native_max_nodes``: the in-process search's time and node
     budget (default: the whole timeout, unbounded).
