@@ -197,6 +197,21 @@ def test_classical_plans_keep_kairos_order_with_unit_steps(planner):
     assert [(i.start, i.name, i.duration) for i in res.plan.items] == [(0.0, "one", 0.0), (1.0, "two", 0.0)]
 
 
+def test_the_self_overlap_budget_is_search_time_not_a_cold_worker_start(monkeypatch):
+    # a fresh Planner has no warm worker: UP's import (~1.4 s) comes before aries can search.
+    # With a budget shorter than that start, the problem must still be solved: aries needs
+    # well under a second once its worker is warm
+    import plansys.planner.portfolio as portfolio
+
+    monkeypatch.setattr(portfolio, "SELF_OVERLAP_BUDGET_S", 1.0)
+    d, p = _load("overlap_domain.pddl", "overlap_problem.pddl")
+    with Planner(timeout=30.0) as cold:
+        assert cold.worker_pids() == []
+        res = cold.solve(d, p)
+    assert res.status == "solved" and res.engine in ("aries", "tamer"), res.message
+    assert validate_plan(d, p, res.plan).ok
+
+
 def test_a_plan_that_needs_an_action_to_overlap_itself_comes_from_aries_or_tamer(planner):
     # Kairos (as POPF) never overlaps an action with itself and calls this unsolvable; its
     # explanation says so, and auto asks the engines that allow self-overlap

@@ -15,7 +15,7 @@ What ``auto`` does, and why (figures: ``benchmarks/bench_planner.py``, this mach
    first validated plan wins.
 3. When Kairos's unsolvability proof assumes that no durative action overlaps itself (its
    explanation says so), aries and tamer, which allow self-overlap, get
-   ``SELF_OVERLAP_BUDGET_S`` to find a plan that needs it (tests/data/planner/overlap_*:
+   ``SELF_OVERLAP_BUDGET_S`` of search (counted once their worker is warm) to find a plan that needs it (tests/data/planner/overlap_*:
    Kairos "unsolvable" in 0.05 s, aries a plan in ~6 s cold); otherwise the answer is
    ``unsolvable`` with both explanations.
 
@@ -418,6 +418,12 @@ class Planner:
         if kairos_att.get("self_overlap_caveat"):
             # Kairos's proof assumes no action overlaps itself: ask the engines that allow it
             order = [e for e in ("aries", "tamer") if e in self._order(domain, problem)]
+            if order:
+                # the budget is the engines' search time: a cold worker's start (UP's import,
+                # ~1.4 s, more under load) is waited for first, up to the deadline. Counted in
+                # it, a suite run at load 1.9 answered "unsolvable" for an IPC-style relay
+                # problem that aries solves in well under a second once its worker is warm
+                self._get_pool().wait_ready(deadline)
             cap = min(deadline, time.monotonic() + SELF_OVERLAP_BUDGET_S)
             up = self._up_race(domain, problem, order, cap, attempts) if order else ("error",)
             if up[0] == "solved":
