@@ -15,8 +15,9 @@ What ``auto`` does, and why (figures: ``benchmarks/bench_planner.py``, this mach
    first validated plan wins.
 3. When Kairos's unsolvability proof assumes that no durative action overlaps itself (its
    explanation says so), aries and tamer, which allow self-overlap, get
-   ``SELF_OVERLAP_BUDGET_S`` of search (counted once their worker is warm) to find a plan that needs it (tests/data/planner/overlap_*:
-   Kairos "unsolvable" in 0.05 s, aries a plan in ~6 s cold); otherwise the answer is
+   ``SELF_OVERLAP_BUDGET_S`` of search (counted once their worker is warm) to find a plan
+   that needs it (tests/data/planner/overlap_*: Kairos "unsolvable" in 0.05 s, aries a plan
+   in 0.09 s once its worker is warm, 1.7 s from a cold Planner); otherwise the answer is
    ``unsolvable`` with both explanations.
 
 The in-process search (``planner="native"``) no longer runs before Kairos: Kairos is
