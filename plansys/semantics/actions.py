@@ -136,7 +136,7 @@ class SetView:
     ``(pos, neg)``; a phase's :class:`~plansys.semantics.effects.Changes`, which only the
     general path needs, is built when asked for."""
 
-    __slots__ = ("over_all", "start_phase", "end_phase", "fixed_duration")
+    __slots__ = ("over_all", "start_phase", "end_phase", "fixed_duration", "masks")
 
     def __init__(
         self,
@@ -158,6 +158,8 @@ class SetView:
         self.end_phase = (*at_end, *_apply_sets(*end_effects))
         # the value of the action's only duration constraint when it is (= ?duration NUMBER)
         self.fixed_duration = fixed_duration
+        # the same as bit masks, made by the validator's bit walk (plansys.semantics.bit_walk)
+        self.masks: tuple | None = None
 
     @property
     def at_start(self) -> tuple[frozenset, frozenset]:

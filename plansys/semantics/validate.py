@@ -25,7 +25,7 @@ Temporal semantics, chosen to agree with unified-planning's ``TimeTriggeredPlanV
 * Timed initial literals are applied at their times (also after the last action);
   the goal must hold in the final state.
 
-Times within 1e-9 of each other are the same happening. Standard library only, and
+Times on one point of a 1e-9 s grid are the same happening (:mod:`plansys.semantics.happenings`). Standard library only, and
 below the experts: it takes the model (or anything that grounds actions and holds a
 knowledge base, which the experts do) and never imports them.
 """
@@ -39,13 +39,12 @@ from typing import Any, Protocol
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import Domain, Problem
 from plansys.semantics.actions import ActionLibrary, GroundAction, type_parents_of
+from plansys.semantics.bit_walk import bit_walk
 from plansys.semantics.effects import Changes, EffectError, compile_effects
 from plansys.semantics.evaluator import Condition
 from plansys.semantics.gc_pause import paused_gc
+from plansys.semantics.happenings import DURATION_TOLERANCE, EPS, TICKS_PER_S
 from plansys.semantics.state import State, Universe
-
-DURATION_TOLERANCE = 1e-6
-_TIME_DIGITS = 9
 
 
 @dataclass
@@ -194,6 +193,12 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
         tils = problem.timed_literals()
 
     items = list(getattr(plan, "items", plan))
+    if items and not tils:  # every action plain STRIPS: facts as bits (it only says "valid")
+        makespan = bit_walk(de, items, state, universe, goal_cond)
+        if makespan is not None:
+            return ValidationReport(
+                True, f"plan valid ({len(items)} actions, makespan {_fmt(makespan)})", None, None, state
+            )
     events: list[_Event] = []
     add = events.append
     bulk = getattr(de, "ground_each", None)
@@ -201,9 +206,10 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
     grounded = (
         bulk(calls, universe) if bulk is not None else (de.ground(n, tuple(a), universe) for n, a in calls)
     )
-    keys: list[float] = []  # the happening of each event (its time rounded), made once
+    keys: list[int] = []  # the happening of each event (plansys.semantics.happenings), made once
     key = keys.append
-    digits = _TIME_DIGITS
+    ticks = TICKS_PER_S
+    floor = math.floor
     event = _Event
     idx = -1
     last = -math.inf  # the plan's last event, its makespan (for the verdict's message)
@@ -215,7 +221,7 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
                 last = start
             sets = ga.set_view()
             first = None if sets is None else sets.start_phase
-            key(round(start, digits))
+            key(floor(start * ticks + 0.5))
             if ga.durative:
                 dur = float(item.duration)
                 end = start + dur
@@ -223,7 +229,7 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
                     last = end
                 add(event(start, "start", idx, ga, dur, None, sets, first))
                 add(event(end, "end", idx, ga, dur, None, sets, None if sets is None else sets.end_phase))
-                key(round(end, digits))
+                key(floor(end * ticks + 0.5))
             else:
                 add(event(start, "instant", idx, ga, 0.0, None, sets, first))
     except PlansysError as err:
@@ -236,9 +242,19 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
             float(item.start),
             state,
         )
+    except (ValueError, OverflowError):  # a time that is no finite number has no happening
+        item = items[idx]
+        return ValidationReport(
+            False,
+            f"action {idx} {_sig(item)}: its start ({item.start}) and duration ({item.duration}) "
+            "must be finite numbers",
+            idx,
+            None,
+            state,
+        )
     for t, changes in tils:
         events.append(_Event(float(t), "til", -1, til=changes))
-        key(round(float(t), digits))
+        key(floor(float(t) * ticks + 0.5))
     order = sorted(range(len(events)), key=keys.__getitem__)
     events = [events[k] for k in order]
     keys = [keys[k] for k in order]
@@ -248,7 +264,7 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
     # of each running action whose over-all condition is not the empty (and): checked after
     # every happening
     active: dict[int, tuple[float, Any, _Event, Any]] = {}
-    eps = 10**-_TIME_DIGITS
+    eps = EPS
     n_events = len(events)
     i = 0
     while i < n_events:
