@@ -112,7 +112,9 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
             sets = ga.set_view()
             if sets is None:
                 return None
-            m = _masks(fb, sets)
+            m = sets.masks
+            if m is None or m[0] is not fb:
+                m = _masks(fb, sets)
             item = items[idx]
             start = float(item.start)
             if start > last:
