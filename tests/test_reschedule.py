@@ -135,3 +135,40 @@ def test_drop_redundant_keeps_every_action_a_valid_plan_needs():
     valid = lambda p: validate_plan(TWO_ROBOTS, PROBLEM_CHAIN, p).ok  # noqa: E731
     assert valid(chain)
     assert drop_redundant(chain, valid, time.monotonic() + 10) is chain
+
+
+def test_the_key_tables_give_the_starts_every_pair_compared_gives():
+    import random
+
+    from plansys.planner.plan import PlanItem
+    from plansys.planner.reschedule import _rw_of, _starts_by_key, _starts_by_pairs
+
+    d = read_domain(DATA / "simple_domain.pddl")
+    rw = _rw_of(d)
+    rng = random.Random(1)
+    robots, rooms = ["r1", "r2", "r3"], ["a", "b", "c", "d"]
+    parallel = 0
+    for _ in range(200):  # random moves of three robots, one after another
+        items = [
+            PlanItem(float(k), "move", [rng.choice(robots), *rng.sample(rooms, 2)], rng.choice([1.0, 5.0]))
+            for k in range(rng.randint(2, 12))
+        ]
+        rws = [rw(it.name, it.args)[0] for it in items]
+        for eps in (0.001, 0.0):
+            starts = _starts_by_key(items, rws, eps)
+            assert starts == _starts_by_pairs(items, rws, eps)
+            parallel += len(set(starts)) < len(starts)  # (some actions do start together)
+    assert parallel >= 200
+
+
+def test_read_write_sets_are_asked_again_when_the_domain_changed():
+    from dataclasses import replace
+
+    from plansys.planner.reschedule import _rw_of
+
+    d = read_domain(DATA / "simple_domain.pddl")
+    before, ground = _rw_of(d)("move", ("r2d2", "bedroom", "living"))
+    d.durative_actions["move"] = replace(d.durative_actions["move"], effects_end=())
+    after, _ = _rw_of(d)("move", ("r2d2", "bedroom", "living"))
+    assert ground and ("p", "robot_at", ("r2d2", "living")) in before[1]
+    assert ("p", "robot_at", ("r2d2", "living")) not in after[1]  # the writes went with the effect

@@ -144,23 +144,115 @@ def conflicts(rw_i: tuple[frozenset, frozenset], rw_j: tuple[frozenset, frozense
     return _hits(wj, _index(ri))
 
 
+_RW_CACHES: list[tuple] = []  # (Snapshot(domain), {(name, args): (reads, writes)}), most recent first
+_RW_CACHE_MAX = 4
+_RW_ENTRIES_MAX = 1 << 16
+
+
+def _rw_of(domain: m.Domain):
+    """``read_write_sets`` of ``domain``, memoised while the domain is unchanged.
+
+    Why: ``auto`` reschedules every first plan Kairos returns with peak concurrency 1 (a
+    sequential plan may be a sequentialised one), so a warm caller planning again asks for the
+    same ground actions; reading them off the formulas was most of the rescheduling of a
+    17-action plan (scaled cooking at 10 objects)."""
+    from plansys.pddl.snapshot import Snapshot
+
+    cache: dict | None = None
+    for k, (snap, known) in enumerate(_RW_CACHES):
+        if snap.matches(domain):
+            cache = known
+            if k:
+                _RW_CACHES.insert(0, _RW_CACHES.pop(k))
+            break
+    if cache is None:
+        cache = {}
+        _RW_CACHES.insert(0, (Snapshot(domain), cache))
+        del _RW_CACHES[_RW_CACHE_MAX:]
+
+    def rw(name: str, args) -> tuple[tuple[frozenset, frozenset], bool]:
+        """(``read_write_sets``, is every key ground, i.e. no wildcard?)"""
+        key = (name, tuple(args))
+        got = cache.get(key)
+        if got is None:
+            if len(cache) >= _RW_ENTRIES_MAX:
+                cache.clear()
+            sets = read_write_sets(domain, name, key[1])
+            got = cache[key] = (sets, all(None not in k[2] for k in sets[0] | sets[1]))
+        return got
+
+    return rw
+
+
 def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_EPS):
     """The earliest-start plan keeping the causal order of ``plan`` (items in start order).
 
     Durations are kept from ``plan``. Timed initial literals pin time, so plans for
     problems with them are returned unchanged (the engine's own times are kept).
-    """
+
+    Each action starts ``eps`` after the latest end of the earlier ones it conflicts with.
+    When no key is a wildcard (no quantifier), that latest end is read off two tables (the
+    latest end of an earlier writer, and of an earlier reader, of each key): linear in the
+    plan's keys instead of a comparison of every pair of actions; the same starts."""
     from plansys.planner.plan import Plan, PlanItem
 
     items = sorted(plan.items, key=lambda it: it.start)
     if problem.timed_literals:
         return Plan(items=[it.model_copy() for it in items])
-    rws = [read_write_sets(domain, it.name, it.args) for it in items]
+    rw = _rw_of(domain)
+    got = [rw(it.name, it.args) for it in items]
+    rws = [sets for sets, _ in got]
+    if all(ground for _, ground in got):
+        starts = _starts_by_key(items, rws, eps)
+    else:
+        starts = _starts_by_pairs(items, rws, eps)
+    out = [
+        PlanItem(start=start, name=it.name, args=list(it.args), duration=it.duration)
+        for start, it in zip(starts, items)
+    ]
+    out.sort(key=lambda x: x.start)
+    return Plan(items=out)
+
+
+def _starts_by_key(items: list, rws: list, eps: float) -> list[float]:
+    """Earliest starts when every key is ground: ``j`` waits for the earlier writers of what
+    it reads or writes and for the earlier readers of what it writes."""
+    written: dict[Key, float] = {}  # key -> latest end of an earlier action writing it
+    read: dict[Key, float] = {}  # key -> latest end of an earlier action reading it
+    starts: list[float] = []
+    for it, (r, w) in zip(items, rws):
+        latest = None
+        for k in r:
+            e = written.get(k)
+            if e is not None and (latest is None or e > latest):
+                latest = e
+        for k in w:
+            e = written.get(k)
+            if e is not None and (latest is None or e > latest):
+                latest = e
+            e = read.get(k)
+            if e is not None and (latest is None or e > latest):
+                latest = e
+        start = 0.0 if latest is None else max(0.0, latest + eps)
+        start = round(start, 6)
+        starts.append(start)
+        end = start + it.duration
+        for k in r:
+            if read.get(k, end) <= end:
+                read[k] = end
+        for k in w:
+            if written.get(k, end) <= end:
+                written[k] = end
+    return starts
+
+
+def _starts_by_pairs(items: list, rws: list, eps: float) -> list[float]:
+    """Earliest starts comparing every pair (keys with wildcards match more than one key)."""
     # indexes built once per occurrence (conflicts() builds them per pair)
     touched = [_index(r | w) for r, w in rws]
     read = [_index(r) for r, _ in rws]
     ends: list[float] = []
-    out: list[PlanItem] = []
+    starts: list[float] = []
     for j, it in enumerate(items):
         start = 0.0
         wj = rws[j][1]
@@ -170,10 +262,9 @@ def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_
             if _hits(rws[i][1], touched[j]) or _hits(wj, read[i]):
                 start = max(start, ends[i] + eps)
         start = round(start, 6)
+        starts.append(start)
         ends.append(start + it.duration)
-        out.append(PlanItem(start=start, name=it.name, args=list(it.args), duration=it.duration))
-    out.sort(key=lambda x: x.start)
-    return Plan(items=out)
+    return starts
 
 
 def left_shift(plan, is_valid, deadline: float, eps: float = DEFAULT_EPS):
