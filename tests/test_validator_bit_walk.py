@@ -178,3 +178,18 @@ def test_a_time_that_is_no_finite_number_is_refused_with_the_step_that_has_it():
         r = validate_plan(LAMPS, LAMPS_PROBLEM, plan)
         assert not r.ok and r.failed_action_index == 3
         assert "must be finite numbers" in r.message
+
+
+def test_a_candidate_not_expected_to_be_valid_skips_the_bit_walk_with_the_same_verdict(monkeypatch):
+    calls = []
+    monkeypatch.setattr(validate, "bit_walk", lambda *a: calls.append(a) or bw.bit_walk(*a))
+    plan = parse_plan_text(LAMPS_PLAN)
+    expected = validate_plan(LAMPS, LAMPS_PROBLEM, plan)
+    assert expected.ok and len(calls) == 1
+    r = validate_plan(LAMPS, LAMPS_PROBLEM, plan, expect_valid=False)
+    assert (r.ok, r.message, sorted(r.final_state.facts)) == (
+        expected.ok,
+        expected.message,
+        sorted(expected.final_state.facts),
+    )
+    assert len(calls) == 1  # (not asked again)

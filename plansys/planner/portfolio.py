@@ -144,11 +144,12 @@ def _prepare_validation(domain, problem, stop: Callable[[], bool]) -> None:
         pass
 
 
-def native_validate(domain, problem, plan) -> tuple[bool, str]:
-    """plansys's validator on the original model: ``(ok, reason)``."""
+def native_validate(domain, problem, plan, expect_valid: bool = True) -> tuple[bool, str]:
+    """plansys's validator on the original model: ``(ok, reason)``; ``expect_valid`` as for
+    :func:`~plansys.semantics.validate.validate_plan`."""
     from plansys.semantics.validate import validate_plan
 
-    rep = validate_plan(_domain_expert(domain), problem, plan)
+    rep = validate_plan(_domain_expert(domain), problem, plan, expect_valid=expect_valid)
     return bool(rep.ok), str(rep.message or "")
 
 
@@ -612,8 +613,10 @@ class Planner:
         from plansys.planner.kairos_engine import kairos_accepts
         from plansys.planner.reschedule import drop_redundant, left_shift
 
-        def valid(candidate) -> bool:
-            return native_validate(domain, problem, candidate)[0] and kairos_accepts(kp, candidate)
+        def valid(candidate) -> bool:  # (most candidates fail: no bit walk)
+            return native_validate(domain, problem, candidate, expect_valid=False)[0] and kairos_accepts(
+                kp, candidate
+            )
 
         shifted = left_shift(plan, valid, until)
         if shifted is not plan and not (shifted.makespan < plan.makespan - 1e-9 and valid(shifted)):

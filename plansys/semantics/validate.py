@@ -171,18 +171,28 @@ def initial_world_cached(
     return state.copy(), universe, goal, tils
 
 
-def validate_plan(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan) -> ValidationReport:
+def validate_plan(
+    domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan, *, expect_valid: bool = True
+) -> ValidationReport:
     """Validate ``plan`` (a :class:`~plansys.planner.plan.Plan` or anything with ``items``
     of ``start``/``name``/``args``/``duration``) for ``problem`` (a
     :class:`~plansys.pddl.model.Problem` or a knowledge base such as
     :class:`~plansys.problem_expert.ProblemExpert`, validated from its current state) in
     ``domain`` (a :class:`~plansys.pddl.model.Domain`, or a grounder such as
-    :class:`~plansys.domain_expert.DomainExpert`)."""
+    :class:`~plansys.domain_expert.DomainExpert`).
+
+    ``expect_valid=False`` (for candidates that often fail, e.g. a planner's plan-improvement
+    moves) skips the bit walk (:mod:`plansys.semantics.bit_walk`), which only ever accepts: a
+    plan it cannot accept is walked again by the set walk, so on a failing plan it costs
+    extra (scaled patrol/10's left shift, 49 of 71 candidates invalid: 10.9 ms with it, 8.8
+    without). The verdict is the same either way."""
     with paused_gc():  # (see plansys.semantics.gc_pause: the collector was most of a long plan's first check)
-        return _validate(domain, problem, plan)
+        return _validate(domain, problem, plan, expect_valid)
 
 
-def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan) -> ValidationReport:
+def _validate(
+    domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan, expect_valid: bool = True
+) -> ValidationReport:
     de = ActionLibrary(domain) if isinstance(domain, Domain) else domain
     if isinstance(problem, Problem):
         state, universe, goal_cond, tils = initial_world_cached(de, problem)
@@ -193,7 +203,7 @@ def _validate(domain: Domain | Grounder, problem: Problem | KnowledgeBase, plan)
         tils = problem.timed_literals()
 
     items = list(getattr(plan, "items", plan))
-    if items and not tils:  # every action plain STRIPS: facts as bits (it only says "valid")
+    if expect_valid and items and not tils:  # plain-STRIPS actions: facts as bits (it only says "valid")
         makespan = bit_walk(de, items, state, universe, goal_cond)
         if makespan is not None:
             return ValidationReport(
