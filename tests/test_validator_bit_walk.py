@@ -51,7 +51,7 @@ LAMPS = parse_domain("""(define (domain lamps) (:requirements :typing :durative-
   (:action unlight :parameters (?l - lamp) :precondition (lit ?l) :effect (not (lit ?l))))""")
 LAMPS_PROBLEM = parse_problem(
     """(define (problem p) (:domain lamps) (:objects s1 s2 s3 - switch l1 l2 l3 - lamp)
-  (:init (on s1) (wired l1 s1) (wired l2 s2) (wired l3 s3) (wired l3 s1))
+  (:init (on s1) (lit l3) (wired l1 s1) (wired l2 s2) (wired l3 s3) (wired l3 s1))
   (:goal (and (lit l1) (lit l2))))""",
     domain=LAMPS,
 )
@@ -105,6 +105,10 @@ def test_random_plans_of_a_concurrent_strips_domain_get_the_same_report_on_both_
     valid = sum(r[0] for r in with_bits)
     assert 100 <= valid <= len(plans) - 100  # (both kinds of verdict were compared)
     assert sum(decided) == valid  # every valid plan of plain STRIPS actions is the bit walk's
+    peaks = [(validate_plan(LAMPS, LAMPS_PROBLEM, p).peak_concurrency, p.peak_concurrency) for p in plans]
+    counted_on_the_way = [(walk, plan) for walk, plan in peaks if walk is not None]
+    assert len(counted_on_the_way) == valid and all(walk == plan for walk, plan in counted_on_the_way)
+    assert {plan for _, plan in counted_on_the_way} >= {2, 3, 4}
 
 
 def test_a_valid_plain_strips_plan_is_decided_by_the_bit_walk_with_the_final_state():
@@ -116,8 +120,7 @@ def test_a_valid_plain_strips_plan_is_decided_by_the_bit_walk_with_the_final_sta
     assert state.facts == before  # ... and the state is as it was
 
     plan.items.pop()
-    makespan = bw.bit_walk(de, plan.items, state, universe, goal)
-    assert makespan == 3.0
+    assert bw.bit_walk(de, plan.items, state, universe, goal) == (3.0, 2)  # makespan, peak concurrency
     assert state.facts == before | {("on", "s2"), ("lit", "l1"), ("lit", "l2")}
     assert validate_plan(de, LAMPS_PROBLEM, plan).message == "plan valid (3 actions, makespan 3.000)"
 
@@ -193,3 +196,42 @@ def test_a_candidate_not_expected_to_be_valid_skips_the_bit_walk_with_the_same_v
         sorted(expected.final_state.facts),
     )
     assert len(calls) == 1  # (not asked again)
+
+
+def test_a_knowledge_base_changed_between_two_validations_is_validated_as_it_is_now():
+    from plansys.problem_expert import ProblemExpert
+
+    pe = ProblemExpert(DomainExpert(LAMPS))
+    pe.load_problem(LAMPS_PROBLEM)
+    plan = parse_plan_text(LAMPS_PLAN)
+    assert validate_plan(pe.de, pe, plan).ok
+    pe.remove_fact("(on s1)")  # (light l1 s1) needs s1 on over all of its run
+    r = validate_plan(pe.de, pe, plan)
+    assert not r.ok and "(on s1)" in r.message
+    pe.add_fact("(on s1)")
+    pe.add_fact("(on s2)")  # now (flip-on s2) cannot start
+    r = validate_plan(pe.de, pe, plan)
+    assert not r.ok and r.failed_action_index == 0
+    pe.remove_fact("(on s2)")
+    assert validate_plan(pe.de, pe, plan).ok
+
+
+def test_an_instantaneous_action_given_a_duration_leaves_the_peak_to_the_plan():
+    plan = parse_plan_text(LAMPS_PLAN + "\n3: (light l3 s1) [2]\n5.5: (unlight l3) [2]")
+    r = validate_plan(LAMPS, LAMPS_PROBLEM, plan)
+    assert r.ok and r.peak_concurrency is None and plan.peak_concurrency == 2
+    plan.items[-1].duration = 0.0
+    r = validate_plan(LAMPS, LAMPS_PROBLEM, plan)
+    assert r.ok and r.peak_concurrency == plan.peak_concurrency == 2
+
+
+def test_an_end_and_a_start_apart_only_by_float_noise_are_one_instant_for_the_peak():
+    assert 5.001 + 5.0 != 10.001
+    plan = Plan(items=[PlanItem(5.001, "flip-on", ["s2"], 5.0), PlanItem(10.001, "flip-off", ["s2"], 1.0)])
+    assert plan.peak_concurrency == 1
+    assert Plan(items=[PlanItem(0.0, "a", [], 5.0), PlanItem(4.999, "b", [], 1.0)]).peak_concurrency == 2
+
+
+def test_the_peak_of_a_plan_with_a_time_that_is_no_finite_number_is_still_counted():
+    plan = Plan(items=[PlanItem(0.0, "a", [], 5.0), PlanItem(float("inf"), "b", [], 1.0)])
+    assert plan.peak_concurrency == 1

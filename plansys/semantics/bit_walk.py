@@ -89,11 +89,17 @@ def _masks(fb: FactBits, sets: Any) -> tuple:
     return got
 
 
-def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal: Any) -> float | None:
+def bit_walk(
+    grounder: Any, items: list, state: State, universe: Universe, goal: Any, source: State | None = None
+) -> tuple[float, int | None] | None:
     """Validate ``items`` from ``state`` when every action is plain STRIPS: the plan's makespan
-    when it is valid (``state`` is then the final state), else None (``state`` unchanged:
+    and peak concurrency (as :attr:`~plansys.planner.plan.Plan.peak_concurrency` counts it, or
+    None for an instantaneous action given a duration) when it is valid (``state`` is then
+    the final state), else None (``state`` unchanged:
     the general walk decides and says why). ``grounder`` as for ``validate_plan``; ``goal``
-    the compiled goal condition."""
+    the compiled goal condition; ``source``: the state ``state`` is a fresh copy of (the
+    problem's cached initial state, a knowledge base's state), whose mask is then reused
+    while its version is unchanged."""
     fb = _bits_of(universe)
     bulk = getattr(grounder, "ground_each", None)
     calls = [(item.name, item.args) for item in items]
@@ -107,6 +113,7 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
     ticks = TICKS_PER_S
     last = float("-inf")  # the plan's last event: its makespan
     tol = DURATION_TOLERANCE
+    exact_peak = True  # is the peak counted in the walk Plan.peak_concurrency's?
     try:
         for idx, ga in enumerate(grounded):
             sets = ga.set_view()
@@ -132,22 +139,26 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
                 end = start + dur
                 if end > last:
                     last = end
-                add((floor(start * ticks + 0.5), idx, 1, start, m[1], (end, m[3], m[4]) if m[5] else None))
-                add((floor(end * ticks + 0.5), idx, 2, end, m[2], None))
+                # the last element: how the event counts for the peak concurrency (+1 a start,
+                # -1 an end, 0 an instant, 2 nothing: the end of a zero-duration action)
+                interval = dur > 0
+                over = (end, m[3], m[4]) if m[5] else None
+                add((floor(start * ticks + 0.5), idx, 1, start, m[1], over, 1 if interval else 0))
+                add((floor(end * ticks + 0.5), idx, 2, end, m[2], None, -1 if interval else 2))
             else:
-                add((floor(start * ticks + 0.5), idx, 0, start, m[1], None))
+                if float(item.duration) > 0:  # (Plan.peak_concurrency counts it as running)
+                    exact_peak = False
+                add((floor(start * ticks + 0.5), idx, 0, start, m[1], None, 0))
     except (PlansysError, ValueError, OverflowError):  # (a time that is no finite number: ValueError)
         return None
     if len(fb.facts) > MAX_BITS:
         return None
     # (time, plan index, start < end): the order of the set walk's stable sort by time
     events.sort()
-    bit = fb.bit
-    init = 0
-    for f in state.facts & bit.keys():  # (after the masks: a fact first seen above has its bit)
-        init |= bit[f]
+    init = _initial_mask(fb, state, source)  # (after the masks: a fact first seen above has its bit)
     facts = init
     active: dict[int, tuple[float, int, int]] = {}
+    running = peak = 0  # actions running, and the most at one instant (as Plan.peak_concurrency)
     n = len(events)
     i = 0
     while i < n:
@@ -167,6 +178,15 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
                     active[ev[1]] = ev[5]
             elif kind == 2 and active:
                 active.pop(ev[1], None)
+            counts = ev[6]
+            if counts == 1:
+                running += 1
+                if running > peak:
+                    peak = running
+            elif counts == -1:
+                running -= 1
+            elif counts == 0 and running >= peak:
+                peak = running + 1
         else:
             while j < n and events[j][0] == t:
                 j += 1
@@ -185,6 +205,7 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
                     return None  # two sources write one fact: the general walk reports it
                 seen |= w
             removed = added = 0
+            starts = ends = points = 0
             for ev in group:
                 phase = ev[4]
                 removed |= phase[5]
@@ -195,7 +216,20 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
                         active[ev[1]] = ev[5]
                 elif kind == 2 and active:
                     active.pop(ev[1], None)
+                counts = ev[6]
+                if counts == 1:
+                    starts += 1
+                elif counts == -1:
+                    ends += 1
+                elif counts == 0:
+                    points += 1
             facts = (facts & ~removed) | added
+            running -= ends  # at one instant: the ends, then the instants, then the starts
+            if points and running + 1 > peak:
+                peak = running + 1
+            running += starts
+            if running > peak:
+                peak = running
         if active:
             until = now + EPS
             for end, op, on in active.values():
@@ -208,7 +242,35 @@ def bit_walk(grounder: Any, items: list, state: State, universe: Universe, goal:
         if changed:
             _apply(state, fb, changed, init)
         return None
-    return last
+    return last, (peak if exact_peak else None)
+
+
+_INITIAL: dict[int, tuple] = {}  # id(source state) -> (it, its version, bits, bits known, mask)
+_INITIAL_MAX = 8
+
+
+def _initial_mask(fb: FactBits, state: State, source: State | None) -> int:
+    """The bits of ``state``'s facts. Why cached: every fact of the initial state is hashed to
+    make it, and after Kairos's search those tuples are cold (0.08 ms of the bit walk of
+    patrol/100's plan, in situ); a warm planner validates from the same initial state again."""
+    if source is not None:
+        got = _INITIAL.get(id(source))
+        if got is not None and got[0] is source and got[1] == source.version and got[2] is fb:
+            known, mask = got[3], got[4]
+            if known < len(fb.facts):  # facts given bits since: theirs, when true
+                facts, bit = source.facts, fb.bit
+                for f in fb.facts[known:]:
+                    if f in facts:
+                        mask |= bit[f]
+                _INITIAL[id(source)] = (source, source.version, fb, len(fb.facts), mask)
+            return mask
+    # (bits are powers of two: their sum is their union)
+    mask = sum(filter(None, map(fb.bit.get, state.facts)))
+    if source is not None:
+        if len(_INITIAL) >= _INITIAL_MAX:
+            _INITIAL.clear()
+        _INITIAL[id(source)] = (source, source.version, fb, len(fb.facts), mask)
+    return mask
 
 
 def _apply(state: State, fb: FactBits, changed: int, facts: int) -> None:

@@ -49,13 +49,16 @@ from plansys.semantics.state import State, Universe
 
 @dataclass
 class ValidationReport:
-    """Result of :func:`validate_plan`. ``failed_action_index`` indexes ``plan.items``."""
+    """Result of :func:`validate_plan`. ``failed_action_index`` indexes ``plan.items``.
+    ``peak_concurrency``: the plan's, as ``Plan.peak_concurrency`` counts it, when the walk
+    that accepted the plan counted it on the way (the bit walk), else None."""
 
     ok: bool
     message: str
     failed_action_index: int | None = None
     time: float | None = None
     final_state: State | None = None
+    peak_concurrency: int | None = None
 
     def __bool__(self) -> bool:
         return self.ok
@@ -156,19 +159,23 @@ def initial_world_cached(
     a fresh universe defeats the grounder's per-universe memo of ground actions. The state
     handed out is a copy (callers may keep and change a report's state); the universe is
     shared, as it is for every plan validated against one knowledge base."""
+    state, universe, goal, tils = _world_of(grounder, problem)
+    return state.copy(), universe, goal, tils
+
+
+def _world_of(grounder: Grounder, problem: Problem) -> tuple:
+    """The cached world itself (its state is never changed: callers get copies)."""
     from plansys.pddl.snapshot import Snapshot
 
     key = (id(grounder), id(problem))
     got = _WORLDS.get(key)
     if got is not None and got[0] is grounder and got[1].matches(problem):
-        state, universe, goal, tils = got[2]
-        return state.copy(), universe, goal, tils
+        return got[2]
     world = initial_world(grounder, problem)
     if len(_WORLDS) >= _WORLDS_MAX:
         _WORLDS.clear()
     _WORLDS[key] = (grounder, Snapshot(problem), world)
-    state, universe, goal, tils = world
-    return state.copy(), universe, goal, tils
+    return world
 
 
 def validate_plan(
@@ -195,19 +202,21 @@ def _validate(
 ) -> ValidationReport:
     de = ActionLibrary(domain) if isinstance(domain, Domain) else domain
     if isinstance(problem, Problem):
-        state, universe, goal_cond, tils = initial_world_cached(de, problem)
+        source, universe, goal_cond, tils = _world_of(de, problem)
     else:
-        state = problem.state.copy()
+        source = problem.state
         universe = problem.universe
         goal_cond = problem.goal_condition()
         tils = problem.timed_literals()
+    state = source.copy()
 
     items = list(getattr(plan, "items", plan))
     if expect_valid and items and not tils:  # plain-STRIPS actions: facts as bits (it only says "valid")
-        makespan = bit_walk(de, items, state, universe, goal_cond)
-        if makespan is not None:
+        walked = bit_walk(de, items, state, universe, goal_cond, source)
+        if walked is not None:
+            makespan, peak = walked
             return ValidationReport(
-                True, f"plan valid ({len(items)} actions, makespan {_fmt(makespan)})", None, None, state
+                True, f"plan valid ({len(items)} actions, makespan {_fmt(makespan)})", None, None, state, peak
             )
     events: list[_Event] = []
     add = events.append
