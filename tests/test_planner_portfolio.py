@@ -122,8 +122,10 @@ def test_when_kairos_cannot_read_the_model_the_up_engines_answer(planner, monkey
 
 def test_a_plan_the_validator_rejects_is_never_returned(planner, monkeypatch):
     from plansys.planner import portfolio
+    from plansys.semantics.validate import ValidationReport
 
-    monkeypatch.setattr(portfolio, "native_validate", lambda d, p, plan: (False, "rejected by the test"))
+    rejected = ValidationReport(False, "rejected by the test")
+    monkeypatch.setattr(portfolio, "native_report", lambda d, p, plan, expect_valid=True: rejected)
     d, p = _load("simple_domain.pddl", "simple_problem.pddl")
     res = planner.solve(d, p, planner="kairos")
     assert res.status == "error" and res.plan is None

@@ -21,12 +21,22 @@ from __future__ import annotations
 import copy
 import re
 from dataclasses import asdict, dataclass, field, replace
+from math import floor
 from typing import Literal
 
 from plansys.errors import PlanFormatError, SourceLocation
 
 PlanStatus = Literal["solved", "unsolvable", "timeout", "memout", "unsupported", "error"]
 STATUSES = ("solved", "unsolvable", "timeout", "memout", "unsupported", "error")
+
+
+# the validator's grid (plansys.semantics.happenings.TICKS_PER_S; not imported: this module is
+# on the CLI's cold path and plansys.semantics is not)
+_TICKS_PER_S = 1e9
+
+
+def _itself(x: float) -> float:
+    return x
 
 
 def format_time(x: float) -> str:
@@ -126,16 +136,13 @@ class Plan(_Model):
     def peak_concurrency(self) -> int:
         """Most actions running at one instant (an action runs over ``[start, end)``; an
         instantaneous one counts at its instant): 1 for a sequential plan, 3 when three
-        robots work at once."""
-        events: list[tuple[float, int]] = []
-        add = events.append
-        for i in self.items:
-            start, d = i.start, i.duration
-            if d > 0:
-                add((start, 1))
-                add((start + d, -1))
-            else:  # a point: +1 and -1 at the same time, after the ends there, before the starts
-                add((start, 0))
+        robots work at once. Instants are the validator's happenings (a 1e-9 s grid,
+        :mod:`plansys.semantics.happenings`): an end and a start that differ only by float
+        noise (``5.001 + 5.0`` against ``10.001``) are one instant, the end first."""
+        try:
+            events = self._instants(floor)
+        except (OverflowError, ValueError):  # a time that is no finite number: times as they are
+            events = self._instants(_itself)
         # at one time: ends first (-1), then points (0: counted alone), then starts (+1);
         # (time, kind) tuples sort in exactly that order
         events.sort()
@@ -149,6 +156,20 @@ class Plan(_Model):
                 if running > peak:
                     peak = running
         return peak
+
+    def _instants(self, grid) -> list[tuple[float, int]]:
+        """(instant, +1 start / -1 end / 0 point) of every action, ``grid`` rounding times."""
+        ticks = _TICKS_PER_S
+        events: list[tuple[float, int]] = []
+        add = events.append
+        for i in self.items:
+            start, d = i.start, i.duration
+            if d > 0:
+                add((grid(start * ticks + 0.5), 1))
+                add((grid((start + d) * ticks + 0.5), -1))
+            else:  # a point: +1 and -1 at the same time, after the ends there, before the starts
+                add((grid(start * ticks + 0.5), 0))
+        return events
 
     def __len__(self) -> int:
         return len(self.items)

@@ -144,12 +144,18 @@ def _prepare_validation(domain, problem, stop: Callable[[], bool]) -> None:
         pass
 
 
-def native_validate(domain, problem, plan, expect_valid: bool = True) -> tuple[bool, str]:
-    """plansys's validator on the original model: ``(ok, reason)``; ``expect_valid`` as for
+def native_report(domain, problem, plan, expect_valid: bool = True):
+    """plansys's validator on the original model: its
+    :class:`~plansys.semantics.validate.ValidationReport`; ``expect_valid`` as for
     :func:`~plansys.semantics.validate.validate_plan`."""
     from plansys.semantics.validate import validate_plan
 
-    rep = validate_plan(_domain_expert(domain), problem, plan, expect_valid=expect_valid)
+    return validate_plan(_domain_expert(domain), problem, plan, expect_valid=expect_valid)
+
+
+def native_validate(domain, problem, plan, expect_valid: bool = True) -> tuple[bool, str]:
+    """:func:`native_report` as ``(ok, reason)``."""
+    rep = native_report(domain, problem, plan, expect_valid)
     return bool(rep.ok), str(rep.message or "")
 
 
@@ -169,15 +175,19 @@ def tighten(domain, problem, plan):
     whose independent actions could run at once: it is rescheduled. Returns ``(plan_to_use,
     ok, reason, its peak concurrency or None)``: the rescheduled plan when it validates and
     has a smaller makespan, else ``plan`` with its own verdict. (The peak is handed on so
-    the result does not count it again: ~0.15 ms on a 237-action plan.)"""
-    ok, why = native_validate(domain, problem, plan)
+    the result does not count it again; the validator's bit walk counts it on the way:
+    0.066 ms on a 237-action plan, hot, when counted apart.)"""
+    rep = native_report(domain, problem, plan)
+    ok, why = bool(rep.ok), str(rep.message or "")
+    peak = rep.peak_concurrency  # (counted by the validator's bit walk, else None)
     if not (_temporal(domain, problem) and _time_metric_only(problem) and not problem.timed_literals):
-        return plan, ok, why, None
+        return plan, ok, why, peak
     if len(plan) < 2:
-        return plan, ok, why, None
-    peak = plan.peak_concurrency
+        return plan, ok, why, peak
+    if peak is None:
+        peak = plan.peak_concurrency
     if peak > 1:
-        return plan, ok, why, peak  # already parallel: the planner scheduled it (rescheduling: O(n^2))
+        return plan, ok, why, peak  # already parallel: the planner scheduled it
     from plansys.planner.reschedule import reschedule
 
     tight = reschedule(domain, problem, plan)
