@@ -16,7 +16,8 @@ from plansys.semantics import bit_walk as bw
 from plansys.semantics import validate
 from plansys.semantics.validate import initial_world_cached, validate_plan
 from tests.corpus import CASES, load_case
-from tests.test_planner_validator_vs_kairos import _extra_cases, retyped, variants
+from tests.test_planner_validator_vs_kairos import _extra_cases, variants
+from tests.test_validator_fast_path import plan_and_variants
 
 
 def _report(domain, problem, plan):
@@ -156,12 +157,7 @@ def test_corpus_plans_and_variants_get_the_same_report_on_both_walks(case, plann
     res = planner.solve(domain, problem)
     if not res.solved:
         pytest.skip("Kairos has no plan for this case: nothing to compare")
-    objects = sorted({*domain.constants, *problem.objects})
-    plans = [
-        res.plan,
-        *(p for _, p in variants(res.plan, random.Random(3))),
-        *(p for _, p in retyped(res.plan, objects, random.Random(4))),
-    ]
+    plans = plan_and_variants(domain, problem, res.plan, 3)
     with_bits, sets_only = _both(domain, problem, plans, monkeypatch)
     assert with_bits == sets_only
 

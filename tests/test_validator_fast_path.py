@@ -22,16 +22,21 @@ def _report(domain, problem, plan):
     return r.ok, r.message, r.failed_action_index, r.time, facts  # where it stopped, and what held there
 
 
+def plan_and_variants(domain, problem, plan, seed: int) -> list:
+    """``plan``, its shifted / dropped / swapped variants and its retyped ones (seeded)."""
+    objects = sorted({*domain.constants, *problem.objects})
+    return [
+        plan,
+        *(p for _, p in variants(plan, random.Random(seed))),
+        *(p for _, p in retyped(plan, objects, random.Random(seed + 1))),
+    ]
+
+
 def _compare(domain, problem, planner, seed, monkeypatch) -> int:
     res = planner.solve(domain, problem)
     if not res.solved:
         return 0
-    objects = sorted({*domain.constants, *problem.objects})
-    plans = [
-        res.plan,
-        *(p for _, p in variants(res.plan, random.Random(seed))),
-        *(p for _, p in retyped(res.plan, objects, random.Random(seed + 1))),
-    ]
+    plans = plan_and_variants(domain, problem, res.plan, seed)
     fast = [_report(domain, problem, p) for p in plans]
     with monkeypatch.context() as m:
         m.setattr(actions.GroundAction, "set_view", lambda self: None)  # the general path only

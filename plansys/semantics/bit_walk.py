@@ -55,6 +55,16 @@ class FactBits:
         return m
 
 
+def ground_steps(grounder: Any, items: list, universe: Universe):
+    """The ground action of each plan step in turn (the grounder's bulk ``ground_each`` when
+    it has one); a step that does not ground raises its ``PlansysError`` when reached."""
+    bulk = getattr(grounder, "ground_each", None)
+    calls = [(item.name, item.args) for item in items]
+    if bulk is not None:
+        return bulk(calls, universe)
+    return (grounder.ground(n, tuple(a), universe) for n, a in calls)
+
+
 _BITS: dict[int, tuple[Universe, FactBits]] = {}  # id(universe) -> (it, its bits)
 _BITS_MAX = 8
 
@@ -101,13 +111,7 @@ def bit_walk(
     problem's cached initial state, a knowledge base's state), whose mask is then reused
     while its version is unchanged."""
     fb = _bits_of(universe)
-    bulk = getattr(grounder, "ground_each", None)
-    calls = [(item.name, item.args) for item in items]
-    grounded = (
-        bulk(calls, universe)
-        if bulk is not None
-        else (grounder.ground(n, tuple(a), universe) for n, a in calls)
-    )
+    grounded = ground_steps(grounder, items, universe)
     events: list[tuple] = []
     add = events.append
     ticks = TICKS_PER_S

@@ -25,9 +25,11 @@ Temporal semantics, chosen to agree with unified-planning's ``TimeTriggeredPlanV
 * Timed initial literals are applied at their times (also after the last action);
   the goal must hold in the final state.
 
-Times on one point of a 1e-9 s grid are the same happening (:mod:`plansys.semantics.happenings`). Standard library only, and
-below the experts: it takes the model (or anything that grounds actions and holds a
-knowledge base, which the experts do) and never imports them.
+Times on one point of a 1e-9 s grid are the same happening
+(:mod:`plansys.semantics.happenings`). A plan of plain-STRIPS actions is first walked with
+its facts as bits (:mod:`plansys.semantics.bit_walk`), which only ever accepts. Standard
+library only, and below the experts: it takes the model (or anything that grounds actions
+and holds a knowledge base, which the experts do) and never imports them.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ from typing import Any, Protocol
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import Domain, Problem
 from plansys.semantics.actions import ActionLibrary, GroundAction, type_parents_of
-from plansys.semantics.bit_walk import bit_walk
+from plansys.semantics.bit_walk import bit_walk, ground_steps
 from plansys.semantics.effects import Changes, EffectError, compile_effects
 from plansys.semantics.evaluator import Condition
 from plansys.semantics.gc_pause import paused_gc
@@ -220,11 +222,7 @@ def _validate(
             )
     events: list[_Event] = []
     add = events.append
-    bulk = getattr(de, "ground_each", None)
-    calls = [(item.name, item.args) for item in items]
-    grounded = (
-        bulk(calls, universe) if bulk is not None else (de.ground(n, tuple(a), universe) for n, a in calls)
-    )
+    grounded = ground_steps(de, items, universe)
     keys: list[int] = []  # the happening of each event (plansys.semantics.happenings), made once
     key = keys.append
     ticks = TICKS_PER_S
