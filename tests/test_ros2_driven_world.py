@@ -55,3 +55,45 @@ def test_activity_requests_are_checked_before_they_change_the_person():
 def test_a_bad_timeout_is_a_config_error():
     with pytest.raises(ConfigError):
         DrivenWorld(command_timeout=0.0)
+
+
+def test_the_base_reverses_up_to_its_own_limit_whichever_controller_drives_it():
+    # TEB (the study's max_vel_x_backwards) and Nav2's BackUp reverse; in-process the base
+    # takes it, so the ROS 2 base must too (it refused: BT + TEB then failed its return home)
+    for controller in ("dwb", "teb"):
+        w = DrivenWorld(controller)
+        for _ in range(3):
+            assert w.command(-0.15, 0.0)
+            w.step()
+        assert w.robot.v == pytest.approx(-0.15) and w.keep_up.clipped_commands == 0
+    w = DrivenWorld("teb")
+    w.command(-0.5, 2.0)  # beyond 0.2 m/s backwards and TEB's 1 rad/s: obeyed up to the limits
+    for _ in range(5):
+        w.step()
+    assert w.robot.v == pytest.approx(-0.2) and w.robot.w == pytest.approx(1.0)
+    assert w.keep_up.clipped_commands == 1
+
+
+def test_a_forward_only_base_clips_reverse_commands_and_counts_them():
+    w = DrivenWorld("teb", max_reverse=0.0)
+    w.command(-0.1, 0.0)
+    w.step()
+    assert w.robot.v == 0.0 and w.keep_up.clipped_commands == 1
+    with pytest.raises(ConfigError, match="reverse speed"):
+        DrivenWorld(max_reverse=-0.1)
+    with pytest.raises(ConfigError, match="reverse speed"):
+        DrivenWorld(max_reverse=math.nan)
+
+
+def test_a_bad_reverse_limit_on_the_command_line_exits_2_without_starting_ros():
+    import subprocess
+    import sys
+
+    r = subprocess.run(
+        [sys.executable, "-m", "plansys.cli.main", "sim", "approach", "--ros2", "--max-reverse", "-0.1"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert r.returncode == 2 and "--max-reverse must be a number >= 0 m/s, got -0.1" in r.stderr
+    assert "Traceback" not in r.stderr

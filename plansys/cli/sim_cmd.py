@@ -53,6 +53,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="S",
         help="stop the base after S sim seconds without cmd_vel (default 0.5)",
     )
+    from plansys.ros2.driven_world import MAX_REVERSE  # standard library only
+
+    ros.add_argument(
+        "--max-reverse",
+        type=float,
+        default=MAX_REVERSE,
+        metavar="M/S",
+        help="the base's reverse speed limit, whichever controller drives it (default 0.2: TEB's "
+        "max_vel_x_backwards as the study ran it; 0: forward only)",
+    )
     ros.add_argument(
         "--topic", action="append", default=[], metavar="NAME=TOPIC", help="remap a topic (repeatable)"
     )
@@ -120,6 +130,8 @@ def _run_ros2(args: argparse.Namespace) -> int:
     ):
         if not (math.isfinite(value) and value > 0):
             raise ConfigError(f"{flag} must be a positive number, got {value}")
+    if not (math.isfinite(args.max_reverse) and args.max_reverse >= 0):
+        raise ConfigError(f"--max-reverse must be a number >= 0 m/s, got {args.max_reverse}")
     if args.duration is not None and not (math.isfinite(args.duration) and args.duration > 0):
         raise ConfigError(f"--duration must be a positive number of sim seconds, got {args.duration}")
     if args.plot:
@@ -138,6 +150,7 @@ def _run_ros2(args: argparse.Namespace) -> int:
         namespace=args.ros_namespace,
         duration=args.duration,
         command_timeout=args.command_timeout,
+        max_reverse=args.max_reverse,
         remaps=parse_remaps(args.topic),
     )
     return run_simulator(options, as_json=args.json)

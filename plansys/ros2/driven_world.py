@@ -14,12 +14,15 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from plansys.errors import ConfigError
 
 COMMAND_TIMEOUT = 0.5  # s of sim time without /cmd_vel before the base stops (like a motor driver)
+# m/s the base reverses at most, whichever controller drives it: teb_local_planner's
+# max_vel_x_backwards as the study ran it (a controller's own limits are its business, not the base's)
+MAX_REVERSE = 0.2
 MAX_INTIMATE_RADIUS = 5.0  # m: an activity request asking for more is refused
 
 
@@ -33,6 +36,7 @@ class KeepUp:
     slipped_s: float = 0.0  # wall seconds the schedule slipped at those steps
     commands: int = 0  # /cmd_vel messages accepted
     rejected_commands: int = 0  # not finite: ignored
+    clipped_commands: int = 0  # outside the base's velocity limits: obeyed up to the limit
     driven_steps: int = 0  # steps with a non-zero command in force
     stale_steps: int = 0  # ... of which no fresh command arrived during the step
     timeouts: int = 0  # times the command timeout stopped the base
@@ -48,7 +52,10 @@ class DrivenWorld:
 
     ``controller`` picks the base's limits (the study's DWB or TEB configuration);
     ``person_yaw`` the person's heading; ``command_timeout`` (sim seconds) stops the base
-    when commands stop; ``laser``: a :class:`~plansys.skills.navigation.laser.LaserModel`.
+    when commands stop; ``max_reverse`` (m/s, >= 0) the base's reverse speed limit, for
+    every controller: the in-process trial's base takes TEB's reversing (the study's
+    ``max_vel_x_backwards``) and Nav2's BackUp, so this one must too; ``laser``: a
+    :class:`~plansys.skills.navigation.laser.LaserModel`.
     """
 
     def __init__(
@@ -59,13 +66,17 @@ class DrivenWorld:
         dt: float = 0.1,
         command_timeout: float = COMMAND_TIMEOUT,
         laser: Any = None,
+        max_reverse: float = MAX_REVERSE,
     ) -> None:
         from plansys.skills.navigation.laser import Laser
         from plansys.skills.navigation.simulation import Simulation, default_people
 
         if not (math.isfinite(command_timeout) and command_timeout > 0):
             raise ConfigError(f"command timeout must be a positive number of seconds, got {command_timeout}")
+        if not (math.isfinite(max_reverse) and max_reverse >= 0):
+            raise ConfigError(f"the base's reverse speed must be a number >= 0 m/s, got {max_reverse}")
         self.sim = Simulation(controller, people=default_people(person_yaw), seed=seed, dt=dt)
+        self.sim.world.robot.limits = replace(self.sim.world.robot.limits, min_vel_x=-float(max_reverse))
         self.dt = self.sim.dt
         self.command_timeout = float(command_timeout)
         self.laser = Laser.of_world(self.sim.world, laser)
@@ -96,6 +107,9 @@ class DrivenWorld:
             return False
         k = self.keep_up
         k.commands += 1
+        lim = self.robot.limits
+        if not (lim.min_vel_x - 1e-9 <= v <= lim.max_vel_x + 1e-9 and abs(w) <= lim.max_vel_theta + 1e-9):
+            k.clipped_commands += 1
         if k.first_command_monotonic is None and (v != 0.0 or w != 0.0):
             k.first_command_monotonic = time.monotonic()
         self.robot.command(v, w, self.time)

@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from plansys.ros2.driven_world import MAX_REVERSE
+
 MARKER_PERIOD = 0.5  # s of sim time between two social_markers
 SCAN_PERIOD = 0.1  # s of sim time between two scans (10 Hz, like a TurtleBot3 LDS at 5 Hz x 2)
 
@@ -45,6 +47,7 @@ class SimOptions:
     namespace: str = ""
     duration: float | None = None  # sim seconds; None: until interrupted
     command_timeout: float = 0.5
+    max_reverse: float = MAX_REVERSE  # m/s the base reverses at most, whichever controller drives it
     remaps: Mapping[str, str] = field(default_factory=dict)
 
 
@@ -65,7 +68,12 @@ class SimulatorNode:
 
         self.options = options
         self.world = DrivenWorld(
-            options.controller, options.person_yaw, options.seed, options.dt, options.command_timeout
+            options.controller,
+            options.person_yaw,
+            options.seed,
+            options.dt,
+            options.command_timeout,
+            max_reverse=options.max_reverse,
         )
         self.ros = RosNode("plansys_sim", options.namespace, options.remaps, light=True)
         self.log = self.ros.node.get_logger()
