@@ -231,10 +231,15 @@ def run_all(opts: RunOptions, knobs: list[str] | None = None, seeds: int = 5) ->
 
 def render_report(out_dir: Path) -> Path:
     """Write ``report.md`` from a finished run's ``summary.json`` and ``machine.json`` (so a
-    report can be re-rendered without running the trials again)."""
+    report can be re-rendered without running the trials again), with the resources table's
+    network column from ``resources/network.json`` when the run did not measure it itself
+    (``plansys experiment network --out DIR/resources``)."""
+    from plansys.apps.socialnav.network import with_network
+
     out_dir = Path(out_dir)
     results = json.loads((out_dir / "summary.json").read_text())
     machine = json.loads((out_dir / "machine.json").read_text())
+    machine["resources"] = with_network(machine["resources"], out_dir / "resources")
     table1 = json.loads(json.dumps(results["table1"]))
     per = {(m["mission"], m["controller"]): m for m in machine["table1"]["configurations"]}
     for entry in table1["configurations"]:

@@ -72,14 +72,21 @@ def run_resources(opts: RunOptions) -> tuple[dict, float]:
     bar.close()
     wall = time.perf_counter() - t0
     summary = summarize_resources([r for r in rows if r is not None], trials, seed, settings)
-    if opts.ros2_traffic:
-        summary["ros2_traffic"] = measure_ros2_traffic()
+    if opts.ros2_traffic:  # the network column, measured now (network.json beside, as measured apart)
+        from plansys.apps.socialnav.network import measure_network, write_network
+
+        traffic = measure_network(trials, seed)
+        summary["ros2_traffic"] = traffic["configurations"]
+        if out_dir is not None:
+            write_network(traffic, out_dir)
     if out_dir is not None:
+        from plansys.apps.socialnav.network import with_network
+
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / "resources.json").write_text(json.dumps(summary, indent=2) + "\n")
         (out_dir / "resources.md").write_text(
             f"# Resources per configuration (fig. 15/16), {trials} fresh-process trials each\n\n"
-            f"Settings: {describe(settings)}\n\n{resources_md(summary)}"
+            f"Settings: {describe(settings)}\n\n{resources_md(with_network(summary, out_dir))}"
         )
         if opts.plots:
             from plansys.apps.socialnav import plots as _plots
@@ -110,37 +117,6 @@ def _measure(item: tuple[int, Any]) -> tuple[int, dict]:
         "peak_rss_mb": _peak_rss_mb(usage.ru_maxrss),
         "wall_s": row["wall_s"],
     }
-
-
-ROS2_TRAFFIC_RTF = 10.0  # the simulator's real-time factor for the traffic trials
-
-
-def measure_ros2_traffic(real_time_factor: float = ROS2_TRAFFIC_RTF) -> dict:
-    """Each configuration's DDS traffic through ROS 2: one approach trial (person facing the
-    robot) with the simulator and the mission in their own processes, in a private network
-    namespace without shared memory, so every DDS byte crosses its loopback; bytes from the
-    mission's start to its end per sim second (= bytes/s had it run in real time).
-    Needs root and ``plansys[ros2]`` (raises what :func:`traffic_trial` raises)."""
-    import math
-
-    from plansys.apps.socialnav.ros2_trial import traffic_trial
-
-    out = {}
-    for c in CONFIGS:
-        if c["scenario"] == "idle":
-            continue
-        cfg = c["config"]
-        row = traffic_trial(
-            cfg["mission"], cfg["controller"], person_yaw=math.pi, real_time_factor=real_time_factor
-        )
-        out[label(c)] = {
-            "kb_per_sim_s": (row.get("dds_bytes_per_sim_s") or 0.0) / 1000.0,
-            "bytes": row.get("dds_bytes"),
-            "tau": row.get("tau"),
-            "success": bool(row.get("success")),
-            "real_time_factor": real_time_factor,
-        }
-    return out
 
 
 def _peak_rss_mb(ru_maxrss_kb: int) -> float:
@@ -199,7 +175,7 @@ def resources_md(summary: dict) -> str:
     for c in summary["configurations"]:
         rss = c["peak_rss_mb"]["mean"] or 0.0
         name = c["configuration"]
-        dds = f"{traffic[name]['kb_per_sim_s']:.1f}" if name in traffic else "–"
+        dds = _dds_cell(traffic[name]) if name in traffic else "–"
         lines.append(
             f"| {name} | {mean_sd(c['cpu_user_pct'])} | {mean_sd(c['cpu_system_pct'])} | "
             f"{c.get('study_cpu_user_pct') if c.get('study_cpu_user_pct') is not None else '–'} | "
@@ -211,14 +187,37 @@ def resources_md(summary: dict) -> str:
         "DDS kB/s (ours): our transport, not the study's: ROS 2 Kilted's Fast DDS between `plansys sim approach "
         "--ros2` and the trial's mission process, every byte on a private namespace's loopback (no shared "
         "memory), per sim second of one approach trial (= kB/s at real time); discovery included. "
-        + (
-            "Measured with `--ros2-traffic`."
-            if traffic
-            else "Not measured in this run: add `--ros2-traffic` (needs plansys[ros2] and root)."
-        )
+        + _traffic_source(summary)
         + " The study's network figure is its whole system's outgoing traffic (Gazebo, Nav2, the decision layer).",
     ]
     return "\n".join(lines) + "\n"
+
+
+def _dds_cell(entry: dict) -> str:
+    """kB per sim second: mean (sd) over the trials, and how many succeeded when not all."""
+    cell = f"{entry['kb_per_sim_s']:.1f}"
+    n = entry.get("trials", 1)
+    if n > 1:
+        cell += f" ({entry.get('kb_per_sim_s_sd', 0.0):.1f})"
+    if entry.get("successes", n) < n:
+        cell += f", {entry['successes']}/{n} succeeded"
+    return cell
+
+
+def _traffic_source(summary: dict) -> str:
+    traffic = summary.get("ros2_traffic") or {}
+    if not traffic:
+        return (
+            "Not measured in this run: add `--ros2-traffic`, or run `plansys experiment network --out` this "
+            "folder (needs plansys[ros2] and root)."
+        )
+    n = max((e.get("trials", 1) for e in traffic.values()), default=1)
+    how = (
+        f"Measured apart by `plansys experiment network` ({summary['ros2_traffic_source']} beside this report)"
+        if summary.get("ros2_traffic_source")
+        else "Measured with `--ros2-traffic`"
+    )
+    return f"{how}: {n} trial(s) per configuration, mean (sd)."
 
 
 def _study_network(configuration: str) -> str:

@@ -34,7 +34,8 @@ def ros2_approach_trial(
 ) -> dict:
     """Scenario 1 (approach the person, return home) on the robot behind ``ros`` (a
     :class:`plansys.ros2.mission.RosMission`); returns the trial's row (metric columns,
-    ``status``, the person's observed heading, reaction times, ``mission_start_monotonic``
+    ``status``, ``navigation_failure`` (why the last failed navigation ended, or None), the
+    person's observed heading, reaction times, ``mission_start_monotonic``
     and the link's report under ``ros2``). ``traffic``: a byte counter read at the
     mission's start and end (``dds_bytes``, ``dds_bytes_per_sim_s`` in the row)."""
     from plansys.apps.socialnav.scenarios import _approach_then_home, metric_columns, run_mission
@@ -89,12 +90,14 @@ def ros2_approach_trial(
             "dds_bytes": b,
             "dds_bytes_per_sim_s": b / result.metrics.tau if result.metrics.tau > 0 else None,
         }
+    failed = [h.message for h in world.sim.navigation.history if h.status == "failed"]
     return {
         **counted,
         **metric_columns(result.metrics),
         "mission": mission,
         "controller": controller,
         "status": box["out"]["status"],
+        "navigation_failure": failed[-1] if failed else None,  # why the last failed navigation ended
         "person_yaw": person.yaw,
         "reaction_first_command_s": rt["first_command_s"],
         "reaction_goal_active_s": rt["goal_active_s"],

@@ -1,4 +1,4 @@
-"""``plansys experiment approach|dialog|table2|resources|factorial|dose|robustness|table3|all``: the
+"""``plansys experiment approach|dialog|table2|resources|network|factorial|dose|robustness|table3|all``: the
 social-navigation study's experiments.
 
 Writes ``DIR/trials.csv`` (one row per trial), ``DIR/summary.json`` (results; the settings
@@ -40,6 +40,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     r = sub.add_parser(
         "resources", help="fig. 15/16: CPU and peak memory per configuration against an idle baseline"
     )
+    nw = sub.add_parser(
+        "network",
+        help="the resources report's network column: DDS traffic per configuration through ROS 2 "
+        "(plansys[ros2]; root: a private network namespace per trial; docs/ros2.md)",
+    )
+    nw.add_argument("--trials", type=int, default=3, metavar="N", help="trials per configuration (default 3)")
+    nw.add_argument("--seed", type=int, default=0, metavar="S", help="experiment seed (default 0)")
+    nw.add_argument(
+        "--real-time-factor", type=float, default=10.0, metavar="F", help="the simulator's (default 10)"
+    )
+    nw.add_argument(
+        "--out",
+        default=None,
+        metavar="DIR",
+        help="writes DIR/network.json and DIR/network.md (default results/network); in a resources folder "
+        "its report picks them up",
+    )
+    nw.add_argument("--quiet", action="store_true", help="no progress bar")
     fa = sub.add_parser(
         "factorial",
         help="{PDDL, BT} x {DWB, TEB} x {DWB goal behaviour ours, Nav2's} x {recoveries off, on}, paired trials",
@@ -140,6 +158,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.trials < 1:
         raise ConfigError(f"--trials must be >= 1, not {args.trials}")
+    if args.scenario == "network":
+        return _run_network(args)
     jobs = args.jobs if args.jobs is not None else ex.default_jobs()
     if jobs < 1:
         raise ConfigError(f"--jobs must be >= 1, not {jobs}")
@@ -226,4 +246,34 @@ def run(args: argparse.Namespace) -> int:
         print((out / "report.md").read_text())
     where = f"Dask scheduler {args.scheduler}" if args.scheduler else f"{jobs} worker(s)"
     print(f"plansys: {n} trials in {wall:.1f} s on {where}; results in {out}/", file=sys.stderr)
+    return 0
+
+
+def _run_network(args: argparse.Namespace) -> int:
+    """``plansys experiment network``: traffic trials, network.json / network.md, the table."""
+    import math
+    import time
+
+    from plansys.apps.socialnav import experiments as ex
+    from plansys.apps.socialnav import network
+    from plansys.errors import ConfigError
+    from plansys.ros2.netns import NetnsUnavailable
+
+    if not (math.isfinite(args.real_time_factor) and args.real_time_factor > 0):
+        raise ConfigError(f"--real-time-factor must be a positive number, got {args.real_time_factor}")
+    out = Path(args.out or "results/network")
+    bar = ex.Progress(args.trials * len(network.CONFIGURATIONS), enabled=not args.quiet)
+    t0 = time.perf_counter()
+    try:
+        summary = network.measure_network(args.trials, args.seed, args.real_time_factor, on_trial=bar.advance)
+    except NetnsUnavailable as exc:
+        raise ConfigError(str(exc)) from None
+    finally:
+        bar.close()
+    network.write_network(summary, out)
+    print(network.network_md(summary))
+    n = args.trials * len(network.CONFIGURATIONS)
+    print(
+        f"plansys: {n} ROS 2 trials in {time.perf_counter() - t0:.1f} s; results in {out}/", file=sys.stderr
+    )
     return 0
