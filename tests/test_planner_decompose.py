@@ -202,9 +202,12 @@ def test_a_subgoal_a_later_subproblem_undid_is_planned_again():
     p = read_problem(DATA / "clobber_problem.pddl", d)
     out = _decompose(d, p)
     assert out.status == "solved", out.message
-    assert [i.name for i in out.plan.items] == ["blow", "soak", "blow"]
+    # the agenda planned blow, soak (which undid it), blow again; the first blow is then
+    # not needed and is left out of the merged plan
+    assert [i.name for i in out.plan.items] == ["soak", "blow"]
     assert validate_plan(d, p, out.plan).ok
     assert any("1 subgoals planned again" in line for line in out.explain)
+    assert any("without the 1 actions it does not need" in line for line in out.explain)
 
 
 def test_patrol_goals_are_shared_out_evenly_between_robots():

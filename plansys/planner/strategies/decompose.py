@@ -43,6 +43,11 @@ MAX_REPAIRS = 50  # subgoals planned again after a later subproblem undid them
 REASSIGN = 3  # other agents tried for subgoals their agent cannot achieve
 MAX_SHAPES = 4096  # subproblem shapes whose plans are kept for their copies
 RESTRICT_SHARE = 0.8  # Kairos judges the merged plan on its objects when they are at most this share
+# the merged plan's actions no subgoal needs (a car refuelling where it need not) are left out
+# for as long as the decomposition took so far (at least REDUNDANT_MIN_S), at most
+# REDUNDANT_SHARE of the time left: each candidate is one validation of the whole plan
+REDUNDANT_SHARE = 0.1
+REDUNDANT_MIN_S = 1.0
 
 
 class DecomposeStrategy:
@@ -141,6 +146,7 @@ class _Agenda:
         self.kairos_s = 0.0
         self.shapes: dict[tuple, tuple] = {}  # a plan for each subproblem shape planned (passes.shapes)
         self.reused = 0
+        self.started = time.monotonic()
 
     def plan(self, subtasks) -> Outcome:
         from plansys.planner.passes.decompose import SubTask
@@ -302,15 +308,24 @@ class _Agenda:
             )
         if not verdict.ok:
             return self._fail("error", f"the merged plan failed validation: {verdict.message}")
-        kp, judged = self._validation_problem(verdict.plan)
-        if isinstance(kp, str):
-            return self._fail("timeout", kp)
+        merged = verdict.plan
+        lean = self._lean(verdict)
         from plansys.planner.validation import VALIDATE_GRACE_S, within
 
-        try:
-            accepted = within(task.deadline + VALIDATE_GRACE_S, lambda: kairos_accepts(kp, verdict.plan))
-        except TimeoutError:
-            return self._fail("timeout", f"Kairos's validator did not end in time on the {len(seq)} actions")
+        for verdict in (lean, verdict) if lean is not None else (verdict,):
+            kp, judged = self._validation_problem(verdict.plan)
+            if isinstance(kp, str):
+                return self._fail("timeout", kp)
+            try:
+                accepted = within(
+                    task.deadline + VALIDATE_GRACE_S, lambda v=verdict: kairos_accepts(kp, v.plan)
+                )
+            except TimeoutError:
+                return self._fail(
+                    "timeout", f"Kairos's validator did not end in time on the {len(verdict.plan)} actions"
+                )
+            if accepted:
+                break
         if not accepted:
             return self._fail("error", "Kairos's validator rejects the merged plan")
         sizes = sorted(self.sizes)
@@ -321,10 +336,10 @@ class _Agenda:
             f"selection levels {self.levels}; {self.abstracted} planned on abstract paths; {self.splits} split; "
             f"{self.reassigned} given to another agent"
         )
-        self.lines.append(
-            f"merged: {len(seq)} actions, sequence makespan {seq.makespan:.3f}, "
-            f"rescheduled {verdict.plan.makespan:.3f}; validated by plansys and Kairos ({judged})"
-        )
+        lines = f"merged: {len(seq)} actions, sequence makespan {seq.makespan:.3f}, rescheduled {merged.makespan:.3f}"
+        if verdict.plan is not merged:
+            lines += f"; without the {len(merged) - len(verdict.plan)} actions it does not need {verdict.plan.makespan:.3f}"
+        self.lines.append(f"{lines}; validated by plansys and Kairos ({judged})")
         return Outcome(
             "solved",
             DECOMPOSE,
@@ -334,6 +349,34 @@ class _Agenda:
             stats={"subproblems": count, "kairos_s": self.kairos_s},
             explain=self.lines,
         )
+
+    def _lean(self, verdict):
+        """The merged plan without the actions it does not need
+        (:func:`~plansys.planner.reschedule.drop_redundant`, for ``REDUNDANT_SHARE`` of the
+        time left), rescheduled, as its verdict from ``task.check``, when it is valid and
+        shorter; else None.
+
+        Why: each subplan ends where its subproblem allows the next to begin (a car at a gas
+        station, refuelled), and the sequence keeps every such step a later subplan made
+        unnecessary; road trip over 441 waypoints: 516 actions, makespan 299.1 -> 427 actions,
+        290.5 (Kairos alone on the whole problem: 278.2)."""
+        from plansys.planner.reschedule import drop_redundant
+
+        check = self.task.check
+        now = time.monotonic()
+        spent = max(REDUNDANT_MIN_S, now - self.started)
+        until = now + min(spent, REDUNDANT_SHARE * max(0.0, self.task.deadline - now))
+        plan = verdict.plan
+        lean = drop_redundant(plan, lambda p: check.native(p, expect_valid=False)[0], until)
+        if lean is plan:
+            return None
+        try:
+            got = check.accept(lean, sequentialised=True, deadline=self.task.deadline)
+        except TimeoutError:
+            return None
+        if not got.ok or got.plan.makespan > plan.makespan - 1e-9:
+            return None
+        return got
 
     def _validation_problem(self, plan):
         """``(the problem Kairos's validator judges the merged plan on, parsed by Kairos, or why
