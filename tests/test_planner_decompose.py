@@ -260,3 +260,27 @@ def test_a_decomposed_plan_does_not_depend_on_the_order_of_the_knowledge_base(se
         assert out.status == "solved", out.message
         plans.add(out.plan.to_text())
     assert len(plans) == 1
+
+
+def test_a_road_trip_over_441_waypoints_is_decomposed_first_and_about_as_short_as_kairos_alone():
+    # about 1.3e4 ground actions: above GROUNDING_LIMIT, so the decomposition plans it (33 MB
+    # against Kairos's 106 on the whole); its merged plan, without the refuels and drives it
+    # does not need, is within a few per cent of Kairos's (290.5 against 278.2 on a quiet
+    # machine; the leaving out is time-bound, hence the margin)
+    import kairos
+    from gen_scaled import SCALE_CASES, scale_problem_text
+
+    from plansys.planner import Planner
+
+    case = next(c for c in SCALE_CASES if c.label == "441 waypoints")
+    dt, pt = scale_domain("road_trip"), scale_problem_text(case)
+    d, p = _models(dt, pt)
+    with Planner(timeout=60.0) as planner:
+        res = planner.solve(d, p)
+    assert res.solved and res.engine == "decompose", res.message
+    assert any("decomposed first" in line for line in res.explain)
+    assert any("actions it does not need" in line for line in res.explain)
+    assert validate_plan(d, p, res.plan).ok and _kairos_accepts(dt, pt, res.plan)
+    kp = kairos.parse_problem(pt, kairos.parse_domain(dt))
+    alone = kairos.Planner().solve(kp, timeout=60.0, anytime=False, threads=1)
+    assert res.plan.makespan <= 1.08 * alone.plan.makespan()

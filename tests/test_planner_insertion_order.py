@@ -146,6 +146,41 @@ def test_a_problem_from_files_gets_the_better_of_the_files_order_and_the_canonic
     )  # planner="kairos" reads the text alone, as Kairos alone does
 
 
+def test_the_canonical_texts_first_plan_is_waited_for_however_late_it_comes(planner, tmp_path, monkeypatch):
+    # the same case with the canonical search's first plan handed over 0.5 s late (a slower
+    # search): the files' plan (makespan 30) is in long before; the answer still waits for the
+    # canonical one (makespan 20) within the time limit, not for a share of the files' time
+    import time
+
+    from plansys.pddl.writer import write_domain, write_problem
+    from plansys.planner import kairos_engine
+
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    texts = (write_domain(d), write_problem(p, d))
+    canonical = kairos_engine.kairos_problem(d, p, None)
+    first = kairos_engine.KairosSearch.first
+    start = kairos_engine.KairosSearch.__init__
+
+    def late_start(self, kproblem, *args, **kwargs):
+        self.ready_at = time.monotonic() + (0.5 if kproblem is canonical else 0.0)
+        start(self, kproblem, *args, **kwargs)
+
+    def late_first(self, timeout):
+        wait = self.ready_at - time.monotonic()
+        if wait > timeout:  # not handed over within this wait
+            time.sleep(max(0.0, timeout))
+            return None
+        time.sleep(max(0.0, wait))
+        return first(self, timeout - max(0.0, wait))
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", late_start)
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "first", late_first)
+    res = planner.solve(d, p, pddl_texts=texts, timeout=10.0)
+    assert res.makespan == pytest.approx(20.0) and res.attempts[0].stats["canonical_order"] == "compared"
+
+
 def test_the_executor_tests_bathroom_case_plans_the_same_from_a_knowledge_base(planner):
     # PlanSys2's executor test: domain_simple_2, leia to the bathroom; POPF's plan there is the
     # 6 actions of tests/corpus.SIMPLE2_PLAN, makespan 30.005

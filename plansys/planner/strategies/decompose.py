@@ -300,6 +300,7 @@ class _Agenda:
 
         task = self.task
         seq = Plan.of(self.items)
+        t = time.monotonic()
         try:
             verdict = task.check.accept(seq, sequentialised=True, deadline=task.deadline)
         except TimeoutError:
@@ -309,16 +310,18 @@ class _Agenda:
         if not verdict.ok:
             return self._fail("error", f"the merged plan failed validation: {verdict.message}")
         merged = verdict.plan
-        lean = self._lean(verdict)
+        lean = self._lean(verdict, time.monotonic() - t)
         from plansys.planner.validation import VALIDATE_GRACE_S, within
 
-        for verdict in (lean, verdict) if lean is not None else (verdict,):
+        # the plan without what it does not need, else (Kairos rejects it) the merged plan
+        for chosen in [v for v in (lean, verdict) if v is not None]:
+            verdict = chosen
             kp, judged = self._validation_problem(verdict.plan)
             if isinstance(kp, str):
                 return self._fail("timeout", kp)
             try:
                 accepted = within(
-                    task.deadline + VALIDATE_GRACE_S, lambda v=verdict: kairos_accepts(kp, v.plan)
+                    task.deadline + VALIDATE_GRACE_S, lambda v=verdict, k=kp: kairos_accepts(k, v.plan)
                 )
             except TimeoutError:
                 return self._fail(
@@ -350,15 +353,16 @@ class _Agenda:
             explain=self.lines,
         )
 
-    def _lean(self, verdict):
+    def _lean(self, verdict, judged_s: float):
         """The merged plan without the actions it does not need
-        (:func:`~plansys.planner.reschedule.drop_redundant`, for ``REDUNDANT_SHARE`` of the
-        time left), rescheduled, as its verdict from ``task.check``, when it is valid and
-        shorter; else None.
+        (:func:`~plansys.planner.reschedule.drop_redundant`, for as long as the decomposition
+        took, at least ``REDUNDANT_MIN_S``, at most ``REDUNDANT_SHARE`` of the time left), rescheduled, as its verdict from ``task.check``, when it is valid and
+        shorter; else None. ``judged_s``: how long judging the merged plan took (no candidate
+        is tried when one would not fit the time).
 
         Why: each subplan ends where its subproblem allows the next to begin (a car at a gas
         station, refuelled), and the sequence keeps every such step a later subplan made
-        unnecessary; road trip over 441 waypoints: 516 actions, makespan 299.1 -> 427 actions,
+        unnecessary; road trip over 441 waypoints: 516 actions, makespan 299.1 -> 472 actions,
         290.5 (Kairos alone on the whole problem: 278.2)."""
         from plansys.planner.reschedule import drop_redundant
 
@@ -366,6 +370,8 @@ class _Agenda:
         now = time.monotonic()
         spent = max(REDUNDANT_MIN_S, now - self.started)
         until = now + min(spent, REDUNDANT_SHARE * max(0.0, self.task.deadline - now))
+        if now + judged_s >= until:
+            return None
         plan = verdict.plan
         lean = drop_redundant(plan, lambda p: check.native(p, expect_valid=False)[0], until)
         if lean is plan:

@@ -28,13 +28,11 @@ PARTNER_AFTER_S = 0.5
 PARTNER_SHARE = 0.2
 PARTNER_POLL_S = 0.005
 # a problem read from files this small also gets a first-plan search on its canonical text
-# (plansys.planner.canonical), beside the search on the files: the better plan is taken (the
-# canonical one on a tie), so a file's order never costs plan quality against the knowledge
-# base's. Bigger problems: the files alone (two groundings would double Kairos's memory).
+# (plansys.planner.canonical), beside the search on the files: both first plans are waited for
+# within the time limit and the better one taken (the canonical one on a tie), so a file's
+# order never costs plan quality against the knowledge base's. Bigger problems: the files
+# alone (two groundings would double Kairos's memory).
 ORDER_PARTNER_MAX_SIZE = 2000  # objects + initial facts + initial fluents
-# how long the canonical search may still take once the files' first plan is in
-ORDER_WAIT_SHARE = 0.5
-ORDER_WAIT_MIN_S = 0.02
 
 
 def plan_quality(domain, problem, plan, kairos_cost: float | None = None) -> float:
@@ -157,13 +155,13 @@ class KairosStrategy:
             if anytime:
                 _improve(search, plans, task)
             else:
-                t0 = time.monotonic()
                 kplan = self._first(search, task, plans.stats, partners)
                 if kplan is not None:
                     search.abandon()
                 if ordered is not None:  # considered first: the canonical plan wins a tie
-                    wait = ORDER_WAIT_MIN_S + ORDER_WAIT_SHARE * (time.monotonic() - t0)
-                    other = ordered.first(wait if kplan is not None else 0.0)
+                    # its first plan too, within the time limit (a search that ends without
+                    # one returns at its end): the better of the two is a guarantee, not a race
+                    other = ordered.first(task.deadline - time.monotonic() + DEADLINE_GRACE_S)
                     ordered.abandon()
                     if other is not None:
                         plans.stats["canonical_order"] = "found" if kplan is None else "compared"
