@@ -72,11 +72,11 @@ UP_VALIDATE_GRACE_S = 0.1  # how long past the deadline UP's validator may answe
 
 # decomposition (planner.strategies.decompose): tried first when the grounding estimate says
 # Kairos's grounding of the whole problem is big. Why that low: from ~10^4 ground actions
-# Kairos's search of the whole takes ~100 MB and more, the decomposition a fraction, with
-# plans as short (road trip over 441 waypoints, 1.3e4: 106 against 33 MB, makespan 278.2
-# against 290.5; patrol at 1,000 objects, 3.8e4: 128 against 62 MB, makespan 1825.6 against
-# 1625.3); above ~3e5 Kairos cannot take the problem at all (a factory of 40 robots and 400
-# cars: 10^12). Problems this big whose decomposition fails get the rest of the limit with
+# Kairos alone takes ~100 MB and more, the decomposition a fraction, with plans about as
+# short (issue 26's suite, peak RSS: road trip over 441 waypoints, 1.3e4: 106 against 38 MB,
+# makespan 278.2 against 290.5; patrol at 1,000 objects, 3.8e4: 128 against 69 MB, makespan
+# 1825.6 against 1625.3); above ~3e5 Kairos cannot take the problem at all (a factory of 40
+# robots and 400 cars: 10^12). Problems this big whose decomposition fails get the rest of the limit with
 # Kairos on the whole; smaller ones of DECOMPOSE_MIN_OBJECTS or more get KAIROS_SHARE of the
 # limit with Kairos first, the decomposition the rest
 DECOMPOSE = "decompose"
