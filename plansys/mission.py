@@ -225,9 +225,11 @@ class Mission:
             world.plot(plot, succeeded)
         return metrics
 
-    def end(self, result: Any = None, message: str = "") -> None:
+    def end(self, result: Any = None, message: str = "", wait: bool = True) -> None:
         """The mission is over (``result``: the last ExecutionResult; None: it never ran):
-        its journal, if any, records the end and is closed; its service, if any, stops."""
+        its journal, if any, records the end and is closed (``wait=False``: the end is
+        committed here, the file tidied in the background while the process goes on);
+        its service, if any, stops."""
         journal, self.journal = self.journal, None
         try:
             if journal is not None:
@@ -235,7 +237,7 @@ class Mission:
                 journal.end(status, message or ("" if result is None else result.message))
         finally:
             if journal is not None:
-                journal.close()
+                journal.close(wait)
             self.close()
 
     def close(self) -> None:

@@ -209,3 +209,42 @@ def test_a_timed_literal_is_journaled_with_its_cause(capsys, tmp_path):
     code, out, _ = _run(capsys, "journal", "show", str(j))
     assert "timed literal: +(started b3)" in out
     assert _run(capsys, "journal", "check", str(j))[0] == 0
+
+
+def test_an_effect_record_is_the_json_of_its_change_and_what_it_overwrote():
+    import random
+
+    from plansys.compact_json import dumps
+    from plansys.journal.recorder import _prior, change_data, effect_text
+    from plansys.problem_expert import ChangeRecord
+
+    rng = random.Random(7)
+    names = ["a", 'b"q', "c\\d", "é", "x-1", "robot_at"]
+
+    def key() -> tuple:
+        return tuple(rng.choice(names) for _ in range(rng.randint(1, 4)))
+
+    for _ in range(500):
+        rec = ChangeRecord(
+            "apply_changes",
+            frozenset(key() for _ in range(rng.randint(0, 3))),
+            frozenset(key() for _ in range(rng.randint(0, 3))),
+            {key(): rng.choice([1.5, None, -3.25, 1e300]) for _ in range(rng.randint(0, 2))},
+        )
+        prior = None
+        if rng.random() < 0.7:
+            prior = ({key(): rng.random() < 0.5 for _ in range(3)}, {key(): rng.choice([0.5, None])})
+        d = change_data(rec, None)
+        if prior is not None:
+            d["prior"] = _prior(prior)
+        assert effect_text(rec, prior) == dumps(d)
+
+
+def test_a_run_leaves_one_closed_journal_file_though_it_closes_it_while_printing(capsys, mission, tmp_path):
+    d, p, plan = mission
+    j = tmp_path / "m.journal"
+    code, _, err = _run(capsys, "run", str(d), str(p), "--plan", str(plan), "--dry-run", "--journal", str(j))
+    assert code == 0, err
+    assert sorted(f.name for f in tmp_path.iterdir() if f.name.startswith("m.journal")) == ["m.journal"]
+    code, out, _ = _run(capsys, "journal", "check", str(j))
+    assert code == 0 and "the mission ended: succeeded" in out

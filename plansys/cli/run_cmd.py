@@ -292,6 +292,7 @@ def execute_mission(
     result = None
     remote = None
     mission = None
+    closing = None
     try:
         if getattr(args, "remote", False):  # remote performers: wall clock, bindings from liveliness
             from plansys.remote.run_support import RemoteRun
@@ -329,7 +330,8 @@ def execute_mission(
             result = run_mission(
                 result, lambda: execution(None, next(count)), pe, clock, keep_alive, spec.time_limit
             )
-        mission.end(result)  # the journal (if any): the mission is over
+        closing = mission.journal
+        mission.end(result, wait=False)  # the journal (if any): the mission is over (its file tidied while we print)
     finally:
         if planner is not None:
             planner.close()
@@ -354,6 +356,8 @@ def execute_mission(
                 file=sys.stderr,
             )
     _print_result(args, result, metrics)
+    if closing is not None:
+        closing.writer.wait_closed()
     return 0 if result.succeeded else 1
 
 

@@ -56,6 +56,59 @@ def _prior(prior: Any) -> list:
     return [list(prior[0].items()), list(prior[1].items())]
 
 
+_KEYS: dict[tuple, str] = {}
+"""The JSON text of each fact or fluent key seen (a mission writes the same few keys over
+and over): an effect's record is joined from them instead of encoded whole."""
+_KEYS_MAX = 1 << 16
+
+
+def _key_text(key: tuple) -> str:
+    text = _KEYS.get(key)
+    if text is None:
+        if len(_KEYS) >= _KEYS_MAX:
+            _KEYS.clear()
+        text = _KEYS[key] = encode(key)
+    return text
+
+
+def _keys_text(keys: Any) -> str:
+    get = _KEYS.get
+    return "[" + ",".join([get(k) or _key_text(k) for k in keys]) + "]"
+
+
+def _values_text(values: Any) -> str:
+    """``[[key, value], ...]`` of a mapping whose values are JSON scalars (facts' truth values,
+    fluents' numbers or None)."""
+    get = _KEYS.get
+    return (
+        "["
+        + ",".join(
+            [
+                "["
+                + (get(k) or _key_text(k))
+                + (",true]" if v is True else ",false]" if v is False else "," + encode(v) + "]")
+                for k, v in values.items()
+            ]
+        )
+        + "]"
+    )
+
+
+def effect_text(rec: Any, prior: Any) -> str:
+    """The ``kb`` record's JSON of an engine write that changed only facts and fluents: the
+    same text as ``encode(change_data(rec) + prior)``, without building it first."""
+    parts = []
+    if rec.removed_facts:
+        parts.append('"-":' + _keys_text(rec.removed_facts))
+    if rec.added_facts:
+        parts.append('"+":' + _keys_text(rec.added_facts))
+    if rec.fluents_changed:
+        parts.append('"f":' + _values_text(rec.fluents_changed))
+    if prior is not None:
+        parts.append('"prior":[' + _values_text(prior[0]) + "," + _values_text(prior[1]) + "]")
+    return "{" + ",".join(parts) + "}"
+
+
 class MissionJournal:
     """One process's session of a mission's journal (see the module docstring).
 
@@ -149,18 +202,26 @@ class MissionJournal:
         self.add("end", info=status, data={"message": message, "digest": digest_of(self.pe)})
         self.commit()
 
-    def close(self) -> None:
-        """Commit what is left, unhook and close the file."""
+    def close(self, wait: bool = True) -> None:
+        """Commit what is left, unhook and close the file (``wait=False``: the file's
+        closing goes on in the background, :meth:`Writer.close`)."""
         if self._world_timer is not None:
             self._world_timer.cancel()
             self._world_timer = None
         self.detach()
-        self.writer.close()
+        self.writer.close(wait)
 
     # ------------------------------------------------------------------ knowledge base
     def _kb_change(self, rec: Any) -> None:
-        d = change_data(rec, self.pe)
         eff = self._effect
+        if eff is not None and not (rec.instances_added or rec.instances_removed or rec.goal_changed):
+            cause, action, prior, ex = eff  # the engine's effect (the hot path: one per effect)
+            self._effect_used = True
+            self.writer.rows.append(
+                (self.session, ex, "kb", action, self.clock.now(), cause, effect_text(rec, prior))
+            )
+            return
+        d = change_data(rec, self.pe)
         if eff is not None:
             cause, action, prior, ex = eff
             if prior is not None:
@@ -198,13 +259,13 @@ class ExecutionJournal:
     def transition(self, rec: Any, new: Any, message: str | None) -> None:
         """Action ``rec`` goes to state ``new`` (recorded before it does)."""
         state = new._value_
-        self._rows.append(
-            (self.session, self.ex, "state", rec.id, self.mj.clock.now(), state, message or None)
-        )
+        mj = self.mj
+        self._rows.append((self.session, self.ex, "state", rec.id, mj.clock.now(), state, message or None))
         if state == "running":
-            self.writer.before_start()
-        elif self.mj.world is not None and state in ("succeeded", "failed", "cancelled"):
-            self.mj.world_state(self.mj.world.journal_state())
+            if self.writer.realtime:  # the executor starts next: everything before it is committed
+                self.writer.before_start()
+        elif mj.world is not None and state in ("succeeded", "failed", "cancelled"):
+            mj.world_state(mj.world.journal_state())
 
     def plan(self, revision: Any, planned: Any) -> None:
         """A plan is installed: its actions (ids, names, arguments, offsets, durations) and
@@ -243,10 +304,12 @@ class ExecutionJournal:
         eff, mj._effect = mj._effect, None
         if applied and eff is not None and not mj._effect_used:
             cause, action, prior, ex = eff
-            d: dict[str, Any] = {}
-            if prior is not None:
-                d["prior"] = _prior(prior)
-            self.writer.rows.append((self.session, ex, "kb", action, mj.now(), cause, encode(d)))
+            text = (
+                "{}"
+                if prior is None
+                else '{"prior":[' + _values_text(prior[0]) + "," + _values_text(prior[1]) + "]}"
+            )
+            self.writer.rows.append((self.session, ex, "kb", action, mj.now(), cause, text))
         mj._effect_used = False
 
 

@@ -41,6 +41,7 @@ import sqlite3
 import threading
 import time
 from collections.abc import Iterator
+from itertools import chain
 from pathlib import Path
 from typing import NamedTuple
 
@@ -80,6 +81,10 @@ create table if not exists records(
 );
 """
 _INSERT = "insert into records(session, ex, kind, action, t, info, data) values (?, ?, ?, ?, ?, ?, ?)"
+_CHUNK = 64
+"""Records per statement of a commit (one statement of many rows: a fifth less of SQLite's
+per-statement work than one statement per row)."""
+_INSERT_CHUNK = _INSERT + ", (?, ?, ?, ?, ?, ?, ?)" * (_CHUNK - 1)
 
 
 class JournalError(PlansysError):
@@ -109,9 +114,12 @@ class Record(NamedTuple):
     data: str | None
 
 
-def _connect(path: str, what: str) -> sqlite3.Connection:
+def _connect(path: str, what: str, sync: str) -> sqlite3.Connection:
     try:
         con = sqlite3.connect(path, isolation_level=None, check_same_thread=False, timeout=5.0)
+        # the sync level first: a new file is made a WAL database under it (NORMAL: one
+        # disk flush fewer than SQLite's default FULL while the file is created)
+        con.execute(f"pragma synchronous={SYNC[sync]}")
         con.execute("pragma journal_mode=wal")
         return con
     except sqlite3.Error as exc:
@@ -137,14 +145,17 @@ class Writer:
             refuse_existing(p)
         if not create and not p.exists():
             raise JournalError(f"{self.path}: no such journal")
-        self._con = _connect(self.path, "open")
+        self._con = con = _connect(self.path, "open", sync)
         try:
-            self._con.execute(f"pragma synchronous={SYNC[sync]}")
-            self._con.executescript(_SCHEMA)
-            if create:
-                self._con.execute("insert or replace into meta values ('format', ?)", (str(FORMAT),))
+            if create:  # the tables and the format in one transaction
+                con.execute("begin")
+                for statement in _SCHEMA.split(";"):
+                    if statement.strip():
+                        con.execute(statement)
+                con.execute("insert or replace into meta values ('format', ?)", (str(FORMAT),))
+                con.execute("commit")
             else:
-                _check_format(self._con, self.path)
+                _check_format(con, self.path)
         except sqlite3.Error as exc:
             raise JournalError(f"{self.path}: cannot write the journal: {exc}") from None
         self.realtime = realtime
@@ -154,6 +165,7 @@ class Writer:
         self.written = 0
         self._last = time.monotonic()
         self._lock = threading.Lock()
+        self._closer: threading.Thread | None = None
         self.closed = False
 
     def add(self, row: tuple) -> None:
@@ -182,7 +194,7 @@ class Writer:
             try:
                 con = self._con
                 con.execute("begin")
-                con.executemany(_INSERT, rows)
+                _insert(con, rows)
                 con.execute("commit")
             except sqlite3.Error as exc:
                 try:
@@ -195,8 +207,11 @@ class Writer:
             rows.clear()
             self._last = time.monotonic()
 
-    def close(self) -> None:
-        """Commit what is left and close the file (idempotent)."""
+    def close(self, wait: bool = True) -> None:
+        """Commit what is left and close the file (idempotent). Closing the last connection
+        makes SQLite copy the WAL into the file and flush it to disk; ``wait=False`` leaves
+        that to a thread the interpreter waits for at exit (:meth:`wait_closed`): every
+        record is committed when this returns, so only the file's tidying is left."""
         if self.closed:
             return
         try:
@@ -204,7 +219,16 @@ class Writer:
         finally:
             with self._lock:
                 self.closed = True
-                self._con.close()  # the last connection: SQLite checkpoints the WAL into the file
+                if wait:
+                    self._con.close()  # the last connection: SQLite checkpoints the WAL into the file
+                else:  # sqlite3 releases the interpreter while it checkpoints: the process goes on
+                    self._closer = threading.Thread(target=self._con.close, name="plansys-journal-close")
+                    self._closer.start()
+
+    def wait_closed(self) -> None:
+        """Wait for a :meth:`close` with ``wait=False`` to finish (at once otherwise)."""
+        if self._closer is not None:
+            self._closer.join()
 
     def abandon(self) -> None:
         """Close without committing the batch (what a killed process leaves; for tests)."""
@@ -212,6 +236,17 @@ class Writer:
             self.rows.clear()
             self.closed = True
             self._con.close()
+
+
+def _insert(con: sqlite3.Connection, rows: list[tuple]) -> None:
+    """Insert ``rows`` (records without their ``seq``) in order, :data:`_CHUNK` a statement."""
+    full = len(rows) - len(rows) % _CHUNK
+    if full:
+        flat = list(chain.from_iterable(rows[:full]))
+        step = 7 * _CHUNK
+        con.executemany(_INSERT_CHUNK, [flat[i : i + step] for i in range(0, len(flat), step)])
+    if full < len(rows):
+        con.executemany(_INSERT, rows[full:])
 
 
 def _check_format(con: sqlite3.Connection, path: str) -> None:
