@@ -14,6 +14,8 @@ printed beside its baseline from the same run, with the machine's load:
    served in this process, with 5 attached readers (``plansys shell --attach EP`` processes
    reading a pipe), against the same run with nobody attached, and against no service at
    all; interleaved, median of 9 (``--quick``: 5) of the run's wall time. Target: <= 5 %.
+   Beside it the same for a 5,000-action dry run (median of 5; ``--quick``: 3), where the
+   readers' fixed cost (the plan's first batch, the attached sessions) is a smaller share.
 """
 
 from __future__ import annotations
@@ -188,8 +190,13 @@ def _run_once(n: int, mode: str, readers: list, ep: str | None) -> tuple[float, 
 
 
 def bench_readers(quick: bool) -> None:
-    n = 1_000
-    reps = 5 if quick else 9
+    _readers(1_000, 5 if quick else 9)  # the target's figure
+    _readers(
+        5_000, 3 if quick else 5
+    )  # beside it: a longer mission, where the readers' fixed cost weighs less
+
+
+def _readers(n: int, reps: int) -> None:
     runs: dict[str, list[tuple[float, float, float]]] = {"plain": [], "served": [], "readers": []}
     for _ in range(reps):
         for mode in runs:

@@ -304,6 +304,7 @@ def build_mission(
     hint: str = "use --dry-run",
     journal: Any = None,
     session_settings: Any = None,
+    journal_file: Any = None,
 ) -> Mission:
     """Set up a mission over the knowledge base ``de`` / ``pe``: ``clock`` (default a
     RealClock with ``spec.realtime``, else a SimClock), ``registry`` (default
@@ -313,6 +314,8 @@ def build_mission(
     ``plansys resume`` passes the one it continues), and with ``spec.serve`` a service
     listening there (``session_settings``: the Zenoh identity, a
     :class:`~plansys.remote.session.SessionSettings` with ``--fleet``, ``--insecure``...).
+    ``journal_file``: the new journal's file, already being made
+    (:class:`~plansys.journal.store.NewJournal`).
     Raises :class:`MissingExecutors`, a :class:`~plansys.journal.store.JournalError`, or what
     a world provider or the service raises (e.g. :class:`ConfigError`)."""
     from plansys.execution.clock import RealClock, SimClock
@@ -324,7 +327,7 @@ def build_mission(
     if journal is None and spec.journal is not None:
         from plansys.journal.recorder import open_journal
 
-        journal = open_journal(spec.journal, de, pe, spec, clock, spec.journal_sync)
+        journal = open_journal(spec.journal, de, pe, spec, clock, spec.journal_sync, journal_file)
     if world is None and not spec.dry_run:
         try:
             world = mission_world(spec, de, pe, clock)

@@ -248,3 +248,13 @@ def test_a_run_leaves_one_closed_journal_file_though_it_closes_it_while_printing
     assert sorted(f.name for f in tmp_path.iterdir() if f.name.startswith("m.journal")) == ["m.journal"]
     code, out, _ = _run(capsys, "journal", "check", str(j))
     assert code == 0 and "the mission ended: succeeded" in out
+
+
+def test_a_mission_that_never_starts_leaves_no_journal(capsys, mission, tmp_path):
+    d, p, _ = mission
+    bad = tmp_path / "bad_plan.txt"
+    bad.write_text("0.000: (no_such_action a0) [1.000]\n")
+    j = tmp_path / "m.journal"
+    code, _, err = _run(capsys, "run", str(d), str(p), "--plan", str(bad), "--dry-run", "--journal", str(j))
+    assert code == 2 and "Traceback" not in err
+    assert not [f for f in tmp_path.iterdir() if f.name.startswith("m.journal")]

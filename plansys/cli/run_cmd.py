@@ -235,27 +235,33 @@ def _run(args: argparse.Namespace, ros: Any = None) -> int:
 
     spec = mission_spec(args)
     parse_fail_spec(spec.fail_actions)  # a malformed NAME[:N] is refused before anything is read
+    args._journal_file = None
     if spec.journal is not None:
-        from plansys.journal.store import refuse_existing
+        from plansys.journal.store import NewJournal
 
-        refuse_existing(spec.journal)  # before planning: a journal is never overwritten
-    domain, problem = load_domain_and_problem(
-        list(args.files), need_problem=True, strict=getattr(args, "strict", False)
-    )
-    de = DomainExpert(domain)
-    pe = ProblemExpert(de)
-    pe.load_problem(problem)
-    plan = _plan_file(args, de, pe) if args.plan else None
-    return execute_mission(
-        args,
-        spec,
-        de,
-        pe,
-        plan,
-        first=lambda planner: _first_plan(args, planner, domain, problem),
-        clock=ros.clock if ros is not None else None,
-        ros=ros,
-    )
+        # refused before planning (a journal is never overwritten); made while we read and plan
+        args._journal_file = NewJournal(spec.journal, spec.journal_sync)
+    try:
+        domain, problem = load_domain_and_problem(
+            list(args.files), need_problem=True, strict=getattr(args, "strict", False)
+        )
+        de = DomainExpert(domain)
+        pe = ProblemExpert(de)
+        pe.load_problem(problem)
+        plan = _plan_file(args, de, pe) if args.plan else None
+        return execute_mission(
+            args,
+            spec,
+            de,
+            pe,
+            plan,
+            first=lambda planner: _first_plan(args, planner, domain, problem),
+            clock=ros.clock if ros is not None else None,
+            ros=ros,
+        )
+    finally:
+        if args._journal_file is not None:
+            args._journal_file.discard()  # the mission never started: no file is left
 
 
 def execute_mission(
@@ -331,7 +337,9 @@ def execute_mission(
                 result, lambda: execution(None, next(count)), pe, clock, keep_alive, spec.time_limit
             )
         closing = mission.journal
-        mission.end(result, wait=False)  # the journal (if any): the mission is over (its file tidied while we print)
+        mission.end(
+            result, wait=False
+        )  # the journal (if any): the mission is over (its file tidied while we print)
     finally:
         if planner is not None:
             planner.close()
@@ -435,6 +443,7 @@ def _mission(
     from plansys.mission import build_mission, performers
 
     served = service_settings(args) if spec.serve else None
+    new = getattr(args, "_journal_file", None)  # the new journal's file, being made (plansys run)
     if ros is not None and getattr(args, "plansys2_performers", False):
         return build_mission(
             spec.replace(world=False),
@@ -445,9 +454,12 @@ def _mission(
             registry=ros.plansys2_registry(),
             journal=journal,
             session_settings=served,
+            journal_file=new,
         )
     if remote is None:
-        return build_mission(spec, de, pe, plan, clock=clock, journal=journal, session_settings=served)
+        return build_mission(
+            spec, de, pe, plan, clock=clock, journal=journal, session_settings=served, journal_file=new
+        )
     registry = performers(spec) if spec.dry_run else ExecutorRegistry()
     remote.prepare(registry, de, pe, plan, spec)
     missing = registry.missing((it.name, tuple(it.args)) for it in plan.items)
@@ -458,7 +470,14 @@ def _mission(
             + f" (waited {args.wait_performers:g} s; start `plansys performer ...`, or check --connect/--listen/--namespace)"
         )
     return build_mission(
-        spec.replace(world=False), de, pe, plan, clock=clock, registry=registry, journal=journal
+        spec.replace(world=False),
+        de,
+        pe,
+        plan,
+        clock=clock,
+        registry=registry,
+        journal=journal,
+        journal_file=new,
     )
 
 

@@ -27,7 +27,7 @@ import time
 from typing import Any
 
 from plansys.journal.digest import digest_of
-from plansys.journal.store import JournalError, Writer, encode
+from plansys.journal.store import JournalError, NewJournal, Writer, encode
 
 __all__ = ["MissionJournal", "ExecutionJournal", "open_journal", "change_data"]
 
@@ -73,40 +73,40 @@ def _key_text(key: tuple) -> str:
 
 def _keys_text(keys: Any) -> str:
     get = _KEYS.get
-    return "[" + ",".join([get(k) or _key_text(k) for k in keys]) + "]"
+    out = ""
+    for k in keys:  # a loop, not a comprehension: an effect writes one to three keys
+        out += "," + (get(k) or _key_text(k))
+    return "[" + out[1:] + "]"
 
 
 def _values_text(values: Any) -> str:
     """``[[key, value], ...]`` of a mapping whose values are JSON scalars (facts' truth values,
     fluents' numbers or None)."""
     get = _KEYS.get
-    return (
-        "["
-        + ",".join(
-            [
-                "["
-                + (get(k) or _key_text(k))
-                + (",true]" if v is True else ",false]" if v is False else "," + encode(v) + "]")
-                for k, v in values.items()
-            ]
-        )
-        + "]"
-    )
+    out = ""
+    for k, v in values.items():
+        out += ",[" + (get(k) or _key_text(k))
+        out += ",true]" if v is True else ",false]" if v is False else "," + encode(v) + "]"
+    return "[" + out[1:] + "]"
 
 
 def effect_text(rec: Any, prior: Any) -> str:
     """The ``kb`` record's JSON of an engine write that changed only facts and fluents: the
     same text as ``encode(change_data(rec) + prior)``, without building it first."""
-    parts = []
+    text = ""
     if rec.removed_facts:
-        parts.append('"-":' + _keys_text(rec.removed_facts))
+        text = ',"-":' + _keys_text(rec.removed_facts)
     if rec.added_facts:
-        parts.append('"+":' + _keys_text(rec.added_facts))
+        text += ',"+":' + _keys_text(rec.added_facts)
     if rec.fluents_changed:
-        parts.append('"f":' + _values_text(rec.fluents_changed))
+        text += ',"f":' + _values_text(rec.fluents_changed)
     if prior is not None:
-        parts.append('"prior":[' + _values_text(prior[0]) + "," + _values_text(prior[1]) + "]")
-    return "{" + ",".join(parts) + "}"
+        text += ',"prior":' + _prior_text(prior)
+    return "{" + text[1:] + "}"
+
+
+def _prior_text(prior: Any) -> str:
+    return "[" + _values_text(prior[0]) + "," + _values_text(prior[1]) + "]"
 
 
 class MissionJournal:
@@ -304,11 +304,7 @@ class ExecutionJournal:
         eff, mj._effect = mj._effect, None
         if applied and eff is not None and not mj._effect_used:
             cause, action, prior, ex = eff
-            text = (
-                "{}"
-                if prior is None
-                else '{"prior":[' + _values_text(prior[0]) + "," + _values_text(prior[1]) + "]}"
-            )
+            text = "{}" if prior is None else '{"prior":' + _prior_text(prior) + "}"
             self.writer.rows.append((self.session, ex, "kb", action, mj.now(), cause, text))
         mj._effect_used = False
 
@@ -341,13 +337,21 @@ def spec_dict(spec: Any) -> dict:
     return out
 
 
-def open_journal(path: str, de: Any, pe: Any, spec: Any, clock: Any, sync: str = "normal") -> MissionJournal:
+def open_journal(
+    path: str, de: Any, pe: Any, spec: Any, clock: Any, sync: str = "normal", new: NewJournal | None = None
+) -> MissionJournal:
     """A new journal at ``path`` (refused if one is there) for the mission over ``de`` /
     ``pe`` with ``spec``: its ``mission`` record written and committed, the knowledge base
-    and ``clock`` hooked (:meth:`MissionJournal.attach`)."""
+    and ``clock`` hooked (:meth:`MissionJournal.attach`). ``new``: the file, already being
+    made for ``path`` (:class:`~plansys.journal.store.NewJournal`)."""
     from plansys.execution.clock import SimClock
 
-    writer = Writer(path, create=True, sync=sync, realtime=not isinstance(clock, SimClock))
+    realtime = not isinstance(clock, SimClock)
+    if new is not None:
+        writer = new.take()
+        writer.realtime = realtime
+    else:
+        writer = Writer(path, create=True, sync=sync, realtime=realtime)
     mj = MissionJournal(writer, session=1)
     mj.clock = clock
     mj.pe = pe

@@ -51,6 +51,7 @@ from plansys.errors import PlansysError
 __all__ = [
     "JournalError",
     "refuse_existing",
+    "NewJournal",
     "Writer",
     "encode",
     "Record",
@@ -236,6 +237,58 @@ class Writer:
             self.rows.clear()
             self.closed = True
             self._con.close()
+
+
+class NewJournal:
+    """A new journal file made in a thread while the mission is read and planned.
+
+    Why: making a SQLite file a WAL database waits for the disk five times (a few ms each),
+    before the mission's first step otherwise. Refuses at once a path where a journal is
+    (:func:`refuse_existing`); :meth:`take` waits for the file (raising the
+    :class:`JournalError` of its making); :meth:`discard` removes it when the mission never
+    started (no mission record is in it then)."""
+
+    def __init__(self, path: str | os.PathLike, sync: str = "normal") -> None:
+        if sync not in SYNC:
+            raise JournalError(f"--journal-sync must be {' or '.join(SYNC)}, not {sync!r}")
+        refuse_existing(path)
+        self.path = str(path)
+        self._writer: Writer | None = None
+        self._error: JournalError | None = None
+        self._taken = False
+        self._thread = threading.Thread(
+            target=self._make, args=(sync,), name="plansys-journal-new", daemon=True
+        )
+        self._thread.start()
+
+    def _make(self, sync: str) -> None:
+        try:
+            self._writer = Writer(self.path, create=True, sync=sync)
+        except JournalError as exc:
+            self._error = exc
+
+    def take(self) -> Writer:
+        """The file's writer, once made (:class:`JournalError` when it could not be)."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        assert self._writer is not None and not self._taken, "a new journal is taken once"
+        self._taken = True
+        return self._writer
+
+    def discard(self) -> None:
+        """Remove the file unless :meth:`take` gave it to a mission (idempotent)."""
+        if self._taken:
+            return
+        self._taken = True
+        self._thread.join()
+        if self._writer is not None:
+            self._writer.abandon()
+            for suffix in ("", "-wal", "-shm"):
+                try:
+                    os.unlink(self.path + suffix)
+                except FileNotFoundError:
+                    pass
 
 
 def _insert(con: sqlite3.Connection, rows: list[tuple]) -> None:

@@ -73,6 +73,8 @@ class ServiceFeed:
         self._wake = threading.Event()
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._outbox: list[dict] = []  # batches sampled, not sent yet (oldest first)
+        self._send_lock = threading.Lock()  # one sender at a time: batches leave in order
 
     # ------------------------------------------------------------------ executions
     def watch(self, executor: Any) -> None:
@@ -141,9 +143,19 @@ class ServiceFeed:
         if diff is not None:
             batch["kb"] = self._kb(diff)
         self._now = now
-        if publish:
-            self.send(self.encode(batch))
+        if publish:  # encoded and sent by the sender thread (or whoever flushes first), in order
+            self._outbox.append(batch)
+            self._wake.set()
         return self.seq
+
+    def flush(self) -> None:
+        """Encode and send every batch sampled and not sent yet, in order (any thread: the
+        sender thread does it right after each sample; an answer to a reader and the
+        service's end do it first, so what they say is in the stream is sent before them)."""
+        with self._send_lock:
+            out = self._outbox
+            while out:
+                self.send(self.encode(out.pop(0)))
 
     def _shift(self, new: Any, rows: list, end: Any) -> tuple:
         """The sampler's tuples numbered on across executions (a fast path for the first)."""
@@ -219,21 +231,25 @@ class ServiceFeed:
             self._wake.set()
 
     def _loop(self) -> None:
-        """In the clock's idle time, sample when the clock thread has not for two periods
-        (while the clock runs, it finds it has sampled)."""
+        """Send what was sampled (woken by each sample); in the clock's idle time, sample
+        when the clock thread has not for two periods (while the clock runs, it finds it
+        has sampled)."""
         while not self._stop.is_set():
             self._wake.wait(self.period if self.readers else 1.0)
             self._wake.clear()
-            if self._stop.is_set() or not self.readers or time.monotonic() - self._last < 2 * self.period:
-                continue
+            if self._stop.is_set():
+                break
             try:
-                self.sample()
+                if self.readers and not self._outbox and time.monotonic() - self._last >= 2 * self.period:
+                    self.sample()
+                self.flush()
             except Exception:  # a sample must never kill the sampler (the mission goes on)
                 import logging
 
                 logging.getLogger("plansys.service").exception("sampling the mission failed")
 
     def close(self) -> None:
+        """Stop sampling; what was sampled is sent first."""
         if self._unhook is not None:
             self._unhook()
             self._unhook = None
@@ -241,3 +257,4 @@ class ServiceFeed:
         self._wake.set()
         if self._thread is not None and self._thread is not threading.current_thread():
             self._thread.join(timeout=2.0)
+        self.flush()

@@ -164,6 +164,7 @@ class MissionService:
         if self._request(query, SnapshotRequest, "snapshot") is None:
             return
         snap = self.feed.snapshot()
+        self.feed.flush()  # the batches before it leave first
         answer = {
             "protocol": PROTOCOL,
             "mission": self.mission_id,
@@ -212,6 +213,7 @@ class MissionService:
 
         try:
             answer = host.submit(run, COMMAND_WAIT)
+            self.feed.flush()  # the batch with the change is sent before the answer is
         except TimeoutError:
             return {
                 "ok": False,
