@@ -356,3 +356,25 @@ def test_a_reader_folds_what_it_receives_when_read_and_skips_what_does_not_unpac
     with client.view():
         assert client.seq == 3 and client.now == 2.0 and client.end == ("succeeded", "")
     assert client.refused == 2
+
+
+def test_the_mission_thread_only_samples_and_the_batches_leave_in_order():
+    from plansys.domain_expert import DomainExpert
+    from plansys.problem_expert import ProblemExpert
+    from plansys.service.feed import ServiceFeed
+
+    de = DomainExpert("(define (domain d) (:predicates (p ?x)))")
+    pe = ProblemExpert(de)
+    pe.load_problem("(define (problem q) (:domain d) (:objects a b c) (:goal (p a)))")
+    sent: list[dict] = []
+    feed = ServiceFeed(pe, sent.append, lambda batch: batch)  # no sender thread started
+    seqs = []
+    for obj in ("a", "b", "c"):
+        pe.add_fact(("p", obj))
+        seqs.append(feed.sample())
+    assert seqs == [1, 2, 3] and sent == []  # sampled on this thread, not sent from it
+    feed.flush()
+    assert [b["seq"] for b in sent] == [1, 2, 3]
+    assert [b["kb"]["+"] for b in sent] == [[["p", "a"]], [["p", "b"]], [["p", "c"]]]
+    feed.flush()
+    assert len(sent) == 3  # each batch once

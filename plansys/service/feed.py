@@ -11,10 +11,13 @@ otherwise. The samples are taken on the mission's clock thread, between two of i
 compete with the engine for the interpreter (a thread preempted while it holds the GIL
 stalls the engine for a whole scheduling delay when the cores are busy). A thread only
 covers the clock's idle time (a real clock waiting for the next event). A batch is what
-changed since the previous one, numbered (``seq``); it is published once, whatever the
-number of readers (Zenoh fans it out), right where it is sampled and in order: Zenoh's put
-releases the interpreter and, with congestion control ``drop``, never waits for a reader
-(a hand-off to a sender thread cost the engine a GIL exchange and a wake-up per batch). The feed also keeps the whole state as
+changed since the previous one, numbered (``seq``); the clock thread only appends it to an
+outbox, and the feed's thread encodes it (JSON, zlib for a long one) and publishes it, once
+whatever the number of readers (Zenoh fans it out), in order (:meth:`ServiceFeed.flush`):
+encoding a plan's first batch (1,000 actions: 55 kB of JSON) costs many times what
+sampling it does (3.7 ms against 0.24 ms at load 11), and zlib and Zenoh's put release the
+interpreter. Whatever says a batch is in the stream (a snapshot, a
+command's answer, the service's end) flushes the outbox first. The feed also keeps the whole state as
 of its last batch, so a reader that attaches gets a snapshot consistent with the batches
 that follow it (a sample is taken, the snapshot is the sampler's own state then).
 
