@@ -191,9 +191,7 @@ def _run_once(n: int, mode: str, readers: list, ep: str | None) -> tuple[float, 
 
 def bench_readers(quick: bool) -> None:
     _readers(1_000, 5 if quick else 9)  # the target's figure
-    _readers(
-        5_000, 3 if quick else 5
-    )  # beside it: a longer mission, where the readers' fixed cost weighs less
+    _readers(5_000, 3 if quick else 5)  # beside it: a longer mission, the readers' fixed cost weighs less
 
 
 def _readers(n: int, reps: int) -> None:
@@ -210,7 +208,7 @@ def _readers(n: int, reps: int) -> None:
         f"readers: a {n:,}-action dry run (simulated time), wall of its run (median of {reps}, interleaved, {load()}): "
         f"no service {p * 1e3:.0f} ms, served with nobody attached {s * 1e3:.0f} ms ({(s / p - 1) * 100:+.1f} %), "
         f"5 attached shells {r * 1e3:.0f} ms ({(r / p - 1) * 100:+.1f} % against no service, "
-        f"{(r / s - 1) * 100:+.1f} % against served; target <= 5 %)"
+        f"{(r / s - 1) * 100:+.1f} % against served; {'target <= 5 %' if n == 1_000 else 'the target is the 1,000-action figure'})"
     )
     print(
         "  spreads (min-max ms): "
