@@ -53,6 +53,28 @@ MESSAGE_PACKAGES = (
 )
 
 
+_BLAS_LIMIT: list = []  # the threadpoolctl limit in force in this process (kept alive)
+
+
+def single_blas_thread() -> None:
+    """Run this process's BLAS (numpy's OpenBLAS) on one thread from now on (idempotent;
+    without threadpoolctl, e.g. a ROS 2 installation without the extra, nothing changes).
+
+    Why: rclpy's LTTng-UST listener threads fork (dozens of times a trial where they cannot
+    create their shared memory); OpenBLAS stops its thread pool at every fork, so the next
+    threaded call (TEB's ``np.linalg.solve``) waits for it, and can deadlock in
+    ``exec_blas`` (OpenBLAS issues 5520 / 5556). The controllers' matrices are small: one
+    thread costs nothing.
+    """
+    if _BLAS_LIMIT:
+        return
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - the ros2 extra installs it
+        return
+    _BLAS_LIMIT.append(threadpool_limits(limits=1, user_api="blas"))
+
+
 class Ros2Unavailable(ConfigError):
     """rclpy or one of the message packages cannot be imported (exit 2, with the fix)."""
 
@@ -216,6 +238,7 @@ class RosNode:
         from rclpy.context import Context
         from rclpy.signals import SignalHandlerOptions
 
+        single_blas_thread()
         self.namespace = check_namespace(namespace)
         self.remaps = dict(remaps or {})
         self.context = Context()
