@@ -415,8 +415,10 @@ THREATS = (
     ),
     (
         "statistics",
-        "100 paired trials per configuration and master seed, 5 master seeds for Table 1; p-values are adjusted "
-        "(Holm) within each table, not across the whole report",
+        "{table1_trials} paired trials per configuration for Table 1, {factorial_trials} per factorial cell, "
+        "{dose_trials} per dose and configuration, {robust_trials} per configuration and master seed over "
+        "{seeds} master seeds (robustness); p-values are adjusted (Holm) within each table, not across the whole "
+        "report",
     ),
     (
         "machine figures",
@@ -426,15 +428,22 @@ THREATS = (
 )
 
 
-def threats_md() -> str:
+def threats_md(results: dict) -> str:
+    """The threats to validity, with this run's sample sizes (``results``: a run's summary.json)."""
     from plansys.skills.dialog import STUDY_FIRST_DELAY_S, STUDY_SPACING_S
 
-    return (
-        "\n".join(
-            f"- **{k}**: {v.format(first=STUDY_FIRST_DELAY_S, spacing=STUDY_SPACING_S)}." for k, v in THREATS
-        )
-        + "\n"
-    )
+    doses = results.get("dose") or {}
+    rob = results.get("robustness") or {}
+    sizes = {
+        "first": STUDY_FIRST_DELAY_S,
+        "spacing": STUDY_SPACING_S,
+        "table1_trials": results["table1"]["trials_per_configuration"],
+        "factorial_trials": (results.get("factorial") or {}).get("trials_per_cell", "–"),
+        "dose_trials": "/".join(sorted({str(d["trials_per_dose"]) for d in doses.values()})) or "–",
+        "robust_trials": rob.get("trials_per_configuration", "–"),
+        "seeds": len(rob.get("seeds") or []),
+    }
+    return "\n".join(f"- **{k}**: {v.format(**sizes)}." for k, v in THREATS) + "\n"
 
 
 # ---------------------------------------------------------------------------
