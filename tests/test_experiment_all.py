@@ -72,7 +72,8 @@ def test_experiment_all_writes_every_table_figure_and_the_report(tmp_path, capsy
         assert heading in report
     assert "p=0" not in report and "Gazebo physics" not in report  # no p printed as 0, no untested blame
     machine = json.loads((out / "machine.json").read_text())
-    assert machine["cpu_per_part"]["factorial"]["trials_reused"] == 8  # Table 1's cells and TEB's goal twins
+    # Table 1's cells, TEB's goal twins, and the recoveries-on trials whose controller never failed
+    assert machine["cpu_per_part"]["factorial"]["trials_reused"] == 12
     assert "89.28 (17.64)" in report and "65.59" in report  # the study's values beside ours
     assert "DWB 12x24 samples (fast grid, not the study's)" in report
     delib = json.loads((out / "deliberation" / "deliberation.json").read_text())

@@ -25,12 +25,25 @@ def test_every_cell_on_the_same_worlds_and_teb_goal_cells_run_once(tmp_path):
     }
     rows = list(csv.DictReader(gzip.open(tmp_path / "j1" / "trials.csv.gz", "rt")))
     teb = [r for r in rows if r["controller"] == "teb"]
-    reused = sum(r["reused"] == "True" for r in teb)
-    assert reused == 4  # TEB has no DWB critics: its goal-behaviour cells are the same trials
     by = {(r["mission"], r["goal"], r["behaviours"]): r["tau"] for r in teb}
-    assert by[("pddl", "ours", "off")] == by[("pddl", "nav2", "off")]
+    assert by[("pddl", "ours", "off")] == by[("pddl", "nav2", "off")]  # TEB has no DWB critics: same trials
+    # a recoveries-on trial whose off twin's controller never failed is the twin's row, not run
+    # again; one whose twin failed runs (Nav2's goal behaviour stalls DWB: recoveries change it)
+    cell = {(r["mission"], r["controller"], r["goal"], r["behaviours"]): r for r in rows}
+    derived = ran = 0
+    for (m, c, g, b), r in cell.items():
+        if b != "on" or (c == "teb" and g == "nav2"):
+            continue
+        twin = cell[(m, c, g, "off")]
+        if twin["controller_failures"] == "0":
+            derived += 1
+            assert r["reused"] == "True" and r["tau"] == twin["tau"] and r["d_t"] == twin["d_t"]
+        else:
+            ran += 1
+            assert r["reused"] == "False" and int(r["recoveries"]) + int(r["recovery_retries"]) > 0
+    assert derived == 4 and ran == 2  # DWB and TEB with our goal behaviour; DWB with Nav2's runs
     machine = json.loads((tmp_path / "j1" / "machine.json").read_text())
-    assert machine["trials_run"] == 12 and machine["trials_reused"] == 4
+    assert machine["trials_reused"] == 4 + derived and machine["trials_run"] == 16 - 4 - derived
     md = (tmp_path / "j1" / "summary.md").read_text()
     assert "reaches study mean / sd" in md and "McNemar" in md
 

@@ -16,6 +16,7 @@ reported under both labels, :meth:`~plansys.apps.socialnav.settings.StudySetting
 
 from __future__ import annotations
 
+import json
 import time
 from typing import Any
 
@@ -67,7 +68,7 @@ def run_factorial(opts: RunOptions) -> tuple[list[dict], dict, float]:
         cfg = {"mission": cell["mission"], "controller": cell["controller"]}
         labels = {"goal": cell["goal"], "behaviours": cell["behaviours"]}
         tasks += make_tasks("approach", [cfg], opts.trials, opts.seed, st, labels=labels)
-    rows = run_tasks(tasks, opts.jobs, opts.progress, opts.scheduler, opts.cache)
+    rows = _run_cells(tasks, opts)
     summary = summarize_factorial(rows, opts)
     wall = time.perf_counter() - t0
     if opts.out_dir is not None:
@@ -87,6 +88,33 @@ def run_factorial(opts: RunOptions) -> tuple[list[dict], dict, float]:
                 title="τ per factorial cell (successful trials)",
             )
     return rows, summary, wall
+
+
+def _run_cells(tasks: list, opts: RunOptions) -> list[dict]:
+    """The cells' rows in task order: the recoveries-off cells first; a recoveries-on trial
+    whose off twin (same cell otherwise, same world) never had its controller fail is that
+    twin's row (reused), since the recovery behaviours act only when the controller fails:
+    the same run, not run twice. The others run."""
+    cache = {} if opts.cache is None else opts.cache
+    off = [t for t in tasks if dict(t.labels)["behaviours"] == "off"]
+    on = [t for t in tasks if dict(t.labels)["behaviours"] == "on"]
+    by_off = dict(zip((_twin_id(t) for t in off), off))
+    off_rows = run_tasks(off, opts.jobs, opts.progress, opts.scheduler, cache)
+    for t in on:
+        twin = by_off[_twin_id(t)]
+        row = cache.get(twin.key()) if twin.deterministic and t.deterministic else None
+        if row is not None and row.get("controller_failures") == 0:
+            cache.setdefault(t.key(), row)
+    on_rows = run_tasks(on, opts.jobs, opts.progress, opts.scheduler, cache)
+    done = dict(zip(map(id, off), off_rows)) | dict(zip(map(id, on), on_rows))
+    return [done[id(t)] for t in tasks]
+
+
+def _twin_id(task: Any) -> str:
+    """A factorial task without its recoveries setting: its off and on versions share it."""
+    settings = [(k, v) for k, v in task.settings if k != "nav_recoveries"]
+    labels = [(k, v) for k, v in task.labels if k != "behaviours"]
+    return json.dumps([task.scenario, task.config, task.index, task.seed, settings, labels], default=str)
 
 
 def cell_label(row: dict) -> str:

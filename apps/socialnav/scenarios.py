@@ -198,6 +198,7 @@ def approach_trial(
         "person_yaw": person.yaw,
         "recoveries": sum(1 for _t, what in nav.recovery_log if what == "recovery"),
         "recovery_retries": sum(1 for _t, what in nav.recovery_log if what == "retry"),
+        "controller_failures": nav.controller_failures,
         "navigations": len(nav.history),
         "replans": out.get("replans", 0),
         "first_command_sim_s": world.sim.robot.first_cmd_sim,

@@ -120,6 +120,9 @@ class NavigationSkill:
         self.planning_patience = planning_patience
         self.recoveries = recoveries
         self.recovery_log: list[tuple[float, str]] = []  # (sim time, what) of every recovery step
+        # times the controller made no progress: the only moment ``recoveries`` is read, so a
+        # run with none here would be the same run with recoveries on
+        self.controller_failures = 0
         self.planner_period = 1.0 / (planner_rate or world.planner_rate)
         self.goal_period = 1.0 / (goal_rate or world.goal_rate)
         self.goal_updater = GoalUpdater(robot_radius=world.world.robot.radius)
@@ -367,6 +370,7 @@ class NavigationSkill:
     # -- Nav2's recovery behaviours ---------------------------------------------------------
     def _controller_failed(self, handle: NavHandle, message: str) -> tuple[float, float]:
         """The controller made no progress: fail, or (``recoveries``) recover as Nav2 does."""
+        self.controller_failures += 1
         if not self.recoveries or self._recovery_rounds >= RECOVERY_RETRIES:
             rounds = f" (after {self._recovery_rounds} recoveries)" if self.recoveries else ""
             self._finish(handle, "failed", message + rounds)
