@@ -350,7 +350,36 @@ def differences(results: dict, machine: dict) -> list[dict[str, str]]:
             "verdict": "not comparable (different systems measured)",
         }
     )
+    out.append(_network_difference(machine))
     return out
+
+
+def _network_difference(machine: dict) -> dict:
+    """The study's outgoing network traffic against our DDS traffic, if this run measured it."""
+    traffic = (machine.get("resources") or {}).get("ros2_traffic") or {}
+    net = study_values.NETWORK_KBPS
+    study = ", ".join(f"{k.upper()} {lo}–{hi} kB/s" for k, (lo, hi) in net.items())
+    if traffic:
+        ours = ", ".join(
+            f"{name.replace('_', '+').upper()} {t['kb_per_sim_s']:.1f} kB/s"
+            for name, t in sorted(traffic.items())
+        )
+        experiment = (
+            "DDS bytes on a private namespace's loopback per sim second, one approach trial each (fig. 15/16)"
+        )
+    else:
+        ours = "not measured in this run"
+        experiment = (
+            "`--ros2-traffic` measures our DDS traffic per configuration (plansys[ros2], root); not run here"
+        )
+    return {
+        "what": "network traffic",
+        "ours": ours,
+        "study": study,
+        "experiment": experiment,
+        "verdict": "not comparable: our DDS link between the simulator and the mission process, not the study's whole "
+        "system's outgoing traffic (Gazebo, Nav2, the decision layer)",
+    }
 
 
 def differences_md(results: dict, machine: dict) -> str:
@@ -541,8 +570,10 @@ def table4_md(results: dict, machine: dict) -> str:
         + (
             "in the last column."
             if study_values.TABLE4
-            else "not available to this reproduction. The study's Table 4 is not in the reference material we "
-            "were given (`study_values.TABLE4` is empty), so the column stays empty rather than invented."
+            else "not available to this reproduction. The reference material we were given "
+            "(`shared/reference/social-navigation.md`, checked again for this report) has the study's Table 1, "
+            "reaction times, real-robot row, CPU, memory and network figures but no Table 4 ratings "
+            "(`study_values.TABLE4` is empty), so the column stays empty rather than invented."
         ),
     ]
     return "\n".join(lines) + "\n"
