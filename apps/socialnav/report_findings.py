@@ -370,7 +370,8 @@ def _network_difference(machine: dict) -> dict:
     else:
         ours = "not measured in this run"
         experiment = (
-            "`--ros2-traffic` measures our DDS traffic per configuration (plansys[ros2], root); not run here"
+            "`plansys experiment network --out DIR/resources` (or `--ros2-traffic`) measures our DDS traffic per "
+            "configuration (plansys[ros2], root); not run here"
         )
     return {
         "what": "network traffic",
