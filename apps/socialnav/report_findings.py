@@ -364,8 +364,15 @@ def _network_difference(machine: dict) -> dict:
             f"{name.replace('_', '+').upper()} {t['kb_per_sim_s']:.1f} kB/s"
             for name, t in sorted(traffic.items())
         )
+        n = max((t.get("trials", 1) for t in traffic.values()), default=1)
+        how = (
+            "`plansys experiment network`"
+            if (machine.get("resources") or {}).get("ros2_traffic_source")
+            else "`--ros2-traffic`"
+        )
         experiment = (
-            "DDS bytes on a private namespace's loopback per sim second, one approach trial each (fig. 15/16)"
+            f"{how}: DDS bytes on a private namespace's loopback per sim second, mean of {n} approach trial(s) per "
+            "configuration (fig. 15/16)"
         )
     else:
         ours = "not measured in this run"
