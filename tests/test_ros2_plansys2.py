@@ -104,8 +104,13 @@ def test_plansys2_performers_execute_a_plansys_plan(interfaces):
     assert sum(log["done"] for log in logs) == 2  # each move performed once, by one of them
     # a performer discovered late (seconds on a loaded machine) may miss a REQUEST; every
     # RESPONSE sent is settled for its sender: CONFIRM for one per move, REJECT for the others
+    # (DDS discovery has no deadline: on a loaded machine one performer may hear none at all,
+    # and then it must have done nothing)
     heard = [sum(1 for e in log["log"] if e[:2] == ["got", "REQUEST"]) for log in logs]
-    assert max(heard) >= 2 and min(heard) >= 1, heard  # both took part
+    assert max(heard) >= 2, heard  # one of them heard both moves
+    for log, n in zip(logs, heard):
+        if n == 0:
+            assert log["done"] == 0 and not [e for e in log["log"] if e[0] == "sent"], log["log"]
     for log in logs:
         sent = [e[2] for e in log["log"] if e[:2] == ["sent", "RESPONSE"]]
         settled = [
