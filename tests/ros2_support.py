@@ -40,6 +40,20 @@ def require_ros2() -> None:
         unavailable(str(exc))
 
 
+def traffic_trial(mission: str, controller: str, **options) -> dict:
+    """One resources-report traffic trial (``plansys.apps.socialnav.ros2_trial.traffic_trial``,
+    its own private network namespace); ``unavailable`` when no namespace can be made."""
+    require_ros2()
+    from plansys.apps.socialnav.ros2_trial import traffic_trial as run_trial
+    from plansys.ros2.netns import NetnsUnavailable
+
+    try:
+        return run_trial(mission, controller, **options)
+    except NetnsUnavailable as exc:
+        unavailable(str(exc))
+        raise  # unavailable() always raises (skip or fail); this line is never reached
+
+
 @contextmanager
 def private_network() -> Iterator:
     """A started PrivateNetwork (closed, with everything started in it, at the end)."""

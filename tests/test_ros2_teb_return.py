@@ -14,19 +14,13 @@ from __future__ import annotations
 
 import math
 
-from tests.ros2_support import require_ros2, unavailable
+from tests.ros2_support import traffic_trial
 
 
 def test_bt_with_teb_returns_home_through_ros2():
-    require_ros2()
-    from plansys.apps.socialnav.ros2_trial import traffic_trial
-    from plansys.ros2.netns import NetnsUnavailable
+    row = traffic_trial("bt", "teb", person_yaw=math.pi, real_time_factor=3.0, timeout=240.0)
     from plansys.skills.navigation.world import HOME_POSE
 
-    try:
-        row = traffic_trial("bt", "teb", person_yaw=math.pi, real_time_factor=3.0, timeout=240.0)
-    except NetnsUnavailable as exc:
-        unavailable(str(exc))
     sim = row["simulator"]
     assert row["status"] == "succeeded" and row["success"], (row["status"], row["tau"], sim)
     assert row["collisions"] == 0 and sim["collisions"] == 0

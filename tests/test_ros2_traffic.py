@@ -8,19 +8,11 @@ import math
 
 import pytest
 
-from tests.ros2_support import require_ros2
+from tests.ros2_support import traffic_trial
 
 
 def test_a_trials_dds_traffic_is_counted_on_the_loopback():
-    require_ros2()
-    from plansys.apps.socialnav.ros2_trial import traffic_trial
-    from plansys.ros2.netns import NetnsUnavailable
-    from tests.ros2_support import unavailable
-
-    try:
-        row = traffic_trial("bt", "dwb", person_yaw=math.pi, real_time_factor=10.0, timeout=180.0)
-    except NetnsUnavailable as exc:
-        unavailable(str(exc))
+    row = traffic_trial("bt", "dwb", person_yaw=math.pi, real_time_factor=10.0, timeout=180.0)
     assert row["success"] and row["mission"] == "bt" and row["collisions"] == 0
     # the scan alone is 360 float32 ranges at 10 Hz of sim time: ~15 kB per sim second
     assert row["dds_bytes_per_sim_s"] > 15_000
