@@ -8,6 +8,13 @@ decides what to do. So after a successful execution the run waits while the worl
 remotely: the performers' :class:`~plansys.remote.messages.WorldStatus`) and starts a new
 execution, planned from the knowledge base, each time the goal stops holding. Without a
 ``keep_alive`` the run is one execution, as before.
+
+A request can also come while an action runs (its plan then ends with every action done
+and the goal not holding: the world moved the goal under it). That execution did all it
+was given, so the mission goes on exactly as if the request had come a moment after it
+ended: a new execution plans for it. This is not a replan (no budget is spent): the
+budget is for failed actions. A resumed mission meets this case whenever its world's
+dialog goes on while the resumed action is done again (``plansys resume``).
 """
 
 from __future__ import annotations
@@ -38,7 +45,7 @@ def run_mission(
     )
     deadline = None if time_limit is None else t0 + time_limit
     results = [first]
-    while results[-1].succeeded and keep_alive():
+    while _goes_on(results[-1], pe) and keep_alive():
         rest = None if deadline is None else max(0.0, deadline - clock.now())
         clock.run_until(lambda: not pe.is_goal_satisfied() or not keep_alive(), timeout=rest)
         if pe.is_goal_satisfied():
@@ -56,4 +63,18 @@ def run_mission(
         replans=sum(r.replans for r in results),
         makespan=clock.now() - t0,
         actions=actions,
+    )
+
+
+def _goes_on(result: Any, pe: Any) -> bool:
+    """True when the mission may start another execution after ``result``: it succeeded,
+    or it did every action of its plan and only the goal, changed by the world while they
+    ran, does not hold (module docstring)."""
+    if result.succeeded:
+        return True
+    return (
+        result.status == "failed"
+        and bool(result.actions)
+        and all(a.state.value == "succeeded" for a in result.actions)
+        and not pe.is_goal_satisfied()
     )
