@@ -128,14 +128,23 @@ def adjust_radius(world: SocialNavSkills, person: str, delta: float) -> str:
     return pid
 
 
-def start_adjust(world: SocialNavSkills, person: str, kind: str) -> Any:
+def start_adjust(world: SocialNavSkills, person: str, kind: str, request: str | None = None) -> Any:
     """Answer a proxemic request (``move_away`` / ``get_close``): change the person's intimate
     radius by the dialog skill's delta, then re-position.
 
     The radius change reaches the costmap and the interaction-goal computation at once
     (the skill's contract); re-issuing the approach makes the robot move to the new pose.
+    ``request``: the PDDL request answered; a world with an ``adjusted_requests`` set makes
+    the change once per request (the action may run again for the same request, after a
+    failure or a resumed mission's cancel, and the person asked once), then only re-positions.
     """
-    pid = adjust_radius(world, person, RADIUS_DELTA[kind])
+    done = getattr(world, "adjusted_requests", None) if request is not None else None
+    if done is not None and request in done:
+        pid = world.person_id(person)
+    else:
+        pid = adjust_radius(world, person, RADIUS_DELTA[kind])
+        if done is not None:
+            done.add(request)
     return _tracked(world, kind, person, world.navigation.navigate_to_person(pid, "approach"))
 
 
@@ -249,8 +258,8 @@ class MoveAwayExecutor(_NavigationAction):
     action = "move_away"
 
     def begin(self, args: tuple[str, ...]) -> Any:
-        _robot, person, _request = args
-        return start_adjust(self.world, person, "move_away")
+        _robot, person, request = args
+        return start_adjust(self.world, person, "move_away", request)
 
 
 class GetCloseExecutor(_NavigationAction):
@@ -259,5 +268,5 @@ class GetCloseExecutor(_NavigationAction):
     action = "get_close"
 
     def begin(self, args: tuple[str, ...]) -> Any:
-        _robot, person, _request = args
-        return start_adjust(self.world, person, "get_close")
+        _robot, person, request = args
+        return start_adjust(self.world, person, "get_close", request)

@@ -10,9 +10,11 @@ with its next request, and no request is heard twice.
 
 from __future__ import annotations
 
+import re
 import signal
 import sqlite3
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -82,3 +84,31 @@ def test_a_killed_study_mission_resumes_from_its_journal(tmp_path, problem, wher
         assert shown.count("world update: +(pending_") == 5
         goal = h.records[-1]
         assert goal.kind == "end" and goal.info == "succeeded"
+
+
+def test_a_dialog_mission_killed_while_answering_a_request_resumes_to_its_goal(tmp_path):
+    """Killed at clock time 38 (``tests/kill_at.py``: the same instant on every run), while
+    the robot answers the second request (move_away, 31.2 to 41.5): resume cancels it and
+    it runs again. The person asked once, so the radius changes once per request (done
+    twice, the robot had 0.2 m more to go and the third request came while it went, which
+    failed the mission); every request gets its own object and is heard once."""
+    from plansys.journal.history import data_of, load
+    from plansys.skills.navigation.requests import RADIUS_DELTA
+
+    j = tmp_path / "dialog.journal"
+    run = ["run", str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/dialog.pddl")]
+    killed = subprocess.run(
+        [sys.executable, "-m", "tests.kill_at", "38", *run, "--journal", str(j), "--seed", "3"],
+        cwd=ROOT,
+        capture_output=True,
+        timeout=120,
+    )
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    err, shown = _resume_and_check(j)
+    assert "the rest of plan revision 1 (1 actions) still works" in err
+    h = load(str(j))
+    requests = re.findall(r"world update: \+\(pending_\w+ person1 (\w+)\)", shown)
+    assert requests == ["req1", "req2", "req3", "req4", "req5"]  # each heard once, each its own
+    radius = [list(data_of(r)["people"].values())[0][4] for r in h.records if r.kind == "world"]
+    asked = 2 * RADIUS_DELTA["move_away"] + 3 * RADIUS_DELTA["get_close"]
+    assert radius[-1] == pytest.approx(radius[0] + asked)  # each request changed it once

@@ -53,9 +53,14 @@ class DialogBridge:
         self._unsubscribe()
 
     def _free_request(self) -> str:
+        """A request object no fact and no goal conjunct names (declared, else a new one).
+        Why from the knowledge base and not only :attr:`used`: a bridge made for a resumed
+        mission starts with nothing used while the journal's requests are in the knowledge
+        base; reusing one would merge two requests into one."""
         insts = self.pe.instances()
+        named = {a for f in self.pe.state.facts for a in f[1:]} | _goal_objects(self.pe.goal)
         for name in sorted((n for n, t in insts.items() if t == REQUEST_TYPE), key=_natural):
-            if name not in self.used and not self.pe.has_fact(("answered", name)):
+            if name not in self.used and name not in named:
                 return name
         n = len(insts) + 1
         while f"req{n}" in insts:
@@ -80,3 +85,9 @@ def _natural(name: str) -> tuple:
     import re
 
     return tuple(int(p) if p.isdigit() else p for p in re.split(r"(\d+)", name))
+
+
+def _goal_objects(goal: Any) -> set[str]:
+    """The object names of a goal's atoms (a conjunction of atoms, as the bridge writes)."""
+    conj = goal.args if isinstance(goal, And) else (goal,)
+    return {a.name for g in conj if isinstance(g, Atom) for a in g.args if isinstance(a, ObjectRef)}

@@ -130,6 +130,7 @@ class SocialWorld:
         self.reaction = ReactionProbe()
         self.requests: list[tuple[float, str, str]] = []  # (sim time, kind, PDDL person name)
         self.radius_log: list[tuple[float, str, float]] = []  # (sim time, person, delta) applied
+        self.adjusted_requests: set[str] = set()  # PDDL requests whose radius change was made
         self.arrivals: list[dict] = []  # robot pose when each navigation ended
         self._request_listeners: list[Callable[[str, str], None]] = []
         self._tick_requester: Callable[[], None] = lambda: None
@@ -264,15 +265,17 @@ class SocialWorld:
                 "events": [[name, float(t)] for name, t in self.dialog.events],
             },
             "requests": [[t, kind, person] for t, kind, person in self.requests],
+            "adjusted": sorted(self.adjusted_requests),
         }
 
     def restore_journal_state(self, state: dict) -> None:
         """Put the robot and the people back where :meth:`journal_state` saw them (standing
         still: the base stopped with the process) and skip the dialog requests already made
         (the script goes on from the next one, at the same offset from what it waits for:
-        the journaled times are moved back by the journaled time, this world starting at 0);
-        the knowledge base already holds the requests' facts, so the dialog bridge does not
-        reuse their objects."""
+        the journaled times are moved back by the journaled time, this world starting at 0)
+        and keep the requests whose radius change the person's state already holds (an
+        action answering one again only re-positions). The dialog bridge picks new request
+        objects from the knowledge base, which holds the journaled ones."""
         x, y, yaw = (float(v) for v in state["robot"])
         r = self.sim.robot
         r.x, r.y, r.yaw, r.v, r.w, r.cmd_v, r.cmd_w = x, y, yaw, 0.0, 0.0, 0.0, 0.0
@@ -296,12 +299,7 @@ class SocialWorld:
             d._armed_at = float(dialog["armed_at"]) + shift
             d.events = [(str(name), float(t) + shift) for name, t in dialog.get("events", ())]
         self.requests = [(float(t) + shift, str(k), str(p)) for t, k, p in state.get("requests", ())]
-        bridge = getattr(self, "bridge", None)
-        if bridge is not None:
-            pe = bridge.pe
-            for name, t in pe.instances().items():
-                if t == "request" and name not in bridge.used and any(f[-1] == name for f in pe.state.facts):
-                    bridge.used.append(name)
+        self.adjusted_requests = {str(q) for q in state.get("adjusted", ())}
         self.sim.refresh_costmap()
 
     # -- mission hooks -----------------------------------------------------------------
