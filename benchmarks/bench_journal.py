@@ -1,7 +1,7 @@
 """The mission's journal: fault trials, overhead, size and resume time (issue 22's targets).
 
-Run: ``python benchmarks/bench_journal.py [faults|overhead|resume|all] [--quick]``. Every
-figure is printed beside its baseline from the same run, with the machine's load:
+Run: ``python benchmarks/bench_journal.py [faults|overhead|resume|all] [--quick] [--base REV]``.
+Every figure is printed beside its baseline from the same run, with the machine's load:
 
 1. ``faults``: 50 trials (``--quick``: 10) of the two-chains mission (40 actions in real
    time, ``tests/journal_support.py``): ``plansys run --journal`` SIGKILLed at a seeded
@@ -11,7 +11,9 @@ figure is printed beside its baseline from the same run, with the machine's load
 2. ``overhead``: ``plansys run --dry-run --plan`` of a 5,000-action plan (the executor
    benchmark's shuttle) with and without ``--journal``, interleaved, wall and CPU of the
    whole command (median of 5; ``--quick``: 3), and the journal's bytes per action.
-   Targets: <= 15 % wall, <= 1 KB per action.
+   Targets: <= 15 % wall, <= 1 KB per action. ``--base REV``: the same for plansys at git
+   revision ``REV`` (extracted with ``git archive``), in the same interleaved rounds, printed
+   beside this tree's (an A/B of a change).
 3. ``resume``: that mission cut short halfway (in this process: run until 2,500 actions
    succeeded, then the journal closed as a killed process leaves it), then ``plansys resume
    --realtime`` in a fresh process: spawn -> the first dispatch of the resumed mission
@@ -99,12 +101,19 @@ def bench_faults(quick: bool) -> None:
 
 
 # ---------------------------------------------------------------------------------- overhead
-def _timed(cmd: list[str]) -> tuple[float, float]:
+def _timed(cmd: list[str], env: dict | None = None, cwd: Path | None = None) -> tuple[float, float]:
     import resource
 
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=CHILD_ENV)
+    subprocess.run(
+        cmd,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=CHILD_ENV if env is None else env,
+        cwd=cwd,
+    )
     wall = time.perf_counter() - t0
     r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
@@ -117,7 +126,21 @@ def _shuttle_files(d: Path, n: int) -> tuple[Path, Path, Path]:
     return d / "domain.pddl", d / "problem.pddl", d / "plan.txt"
 
 
-def bench_overhead(quick: bool) -> None:
+def _tree_of(rev: str, into: Path) -> dict:
+    """The child environment that runs plansys from git revision ``rev`` (its files
+    extracted into ``into``, first on the path, its own bytecode cache)."""
+    into.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
+    env = dict(CHILD_ENV)
+    env["PYTHONPATH"] = str(into) + os.pathsep + env.get("PYTHONPATH", "")
+    env["PYTHONPYCACHEPREFIX"] = str(into / ".pycache")
+    return env
+
+
+def bench_overhead(quick: bool, base_rev: str | None = None) -> None:
+    """With ``base_rev`` (``--base REV``): the same rounds for that git revision, interleaved
+    with this tree's, and both overheads printed side by side."""
     n = 5_000
     reps = 3 if quick else 5
     base = plansys_command()
@@ -125,32 +148,47 @@ def bench_overhead(quick: bool) -> None:
         d = Path(tmp)
         dom, prob, plan = _shuttle_files(d, n)
         cmd = [*base, "run", str(dom), str(prob), "--plan", str(plan), "--dry-run"]
-        plain: list[tuple[float, float]] = []
-        journaled: list[tuple[float, float]] = []
-        size = 0
-        mission = 0
-        _timed([*cmd, "--journal", str(d / "warm.journal")])  # the bytecode cache is written
-        for k in range(reps):  # interleaved: a change of load hits both alike
-            plain.append(_timed(cmd))
-            j = d / f"run{k}.journal"
-            journaled.append(_timed([*cmd, "--journal", str(j)]))
-            size = j.stat().st_size
-            con = sqlite3.connect(j)
-            mission = len(con.execute("select data from records where seq = 1").fetchone()[0])
-            records = con.execute("select count(*) from records").fetchone()[0]
-            con.close()
-    w0, w1 = med([w for w, _ in plain]), med([w for w, _ in journaled])
-    c0, c1 = med([c for _, c in plain]), med([c for _, c in journaled])
-    print(
-        f"overhead: plansys run --dry-run --plan, {n:,} actions (median of {reps}, {load()}): "
-        f"wall {w0 * 1e3:.0f} ms -> {w1 * 1e3:.0f} ms with --journal ({(w1 / w0 - 1) * 100:+.1f} %, target <= 15 %); "
-        f"CPU {c0 * 1e3:.0f} -> {c1 * 1e3:.0f} ms ({(c1 / c0 - 1) * 100:+.1f} %); marginal "
-        f"{(c1 - c0) / n * 1e6:.1f} us/action CPU"
-    )
-    print(
-        f"  journal size {size / 1024:.0f} KB, {records:,} records: {(size - mission) / n:.0f} bytes per action "
-        f"besides the mission record ({mission / 1024:.1f} KB: domain and problem text) (target <= 1,024)"
-    )
+        sides = {"this tree": CHILD_ENV}
+        if base_rev:
+            sides[base_rev] = _tree_of(base_rev, d / "base")
+        plain: dict[str, list[tuple[float, float]]] = {s: [] for s in sides}
+        journaled: dict[str, list[tuple[float, float]]] = {s: [] for s in sides}
+        size: dict[str, int] = {}
+        mission: dict[str, int] = {}
+        records: dict[str, int] = {}
+        loads: list[float] = []
+        for i, env in enumerate(sides.values()):  # the bytecode caches are written
+            _timed([*cmd, "--journal", str(d / f"warm-{i}.journal")], env, d)
+            loads.append(os.getloadavg()[0])
+        for k in range(reps):  # interleaved: a change of load hits every side alike
+            for i, (side, env) in enumerate(sides.items()):
+                plain[side].append(_timed(cmd, env, d))  # (not from this tree: it would come first)
+                j = d / f"run{k}-{i}.journal"
+                journaled[side].append(_timed([*cmd, "--journal", str(j)], env, d))
+                size[side] = j.stat().st_size
+                con = sqlite3.connect(j)
+                mission[side] = len(con.execute("select data from records where seq = 1").fetchone()[0])
+                rows = con.execute("select count(*) from records").fetchone()[0]
+                con.close()
+                records[side] = rows
+            loads.append(os.getloadavg()[0])
+    ld = f"load {min(loads):.2f}-{max(loads):.2f}"
+    for side in sides:
+        p, jr = plain[side], journaled[side]
+        w0, w1 = med([w for w, _ in p]), med([w for w, _ in jr])
+        c0, c1 = med([c for _, c in p]), med([c for _, c in jr])
+        spread = sorted((b[0] / a[0] - 1) * 100 for a, b in zip(p, jr))
+        print(
+            f"overhead [{side}]: plansys run --dry-run --plan, {n:,} actions (median of {reps}, {ld}): "
+            f"wall {w0 * 1e3:.0f} ms -> {w1 * 1e3:.0f} ms with --journal ({(w1 / w0 - 1) * 100:+.1f} %, target <= 15 %; "
+            f"per round {', '.join(f'{x:+.0f}' for x in spread)} %); CPU {c0 * 1e3:.0f} -> {c1 * 1e3:.0f} ms "
+            f"({(c1 / c0 - 1) * 100:+.1f} %); marginal {(c1 - c0) / n * 1e6:.1f} us/action CPU"
+        )
+        print(
+            f"  journal size {size[side] / 1024:.0f} KB, {records[side]:,} rows: {(size[side] - mission[side]) / n:.0f} "
+            f"bytes per action besides the mission record ({mission[side] / 1024:.1f} KB: domain and problem text) "
+            f"(target <= 1,024)"
+        )
 
 
 # ---------------------------------------------------------------------------------- resume
@@ -180,7 +218,8 @@ def _first_running(j: Path, session: int) -> bool:
         con = sqlite3.connect(f"file:{j}?mode=ro", uri=True, timeout=0.1)
         try:
             row = con.execute(
-                "select 1 from records where session = ? and kind = 'state' and info = 'running' limit 1",
+                "select 1 from records where session = ? and (kind = 'state' and info = 'running' or kind = 'run')"
+                " limit 1",
                 (session,),
             ).fetchone()
         finally:
@@ -274,12 +313,21 @@ def _resume_split(n: int, cut: int, reps: int) -> None:
 
 
 def main() -> None:
-    quick = "--quick" in sys.argv
-    which = [a for a in sys.argv[1:] if not a.startswith("-")] or ["all"]
+    args = sys.argv[1:]
+    quick = "--quick" in args
+    base_rev = None
+    if "--base" in args:
+        i = args.index("--base")
+        base_rev = args[i + 1]
+        del args[i : i + 2]
+    which = [a for a in args if not a.startswith("-")] or ["all"]
     if "all" in which:
         which = ["faults", "overhead", "resume"]
     for w in which:
-        {"faults": bench_faults, "overhead": bench_overhead, "resume": bench_resume}[w](quick)
+        if w == "overhead":
+            bench_overhead(quick, base_rev)
+        else:
+            {"faults": bench_faults, "resume": bench_resume}[w](quick)
 
 
 if __name__ == "__main__":

@@ -57,6 +57,70 @@ def test_a_run_journals_every_change_plan_and_state_and_the_journal_checks_out(c
     assert {r["info"] for r in records if r["kind"] == "kb"} == {"start", "end"}
 
 
+def _logical(path: Path) -> list[tuple]:
+    from plansys.journal.store import read_records
+
+    return [tuple(r) for r in read_records(path)][1:]  # the mission record has the pid and the time
+
+
+def test_a_packed_journal_reads_back_the_same_records_as_one_row_per_record(
+    capsys, mission, tmp_path, monkeypatch
+):
+    import plansys.journal.store as store
+
+    d, p, plan = mission
+    run = ("run", str(d), str(p), "--plan", str(plan), "--dry-run", "--journal")
+    packed, plain = tmp_path / "packed.journal", tmp_path / "plain.journal"
+    assert _run(capsys, *run, str(packed))[0] == 0
+    monkeypatch.setattr(store, "FORMAT", 1)  # what plansys wrote before format 2
+    assert _run(capsys, *run, str(plain))[0] == 0
+    rows = {}
+    for j in (packed, plain):
+        con = sqlite3.connect(j)
+        rows[j] = con.execute("select count(*) from records").fetchone()[0]
+        fmt = con.execute("select value from meta where key = 'format'").fetchone()[0]
+        con.close()
+        assert fmt == ("2" if j == packed else "1")
+    logical = _logical(plain)
+    assert _logical(packed) == logical and rows[plain] == len(logical) + 1
+    assert rows[packed] == rows[plain] - 60  # 20 actions: 5 rows each -> 2
+    for j in (packed, plain):
+        code, out, _ = _run(capsys, "journal", "check", str(j))
+        assert code == 0 and "the mission ended: succeeded" in out
+
+
+def test_a_journal_of_format_1_resumes_in_its_own_format(capsys, mission, tmp_path, monkeypatch):
+    import plansys.journal.store as store
+
+    d, p, plan = mission
+    j = tmp_path / "old.journal"
+    monkeypatch.setattr(store, "FORMAT", 1)
+    _cut_short(d, p, plan, j, succeeded=7)
+    monkeypatch.undo()
+    code, _, err = _run(capsys, "resume", str(j))
+    assert code == 0, err
+    con = sqlite3.connect(j)
+    assert con.execute("select value from meta where key = 'format'").fetchone()[0] == "1"
+    assert con.execute("select count(*) from records where kind in ('run', 'done')").fetchone()[0] == 0
+    con.close()
+    code, out, _ = _run(capsys, "journal", "check", str(j))
+    assert code == 0 and "the mission ended: succeeded" in out
+    assert _state(capsys, j) == {"starts ca": 10, "starts cb": 10, "ends ca": 10, "ends cb": 10}
+
+
+def test_a_journal_of_an_unknown_format_is_refused_naming_the_file_and_formats(capsys, mission, tmp_path):
+    d, p, plan = mission
+    j = tmp_path / "future.journal"
+    assert _run(capsys, "run", str(d), str(p), "--plan", str(plan), "--dry-run", "--journal", str(j))[0] == 0
+    con = sqlite3.connect(j)
+    con.execute("update meta set value = '3' where key = 'format'")
+    con.commit()
+    con.close()
+    for argv in (("journal", "check", str(j)), ("journal", "show", str(j)), ("resume", str(j))):
+        code, _, err = _run(capsys, *argv)
+        assert code == 2 and f"{j}: journal format 3, this plansys reads formats 1, 2" in err, err
+
+
 def test_the_journal_costs_at_most_a_kilobyte_per_action(capsys, tmp_path):
     d, p, plan = write_mission(tmp_path, length=250, duration=1.0)
     j = tmp_path / "m.journal"
@@ -143,16 +207,18 @@ def test_journal_check_names_the_first_inconsistency(capsys, mission, tmp_path):
         con.close()
         return path
 
-    twice = broken(  # the end effects of action 3 once more, before the mission's end
+    # (format 2: a ``run`` row is dispatching + start effects + running, a ``done`` row the end
+    # effects + succeeded)
+    twice = broken(  # the end effects (and success) of action 3 once more, before the mission's end
         "twice",
         "update records set seq = seq + 100 where kind = 'end'",
         "insert into records select (select max(seq) from records where kind != 'end') + 1, session, ex, kind,"
-        " action, t, info, data from records where kind = 'kb' and info = 'end' and action = 3",
+        " action, t, info, data from records where kind = 'done' and action = 3",
     )
-    lost = broken("lost", "delete from records where kind = 'kb' and info = 'start' and action = 5")
-    illegal = broken(
+    lost = broken("lost", "update records set data = null where kind = 'run' and action = 5")
+    illegal = broken(  # dispatching and its effects gone: waiting -> running
         "illegal",
-        "update records set info = 'running' where kind = 'state' and info = 'dispatching' and action = 2",
+        "update records set kind = 'state', info = 'running', data = null where kind = 'run' and action = 2",
     )
     for path, words in (
         (twice, "are recorded twice"),

@@ -106,7 +106,14 @@ def effect_text(rec: Any, prior: Any) -> str:
 
 
 def _prior_text(prior: Any) -> str:
-    return "[" + _values_text(prior[0]) + "," + _values_text(prior[1]) + "]"
+    facts, fluents = prior  # (an action's at-start effects mostly overwrite no fluent)
+    return (
+        "["
+        + (_values_text(facts) if facts else "[]")
+        + ","
+        + (_values_text(fluents) if fluents else "[]")
+        + "]"
+    )
 
 
 class MissionJournal:
@@ -212,15 +219,39 @@ class MissionJournal:
         self.writer.close(wait)
 
     # ------------------------------------------------------------------ knowledge base
+    def effect_record(self, cause: str, action: int | None, ex: int, text: str) -> None:
+        """The ``kb`` record of an engine effect (JSON ``text``): a ``start`` right after its
+        action's held ``dispatching`` record joins it, an ``end`` is held for its
+        ``succeeded`` (:class:`~plansys.journal.store.Writer`'s packing), others are appended."""
+        w = self.writer
+        t = self.clock.now()
+        held = w.held
+        if held is not None:
+            if (
+                cause == "start"
+                and held[0] == "dispatching"
+                and held[5] is None
+                and held[3] == action
+                and held[2] == ex
+                and held[4] == t
+            ):
+                held[5] = text
+                return
+            w.release()
+        if cause == "end" and w.pack:
+            w.held = ["end", self.session, ex, action, t, text]
+            return
+        w.rows.append((self.session, ex, "kb", action, t, cause, text))
+
     def _kb_change(self, rec: Any) -> None:
         eff = self._effect
         if eff is not None and not (rec.instances_added or rec.instances_removed or rec.goal_changed):
             cause, action, prior, ex = eff  # the engine's effect (the hot path: one per effect)
             self._effect_used = True
-            self.writer.rows.append(
-                (self.session, ex, "kb", action, self.clock.now(), cause, effect_text(rec, prior))
-            )
+            self.effect_record(cause, action, ex, effect_text(rec, prior))
             return
+        if self.writer.held is not None:
+            self.writer.release()
         d = change_data(rec, self.pe)
         if eff is not None:
             cause, action, prior, ex = eff
@@ -257,13 +288,36 @@ class ExecutionJournal:
         self._rows = mj.writer.rows  # the writer keeps this batch (it empties it at commit)
 
     def transition(self, rec: Any, new: Any, message: str | None) -> None:
-        """Action ``rec`` goes to state ``new`` (recorded before it does)."""
+        """Action ``rec`` goes to state ``new`` (recorded before it does; an action's usual
+        ``dispatching``, ``start``, ``running`` and ``end``, ``succeeded`` packed, module
+        docstring of :mod:`plansys.journal.store`)."""
         state = new._value_
         mj = self.mj
-        self._rows.append((self.session, self.ex, "state", rec.id, mj.clock.now(), state, message or None))
+        w = self.writer
+        t = mj.clock.now()
+        held = w.held
+        if held is not None:
+            if held[3] == rec.id and held[2] == self.ex and held[4] == t:
+                if state == "running" and held[0] == "dispatching":
+                    w.held = None
+                    self._rows.append((self.session, self.ex, "run", rec.id, t, message or None, held[5]))
+                    if w.realtime:  # the executor starts next: everything before it is committed
+                        w.before_start()
+                    return
+                if state == "succeeded" and held[0] == "end":
+                    w.held = None
+                    self._rows.append((self.session, self.ex, "done", rec.id, t, message or None, held[5]))
+                    if mj.world is not None:
+                        mj.world_state(mj.world.journal_state())
+                    return
+            w.release()
+        if state == "dispatching" and w.pack and not message:
+            w.held = ["dispatching", self.session, self.ex, rec.id, t, None]
+            return
+        self._rows.append((self.session, self.ex, "state", rec.id, t, state, message or None))
         if state == "running":
-            if self.writer.realtime:  # the executor starts next: everything before it is committed
-                self.writer.before_start()
+            if w.realtime:  # the executor starts next: everything before it is committed
+                w.before_start()
         elif mj.world is not None and state in ("succeeded", "failed", "cancelled"):
             mj.world_state(mj.world.journal_state())
 
@@ -305,7 +359,7 @@ class ExecutionJournal:
         if applied and eff is not None and not mj._effect_used:
             cause, action, prior, ex = eff
             text = "{}" if prior is None else '{"prior":' + _prior_text(prior) + "}"
-            self.writer.rows.append((self.session, ex, "kb", action, mj.now(), cause, text))
+            mj.effect_record(cause, action, ex, text)
         mj._effect_used = False
 
 

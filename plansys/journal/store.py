@@ -19,6 +19,17 @@ info   ``state``: the new state; ``kb``: the cause; ``finished``/``end``: the st
 data   ``state``: the message (plain text); others: JSON
 ====== =================================================================================
 
+Format 2 stores an action's usual steps packed, one row each instead of five (a fifth of
+the SQLite rows and of the tuples the engine's path makes): a ``run`` row (``info``: the
+``running`` message, ``data``: the ``start`` effect's JSON or NULL) stands for ``state
+dispatching``, ``kb start`` (when data is not NULL) and ``state running``; a ``done`` row
+(``info``: the ``succeeded`` message, ``data``: the ``end`` effect's JSON) for ``kb end``
+and ``state succeeded``; all at the row's ``t``. Only records made one after the other,
+with nothing between them and at the same clock time, are packed; :func:`read_records`
+gives back the records one by one (their ``seq`` is their number in that order, not the
+row's), so every reader sees the same history either way. Format 1 (no packed rows) is
+read as it is and appended to in its own format.
+
 Durability (:class:`Writer`): records are appended to an in-memory batch *before* the
 change each describes is made, in the same order, and the batch is committed (one SQLite
 transaction) only *between* two steps of the mission: after a clock callback (a step's
@@ -58,12 +69,17 @@ __all__ = [
     "read_records",
     "open_reader",
     "FORMAT",
+    "READABLE",
     "GROUP_ROWS",
     "GROUP_S",
 ]
 
-FORMAT = 1
-"""The journal's format; a journal of another format is refused."""
+FORMAT = 2
+"""The format new journals are written in (module docstring)."""
+READABLE = (1, 2)
+"""The formats this plansys reads (and appends to, each in its own); others are refused."""
+_DISPATCH = "dispatching"
+_END = "end"
 GROUP_ROWS = 1024
 GROUP_S = 0.05
 SYNC = {"normal": "NORMAL", "full": "FULL"}
@@ -130,13 +146,24 @@ def _connect(path: str, what: str, sync: str) -> sqlite3.Connection:
 class Writer:
     """Appends records to a journal file, committing them in groups (module docstring).
 
-    ``create``: a new journal (refused when ``path`` exists and is not empty); else an
-    existing one is appended to (its format checked). ``realtime``: commit at every step's
-    end. Thread-safe (one lock); the mission's clock thread is its only caller in practice.
+    ``create``: a new journal (refused when ``path`` exists and is not empty) in ``format``
+    (default :data:`FORMAT`); else an existing one is appended to in its own format.
+    ``realtime``: commit at every step's end. Thread-safe (one lock); the mission's clock
+    thread is its only caller in practice.
+
+    Packing (format 2): a recorder puts the first records of a packable run of them in
+    :attr:`held` instead of :attr:`rows`; whatever else is written first calls
+    :meth:`release` (it appends them one by one), and every commit does.
     """
 
     def __init__(
-        self, path: str | os.PathLike, *, create: bool, sync: str = "normal", realtime: bool = False
+        self,
+        path: str | os.PathLike,
+        *,
+        create: bool,
+        sync: str = "normal",
+        realtime: bool = False,
+        format: int | None = None,
     ) -> None:
         if sync not in SYNC:
             raise JournalError(f"--journal-sync must be {' or '.join(SYNC)}, not {sync!r}")
@@ -146,6 +173,9 @@ class Writer:
             refuse_existing(p)
         if not create and not p.exists():
             raise JournalError(f"{self.path}: no such journal")
+        fmt = FORMAT if format is None else format
+        if fmt not in READABLE:
+            raise JournalError(f"{self.path}: journal format {fmt}, this plansys writes formats 1 and 2")
         self._con = con = _connect(self.path, "open", sync)
         try:
             if create:  # the tables and the format in one transaction
@@ -153,15 +183,22 @@ class Writer:
                 for statement in _SCHEMA.split(";"):
                     if statement.strip():
                         con.execute(statement)
-                con.execute("insert or replace into meta values ('format', ?)", (str(FORMAT),))
+                con.execute("insert or replace into meta values ('format', ?)", (str(fmt),))
                 con.execute("commit")
             else:
-                _check_format(con, self.path)
+                fmt = _check_format(con, self.path)
         except sqlite3.Error as exc:
             raise JournalError(f"{self.path}: cannot write the journal: {exc}") from None
         self.realtime = realtime
+        self.format = fmt
+        self.pack = fmt >= 2
+        """Whether recorders may hold records to pack (format 2)."""
         self.rows: list[tuple] = []
         """The records not yet committed (recorders append to this list; it is emptied, not replaced)."""
+        self.held: list | None = None
+        """Records held to be packed: ``[what, session, ex, action, t, text]`` with ``what``
+        ``"dispatching"`` (the action's ``dispatching`` record, and its ``start`` effect's
+        JSON ``text`` once recorded, else None) or ``"end"`` (its ``end`` effect's record)."""
         self.commits = 0
         self.written = 0
         self._last = time.monotonic()
@@ -171,24 +208,41 @@ class Writer:
 
     def add(self, row: tuple) -> None:
         """Append one record ``(session, ex, kind, action, t, info, data)`` to the batch."""
+        if self.held is not None:
+            self.release()
         self.rows.append(row)
+
+    def release(self) -> None:
+        """Append the :attr:`held` records to the batch one by one, unpacked."""
+        held, self.held = self.held, None
+        if held is None:
+            return
+        what, session, ex, action, t, text = held
+        if what is _DISPATCH:
+            self.rows.append((session, ex, "state", action, t, "dispatching", None))
+            if text is not None:
+                self.rows.append((session, ex, "kb", action, t, "start", text))
+        else:
+            self.rows.append((session, ex, "kb", action, t, "end", text))
 
     def checkpoint(self) -> None:
         """Between two steps: commit the batch by the policy (module docstring)."""
         rows = self.rows
-        if not rows:
+        if not rows and self.held is None:
             return
         if self.realtime or len(rows) >= GROUP_ROWS or time.monotonic() - self._last >= GROUP_S:
             self.commit()
 
     def before_start(self) -> None:
         """An executor is about to be started: in real time, everything before it is committed."""
-        if self.realtime and self.rows:
+        if self.realtime and (self.rows or self.held is not None):
             self.commit()
 
     def commit(self) -> None:
         """Write the batch in one transaction (raises :class:`JournalError`)."""
         with self._lock:
+            if self.held is not None:
+                self.release()
             rows = self.rows  # the same batch stays: recorders append to it directly
             if not rows or self.closed:
                 return
@@ -235,6 +289,7 @@ class Writer:
         """Close without committing the batch (what a killed process leaves; for tests)."""
         with self._lock:
             self.rows.clear()
+            self.held = None
             self.closed = True
             self._con.close()
 
@@ -302,15 +357,20 @@ def _insert(con: sqlite3.Connection, rows: list[tuple]) -> None:
         con.executemany(_INSERT, rows[full:])
 
 
-def _check_format(con: sqlite3.Connection, path: str) -> None:
+def _check_format(con: sqlite3.Connection, path: str) -> int:
+    """The journal's format (:class:`JournalError` when it is not one this plansys reads)."""
     try:
         row = con.execute("select value from meta where key = 'format'").fetchone()
     except sqlite3.Error as exc:
         raise JournalError(f"{path}: not a plansys journal ({exc})") from None
     if row is None:
         raise JournalError(f"{path}: not a plansys journal (no format record)")
-    if row[0] != str(FORMAT):
-        raise JournalError(f"{path}: journal format {row[0]}, this plansys reads format {FORMAT}")
+    if row[0] not in {str(f) for f in READABLE}:
+        raise JournalError(
+            f"{path}: journal format {row[0]}, this plansys reads formats "
+            f"{', '.join(map(str, READABLE))} (a newer plansys wrote it?)"
+        )
+    return int(row[0])
 
 
 def open_reader(path: str | os.PathLike) -> sqlite3.Connection:
@@ -338,9 +398,34 @@ def read_records(path: str | os.PathLike) -> Iterator[Record]:
     """Every record of the journal at ``path``, in order (:class:`JournalError`)."""
     con = open_reader(path)
     try:
-        cur = con.execute("select seq, session, ex, kind, action, t, info, data from records order by seq")
-        yield from map(Record._make, cur)
+        cur = con.execute("select session, ex, kind, action, t, info, data from records order by seq")
+        yield from _unpacked(cur)
     except sqlite3.DatabaseError as exc:
         raise JournalError(f"{path}: the journal is damaged: {exc}") from None
     finally:
         con.close()
+
+
+def _unpacked(rows: Iterator[tuple]) -> Iterator[Record]:
+    """The records of ``rows`` (without seq), packed ones given back one by one, numbered
+    in order from 1 (module docstring)."""
+    seq = 0
+    for row in rows:
+        kind = row[2]
+        if kind == "run":
+            session, ex, _, action, t, info, data = row
+            yield Record(seq + 1, session, ex, "state", action, t, "dispatching", None)
+            seq += 1
+            if data is not None:
+                seq += 1
+                yield Record(seq, session, ex, "kb", action, t, "start", data)
+            seq += 1
+            yield Record(seq, session, ex, "state", action, t, "running", info)
+        elif kind == "done":
+            session, ex, _, action, t, info, data = row
+            yield Record(seq + 1, session, ex, "kb", action, t, "end", data)
+            seq += 2
+            yield Record(seq, session, ex, "state", action, t, "succeeded", info)
+        else:
+            seq += 1
+            yield Record(seq, *row)
