@@ -90,9 +90,29 @@ def _values_text(values: Any) -> str:
     return "[" + out[1:] + "]"
 
 
+_EFFECTS: dict[tuple, str] = {}
+"""The text of each effect seen that changed only facts and overwrote no fluent, by its
+facts (a mission applies the same few ground actions' effects over and over)."""
+
+
 def effect_text(rec: Any, prior: Any) -> str:
     """The ``kb`` record's JSON of an engine write that changed only facts and fluents: the
     same text as ``encode(change_data(rec) + prior)``, without building it first."""
+    if rec.fluents_changed or (prior is not None and prior[1]):
+        return _effect_text(rec, prior)
+    try:
+        key = (rec.removed_facts, rec.added_facts, None if prior is None else tuple(prior[0].items()))
+        text = _EFFECTS.get(key)
+    except TypeError:  # not hashable: no cache
+        return _effect_text(rec, prior)
+    if text is None:
+        if len(_EFFECTS) >= _KEYS_MAX:
+            _EFFECTS.clear()
+        text = _EFFECTS[key] = _effect_text(rec, prior)
+    return text
+
+
+def _effect_text(rec: Any, prior: Any) -> str:
     text = ""
     if rec.removed_facts:
         text = ',"-":' + _keys_text(rec.removed_facts)
@@ -324,7 +344,7 @@ class ExecutionJournal:
     def plan(self, revision: Any, planned: Any) -> None:
         """A plan is installed: its actions (ids, names, arguments, offsets, durations) and
         the knowledge base's fingerprint now."""
-        actions = [[p.action_id, p.name, list(p.args), p.start, p.duration] for p in planned]
+        actions = [(p.action_id, p.name, p.args, p.start, p.duration) for p in planned]  # JSON arrays
         self.mj.add(
             "plan", info=str(revision), data={"actions": actions, "digest": digest_of(self.mj.pe)}, ex=self.ex
         )
