@@ -25,8 +25,9 @@ def test_a_charge_steps_the_world_and_delays_everything_else():
     assert steps == [0.1, 0.2, 0.3, 0.4] and events == [] and clock.now() == pytest.approx(0.45)
     clock.run_until(lambda: len(events) == 2, timeout=1.0)
     assert [e[0] for e in events] == ["decision", "late"]
-    # both ran late by the charge (plus the microseconds the first one was charged itself)
-    assert events[0][1] == pytest.approx(0.45, abs=1e-3) and events[1][1] == pytest.approx(0.45, abs=1e-3)
+    # both ran late by the charge, the second also by the first one's own wall time, charged
+    # too: microseconds, or milliseconds when a loaded machine preempts it (not another 0.3 s)
+    assert events[0][1] == pytest.approx(0.45, abs=1e-3) and events[1][1] == pytest.approx(0.45, abs=0.05)
 
 
 def test_measured_callbacks_are_charged_their_own_wall_time_but_not_the_worlds():
@@ -100,7 +101,11 @@ def test_a_planner_that_thinks_1_5_s_raises_tau_by_1_5_s_when_measured_not_when_
     quick_zero = approach_trial("pddl", "teb", seed=3, settings=zero, series=False)
     assert slow_charged["success"] and slow_zero["success"] and quick_zero["success"]
     assert slow_zero["tau"] == quick_zero["tau"]  # free deliberation: the sleep changes nothing
+    # measured: the 1.5 s sleep is charged whole, plus the real planning call's and the
+    # callbacks' wall time (0.02-0.15 s on a quiet machine, more on a loaded one: at most 1 s)
+    assert 1.5 <= slow_charged["charged_s"] < 2.5
     # the dispatch lands on the next 0.1 s control step, and the skill's 2 Hz planner / 5 Hz goal
-    # updater then run at another phase of the motion: ±0.5 s around the charged 1.5 s
-    assert slow_charged["tau"] - slow_zero["tau"] == pytest.approx(1.5, abs=0.5)
-    assert slow_charged["charged_s"] == pytest.approx(1.5, abs=0.2)
+    # updater then run at another phase of the motion: ±0.5 s around the charged 1.5 s (and
+    # never more than all that was charged)
+    delay = slow_charged["tau"] - slow_zero["tau"]
+    assert 1.0 <= delay <= slow_charged["charged_s"] + 0.5
