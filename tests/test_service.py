@@ -378,3 +378,24 @@ def test_the_mission_thread_only_samples_and_the_batches_leave_in_order():
     assert [b["kb"]["+"] for b in sent] == [[["p", "a"]], [["p", "b"]], [["p", "c"]]]
     feed.flush()
     assert len(sent) == 3  # each batch once
+
+
+def test_plan_graphs_are_made_only_while_a_viewer_is_attached_and_a_late_one_gets_them(tmp_path):
+    """A shell draws no graph: none is made (half of a plan's first batch); a viewer that
+    attaches later gets the running plan's graph in its snapshot; once it leaves, none is made."""
+    with served(tmp_path, duration=0.05) as (mission, ex, ep), _attach(ep) as shell:
+        feed = mission.service.feed
+        assert shell.wait_for(feed.sample(), timeout=10) and shell.records  # the plan is in the copy
+        with shell.view():
+            assert shell.views["graphs"] == {}
+        assert feed.views.graphs == {} and not feed.views.wanted
+        with _attach(ep, views=True) as viewer:
+            with viewer.view():
+                (graph,) = viewer.views["graphs"].values()
+            assert graph[3] == 40 and len(graph[2]["pred"]) == len(ex.graph.edges)
+            assert feed.views.wanted
+        for _ in range(200):  # the viewer's liveliness token goes
+            if not feed.views.wanted:
+                break
+            time.sleep(0.02)
+        assert not feed.views.wanted and shell.alive

@@ -438,7 +438,7 @@ def test_a_mission_served_elsewhere_feeds_the_page_through_the_attach_source(tmp
     from plansys.web.sources import LiveSource, attach_views, details_message
     from tests.test_service import _attach, served
 
-    with served(tmp_path, duration=0.05) as (mission, ex, ep), _attach(ep) as client:
+    with served(tmp_path, duration=0.05) as (mission, ex, ep), _attach(ep, views=True) as client:
         source = LiveSource()
         source.put(("mission", mission_info(client.pe)))
         with client.view():
@@ -508,7 +508,7 @@ def test_a_served_world_reaches_the_attached_page_frame_by_frame(tmp_path):
     mission = build_mission(MissionSpec(serve=ep), de, pe, plan)
     try:
         ex = mission.executor(plan)
-        with _attach(ep) as client:
+        with _attach(ep, views=True) as client:
             source = LiveSource()
             with client.view():
                 feed_inbox(client, source)

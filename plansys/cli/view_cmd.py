@@ -90,7 +90,7 @@ def _attached(args: argparse.Namespace):
         connect=[args.attach], fleet=args.fleet, insecure=args.insecure, namespace=args.namespace
     )
     warn_if_exposed(settings)
-    client = MissionClient.attach(args.attach, settings=settings, mission=args.mission)
+    client = MissionClient.attach(args.attach, settings=settings, mission=args.mission, views=True)
     source = LiveSource()
     source.put(("mission", mission_info(client.pe)))  # an action's conditions, from its domain
     with client.view():

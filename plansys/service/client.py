@@ -123,8 +123,12 @@ class MissionClient:
     """A reader attached to one served mission (module docstring). Build it with
     :meth:`attach`; thread-safe: hold :attr:`lock` to read a consistent view."""
 
-    def __init__(self, settings: SessionSettings, session: Any, mission: str, owns_session: bool) -> None:
+    def __init__(
+        self, settings: SessionSettings, session: Any, mission: str, owns_session: bool, views: bool = False
+    ) -> None:
         self.settings = settings
+        self.wants_views = views
+        """Whether this reader asks for plan graphs and world frames (:meth:`attach`)."""
         self.session = session
         self.keys = settings.keys()
         self.mission = mission
@@ -171,10 +175,12 @@ class MissionClient:
         mission: str | None = None,
         timeout: float = 5.0,
         session: Any = None,
+        views: bool = False,
     ) -> MissionClient:
         """Attach to the mission served at ``endpoint`` (``settings`` say how to connect:
         a fleet member, ``--insecure``...; ``mission``: its id when several are served
-        there). Raises :class:`AttachError` when none answers within ``timeout``."""
+        there; ``views``: a viewer, the batches carry plan graphs and world frames,
+        :attr:`views`). Raises :class:`AttachError` when none answers within ``timeout``."""
         if settings is None:
             settings = SessionSettings(connect=[endpoint] if endpoint else [])
         elif endpoint and endpoint not in settings.connect:
@@ -195,7 +201,7 @@ class MissionClient:
                         f"{len(found)} missions are served at {where}: name one with --mission ({', '.join(found)})"
                     )
                 mission = found[0]
-            client = cls(settings, session, mission, own)
+            client = cls(settings, session, mission, own, views)
         except BaseException:
             if own:
                 session.close()
@@ -212,7 +218,10 @@ class MissionClient:
         are kept and applied after it)."""
         with self.lock:
             self._pending = []
-        payload = dumps({"protocol": PROTOCOL, "kind": "snapshot", "mission": self.mission})
+        request = {"protocol": PROTOCOL, "kind": "snapshot", "mission": self.mission}
+        if self.wants_views:
+            request["views"] = True
+        payload = dumps(request)
         key = self.keys.mission_query(self.mission, "snapshot", self.reader_id)
         data = None
         why = "no answer"

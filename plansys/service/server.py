@@ -83,7 +83,9 @@ class MissionService:
         self.feed = ServiceFeed(host.pe, self._publish, pack)
         from plansys.service.views import ViewSampler
 
-        self.feed.views = ViewSampler(getattr(host, "world", None))  # what plansys view --attach draws
+        # what plansys view --attach draws, made only while such a viewer is attached
+        self.feed.views = ViewSampler(getattr(host, "world", None), wanted=False)
+        self._viewers: set[str] = set()
         if getattr(host, "clock", None) is not None:
             self.feed.follow_clock(host.clock)
         self._decls = [
@@ -139,6 +141,8 @@ class MissionService:
         with self._lock:
             if sample.kind == zenoh.SampleKind.DELETE:
                 self._readers.discard(rid)
+                self._viewers.discard(rid)
+                self.feed.views.wanted = bool(self._viewers)
             else:
                 self._readers.add(rid)
             n = len(self._readers)
@@ -161,8 +165,13 @@ class MissionService:
 
     @answering
     def _on_snapshot(self, query: Any) -> None:
-        if self._request(query, SnapshotRequest, "snapshot") is None:
+        req = self._request(query, SnapshotRequest, "snapshot")
+        if req is None:
             return
+        if req.views:  # a viewer: graphs and frames are made from now on (this snapshot has them)
+            with self._lock:
+                self._viewers.add(self.keys.sender_reader(str(query.key_expr)))
+                self.feed.views.wanted = True
         snap = self.feed.snapshot()
         self.feed.flush()  # the batches before it leave first
         answer = {

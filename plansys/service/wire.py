@@ -65,6 +65,9 @@ class _Request(BaseModel):
 
 class SnapshotRequest(_Request):
     kind: Literal["snapshot"] = "snapshot"
+    views: bool = False
+    """The reader draws plan graphs and the world (``plansys view --attach``): the mission
+    makes them from now on, while it stays attached (:mod:`plansys.service.views`)."""
 
 
 class CommandRequest(_Request):
