@@ -788,7 +788,12 @@ def main(argv: list[str] | None = None) -> int:
         return child_main(argv[1:])
     ap = argparse.ArgumentParser(description="plansys vs Kairos alone on the IPC-style and scaled sets")
     ap.add_argument("--sets", default="ipc,scaled", help="ipc, scaled, scale (comma separated)")
-    ap.add_argument("--sizes", type=_ints, default=None, help=f"scaled sizes (default {SCALED_SIZES})")
+    ap.add_argument(
+        "--sizes",
+        type=_ints,
+        default=None,
+        help=f"scaled sizes (default {SCALED_SIZES}); with --sets scale: only the problems of these sizes",
+    )
     ap.add_argument("--seeds", type=_ints, default=(1,), help="scaled seeds (default 1)")
     ap.add_argument("--limit", type=float, default=None, help="seconds per problem and solver (default 20)")
     ap.add_argument("--budget", type=float, default=None, help="anytime quality budget (default 10 s)")
@@ -819,7 +824,8 @@ def main(argv: list[str] | None = None) -> int:
     if "scaled" in sets:
         cases += scaled_cases(Path(tmp.name) / "scaled", sizes, args.seeds)
     if "scale" in sets:
-        cases += scale_cases(Path(tmp.name) / "scale")
+        scale = scale_cases(Path(tmp.name) / "scale")
+        cases += [c for c in scale if args.sizes is None or c.size in args.sizes]  # (--sizes: these only)
     if args.families:
         keep = set(args.families.split(","))
         cases = [c for c in cases if c.family in keep]

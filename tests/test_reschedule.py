@@ -155,7 +155,7 @@ def test_the_key_tables_give_the_starts_every_pair_compared_gives():
         ]
         rws = [rw(it.name, it.args)[0] for it in items]
         for eps in (0.001, 0.0):
-            starts = _starts_by_key(items, rws, eps)
+            starts = _starts_by_key(items, rw, eps)
             assert starts == _starts_by_pairs(items, rws, eps)
             parallel += len(set(starts)) < len(starts)  # (some actions do start together)
     assert parallel >= 200

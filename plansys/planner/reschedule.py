@@ -146,7 +146,7 @@ def conflicts(rw_i: tuple[frozenset, frozenset], rw_j: tuple[frozenset, frozense
 
 _RW_CACHES: list[tuple] = []  # (ModelSnapshot(domain), {(name, args): (reads, writes)}), most recent first
 _RW_CACHE_MAX = 4
-_RW_ENTRIES_MAX = 1 << 16
+_RW_ENTRIES_MAX = 1 << 14  # (a 78,245-action plan's entries held 90 MB at 1 << 16)
 
 
 def _rw_of(domain: m.Domain):
@@ -184,6 +184,12 @@ def _rw_of(domain: m.Domain):
     return rw
 
 
+def forget_read_write_sets() -> None:
+    """Drop the memoised ``read_write_sets`` of every domain (a caller done rescheduling a
+    long plan: up to ``_RW_ENTRIES_MAX`` entries a domain)."""
+    _RW_CACHES.clear()
+
+
 def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_EPS):
     """The earliest-start plan keeping the causal order of ``plan`` (items in start order).
 
@@ -200,12 +206,9 @@ def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_
     if problem.timed_literals:
         return Plan(items=[it.model_copy() for it in items])
     rw = _rw_of(domain)
-    got = [rw(it.name, it.args) for it in items]
-    rws = [sets for sets, _ in got]
-    if all(ground for _, ground in got):
-        starts = _starts_by_key(items, rws, eps)
-    else:
-        starts = _starts_by_pairs(items, rws, eps)
+    starts = _starts_by_key(items, rw, eps)
+    if starts is None:  # a key with a wildcard: every pair compared
+        starts = _starts_by_pairs(items, [rw(it.name, it.args)[0] for it in items], eps)
     out = [
         PlanItem(start=start, name=it.name, args=list(it.args), duration=it.duration)
         for start, it in zip(starts, items)
@@ -214,13 +217,18 @@ def reschedule(domain: m.Domain, problem: m.Problem, plan, eps: float = DEFAULT_
     return Plan(items=out)
 
 
-def _starts_by_key(items: list, rws: list, eps: float) -> list[float]:
+def _starts_by_key(items: list, rw, eps: float) -> list[float] | None:
     """Earliest starts when every key is ground: ``j`` waits for the earlier writers of what
-    it reads or writes and for the earlier readers of what it writes."""
+    it reads or writes and for the earlier readers of what it writes; None as soon as an
+    item has a key with a wildcard. ``rw``: :func:`_rw_of`'s lookup, asked item by item (the
+    sets of every item held at once were most of rescheduling's memory on long plans)."""
     written: dict[Key, float] = {}  # key -> latest end of an earlier action writing it
     read: dict[Key, float] = {}  # key -> latest end of an earlier action reading it
     starts: list[float] = []
-    for it, (r, w) in zip(items, rws):
+    for it in items:
+        (r, w), ground = rw(it.name, it.args)
+        if not ground:
+            return None
         latest = None
         for k in r:
             e = written.get(k)

@@ -538,6 +538,11 @@ class ActionLibrary:
         self._grounded[memo] = ga
         return ga
 
+    def forget_ground(self) -> None:
+        """Drop the memo of ground actions (with their set views: up to ~30 MB when full),
+        for a caller done validating a long plan."""
+        self._grounded.clear()
+
     def ground_each(
         self, calls: Iterable[tuple[str, Sequence[str]]], universe: Universe
     ) -> Iterator[GroundAction]:

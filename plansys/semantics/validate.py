@@ -40,7 +40,7 @@ from typing import Any, Protocol
 
 from plansys.errors import KnowledgeBaseError, PlansysError
 from plansys.pddl.model import Domain, Problem
-from plansys.semantics.actions import ActionLibrary, GroundAction, type_parents_of
+from plansys.semantics.actions import GROUND_MEMO_SIZE, ActionLibrary, GroundAction, type_parents_of
 from plansys.semantics.bit_walk import bit_walk, ground_steps
 from plansys.semantics.effects import Changes, EffectError, compile_effects
 from plansys.semantics.evaluator import Condition
@@ -223,6 +223,11 @@ def _validate(
     events: list[_Event] = []
     add = events.append
     grounded = ground_steps(de, items, universe)
+    # a plan longer than the grounder's memo: its events get their ground action and sets
+    # when the walk reaches them and drop them after (see _reach); held for all steps at
+    # once, they were most of the validator's memory (patrol at 25,000 objects, a
+    # 78,245-action plan: ~1.9 KB a step, 230 MB)
+    lazy = len(items) > LAZY_STEPS
     keys: list[int] = []  # the happening of each event (plansys.semantics.happenings), made once
     key = keys.append
     ticks = TICKS_PER_S
@@ -236,9 +241,13 @@ def _validate(
             start = float(item.start)
             if start > last:
                 last = start
-            sets = ga.set_view()
+            durative = ga.durative
+            if lazy:  # (grounded here all the same: a step that does not ground fails first)
+                ga = sets = None
+            else:
+                sets = ga.set_view()
             key(floor(start * ticks + 0.5))
-            if ga.durative:
+            if durative:
                 dur = float(item.duration)
                 end = start + dur
                 if end > last:
@@ -298,11 +307,15 @@ def _validate(
     eps = EPS
     n_events = len(events)
     i = 0
+    live: dict[int, _Event] = {}  # lazy: the start events reached whose end is not
+    done: list[_Event] = []  # lazy: the events of this happening to drop their action after it
     while i < n_events:
         t = keys[i]
         j = i + 1
         while j < n_events and keys[j] == t:
             j += 1
+        if lazy:
+            _reach(events, i, j, de, items, universe, live, done)
         if j == i + 1 and events[i].phase is not None:
             # one plain-STRIPS event (most happenings of a long plan): set operations inline
             ev = events[i]
@@ -357,6 +370,10 @@ def _validate(
                     now,
                     state,
                 )
+        if done:
+            for ev in done:
+                ev.ground = ev.sets = ev.phase = None
+            done.clear()
     if not goal_cond.holds(state, ()):
         why = goal_cond.explain(state, ())
         return ValidationReport(
@@ -376,6 +393,44 @@ def _validate(
 
 
 _GENERAL = object()  # _set_happening's answer when the happening needs the general path
+LAZY_STEPS = GROUND_MEMO_SIZE  # longer plans: each event's ground action made when reached
+
+
+def _reach(
+    events: list[_Event], i: int, j: int, grounder, items: list, universe: Universe, live: dict, done: list
+) -> None:
+    """Give the events ``events[i:j]`` (one happening) their ground action, sets and phase
+    (an end event its start's, when that is still held); each start event is held in
+    ``live`` until its end is reached, every other event goes to ``done`` (dropped after the
+    happening), so the actions held are the running ones, not the plan's."""
+    for k in range(i, j):
+        ev = events[k]
+        idx = ev.index
+        if idx < 0 or ev.ground is not None:
+            continue
+        kind = ev.kind
+        ga = None
+        if kind == "end":
+            st = live.pop(idx, None)
+            if st is not None:
+                ga = st.ground
+                done.append(st)
+        if ga is None:
+            ga = next(iter(ground_steps(grounder, [items[idx]], universe)))
+        sets = ga.set_view()
+        ev.ground, ev.sets = ga, sets
+        if sets is not None:
+            ev.phase = (
+                sets.start_phase
+                if kind == "start"
+                else sets.end_phase
+                if kind == "end"
+                else sets.instant_phase
+            )
+        if kind == "start":
+            live[idx] = ev
+        else:
+            done.append(ev)
 
 
 def _duration_ok(ev: _Event, state: State) -> bool:

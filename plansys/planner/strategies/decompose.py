@@ -31,6 +31,7 @@ from plansys.pddl import model as m
 from plansys.planner.kairos_engine import KairosSearch
 from plansys.planner.outcome import Outcome
 from plansys.planner.strategies.base import Task
+from plansys.semantics.heap_trim import trim_heap
 
 DECOMPOSE = "decompose"
 STEP_EPS = 0.001  # between two subplans of the sequence
@@ -300,6 +301,12 @@ class _Agenda:
 
         task = self.task
         seq = Plan.of(self.items)
+        self.items = []
+        # what only the agenda needed goes before the merged plan is judged, and the heap
+        # they held back to the system: the validations below then grow from less
+        self.shapes.clear()
+        self.world = None
+        trim_heap()
         t = time.monotonic()
         try:
             verdict = task.check.accept(seq, sequentialised=True, deadline=task.deadline)
@@ -314,6 +321,15 @@ class _Agenda:
         from plansys.planner.validation import VALIDATE_GRACE_S, within
 
         # the plan without what it does not need, else (Kairos rejects it) the merged plan
+        # plansys's walks of the merged plan are done: their memos and the sequence go, and the
+        # heap back to the system, before Kairos's parse and validation
+        n_seq, seq_makespan = len(seq), seq.makespan
+        del seq
+        self.de.library.forget_ground()
+        from plansys.planner.reschedule import forget_read_write_sets
+
+        forget_read_write_sets()
+        trim_heap()
         for chosen in [v for v in (lean, verdict) if v is not None]:
             verdict = chosen
             kp, judged = self._validation_problem(verdict.plan)
@@ -339,7 +355,7 @@ class _Agenda:
             f"selection levels {self.levels}; {self.abstracted} planned on abstract paths; {self.splits} split; "
             f"{self.reassigned} given to another agent"
         )
-        lines = f"merged: {len(seq)} actions, sequence makespan {seq.makespan:.3f}, rescheduled {merged.makespan:.3f}"
+        lines = f"merged: {n_seq} actions, sequence makespan {seq_makespan:.3f}, rescheduled {merged.makespan:.3f}"
         if verdict.plan is not merged:
             lines += f"; without the {len(merged) - len(verdict.plan)} actions it does not need {verdict.plan.makespan:.3f}"
         self.lines.append(f"{lines}; validated by plansys and Kairos ({judged})")
