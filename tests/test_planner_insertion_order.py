@@ -146,6 +146,34 @@ def test_a_problem_from_files_gets_the_better_of_the_files_order_and_the_canonic
     )  # planner="kairos" reads the text alone, as Kairos alone does
 
 
+def test_a_big_problem_from_files_gets_the_canonical_texts_plan_searched_after_the_files(
+    planner, monkeypatch
+):
+    # the same case as a problem above the concurrent partner's size: the canonical text is
+    # searched once the files' search is released (one grounding at a time), and its better
+    # plan (makespan 20 against the files' 30) is still taken
+    from plansys.pddl.writer import write_domain, write_problem
+    from plansys.planner import kairos_engine
+    from plansys.planner.strategies import kairos as kairos_strategy
+
+    monkeypatch.setattr(kairos_strategy, "ORDER_PARTNER_MAX_SIZE", 0)
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    live: list = []
+    start = kairos_engine.KairosSearch.__init__
+
+    def counted(self, kproblem, *args, **kwargs):
+        start(self, kproblem, *args, **kwargs)
+        live.append(self)
+        assert sum(s._search is not None for s in live) == 1  # never two searches held at once
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", counted)
+    res = planner.solve(d, p, pddl_texts=(write_domain(d), write_problem(p, d)))
+    assert res.makespan == pytest.approx(20.0)
+    assert res.attempts[0].stats["canonical_order"] == "compared after"
+    assert len(live) == 2
+
+
 def test_the_canonical_texts_first_plan_is_waited_for_however_late_it_comes(planner, tmp_path, monkeypatch):
     # the same case with the canonical search's first plan handed over 0.5 s late (a slower
     # search): the files' plan (makespan 30) is in long before; the answer still waits for the

@@ -280,23 +280,38 @@ class KairosSearch:
 
     def first(self, timeout: float):
         """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
+        if self._search is None:
+            return None
         return self._search.wait_first(max(0.0, timeout))
 
     def has_plan(self) -> bool:
         """Has the search found a plan yet (without waiting)?"""
-        return self._search.best() is not None
+        return self._search is not None and self._search.best() is not None
 
     def next_plan(self, timeout: float):
         """The next better plan (anytime), waiting at most ``timeout`` s; None when none came."""
+        if self._search is None:
+            return None
         return self._search.next_plan(max(0.0, timeout))
 
     def running(self) -> bool:
         """Is the search still running (not stopped, not ended)?"""
-        return self._search.running()
+        return self._search is not None and self._search.running()
 
     def outcome(self) -> Outcome:
         """How the search ended (waits for its end: call when :meth:`running` is False)."""
+        if self._search is None:
+            return Outcome("error", KAIROS, message="the search was released")
         return _outcome(self._search.wait())
+
+    def release(self) -> None:
+        """:meth:`abandon`, and drop this object's hold on Kairos's search (its grounded task)
+        so that its memory goes before another search of the same problem grounds: then
+        :meth:`running` is False and :meth:`outcome` says it was released."""
+        if self._search is None:
+            return
+        self.abandon()
+        self._search = self._planner = None
 
     def abandon(self) -> None:
         """Ask the search to stop and return at once (it ends by itself in its thread).
@@ -304,6 +319,8 @@ class KairosSearch:
         A search still running is kept in ``_ABANDONED`` until it has ended: dropping the
         last reference to a running ``kairos.Search`` waits for its thread (measured: 0.44 s
         past a 1 s limit on a 10-car factory, in the SAS+ translation)."""
+        if self._search is None:
+            return
         self._search.stop()
         if self._search.running():
             with _ABANDONED_LOCK:
@@ -312,6 +329,22 @@ class KairosSearch:
 
 _ABANDONED: list = []
 _ABANDONED_LOCK = threading.Lock()
+
+
+def wait_abandoned(until: float) -> bool:
+    """Wait until every abandoned search has ended (monotonic ``until`` at the latest) and
+    drop them; whether all had. Why: a search told to stop still holds its grounded task
+    until its thread ends (patrol at 1,000 objects: 135 MB held, 46 MB once they ended)."""
+    import time
+
+    while True:
+        _bury_finished()
+        with _ABANDONED_LOCK:
+            if not _ABANDONED:
+                return True
+        if time.monotonic() >= until:
+            return False
+        time.sleep(0.005)
 
 
 def _bury_finished() -> None:

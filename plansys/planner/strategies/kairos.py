@@ -30,8 +30,10 @@ PARTNER_POLL_S = 0.005
 # a problem read from files this small also gets a first-plan search on its canonical text
 # (plansys.planner.canonical), beside the search on the files: both first plans are waited for
 # within the time limit and the better one taken (the canonical one on a tie), so a file's
-# order never costs plan quality against the knowledge base's. Bigger problems: the files
-# alone (two groundings would double Kairos's memory).
+# order never costs plan quality against the knowledge base's. Bigger problems: the canonical
+# text's search runs after the files' first plan, once that search's grounding is gone (two at
+# once nearly doubled the peak: patrol at 1,000 objects 129 -> 234 MB, at 5,000 1,294 ->
+# 2,509 MB), within the time limit, and the better first plan is taken all the same.
 ORDER_PARTNER_MAX_SIZE = 2000  # objects + initial facts + initial fluents
 
 
@@ -78,6 +80,7 @@ class KairosStrategy:
         self.horizon = horizon
         self.lama_partner = lama_partner
         self._from_files = False
+        self._canonical_after = False  # _parse: the canonical text searched after the files' plan
 
     def solve(self, task: Task) -> Outcome:
         t = time.monotonic()
@@ -122,7 +125,11 @@ class KairosStrategy:
         except KairosOutOfTime as exc:  # no plan can come before the deadline
             return Outcome("timeout", KAIROS, message=str(exc))
         size = len(problem.objects) + len(problem.init_facts) + len(problem.init_fluents)
-        if not canonical_partner or texts is None or task.anytime or size > ORDER_PARTNER_MAX_SIZE:
+        self._canonical_after = False
+        if not canonical_partner or texts is None or task.anytime:
+            return kp, None
+        if size > ORDER_PARTNER_MAX_SIZE:  # the canonical text after the files' first plan
+            self._canonical_after = True
             return kp, None
         try:
             canonical = kairos_problem(domain, problem, None, deadline=task.deadline)
@@ -166,6 +173,14 @@ class KairosStrategy:
                     if other is not None:
                         plans.stats["canonical_order"] = "found" if kplan is None else "compared"
                         plans.consider(other)
+                elif kplan is not None and self._canonical_after:
+                    for other in partners:  # (a LAMA partner's grounding goes too)
+                        other.release()
+                    search.release()
+                    other = self._canonical_search(task, kp)
+                    if other is not None:
+                        plans.stats["canonical_order"] = "compared after"
+                        plans.consider(other)
                 if kplan is not None:
                     plans.consider(kplan)
             return _conclude(search, plans, task)
@@ -173,6 +188,44 @@ class KairosStrategy:
             search.abandon()
             for other in partners:
                 other.abandon()
+
+    def _canonical_search(self, task: Task, files_kp):
+        """The canonical text's first plan within the time limit (None: none came, or the
+        canonical text is the files'), searched once the files' search is released.
+
+        Why after and not beside: a second grounding at once nearly doubles the peak memory
+        on a big problem (see ``ORDER_PARTNER_MAX_SIZE``); one after the other, the peak is
+        the larger of the two."""
+        from plansys.planner.kairos_engine import (
+            KairosInputError,
+            KairosOutOfTime,
+            kairos_problem,
+            wait_abandoned,
+        )
+        from plansys.semantics.heap_trim import trim_heap
+
+        if task.deadline - time.monotonic() <= 0:
+            return None
+        # the released searches end in their threads (their grounding with them), then the
+        # heap goes back to the system before the next grounding grows
+        wait_abandoned(task.deadline)
+        trim_heap()
+        try:
+            ck = kairos_problem(task.domain, task.problem, None, deadline=task.deadline)
+        except (KairosInputError, KairosOutOfTime):
+            return None
+        if ck is files_kp:
+            return None  # (the canonical text is the files' byte for byte: the same search)
+        later = KairosSearch(
+            ck,
+            timeout=max(0.001, task.deadline - time.monotonic()),
+            memory_limit_mb=self.memory_limit_mb,
+            threads=self.threads,
+        )
+        try:
+            return later.first(task.deadline - time.monotonic() + DEADLINE_GRACE_S)
+        finally:
+            later.release()
 
     def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list):
         """Kairos's first plan (or None): the partner joins when Kairos's own schedule is
