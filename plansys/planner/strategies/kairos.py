@@ -32,8 +32,9 @@ PARTNER_POLL_S = 0.005
 # within the time limit and the better one taken (the canonical one on a tie), so a file's
 # order never costs plan quality against the knowledge base's. Bigger problems: the canonical
 # text's search runs after the files' first plan, once that search's grounding is gone (two at
-# once nearly doubled the peak: patrol at 1,000 objects 129 -> 234 MB, at 5,000 1,294 ->
-# 2,509 MB), within the time limit, and the better first plan is taken all the same.
+# once nearly doubled the peak: patrol at 1,000 objects 139 -> 235 MB, one after the other
+# 161 MB, benchmarks/bench_canonical_after.py), within the time limit, and the better first
+# plan is taken all the same.
 ORDER_PARTNER_MAX_SIZE = 2000  # objects + initial facts + initial fluents
 
 
