@@ -148,6 +148,10 @@ class DomainExpert:
         against ``universe`` (default: the bound knowledge base's, else the constants)."""
         return self.library.ground(name, args, universe if universe is not None else self._bound)
 
+    def checked(self, name: str, args: Iterable[str], universe: Universe) -> CompiledAction:
+        """:meth:`ground`'s checks without the grounding (see ``ActionLibrary.checked``)."""
+        return self.library.checked(name, args, universe)
+
     def ground_each(
         self, calls: Iterable[tuple[str, Sequence[str]]], universe: Universe
     ) -> Iterator[GroundAction]:

@@ -518,6 +518,22 @@ class ActionLibrary:
         hit = self._grounded.get(memo)
         if hit is not None and hit.at_start.universe is universe:
             return hit
+        ga = GroundAction(self._checked(name, args, universe), args, universe)
+        # a bounded memo (grounding is cheap, just not free), big enough for the plans plansys
+        # validates again and again (anytime, rescheduling): at 4,096 a 5,078-action plan
+        # was grounded afresh by every validation (0.25 s each instead of 0.1 s)
+        if len(self._grounded) > GROUND_MEMO_SIZE:
+            self._grounded.clear()
+        self._grounded[memo] = ga
+        return ga
+
+    def checked(self, name: str, args: Iterable[str], universe: Universe) -> CompiledAction:
+        """The compiled action ``(name args)`` would ground from, after the checks
+        :meth:`ground` makes (raising the same errors), without grounding it: for a caller
+        that grounds each step later and only needs to know now that it will."""
+        return self._checked(name, tuple(map(str.lower, args)), universe)
+
+    def _checked(self, name: str, args: tuple[str, ...], universe: Universe) -> CompiledAction:
         c = self.compiled(name)
         if len(args) != len(c.params):
             raise PDDLSemanticError(
@@ -529,14 +545,7 @@ class ActionLibrary:
             raise PDDLSemanticError(
                 f"{bad.reason()} for parameter {c.params[bad.index]} of action {c.decl.name}"
             )
-        ga = GroundAction(c, args, universe)
-        # a bounded memo (grounding is cheap, just not free), big enough for the plans plansys
-        # validates again and again (anytime, rescheduling): at 4,096 a 5,078-action plan
-        # was grounded afresh by every validation (0.25 s each instead of 0.1 s)
-        if len(self._grounded) > GROUND_MEMO_SIZE:
-            self._grounded.clear()
-        self._grounded[memo] = ga
-        return ga
+        return c
 
     def forget_ground(self) -> None:
         """Drop the memo of ground actions (with their set views: up to ~30 MB when full),

@@ -222,12 +222,16 @@ def _validate(
             )
     events: list[_Event] = []
     add = events.append
-    grounded = ground_steps(de, items, universe)
     # a plan longer than the grounder's memo: its events get their ground action and sets
     # when the walk reaches them and drop them after (see _reach); held for all steps at
     # once, they were most of the validator's memory (patrol at 25,000 objects, a
     # 78,245-action plan: ~1.9 KB a step, 230 MB)
-    lazy = len(items) > LAZY_STEPS
+    lazy = len(items) > LAZY_STEPS and hasattr(de, "checked")
+    if lazy:  # each step only checked here (what grounding it would raise is raised now)
+        check = de.checked
+        grounded = (check(it.name, it.args, universe) for it in items)
+    else:
+        grounded = ground_steps(de, items, universe)
     keys: list[int] = []  # the happening of each event (plansys.semantics.happenings), made once
     key = keys.append
     ticks = TICKS_PER_S
@@ -241,8 +245,8 @@ def _validate(
             start = float(item.start)
             if start > last:
                 last = start
-            durative = ga.durative
-            if lazy:  # (grounded here all the same: a step that does not ground fails first)
+            durative = ga.durative  # (lazy: ga is the step's compiled action)
+            if lazy:
                 ga = sets = None
             else:
                 sets = ga.set_view()
@@ -400,7 +404,8 @@ def _reach(
     events: list[_Event], i: int, j: int, grounder, items: list, universe: Universe, live: dict, done: list
 ) -> None:
     """Give the events ``events[i:j]`` (one happening) their ground action, sets and phase
-    (an end event its start's, when that is still held); each start event is held in
+    (an end event its start's, when that is still held; not memoised: each step is grounded
+    once, its checks made before the walk by ``grounder.checked``); each start event is held in
     ``live`` until its end is reached, every other event goes to ``done`` (dropped after the
     happening), so the actions held are the running ones, not the plan's."""
     for k in range(i, j):
@@ -415,8 +420,9 @@ def _reach(
             if st is not None:
                 ga = st.ground
                 done.append(st)
-        if ga is None:
-            ga = next(iter(ground_steps(grounder, [items[idx]], universe)))
+        if ga is None:  # (its checks passed before the walk: the ground action is made as ground() makes it)
+            item = items[idx]
+            ga = GroundAction(grounder.compiled(item.name), tuple(map(str.lower, item.args)), universe)
         sets = ga.set_view()
         ev.ground, ev.sets = ga, sets
         if sets is not None:
