@@ -10,16 +10,34 @@ only the standard library and :mod:`plansys.errors`, so the navigation skill may
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from importlib import metadata
 
 from plansys.errors import PluginError
 
-__all__ = ["load_entry_points", "entry_point_names"]
+__all__ = ["load_entry_points", "entry_point_names", "cached_entry_points"]
+
+_DISCOVERED: dict[tuple[str, tuple[str, ...]], list[metadata.EntryPoint]] = {}
 
 
 def _entry_points(group: str) -> list[metadata.EntryPoint]:
     return sorted(metadata.entry_points(group=group), key=lambda ep: ep.name)
+
+
+def cached_entry_points(group: str) -> list[metadata.EntryPoint]:
+    """The entry points of ``group`` sorted by name, discovered once per ``sys.path`` (a new
+    path entry rescans; a distribution installed into an existing entry is not seen).
+
+    Why: a discovery scans every installed distribution (~15 ms); a process that builds one
+    registry per simulated trial (the study's experiments) would pay it thousands of times.
+    Pass the result as ``entry_points`` to :func:`load_entry_points`.
+    """
+    key = (group, tuple(sys.path))
+    found = _DISCOVERED.get(key)
+    if found is None:
+        found = _DISCOVERED[key] = _entry_points(group)
+    return list(found)
 
 
 def entry_point_names(group: str) -> list[str]:

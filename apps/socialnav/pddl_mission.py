@@ -139,9 +139,11 @@ class PddlMission:
 
         reg = ExecutorRegistry()
         wanted = set(names) if names is not None else set(self.de.durative_actions()) | set(self.de.actions())
-        from plansys.plugins import entry_point_names
+        from plansys.execution.registry import ENTRY_POINT_GROUP
+        from plansys.plugins import cached_entry_points
 
-        reg.load_entry_points(names=sorted(wanted & set(entry_point_names("plansys.executors"))))
+        eps = cached_entry_points(ENTRY_POINT_GROUP)  # once per process, not once per trial
+        reg.load_entry_points(names=sorted(wanted & {ep.name for ep in eps}), entry_points=eps)
         return reg
 
     # -- running -------------------------------------------------------------------------
