@@ -336,27 +336,25 @@ class TEBController(LocalController):
         if not want_jac:
             return r, None
 
-        seg = np.arange(n)
-        Jvw = np.zeros((2 * n, V + 1))
-        Jv, Jw = Jvw[:n], Jvw[n:]
+        k = 0 if near is None else len(near)
+        rows, b0, b1, put_vw, put_acc, put_rest = self._scatter(n, final, len(ends), k)
+        W = V + 1
+        Jfull = np.zeros((rows, W))  # one block per row group, filled in place (see _scatter)
+        flat = Jfull.reshape(-1)
+        Jfull[:n] = Jt
         ux = sign * dx / dist * invT
         uy = sign * dy / dist * invT
-        Jv[seg, cx[:-1]] = -ux
-        Jv[seg, cx[1:]] = ux
-        Jv[seg, cy[:-1]] = -uy
-        Jv[seg, cy[1:]] = uy
-        Jv[seg, cT] = -v * invT
-        Jw[seg, ct[:-1]] = -invT
-        Jw[seg, ct[1:]] = invT
-        Jw[seg, cT] = -w * invT
-        Jacc = g[:, None] * (Jvw[1:n] - Jvw[: n - 1])
-        Jwacc = g[:, None] * (Jvw[n + 1 :] - Jvw[n:-1])
-        ra = np.arange(n - 1)
-        Jacc[ra, cT[:-1]] -= acc / tsum
-        Jacc[ra, cT[1:]] -= acc / tsum
-        Jwacc[ra, cT[:-1]] -= wacc / tsum
-        Jwacc[ra, cT[1:]] -= wacc / tsum
-        Jend = np.zeros((len(ends), V + 1))
+        flat[put_vw] = np.concatenate([-ux, ux, -uy, uy, -v * invT, -invT, invT, -w * invT])
+        Jv, Jw = Jfull[n : 2 * n], Jfull[2 * n : 3 * n]
+        Jacc = Jfull[3 * n : 4 * n - 1]
+        Jwacc = Jfull[4 * n - 1 : 5 * n - 2]
+        np.subtract(Jv[1:], Jv[:-1], out=Jacc)
+        np.multiply(g[:, None], Jacc, out=Jacc)
+        np.subtract(Jw[1:], Jw[:-1], out=Jwacc)
+        np.multiply(g[:, None], Jwacc, out=Jwacc)
+        a_t, w_t = acc / tsum, wacc / tsum
+        flat[put_acc] -= np.concatenate([a_t, a_t, w_t, w_t])
+        Jend = Jfull[5 * n - 2 : b1]
         Jend[0] = Jv[0] * invT[0]
         Jend[0, cT[0]] -= ends[0] * invT[0]
         Jend[1] = Jw[0] * invT[0]
@@ -366,31 +364,77 @@ class TEBController(LocalController):
             Jend[2, cT[-1]] -= ends[2] * invT[-1]
             Jend[3] = -Jw[-1] * invT[-1]
             Jend[3, cT[-1]] -= ends[3] * invT[-1]
-        Jb = np.concatenate([Jvw, Jacc, Jwacc, Jend])
-        Jb *= (wb * (rb != 0.0))[:, None]
-
-        Jk = np.zeros((n, V + 1))
-        Jk[seg, cx[:-1]] = wk * ssum
-        Jk[seg, cx[1:]] = -wk * ssum
-        Jk[seg, cy[:-1]] = -wk * csum
-        Jk[seg, cy[1:]] = wk * csum
-        Jk[seg, ct[:-1]] = -wk * (si * dy + ci * dx)
-        Jk[seg, ct[1:]] = -wk * (s1 * dy + c1 * dx)
-        parts_j = [Jt, Jb, Jk]
-        Jo = np.zeros((m, V + 1))
-        rm = np.arange(m)
-        Jo[rm, cx[1:-1]] = np.where(viol, -wo * ddx, 0.0)
-        Jo[rm, cy[1:-1]] = np.where(viol, -wo * ddy, 0.0)
-        parts_j.append(Jo)
-        if near is not None:
-            k = len(near)
-            Jvia = np.zeros((2 * k, V + 1))
-            rk = np.arange(k)
-            Jvia[rk, cx[1:-1][near]] = wvia
-            Jvia[k + rk, cy[1:-1][near]] = wvia
-            parts_j.append(Jvia)
-        J = np.concatenate(parts_j)[:, :V]
+        Jfull[b0:b1] *= (wb * (rb != 0.0))[:, None]
+        rest = [
+            wk * ssum,
+            -wk * ssum,
+            -wk * csum,
+            wk * csum,
+            -wk * (si * dy + ci * dx),
+            -wk * (s1 * dy + c1 * dx),
+            np.where(viol, -wo * ddx, 0.0),
+            np.where(viol, -wo * ddy, 0.0),
+        ]
+        flat[put_rest] = np.concatenate(rest)
+        if k:
+            via0 = (rows - 2 * k) * W
+            rk = np.arange(k) * W
+            flat[via0 + rk + cx[1:-1][near]] = wvia
+            flat[via0 + k * W + rk + cy[1:-1][near]] = wvia
+        J = Jfull[:, :V]
         return r, J
+
+    def _scatter(self, n: int, final: bool, n_ends: int, k: int):
+        """Row count, the bounded rows' span and the flat positions of the Jacobian's
+        sparse entries for a band of ``n`` segments with ``k`` via points (cached).
+
+        Row groups, in order: time (n), v (n), ω (n), a (n − 1), α (n − 1), start/goal
+        a/α (``n_ends``), kinematics (n), obstacles (n − 1), via points (2k); one scratch
+        column (``V``) takes the entries of the fixed end poses and is dropped. Why flat
+        positions: one scatter per group instead of one per entry kind (same values, same
+        places, same layout as assembling the blocks one by one).
+        """
+        key = ("scatter", n, final, n_ends, k)
+        cached = self._layouts.get(key)
+        if cached is not None:
+            return cached
+        m, V, cx, cy, ct, cT, *_ = self._layout(n, final)
+        W = V + 1
+        seg = np.arange(n)
+        ra = np.arange(n - 1)
+        rv, rw = (n + seg) * W, (2 * n + seg) * W
+        put_vw = np.concatenate(
+            [
+                rv + cx[:-1],
+                rv + cx[1:],
+                rv + cy[:-1],
+                rv + cy[1:],
+                rv + cT,
+                rw + ct[:-1],
+                rw + ct[1:],
+                rw + cT,
+            ]
+        )
+        racc, rwacc = (3 * n + ra) * W, (4 * n - 1 + ra) * W
+        put_acc = np.concatenate([racc + cT[:-1], racc + cT[1:], rwacc + cT[:-1], rwacc + cT[1:]])
+        b0, b1 = n, 5 * n - 2 + n_ends
+        rk = (b1 + seg) * W
+        ro = (b1 + n + np.arange(m)) * W
+        put_rest = np.concatenate(
+            [
+                rk + cx[:-1],
+                rk + cx[1:],
+                rk + cy[:-1],
+                rk + cy[1:],
+                rk + ct[:-1],
+                rk + ct[1:],
+                ro + cx[1:-1],
+                ro + cy[1:-1],
+            ]
+        )
+        cached = (b1 + n + m + 2 * k, b0, b1, put_vw, put_acc, put_rest)
+        self._layouts[key] = cached
+        return cached
 
     @staticmethod
     def _apply(band: Band, z: np.ndarray) -> Band:
