@@ -242,6 +242,9 @@ def _run_all(tasks: list[Task], jobs: int, progress: bool, scheduler: str | None
         else:
             import multiprocessing as mp
 
+            from plansys.apps.socialnav import scenarios
+
+            scenarios.warm_up()  # once here, inherited by every forked worker (not once per worker)
             ctx = mp.get_context("fork")
             with ctx.Pool(jobs, maxtasksperchild=None) as pool:
                 for i, row in pool.imap_unordered(_indexed, list(enumerate(tasks)), chunksize=1):
