@@ -79,10 +79,22 @@ def _window_samples(v0: float, lo: float, hi: float, acc: float, dt: float, coun
     b = min(hi, v0 + acc * dt)
     if b < a:  # current velocity outside the limits: the window collapses onto the limit
         a = b = min(max(v0, lo), hi)
-    vals = np.linspace(a, b, max(1, int(count))) if b > a else np.array([a])
-    if a <= 0.0 <= b and not np.any(vals == 0.0):
-        vals = np.sort(np.append(vals, 0.0))
+    key = (a, b, count)
+    vals = _WINDOWS.get(key)
+    if vals is None:
+        vals = np.linspace(a, b, max(1, int(count))) if b > a else np.array([a])
+        if a <= 0.0 <= b and not (vals == 0.0).any():
+            vals = np.sort(np.append(vals, 0.0))
+        vals.flags.writeable = False  # shared by every cycle with this window
+        if len(_WINDOWS) >= _WINDOW_CACHE:
+            _WINDOWS.clear()
+        _WINDOWS[key] = vals
     return vals
+
+
+# windows seen recently (at cruise speed, or standing still, the window repeats every cycle)
+_WINDOWS: dict[tuple[float, float, int], np.ndarray] = {}
+_WINDOW_CACHE = 256
 
 
 class DWBController(LocalController):

@@ -460,8 +460,8 @@ class TEBController(LocalController):
         lam = self._lambda
         for it in range(iterations):
             A, g = _normal_equations(J, r)
-            diag = np.diag(A).copy()
-            A[np.diag_indices_from(A)] += lam * (diag + 1e-6)
+            diag = A.diagonal().copy()
+            A.flat[:: len(A) + 1] += lam * (diag + 1e-6)  # the diagonal (A is C-contiguous)
             try:
                 step = np.linalg.solve(A, -g)
             except np.linalg.LinAlgError:
