@@ -39,7 +39,13 @@ def _lookup(data: np.ndarray, ox: float, oy: float, inv: float, x, y) -> np.ndar
     col = np.floor((x - ox) * inv).astype(np.intp)
     row = np.floor((y - oy) * inv).astype(np.intp)
     inside = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
-    cost = data[np.minimum(np.maximum(row, 0), rows - 1), np.minimum(np.maximum(col, 0), cols - 1)]
+    np.maximum(row, 0, out=row)
+    np.minimum(row, rows - 1, out=row)
+    np.maximum(col, 0, out=col)
+    np.minimum(col, cols - 1, out=col)
+    row *= cols
+    row += col
+    cost = data.take(row)  # flat (row-major) positions: the same cells as data[row, col], faster
     if not inside.all():
         cost = np.where(inside, cost, UNKNOWN)
     return cost
@@ -198,10 +204,12 @@ class FanRollouts(Rollouts):
         self.b = (math.cos(th0) - np.cos(th)) * inv_w
         self.x0, self.y0, self.vs, self.ws, self.th = x0, y0, vs, ws, th
         v = vs[:, None]
-        last = np.empty((3, len(vs) * len(ws)))
-        last[0] = (x0 + v * self.a[:, -1]).ravel()
-        last[1] = (y0 + v * self.b[:, -1]).ravel()
-        last[2] = np.tile(th[:, -1], len(vs))
+        n_v, n_w = len(vs), len(ws)
+        last = np.empty((3, n_v * n_w))
+        grid = last.reshape(3, n_v, n_w)  # views of the rows, v-major (the sample order)
+        np.add(x0, v * self.a[:, -1], out=grid[0])
+        np.add(y0, v * self.b[:, -1], out=grid[1])
+        grid[2] = th[:, -1]  # the same yaws for every v
         super().__init__(None, np.arange(last.shape[1]), t, last)
 
     def _all_commands(self) -> np.ndarray:
@@ -209,8 +217,10 @@ class FanRollouts(Rollouts):
 
     def _headings(self) -> tuple[np.ndarray, np.ndarray]:
         final = self.th[:, -1]  # the final yaw depends on w only
-        n_v = len(self.vs)
-        return np.tile(np.cos(final), n_v), np.tile(np.sin(final), n_v)
+        out = np.empty((2, len(self.vs), len(self.ws)))
+        out[0] = np.cos(final)
+        out[1] = np.sin(final)
+        return out[0].reshape(-1), out[1].reshape(-1)
 
     def _pose_arrays(self):
         v = self.vs[:, None, None]
