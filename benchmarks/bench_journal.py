@@ -1,6 +1,6 @@
 """The mission's journal: fault trials, overhead, size and resume time (issue 22's targets).
 
-Run: ``python benchmarks/bench_journal.py [faults|overhead|resume|all] [--quick] [--base REV]``.
+Run: ``python benchmarks/bench_journal.py [faults|overhead|resume|all] [--quick] [--base REV] [--reps N]``.
 Every figure is printed beside its baseline from the same run, with the machine's load:
 
 1. ``faults``: 50 trials (``--quick``: 10) of the two-chains mission (40 actions in real
@@ -138,11 +138,12 @@ def _tree_of(rev: str, into: Path) -> dict:
     return env
 
 
-def bench_overhead(quick: bool, base_rev: str | None = None) -> None:
+def bench_overhead(quick: bool, base_rev: str | None = None, reps: int | None = None) -> None:
     """With ``base_rev`` (``--base REV``): the same rounds for that git revision, interleaved
-    with this tree's, and both overheads printed side by side."""
+    with this tree's, and both overheads printed side by side; ``reps`` (``--reps N``):
+    rounds (default 5, ``--quick`` 3)."""
     n = 5_000
-    reps = 3 if quick else 5
+    reps = reps or (3 if quick else 5)
     base = plansys_command()
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
@@ -160,17 +161,19 @@ def bench_overhead(quick: bool, base_rev: str | None = None) -> None:
         for i, env in enumerate(sides.values()):  # the bytecode caches are written
             _timed([*cmd, "--journal", str(d / f"warm-{i}.journal")], env, d)
             loads.append(os.getloadavg()[0])
-        for k in range(reps):  # interleaved: a change of load hits every side alike
-            for i, (side, env) in enumerate(sides.items()):
-                plain[side].append(_timed(cmd, env, d))  # (not from this tree: it would come first)
+        runs = [(side, env, journal) for side, env in sides.items() for journal in (False, True)]
+        for k in range(reps):  # interleaved, ABBA: a change of load hits every side alike
+            for i, (side, env, journal) in enumerate(runs if k % 2 == 0 else runs[::-1]):
+                if not journal:
+                    plain[side].append(_timed(cmd, env, d))  # (not from this tree: it would come first)
+                    continue
                 j = d / f"run{k}-{i}.journal"
                 journaled[side].append(_timed([*cmd, "--journal", str(j)], env, d))
                 size[side] = j.stat().st_size
                 con = sqlite3.connect(j)
                 mission[side] = len(con.execute("select data from records where seq = 1").fetchone()[0])
-                rows = con.execute("select count(*) from records").fetchone()[0]
+                records[side] = con.execute("select count(*) from records").fetchone()[0]
                 con.close()
-                records[side] = rows
             loads.append(os.getloadavg()[0])
     ld = f"load {min(loads):.2f}-{max(loads):.2f}"
     for side in sides:
@@ -274,7 +277,7 @@ def bench_resume(quick: bool) -> None:
                 proc.kill()
                 proc.wait()
     print(
-        f"resume: a {n:,}-action journal cut after {cut:,} actions ({records:,} records): spawn -> first dispatch "
+        f"resume: a {n:,}-action journal cut after {cut:,} actions ({records:,} rows): spawn -> first dispatch "
         f"median {med(times) * 1e3:.0f} ms (min {min(times) * 1e3:.0f}, max {max(times) * 1e3:.0f}; target <= 1,000 ms; "
         f"floors: python -c pass {floor * 1e3:.0f} ms, plansys --help {helpt * 1e3:.0f} ms; {load()})"
     )
@@ -315,17 +318,21 @@ def _resume_split(n: int, cut: int, reps: int) -> None:
 def main() -> None:
     args = sys.argv[1:]
     quick = "--quick" in args
-    base_rev = None
+    base_rev = reps = None
     if "--base" in args:
         i = args.index("--base")
         base_rev = args[i + 1]
+        del args[i : i + 2]
+    if "--reps" in args:
+        i = args.index("--reps")
+        reps = int(args[i + 1])
         del args[i : i + 2]
     which = [a for a in args if not a.startswith("-")] or ["all"]
     if "all" in which:
         which = ["faults", "overhead", "resume"]
     for w in which:
         if w == "overhead":
-            bench_overhead(quick, base_rev)
+            bench_overhead(quick, base_rev, reps)
         else:
             {"faults": bench_faults, "resume": bench_resume}[w](quick)
 
