@@ -32,6 +32,19 @@ def plan_and_variants(domain, problem, plan, seed: int) -> list:
     ]
 
 
+TEMPORAL_AND_QUIRK_NAMES = ["factory 3 cars", "concurrency", *QUIRK_CASES]
+
+
+def temporal_or_quirk_case(name: str) -> tuple:
+    """The (domain, problem) of one of :data:`TEMPORAL_AND_QUIRK_NAMES`."""
+    extra = {n: (d, p) for n, d, p in _extra_cases()}
+    if name in extra:
+        return extra[name]
+    dom, prob = QUIRK_CASES[name]
+    d = read_domain(dom)
+    return d, read_problem(prob, d)
+
+
 def _compare(domain, problem, planner, seed, monkeypatch) -> int:
     res = planner.solve(domain, problem)
     if not res.solved:
@@ -58,15 +71,9 @@ def test_corpus_plans_and_variants_get_the_same_report_on_both_paths(case, plann
         pytest.skip("Kairos has no plan for this case: nothing to compare")
 
 
-@pytest.mark.parametrize("name", ["factory 3 cars", "concurrency", *QUIRK_CASES])
+@pytest.mark.parametrize("name", TEMPORAL_AND_QUIRK_NAMES)
 def test_temporal_and_quirk_plans_get_the_same_report_on_both_paths(name, planner, monkeypatch):
-    extra = {n: (d, p) for n, d, p in _extra_cases()}
-    if name in extra:
-        d, p = extra[name]
-    else:
-        dom, prob = QUIRK_CASES[name]
-        d = read_domain(dom)
-        p = read_problem(prob, d)
+    d, p = temporal_or_quirk_case(name)
     assert _compare(d, p, planner, 11, monkeypatch) >= 7
 
 

@@ -6,13 +6,15 @@ from __future__ import annotations
 
 import pytest
 
-from plansys.pddl import read_domain, read_problem
 from plansys.planner import Planner
 from plansys.semantics import validate
 from plansys.semantics.validate import validate_plan
 from tests.corpus import CASES, load_case
-from tests.test_planner_validator_vs_kairos import QUIRK_CASES, _extra_cases
-from tests.test_validator_fast_path import plan_and_variants
+from tests.test_validator_fast_path import (
+    TEMPORAL_AND_QUIRK_NAMES,
+    plan_and_variants,
+    temporal_or_quirk_case,
+)
 
 
 def _report(domain, problem, plan):
@@ -48,15 +50,9 @@ def test_corpus_plans_and_variants_get_the_same_report_walked_lazily(case, plann
         pytest.skip("Kairos has no plan for this case: nothing to compare")
 
 
-@pytest.mark.parametrize("name", ["factory 3 cars", "concurrency", *QUIRK_CASES])
+@pytest.mark.parametrize("name", TEMPORAL_AND_QUIRK_NAMES)
 def test_temporal_and_quirk_plans_get_the_same_report_walked_lazily(name, planner, monkeypatch):
-    extra = {n: (d, p) for n, d, p in _extra_cases()}
-    if name in extra:
-        d, p = extra[name]
-    else:
-        dom, prob = QUIRK_CASES[name]
-        d = read_domain(dom)
-        p = read_problem(prob, d)
+    d, p = temporal_or_quirk_case(name)
     assert _compare(d, p, planner, 11, monkeypatch) >= 7
 
 
