@@ -16,7 +16,7 @@ import pytest
 from plansys.pddl import parse_domain, parse_problem, read_domain, read_problem
 from plansys.planner.passes.decompose import decompose, refusal
 from plansys.planner.passes.estimate import ground_actions
-from plansys.planner.passes.paths import movement
+from plansys.planner.passes.paths import expand, movement, shortest_path
 from plansys.planner.passes.roles import roles, universe_of
 from plansys.planner.passes.statics import statics
 from plansys.planner.strategies.base import Task
@@ -182,6 +182,47 @@ def test_subproblems_on_a_grid_plan_abstract_steps_expanded_to_real_walks():
     abstract = int(re.search(r"(\d+) planned on abstract paths", line).group(1))
     assert abstract == planned > 0  # each dish: its robot, ingredients, pantries and stoves only
     assert int(line.split("largest ")[1].split()[0]) < 20  # of 120 objects
+    # every walk between two things a robot does is a shortest one (no hops through places
+    # where it does nothing)
+    adjacent: dict[str, list[str]] = {}
+    for f in p.init_facts:
+        if f.predicate == "connected":
+            adjacent.setdefault(f.args[0], []).append(f.args[1])
+    walks: dict[str, list] = {}
+    for it in sorted(out.plan.items, key=lambda i: i.start):
+        walk = walks.setdefault(it.args[0], [])
+        if it.name == "move":
+            walk.append(it)
+        elif walk:
+            assert len(shortest_path(walk[0].args[1], walk[-1].args[2], adjacent)) == len(walk) + 1
+            walk.clear()
+
+
+def test_an_abstract_tour_expands_to_the_shortest_walks_between_where_the_agent_acts():
+    from plansys.planner.plan import Plan, PlanItem
+
+    d, p = _models(scale_domain("cooking"), problem_text("cooking", 120))
+    st = statics(d)
+    mv = movement(d, roles(d, p, st), st)
+    # a line a - b - c - d; the abstract tour hops a -> d -> b (nothing done at d), picks, and
+    # goes b -> c -> b (back where it was) before adding
+    line = {"a": ["b"], "b": ["a", "c"], "c": ["b", "d"], "d": ["c"]}
+    steps = [
+        ("move", ["r", "a", "d"], 4.0),
+        ("move", ["r", "d", "b"], 4.0),
+        ("pick", ["r", "i", "b"], 1.0),
+        ("move", ["r", "b", "c"], 4.0),
+        ("move", ["r", "c", "b"], 4.0),
+        ("add_ingredient", ["r", "i", "x", "b"], 2.0),
+    ]
+    abstract = Plan.of([PlanItem.of(5.0 * k, n, a, dur) for k, (n, a, dur) in enumerate(steps)])
+    got = expand(abstract, mv, line, {}, 0.001)
+    assert [(i.name, i.args) for i in got.items] == [
+        ("move", ["r", "a", "b"]),
+        ("pick", ["r", "i", "b"]),
+        ("add_ingredient", ["r", "i", "x", "b"]),
+    ]
+    assert [i.start for i in got.items] == pytest.approx([0.0, 4.001, 5.002])
 
 
 def test_a_robot_that_can_teleport_to_a_charger_gets_the_one_near_its_goal():

@@ -211,25 +211,46 @@ def shortest_path(a: str, b: str, adjacent: dict[str, list[str]]) -> list[str] |
 
 
 def expand(plan, mv: Movement, real: dict[str, list[str]], parent: dict[str, str | None], eps: float):
-    """``plan`` (of an abstracted subproblem) with every step along an edge the graph lacks
-    replaced by a shortest walk (through ``parent``'s tree when there is none), re-timed one
-    action after another."""
+    """``plan`` (of an abstracted subproblem) with every run of the agent's consecutive
+    steps (no other action between them) replaced by one shortest walk from the run's first
+    place to its last (through ``parent``'s tree when there is none; nothing when the run
+    ends where it began), re-timed one action after another.
+
+    Why the runs: every abstract edge costs the subproblem's planner the same, so its tour may
+    hop through places it does nothing at (cooking at 1,000 objects: 12,910 real moves, 8,934
+    along the shortest walks between the places where something is done). Sound for the
+    reason the abstraction is (module docstring): a move changes only the agent's location,
+    so the run's walk and the shortest walk leave the same state, and nothing acts between."""
     from plansys.planner.plan import Plan, PlanItem
 
     out = []
     t = 0.0
-    for it in sorted(plan.items, key=lambda i: i.start):
+    ordered = sorted(plan.items, key=lambda i: i.start)
+    k = 0
+    while k < len(ordered):
+        it = ordered[k]
         args = list(it.args)
-        if it.name == mv.action and args[mv.target] not in real.get(args[mv.source], ()):
-            walk = shortest_path(args[mv.source], args[mv.target], real) or tree_path(
-                args[mv.source], args[mv.target], parent
-            )
-            for u, v in zip(walk, walk[1:]):
-                step = list(args)
-                step[mv.source], step[mv.target] = u, v
-                out.append(PlanItem.of(t, it.name, step, mv.duration))
-                t += mv.duration + eps
+        if it.name != mv.action:
+            out.append(PlanItem.of(t, it.name, args, it.duration))
+            t += it.duration + eps
+            k += 1
             continue
-        out.append(PlanItem.of(t, it.name, args, it.duration))
-        t += it.duration + eps
+        end = k + 1  # the run: this agent's moves with nothing between them
+        while (
+            end < len(ordered)
+            and ordered[end].name == mv.action
+            and ordered[end].args[mv.agent] == args[mv.agent]
+            and ordered[end].args[mv.source] == ordered[end - 1].args[mv.target]
+        ):
+            end += 1
+        source, target = args[mv.source], ordered[end - 1].args[mv.target]
+        k = end
+        if source == target:
+            continue
+        walk = shortest_path(source, target, real) or tree_path(source, target, parent)
+        for u, v in zip(walk, walk[1:]):
+            step = list(args)
+            step[mv.source], step[mv.target] = u, v
+            out.append(PlanItem.of(t, it.name, step, mv.duration))
+            t += mv.duration + eps
     return Plan.of(out)
