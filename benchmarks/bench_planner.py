@@ -436,6 +436,7 @@ def ratio_section(
         "status [engine] makespans auto / kairos / auto(w)"
     )
     worst, checked = [], 0
+    compared, longer, ratios = 0, [], []
     with Planner(timeout=timeout) as planner:
         for name, dfile, pfile in cases:
             dt, pt = dfile.read_text(), pfile.read_text()
@@ -500,11 +501,18 @@ def ratio_section(
                         el, rw = run_auto(dw, pw)
                         w.append(el)
             am, km, wm = med(a) * 1000, med(k) * 1000, med(w) * 1000
+            alone = planner.solve(d, p, planner="kairos")  # the files' text alone, validated
+            if ra.solved:  # issue 26: auto's first plan is as short as the better of the two
+                rivals = [q for q in (quality(alone, d, p), quality(rw, d, p)) if q is not None]
+                compared += 1
+                if rivals and quality(ra, d, p) > min(rivals) + 1e-6:
+                    longer.append(name)
             target = 1.2 * km + 2.0
             both = ra.solved and ksolved
             ok = ("yes" if am <= target else "NO") if both else "  -"
             if both:
                 checked += 1
+                ratios.append(am / km)
                 if am > target:
                     worst.append(f"{name} ({am:.1f} vs {km:.1f} ms)")
 
@@ -519,6 +527,24 @@ def ratio_section(
         f"  within the target on {checked - len(worst)} of {checked} problems both solve; over it "
         f"(auto > 1.2 x kairos + 2 ms): {', '.join(worst) if worst else 'none'}  ({load()})"
     )
+    print(
+        f"  ratios auto / kairos: median {statistics.median(ratios):.2f}, max {max(ratios):.2f}"
+        if ratios
+        else "  no ratios"
+    )
+    print(
+        f"  auto's first plan as short as the better of the files' (planner='kairos') and the canonical "
+        f"text's (auto(w)) on {compared - len(longer)} of {compared} solved; longer: {', '.join(longer) or 'none'}"
+    )
+
+
+def quality(r, domain, problem) -> float | None:
+    """Lower is better: a solved result's makespan (temporal) or number of actions; None unsolved."""
+    from plansys.planner.validation import temporal
+
+    if r is None or not r.solved:
+        return None
+    return r.makespan if temporal(domain, problem) else float(len(r.plan))
 
 
 def timeout_files_section(dirs: list[Path], limit: float) -> None:

@@ -224,3 +224,45 @@ def test_the_executor_tests_bathroom_case_plans_the_same_from_a_knowledge_base(p
     assert from_file.makespan <= 30.005 + 1e-9
     for seed in range(3):
         assert _steps(planner.solve(d, _filled(d, p, seed).to_problem())) == _steps(from_file)
+
+
+def test_a_canonical_search_that_kairos_schedule_stops_gets_its_lama_partner(planner, monkeypatch):
+    # the charging case with the canonical text's default-schedule search never handing out a
+    # plan (as Kairos's schedule does when it stops LAMA early): the LAMA partner joins it
+    # after PARTNER_AFTER_S and its plan (makespan 20 against the files' 30) is taken long
+    # before the time limit
+    import time
+
+    from plansys.pddl.writer import write_domain, write_problem
+    from plansys.planner import kairos_engine
+    from plansys.planner.strategies import kairos as kairos_strategy
+
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    canonical = kairos_engine.kairos_problem(d, p, None)
+    start, first, running = (
+        kairos_engine.KairosSearch.__init__,
+        kairos_engine.KairosSearch.first,
+        kairos_engine.KairosSearch.running,
+    )
+
+    def marked_start(self, kproblem, *args, **kwargs):
+        self.stuck = kproblem is canonical and kwargs.get("search") is None
+        start(self, kproblem, *args, **kwargs)
+
+    def stuck_first(self, timeout):
+        if self.stuck:
+            time.sleep(max(0.0, timeout))
+            return None
+        return first(self, timeout)
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", marked_start)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "first", stuck_first)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "running", lambda s: s.stuck or running(s))
+    t = time.monotonic()
+    res = planner.solve(d, p, pddl_texts=(write_domain(d), write_problem(p, d)), timeout=10.0)
+    took = time.monotonic() - t
+    stats = res.attempts[0].stats
+    assert res.makespan == pytest.approx(20.0) and stats["canonical_order"] == "compared"
+    assert stats["canonical_partner"] == "found"
+    assert kairos_strategy.PARTNER_AFTER_S <= took < 5.0

@@ -150,10 +150,11 @@ class KairosStrategy:
         plans = _Plans(task, kp)
         partners: list[KairosSearch] = []
         ordered = None
+        ordered_at = time.monotonic()
         if canonical_kp is not None:  # the canonical text's search, on the other core
             ordered = KairosSearch(
                 canonical_kp,
-                timeout=max(0.001, task.deadline - time.monotonic()),
+                timeout=max(0.001, task.deadline - ordered_at),
                 memory_limit_mb=self.memory_limit_mb,
                 threads=1,
             )
@@ -166,14 +167,19 @@ class KairosStrategy:
                 kplan = self._first(search, task, plans.stats, partners)
                 if kplan is not None:
                     search.abandon()
-                if ordered is not None:  # considered first: the canonical plan wins a tie
+                    for other in partners:  # the files' LAMA partner, if one joined
+                        if other is not ordered:
+                            other.abandon()
+                    # validated now, while the canonical text's search may still run
+                    plans.consider(kplan)
+                if ordered is not None:
                     # its first plan too, within the time limit (a search that ends without
                     # one returns at its end): the better of the two is a guarantee, not a race
-                    other = ordered.first(task.deadline - time.monotonic() + DEADLINE_GRACE_S)
+                    other = self._canonical_first(ordered, ordered_at, task, plans.stats, partners)
                     ordered.abandon()
                     if other is not None:
                         plans.stats["canonical_order"] = "found" if kplan is None else "compared"
-                        plans.consider(other)
+                        plans.consider(other, wins_tie=True)
                 elif kplan is not None and self._canonical_after:
                     for other in partners:  # (a LAMA partner's grounding goes too)
                         other.release()
@@ -181,9 +187,7 @@ class KairosStrategy:
                     other = self._canonical_search(task, kp)
                     if other is not None:
                         plans.stats["canonical_order"] = "compared after"
-                        plans.consider(other)
-                if kplan is not None:
-                    plans.consider(kplan)
+                        plans.consider(other, wins_tie=True)
             return _conclude(search, plans, task)
         finally:
             search.abandon()
@@ -227,6 +231,30 @@ class KairosStrategy:
             return later.first(task.deadline - time.monotonic() + DEADLINE_GRACE_S)
         finally:
             later.release()
+
+    def _canonical_first(
+        self, ordered: KairosSearch, started: float, task: Task, stats: dict, partners: list
+    ):
+        """The canonical text's first plan (or None), waited for within the time limit, with
+        the LAMA partner joining on the schedule :meth:`_first` gives it: the search the
+        knowledge base's own solve runs (``auto`` on models without files).
+
+        Why the partner: without it, a canonical text whose LAMA search Kairos's default
+        schedule stops (bench's IPC-style depots p03: no plan in 10 s; LAMA alone 1.8-3.1 s at
+        load 10-13) held the answer until the time limit and then gave the files' longer plan
+        (82.3 against 67.3). Called once the files' searches are done or abandoned: at most
+        the canonical search and its partner are running then."""
+        deadline = task.deadline
+        until = started + max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - started))
+        kplan = ordered.first(min(until, deadline + DEADLINE_GRACE_S) - time.monotonic())
+        if kplan is not None or not ordered.running():
+            return kplan if kplan is not None else ordered.first(0.0)
+        if self.lama_partner and deadline - time.monotonic() > PARTNER_AFTER_S:
+            own: dict = {}
+            kplan = race_partner(ordered, deadline, self.memory_limit_mb, own, partners)
+            stats["canonical_partner"] = "found" if own.get("partner_found") else "lama"
+            return kplan
+        return ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
 
     def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list):
         """Kairos's first plan (or None): the partner joins when Kairos's own schedule is
@@ -356,7 +384,9 @@ class _Plans:
         self.stats: dict = {}
         self._seen: set[tuple] = set()  # the plans considered (the same plan twice: judged once)
 
-    def consider(self, kplan) -> None:
+    def consider(self, kplan, wins_tie: bool = False) -> None:
+        """Validate ``kplan`` and keep it when it is the first or better (``wins_tie``: or as
+        good: the canonical text's plan, considered after the files', wins a tie)."""
         from plansys.planner.kairos_engine import plan_from_kairos
 
         task = self.task
@@ -379,7 +409,7 @@ class _Plans:
         q = plan_quality(task.domain, task.problem, verdict.plan, kplan.cost)
         if self.best is None and task.anytime and time.monotonic() > task.quality_deadline:
             self.stats["first_plan_after_budget"] = True
-        if self.best is None or q < self.quality - 1e-9:
+        if self.best is None or q < self.quality - 1e-9 or (wins_tie and q <= self.quality + 1e-9):
             self._take(verdict, q)
         if self.shift:  # after reporting Kairos's plan: the shift takes validations
             shifted = self._shifted(verdict.plan)
