@@ -8,7 +8,8 @@ Solvers (each problem and solver in its own child process, new session; the pare
 the child tree's RSS every 20 ms, kills the whole process group at limit + 1 s, or when the
 tree passes ``--memory``, and counts any process of the group that survives):
 
-* ``plansys-auto``: ``Planner(planner="auto", timeout=limit).solve(domain, problem)``;
+* ``plansys-auto``: ``Planner(planner="auto", timeout=limit, memory_limit_mb=memory).solve(domain, problem)``
+  (each search gets ``--memory``, as Kairos alone does);
 * ``plansys-anytime``: the same with ``anytime=True, quality_budget=budget`` (issue 9's
   contract; reported as ``missing`` while ``Planner.solve`` lacks those parameters);
 * ``kairos-first``: ``kairos.Planner().solve(problem, timeout=limit, anytime=False)``;
@@ -166,7 +167,13 @@ def _makespan(items: list[list]) -> float:
 
 
 def child_plansys(
-    solver: str, domain: str, problem: str, limit: float, budget: float, threads: int = 1
+    solver: str,
+    domain: str,
+    problem: str,
+    limit: float,
+    budget: float,
+    threads: int = 1,
+    memory_mb: int | None = None,
 ) -> None:
     from plansys.errors import PlansysError
     from plansys.pddl.reader import parse_domain, parse_problem, read_domain, read_problem
@@ -184,8 +191,12 @@ def child_plansys(
         _emit("RESULT", {"status": "rejected", "message": str(err).splitlines()[0][:300]})
         return
     read_s = time.perf_counter() - t
+    # each search's memory limit as Kairos alone gets it (``--memory``; Planner's default is 2 GB)
     planner = Planner(
-        planner="kairos" if solver == "plansys-kairos" else "auto", timeout=limit, threads=threads
+        planner="kairos" if solver == "plansys-kairos" else "auto",
+        timeout=limit,
+        threads=threads,
+        memory_limit_mb=memory_mb,
     )
     wd = parse_domain(WARM_DOMAIN, file="warm.pddl")
     planner.solve(wd, parse_problem(WARM_PROBLEM, file="warm_problem.pddl", domain=wd), timeout=5.0)
@@ -329,7 +340,7 @@ def child_main(argv: list[str]) -> int:
     threads = int(argv[6]) if len(argv) > 6 else 1
     try:
         if solver.startswith("plansys"):
-            child_plansys(solver, domain, problem, float(limit), float(budget), threads)
+            child_plansys(solver, domain, problem, float(limit), float(budget), threads, int(memory_mb))
         else:
             child_kairos(solver, domain, problem, float(limit), float(budget), int(memory_mb), threads)
     except Exception as err:  # noqa: BLE001 - one line, the parent prints it
