@@ -177,22 +177,37 @@ class _NavigationAction(ActionExecutor):
 
     ``reports``: the study's dialog, which the world runs beside these actions, writes the
     person's requests into the knowledge base (a ``request`` object, its ``pending_*`` fact,
-    an ``answered`` goal conjunct); a remote performer of these executors may report that
-    and nothing else.
+    its ``ahead`` facts when earlier requests still wait, an ``answered`` goal conjunct); a
+    remote performer of these executors may report that and nothing else.
     """
 
     reports = KnowledgeScope(
-        predicates=("pending_move_away", "pending_get_close"), types=("request",), goals=("answered",)
+        predicates=("pending_move_away", "pending_get_close", "ahead"),
+        types=("request",),
+        goals=("answered",),
     )
 
     def start(self, args: tuple[str, ...], context: ActionContext) -> None:
         self.context = context
         self.world = world_of(context)
+        self.handle = None
+        self._poll = None
+        busy = getattr(self.world.navigation, "handle", None)
+        if busy is not None and not getattr(busy, "done", True):
+            # the skill has one goal at a time: starting this one would preempt (and fail)
+            # the running action; refuse this one instead, saying why
+            self._reported = True
+            context.fail(
+                f"{context.name} refused: the robot is still navigating for another action "
+                f"(its {busy.kind} goal {busy.target!r} since t={busy.start_time:.1f} s); a plan "
+                "must not overlap two navigation "
+                "actions of one robot (domains/social_nav.pddl: navigating)"
+            )
+            return
         self.world.trace("issue", t=time.perf_counter())
         self.handle = self.begin(tuple(a.lower() for a in args))
         self.world.trace("goal_active", t=time.perf_counter())
         self._reported = False
-        self._poll = None
         rate = self.world.performer_rate
         if rate == "event":
             on_done(self.handle, self._finished)
@@ -214,7 +229,9 @@ class _NavigationAction(ActionExecutor):
         else:
             self.context.fail(f"navigation for {self.context.name} failed")
 
-    def tick(self) -> Feedback:
+    def tick(self) -> Feedback | None:
+        if self.handle is None:  # refused at start: the failure is reported already
+            return None
         if self._poll is not None and not self._reported:  # only the performer's poll reports
             return Feedback(Status.RUNNING, progress_of(self.handle))
         st = status_of(self.handle)

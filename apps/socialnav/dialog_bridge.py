@@ -5,7 +5,9 @@ that the *planner* decides what to do. A request "move away" from person1 become
 fact ``(pending_move_away person1 reqN)`` and the goal conjunct ``(answered reqN)``, written
 in one KB transaction; the executor then misses its goal (or, when idle, the mission
 starts a new execution) and the planner inserts ``move_away`` because it is the only
-action that achieves ``(answered reqN)``.
+action that achieves ``(answered reqN)``. A request heard while earlier ones still wait
+also gets ``(ahead reqK reqN)`` for each of them, so the plan answers them in the order
+heard (the domain's rule).
 
 The non-adaptive robot of the study hears the requests and does not write them to the
 knowledge base, so nothing changes in its behaviour.
@@ -72,13 +74,27 @@ class DialogBridge:
         if not self.adaptive:
             return
         with self.pe.caused_by("world", by="dialog", request=kind), self.pe.transaction():
+            # a social_nav domain without the rule (a user's older copy) gets no ahead facts
+            ordered = "ahead" in self.pe.de.predicates()
+            waiting = _waiting_requests(self.pe.state.facts) if ordered else []
             q = self._free_request()
             self.used.append(q)
             self.pe.add_fact((f"pending_{kind}", person, q))
+            for o in waiting:  # answered in the order heard (domains/social_nav.pddl: ahead)
+                self.pe.add_fact(("ahead", o, q))
             goal = self.pe.goal
             conj = goal.args if isinstance(goal, And) else (goal,)
             self.pe.set_goal(And(tuple(conj) + (Atom("answered", (ObjectRef(q),)),)))
         self.written.append((kind, person, q))
+
+
+PENDING = ("pending_move_away", "pending_get_close")
+
+
+def _waiting_requests(facts: Any) -> list[str]:
+    """The requests still waiting for their answer to start (a pending fact holds), in
+    natural order; a request whose answer runs has lost its pending fact already."""
+    return sorted({f[2] for f in facts if f[0] in PENDING and len(f) == 3}, key=_natural)
 
 
 def _natural(name: str) -> tuple:
