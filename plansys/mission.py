@@ -305,6 +305,7 @@ def build_mission(
     journal: Any = None,
     session_settings: Any = None,
     journal_file: Any = None,
+    world_state: dict | None = None,
 ) -> Mission:
     """Set up a mission over the knowledge base ``de`` / ``pe``: ``clock`` (default a
     RealClock with ``spec.realtime``, else a SimClock), ``registry`` (default
@@ -315,7 +316,10 @@ def build_mission(
     listening there (``session_settings``: the Zenoh identity, a
     :class:`~plansys.remote.session.SessionSettings` with ``--fleet``, ``--insecure``...).
     ``journal_file``: the new journal's file, already being made
-    (:class:`~plansys.journal.store.NewJournal`).
+    (:class:`~plansys.journal.store.NewJournal`). ``world_state``: a journaled state of the
+    world (``plansys resume``), which a world with ``restore_journal_state`` is put back in
+    before the journal first records it (so the resumed session records no state that was
+    never the world's).
     Raises :class:`MissingExecutors`, a :class:`~plansys.journal.store.JournalError`, or what
     a world provider or the service raises (e.g. :class:`ConfigError`)."""
     from plansys.execution.clock import RealClock, SimClock
@@ -335,8 +339,11 @@ def build_mission(
             if journal is not None and spec.journal is not None:
                 journal.close()
             raise
+    restored = bool(world_state) and callable(getattr(world, "restore_journal_state", None))
+    if restored:
+        world.restore_journal_state(world_state)
     if journal is not None and callable(getattr(world, "journal_state", None)):
-        journal.watch_world(world)
+        journal.watch_world(world, restored=restored)
     mission = Mission(spec, de, pe, clock, registry, world, journal)
     if spec.serve is not None:
         try:

@@ -114,12 +114,8 @@ def run(args: argparse.Namespace) -> int:
             print(res.plan.to_text())
         return res.plan
 
-    def prepared(mission: Any) -> None:  # the embedded world restarts where the journal saw it
-        world = mission.world
-        if r.history.world and callable(getattr(world, "restore_journal_state", None)):
-            world.restore_journal_state(r.history.world)
-            if mission.journal is not None:
-                mission.journal.world_state(world.journal_state())
+    def prepared(mission: Any) -> None:  # build_mission put the world back (world_state below)
+        if r.history.world and callable(getattr(mission.world, "restore_journal_state", None)):
             print("resume: the embedded world restarts from its journaled robot and people", file=sys.stderr)
 
     from plansys.execution import RealClock, SimClock
@@ -141,5 +137,14 @@ def run(args: argparse.Namespace) -> int:
     )
     state["plan"] = plan
     return execute_mission(
-        args, spec, de, pe, plan, first=first, journal=journal, prepared=prepared, clock=clock
+        args,
+        spec,
+        de,
+        pe,
+        plan,
+        first=first,
+        journal=journal,
+        prepared=prepared,
+        clock=clock,
+        world_state=r.history.world,
     )

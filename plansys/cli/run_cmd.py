@@ -275,11 +275,13 @@ def execute_mission(
     prepared: Any = None,
     clock: Any = None,
     ros: Any = None,
+    world_state: dict | None = None,
 ) -> int:
     """Plan (``plan`` None: ``first(planner)``), set the mission up, execute it as long as
     its world keeps it alive, print the outcome; the exit code. ``journal``: the one
     ``plansys resume`` continues (else ``spec.journal`` opens a new one); ``prepared(mission)``
-    runs once the mission is built, before anything is executed (resume restores the world)."""
+    runs once the mission is built, before anything is executed; ``world_state``: the
+    journaled world state a resumed mission's world restarts from (``build_mission``)."""
     from plansys.execution import RealClock, SimClock
 
     if clock is None:
@@ -311,7 +313,7 @@ def execute_mission(
             plan = first(planner) if first is not None else None
             if plan is None:
                 return 1
-        mission = _mission(args, spec, de, pe, plan, clock, remote, ros, journal)
+        mission = _mission(args, spec, de, pe, plan, clock, remote, ros, journal, world_state)
         if mission.service is not None:
             _announce(mission.service)
         if prepared is not None:
@@ -433,6 +435,7 @@ def _mission(
     remote: Any,
     ros: Any = None,
     journal: Any = None,
+    world_state: dict | None = None,
 ) -> Any:
     """The mission (:func:`plansys.mission.build_mission`): with ``--remote`` the live
     performers (on top of the dry-run fallback with ``--dry-run``) and no local world; with
@@ -458,7 +461,15 @@ def _mission(
         )
     if remote is None:
         return build_mission(
-            spec, de, pe, plan, clock=clock, journal=journal, session_settings=served, journal_file=new
+            spec,
+            de,
+            pe,
+            plan,
+            clock=clock,
+            journal=journal,
+            session_settings=served,
+            journal_file=new,
+            world_state=world_state,
         )
     registry = performers(spec) if spec.dry_run else ExecutorRegistry()
     remote.prepare(registry, de, pe, plan, spec)

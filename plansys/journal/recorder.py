@@ -211,15 +211,17 @@ class MissionJournal:
         process left); no record is written for it."""
         return ExecutionJournal(self, ex)
 
-    def world_state(self, state: dict) -> None:
-        """The embedded world's state (robot and people), to restart it from on resume."""
-        self.add("world", data=state)
+    def world_state(self, state: dict, info: str | None = None) -> None:
+        """The embedded world's state (robot and people), to restart it from on resume
+        (``info`` ``"restored"``: the state a resumed session's world restarted from)."""
+        self.add("world", info=info, data=state)
 
-    def watch_world(self, world: Any, period: float = 1.0) -> None:
-        """Record ``world.journal_state()`` now, at every action's end and every ``period``
-        clock seconds (on the clock's thread, where the world steps)."""
+    def watch_world(self, world: Any, period: float = 1.0, restored: bool = False) -> None:
+        """Record ``world.journal_state()`` now (``restored``: as the state the world was
+        put back in from the journal), at every action's end and every ``period`` clock
+        seconds (on the clock's thread, where the world steps)."""
         self.world = world
-        self.world_state(world.journal_state())
+        self.world_state(world.journal_state(), "restored" if restored else None)
         if self._world_timer is not None:
             self._world_timer.cancel()
         self._world_timer = self.clock.call_every(period, lambda: self.world_state(world.journal_state()))

@@ -98,7 +98,9 @@ def lines(h: History) -> Iterator[str]:
             }[kind]
             text = f"{what}: {rec.info or ''}{': ' if rec.info and d.get('message') else ''}{d.get('message', '')}"
         elif kind == "world":
-            text = "world state recorded"
+            text = (
+                "world state restored from the journal" if rec.info == "restored" else "world state recorded"
+            )
         else:
             text = kind
         yield f"    {t}  {who}{text}"
