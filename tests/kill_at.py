@@ -13,7 +13,23 @@ from __future__ import annotations
 
 import os
 import signal
+import subprocess
 import sys
+from pathlib import Path
+
+
+def study_mission_killed_at(at: float, problem: str, journal: Path, seed: str = "3") -> None:
+    """``plansys run domains/social_nav.pddl problems/PROBLEM.pddl --journal J --seed S``,
+    SIGKILLed at clock time ``at`` (asserts it was); for the tests of resumed missions."""
+    root = Path(__file__).resolve().parents[1]
+    run = ["run", str(root / "domains/social_nav.pddl"), str(root / f"problems/{problem}.pddl")]
+    killed = subprocess.run(
+        [sys.executable, "-m", "tests.kill_at", str(at), *run, "--journal", str(journal), "--seed", seed],
+        cwd=root,
+        capture_output=True,
+        timeout=120,
+    )
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
 
 
 def main(argv: list[str]) -> int:

@@ -9,28 +9,17 @@ never the mission's. Its first world record is the restored state, shown as such
 
 from __future__ import annotations
 
-import signal
 import subprocess
-import sys
-from pathlib import Path
 
 from tests.journal_support import plansys_command
-
-ROOT = Path(__file__).resolve().parents[1]
+from tests.kill_at import study_mission_killed_at
 
 
 def test_a_resumed_session_first_records_the_world_it_restarted_from(tmp_path):
     from plansys.journal.history import data_of, load
 
     j = tmp_path / "dialog.journal"
-    run = ["run", str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/dialog.pddl")]
-    killed = subprocess.run(
-        [sys.executable, "-m", "tests.kill_at", "38", *run, "--journal", str(j), "--seed", "3"],
-        cwd=ROOT,
-        capture_output=True,
-        timeout=120,
-    )
-    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    study_mission_killed_at(38, "dialog", j)  # while the robot moves away for the 2nd request
     last_seen = [data_of(r) for r in load(str(j)).records if r.kind == "world"][-1]
     base = plansys_command()
     resumed = subprocess.run([*base, "resume", str(j)], capture_output=True, text=True, timeout=120)

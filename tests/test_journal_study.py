@@ -14,13 +14,13 @@ import re
 import signal
 import sqlite3
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
 
 from tests.journal_support import plansys_command
+from tests.kill_at import study_mission_killed_at
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -96,14 +96,7 @@ def test_a_dialog_mission_killed_while_answering_a_request_resumes_to_its_goal(t
     from plansys.skills.navigation.requests import RADIUS_DELTA
 
     j = tmp_path / "dialog.journal"
-    run = ["run", str(ROOT / "domains/social_nav.pddl"), str(ROOT / "problems/dialog.pddl")]
-    killed = subprocess.run(
-        [sys.executable, "-m", "tests.kill_at", "38", *run, "--journal", str(j), "--seed", "3"],
-        cwd=ROOT,
-        capture_output=True,
-        timeout=120,
-    )
-    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    study_mission_killed_at(38, "dialog", j)
     err, shown = _resume_and_check(j)
     assert "the rest of plan revision 1 (1 actions) still works" in err
     h = load(str(j))
