@@ -54,11 +54,13 @@ def test_requests_four_seconds_apart_are_all_answered_in_order_one_at_a_time(mon
     assert code == 0, out
     assert "plansys: succeeded" in out
     answers = _answers(j)
-    assert [q for q, _, _ in answers] == ["req1", "req2", "req3", "req4", "req5"]  # as asked
+    assert [q for q, _, _ in answers] == ["req1", "req2", "req3", "req4", "req5"], out  # as asked
     for (_, _, ended), (_, started, _) in zip(answers, answers[1:]):
         assert started >= ended  # never two navigations at once
-    shown = re.findall(r"world update: \+\(pending_\w+ person1 (\w+)\)", _show(j))
+    heard = [line for line in _show(j).splitlines() if "world update:" in line]
+    shown = [q for line in heard for q in re.findall(r"\+\(pending_\w+ person1 (\w+)\)", line)]
     assert shown == ["req1", "req2", "req3", "req4", "req5"]  # each heard once
+    assert sum("+(ahead req3 req4)" in line for line in heard) == 1  # req4 came while req3 waited
 
 
 def _show(j: Path) -> str:
