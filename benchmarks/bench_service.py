@@ -33,6 +33,8 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
+if os.environ.get("PLANSYS_BENCH_TREE"):  # an arm of --base REV: that revision's plansys and tests
+    sys.path.insert(0, os.environ["PLANSYS_BENCH_TREE"])
 
 from tests.journal_support import plansys_command, write_mission  # noqa: E402
 from tests.remote_support import endpoint, free_port  # noqa: E402
@@ -136,21 +138,23 @@ def _shuttle(n: int):
     return de, pe, shuttle_plan(n)
 
 
-def _run_once(n: int, mode: str, readers: list, ep: str | None) -> tuple[float, float, float]:
+def _run_once(n: int, mode: str) -> tuple[float, float, float]:
     """``(wall, clock thread CPU, process CPU)`` seconds of the run (its executor's
-    ``run()``): ``mode`` "plain", "served" (no reader) or "readers" (the ``readers``
-    processes attach first)."""
+    ``run()``): ``mode`` "plain", "served" (no reader) or "readers" (5 ``plansys shell
+    --attach EP`` processes attach first, each answers a command, then sits at its input)."""
     import gc
 
     from plansys.execution.dryrun import dry_run_registry
     from plansys.mission import MissionSpec, build_mission
 
+    ep = endpoint(free_port())
     de, pe, plan = _shuttle(n)
     spec = MissionSpec(dry_run=True, serve=ep if mode != "plain" else None)
     m = build_mission(spec, de, pe, plan, registry=dry_run_registry())
+    readers: list = []
     try:
         if mode == "readers":
-            procs = [
+            readers += [
                 subprocess.Popen(
                     [*plansys_command(), "shell", "--attach", ep],
                     stdin=subprocess.PIPE,
@@ -160,8 +164,7 @@ def _run_once(n: int, mode: str, readers: list, ep: str | None) -> tuple[float, 
                 )
                 for _ in range(5)
             ]
-            readers.extend(procs)
-            for proc in procs:  # each answers a command: attached, its copy built, idle at its input
+            for proc in readers:  # each answers a command: attached, its copy built, idle at its input
                 proc.stdin.write("get problem goal\n")
                 proc.stdin.flush()
                 line = proc.stdout.readline()
@@ -169,6 +172,7 @@ def _run_once(n: int, mode: str, readers: list, ep: str | None) -> tuple[float, 
                     raise RuntimeError(f"a reader did not attach: {line!r}")
             if m.service.readers < 5:
                 raise RuntimeError(f"only {m.service.readers} of 5 readers attached")
+            time.sleep(0.3)  # their start-up is over: the run is timed against idle shells
         ex = m.executor(plan)
         gc.collect()
         c0, p0, t = time.thread_time(), time.process_time(), time.perf_counter()
@@ -186,47 +190,118 @@ def _run_once(n: int, mode: str, readers: list, ep: str | None) -> tuple[float, 
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
-        readers.clear()
 
 
-def bench_readers(quick: bool) -> None:
-    _readers(1_000, 5 if quick else 9)  # the target's figure
-    _readers(5_000, 3 if quick else 5)  # beside it: a longer mission, the readers' fixed cost weighs less
+def _arm_main(n: int, mode: str) -> None:
+    """A child process's arm (``_arm N MODE``): an untimed warm-up run, then the timed one,
+    printed as ``wall cpu proc_cpu``."""
+    _run_once(n, "plain")
+    print(*_run_once(n, mode))
 
 
-def _readers(n: int, reps: int) -> None:
-    runs: dict[str, list[tuple[float, float, float]]] = {"plain": [], "served": [], "readers": []}
-    for _ in range(reps):
-        for mode in runs:
-            ep = endpoint(free_port())
-            runs[mode].append(_run_once(n, mode, [], ep))
-    walls = {k: [w for w, _, _ in v] for k, v in runs.items()}
-    cpus = {k: med([c for _, c, _ in v]) for k, v in runs.items()}
-    procs = {k: med([pc for _, _, pc in v]) for k, v in runs.items()}
-    p, s, r = (med(walls[k]) for k in ("plain", "served", "readers"))
-    print(
-        f"readers: a {n:,}-action dry run (simulated time), wall of its run (median of {reps}, interleaved, {load()}): "
-        f"no service {p * 1e3:.0f} ms, served with nobody attached {s * 1e3:.0f} ms ({(s / p - 1) * 100:+.1f} %), "
-        f"5 attached shells {r * 1e3:.0f} ms ({(r / p - 1) * 100:+.1f} % against no service, "
-        f"{(r / s - 1) * 100:+.1f} % against served; {'target <= 5 %' if n == 1_000 else 'the target is the 1,000-action figure'})"
+def _tree_env(rev: str | None, into: Path) -> dict:
+    """The child environment that runs plansys from git revision ``rev`` (its files
+    extracted into ``into``; None: this tree)."""
+    env = dict(os.environ)
+    if rev is None:
+        return env
+    into.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(into)], input=archive, check=True)
+    env["PYTHONPATH"] = str(into) + os.pathsep + env.get("PYTHONPATH", "")
+    env[_TREE] = str(into)
+    return env
+
+
+_TREE = "PLANSYS_BENCH_TREE"
+"""In an arm's child: the plansys tree it runs (``--base``), first on its path."""
+
+
+def _arm(env: dict, n: int, mode: str) -> tuple[float, float, float]:
+    r = subprocess.run(
+        [sys.executable, str(HERE / "bench_service.py"), "_arm", str(n), mode],
+        env=env,
+        cwd=env.get(_TREE) or tempfile.gettempdir(),  # not this tree: python -m puts the cwd first
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
-    print(
-        "  spreads (min-max ms): "
-        + ", ".join(f"{k} {min(v) * 1e3:.0f}-{max(v) * 1e3:.0f}" for k, v in walls.items())
-        + "; the clock thread's CPU: "
-        + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in cpus.items())
-        + "; the mission process's CPU (its service's threads too): "
-        + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in procs.items())
-    )
+    if r.returncode != 0:
+        raise RuntimeError(f"an arm ({mode}, {n}) failed: {r.stderr[-2000:]}")
+    wall, cpu, proc = map(float, r.stdout.split()[-3:])
+    return wall, cpu, proc
+
+
+def bench_readers(quick: bool, base: str | None = None, reps: int | None = None) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        sides = {"this tree": _tree_env(None, Path(tmp) / "this")}
+        if base:
+            sides[base] = _tree_env(base, Path(tmp) / "base")
+        _readers(1_000, reps or (5 if quick else 9), sides)  # the target's figure
+        _readers(
+            5_000, max(3, (reps or (3 if quick else 5)) // 2), sides
+        )  # the readers' fixed cost weighs less
+
+
+def _readers(n: int, reps: int, sides: dict) -> None:
+    """Every arm in a fresh process (nothing of one arm's sessions left in the next), the
+    arms of every side interleaved in ABBA order, medians of ``reps`` rounds."""
+    modes = ("plain", "served", "readers")
+    arms = [(side, mode) for side in sides for mode in modes]
+    runs: dict = {a: [] for a in arms}
+    loads = [os.getloadavg()[0]]
+    for k in range(reps):
+        for side, mode in arms if k % 2 == 0 else arms[::-1]:
+            runs[side, mode].append(_arm(sides[side], n, mode))
+        loads.append(os.getloadavg()[0])
+    ld = f"load {min(loads):.2f}-{max(loads):.2f}"
+    for side in sides:
+        walls = {m: [w for w, _, _ in runs[side, m]] for m in modes}
+        cpus = {m: med([c for _, c, _ in runs[side, m]]) for m in modes}
+        procs = {m: med([pc for _, _, pc in runs[side, m]]) for m in modes}
+        p, s, r = (med(walls[m]) for m in modes)
+        per_round = sorted((b / a - 1) * 100 for a, b in zip(walls["plain"], walls["readers"]))
+        print(
+            f"readers [{side}]: a {n:,}-action dry run (simulated time), wall of its run (median of {reps}, "
+            f"ABBA-interleaved, each arm a fresh process, {ld}): no service {p * 1e3:.1f} ms, served with nobody "
+            f"attached {s * 1e3:.1f} ms ({(s / p - 1) * 100:+.1f} %), 5 attached shells {r * 1e3:.1f} ms "
+            f"({(r / p - 1) * 100:+.1f} % against no service, {(r / s - 1) * 100:+.1f} % against served; "
+            f"{'target <= 5 %' if n == 1_000 else 'the target is the 1,000-action figure'}; per round "
+            f"{', '.join(f'{x:+.0f}' for x in per_round)} %)"
+        )
+        print(
+            "  spreads (min-max ms): "
+            + ", ".join(f"{k} {min(v) * 1e3:.0f}-{max(v) * 1e3:.0f}" for k, v in walls.items())
+            + "; the clock thread's CPU: "
+            + ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in cpus.items())
+            + "; the mission process's CPU (its service's threads too): "
+            + ", ".join(f"{k} {v * 1e3:.1f} ms" for k, v in procs.items())
+        )
 
 
 def main() -> None:
-    quick = "--quick" in sys.argv
-    which = [a for a in sys.argv[1:] if not a.startswith("-")] or ["all"]
+    args = sys.argv[1:]
+    if args[:1] == ["_arm"]:
+        _arm_main(int(args[1]), args[2])
+        return
+    quick = "--quick" in args
+    base = reps = None
+    if "--base" in args:
+        i = args.index("--base")
+        base = args[i + 1]
+        del args[i : i + 2]
+    if "--reps" in args:
+        i = args.index("--reps")
+        reps = int(args[i + 1])
+        del args[i : i + 2]
+    which = [a for a in args if not a.startswith("-")] or ["all"]
     if "all" in which:
         which = ["answer", "readers"]
     for w in which:
-        {"answer": bench_answer, "readers": bench_readers}[w](quick)
+        if w == "readers":
+            bench_readers(quick, base, reps)
+        else:
+            bench_answer(quick)
 
 
 if __name__ == "__main__":

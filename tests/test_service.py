@@ -147,6 +147,43 @@ def test_the_copy_follows_the_mission_to_its_end(tmp_path):
             assert [r.state for r in client.records] == [r.state.value for r in ex.records]
 
 
+def test_an_attached_shell_at_its_prompt_costs_the_mission_no_sample_and_reads_the_mission_now(tmp_path):
+    def succeeded(records) -> int:
+        return sum(r.state.value == "succeeded" for r in records)
+
+    with served(tmp_path) as (mission, ex, ep), _attach(ep, follow=False) as client:
+        service = mission.service
+        assert service.readers == 1 and service.followers == 0 and not client.follows
+        seq, before = service.feed.seq, succeeded(ex.records)
+        for _ in range(200):  # the mission works while the shell sits at its prompt
+            if succeeded(ex.records) > before:
+                break
+            time.sleep(0.02)
+        assert succeeded(ex.records) > before and not ex.done
+        assert service.feed.seq == seq  # nothing sampled, nothing sent for it
+        s, out, err = _shell(client)
+        ok, text, e = _line(s, out, err, "get plan")  # the command asks for a sample first
+        assert ok, e
+        assert service.feed.seq > seq
+        with client.view():
+            done = {r.index for r in client.records if r.state == "succeeded"}
+        assert len(done) > before and done <= {
+            i for i, r in enumerate(ex.records) if r.state.value == "succeeded"
+        }
+        assert text.count("succeeded") == len(done)
+        with _attach(ep) as follower:  # a reader that follows (a monitor, a viewer) is sampled for
+            for _ in range(100):
+                if service.followers == 1:
+                    break
+                time.sleep(0.02)
+            assert service.followers == 1 and follower.follows
+        for _ in range(100):
+            if service.followers == 0:
+                break
+            time.sleep(0.02)
+        assert service.followers == 0 and service.readers == 1
+
+
 def test_a_read_only_mission_refuses_commands_and_counts_them(tmp_path):
     with served(tmp_path, writes=False) as (mission, ex, ep), _attach(ep) as client:
         s, out, err = _shell(client)

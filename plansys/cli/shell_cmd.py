@@ -162,7 +162,8 @@ def _attached(args: argparse.Namespace) -> int:
         os.nice(NICE)
     except OSError:
         pass
-    client = MissionClient.attach(args.attach, settings=settings, mission=args.mission)
+    # it does not follow the stream: the mission samples only when it asks, before each command
+    client = MissionClient.attach(args.attach, settings=settings, mission=args.mission, follow=False)
     session = Session([], settings=Settings(planner=args.planner, timeout=args.timeout), attached=client)
     try:
         if args.command:

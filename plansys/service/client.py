@@ -124,11 +124,19 @@ class MissionClient:
     :meth:`attach`; thread-safe: hold :attr:`lock` to read a consistent view."""
 
     def __init__(
-        self, settings: SessionSettings, session: Any, mission: str, owns_session: bool, views: bool = False
+        self,
+        settings: SessionSettings,
+        session: Any,
+        mission: str,
+        owns_session: bool,
+        views: bool = False,
+        follow: bool = True,
     ) -> None:
         self.settings = settings
         self.wants_views = views
         """Whether this reader asks for plan graphs and world frames (:meth:`attach`)."""
+        self.follows = follow
+        """Whether the mission samples its stream for this reader (:meth:`attach`)."""
         self.session = session
         self.keys = settings.keys()
         self.mission = mission
@@ -176,11 +184,14 @@ class MissionClient:
         timeout: float = 5.0,
         session: Any = None,
         views: bool = False,
+        follow: bool = True,
     ) -> MissionClient:
         """Attach to the mission served at ``endpoint`` (``settings`` say how to connect:
         a fleet member, ``--insecure``...; ``mission``: its id when several are served
         there; ``views``: a viewer, the batches carry plan graphs and world frames,
-        :attr:`views`). Raises :class:`AttachError` when none answers within ``timeout``."""
+        :attr:`views`; ``follow=False``: the mission does not sample its stream for this
+        reader, which calls :meth:`refresh` before it reads, as an attached shell does before
+        each command). Raises :class:`AttachError` when none answers within ``timeout``."""
         if settings is None:
             settings = SessionSettings(connect=[endpoint] if endpoint else [])
         elif endpoint and endpoint not in settings.connect:
@@ -201,7 +212,7 @@ class MissionClient:
                         f"{len(found)} missions are served at {where}: name one with --mission ({', '.join(found)})"
                     )
                 mission = found[0]
-            client = cls(settings, session, mission, own, views)
+            client = cls(settings, session, mission, own, views, follow)
         except BaseException:
             if own:
                 session.close()
@@ -221,6 +232,8 @@ class MissionClient:
         request = {"protocol": PROTOCOL, "kind": "snapshot", "mission": self.mission}
         if self.wants_views:
             request["views"] = True
+        if not self.follows:
+            request["follow"] = False
         payload = dumps(request)
         key = self.keys.mission_query(self.mission, "snapshot", self.reader_id)
         data = None
@@ -296,9 +309,29 @@ class MissionClient:
         return out
 
     # ------------------------------------------------------------------ the stream
+    def refresh(self, timeout: float = 5.0) -> bool:
+        """Make the copy current: a reader that does not follow the stream asks the mission
+        for a sample now (a ``sync``) and waits for its batch; a follower's copy is kept
+        current by the stream (nothing to do). False: the mission did not answer in time
+        (the copy stays as it was: a mission that ended keeps its last state)."""
+        if self.follows or not self.alive:
+            return True
+        payload = dumps({"protocol": PROTOCOL, "kind": "snapshot", "mission": self.mission, "sync": True})
+        key = self.keys.mission_query(self.mission, "snapshot", self.reader_id)
+        for reply in self.session.get(key, payload=payload, timeout=timeout):
+            if reply.ok is not None:
+                data = _json(reply.ok.payload.to_bytes())
+                seq = data.get("seq") if isinstance(data, dict) else None
+                return isinstance(seq, int) and self.wait_for(seq, timeout)
+        return False
+
     def subscribe(self, fn: Callable[[dict], None]) -> Callable[[], None]:
         """Call ``fn(batch)`` after each batch is applied (on Zenoh's thread, lock held);
-        with a subscriber every batch is folded as it arrives."""
+        with a subscriber every batch is folded as it arrives (a reader attached with
+        ``follow=False`` then follows: it asks for a new snapshot that says so)."""
+        if not self.follows:
+            self.follows = True
+            self.resync()
         with self.lock:
             self._drain()
             self._listeners.append(fn)

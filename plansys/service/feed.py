@@ -228,7 +228,8 @@ class ServiceFeed:
         self._thread.start()
 
     def set_readers(self, n: int) -> None:
-        """How many readers are attached (the sender samples only while there are some)."""
+        """How many attached readers follow the stream (it is sampled only while there are
+        some; a reader that does not follow asks for a sample when it needs one)."""
         self.readers = n
         if n:
             self._wake.set()

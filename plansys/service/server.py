@@ -86,6 +86,7 @@ class MissionService:
         # what plansys view --attach draws, made only while such a viewer is attached
         self.feed.views = ViewSampler(getattr(host, "world", None), wanted=False)
         self._viewers: set[str] = set()
+        self._followers: set[str] = set()  # readers that follow the stream: the feed samples for them
         if getattr(host, "clock", None) is not None:
             self.feed.follow_clock(host.clock)
         self._decls = [
@@ -105,8 +106,15 @@ class MissionService:
 
     @property
     def readers(self) -> int:
+        """How many readers are attached (their liveliness tokens)."""
         with self._lock:
             return len(self._readers)
+
+    @property
+    def followers(self) -> int:
+        """How many of them follow the change stream (the feed samples while there are some)."""
+        with self._lock:
+            return len(self._followers & self._readers)
 
     def close(self) -> None:
         """Send the last changes, then leave (readers see the mission's token go)."""
@@ -142,10 +150,11 @@ class MissionService:
             if sample.kind == zenoh.SampleKind.DELETE:
                 self._readers.discard(rid)
                 self._viewers.discard(rid)
+                self._followers.discard(rid)
                 self.feed.views.wanted = bool(self._viewers)
             else:
                 self._readers.add(rid)
-            n = len(self._readers)
+            n = len(self._followers & self._readers)
         self.feed.set_readers(n)
 
     def _request(self, query: Any, model: type, kind: str) -> Any:
@@ -168,10 +177,21 @@ class MissionService:
         req = self._request(query, SnapshotRequest, "snapshot")
         if req is None:
             return
+        rid = self.keys.sender_reader(str(query.key_expr))
+        if req.sync:  # an attached shell before a command: one sample, its batch number
+            seq = self.feed.sample()
+            self.feed.flush()  # the batch leaves before the answer that names it
+            query.reply(query.key_expr, dumps({"protocol": PROTOCOL, "seq": seq}))
+            return
         if req.views:  # a viewer: graphs and frames are made from now on (this snapshot has them)
             with self._lock:
-                self._viewers.add(self.keys.sender_reader(str(query.key_expr)))
+                self._viewers.add(rid)
                 self.feed.views.wanted = True
+        if req.follow:  # sampled for from now on, while its liveliness token stays
+            with self._lock:
+                self._followers.add(rid)
+                n = len(self._followers & self._readers)  # (its token may come after this)
+            self.feed.set_readers(n)
         snap = self.feed.snapshot()
         self.feed.flush()  # the batches before it leave first
         answer = {

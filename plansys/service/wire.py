@@ -17,6 +17,8 @@ request             answer
 SnapshotRequest     ``{"protocol", "mission", "seq", "domain", "problem", "kb",
                     "records", "rows", "started", "now", "end", "writes", ...}``:
                     the mission's texts as it started, its state as of batch ``seq``
+SnapshotRequest     ``{"protocol", "seq"}``: a sample taken and published now, the
+(``sync``)          batch number the stream is at after it
 CommandRequest      ``{"protocol", "ok", "out", "error", "column", "seq"}``: the answer
                     and the batch after which its change is in the stream
 =================== ===============================================================
@@ -68,6 +70,14 @@ class SnapshotRequest(_Request):
     views: bool = False
     """The reader draws plan graphs and the world (``plansys view --attach``): the mission
     makes them from now on, while it stays attached (:mod:`plansys.service.views`)."""
+    follow: bool = True
+    """The reader follows the change stream (a monitor, a viewer, a client that subscribes):
+    the mission samples it while such a reader is attached. An attached shell does not: it
+    asks a ``sync`` before each command instead, and costs the mission nothing at its prompt."""
+    sync: bool = False
+    """Not a snapshot: the mission takes a sample now, publishes it (when something changed)
+    and answers only the batch number ``{"protocol", "seq"}``; the reader's copy is current
+    once it has that batch (:meth:`~plansys.service.client.MissionClient.refresh`)."""
 
 
 class CommandRequest(_Request):

@@ -292,8 +292,11 @@ def execute_line(s: Any, raw: str, where: tuple[str, int] | None = None) -> bool
         from plansys.shell.attached import handler_for
 
         handler = handler_for(cmd.name, line, handler)
-    # the copy is up to date and does not change under a command; a served session's
+    # the copy is up to date (an attached shell does not follow the stream: it asks the
+    # mission for a sample first) and does not change under a command; a served session's
     # commands wait for ours
+    if attached is not None:
+        attached.refresh()
     lock = (
         attached.view() if attached is not None else getattr(getattr(s, "service_host", None), "lock", None)
     )
