@@ -126,9 +126,19 @@ class CurrentPlan:
             for k, s in enumerate(prepared.graph.specs)
         )
 
+    def plan_rows(self, prepared: PreparedPlan) -> list[tuple]:
+        """:meth:`planned` as plain ``(action_id, name, args, start, duration)`` tuples: what
+        a journal records (a frozen dataclass an action is most of that record's cost)."""
+        n = self.next_id
+        return [(n + k, s.name, s.args, s.start, s.duration) for k, s in enumerate(prepared.graph.specs)]
+
     def install(self, prepared: PreparedPlan) -> None:
-        """Make ``prepared`` the current plan (records, runs, event ``plan_accepted``)."""
-        planned = self.planned(prepared) if self.published else ()
+        """Make ``prepared`` the current plan (records, runs, event ``plan_accepted``; a
+        journal without a subscriber gets its :meth:`plan_rows`)."""
+        if self.life.bus:
+            planned: Any = self.planned(prepared)
+        else:
+            planned = self.plan_rows(prepared) if self.life.journal is not None else ()
         graph = prepared.graph
         self.revision += 1
         runs: list[ActionRun] = []

@@ -163,7 +163,7 @@ class Replanning(EnginePart):
             reason,
             {"count": self.recovery.replans, "dropped": dropped},
             plan=()
-            if prepared is None or not (self.life.bus or self.life.journal)
+            if prepared is None or not self.life.bus  # (the journal's replan record has no plan)
             else self.current.planned(prepared),
         )
         if prepared is None:

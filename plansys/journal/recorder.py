@@ -344,9 +344,12 @@ class ExecutionJournal:
             mj.world_state(mj.world.journal_state())
 
     def plan(self, revision: Any, planned: Any) -> None:
-        """A plan is installed: its actions (ids, names, arguments, offsets, durations) and
-        the knowledge base's fingerprint now."""
-        actions = [(p.action_id, p.name, p.args, p.start, p.duration) for p in planned]  # JSON arrays
+        """A plan is installed: its actions (ids, names, arguments, offsets, durations:
+        :class:`~plansys.execution.events.PlannedAction` or such tuples) and the knowledge
+        base's fingerprint now."""
+        actions = [
+            p if type(p) is tuple else (p.action_id, p.name, p.args, p.start, p.duration) for p in planned
+        ]  # JSON arrays
         self.mj.add(
             "plan", info=str(revision), data={"actions": actions, "digest": digest_of(self.mj.pe)}, ex=self.ex
         )
