@@ -1,6 +1,6 @@
 """The mission as a service: an attached shell's answers, and what readers cost a mission.
 
-Run: ``python benchmarks/bench_service.py [answer|readers|all] [--quick]``. Every figure is
+Run: ``python benchmarks/bench_service.py [answer|readers|all] [--quick] [--base REV] [--reps N]``. Every figure is
 printed beside its baseline from the same run, with the machine's load:
 
 1. ``answer``: a mission with 10,002 facts (the two-chains mission with chains of 2,500
@@ -11,11 +11,14 @@ printed beside its baseline from the same run, with the machine's load:
    same problem; then the whole ``plansys shell --attach EP -c 'get problem predicates'``
    command (spawn to exit). Target: <= 100 ms for the answer.
 2. ``readers``: a 1,000-action dry run (the executor benchmark's shuttle, simulated time)
-   served in this process, with 5 attached readers (``plansys shell --attach EP`` processes
-   reading a pipe), against the same run with nobody attached, and against no service at
-   all; interleaved, median of 9 (``--quick``: 5) of the run's wall time. Target: <= 5 %.
-   Beside it the same for a 5,000-action dry run (median of 5; ``--quick``: 3), where the
-   readers' fixed cost (the plan's first batch, the attached sessions) is a smaller share.
+   served, with 5 attached readers (``plansys shell --attach EP`` processes that attach
+   before the run starts, each answers a command, then sits at its input as a person's shell
+   sits at its prompt), against the same run with nobody attached, and against no service
+   at all. Every arm runs in a fresh process (after an untimed warm-up run in it), the arms
+   interleaved in ABBA order; median of 9 rounds (``--quick``: 5; ``--reps N``) of the run's
+   wall time, the per-round spread and the load range. Target: <= 5 %. Beside it the same for
+   a 5,000-action dry run (half the rounds, at least 3). ``--base REV``: the same arms for
+   plansys at git revision ``REV`` (extracted with ``git archive``), in the same rounds.
 """
 
 from __future__ import annotations
@@ -79,7 +82,7 @@ def bench_answer(quick: bool) -> None:
             client = None
             while client is None:
                 try:
-                    client = MissionClient.attach(ep, timeout=2.0)
+                    client = MissionClient.attach(ep, timeout=2.0, follow=False)  # as the shell does
                 except Exception:
                     if proc.poll() is not None or time.perf_counter() - t0 > 60:
                         raise
