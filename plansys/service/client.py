@@ -20,8 +20,10 @@ API::
     client.close()
 
 ``find_missions(settings)`` lists the served missions a session sees. A reader that nobody
-subscribed to folds the batches only when it is read (:meth:`MissionClient.view`): an idle
-attached shell costs the machine only the bytes it receives. Batches that cannot be
+subscribed to folds the batches only when it is read (:meth:`MissionClient.view`). One
+attached with ``follow=False`` (``plansys shell --attach``) is not sampled for at all: it
+calls :meth:`MissionClient.refresh` before it reads (one sample, taken when it asks), so a
+shell at its prompt costs the mission nothing. Batches that cannot be
 applied (a gap in their numbers, a malformed one) make the client ask for a new snapshot;
 nothing the mission sends can crash the reader.
 """

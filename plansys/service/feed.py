@@ -116,6 +116,15 @@ class ServiceFeed:
         with self._lock:
             return self._sample_locked(publish, on_clock)
 
+    def sample_recent(self) -> int:
+        """The batch number of a sample at most one period old (taken now when the last one
+        is older): what a reader's ``sync`` gets, so however many readers ask, the mission
+        samples at most :data:`~plansys.monitor.feed.MAX_HZ` times a second for them."""
+        with self._lock:
+            if time.monotonic() - self._last < self.period:
+                return self.seq
+            return self._sample_locked(publish=True)
+
     def _sample_locked(self, publish: bool, on_clock: bool = False) -> int:
         self._last = time.monotonic()
         new = rows = end = None

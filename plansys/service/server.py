@@ -2,8 +2,9 @@
 
 Why a service beside the mission and not in it: the mission must not slow down because
 someone looks. The service reads the mission only through its sampled feed
-(:class:`~plansys.service.feed.ServiceFeed`: at most 20 samples a second while a reader is
-attached, nothing otherwise) and answers readers from Zenoh's threads; the one thing it
+(:class:`~plansys.service.feed.ServiceFeed`: at most 20 samples a second while a reader
+follows the stream, one when an attached shell asks before a command (a ``sync``), nothing
+otherwise) and answers readers from Zenoh's threads; the one thing it
 asks of the mission's own thread is a command's run (a write must be made where the
 knowledge base is owned, as the mission's own terminal would make it).
 
@@ -178,8 +179,8 @@ class MissionService:
         if req is None:
             return
         rid = self.keys.sender_reader(str(query.key_expr))
-        if req.sync:  # an attached shell before a command: one sample, its batch number
-            seq = self.feed.sample()
+        if req.sync:  # an attached shell before a command: a sample at most 50 ms old, its number
+            seq = self.feed.sample_recent()
             self.feed.flush()  # the batch leaves before the answer that names it
             query.reply(query.key_expr, dumps({"protocol": PROTOCOL, "seq": seq}))
             return

@@ -75,9 +75,10 @@ class SnapshotRequest(_Request):
     the mission samples it while such a reader is attached. An attached shell does not: it
     asks a ``sync`` before each command instead, and costs the mission nothing at its prompt."""
     sync: bool = False
-    """Not a snapshot: the mission takes a sample now, publishes it (when something changed)
-    and answers only the batch number ``{"protocol", "seq"}``; the reader's copy is current
-    once it has that batch (:meth:`~plansys.service.client.MissionClient.refresh`)."""
+    """Not a snapshot: the mission takes a sample (unless its last one is less than a
+    sampling period old), publishes it when something changed and answers only the batch
+    number ``{"protocol", "seq"}``; the reader's copy is current once it has that batch
+    (:meth:`~plansys.service.client.MissionClient.refresh`)."""
 
 
 class CommandRequest(_Request):
