@@ -12,7 +12,9 @@ whatever load the machine has: on a shared machine the CPU time of the same work
 after the other instead (ABBA). Printed per round: CPU s per trial of each configuration and
 side, the total and the ratio, the load; then the medians and the median of the per-round
 ratios, and whether the rows (every column but the machine's measurements and wall-clock
-reaction times) hash equal on both sides.
+reaction times) hash equal on both sides. The trials go through ``run_tasks`` with one worker
+(this process), as the experiments run them, so what it sets up around the trials (e.g. the
+BLAS thread limit) is measured too; the CPU clock counts every thread of the process.
 
 Usage: ``python benchmarks/bench_trial_cpu.py [--base REV] [--new REV] [--trials 10] [--rounds 5]
 [--sequential]`` (``--new``: a revision in place of this working tree).
@@ -39,7 +41,7 @@ CHILD = r"""
 import hashlib, json, os, sys, time
 import plansys
 from plansys.apps.socialnav import scenarios
-from plansys.apps.socialnav.experiments import make_tasks, run_task
+from plansys.apps.socialnav.experiments import make_tasks, run_tasks
 scenarios.warm_up()
 trials, configs = int(sys.argv[1]), sys.argv[2].split(",")
 machine = ("cpu_s", "cpu_user_s", "cpu_system_s", "wall_s", "peak_rss_mb")
@@ -48,7 +50,7 @@ for cfg in configs:
     mission, controller = cfg.split("+")
     tasks = make_tasks("approach", [{"mission": mission, "controller": controller}], trials, 0)
     t0 = time.process_time()
-    rows = [run_task(t) for t in tasks]
+    rows = run_tasks(tasks, 1, False)  # as the experiments run them (one worker: this process)
     out["cpu"][cfg] = time.process_time() - t0
     kept = [{k: v for k, v in r.items() if k not in machine and not k.startswith("reaction_")} for r in rows]
     text = json.dumps(kept, sort_keys=True, default=str)
