@@ -120,11 +120,11 @@ def main() -> int:
             if args.sequential:
                 for side in order:
                     got[side] = finish_side(
-                        start_side(str(base) if side == "base" else None, args.trials, tmp)
+                        start_side(str(base) if side == "base" else paths["new"], args.trials, tmp)
                     )
             else:
                 procs = {
-                    side: start_side(str(base) if side == "base" else None, args.trials, tmp)
+                    side: start_side(str(base) if side == "base" else paths["new"], args.trials, tmp)
                     for side in order
                 }
                 got = {side: finish_side(p) for side, p in procs.items()}
