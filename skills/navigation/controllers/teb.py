@@ -283,11 +283,19 @@ class TEBController(LocalController):
         return cached
 
     def _residuals(self, band: Band, vel0, final: bool, vias: np.ndarray, want_jac: bool = True):
-        """Residual vector and dense Jacobian over z = [x_1..x_{n-1}, y.., θ.., ΔT_0..ΔT_{n-1}].
+        """Residual vector and dense Jacobian over z = [x_1..x_{n-1}, y.., θ.., ΔT_0..ΔT_{n-1}]
+        (None when not ``want_jac``).
 
         Rows: time, the bounded quantities (v, ω, a, α, start a/α, goal a/α) as one
         stack, kinematics, obstacles, via points.
         """
+        r, jacobian = self._residuals_lazy(band, vel0, final, vias)
+        return r, (jacobian() if want_jac else None)
+
+    def _residuals_lazy(self, band: Band, vel0, final: bool, vias: np.ndarray):
+        """The residual vector and a function computing the Jacobian from the same
+        intermediate values (:meth:`_residuals`). Why: the LM loop needs a candidate's
+        Jacobian only when it accepts the step."""
         cfg: TEBConfig = self.config
         X, Y, TH, T = band.x, band.y, band.th, band.dt
         n = len(T)
@@ -333,56 +341,56 @@ class TEBController(LocalController):
         else:
             near = None
         r = np.concatenate(parts_r)
-        if not want_jac:
-            return r, None
 
-        k = 0 if near is None else len(near)
-        rows, b0, b1, put_vw, put_acc, put_rest = self._scatter(n, final, len(ends), k)
-        W = V + 1
-        Jfull = np.zeros((rows, W))  # one block per row group, filled in place (see _scatter)
-        flat = Jfull.reshape(-1)
-        Jfull[:n] = Jt
-        ux = sign * dx / dist * invT
-        uy = sign * dy / dist * invT
-        flat[put_vw] = np.concatenate([-ux, ux, -uy, uy, -v * invT, -invT, invT, -w * invT])
-        Jv, Jw = Jfull[n : 2 * n], Jfull[2 * n : 3 * n]
-        Jacc = Jfull[3 * n : 4 * n - 1]
-        Jwacc = Jfull[4 * n - 1 : 5 * n - 2]
-        np.subtract(Jv[1:], Jv[:-1], out=Jacc)
-        np.multiply(g[:, None], Jacc, out=Jacc)
-        np.subtract(Jw[1:], Jw[:-1], out=Jwacc)
-        np.multiply(g[:, None], Jwacc, out=Jwacc)
-        a_t, w_t = acc / tsum, wacc / tsum
-        flat[put_acc] -= np.concatenate([a_t, a_t, w_t, w_t])
-        Jend = Jfull[5 * n - 2 : b1]
-        Jend[0] = Jv[0] * invT[0]
-        Jend[0, cT[0]] -= ends[0] * invT[0]
-        Jend[1] = Jw[0] * invT[0]
-        Jend[1, cT[0]] -= ends[1] * invT[0]
-        if final:
-            Jend[2] = -Jv[-1] * invT[-1]
-            Jend[2, cT[-1]] -= ends[2] * invT[-1]
-            Jend[3] = -Jw[-1] * invT[-1]
-            Jend[3, cT[-1]] -= ends[3] * invT[-1]
-        Jfull[b0:b1] *= (wb * (rb != 0.0))[:, None]
-        rest = [
-            wk * ssum,
-            -wk * ssum,
-            -wk * csum,
-            wk * csum,
-            -wk * (si * dy + ci * dx),
-            -wk * (s1 * dy + c1 * dx),
-            np.where(viol, -wo * ddx, 0.0),
-            np.where(viol, -wo * ddy, 0.0),
-        ]
-        flat[put_rest] = np.concatenate(rest)
-        if k:
-            via0 = (rows - 2 * k) * W
-            rk = np.arange(k) * W
-            flat[via0 + rk + cx[1:-1][near]] = wvia
-            flat[via0 + k * W + rk + cy[1:-1][near]] = wvia
-        J = Jfull[:, :V]
-        return r, J
+        def jacobian() -> np.ndarray:
+            k = 0 if near is None else len(near)
+            rows, b0, b1, put_vw, put_acc, put_rest = self._scatter(n, final, len(ends), k)
+            W = V + 1
+            Jfull = np.zeros((rows, W))  # one block per row group, filled in place (see _scatter)
+            flat = Jfull.reshape(-1)
+            Jfull[:n] = Jt
+            ux = sign * dx / dist * invT
+            uy = sign * dy / dist * invT
+            flat[put_vw] = np.concatenate([-ux, ux, -uy, uy, -v * invT, -invT, invT, -w * invT])
+            Jv, Jw = Jfull[n : 2 * n], Jfull[2 * n : 3 * n]
+            Jacc = Jfull[3 * n : 4 * n - 1]
+            Jwacc = Jfull[4 * n - 1 : 5 * n - 2]
+            np.subtract(Jv[1:], Jv[:-1], out=Jacc)
+            np.multiply(g[:, None], Jacc, out=Jacc)
+            np.subtract(Jw[1:], Jw[:-1], out=Jwacc)
+            np.multiply(g[:, None], Jwacc, out=Jwacc)
+            a_t, w_t = acc / tsum, wacc / tsum
+            flat[put_acc] -= np.concatenate([a_t, a_t, w_t, w_t])
+            Jend = Jfull[5 * n - 2 : b1]
+            Jend[0] = Jv[0] * invT[0]
+            Jend[0, cT[0]] -= ends[0] * invT[0]
+            Jend[1] = Jw[0] * invT[0]
+            Jend[1, cT[0]] -= ends[1] * invT[0]
+            if final:
+                Jend[2] = -Jv[-1] * invT[-1]
+                Jend[2, cT[-1]] -= ends[2] * invT[-1]
+                Jend[3] = -Jw[-1] * invT[-1]
+                Jend[3, cT[-1]] -= ends[3] * invT[-1]
+            Jfull[b0:b1] *= (wb * (rb != 0.0))[:, None]
+            rest = [
+                wk * ssum,
+                -wk * ssum,
+                -wk * csum,
+                wk * csum,
+                -wk * (si * dy + ci * dx),
+                -wk * (s1 * dy + c1 * dx),
+                np.where(viol, -wo * ddx, 0.0),
+                np.where(viol, -wo * ddy, 0.0),
+            ]
+            flat[put_rest] = np.concatenate(rest)
+            if k:
+                via0 = (rows - 2 * k) * W
+                rk = np.arange(k) * W
+                flat[via0 + rk + cx[1:-1][near]] = wvia
+                flat[via0 + k * W + rk + cy[1:-1][near]] = wvia
+            return Jfull[:, :V]
+
+        return r, jacobian
 
     def _scatter(self, n: int, final: bool, n_ends: int, k: int):
         """Row count, the bounded rows' span and the flat positions of the Jacobian's
@@ -458,9 +466,13 @@ class TEBController(LocalController):
         r, J = self._residuals(band, vel0, final, vias)
         cost = float(r @ r)
         lam = self._lambda
+        A = None  # JᵀJ of the current band (kept while steps are rejected: J and r stay)
         for it in range(iterations):
-            A, g = _normal_equations(J, r)
-            diag = A.diagonal().copy()
+            if A is None:
+                A, g = _normal_equations(J, r)
+                diag = A.diagonal().copy()
+            else:
+                A.flat[:: len(A) + 1] = diag  # JᵀJ again: undo the last damping exactly
             A.flat[:: len(A) + 1] += lam * (diag + 1e-6)  # the diagonal (A is C-contiguous)
             try:
                 step = np.linalg.solve(A, -g)
@@ -468,11 +480,13 @@ class TEBController(LocalController):
                 lam *= 10.0
                 continue
             cand = self._apply(band, self._vector(band) + step)
-            # no Jacobian needed after the last step
-            r2, J2 = self._residuals(cand, vel0, final, vias, want_jac=it + 1 < iterations)
+            r2, jacobian = self._residuals_lazy(cand, vel0, final, vias)
             cost2 = float(r2 @ r2)
             if cost2 < cost:
-                band, r, J, cost = cand, r2, J2, cost2
+                # no Jacobian needed after the last step
+                band, r, cost = cand, r2, cost2
+                J = jacobian() if it + 1 < iterations else None
+                A = None
                 lam = max(lam * 0.3, 1e-7)
             else:
                 lam = min(lam * 10.0, 1e7)
