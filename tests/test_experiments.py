@@ -183,25 +183,3 @@ def test_approach_plots_are_written(tmp_path):
 def test_bad_trial_count_is_a_user_error(capsys):
     assert main(["experiment", "approach", "--trials", "0"]) == 2
     assert "--trials must be >= 1" in capsys.readouterr().err
-
-
-def _blas_threads() -> list[int]:
-    import numpy  # noqa: F401 - loads the BLAS that threadpoolctl reports
-    from threadpoolctl import threadpool_info
-
-    return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
-
-
-def test_trials_run_with_one_blas_thread_and_the_callers_setting_comes_back(monkeypatch):
-    seen = []
-
-    def fake_trial(task):
-        seen.append(_blas_threads())
-        return {"done": True}
-
-    monkeypatch.setattr(ex, "run_task", fake_trial)
-    before = _blas_threads()
-    rows = ex.run_tasks(ex.make_tasks("idle", [{}], 2, 0), jobs=1, progress=False)
-    assert [r["done"] for r in rows] == [True, True]
-    assert len(seen) == 2 and all(threads and set(threads) == {1} for threads in seen)
-    assert _blas_threads() == before

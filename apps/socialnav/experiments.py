@@ -234,7 +234,6 @@ def _run_all(tasks: list[Task], jobs: int, progress: bool, scheduler: str | None
     jobs = max(1, min(int(jobs), len(tasks) or 1))
     results: list[dict | None] = [None] * len(tasks)
     bar = Progress(len(tasks), enabled=progress)
-    blas = one_blas_thread()  # forked workers inherit the limit
     try:
         if jobs == 1:
             for i, t in enumerate(tasks):
@@ -252,26 +251,8 @@ def _run_all(tasks: list[Task], jobs: int, progress: bool, scheduler: str | None
                     results[i] = row
                     bar.advance()
     finally:
-        if blas is not None:
-            blas.restore_original_limits()
         bar.close()
     return [r for r in results if r is not None]
-
-
-def one_blas_thread():
-    """Limit this process's BLAS (numpy's OpenBLAS) to one thread until the returned
-    limiter's ``restore_original_limits()``; None without threadpoolctl (nothing changes).
-
-    Why: the controllers' products and solves are small (TEB's band, DWB's plan distances)
-    but some pass OpenBLAS's threading thresholds; with two trial workers on two cores the
-    extra BLAS threads only add hand-offs and spinning, which cost CPU. One thread computes
-    the same numbers (the trial rows are identical either way).
-    """
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a core dependency
-        return None
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def _indexed(item: tuple[int, Task]) -> tuple[int, dict]:
