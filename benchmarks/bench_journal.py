@@ -42,6 +42,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
+from bench_args import parse_args  # noqa: E402
 from bench_executor import SIMPLE2, SIMPLE2_PROBLEM, shuttle_plan  # noqa: E402
 
 from tests.journal_support import kill_and_resume, plansys_command  # noqa: E402
@@ -316,20 +317,7 @@ def _resume_split(n: int, cut: int, reps: int) -> None:
 
 
 def main() -> None:
-    args = sys.argv[1:]
-    quick = "--quick" in args
-    base_rev = reps = None
-    if "--base" in args:
-        i = args.index("--base")
-        base_rev = args[i + 1]
-        del args[i : i + 2]
-    if "--reps" in args:
-        i = args.index("--reps")
-        reps = int(args[i + 1])
-        del args[i : i + 2]
-    which = [a for a in args if not a.startswith("-")] or ["all"]
-    if "all" in which:
-        which = ["faults", "overhead", "resume"]
+    which, quick, base_rev, reps = parse_args(["faults", "overhead", "resume"])
     for w in which:
         if w == "overhead":
             bench_overhead(quick, base_rev, reps)

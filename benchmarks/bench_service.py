@@ -39,6 +39,8 @@ sys.path.insert(0, str(HERE))
 if os.environ.get("PLANSYS_BENCH_TREE"):  # an arm of --base REV: that revision's plansys and tests
     sys.path.insert(0, os.environ["PLANSYS_BENCH_TREE"])
 
+from bench_args import parse_args  # noqa: E402
+
 from tests.journal_support import plansys_command, write_mission  # noqa: E402
 from tests.remote_support import endpoint, free_port  # noqa: E402
 
@@ -287,19 +289,7 @@ def main() -> None:
     if args[:1] == ["_arm"]:
         _arm_main(int(args[1]), args[2])
         return
-    quick = "--quick" in args
-    base = reps = None
-    if "--base" in args:
-        i = args.index("--base")
-        base = args[i + 1]
-        del args[i : i + 2]
-    if "--reps" in args:
-        i = args.index("--reps")
-        reps = int(args[i + 1])
-        del args[i : i + 2]
-    which = [a for a in args if not a.startswith("-")] or ["all"]
-    if "all" in which:
-        which = ["answer", "readers"]
+    which, quick, base, reps = parse_args(["answer", "readers"])
     for w in which:
         if w == "readers":
             bench_readers(quick, base, reps)
