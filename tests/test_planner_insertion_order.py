@@ -266,3 +266,67 @@ def test_a_canonical_search_that_kairos_schedule_stops_gets_its_lama_partner(pla
     assert res.makespan == pytest.approx(20.0) and stats["canonical_order"] == "compared"
     assert stats["canonical_partner"] == "found"
     assert kairos_strategy.PARTNER_AFTER_S <= took < 5.0
+
+
+def test_a_slow_files_search_gets_the_canonical_texts_partner_on_the_knowledge_bases_schedule(
+    planner, monkeypatch
+):
+    # IPC-style tms p03's case on the charging problem: the files' search and the canonical
+    # text's both hand over the files' longer plan (makespan 30) late, the files' LAMA partner
+    # finds nothing, the canonical text's LAMA partner finds the makespan-20 plan at once. The
+    # knowledge base's own solve (two searches) starts that partner after PARTNER_AFTER_S and
+    # gets 20; from files, the canonical partner must join at that time too (not after the
+    # files' plan, when the canonical search's 30 is already in) and its plan be looked at
+    import time
+
+    from plansys.pddl.writer import write_domain, write_problem
+    from plansys.planner import kairos_engine
+
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    texts = (write_domain(d), write_problem(p, d))
+    files_kp = kairos_engine.kairos_problem(d, p, texts)
+    canonical = kairos_engine.kairos_problem(d, p, None)
+    longer = kairos_engine.KairosSearch(files_kp, timeout=5.0).first(5.0)
+    assert longer is not None and longer.makespan() == pytest.approx(30.0)
+    start, first, running, has_plan = (
+        kairos_engine.KairosSearch.__init__,
+        kairos_engine.KairosSearch.first,
+        kairos_engine.KairosSearch.running,
+        kairos_engine.KairosSearch.has_plan,
+    )
+
+    def marked_start(self, kproblem, *args, **kwargs):
+        main = kwargs.get("search") is None
+        self.mode = "late" if main and kproblem in (files_kp, canonical) else None
+        self.mode = "stuck" if not main and kproblem is files_kp else self.mode
+        self.ready_at = time.monotonic() + 1.0
+        start(self, kproblem, *args, **kwargs)
+
+    def staged_first(self, timeout):
+        if self.mode == "stuck" or (self.mode == "late" and time.monotonic() + timeout < self.ready_at):
+            time.sleep(max(0.0, timeout))
+            return None
+        if self.mode == "late":
+            time.sleep(max(0.0, self.ready_at - time.monotonic()))
+            return longer
+        return first(self, timeout)
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", marked_start)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "first", staged_first)
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch,
+        "running",
+        lambda s: s.mode == "stuck" or (s.mode == "late" and time.monotonic() < s.ready_at) or running(s),
+    )
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch,
+        "has_plan",
+        lambda s: (s.mode == "late" and time.monotonic() >= s.ready_at) if s.mode else has_plan(s),
+    )
+    from_kb = planner.solve(d, p, timeout=2.5)
+    assert from_kb.makespan == pytest.approx(20.0)  # the knowledge base's own solve
+    res = planner.solve(d, p, pddl_texts=texts, timeout=2.5)
+    stats = res.attempts[0].stats
+    assert res.makespan == pytest.approx(20.0) and stats["canonical_order"] == "compared"
+    assert stats["canonical_partner"] == "found"

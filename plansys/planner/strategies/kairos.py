@@ -164,21 +164,37 @@ class KairosStrategy:
             if anytime:
                 _improve(search, plans, task)
             else:
-                kplan = self._first(search, task, plans.stats, partners)
+                joined: list[KairosSearch] = []  # the canonical text's LAMA partner, if it joined
+
+                def join_canonical() -> None:  # beside the files' partner: auto(w)'s own schedule
+                    if (
+                        ordered is not None
+                        and self.lama_partner
+                        and ordered.running()
+                        and not ordered.has_plan()
+                    ):
+                        joined.append(
+                            lama_partner(canonical_kp, task.deadline, self.memory_limit_mb, partners)
+                        )
+
+                kplan = self._first(search, task, plans.stats, partners, join_canonical)
                 if kplan is not None:
                     search.abandon()
                     for other in partners:  # the files' LAMA partner, if one joined
-                        if other is not ordered:
+                        if other is not ordered and all(other is not j for j in joined):
                             other.abandon()
                     # validated now, while the canonical text's search may still run
                     plans.consider(kplan)
                 if ordered is not None:
                     # its first plan too, within the time limit (a search that ends without
                     # one returns at its end): the better of the two is a guarantee, not a race
-                    other = self._canonical_first(ordered, ordered_at, task, plans.stats, partners)
+                    others = self._canonical_first(
+                        ordered, ordered_at, task, plans.stats, partners, joined[0] if joined else None
+                    )
                     ordered.abandon()
-                    if other is not None:
+                    if others:
                         plans.stats["canonical_order"] = "found" if kplan is None else "compared"
+                    for other in others:
                         plans.consider(other, wins_tie=True)
                 elif kplan is not None and self._canonical_after:
                     for other in partners:  # (a LAMA partner's grounding goes too)
@@ -233,54 +249,66 @@ class KairosStrategy:
             later.release()
 
     def _canonical_first(
-        self, ordered: KairosSearch, started: float, task: Task, stats: dict, partners: list
-    ):
-        """The canonical text's first plan (or None), waited for within the time limit, with
-        the LAMA partner joining on the schedule :meth:`_first` gives it: the search the
-        knowledge base's own solve runs (``auto`` on models without files).
+        self,
+        ordered: KairosSearch,
+        started: float,
+        task: Task,
+        stats: dict,
+        partners: list,
+        partner: KairosSearch | None = None,
+    ) -> list:
+        """The canonical text's first plans (none; or the first to come and whatever the other
+        of the canonical search and its LAMA partner has found by then), waited for within the
+        time limit, with the LAMA partner joining on the schedule :meth:`_first` gives it: the
+        searches the knowledge base's own solve runs (``auto`` on models without files).
+        ``partner``: the LAMA partner already joined beside the files' own (the files' search
+        was slow too).
 
         Why the partner: without it, a canonical text whose LAMA search Kairos's default
         schedule stops (bench's IPC-style depots p03: no plan in 10 s; LAMA alone 1.8-3.1 s at
         load 10-13) held the answer until the time limit and then gave the files' longer plan
-        (82.3 against 67.3). Called once the files' searches are done or abandoned: at most
-        the canonical search and its partner are running then."""
+        (82.3 against 67.3). Why it joins beside the files' partner and both plans are
+        looked at: which of the two comes first depends on how the cores are shared, and the
+        knowledge base's solve took the partner's 22.002 on IPC-style tms p03 where a partner
+        started after the files' plan came too late against the main search's 28.001."""
         deadline = task.deadline
-        until = started + max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - started))
-        kplan = ordered.first(min(until, deadline + DEADLINE_GRACE_S) - time.monotonic())
-        if kplan is not None or not ordered.running():
-            return kplan if kplan is not None else ordered.first(0.0)
-        if self.lama_partner and deadline - time.monotonic() > PARTNER_AFTER_S:
-            own: dict = {}
-            kplan = race_partner(ordered, deadline, self.memory_limit_mb, own, partners)
-            stats["canonical_partner"] = "found" if own.get("partner_found") else "lama"
-            return kplan
-        return ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+        if partner is None:
+            until = started + max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - started))
+            kplan = ordered.first(min(until, deadline + DEADLINE_GRACE_S) - time.monotonic())
+            if kplan is not None or not ordered.running():
+                kplan = kplan if kplan is not None else ordered.first(0.0)
+                return [kplan] if kplan is not None else []
+            if not (self.lama_partner and deadline - time.monotonic() > PARTNER_AFTER_S):
+                kplan = ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                return [kplan] if kplan is not None else []
+        if partner is None:
+            partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners)
+        own: dict = {}
+        race_partner(ordered, deadline, self.memory_limit_mb, own, partners, partner)
+        own_plan, partner_plan = ordered.first(0.0), partner.first(0.0)
+        stats["canonical_partner"] = "found" if partner_plan is not None else "lama"
+        return [p for p in (own_plan, partner_plan) if p is not None]  # (the same plan is judged once)
 
-    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list):
+    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list, on_partner=None):
         """Kairos's first plan (or None): the partner joins when Kairos's own schedule is
-        about to stop LAMA."""
+        about to stop LAMA (``on_partner()`` is called then)."""
         deadline = task.deadline
         wait = max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - time.monotonic()))
         if not self.lama_partner:
             return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
         kplan = search.first(min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S))
         if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
+            if on_partner is not None:
+                on_partner()
             kplan = race_partner(search, deadline, self.memory_limit_mb, stats, partners)
         return kplan
 
 
-def race_partner(search: KairosSearch, deadline: float, memory_limit_mb: int, stats: dict, partners: list):
-    """The first plan of ``search`` or of a partner Kairos search running LAMA alone (None:
-    neither found one before ``deadline``, or the main search's own answer stands).
-
-    Why: Kairos's default schedule gives its first search (LAMA) a fixed share of the time
-    limit (20-25 %), then moves on to others; a problem whose LAMA search needs a little
-    longer than that share (a loaded machine, a short limit) loses LAMA's plan (IPC-style
-    turnandopen p03 needs LAMA for 2.2-2.9 s; with a 6 s limit LAMA is stopped at 1.2 s).
-    The partner runs on the second core and finds the plan LAMA finds. The partner is
-    appended to ``partners`` (the caller abandons it); ``stats`` records it."""
+def lama_partner(kproblem, deadline: float, memory_limit_mb: int, partners: list) -> KairosSearch:
+    """A Kairos search of ``kproblem`` running LAMA alone until ``deadline`` on one thread (half
+    the memory limit), appended to ``partners`` (the caller abandons it)."""
     partner = KairosSearch(
-        search.kproblem,
+        kproblem,
         timeout=max(0.001, deadline - time.monotonic()),
         anytime=False,
         memory_limit_mb=max(64, memory_limit_mb // 2),
@@ -288,6 +316,29 @@ def race_partner(search: KairosSearch, deadline: float, memory_limit_mb: int, st
         search="lama",
     )
     partners.append(partner)
+    return partner
+
+
+def race_partner(
+    search: KairosSearch,
+    deadline: float,
+    memory_limit_mb: int,
+    stats: dict,
+    partners: list,
+    partner: KairosSearch | None = None,
+):
+    """The first plan of ``search`` or of a partner Kairos search running LAMA alone (None:
+    neither found one before ``deadline``, or the main search's own answer stands).
+
+    Why: Kairos's default schedule gives its first search (LAMA) a fixed share of the time
+    limit (20-25 %), then moves on to others; a problem whose LAMA search needs a little
+    longer than that share (a loaded machine, a short limit) loses LAMA's plan (IPC-style
+    turnandopen p03 needs LAMA for 2.2-2.9 s; with a 6 s limit LAMA is stopped at 1.2 s).
+    The partner runs on the second core and finds the plan LAMA finds. The partner (``partner``
+    when one already runs, else :func:`lama_partner`) is appended to ``partners`` (the caller
+    abandons it); ``stats`` records it."""
+    if partner is None:
+        partner = lama_partner(search.kproblem, deadline, memory_limit_mb, partners)
     stats["partner"] = "lama"
     main_alive = True
     while time.monotonic() < deadline + DEADLINE_GRACE_S:
