@@ -330,3 +330,60 @@ def test_a_slow_files_search_gets_the_canonical_texts_partner_on_the_knowledge_b
     stats = res.attempts[0].stats
     assert res.makespan == pytest.approx(20.0) and stats["canonical_order"] == "compared"
     assert stats["canonical_partner"] == "found"
+
+
+def test_the_lama_partners_plan_is_looked_at_when_the_main_search_answers_first(planner, monkeypatch):
+    # the knowledge base's charging case with its search slow and handing over a longer plan
+    # (makespan 30) at the moment its LAMA partner has the makespan-20 one: which of the two
+    # is polled first is chance, so both are looked at and the better one taken
+    import time
+
+    from plansys.pddl.writer import write_domain, write_problem
+    from plansys.planner import kairos_engine
+    from plansys.planner.strategies import kairos as kairos_strategy
+
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    files_kp = kairos_engine.kairos_problem(d, p, (write_domain(d), write_problem(p, d)))
+    canonical = kairos_engine.kairos_problem(d, p, None)
+    longer = kairos_engine.KairosSearch(files_kp, timeout=5.0).first(5.0)
+    assert longer is not None and longer.makespan() == pytest.approx(30.0)
+    start, first, running, has_plan = (
+        kairos_engine.KairosSearch.__init__,
+        kairos_engine.KairosSearch.first,
+        kairos_engine.KairosSearch.running,
+        kairos_engine.KairosSearch.has_plan,
+    )
+
+    def marked_start(self, kproblem, *args, **kwargs):
+        self.main = kwargs.get("search") is None
+        self.staged = kproblem is canonical
+        self.ready_at = time.monotonic() + (1.0 if self.main else 0.3)
+        start(self, kproblem, *args, **kwargs)
+
+    def staged_first(self, timeout):
+        if not self.staged:
+            return first(self, timeout)
+        wait = self.ready_at - time.monotonic()
+        if wait > timeout:
+            time.sleep(max(0.0, timeout))
+            return None
+        time.sleep(max(0.0, wait))
+        return longer if self.main else first(self, 5.0)
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", marked_start)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "first", staged_first)
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch,
+        "running",
+        lambda s: (s.staged and time.monotonic() < s.ready_at) or running(s),
+    )
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch,
+        "has_plan",
+        lambda s: time.monotonic() >= s.ready_at if s.staged else has_plan(s),
+    )
+    # one poll of the main search spans the partner's plan and the main's
+    monkeypatch.setattr(kairos_strategy, "PARTNER_POLL_S", 0.5)
+    res = planner.solve(d, p, timeout=2.5)
+    assert res.makespan == pytest.approx(20.0) and res.attempts[0].stats["partner"] == "lama"

@@ -179,12 +179,19 @@ class KairosStrategy:
 
                 kplan = self._first(search, task, plans.stats, partners, join_canonical)
                 if kplan is not None:
+                    # the plan the other of the search and its LAMA partner has by now is looked
+                    # at too: which comes first depends on how the cores are shared
+                    rivals = [search.first(0.0)]
                     search.abandon()
                     for other in partners:  # the files' LAMA partner, if one joined
                         if other is not ordered and all(other is not j for j in joined):
+                            rivals.append(other.first(0.0))
                             other.abandon()
                     # validated now, while the canonical text's search may still run
                     plans.consider(kplan)
+                    for other in rivals:  # (the same plan is judged once)
+                        if other is not None:
+                            plans.consider(other)
                 if ordered is not None:
                     # its first plan too, within the time limit (a search that ends without
                     # one returns at its end): the better of the two is a guarantee, not a race
