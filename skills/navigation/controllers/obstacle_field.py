@@ -90,11 +90,16 @@ class ObstacleField:
         i1 = np.minimum(i0 + 1, rows - 1)
         fx = np.minimum(np.maximum(gx - j0, 0.0), 1.0)
         fy = np.minimum(np.maximum(gy - i0, 0.0), 1.0)
-        f00 = dist[i0, j0]
-        f01 = dist[i0, j1]
-        f10 = dist[i1, j0]
-        f11 = dist[i1, j1]
-        d = (1.0 - fy) * ((1.0 - fx) * f00 + fx * f01) + fy * ((1.0 - fx) * f10 + fx * f11)
-        ddx = ((1.0 - fy) * (f01 - f00) + fy * (f11 - f10)) * inv
-        ddy = ((1.0 - fx) * (f10 - f00) + fx * (f11 - f01)) * inv
+        # the four corners through flat indices (the same cells as dist[i, j], fewer
+        # index passes), and 1 - f computed once (the same values as inline)
+        flat = dist.reshape(-1)
+        r0, r1 = i0 * cols, i1 * cols
+        f00 = flat.take(r0 + j0)
+        f01 = flat.take(r0 + j1)
+        f10 = flat.take(r1 + j0)
+        f11 = flat.take(r1 + j1)
+        gx_, gy_ = 1.0 - fx, 1.0 - fy
+        d = gy_ * (gx_ * f00 + fx * f01) + fy * (gx_ * f10 + fx * f11)
+        ddx = (gy_ * (f01 - f00) + fy * (f11 - f10)) * inv
+        ddy = (gx_ * (f10 - f00) + fx * (f11 - f01)) * inv
         return d, ddx, ddy

@@ -461,6 +461,20 @@ class TEBController(LocalController):
     def _vector(band: Band) -> np.ndarray:
         return np.concatenate([band.x[1:-1], band.y[1:-1], band.th[1:-1], band.dt])
 
+    @staticmethod
+    def _step(band: Band, step: np.ndarray) -> Band:
+        """``_apply(band, _vector(band) + step)`` without building the vector: the same
+        element-wise sums (so the same band), two fewer copies per LM iteration."""
+        m = len(band.dt) - 1
+        x = band.x.copy()
+        y = band.y.copy()
+        th = band.th.copy()
+        x[1:-1] += step[:m]
+        y[1:-1] += step[m : 2 * m]
+        th[1:-1] += step[2 * m : 3 * m]
+        dt = np.maximum(band.dt + step[3 * m :], 0.01)
+        return Band(x, y, th, dt)
+
     def optimise(self, band: Band, vel0, final: bool, vias: np.ndarray, iterations: int) -> Band:
         """``iterations`` Levenberg–Marquardt steps (Marquardt scaling, adaptive λ)."""
         r, J = self._residuals(band, vel0, final, vias)
@@ -479,7 +493,7 @@ class TEBController(LocalController):
             except np.linalg.LinAlgError:
                 lam *= 10.0
                 continue
-            cand = self._apply(band, self._vector(band) + step)
+            cand = self._step(band, step)
             r2, jacobian = self._residuals_lazy(cand, vel0, final, vias)
             cost2 = float(r2 @ r2)
             if cost2 < cost:
