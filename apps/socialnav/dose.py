@@ -144,11 +144,9 @@ def knob(name: str) -> Knob:
     return KNOBS[name]
 
 
-def run_dose(name: str | Knob, opts: RunOptions) -> tuple[list[dict], dict, float]:
-    """One knob's sweep (a name of :data:`KNOBS` or a :class:`Knob`), ``opts.trials`` paired
-    trials per dose and configuration."""
+def dose_tasks(name: str | Knob, opts: RunOptions) -> list:
+    """The trials :func:`run_dose` runs for one knob (in its order)."""
     k = name if isinstance(name, Knob) else knob(name)
-    t0 = time.perf_counter()
     configs = [{"mission": m, "controller": c} for m in MISSIONS for c in CONTROLLERS]
     tasks = []
     for dose in k.doses:
@@ -156,7 +154,16 @@ def run_dose(name: str | Knob, opts: RunOptions) -> tuple[list[dict], dict, floa
         tasks += make_tasks(
             "approach", configs, opts.trials, opts.seed, st, labels={"knob": k.name, "dose": dose}
         )
-    rows = run_tasks(tasks, opts.jobs, opts.progress, opts.scheduler, opts.cache)
+    return tasks
+
+
+def run_dose(name: str | Knob, opts: RunOptions) -> tuple[list[dict], dict, float]:
+    """One knob's sweep (a name of :data:`KNOBS` or a :class:`Knob`), ``opts.trials`` paired
+    trials per dose and configuration."""
+    k = name if isinstance(name, Knob) else knob(name)
+    t0 = time.perf_counter()
+    tasks = dose_tasks(k, opts)
+    rows = run_tasks(tasks, opts.jobs, opts.progress, opts.scheduler, opts.cache, queue=opts.queue)
     summary = summarize_dose(k, rows, opts)
     wall = time.perf_counter() - t0
     if opts.out_dir is not None:

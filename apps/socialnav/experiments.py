@@ -96,6 +96,7 @@ class RunOptions:
     scheduler: str | None = None
     ros2_traffic: bool = False  # resources: also each configuration's DDS traffic through ROS 2
     cache: dict | None = None  # rows of trials already run (task key -> row), shared by the parts of a run
+    queue: Any = None  # a trial_queue.TrialQueue shared by the parts of a run (None: a pool per call)
 
     def with_(self, **changes: Any) -> RunOptions:
         return replace(self, **changes)
@@ -184,9 +185,12 @@ def run_tasks(
     progress: bool = True,
     scheduler: str | None = None,
     cache: dict | None = None,
+    queue: Any = None,
 ) -> list[dict]:
-    """Run every task on ``jobs`` local worker processes (1: in this process) or on the Dask
-    cluster at ``scheduler`` (``tcp://HOST:PORT``); rows come back in task order.
+    """Run every task on ``jobs`` local worker processes (1: in this process), on the Dask
+    cluster at ``scheduler`` (``tcp://HOST:PORT``) or on ``queue`` (a
+    :class:`~plansys.apps.socialnav.trial_queue.TrialQueue` the parts of a run share);
+    rows come back in task order.
 
     A trial is a pure function of its task (unless its deliberation is ``measured``), so
     tasks with equal keys run once and share the row, as do tasks found in ``cache`` (a dict
@@ -204,7 +208,14 @@ def run_tasks(
             continue
         first[k] = i
         todo.append(i)
-    fresh = _run_all([tasks[i] for i in todo], jobs, progress, scheduler)
+    if queue is not None and not scheduler:
+        bar = Progress(len(todo), enabled=progress)
+        try:
+            fresh = queue.rows([tasks[i] for i in todo], bar.advance)
+        finally:
+            bar.close()
+    else:
+        fresh = _run_all([tasks[i] for i in todo], jobs, progress, scheduler)
     ran: dict[int, dict] = {}
     for i, row in zip(todo, fresh):
         ran[i] = row
@@ -582,6 +593,24 @@ def approach_configs(missions: list[str], controllers: list[str]) -> list[dict]:
     return [{"mission": m, "controller": c} for m in missions for c in controllers]
 
 
+def approach_tasks(
+    missions: list[str], controllers: list[str], opts: RunOptions, scene: str = "house"
+) -> list[Task]:
+    """The trials :func:`run_approach_experiment` runs (in its order)."""
+    configs = approach_configs(missions, controllers)
+    if scene != "house":
+        configs = [dict(c, scene=scene) for c in configs]
+    return make_tasks("approach", configs, opts.trials, opts.seed, opts.settings)
+
+
+def dialog_tasks(
+    missions: list[str], adaptive: list[bool], opts: RunOptions, controller: str = "teb"
+) -> list[Task]:
+    """The trials :func:`run_dialog_experiment` runs (in its order)."""
+    configs = [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive]
+    return make_tasks("dialog", configs, opts.trials, opts.seed, opts.settings)
+
+
 def run_approach_experiment(
     missions: list[str],
     controllers: list[str],
@@ -592,15 +621,13 @@ def run_approach_experiment(
     """Scenario 1 for every mission x controller; returns (rows, summary, wall seconds)."""
     trials, seed, settings, out_dir = opts.trials, opts.seed, opts.settings, opts.out_dir
     t0 = time.perf_counter()
-    configs = approach_configs(missions, controllers)
-    if scene != "house":
-        configs = [dict(c, scene=scene) for c in configs]
     rows = run_tasks(
-        make_tasks("approach", configs, trials, seed, settings),
+        approach_tasks(missions, controllers, opts, scene),
         opts.jobs,
         opts.progress,
         opts.scheduler,
         opts.cache,
+        queue=opts.queue,
     )
     summary = {
         "scenario": "approach",
@@ -635,13 +662,13 @@ def run_dialog_experiment(
     """Scenario 2 for every mission x (adaptive, ignoring); returns (rows, summary, wall seconds)."""
     trials, seed, settings, out_dir = opts.trials, opts.seed, opts.settings, opts.out_dir
     t0 = time.perf_counter()
-    configs = [{"mission": m, "adaptive": a, "controller": controller} for m in missions for a in adaptive]
     rows = run_tasks(
-        make_tasks("dialog", configs, trials, seed, settings),
+        dialog_tasks(missions, adaptive, opts, controller),
         opts.jobs,
         opts.progress,
         opts.scheduler,
         opts.cache,
+        queue=opts.queue,
     )
     summary = {
         "scenario": "dialog",

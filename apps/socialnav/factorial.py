@@ -59,16 +59,22 @@ def cells() -> list[dict[str, str]]:
     ]
 
 
-def run_factorial(opts: RunOptions) -> tuple[list[dict], dict, float]:
-    """Every cell, ``opts.trials`` paired trials each; returns (rows, summary, wall seconds)."""
-    t0 = time.perf_counter()
+def factorial_tasks(opts: RunOptions) -> list:
+    """Every cell's trials (in :func:`run_factorial`'s order); the recoveries-off cells'
+    are those it runs first (:func:`_run_cells`)."""
     tasks = []
     for cell in cells():
         st = cell_settings(opts.settings, cell["goal"], cell["behaviours"])
         cfg = {"mission": cell["mission"], "controller": cell["controller"]}
         labels = {"goal": cell["goal"], "behaviours": cell["behaviours"]}
         tasks += make_tasks("approach", [cfg], opts.trials, opts.seed, st, labels=labels)
-    rows = _run_cells(tasks, opts)
+    return tasks
+
+
+def run_factorial(opts: RunOptions) -> tuple[list[dict], dict, float]:
+    """Every cell, ``opts.trials`` paired trials each; returns (rows, summary, wall seconds)."""
+    t0 = time.perf_counter()
+    rows = _run_cells(factorial_tasks(opts), opts)
     summary = summarize_factorial(rows, opts)
     wall = time.perf_counter() - t0
     if opts.out_dir is not None:
@@ -99,13 +105,13 @@ def _run_cells(tasks: list, opts: RunOptions) -> list[dict]:
     off = [t for t in tasks if dict(t.labels)["behaviours"] == "off"]
     on = [t for t in tasks if dict(t.labels)["behaviours"] == "on"]
     by_off = dict(zip((_twin_id(t) for t in off), off))
-    off_rows = run_tasks(off, opts.jobs, opts.progress, opts.scheduler, cache)
+    off_rows = run_tasks(off, opts.jobs, opts.progress, opts.scheduler, cache, queue=opts.queue)
     for t in on:
         twin = by_off[_twin_id(t)]
         row = cache.get(twin.key()) if twin.deterministic and t.deterministic else None
         if row is not None and row.get("controller_failures") == 0:
             cache.setdefault(t.key(), row)
-    on_rows = run_tasks(on, opts.jobs, opts.progress, opts.scheduler, cache)
+    on_rows = run_tasks(on, opts.jobs, opts.progress, opts.scheduler, cache, queue=opts.queue)
     done = dict(zip(map(id, off), off_rows)) | dict(zip(map(id, on), on_rows))
     return [done[id(t)] for t in tasks]
 

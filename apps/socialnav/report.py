@@ -24,6 +24,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +34,8 @@ from plansys.apps.socialnav.experiments import (
     APPROACH_METRICS,
     RunOptions,
     approach_table_md,
+    approach_tasks,
+    dialog_tasks,
     paired_differences,
     run_approach_experiment,
     run_dialog_experiment,
@@ -135,48 +138,77 @@ def run_all(opts: RunOptions, knobs: list[str] | None = None, seeds: int = 5) ->
     trials, seed, settings = opts.trials, opts.seed, opts.settings
     load0 = list(os.getloadavg())
     t0 = time.perf_counter()
-    both, ctls = ["pddl", "bt"], ["dwb", "teb"]
-    walls: dict[str, float] = {}  # wall seconds per part (machine.json)
-    rows1, table1, walls["table1"] = run_approach_experiment(
-        both, ctls, opts.with_(out_dir=out_dir / "table1")
-    )
-    # the same trials in the other deliberation modes: τ every way (folders table1_<mode>)
-    by_mode = {settings.deliberation: rows1}
-    other_tables = {}
-    for mode in (m for m in MODES if m != settings.deliberation):
-        key = mode_key(mode)
-        mode_opts = opts.with_(out_dir=out_dir / key, settings=settings.with_(deliberation=mode))
-        rows_m, other_tables[key], walls[key] = run_approach_experiment(both, ctls, mode_opts)
-        by_mode[mode] = rows_m
-    modes = _tau_modes(by_mode)
-    breakdown = _breakdown(rows1)
-    delib = deliberation_check(min(trials, 5), seed, settings)
-    (out_dir / "deliberation").mkdir(parents=True, exist_ok=True)
-    (out_dir / "deliberation" / "deliberation.json").write_text(json.dumps(delib, indent=2) + "\n")
-    _rows2, table2, walls["table2"] = run_table2(opts.with_(out_dir=out_dir / "table2"))
-    dialog_trials = max(1, trials // 4)
-    dialog_opts = opts.with_(trials=dialog_trials, out_dir=out_dir / "dialog")
-    _rows3, dialog, walls["dialog"] = run_dialog_experiment(both, [True, False], dialog_opts)
-    fine = settings.with_(goal_tolerance=0.1)  # the variant in which every request re-positions the robot
-    fine_opts = dialog_opts.with_(out_dir=out_dir / "dialog_tolerance_0.1", settings=fine)
-    _rows4, dialog_fine, walls["dialog_tolerance_0.1"] = run_dialog_experiment(both, [True, False], fine_opts)
+    with ExitStack() as stack:
+        if opts.queue is None and opts.jobs > 1 and not opts.scheduler:
+            from plansys.apps.socialnav.experiments import run_task
+            from plansys.apps.socialnav.trial_queue import TrialQueue
+
+            opts = opts.with_(queue=stack.enter_context(TrialQueue(opts.jobs, run_task)))
+        both, ctls = ["pddl", "bt"], ["dwb", "teb"]
+        mode_opts = {
+            m: opts.with_(out_dir=out_dir / mode_key(m), settings=settings.with_(deliberation=m))
+            for m in MODES
+            if m != settings.deliberation
+        }
+        dialog_trials = max(1, trials // 4)
+        dialog_opts = opts.with_(trials=dialog_trials, out_dir=out_dir / "dialog")
+        fine = settings.with_(goal_tolerance=0.1)  # the variant in which every request re-positions the robot
+        fine_opts = dialog_opts.with_(out_dir=out_dir / "dialog_tolerance_0.1", settings=fine)
+        fac_opts = opts.with_(out_dir=out_dir / "factorial")
+        dose_trials = max(1, trials // 5)
+        dose_opts = {
+            name: opts.with_(trials=dose_trials, out_dir=out_dir / "dose" / name)
+            for name in knobs or list(dose_sweeps.KNOBS)
+        }
+        rob_opts = opts.with_(out_dir=out_dir / "robustness")
+        if opts.queue is not None:  # every part's trials, in the order the parts ask for them
+            plan = approach_tasks(both, ctls, opts)
+            for m_opts in mode_opts.values():
+                plan += approach_tasks(both, ctls, m_opts)
+            plan += approach_tasks(["pddl"], ["teb"], opts, scene="small_room")  # Table 2
+            plan += dialog_tasks(both, [True, False], dialog_opts)
+            plan += dialog_tasks(both, [True, False], fine_opts)
+            plan += [t for t in factorial.factorial_tasks(fac_opts) if dict(t.labels)["behaviours"] == "off"]
+            for name, d_opts in dose_opts.items():
+                plan += dose_sweeps.dose_tasks(name, d_opts)
+            plan += robustness.robustness_tasks(rob_opts, seeds=seeds)
+            cache = opts.cache
+            opts.queue.submit([t for t in plan if not (t.deterministic and t.key() in cache)])
+        walls: dict[str, float] = {}  # wall seconds per part (machine.json)
+        rows1, table1, walls["table1"] = run_approach_experiment(
+            both, ctls, opts.with_(out_dir=out_dir / "table1")
+        )
+        # the same trials in the other deliberation modes: τ every way (folders table1_<mode>)
+        by_mode = {settings.deliberation: rows1}
+        other_tables = {}
+        for mode, m_opts in mode_opts.items():
+            key = mode_key(mode)
+            rows_m, other_tables[key], walls[key] = run_approach_experiment(both, ctls, m_opts)
+            by_mode[mode] = rows_m
+        modes = _tau_modes(by_mode)
+        breakdown = _breakdown(rows1)
+        delib = deliberation_check(min(trials, 5), seed, settings)
+        (out_dir / "deliberation").mkdir(parents=True, exist_ok=True)
+        (out_dir / "deliberation" / "deliberation.json").write_text(json.dumps(delib, indent=2) + "\n")
+        _rows2, table2, walls["table2"] = run_table2(opts.with_(out_dir=out_dir / "table2"))
+        _rows3, dialog, walls["dialog"] = run_dialog_experiment(both, [True, False], dialog_opts)
+        _rows4, dialog_fine, walls["dialog_tolerance_0.1"] = run_dialog_experiment(
+            both, [True, False], fine_opts
+        )
+        _rows5, fac, walls["factorial"] = factorial.run_factorial(fac_opts)
+        doses = {}
+        for name, d_opts in dose_opts.items():
+            _r, doses[name], walls[f"dose/{name}"] = dose_sweeps.run_dose(name, d_opts)
+        rob, walls["robustness"] = robustness.run_robustness(rob_opts, seeds=seeds)
+    # the machine measurements last, when no trial worker is left running beside them
     from plansys.apps.socialnav.resources import run_resources
 
     res_trials = max(1, min(trials, 5))
     resources, walls["resources"] = run_resources(
-        opts.with_(trials=res_trials, out_dir=out_dir / "resources", scheduler=None)
-    )
-    _rows5, fac, walls["factorial"] = factorial.run_factorial(opts.with_(out_dir=out_dir / "factorial"))
-    dose_trials = max(1, trials // 5)
-    doses = {}
-    for name in knobs or list(dose_sweeps.KNOBS):
-        dose_opts = opts.with_(trials=dose_trials, out_dir=out_dir / "dose" / name)
-        _r, doses[name], walls[f"dose/{name}"] = dose_sweeps.run_dose(name, dose_opts)
-    rob, walls["robustness"] = robustness.run_robustness(
-        opts.with_(out_dir=out_dir / "robustness"), seeds=seeds
+        opts.with_(trials=res_trials, out_dir=out_dir / "resources", scheduler=None, queue=None)
     )
     cold = max(1, min(10, trials))
-    t3, walls["table3"] = startup.run_table3(opts.with_(out_dir=out_dir / "table3"), cold=cold)
+    t3, walls["table3"] = startup.run_table3(opts.with_(out_dir=out_dir / "table3", queue=None), cold=cold)
     wall = time.perf_counter() - t0
     n = (
         4 * len(MODES) * trials

@@ -40,9 +40,8 @@ def _configs(scene: str = "house") -> list[dict]:
     return [dict(c, scene=scene) for c in cfg] if scene != "house" else cfg
 
 
-def run_robustness(opts: RunOptions, seeds: int = 5) -> tuple[dict, float]:
-    """Every part (module docstring); returns (summary, wall seconds)."""
-    t0 = time.perf_counter()
+def robustness_tasks(opts: RunOptions, seeds: int = 5) -> list:
+    """The trials :func:`run_robustness` runs (in its order)."""
     base, n = opts.settings, opts.trials
     masters = [opts.seed + k for k in range(seeds)]
     tasks = []
@@ -73,7 +72,16 @@ def run_robustness(opts: RunOptions, seeds: int = 5) -> tuple[dict, float]:
             base.with_(goal_tolerance=tol),
             labels={"variant": f"tolerance {tol:g}", "master_seed": opts.seed},
         )
-    rows = run_tasks(tasks, opts.jobs, opts.progress, opts.scheduler, opts.cache)
+    return tasks
+
+
+def run_robustness(opts: RunOptions, seeds: int = 5) -> tuple[dict, float]:
+    """Every part (module docstring); returns (summary, wall seconds)."""
+    t0 = time.perf_counter()
+    base, n = opts.settings, opts.trials
+    masters = [opts.seed + k for k in range(seeds)]
+    tasks = robustness_tasks(opts, seeds)
+    rows = run_tasks(tasks, opts.jobs, opts.progress, opts.scheduler, opts.cache, queue=opts.queue)
     summary = summarize_robustness(rows, masters, opts)
     wall = time.perf_counter() - t0
     if opts.out_dir is not None:
