@@ -82,15 +82,41 @@ def _window_samples(v0: float, lo: float, hi: float, acc: float, dt: float, coun
     key = (a, b, count)
     vals = _WINDOWS.get(key)
     if vals is None:
-        vals = np.linspace(a, b, max(1, int(count))) if b > a else np.array([a])
+        vals = _linspace(a, b, max(1, int(count))) if b > a else np.array([a])
         if a <= 0.0 <= b and not (vals == 0.0).any():
-            vals = np.sort(np.append(vals, 0.0))
+            at = int(np.searchsorted(vals, 0.0))  # vals ascend: 0 goes where sorting puts it
+            vals = np.concatenate((vals[:at], _ZERO, vals[at:]))
         vals.flags.writeable = False  # shared by every cycle with this window
         if len(_WINDOWS) >= _WINDOW_CACHE:
             _WINDOWS.clear()
         _WINDOWS[key] = vals
     return vals
 
+
+def _linspace(a: float, b: float, count: int) -> np.ndarray:
+    """``np.linspace(a, b, count)`` for a < b, the same numbers: i · step + a, the last one b
+    (numpy's steps, without its Python-level argument handling)."""
+    if count < 2:
+        return np.linspace(a, b, count)
+    step = (b - a) / (count - 1)
+    if step == 0.0:  # numpy's handling of denormal steps
+        return np.linspace(a, b, count)
+    out = _ramp(count) * step
+    out += a
+    out[-1] = b
+    return out
+
+
+def _ramp(count: int) -> np.ndarray:
+    ramp = _RAMPS.get(count)
+    if ramp is None:
+        ramp = _RAMPS[count] = np.arange(count, dtype=np.float64)
+        ramp.flags.writeable = False
+    return ramp
+
+
+_RAMPS: dict[int, np.ndarray] = {}
+_ZERO = np.zeros(1)
 
 # windows seen recently (at cruise speed, or standing still, the window repeats every cycle)
 _WINDOWS: dict[tuple[float, float, int], np.ndarray] = {}
@@ -167,7 +193,7 @@ class DWBController(LocalController):
         active = [c for c in active if c.prepare(cycle) is not False]
         best, scores = choose(active, rollouts, prune)
         if best is not None:
-            command = (float(rollouts.commands[best, 0]), float(rollouts.commands[best, 1]))
+            command = rollouts.command(best)
             again = [c.reconsider(cycle, command) for c in active if hasattr(c, "reconsider")]
             if any(again):
                 best, scores = choose(active, rollouts, prune)
@@ -178,7 +204,7 @@ class DWBController(LocalController):
                 debrief(cycle, None)
             vb, wb = brake(velocity, lim, dt)
             return vb, wb, ControllerStatus.BLOCKED
-        vb, wb = float(rollouts.commands[best, 0]), float(rollouts.commands[best, 1])
+        vb, wb = rollouts.command(best)
         self.last_trajectory = rollouts.trajectory(best)
         self.last_scores = scores
         for debrief in self._debriefs:

@@ -66,16 +66,17 @@ def choose(critics: list, rollouts, prune: bool = True) -> tuple[int | None, dic
     pool = rollouts.take(legal) if len(legal) < n else rollouts
     base = known[legal]
 
-    def exact(at: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
-        sub = pool.take(at)
+    def exact(sub, at: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+        """Totals of ``sub``, the rollouts at positions ``at`` of ``pool``."""
         here: dict[int, np.ndarray] = {}
         parts = []
+        where = legal[at]
         for i, c in enumerate(critics):
             if i in bounded:
                 here[i] = c.score(sub)
                 parts.append(_scaled(c.scale, here[i]))
             else:
-                parts.append(scaled[i][legal[at]])
+                parts.append(scaled[i][where])
         return _fold(parts), here
 
     alive = np.arange(len(legal))
@@ -97,8 +98,9 @@ def choose(critics: list, rollouts, prune: bool = True) -> tuple[int | None, dic
         lower += critics[i].scale * lo
         upper += critics[i].scale * hi
     best_upper = float(upper.min())
-    keep = alive[lower <= best_upper + _tolerance(best_upper)]
-    total, here = exact(keep)
+    kept = np.flatnonzero(lower <= best_upper + _tolerance(best_upper))
+    keep = alive[kept]
+    total, here = exact(sub.take(kept), keep)  # a subset of sub: the bounds' vertices carry over
     j = int(np.argmin(total))
     if not np.isfinite(total[j]):
         return None, {}

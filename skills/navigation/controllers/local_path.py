@@ -38,16 +38,37 @@ def local_path(path: np.ndarray, x: float, y: float, lookahead: float, spacing: 
     robot every few hundred ms, so it is short and this is one vectorised pass.
     """
     d2 = (path[:, 0] - x) ** 2 + (path[:, 1] - y) ** 2
-    start = int(np.argmin(d2))
+    start = int(d2.argmin())
     pts = path[start:]
-    if len(pts) == 1:
+    n = len(pts)
+    if n == 1:
         return pts.copy()
-    seg = np.hypot(np.diff(pts[:, 0]), np.diff(pts[:, 1]))
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    px, py = pts[:, 0], pts[:, 1]
+    cum = np.empty(n)
+    cum[0] = 0.0
+    np.cumsum(np.hypot(px[1:] - px[:-1], py[1:] - py[:-1]), out=cum[1:])
     end_s = min(lookahead, float(cum[-1]))
     count = max(2, int(math.ceil(end_s / spacing)) + 1)
-    s = np.linspace(0.0, end_s, count)
-    return np.column_stack([np.interp(s, cum, pts[:, 0]), np.interp(s, cum, pts[:, 1])])
+    s = _stations(end_s, count)
+    out = np.empty((count, 2))
+    out[:, 0] = np.interp(s, cum, px)
+    out[:, 1] = np.interp(s, cum, py)
+    return out
+
+
+def _stations(end: float, count: int) -> np.ndarray:
+    """``np.linspace(0.0, end, count)`` (read-only; memoised: end is the lookahead nearly always)."""
+    key = (end, count)
+    s = _STATIONS.get(key)
+    if s is None:
+        if len(_STATIONS) >= 64:
+            _STATIONS.clear()
+        s = _STATIONS[key] = np.linspace(0.0, end, count)
+        s.flags.writeable = False
+    return s
+
+
+_STATIONS: dict[tuple[float, int], np.ndarray] = {}
 
 
 def path_heading(pts: np.ndarray, index: int) -> float:
@@ -60,6 +81,18 @@ def path_heading(pts: np.ndarray, index: int) -> float:
 
 
 _D2_OFFSET = 1e-3  # m²: keeps the float32 squared distances positive despite rounding
+
+
+def _ids(n: int) -> np.ndarray:
+    """(n, 1) int32 vertex numbers 0 .. n-1 (read-only, shared by the plans of n vertices)."""
+    ids = _IDS.get(n)
+    if ids is None:
+        ids = _IDS[n] = np.arange(n, dtype=np.int32)[:, None]
+        ids.flags.writeable = False
+    return ids
+
+
+_IDS: dict[int, np.ndarray] = {}
 
 
 class PlanDistance:
@@ -94,12 +127,14 @@ class PlanDistance:
         g[:, 3] = 1.0
         self._g = g
         self._low = (1 << max(1, (n - 1).bit_length())) - 1
-        self._ids = np.arange(n, dtype=np.int32)[:, None]
-        self.half = 0.5 * float(np.hypot(*np.diff(pts, axis=0).T).max()) if n > 1 else 0.0
+        self._ids = _ids(n)
+        self.half = (
+            0.5 * float(np.hypot(pts[1:, 0] - pts[:-1, 0], pts[1:, 1] - pts[:-1, 1]).max()) if n > 1 else 0.0
+        )
         self._seg = None
         if n > 1:
             rel = pts - (cx, cy)
-            d = np.diff(rel, axis=0)
+            d = rel[1:] - rel[:-1]
             den = (d * d).sum(axis=1)
             seg = np.empty((5, n - 1))  # per segment: start x, y, direction x, y, 1 / length²
             seg[:2] = rel[:-1].T
@@ -111,13 +146,15 @@ class PlanDistance:
         single = len(qx) == 1  # numpy would take gemv, whose float32 rounding differs from gemm's
         if single:
             qx, qy = np.repeat(qx, 2), np.repeat(qy, 2)
-        ux = qx - self.cx
-        uy = qy - self.cy
-        q = np.empty((4, len(qx)), dtype=np.float32)
-        q[0] = ux
-        q[1] = uy
+        m = len(qx)
+        u = np.empty((2, m))
+        np.subtract(qx, self.cx, out=u[0])
+        np.subtract(qy, self.cy, out=u[1])
+        q = np.empty((4, m), dtype=np.float32)
+        q[:2] = u
         q[2] = 1.0
-        q[3] = ux * ux + uy * uy
+        u *= u
+        np.add(u[0], u[1], out=q[3])  # the float64 sum, rounded to float32 once
         keys = (self._g @ q).view(np.int32)
         low = self._low
         np.bitwise_and(keys, ~low, out=keys)

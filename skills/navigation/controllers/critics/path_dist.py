@@ -44,7 +44,7 @@ class PathDist(Critic):
 
     def score(self, rollouts) -> np.ndarray:
         qx, qy = self.queries(rollouts)
-        vertex = self._known_vertices(rollouts.index)
+        vertex = self._known_vertices(rollouts)
         if vertex is None:
             vertex, _ = self._plan.nearest(qx, qy)
         return self._scaled(self._plan.exact(vertex, qx, qy) * self._inv)
@@ -53,17 +53,20 @@ class PathDist(Critic):
         """d_vertex - h/2 <= distance <= d_vertex (h the longest plan segment), in cells."""
         qx, qy = self.queries(rollouts)
         vertex, d2 = self._plan.nearest(qx, qy)
-        self._seen = (rollouts.index, vertex)
+        self._seen = (rollouts, vertex)
         dv = np.sqrt(np.maximum(d2, 0.0))
         upper = (dv + BOUND_SLACK) * self._inv
         lower = np.maximum(dv - (self._plan.half + BOUND_SLACK), 0.0) * self._inv
         return self._scaled(lower), self._scaled(upper)
 
-    def _known_vertices(self, index: np.ndarray) -> np.ndarray | None:
+    def _known_vertices(self, rollouts) -> np.ndarray | None:
         """The vertices ``bounds`` found this cycle for these rollouts (None: not all known)."""
         if not self._seen or not len(self._seen[0]):
             return None
-        seen, vertex = self._seen
+        seen_set, vertex = self._seen
+        if rollouts.source is not None and rollouts.source[0] is seen_set:  # taken from that set
+            return vertex[rollouts.source[1]]
+        seen, index = seen_set.index, rollouts.index
         at = np.minimum(np.searchsorted(seen, index), len(seen) - 1)
         return vertex[at] if np.array_equal(seen[at], index) else None
 
