@@ -55,7 +55,9 @@ def choose(critics: list, rollouts, prune: bool = True) -> tuple[int | None, dic
         known = scaled[i] if known is None else known + scaled[i]
     if known is None:
         known = np.zeros(n)
-    legal = np.flatnonzero(np.isfinite(known))
+    finite = np.isfinite(known)
+    every = bool(finite.all())
+    legal = np.arange(n) if every else np.flatnonzero(finite)
     if not len(legal):
         return None, {}
     if not bounded:
@@ -63,8 +65,8 @@ def choose(critics: list, rollouts, prune: bool = True) -> tuple[int | None, dic
         best = int(legal[np.argmin(total)])
         return best, {c.name: float(raw[i][best]) for i, c in enumerate(critics)}
 
-    pool = rollouts.take(legal) if len(legal) < n else rollouts
-    base = known[legal]
+    pool = rollouts if every else rollouts.take(legal)
+    base = known if every else known[legal]  # (never written to)
 
     def exact(sub, at: np.ndarray) -> tuple[np.ndarray, dict[int, np.ndarray]]:
         """Totals of ``sub``, the rollouts at positions ``at`` of ``pool``."""
