@@ -91,9 +91,11 @@ def test_the_fans_lazy_offsets_final_poses_headings_and_trajectories_are_the_eag
             assert np.array_equal(ax, x[part.index, -1] + d * c[part.index])
             assert np.array_equal(ay, y[part.index, -1] + d * s[part.index])
         i = int(rng.integers(len(fan)))
-        assert np.array_equal(fan.trajectory(i), np.column_stack([x[i], y[i], yaw[i]]))
+        assert np.array_equal(fan.trajectory(i), np.column_stack([x[i], y[i], yaw[i]]))  # one row
+        assert fan._ab is None  # nothing above needed every (w, t)
         assert fan.command(i) == tuple(float(u) for u in fan.commands[i])
         assert np.array_equal(fan.a, a) and np.array_equal(fan.b, b)
+        assert np.array_equal(fan.trajectory(i), np.column_stack([x[i], y[i], yaw[i]]))  # from ab
 
 
 def test_the_reach_box_holds_every_pose():

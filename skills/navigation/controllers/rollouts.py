@@ -345,10 +345,20 @@ class FanRollouts(Rollouts):
     def _trajectory(self, index: int) -> np.ndarray:
         i, j = divmod(index, len(self.ws))
         v = self.vs[i]
+        th = self.th[j]
+        if self._ab is not None:
+            a, b = self._ab[:, j]
+        else:  # row j of ``ab`` alone: the same operations on the same inputs
+            a = np.sin(th)
+            a -= math.sin(self.th0)
+            a *= self._inv_w[j]
+            b = np.cos(th)
+            np.subtract(math.cos(self.th0), b, out=b)
+            b *= self._inv_w[j]
         out = np.empty((len(self.times), 3))
-        out[:, 0] = self.x0 + v * self.a[j]
-        out[:, 1] = self.y0 + v * self.b[j]
-        out[:, 2] = self.th[j]
+        out[:, 0] = self.x0 + v * a
+        out[:, 1] = self.y0 + v * b
+        out[:, 2] = th
         return out
 
     def inscribed_and_last_cost(self, costmap) -> tuple[np.ndarray, np.ndarray]:
