@@ -164,27 +164,14 @@ class KairosStrategy:
             if anytime:
                 _improve(search, plans, task)
             else:
-                joined: list[KairosSearch] = []  # the canonical text's LAMA partner, if it joined
-
-                def join_canonical() -> None:  # beside the files' partner: auto(w)'s own schedule
-                    if (
-                        ordered is not None
-                        and self.lama_partner
-                        and ordered.running()
-                        and not ordered.has_plan()
-                    ):
-                        joined.append(
-                            lama_partner(canonical_kp, task.deadline, self.memory_limit_mb, partners)
-                        )
-
-                kplan = self._first(search, task, plans.stats, partners, join_canonical)
+                kplan = self._first(search, task, plans.stats, partners)
                 if kplan is not None:
                     # the plan the other of the search and its LAMA partner has by now is looked
                     # at too: which comes first depends on how the cores are shared
                     rivals = [search.first(0.0)]
                     search.abandon()
                     for other in partners:  # the files' LAMA partner, if one joined
-                        if other is not ordered and all(other is not j for j in joined):
+                        if other is not ordered:
                             rivals.append(other.first(0.0))
                             other.abandon()
                     # validated now, while the canonical text's search may still run
@@ -195,9 +182,7 @@ class KairosStrategy:
                 if ordered is not None:
                     # its first plan too, within the time limit (a search that ends without
                     # one returns at its end): the better of the two is a guarantee, not a race
-                    others = self._canonical_first(
-                        ordered, ordered_at, task, plans.stats, partners, joined[0] if joined else None
-                    )
+                    others = self._canonical_first(ordered, ordered_at, task, plans.stats, partners)
                     ordered.abandon()
                     if others:
                         plans.stats["canonical_order"] = "found" if kplan is None else "compared"
@@ -256,57 +241,45 @@ class KairosStrategy:
             later.release()
 
     def _canonical_first(
-        self,
-        ordered: KairosSearch,
-        started: float,
-        task: Task,
-        stats: dict,
-        partners: list,
-        partner: KairosSearch | None = None,
+        self, ordered: KairosSearch, started: float, task: Task, stats: dict, partners: list
     ) -> list:
         """The canonical text's first plans (none; or the first to come and whatever the other
         of the canonical search and its LAMA partner has found by then), waited for within the
         time limit, with the LAMA partner joining on the schedule :meth:`_first` gives it: the
         searches the knowledge base's own solve runs (``auto`` on models without files).
-        ``partner``: the LAMA partner already joined beside the files' own (the files' search
-        was slow too).
 
         Why the partner: without it, a canonical text whose LAMA search Kairos's default
         schedule stops (bench's IPC-style depots p03: no plan in 10 s; LAMA alone 1.8-3.1 s at
         load 10-13) held the answer until the time limit and then gave the files' longer plan
-        (82.3 against 67.3). Why it joins beside the files' partner and both plans are
-        looked at: which of the two comes first depends on how the cores are shared, and the
-        knowledge base's solve took the partner's 22.002 on IPC-style tms p03 where a partner
-        started after the files' plan came too late against the main search's 28.001."""
+        (82.3 against 67.3). Called once the files' searches are done or abandoned: at most
+        the canonical search and its partner are running then (a partner joining beside the
+        files' own as well, four searches on two cores, made slow problems time out under
+        load: IPC-style floortile p02 and tms p03 at load 8-10)."""
         deadline = task.deadline
-        if partner is None:
-            until = started + max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - started))
-            kplan = ordered.first(min(until, deadline + DEADLINE_GRACE_S) - time.monotonic())
-            if kplan is not None or not ordered.running():
-                kplan = kplan if kplan is not None else ordered.first(0.0)
-                return [kplan] if kplan is not None else []
-            if not (self.lama_partner and deadline - time.monotonic() > PARTNER_AFTER_S):
-                kplan = ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
-                return [kplan] if kplan is not None else []
-        if partner is None:
-            partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners)
+        until = started + max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - started))
+        kplan = ordered.first(min(until, deadline + DEADLINE_GRACE_S) - time.monotonic())
+        if kplan is not None or not ordered.running():
+            kplan = kplan if kplan is not None else ordered.first(0.0)
+            return [kplan] if kplan is not None else []
+        if not (self.lama_partner and deadline - time.monotonic() > PARTNER_AFTER_S):
+            kplan = ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+            return [kplan] if kplan is not None else []
+        partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners)
         own: dict = {}
         race_partner(ordered, deadline, self.memory_limit_mb, own, partners, partner)
         own_plan, partner_plan = ordered.first(0.0), partner.first(0.0)
         stats["canonical_partner"] = "found" if partner_plan is not None else "lama"
         return [p for p in (own_plan, partner_plan) if p is not None]  # (the same plan is judged once)
 
-    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list, on_partner=None):
+    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list):
         """Kairos's first plan (or None): the partner joins when Kairos's own schedule is
-        about to stop LAMA (``on_partner()`` is called then)."""
+        about to stop LAMA."""
         deadline = task.deadline
         wait = max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - time.monotonic()))
         if not self.lama_partner:
             return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
         kplan = search.first(min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S))
         if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
-            if on_partner is not None:
-                on_partner()
             kplan = race_partner(search, deadline, self.memory_limit_mb, stats, partners)
         return kplan
 
