@@ -221,8 +221,9 @@ class Planner:
     :meth:`solve`. ``workers``: number of warm UP worker processes (default 2, one per
     core; started only when a UP engine is needed). ``memory_limit_mb``: each Kairos
     search's memory limit (the LAMA partner that joins a first-plan search still running
-    after a fifth of the timeout gets half of it, so this process may reach 1.5 times the
-    limit: scaled factory at 100 objects, 3.1 GB at 2 GB) and the address-space limit
+    after a fifth of the timeout gets half of it, and joins only while the first search
+    holds at most 64 MB or 20 % of this process: ``strategies.kairos.partner_refusal``) and
+    the address-space limit
     (RLIMIT_AS) of the UP workers. ``threads``: Kairos's
     search threads (1: measured fastest to the first plan on 2 cores).
     ``native_budget_s`` / ``native_max_nodes``: the in-process search's time and node

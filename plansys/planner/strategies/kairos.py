@@ -27,6 +27,17 @@ PARSE_GRACE_S = 0.2  # how far past the deadline Kairos's parser (which holds th
 PARTNER_AFTER_S = 0.5
 PARTNER_SHARE = 0.2
 PARTNER_POLL_S = 0.005
+# the partner grounds the task a second time beside the first search, so it joins only when
+# what the first search has grown the C heap by so far (its grounding: what the partner would
+# allocate again) is at most PARTNER_FREE_MB or PARTNER_MEMORY_SHARE of the process's resident
+# size, whichever is more, and within the partner's own limit (half the search's). Why that
+# share: issue 26's bound, plansys adds at most 20 % to the peak of the engine that solves;
+# why the floor: a small task's partner costs a few MB (IPC-style depots p03: 15-25 MB), where
+# the Python process alone is more than 20 % of Kairos's peak, and it keeps that task's better
+# first plan (67.3 against 82.3). A big task gets none (simple 32 x 32 grid: ~900 MB grounded,
+# the partner doubled the peak: 2,122 against Kairos alone's 1,002 MB). See partner_refusal.
+PARTNER_MEMORY_SHARE = 0.2
+PARTNER_FREE_MB = 64.0
 # a problem read from files this small also gets a first-plan search on its canonical text
 # (plansys.planner.canonical), beside the search on the files: both first plans are waited for
 # within the time limit and the better one taken (the canonical one on a tie), so a file's
@@ -82,6 +93,7 @@ class KairosStrategy:
         self.lama_partner = lama_partner
         self._from_files = False
         self._canonical_after = False  # _parse: the canonical text searched after the files' plan
+        self._start_mb: float | None = None  # _search: heap MB in use before the first search
 
     def solve(self, task: Task) -> Outcome:
         t = time.monotonic()
@@ -100,6 +112,9 @@ class KairosStrategy:
             f"kairos: the whole task ({len(p.objects)} objects, {len(p.init_facts)} facts, "
             f"{len(p.init_fluents)} fluents), read from {texts}",
         )
+        for key in ("partner_decision", "canonical_partner_decision"):  # (see _room_for_partner)
+            if key in out.stats:
+                out.explain.append(f"kairos: {out.stats[key]}")
         task.attempts.append(out)
         return out
 
@@ -139,7 +154,10 @@ class KairosStrategy:
         return kp, (canonical if canonical is not kp else None)
 
     def _search(self, task: Task, kp, canonical_kp=None) -> Outcome:
+        from plansys.planner.memory_use import in_use_mb
+
         anytime = task.anytime
+        self._start_mb = in_use_mb()  # (the LAMA partners' room is measured from here)
         search = KairosSearch(
             kp,
             timeout=max(0.001, max(task.deadline, self.horizon or 0.0) - time.monotonic()),
@@ -264,6 +282,10 @@ class KairosStrategy:
         if not (self.lama_partner and deadline - time.monotonic() > PARTNER_AFTER_S):
             kplan = ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
             return [kplan] if kplan is not None else []
+        if not self._room_for_partner(stats, "canonical_partner_decision", "the canonical text's search"):
+            stats["canonical_partner"] = "refused"
+            kplan = ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+            return [kplan] if kplan is not None else []
         partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners)
         own: dict = {}
         race_partner(ordered, deadline, self.memory_limit_mb, own, partners, partner)
@@ -280,8 +302,61 @@ class KairosStrategy:
             return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
         kplan = search.first(min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S))
         if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
+            if not self._room_for_partner(stats, "partner_decision", "first search"):
+                stats["partner"] = "refused"
+                return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
             kplan = race_partner(search, deadline, self.memory_limit_mb, stats, partners)
         return kplan
+
+    def _room_for_partner(self, stats: dict, key: str, searched: str) -> bool:
+        """Whether a LAMA partner may join now: :func:`partner_refusal` on what this process's
+        heap has grown by since the first search started (the canonical text's search beside
+        the files' counts too: the process holds both). The decision goes to ``stats[key]``,
+        the sentence ``--explain`` prints."""
+        from plansys.planner.memory_use import in_use_mb, resident_mb
+
+        now_mb, rss_mb = in_use_mb(), resident_mb()
+        grown = None if now_mb is None or self._start_mb is None else max(0.0, now_mb - self._start_mb)
+        why = partner_refusal(grown, rss_mb, self.memory_limit_mb)
+        if why is not None:
+            stats[key] = f"{searched} slow, no LAMA partner: {why}"
+            return False
+        held = (
+            "" if grown is None else f" (the searches hold {grown:.0f} MB of the process's {rss_mb or 0:.0f})"
+        )
+        stats[key] = f"{searched} slow, a LAMA partner search joined it{held}"
+        return True
+
+
+def partner_refusal(grown_mb: float | None, rss_mb: float | None, memory_limit_mb: int) -> str | None:
+    """Why a LAMA partner may not join a first search now, or None when it may.
+
+    ``grown_mb``: what the first search has grown this process's heap by since it started
+    (None: not measured, the partner joins as it always did); ``rss_mb``: the process's
+    resident size now (None: unknown); ``memory_limit_mb``: the first search's limit (the
+    partner gets half). Refused when ``grown_mb`` (what the partner would allocate again) is
+    more than ``PARTNER_FREE_MB`` and more than ``PARTNER_MEMORY_SHARE`` of ``rss_mb``, or
+    more than the partner's own limit. Deterministic in its arguments; see
+    ``PARTNER_MEMORY_SHARE`` for why."""
+    if grown_mb is None:
+        return None
+    room = max(PARTNER_FREE_MB, PARTNER_MEMORY_SHARE * (rss_mb or 0.0))
+    if grown_mb > partner_limit_mb(memory_limit_mb):
+        return (
+            f"the searches so far hold {grown_mb:.0f} MB, more than the partner's "
+            f"{partner_limit_mb(memory_limit_mb)} MB limit"
+        )
+    if grown_mb > room:
+        return (
+            f"the searches so far hold {grown_mb:.0f} MB of the process's {rss_mb or 0:.0f}: a second "
+            f"grounding would add more than {PARTNER_MEMORY_SHARE:.0%} (or {PARTNER_FREE_MB:.0f} MB)"
+        )
+    return None
+
+
+def partner_limit_mb(memory_limit_mb: int) -> int:
+    """The LAMA partner's memory limit: half the first search's (at least 64 MB)."""
+    return max(64, memory_limit_mb // 2)
 
 
 def lama_partner(kproblem, deadline: float, memory_limit_mb: int, partners: list) -> KairosSearch:
@@ -291,7 +366,7 @@ def lama_partner(kproblem, deadline: float, memory_limit_mb: int, partners: list
         kproblem,
         timeout=max(0.001, deadline - time.monotonic()),
         anytime=False,
-        memory_limit_mb=max(64, memory_limit_mb // 2),
+        memory_limit_mb=partner_limit_mb(memory_limit_mb),
         threads=1,
         search="lama",
     )
