@@ -17,6 +17,11 @@ tree passes ``--memory``, and counts any process of the group that survives):
   stopped at the budget (plansys's anytime also runs Kairos on the cores, up to 4);
 * ``plansys-kairos`` (not by default): ``planner="kairos"``, Kairos through plansys.
 
+``--base REV``: every plansys solver also runs from git revision REV's ``plansys`` package
+(``git archive``, first on the child's ``PYTHONPATH``) as ``<solver>@base``, each problem's
+solvers in alternating order; the per-problem peak-RSS table then sets both beside Kairos
+alone (issue 26's memory bound: plansys at most 1.2 x the engine's peak), with the load.
+
 Times: ``read`` is reading the files into the solver's own model (plansys's reader; Kairos's
 ``parse_domain``/``parse_problem``), outside the solve; ``first`` is from the solve call to
 the first plan, after a warm-up solve of a one-action problem in the same process (a warm
@@ -32,6 +37,8 @@ Usage::
     python benchmarks/bench_planning_suite.py --sets scaled --sizes 10,1000,20000 --limit 20
     python benchmarks/bench_planning_suite.py --sets scale --limit 60 --threads 2 --memory 8192 \
         --solvers plansys-auto,kairos-first       # issue 26's targets: PlanSys2 domains at scale
+    python benchmarks/bench_planning_suite.py --sets scale --limit 60 --threads 2 --memory 8192 \
+        --solvers plansys-kairos,kairos-first --sizes 448,1000,1054 --base main   # memory, A/B
     ... --solvers plansys-auto,kairos-first --json out.json --details
 """
 
@@ -221,6 +228,8 @@ def child_plansys(
         "read_s": read_s,
         "engine": getattr(res, "engine", None) or getattr(res, "planner", None),
     }
+    partner = [a.stats["partner"] for a in getattr(res, "attempts", None) or [] if "partner" in a.stats]
+    out["partner"] = partner[0] if partner else None  # (the LAMA partner of a slow Kairos search)
     if res.plan is not None and res.status == SOLVED:
         out["plan"] = _plan_items_plansys(res.plan)
         out["first_s"] = plans[0][0] if plans else wall
@@ -368,6 +377,8 @@ class Run:
     validators: dict = field(default_factory=dict)
     improvements: list = field(default_factory=list)
     plan: list | None = None
+    load: float | None = None  # 1-min load average when the run started
+    partner: str | None = None  # plansys: its Kairos search's LAMA partner ("lama", "refused")
 
     @property
     def ok(self) -> bool:
@@ -404,14 +415,29 @@ def _session_members(sid: int) -> list[int]:
     return out
 
 
-def run_child(case: Case, solver: str, limit: float, budget: float, memory_mb: int, threads: int = 1) -> Run:
+def run_child(
+    case: Case,
+    solver: str,
+    limit: float,
+    budget: float,
+    memory_mb: int,
+    threads: int = 1,
+    base_path: str | None = None,
+) -> Run:
+    """One solver on one problem in a child process. ``solver`` ending in ``@base``: that
+    plansys solver from ``base_path`` (a revision's package, first on ``PYTHONPATH``)."""
     import psutil
 
-    run = Run(case, solver)
-    cmd = [sys.executable, __file__, "--child", solver, case.domain, case.problem, str(limit), str(budget)]
+    run = Run(case, solver, load=os.getloadavg()[0])
+    name, _, at = solver.partition("@")
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    if at:
+        env["PYTHONPATH"] = str(base_path)
+    cmd = [sys.executable, __file__, "--child", name, case.domain, case.problem, str(limit), str(budget)]
     cmd += [str(memory_mb), str(threads)]
     proc = subprocess.Popen(
-        cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, start_new_session=True
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, start_new_session=True, env=env
     )
     lines: list[str] = []
     got = threading.Event()
@@ -483,6 +509,7 @@ def run_child(case: Case, solver: str, limit: float, budget: float, memory_mb: i
             run.first_s = res.get("first_s")
             run.improvements = res.get("improvements") or []
             run.plan = res.get("plan")
+            run.partner = res.get("partner")
         elif tag == "VALID":
             _judge(run, json.loads(body))
     if not run.killed and not any(x.startswith("RESULT ") for x in lines):
@@ -652,6 +679,8 @@ def report(runs: list[Run], solvers: list[str], limit: float, budget: float, det
         rows.append(row)
     out.append(_table(["set", "size", *solvers], rows))
 
+    out.append(memory_report(runs, solvers, cases, by))
+
     out.append(f"\n## Timeouts (solve call wall time minus the {limit:g} s limit) and survivors\n")
     rows = []
     for s in solvers:
@@ -728,6 +757,47 @@ def report(runs: list[Run], solvers: list[str], limit: float, budget: float, det
     return "\n".join(out)
 
 
+MEMORY_BOUND = 1.2  # issue 26: plansys's model, knowledge base and validator add at most 20 %
+
+
+def memory_report(runs: list[Run], solvers: list[str], cases: list, by: dict) -> str:
+    """Per problem: each plansys solver's peak RSS against Kairos alone's (``kairos-first``),
+    with the status, the LAMA partner's decision and the load at each run. Printed for the
+    scale set and with ``--base``; empty without ``kairos-first``."""
+    ref = "kairos-first"
+    mine = [s for s in solvers if s.startswith("plansys")]
+    if ref not in solvers or not mine:
+        return ""
+    keys = [k for k in cases if k[1] == "scale" or any("@" in s for s in mine)]
+    if not keys:
+        return ""
+    out = [
+        f"\n## Peak RSS per problem against {ref} (MB; plansys / {ref}, bound {MEMORY_BOUND:g} x; "
+        "status, partner, load at the run)\n"
+    ]
+    rows, over = [], []
+    for key in keys:
+        rk = by.get((*key, ref))
+        if rk is None:
+            continue
+        row = [key[0], f"{rk.peak_rss_mb:.0f} ({rk.status}, load {rk.load or 0:.1f})"]
+        for s in mine:
+            r = by.get((*key, s))
+            if r is None:
+                row.append("")
+                continue
+            ratio = r.peak_rss_mb / rk.peak_rss_mb if rk.peak_rss_mb else float("nan")
+            if ratio > MEMORY_BOUND:
+                over.append(f"{key[0]} [{s}] {ratio:.2f} x")
+            row.append(
+                f"{r.peak_rss_mb:.0f} = {ratio:.2f} x ({r.status}, partner {r.partner or '-'}, load {r.load or 0:.1f})"
+            )
+        rows.append(row)
+    out.append(_table(["problem", ref, *mine], rows))
+    out.append(f"\nabove {MEMORY_BOUND:g} x {ref}'s peak: {', '.join(over) or 'none'}")
+    return "\n".join(out)
+
+
 def scale_report(runs: list[Run], solvers: list[str], limit: float) -> str:
     """Issue 26's targets on the scale set, plansys-auto against kairos-first, per problem."""
     a, b = "plansys-auto", "kairos-first"
@@ -793,6 +863,23 @@ def _ints(text: str) -> tuple[int, ...]:
     return tuple(int(x) for x in text.split(",") if x.strip())
 
 
+def _rev(rev: str) -> str:
+    got = subprocess.run(
+        ["git", "-C", str(HERE), "rev-parse", "--short", rev], capture_output=True, text=True
+    )
+    return got.stdout.strip() or "?"
+
+
+def _extract_base(rev: str, folder: Path) -> Path:
+    """``rev``'s ``plansys`` package extracted into ``folder`` (for the child's PYTHONPATH)."""
+    folder.mkdir(parents=True)
+    archive = subprocess.run(
+        ["git", "-C", str(HERE.parent), "archive", rev, "plansys"], capture_output=True, check=True
+    )
+    subprocess.run(["tar", "-x", "-C", str(folder)], input=archive.stdout, check=True)
+    return folder
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "--child":
@@ -819,6 +906,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--details", action="store_true", help="a line per problem")
     ap.add_argument("--json", type=Path, help="write every run here")
+    ap.add_argument("--base", help="also run every plansys solver from this git revision (<solver>@base)")
     args = ap.parse_args(argv)
     limit = args.limit or (2.0 if args.quick else 20.0)
     budget = args.budget or (0.5 if args.quick else 10.0)
@@ -829,6 +917,10 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"unknown solver(s) {', '.join(unknown)}; choose from {', '.join(ALL_SOLVERS)}")
     sets = [s for s in args.sets.split(",") if s]
     tmp = tempfile.TemporaryDirectory(prefix="plansys-bench-")
+    base_path = None
+    if args.base:
+        base_path = _extract_base(args.base, Path(tmp.name) / "base")
+        solvers = [x for s in solvers for x in ((f"{s}@base", s) if s.startswith("plansys") else (s,))]
     cases: list[Case] = []
     if "ipc" in sets:
         cases += ipc_cases(args.quick)
@@ -851,23 +943,29 @@ def main(argv: list[str] | None = None) -> int:
         f"budget {budget:g} s, memory {args.memory} MB\n"
         f"kairos {kairos.version()} (first plan: {args.threads} thread(s); anytime: the cores, up to 4), plansys {rev.stdout.strip() or '?'}, "
         f"python {platform.python_version()}, {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}\n"
-        f"load at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
+        + (
+            f"base: {args.base} ({_rev(args.base)}), its plansys package first on PYTHONPATH (<solver>@base)\n"
+            if args.base
+            else ""
+        )
+        + f"load at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
         f"({os.cpu_count()} cores)\n{_floors()}",
         flush=True,
     )
     gaps = {}
     for s in solvers:
         if s.startswith("plansys"):
-            gaps[s] = _plansys_feature_gap(s)
+            gaps[s] = _plansys_feature_gap(s.partition("@")[0])
     runs: list[Run] = []
     t_all = time.monotonic()
     for i, case in enumerate(cases, 1):
         line = []
-        for s in solvers:
+        order = solvers[::-1] if args.base and i % 2 == 0 else solvers  # (A/B: alternate)
+        for s in order:
             if gaps.get(s):
                 run = Run(case, s, status="missing", message=gaps[s])
             else:
-                run = run_child(case, s, limit, budget, args.memory, args.threads)
+                run = run_child(case, s, limit, budget, args.memory, args.threads, base_path)
             runs.append(run)
             line.append(
                 f"{s} {run.status}" + (f" {run.first_s:.3f}s mk {run.makespan:.1f}" if run.ok else "")
