@@ -45,7 +45,8 @@ class Outcome:
     accepted the plan, and what each said when they differed. ``rejected_plans``: why
     plans the engine found were rejected. ``stats``: the engine's own counters and flags
     (Kairos: ``ground_ms``, ``search_ms``, ``expanded``, ``plans``, ``shifted``,
-    ``partner``, ``partner_found``, ``first_plan_after_budget``; native: ``expanded``; UP:
+    ``partner`` (``lama`` or ``refused``), ``partner_found``, ``partner_decision``,
+    ``first_plan_after_budget``; native: ``expanded``; UP:
     ``engine_time_s``, ``worker_time_s``), for people and benchmarks, never for the policy.
     ``explain``: what the strategy did, a line each (the technique, the task's size before and
     after each pass; ``plansys plan --explain`` prints them).
