@@ -228,8 +228,14 @@ def child_plansys(
         "read_s": read_s,
         "engine": getattr(res, "engine", None) or getattr(res, "planner", None),
     }
-    partner = [a.stats["partner"] for a in getattr(res, "attempts", None) or [] if "partner" in a.stats]
-    out["partner"] = partner[0] if partner else None  # (the LAMA partner of a slow Kairos search)
+    # the LAMA partner of a slow Kairos search (of the files' text; of the canonical text's)
+    said = [
+        f"{label}{a.stats[key]}"
+        for a in getattr(res, "attempts", None) or []
+        for key, label in (("partner", ""), ("canonical_partner", "canonical "))
+        if key in a.stats
+    ]
+    out["partner"] = ", ".join(said) or None
     if res.plan is not None and res.status == SOLVED:
         out["plan"] = _plan_items_plansys(res.plan)
         out["first_s"] = plans[0][0] if plans else wall
@@ -378,7 +384,7 @@ class Run:
     improvements: list = field(default_factory=list)
     plan: list | None = None
     load: float | None = None  # 1-min load average when the run started
-    partner: str | None = None  # plansys: its Kairos search's LAMA partner ("lama", "refused")
+    partner: str | None = None  # plansys: its Kairos searches' LAMA partners ("lama", "refused")
 
     @property
     def ok(self) -> bool:
