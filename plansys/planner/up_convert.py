@@ -148,6 +148,11 @@ class _Converter:
         self._obj_root: bool | None = None  # computed on first need (_object_has_instances)
         self.member: dict[str, Any] = {}
         self._hierarchy = None  # TypeHierarchy, made on first need (_member_types)
+        # objects, facts, fluents and the goal's conjuncts reach UP in one order whatever order
+        # the knowledge base was filled in (an engine's ties follow its input's order)
+        from plansys.planner.canonical import canonical_order
+
+        self.order = canonical_order(domain)
 
     # -- names --------------------------------------------------------------
     def _unique(self, name: str, kind: dict[str, str]) -> str:
@@ -261,7 +266,8 @@ class _Converter:
             self.fluents[name] = f
             # PDDL leaves unset fluents undefined; UP needs a value: 0 is the conventional default.
             prob.add_fluent(f, default_initial_value=0)
-        for decl in list(self.d.constants.values()) + list(self.p.objects.values()):
+        objects = sorted(self.p.objects.values(), key=self.order.objects)
+        for decl in list(self.d.constants.values()) + objects:
             if decl.name in self.objects:
                 continue
             o = upm.Object(self._unique(decl.name, self.names.objects), self._type(decl.type), self.env)
@@ -510,11 +516,12 @@ class _Converter:
         from unified_planning.model.timing import GlobalStartTiming
 
         em, prob = self.em, self.prob
-        for ga in self.p.init_facts:
+        order = self.order
+        for ga in sorted(self.p.init_facts, key=order.facts):
             if ga.predicate not in self.fluents:
                 raise UnsupportedFeature(f"init fact on unknown or derived predicate {ga.predicate}")
             prob.set_initial_value(self.fluents[ga.predicate](*[self._obj(x) for x in ga.args]), em.TRUE())
-        for key, val in self.p.init_fluents.items():
+        for key, val in sorted(self.p.init_fluents.items(), key=lambda kv: order.fluents(kv[0])):
             name, *args = key
             if name in self.d.functions and name not in self.fluents:
                 continue  # an unused function (see declare)
@@ -537,7 +544,10 @@ class _Converter:
                     prob.add_decrease_effect(_t, fl, val)
 
             self.effects((tl.effect,), {}, add)
-        g = self.cond(self.p.goal, {})
+        goal = self.p.goal
+        if isinstance(goal, m.And):
+            goal = m.And(tuple(sorted(goal.args, key=order.goal)))
+        g = self.cond(goal, {})
         if not g.is_true():
             prob.add_goal(g)
         met = self.p.metric
