@@ -234,6 +234,13 @@ def run(args: argparse.Namespace) -> int:
         os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     if args.timeout is None or not args.timeout > 0:
         raise ConfigError(f"--timeout must be a positive number of seconds, not {args.timeout}")
+    if args.memory is not None:
+        from plansys.planner.portfolio import MAX_MEMORY_MB
+
+        if not 0 < args.memory <= MAX_MEMORY_MB:
+            raise ConfigError(
+                f"--memory must be a whole number of MB from 1 to {MAX_MEMORY_MB}, not {args.memory}"
+            )
     if args.quality_budget is not None and not args.quality_budget > 0:
         raise ConfigError(f"--quality-budget must be a positive number of seconds, not {args.quality_budget}")
     # the whole command ends by the timeout; --quality-budget bounds only the search for better

@@ -67,6 +67,8 @@ AUTO_NATIVE_MAX_NODES = 20_000
 # the UP race's engines, in order, for temporal and for classical problems
 UP_ORDER_TEMPORAL = ("fast-downward", "aries", "tamer", "pyperplan")
 UP_ORDER_CLASSICAL = ("fast-downward", "tamer", "aries", "pyperplan")
+# the largest memory limit: Kairos takes it as a 64-bit count of MB, RLIMIT_AS as bytes
+MAX_MEMORY_MB = 2**40
 UP_VALIDATE_GRACE_S = 0.1  # how long past the deadline UP's validator may answer (validate="up")
 
 
@@ -257,7 +259,13 @@ class Planner:
         self.validate = validate
         self.native_budget_s = native_budget_s
         self.native_max_nodes = native_max_nodes
-        self.memory_limit_mb = int(memory_limit_mb) if memory_limit_mb else DEFAULT_MEMORY_MB
+        if memory_limit_mb is not None and not (
+            isinstance(memory_limit_mb, int) and 0 < memory_limit_mb <= MAX_MEMORY_MB
+        ):
+            raise PlannerError(
+                f"memory_limit_mb must be a whole number of MB from 1 to {MAX_MEMORY_MB}, not {memory_limit_mb!r}"
+            )
+        self.memory_limit_mb = memory_limit_mb or DEFAULT_MEMORY_MB
         self.threads = max(1, int(threads))
         self._workers = max(1, int(workers))
         self._pool = None
