@@ -49,6 +49,7 @@ from plansys.pddl.model import (
     Parameter,
     Problem,
     Term,
+    TimedLiteral,
     TimeRef,
     Variable,
 )
@@ -71,7 +72,8 @@ class ProblemOrder:
 
     ``objects``: a key of an :class:`~plansys.pddl.model.ObjectDecl`; ``facts``: of a
     :class:`~plansys.pddl.model.GroundAtom`; ``fluents``: of a ``(function, *args)`` key;
-    ``goal``: of each top-level conjunct of the goal. Why: an engine's search may break ties
+    ``goal``: of each top-level conjunct of the goal; ``timed_literals``: of a
+    :class:`~plansys.pddl.model.TimedLiteral` (None: as the problem lists them). Why: an engine's search may break ties
     in the order of the text (Kairos does), so a caller that wants one text per problem,
     whatever order its parts were added in, chooses the order here."""
 
@@ -79,6 +81,7 @@ class ProblemOrder:
     facts: Callable[[GroundAtom], Any] | None = None
     fluents: Callable[[tuple[str, ...]], Any] | None = None
     goal: Callable[[Formula], Any] | None = None
+    timed_literals: Callable[[TimedLiteral], Any] | None = None
 
 
 def format_number(v: float) -> str:
@@ -327,7 +330,10 @@ class _Writer:
         )
         for key, value in fluents:
             L.append(f"    (= ({' '.join(self.d(k) for k in key)}) {format_number(value)})")
-        for til in prob.timed_literals:
+        tils = prob.timed_literals
+        if order.timed_literals is not None:
+            tils = sorted(tils, key=order.timed_literals)
+        for til in tils:
             e = til.effect
             if isinstance(e, NumericEffect) and e.op == "assign":
                 body = f"(= {self.expr(e.fluent)} {self.expr(e.value)})"

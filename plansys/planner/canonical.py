@@ -7,8 +7,9 @@ sorted by name). A knowledge base lists facts in the order they were added, so i
 depended on that order. :func:`canonical_order` is the order plansys hands to engines
 instead: objects by type (as the domain declares its types) and name, facts that actions
 change before static ones (each group by predicate, in declaration order, then by
-argument), fluents the same way, the goal's conjuncts by predicate and argument; names
-compare in natural order (``wp2`` before ``wp10``).
+argument), fluents the same way, timed initial literals by time and text, the goal's
+conjuncts by predicate and argument (and the conjunctions and disjunctions inside it, by
+:func:`canonical_goal`); names compare in natural order (``wp2`` before ``wp10``).
 """
 
 from __future__ import annotations
@@ -70,9 +71,27 @@ def canonical_order(domain: m.Domain) -> ProblemOrder:
                 _args_key(terms),
                 isinstance(f, m.Not),
             )
-        return (1,)  # other conjuncts keep their order, after the atoms (sorted is stable)
+        return (1, writer.write_formula(f))  # other conjuncts after the atoms, by their text
 
-    return ProblemOrder(objects=obj, facts=fact, fluents=fluent, goal=goal)
+    def timed(til: m.TimedLiteral) -> tuple:
+        return (til.time, writer.write_effect(til.effect))
+
+    return ProblemOrder(objects=obj, facts=fact, fluents=fluent, goal=goal, timed_literals=timed)
+
+
+def canonical_goal(order: ProblemOrder, goal: m.Formula) -> m.Formula:
+    """``goal`` with the arguments of every conjunction and disjunction in it, at any depth,
+    sorted by ``order.goal`` (innermost first, so equal subformulas get equal texts): the
+    same formula whatever order its parts were written in."""
+    if isinstance(goal, (m.And, m.Or)):
+        return type(goal)(tuple(sorted((canonical_goal(order, a) for a in goal.args), key=order.goal)))
+    if isinstance(goal, m.Not):
+        return m.Not(canonical_goal(order, goal.arg))
+    if isinstance(goal, m.Imply):
+        return m.Imply(canonical_goal(order, goal.antecedent), canonical_goal(order, goal.consequent))
+    if isinstance(goal, (m.Exists, m.Forall)):
+        return type(goal)(goal.params, canonical_goal(order, goal.body))
+    return goal
 
 
 _MEMO: list[tuple] = []  # (ModelSnapshot(domain), ModelSnapshot(problem), texts), most recent first
@@ -88,7 +107,12 @@ def canonical_texts(domain: m.Domain, problem: m.Problem) -> tuple[str, str]:
     for dsnap, psnap, texts in _MEMO:
         if psnap.matches(problem) and dsnap.matches(domain):
             return texts
-    texts = writer.write_domain(domain), writer.write_problem(problem, domain, canonical_order(domain))
-    _MEMO.insert(0, (ModelSnapshot(domain), ModelSnapshot(problem), texts))
+    from dataclasses import replace
+
+    snaps = ModelSnapshot(domain), ModelSnapshot(problem)
+    order = canonical_order(domain)
+    ordered = replace(problem, goal=canonical_goal(order, problem.goal))
+    texts = writer.write_domain(domain), writer.write_problem(ordered, domain, order)
+    _MEMO.insert(0, (*snaps, texts))
     del _MEMO[_MEMO_MAX:]
     return texts

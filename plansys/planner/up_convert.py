@@ -530,7 +530,7 @@ class _Converter:
             prob.set_initial_value(
                 self.fluents[name](*[self._obj(x) for x in args]), self.num(m.Number(val), {})
             )
-        for tl in self.p.timed_literals:
+        for tl in sorted(self.p.timed_literals, key=order.timed_literals):
             t = GlobalStartTiming(_fraction(tl.time))
 
             def add(kind, fl, val, c, fa, _t=t):
@@ -544,10 +544,9 @@ class _Converter:
                     prob.add_decrease_effect(_t, fl, val)
 
             self.effects((tl.effect,), {}, add)
-        goal = self.p.goal
-        if isinstance(goal, m.And):
-            goal = m.And(tuple(sorted(goal.args, key=order.goal)))
-        g = self.cond(goal, {})
+        from plansys.planner.canonical import canonical_goal
+
+        g = self.cond(canonical_goal(order, self.p.goal), {})
         if not g.is_true():
             prob.add_goal(g)
         met = self.p.metric
