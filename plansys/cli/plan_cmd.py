@@ -313,17 +313,23 @@ def _plan(args: argparse.Namespace, t0: float, answered: threading.Event | None 
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     result.peak_memory_mb = max(result.peak_memory_mb or 0.0, rss_mb)
     explain = getattr(args, "explain", False)
+    # an engine that says nothing of its own (the in-process search, a UP engine) planned the
+    # whole task as read: that, with its size, in the text and the JSON alike
+    explained = list(result.explain) or [
+        f"{result.engine}: the whole task ({len(problem.objects)} objects, {len(problem.init_facts)} "
+        f"facts, {len(problem.init_fluents)} fluents)"
+    ]
     if args.json:
         doc = result.to_json_dict()
         if explain:
-            doc["explain"] = list(result.explain)
+            doc["explain"] = explained
         print_json(doc)
     elif result.plan is not None and not args.anytime:
         text = result.plan.to_text()
         if text:
             print(text)
     if explain and not args.json:
-        for line in result.explain or [f"{result.engine}: the whole task"]:
+        for line in explained:
             print(f"; {line}", file=sys.stderr)
     print(result.summary(), file=sys.stderr)
     return 0 if result.solved else 1
