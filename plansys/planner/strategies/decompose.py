@@ -41,6 +41,7 @@ MAX_SUBPROBLEMS = 400  # the tours grow so that about this many are planned
 SUBPROBLEM_LIMIT_S = (3.0, 10.0, 10.0, 10.0)  # at most this long for one subproblem's plan, by level
 NUMERIC_PLACE_CHUNK = 4  # tours when conditions compare numbers (fuel): Kairos is slower there
 MAX_REPAIRS = 50  # subgoals planned again after a later subproblem undid them
+MAX_RETURN_PASSES = 3  # rounds of planning again the goals true at the start that subplans undid
 REASSIGN = 3  # other agents tried for subgoals their agent cannot achieve
 MAX_SHAPES = 4096  # subproblem shapes whose plans are kept for their copies
 RESTRICT_SHARE = 0.8  # Kairos judges the merged plan on its objects when they are at most this share
@@ -157,7 +158,21 @@ class _Agenda:
         achieved: dict[tuple, object] = {}  # the subgoals achieved so far, by fact, in order
         repairs = 0
         count = 0
-        while queue:
+        # goals that hold at the start are no subtask; a subplan may undo them (a robot that
+        # must be back at its base): once the queue is empty, those that no longer hold are
+        # planned again, for the agent they name
+        held = [g for g in dict.fromkeys(self._goal_facts()) if g.key() in self.world.facts]
+        returned = passes = 0
+        while True:
+            if not queue:
+                lost = [g for g in held if g.key() not in self.world.facts]
+                if not lost:
+                    break
+                passes += 1
+                if passes > MAX_RETURN_PASSES:
+                    return self._fail("error", "goals true at the start kept being undone by other subgoals")
+                returned += len(lost)
+                queue.extend(self._by_agent(lost))
             if time.monotonic() >= task.deadline:
                 return self._fail("timeout", f"the deadline came after {count} of the subproblems")
             sub = queue.popleft()
@@ -185,7 +200,27 @@ class _Agenda:
                 queue.appendleft(SubTask(sub.agent, undone))
         if repairs:
             self.lines.append(f"agenda: {repairs} subgoals planned again after a later subproblem undid them")
+        if returned:
+            self.lines.append(
+                f"agenda: {returned} goals true at the start planned again after subplans undid them"
+            )
         return self._merge(count)
+
+    def _goal_facts(self) -> list:
+        from plansys.planner.passes.decompose import goal_facts
+
+        return goal_facts(self.task.problem.goal) or []
+
+    def _by_agent(self, goals: list) -> list:
+        """``goals`` as subtasks: those naming an agent together for it, the others for none."""
+        from plansys.planner.passes.decompose import SubTask
+
+        agents = set(self.selector.roles.agents)
+        mine: dict = {}
+        for g in goals:
+            agent = next((a for a in g.args if a in agents), None)
+            mine.setdefault(agent, []).append(g)
+        return [SubTask(a, gs, named=a is not None) for a, gs in mine.items()]
 
     def _subplan(self, sub, count: int):
         """Plan ``sub`` (escalating the selection level until a plan comes); progress the
