@@ -415,6 +415,8 @@ class Planner:
                 task.memo[DECOMPOSE] = True
             if rule.stands(task, out):
                 return out, rule.strategy
+            if rule.strategy == DECOMPOSE:  # why another technique answers (--explain)
+                task.explain.append(f"decompose: gave up ({out.status}): {out.message.splitlines()[0]}")
         return _no_answer_stood(task, answers), ""
 
     def _strategy(self, name: str, task: Task, answers: dict[str, Outcome] | None = None):
