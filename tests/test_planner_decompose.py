@@ -262,6 +262,15 @@ def test_patrol_goals_are_shared_out_evenly_between_robots():
     assert len(counts) == len(r.agents) and counts[-1] <= 1.3 * counts[0]
 
 
+def test_each_patrol_robot_walks_its_whole_region_in_one_subproblem():
+    # one tour per robot (up to PLACE_CHUNK places): fewer, larger tours were faster and
+    # shorter than tours of 16 (patrol at 1,000 objects: 67 subproblems -> 11)
+    d, p = _models(scale_domain("patrol"), problem_text("patrol", 120))
+    out = _decompose(d, p)
+    assert out.solved and out.stats["subproblems"] == len(roles(d, p, statics(d)).agents) == 4
+    assert validate_plan(d, p, out.plan).ok
+
+
 def test_plan_explain_says_a_large_factory_was_decomposed(tmp_path):
     (tmp_path / "domain.pddl").write_text(corpus_file(FACTORY).read_text())
     (tmp_path / "problem.pddl").write_text(plansys2_factory_problem_text(cars=75, robots=10))

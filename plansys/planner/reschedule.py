@@ -321,11 +321,12 @@ def left_shift(plan, is_valid, deadline: float, eps: float = DEFAULT_EPS):
     return Plan(items=sorted(items, key=lambda i: i.start))
 
 
-def drop_redundant(plan, is_valid, deadline: float):
+def drop_redundant(plan, is_valid, deadline: float, needed: set[int] | frozenset = frozenset()):
     """``plan`` without the actions it does not need: each action, from the last to the
     first, is left out when the plan without it is still valid (``is_valid(plan) -> bool``)
     and no longer, as long as ``time.monotonic() < deadline``. Returns ``plan`` itself when
-    none could go.
+    none could go. ``needed``: indexes, in start order (a stable sort), of actions not to try
+    (:func:`plansys.planner.support.needed_actions`).
 
     Why: an anytime search keeps the first plan's detours its later, better plans inherit;
     an action whose effects nothing needs keeps its place in the schedule and may hold up
@@ -339,6 +340,8 @@ def drop_redundant(plan, is_valid, deadline: float):
     items = sorted(plan.items, key=lambda i: i.start)
     dropped = False
     for k in range(len(items) - 1, -1, -1):
+        if k in needed:
+            continue
         if time.monotonic() >= deadline:
             break
         candidate = Plan(items=items[:k] + items[k + 1 :])

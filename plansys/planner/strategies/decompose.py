@@ -36,7 +36,11 @@ from plansys.semantics.heap_trim import trim_heap
 DECOMPOSE = "decompose"
 STEP_EPS = 0.001  # between two subplans of the sequence
 CHUNK = 2  # subgoals per subproblem (see passes.decompose)
-PLACE_CHUNK = 16  # subgoals at places per subproblem, at least (one agent's tour)
+# subgoals at places per subproblem, at least (one agent's tour). Why that many: fewer, larger
+# tours are both faster and shorter (patrol at 1,000 objects, 11 robots, warm: 16 a tour 67
+# subproblems, 1.0 s, makespan 1590.3; 128: 11 subproblems, 0.27 s, 1365.3; at 5,000 objects
+# 4.6 -> 2.5 s, 3615.7 -> 3280.7), Kairos's time on one robot's tour of ~100 places ~7 ms
+PLACE_CHUNK = 128
 MAX_SUBPROBLEMS = 400  # the tours grow so that about this many are planned
 SUBPROBLEM_LIMIT_S = (3.0, 10.0, 10.0, 10.0)  # at most this long for one subproblem's plan, by level
 NUMERIC_PLACE_CHUNK = 4  # tours when conditions compare numbers (fuel): Kairos is slower there
@@ -409,7 +413,8 @@ class _Agenda:
         (:func:`~plansys.planner.reschedule.drop_redundant`, for as long as the decomposition
         took, at least ``REDUNDANT_MIN_S``, at most ``REDUNDANT_SHARE`` of the time left), rescheduled, as its verdict from ``task.check``, when it is valid and
         shorter; else None. ``judged_s``: how long judging the merged plan took (no candidate
-        is tried when one would not fit the time).
+        is tried when one would not fit the time). The actions some later condition or the
+        goal surely needs (:func:`~plansys.planner.support.needed_actions`) are not tried.
 
         Why: each subplan ends where its subproblem allows the next to begin (a car at a gas
         station, refuelled), and the sequence keeps every such step a later subplan made
@@ -424,7 +429,13 @@ class _Agenda:
         if now + judged_s >= until:
             return None
         plan = verdict.plan
-        lean = drop_redundant(plan, lambda p: check.native(p, expect_valid=False)[0], until)
+        from plansys.planner.support import needed_actions
+
+        order = sorted(plan.items, key=lambda i: i.start)
+        needed = needed_actions(self.task.domain, self.task.problem, order)
+        if len(needed) == len(order):
+            return None
+        lean = drop_redundant(plan, lambda p: check.native(p, expect_valid=False)[0], until, needed)
         if lean is plan:
             return None
         try:
