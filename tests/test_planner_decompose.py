@@ -102,6 +102,42 @@ def test_a_road_trips_cars_end_each_subplan_at_a_gas_station():
     merged = next(x for x in out.explain if x.startswith("merged:"))
     kept = int(re.search(r"the problem on the (\d+) objects the plan and the goal name", merged).group(1))
     assert kept < 0.8 * len(p.objects)
+    # ... and without the static facts and fluents none of the plan's actions reads
+    assert int(re.search(r"without the (\d+) static facts and fluents no action", merged).group(1)) > 0
+
+
+def test_a_plans_static_reads_are_the_roads_it_drives_and_their_distances():
+    from plansys.planner.passes.relevant import static_reads
+    from plansys.planner.plan import parse_plan_text
+
+    d, p = _models(scale_domain("road_trip"), problem_text("road_trip", 300))
+    st = statics(d)
+    road = next(g for g in sorted(p.init_facts, key=lambda g: g.key()) if g.predicate == "road")
+    car = next(n for n, o in sorted(p.objects.items()) if "car" in o.types)
+    plan = parse_plan_text(f"0: (drive {car} {road.args[0]} {road.args[1]}) [1]")
+    reads = static_reads(d, st, plan.items)
+    assert reads.facts == {("road", *road.args)}
+    assert reads.fluents == {("distance", *road.args), ("speed", car)}
+    assert not reads.whole_predicates and not reads.whole_functions
+    assert not reads.keeps_fact(next(g.key() for g in p.init_facts if g.predicate == "road" and g != road))
+
+
+def test_a_quantified_static_condition_keeps_its_predicate_whole():
+    from plansys.planner.passes.relevant import static_reads
+    from plansys.planner.plan import parse_plan_text
+
+    d, _ = _models(
+        """(define (domain q) (:requirements :typing :quantified-preconditions)
+  (:types spot) (:predicates (near ?a ?b - spot) (at ?a - spot) (safe ?a - spot))
+  (:action go :parameters (?a ?b - spot)
+    :precondition (and (at ?a) (safe ?b) (forall (?c - spot) (not (near ?b ?c))))
+    :effect (and (not (at ?a)) (at ?b))))""",
+        """(define (problem q1) (:domain q) (:objects s1 s2 s3 - spot)
+  (:init (at s1) (safe s2) (near s1 s3)) (:goal (at s2)))""",
+    )
+    reads = static_reads(d, statics(d), parse_plan_text("0: (go s1 s2)").items)
+    assert reads.facts == {("safe", "s2")} and reads.whole_predicates == {"near"}
+    assert reads.keeps_fact(("near", "s1", "s3")) and not reads.keeps_fact(("safe", "s3"))
 
 
 def test_the_movement_analysis_finds_pure_moves_only():

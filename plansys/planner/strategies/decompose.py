@@ -450,30 +450,50 @@ class _Agenda:
         """``(the problem Kairos's validator judges the merged plan on, parsed by Kairos, or why
         it cannot be; what that problem is)``: the full problem restricted to the objects the
         plan and the goal name and the objects every subproblem keeps, when that leaves out at
-        least ``1 - RESTRICT_SHARE`` of them; else the full problem.
+        least ``1 - RESTRICT_SHARE`` of them, and without the static facts and fluents none of
+        the plan's actions reads (:func:`~plansys.planner.passes.relevant.static_reads`); the
+        full problem as read when neither leaves anything out.
 
-        Why it is the same verdict: the restriction is the one each subproblem is (see
+        Why it is the same verdict: the object restriction is the one each subproblem is (see
         :mod:`~plansys.planner.passes.select`): no quantifier loses objects and there are no
         derived predicates, so each action of the plan, the goal and the state they read mean
-        the same in both. Why restrict: Kairos's validator takes time in proportion to the
-        plan's happenings times the state's size (road trip at 5,000 objects, a 4,427-action
-        plan: 11 s of CPU on the full problem)."""
+        the same in both; a static fact or fluent no action of the plan reads has no part in
+        any state the plan is judged on (a quantified mention keeps its predicate whole). Why
+        restrict: Kairos's validator takes time in proportion to the plan's happenings times
+        the state's size (road trip at 5,000 objects, a 4,427-action plan: 11 s of CPU on the
+        full problem), and most of a large state is static (the roads, their distances)."""
         from plansys.planner.kairos_engine import KairosInputError, KairosOutOfTime, kairos_problem
         from plansys.planner.passes.decompose import goal_facts
+        from plansys.planner.passes.relevant import static_reads
         from plansys.planner.passes.select import FactIndex
+        from plansys.planner.passes.statics import statics
 
         task = self.task
         problem = task.problem
         base = self.selector.base
         keep = set(base)
-        for g in goal_facts(problem.goal) or ():
+        goal = goal_facts(problem.goal) or ()
+        for g in goal:
             keep.update(g.args)
         for it in plan.items:
             keep.update(it.args)
         if len(keep) > RESTRICT_SHARE * len(problem.objects):
+            objects = problem.objects
+            facts = {g.key() for g in problem.init_facts}
+            fluents = dict(problem.init_fluents)
+        else:
+            objects = {n: o for n, o in problem.objects.items() if n in keep}
+            facts, fluents = FactIndex(problem, base).restricted(keep)
+        st = statics(task.domain)
+        reads = static_reads(task.domain, st, plan.items)
+        goal_keys = {g.key() for g in goal}
+        n_facts, n_fluents = len(facts), len(fluents)
+        static_p, static_f = st.static_predicates, st.static_functions
+        facts = {k for k in facts if k[0] not in static_p or reads.keeps_fact(k) or k in goal_keys}
+        fluents = {k: v for k, v in fluents.items() if k[0] not in static_f or reads.keeps_fluent(k)}
+        dropped = (n_facts - len(facts)) + (n_fluents - len(fluents))
+        if objects is problem.objects and not dropped:
             return self._full_kairos_problem(), "the full problem"
-        facts, fluents = FactIndex(problem, base).restricted(keep)
-        objects = {n: o for n, o in problem.objects.items() if n in keep}
         restricted = replace(
             problem,
             objects=objects,
@@ -481,7 +501,12 @@ class _Agenda:
             init_fluents=fluents,
             source=None,
         )
-        what = f"the problem on the {len(objects)} objects the plan and the goal name"
+        what = (
+            "the full problem"
+            if objects is problem.objects
+            else f"the problem on the {len(objects)} objects the plan and the goal name"
+        )
+        what += f" without the {dropped} static facts and fluents no action of the plan reads"
         try:
             return kairos_problem(task.domain, restricted, None, deadline=task.deadline + 0.2), what
         except KairosOutOfTime as exc:
