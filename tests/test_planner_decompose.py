@@ -370,3 +370,17 @@ def test_a_road_trip_over_441_waypoints_is_decomposed_first_and_about_as_short_a
     kp = kairos.parse_problem(pt, kairos.parse_domain(dt))
     alone = kairos.Planner().solve(kp, timeout=60.0, anytime=False, threads=1)
     assert res.plan.makespan <= 1.08 * alone.plan.makespan()
+
+
+def test_a_subproblem_that_takes_far_longer_than_the_others_is_split_early():
+    from types import SimpleNamespace
+
+    from plansys.planner.strategies import decompose as dc
+
+    agenda = SimpleNamespace(planned_s=[0.01, 0.02, 0.05, 0.01, 0.02])
+    assert dc._Agenda._limit(agenda, 0, 4) == dc.SPLIT_AFTER_MIN_S  # 20 x 0.02 s, at least 0.5 s
+    agenda.planned_s = [0.1] * 5
+    assert dc._Agenda._limit(agenda, 0, 4) == 2.0
+    assert dc._Agenda._limit(agenda, 0, 1) == dc.SUBPROBLEM_LIMIT_S[0]  # one subgoal: no halves
+    assert dc._Agenda._limit(agenda, 1, 4) == dc.SUBPROBLEM_LIMIT_S[1]  # a wider selection: its own
+    assert dc._Agenda._limit(SimpleNamespace(planned_s=[0.01]), 0, 4) == dc.SUBPROBLEM_LIMIT_S[0]

@@ -43,6 +43,13 @@ CHUNK = 2  # subgoals per subproblem (see passes.decompose)
 PLACE_CHUNK = 128
 MAX_SUBPROBLEMS = 400  # the tours grow so that about this many are planned
 SUBPROBLEM_LIMIT_S = (3.0, 10.0, 10.0, 10.0)  # at most this long for one subproblem's plan, by level
+# a subproblem of several subgoals is split once Kairos has searched it SPLIT_FACTOR times as long
+# as the median subproblem planned so far took (at least SPLIT_AFTER_MIN_S, once SPLIT_SAMPLES
+# were planned): road trip at 10,000 objects, the 4 of 158 that found no plan in the 3 s took
+# 12 s of its ~87 s, their halves a fraction of a second each; the median subproblem ~0.05 s
+SPLIT_FACTOR = 20.0
+SPLIT_AFTER_MIN_S = 0.5
+SPLIT_SAMPLES = 5
 NUMERIC_PLACE_CHUNK = 4  # tours when conditions compare numbers (fuel): Kairos is slower there
 MAX_REPAIRS = 50  # subgoals planned again after a later subproblem undid them
 MAX_RETURN_PASSES = 3  # rounds of planning again the goals true at the start that subplans undid
@@ -150,6 +157,7 @@ class _Agenda:
         self.gone: set[tuple] = set()  # the facts the last subplan made false
         self.reassigned = 0
         self.kairos_s = 0.0
+        self.planned_s: list[float] = []  # Kairos's time on each subproblem it planned
         self.shapes: dict[tuple, tuple] = {}  # a plan for each subproblem shape planned (passes.shapes)
         self.reused = 0
         self.started = time.monotonic()
@@ -258,7 +266,7 @@ class _Agenda:
                 final = concrete_state(end, shape)
                 self.reused += 1
             if final is None:
-                kplan, why = self._kairos(problem, SUBPROBLEM_LIMIT_S[level])
+                kplan, why = self._kairos(problem, self._limit(level, len(sub.goals)))
                 if kplan is None:
                     if time.monotonic() >= self.task.deadline:
                         return self._fail("timeout", f"subproblem {count}: {why}")
@@ -294,6 +302,16 @@ class _Agenda:
             "error", f"no plan for subgoals {goals}{' ...' if len(sub.goals) > 3 else ''}: {why}"
         )
 
+    def _limit(self, level: int, n_goals: int) -> float:
+        """How long Kairos may search a subproblem of ``n_goals`` subgoals at ``level``: a
+        splittable one at the tightest level ``SPLIT_FACTOR`` times the median so far (see
+        ``SPLIT_FACTOR``), within ``SUBPROBLEM_LIMIT_S``."""
+        limit = SUBPROBLEM_LIMIT_S[level]
+        if level == 0 and n_goals > 1 and len(self.planned_s) >= SPLIT_SAMPLES:
+            median = sorted(self.planned_s)[len(self.planned_s) // 2]
+            limit = min(limit, max(SPLIT_AFTER_MIN_S, SPLIT_FACTOR * median))
+        return limit
+
     def _other_agent(self, sub, count: int, failed: Outcome):
         """``sub``'s subgoals planned for another agent (the next ``REASSIGN`` in order after
         its own) when its agent cannot achieve them from where the earlier subplans left it (a
@@ -328,6 +346,8 @@ class _Agenda:
             why = ""
             if kplan is None:
                 why = "no plan in time" if search.running() else (search.outcome().message or "no plan")
+            else:
+                self.planned_s.append(time.monotonic() - t)
             return kplan, why
         finally:
             search.abandon()
