@@ -87,7 +87,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="MB",
         help="memory limit of each planner search and worker (default 2048; a slow search's LAMA partner "
-        "gets half, and only while the first search holds at most 64 MB or 20%% of the process)",
+        "gets half, and only while the first search holds at most 64 MB or 20%% of the process; "
+        "with --planner kairos only within 20%%, then its limit too)",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the text plan")
     parser.add_argument(

@@ -224,7 +224,8 @@ class Planner:
     core; started only when a UP engine is needed). ``memory_limit_mb``: each Kairos
     search's memory limit (the LAMA partner that joins a first-plan search still running
     after a fifth of the timeout gets half of it, and joins only while the first search
-    holds at most 64 MB or 20 % of this process: ``strategies.kairos.partner_refusal``) and
+    holds at most 64 MB or 20 % of this process: ``strategies.kairos.partner_refusal``;
+    with ``planner="kairos"`` only within 20 %, which is then its limit too) and
     the address-space limit
     (RLIMIT_AS) of the UP workers. ``threads``: Kairos's
     search threads (1: measured fastest to the first plan on 2 cores).
@@ -438,7 +439,10 @@ class Planner:
                 )
                 return strategy, part
             strategy = KairosStrategy(
-                self.memory_limit_mb, self.threads, canonical_partner=answers is not None
+                self.memory_limit_mb,
+                self.threads,
+                canonical_partner=answers is not None,
+                bounded_partner=answers is None,  # planner="kairos": issue 26's bound, strictly
             )
             return strategy, task
         if name == NATIVE:

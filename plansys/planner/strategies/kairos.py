@@ -38,6 +38,11 @@ PARTNER_POLL_S = 0.005
 # the partner doubled the peak: 2,122 against Kairos alone's 1,002 MB). See partner_refusal.
 PARTNER_MEMORY_SHARE = 0.2
 PARTNER_FREE_MB = 64.0
+# planner="kairos" (Kairos alone has no partner) keeps to the bound itself: no floor, and the
+# partner's own Kairos memory limit is that share of the process (see KairosStrategy's
+# ``bounded_partner``). Why: under the floor the partner doubled a small task's grounding and
+# then grew its own search (IPC-style zenotravel p03 56 against Kairos alone's 38 MB,
+# floortile p03 295 against 175) without changing a plan of planner="kairos" on that set
 # a problem read from files this small also gets a first-plan search on its canonical text
 # (plansys.planner.canonical), beside the search on the files: both first plans are waited for
 # within the time limit and the better one taken (the canonical one on a tie), so a file's
@@ -71,7 +76,9 @@ class KairosStrategy:
     (monotonic s): the time limit Kairos's own schedule is given when it is later than the
     task's deadline (Kairos divides its limit among its searches: given the call's whole
     limit, it runs the searches Kairos alone would by the time plansys stops waiting).
-    ``lama_partner``: whether a slow first plan gets the LAMA partner.
+    ``lama_partner``: whether a slow first plan gets the LAMA partner. ``bounded_partner``:
+    the partner keeps to issue 26's bound (no ``PARTNER_FREE_MB`` floor; its memory limit
+    ``PARTNER_MEMORY_SHARE`` of the process's resident size when it joins): ``planner="kairos"``.
 
     The outcome's ``searched`` is False when Kairos refused plansys's PDDL or every plan it
     found was rejected: the portfolio then asks the other strategies."""
@@ -85,12 +92,15 @@ class KairosStrategy:
         canonical_partner: bool = False,
         horizon: float | None = None,
         lama_partner: bool = True,
+        bounded_partner: bool = False,
     ) -> None:
         self.memory_limit_mb = memory_limit_mb
         self.threads = threads
         self.canonical_partner = canonical_partner
         self.horizon = horizon
         self.lama_partner = lama_partner
+        self.bounded_partner = bounded_partner
+        self._partner_mb: int | None = None  # _room_for_partner: a bounded partner's memory limit
         self._from_files = False
         self._canonical_after = False  # _parse: the canonical text searched after the files' plan
         self._start_mb: float | None = None  # _search: heap MB in use before the first search
@@ -286,7 +296,7 @@ class KairosStrategy:
             stats["canonical_partner"] = "refused"
             kplan = ordered.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
             return [kplan] if kplan is not None else []
-        partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners)
+        partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners, self._partner_mb)
         own: dict = {}
         race_partner(ordered, deadline, self.memory_limit_mb, own, partners, partner)
         own_plan, partner_plan = ordered.first(0.0), partner.first(0.0)
@@ -305,7 +315,10 @@ class KairosStrategy:
             if not self._room_for_partner(stats, "partner_decision", "first search"):
                 stats["partner"] = "refused"
                 return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
-            kplan = race_partner(search, deadline, self.memory_limit_mb, stats, partners)
+            partner = lama_partner(
+                search.kproblem, deadline, self.memory_limit_mb, partners, self._partner_mb
+            )
+            kplan = race_partner(search, deadline, self.memory_limit_mb, stats, partners, partner)
         return kplan
 
     def _room_for_partner(self, stats: dict, key: str, searched: str) -> bool:
@@ -317,30 +330,44 @@ class KairosStrategy:
 
         now_mb, rss_mb = in_use_mb(), resident_mb()
         grown = None if now_mb is None or self._start_mb is None else max(0.0, now_mb - self._start_mb)
-        why = partner_refusal(grown, rss_mb, self.memory_limit_mb)
+        floor = 0.0 if self.bounded_partner else PARTNER_FREE_MB
+        why = partner_refusal(grown, rss_mb, self.memory_limit_mb, floor)
+        self._partner_mb = None
+        if why is None and self.bounded_partner and rss_mb is not None:
+            self._partner_mb = max(1, int(PARTNER_MEMORY_SHARE * rss_mb))
+            if grown is not None and 2 * grown > self._partner_mb:  # its grounding alone fills it
+                why = (
+                    f"the searches so far hold {grown:.0f} MB: a partner within {PARTNER_MEMORY_SHARE:.0%} "
+                    f"of the process's {rss_mb:.0f} MB ({self._partner_mb} MB) would have no room to search"
+                )
         if why is not None:
             stats[key] = f"{searched} slow, no LAMA partner: {why}"
             return False
         held = (
             "" if grown is None else f" (the searches hold {grown:.0f} MB of the process's {rss_mb or 0:.0f})"
         )
+        if self._partner_mb is not None:
+            held += f", its memory limit {self._partner_mb} MB"
         stats[key] = f"{searched} slow, a LAMA partner search joined it{held}"
         return True
 
 
-def partner_refusal(grown_mb: float | None, rss_mb: float | None, memory_limit_mb: int) -> str | None:
+def partner_refusal(
+    grown_mb: float | None, rss_mb: float | None, memory_limit_mb: int, floor_mb: float = PARTNER_FREE_MB
+) -> str | None:
     """Why a LAMA partner may not join a first search now, or None when it may.
 
     ``grown_mb``: what the first search has grown this process's heap by since it started
     (None: not measured, the partner joins as it always did); ``rss_mb``: the process's
     resident size now (None: unknown); ``memory_limit_mb``: the first search's limit (the
-    partner gets half). Refused when ``grown_mb`` (what the partner would allocate again) is
-    more than ``PARTNER_FREE_MB`` and more than ``PARTNER_MEMORY_SHARE`` of ``rss_mb``, or
+    partner gets half); ``floor_mb``: room whatever the share (``PARTNER_FREE_MB``; 0 keeps to
+    the share alone). Refused when ``grown_mb`` (what the partner would allocate again) is
+    more than ``floor_mb`` and more than ``PARTNER_MEMORY_SHARE`` of ``rss_mb``, or
     more than the partner's own limit. Deterministic in its arguments; see
     ``PARTNER_MEMORY_SHARE`` for why."""
     if grown_mb is None:
         return None
-    room = max(PARTNER_FREE_MB, PARTNER_MEMORY_SHARE * (rss_mb or 0.0))
+    room = max(floor_mb, PARTNER_MEMORY_SHARE * (rss_mb or 0.0))
     if grown_mb > partner_limit_mb(memory_limit_mb):
         return (
             f"the searches so far hold {grown_mb:.0f} MB, more than the partner's "
@@ -349,7 +376,8 @@ def partner_refusal(grown_mb: float | None, rss_mb: float | None, memory_limit_m
     if grown_mb > room:
         return (
             f"the searches so far hold {grown_mb:.0f} MB of the process's {rss_mb or 0:.0f}: a second "
-            f"grounding would add more than {PARTNER_MEMORY_SHARE:.0%} (or {PARTNER_FREE_MB:.0f} MB)"
+            f"grounding would add more than {PARTNER_MEMORY_SHARE:.0%}"
+            + (f" (or {floor_mb:.0f} MB)" if floor_mb > 0 else "")
         )
     return None
 
@@ -359,14 +387,18 @@ def partner_limit_mb(memory_limit_mb: int) -> int:
     return max(64, memory_limit_mb // 2)
 
 
-def lama_partner(kproblem, deadline: float, memory_limit_mb: int, partners: list) -> KairosSearch:
+def lama_partner(
+    kproblem, deadline: float, memory_limit_mb: int, partners: list, limit_mb: int | None = None
+) -> KairosSearch:
     """A Kairos search of ``kproblem`` running LAMA alone until ``deadline`` on one thread (half
-    the memory limit), appended to ``partners`` (the caller abandons it)."""
+    the memory limit, or ``limit_mb`` when that is less), appended to ``partners`` (the caller
+    abandons it)."""
+    own = partner_limit_mb(memory_limit_mb)
     partner = KairosSearch(
         kproblem,
         timeout=max(0.001, deadline - time.monotonic()),
         anytime=False,
-        memory_limit_mb=partner_limit_mb(memory_limit_mb),
+        memory_limit_mb=own if limit_mb is None else min(own, limit_mb),
         threads=1,
         search="lama",
     )
