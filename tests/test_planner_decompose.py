@@ -384,3 +384,21 @@ def test_a_subproblem_that_takes_far_longer_than_the_others_is_split_early():
     assert dc._Agenda._limit(agenda, 0, 1) == dc.SUBPROBLEM_LIMIT_S[0]  # one subgoal: no halves
     assert dc._Agenda._limit(agenda, 1, 4) == dc.SUBPROBLEM_LIMIT_S[1]  # a wider selection: its own
     assert dc._Agenda._limit(SimpleNamespace(planned_s=[0.01]), 0, 4) == dc.SUBPROBLEM_LIMIT_S[0]
+
+
+def test_walks_from_a_place_asked_again_come_from_its_kept_tree_and_are_the_shortest_paths():
+    from plansys.planner.passes.paths import Walks
+
+    rng = random.Random(3)
+    nodes = [f"z{k}" for k in range(60)]
+    adjacent: dict[str, list[str]] = {n: [] for n in nodes}
+    for k in range(1, 60):  # a random connected graph with cycles
+        for other in {nodes[rng.randrange(k)], nodes[rng.randrange(k)]}:
+            adjacent[nodes[k]].append(other)
+            adjacent[other].append(nodes[k])
+    walks = Walks(adjacent)
+    for a in ("z0", "z7"):
+        for b in nodes:
+            assert walks.path(a, b) == shortest_path(a, b, adjacent)
+    assert set(walks.trees) == {"z0", "z7"}  # each asked more than once: its whole tree kept
+    assert walks.path("z5", "z9") == shortest_path("z5", "z9", adjacent) and "z5" not in walks.trees

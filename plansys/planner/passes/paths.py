@@ -210,7 +210,61 @@ def shortest_path(a: str, b: str, adjacent: dict[str, list[str]]) -> list[str] |
     return None
 
 
-def expand(plan, mv: Movement, real: dict[str, list[str]], parent: dict[str, str | None], eps: float):
+def _walk_back(tree: dict[str, str | None], b: str) -> list[str]:
+    walk = [b]
+    while tree[walk[-1]] is not None:
+        walk.append(tree[walk[-1]])
+    return walk[::-1]
+
+
+MAX_TREE_ENTRIES = 250_000
+
+
+class Walks:
+    """:func:`shortest_path` on one graph, a source's whole breadth-first tree kept once a walk
+    from it is asked for the second time (at most ``max_trees`` trees, and at most
+    ``MAX_TREE_ENTRIES`` places in all: ~40 MB). The same walks as
+    :func:`shortest_path`: a breadth-first search that stops at ``b`` gives every place it
+    reached, ``b`` among them, the parent the whole search gives it.
+
+    Why: the walks an agent's plan is expanded to start again and again at the few places
+    where it acts (the stoves): cooking at 5,000 objects, 5,970 searches, 6 s of CPU."""
+
+    def __init__(self, adjacent: dict[str, list[str]], max_trees: int = 64) -> None:
+        self.adjacent = adjacent
+        self.max_trees = max(1, min(max_trees, MAX_TREE_ENTRIES // max(1, len(adjacent))))
+        self.trees: dict[str, dict[str, str | None]] = {}
+        self.asked: set[str] = set()
+
+    def path(self, a: str, b: str) -> list[str] | None:
+        tree = self.trees.get(a)
+        if tree is None:
+            if a not in self.asked or len(self.trees) >= self.max_trees:
+                self.asked.add(a)
+                return shortest_path(a, b, self.adjacent)
+            tree = self.trees[a] = {a: None}
+            frontier = [a]
+            while frontier:
+                nxt_frontier = []
+                for node in frontier:
+                    for nxt in self.adjacent.get(node, ()):
+                        if nxt not in tree:
+                            tree[nxt] = node
+                            nxt_frontier.append(nxt)
+                frontier = nxt_frontier
+        if a == b:
+            return [a]
+        return _walk_back(tree, b) if b in tree else None
+
+
+def expand(
+    plan,
+    mv: Movement,
+    real: dict[str, list[str]],
+    parent: dict[str, str | None],
+    eps: float,
+    walks: Walks | None = None,
+):
     """``plan`` (of an abstracted subproblem) with every run of the agent's consecutive
     steps (no other action between them) replaced by one shortest walk from the run's first
     place to its last (through ``parent``'s tree when there is none; nothing when the run
@@ -220,7 +274,8 @@ def expand(plan, mv: Movement, real: dict[str, list[str]], parent: dict[str, str
     hop through places it does nothing at (cooking at 1,000 objects: 12,910 real moves, 8,934
     along the shortest walks between the places where something is done). Sound for the
     reason the abstraction is (module docstring): a move changes only the agent's location,
-    so the run's walk and the shortest walk leave the same state, and nothing acts between."""
+    so the run's walk and the shortest walk leave the same state, and nothing acts between.
+    ``walks``: the searches on ``real``, shared across calls (:class:`Walks`)."""
     from plansys.planner.plan import Plan, PlanItem
 
     out = []
@@ -247,7 +302,9 @@ def expand(plan, mv: Movement, real: dict[str, list[str]], parent: dict[str, str
         k = end
         if source == target:
             continue
-        walk = shortest_path(source, target, real) or tree_path(source, target, parent)
+        walk = (
+            walks.path(source, target) if walks is not None else shortest_path(source, target, real)
+        ) or tree_path(source, target, parent)
         for u, v in zip(walk, walk[1:]):
             step = list(args)
             step[mv.source], step[mv.target] = u, v

@@ -61,6 +61,7 @@ RESTRICT_SHARE = 0.8  # Kairos judges the merged plan on its objects when they a
 # REDUNDANT_SHARE of the time left: each candidate is one validation of the whole plan
 REDUNDANT_SHARE = 0.1
 REDUNDANT_MIN_S = 1.0
+NEEDED_S_PER_ACTION = 3e-5  # planner.support.needed_actions's time (cooking: 10,313 actions 0.18 s)
 
 
 class DecomposeStrategy:
@@ -158,6 +159,7 @@ class _Agenda:
         self.reassigned = 0
         self.kairos_s = 0.0
         self.planned_s: list[float] = []  # Kairos's time on each subproblem it planned
+        self.walks: dict = {}  # passes.paths.Walks of each place type's graph
         self.shapes: dict[tuple, tuple] = {}  # a plan for each subproblem shape planned (passes.shapes)
         self.reused = 0
         self.started = time.monotonic()
@@ -286,11 +288,14 @@ class _Agenda:
             facts, fluents = final
             self.gone = self.world.replace_part(initial, facts - sel.fake if sel.fake else facts, fluents)
             if sel.fake:
-                from plansys.planner.passes.paths import expand
+                from plansys.planner.passes.paths import Walks, expand
 
                 mv = self.selector.movement
                 graph = self.selector.roles.graphs[mv.place_type]
-                plan = expand(plan, mv, graph.adjacent, sel.tree, STEP_EPS)
+                walks = self.walks.get(mv.place_type)
+                if walks is None:
+                    walks = self.walks[mv.place_type] = Walks(graph.adjacent)
+                plan = expand(plan, mv, graph.adjacent, sel.tree, STEP_EPS, walks)
                 self.abstracted += 1
             make = _item
             for it in plan.items:
@@ -365,6 +370,7 @@ class _Agenda:
         # they held back to the system: the validations below then grow from less
         self.shapes.clear()
         self.world = None
+        self.walks.clear()
         trim_heap()
         t = time.monotonic()
         try:
@@ -433,8 +439,9 @@ class _Agenda:
         (:func:`~plansys.planner.reschedule.drop_redundant`, for as long as the decomposition
         took, at least ``REDUNDANT_MIN_S``, at most ``REDUNDANT_SHARE`` of the time left), rescheduled, as its verdict from ``task.check``, when it is valid and
         shorter; else None. ``judged_s``: how long judging the merged plan took (no candidate
-        is tried when one would not fit the time). The actions some later condition or the
-        goal surely needs (:func:`~plansys.planner.support.needed_actions`) are not tried.
+        is tried when one, after finding the actions not to try, would not fit the time). The
+        actions the goal surely needs (:func:`~plansys.planner.support.needed_actions`) are
+        not tried.
 
         Why: each subplan ends where its subproblem allows the next to begin (a car at a gas
         station, refuelled), and the sequence keeps every such step a later subplan made
@@ -446,9 +453,9 @@ class _Agenda:
         now = time.monotonic()
         spent = max(REDUNDANT_MIN_S, now - self.started)
         until = now + min(spent, REDUNDANT_SHARE * max(0.0, self.task.deadline - now))
-        if now + judged_s >= until:
-            return None
         plan = verdict.plan
+        if now + judged_s + NEEDED_S_PER_ACTION * len(plan) >= until:
+            return None
         from plansys.planner.support import needed_actions
 
         order = sorted(plan.items, key=lambda i: i.start)
