@@ -6,7 +6,9 @@ the same machine under the same load.
 
 Solvers (each problem and solver in its own child process, new session; the parent samples
 the child tree's RSS every 20 ms, kills the whole process group at limit + 1 s, or when the
-tree passes ``--memory``, and counts any process of the group that survives):
+tree passes ``--memory``, and counts any process of the group that survives; a run's peak RSS
+is the larger of those samples and the child's own high-water mark, ``VmHWM``, at its result:
+a small problem's peak often falls between two samples):
 
 * ``plansys-auto``: ``Planner(planner="auto", timeout=limit, memory_limit_mb=memory).solve(domain, problem)``
   (each search gets ``--memory``, as Kairos alone does);
@@ -135,7 +137,21 @@ def scaled_cases(folder: Path, sizes: tuple[int, ...], seeds: tuple[int, ...]) -
 # --------------------------------------------------------------------------- child side
 
 
+def _own_peak_mb() -> float | None:
+    """This process's resident high-water mark (Linux ``VmHWM``) in MB, or None."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
 def _emit(tag: str, payload: dict) -> None:
+    if tag == "RESULT":  # (the parent's 20 ms samples miss the peak of a problem solved between two)
+        payload = {**payload, "peak_mb": _own_peak_mb()}
     sys.stdout.write(f"{tag} {json.dumps(payload)}\n")
     sys.stdout.flush()
 
@@ -516,6 +532,7 @@ def run_child(
             run.improvements = res.get("improvements") or []
             run.plan = res.get("plan")
             run.partner = res.get("partner")
+            run.peak_rss_mb = max(run.peak_rss_mb, res.get("peak_mb") or 0.0)
         elif tag == "VALID":
             _judge(run, json.loads(body))
     if not run.killed and not any(x.startswith("RESULT ") for x in lines):
