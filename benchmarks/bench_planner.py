@@ -13,6 +13,8 @@ Sections (``--only a,b``; default: everything but ``up``):
   reads plansys's written PDDL), ``auto`` with ``pddl_texts`` (Kairos reads the files, as
   ``plansys plan`` does), and Kairos alone on its already-parsed problem
   (``Planner.start`` + ``wait_first``, its fastest path). Target: ≤ 1.2 x Kairos + 2 ms.
+  ``auto 1st``: when ``auto``'s first validated plan reached ``on_plan`` (``solve`` itself
+  returns once the better of the two texts' first plans is known).
 * ``timeout``: ``--timeout 1`` on factory problems too big to plan (library and cold CLI):
   return time, overshoot past the limit, processes left; peak RSS of each CLI run.
 * ``timeout-files``: cold ``plansys plan --timeout S`` on every problem of ``--timeout-dir``
@@ -433,9 +435,9 @@ def ratio_section(
     )
     print(
         f"  {'problem':40s} {'auto':>9s} {'kairos':>9s} {'ratio':>6s} {'target':>8s}  ok?  {'auto(w)':>9s}  "
-        "status [engine] makespans auto / kairos / auto(w)"
+        f"{'auto 1st':>9s}  status [engine] makespans auto / kairos / auto(w)"
     )
-    worst, checked = [], 0
+    worst, checked, worst_first = [], 0, []
     compared, longer, ratios = 0, [], []
     with Planner(timeout=timeout) as planner:
         for name, dfile, pfile in cases:
@@ -466,10 +468,14 @@ def ratio_section(
                 s.stop()
                 return el, res, kplan is not None
 
-            def run_auto(dm, pm):
+            def run_auto(dm, pm, firsts=None):
                 t = time.perf_counter()
-                r = planner.solve(dm, pm)
-                return time.perf_counter() - t, r
+                seen: list[float] = []
+                r = planner.solve(dm, pm, on_plan=lambda _r: seen.append(time.perf_counter()))
+                el = time.perf_counter() - t
+                if firsts is not None:  # when the first validated plan was handed to on_plan
+                    firsts.append(seen[0] - t if seen else el)
+                return el, r
 
             planner.solve(d, p)  # warm: parsed and compiled once, as for any warm caller
             if planner.worker_pids():
@@ -486,13 +492,13 @@ def ratio_section(
                 )
                 continue
             n = repeats if k0 > 1.0 else max(repeats, min(25, int(1.0 / max(k0, 1e-4))))
-            a, k, w = [], [k0], []
+            a, k, w, a1 = [], [k0], [], []
             ra = rw = None
             for i in range(n):
                 steps = ["a", "k", "w"] if k0 < 0.5 or i == 0 else ["a", "k"]  # auto(w): once when slow
                 for step in steps[i % len(steps) :] + steps[: i % len(steps)]:
                     if step == "a":
-                        el, ra = run_auto(d, p)
+                        el, ra = run_auto(d, p, a1)
                         a.append(el)
                     elif step == "k" and len(k) < n:
                         el, kres, ksolved = run_kairos()
@@ -500,7 +506,7 @@ def ratio_section(
                     elif step == "w":
                         el, rw = run_auto(dw, pw)
                         w.append(el)
-            am, km, wm = med(a) * 1000, med(k) * 1000, med(w) * 1000
+            am, km, wm, a1m = med(a) * 1000, med(k) * 1000, med(w) * 1000, med(a1) * 1000
             alone = planner.solve(d, p, planner="kairos")  # the files' text alone, validated
             if ra.solved:  # issue 26: auto's first plan is as short as the better of the two
                 rivals = [q for q in (quality(alone, d, p), quality(rw, d, p)) if q is not None]
@@ -515,17 +521,24 @@ def ratio_section(
                 ratios.append(am / km)
                 if am > target:
                     worst.append(f"{name} ({am:.1f} vs {km:.1f} ms)")
+                if a1m > target:
+                    worst_first.append(name)
 
             def ms(r):
                 return "-" if r is None or r.makespan is None else f"{r.makespan:.3f}"
 
             print(
                 f"  {name:40s} {am:9.2f} {km:9.2f} {am / km:6.2f} {target:8.2f}  {ok:3s}  {wm:9.2f}  "
-                f"{ra.status} [{ra.engine}] {ms(ra)} / {kres} / {ms(rw)}"
+                f"{a1m:9.2f}  {ra.status} [{ra.engine}] {ms(ra)} / {kres} / {ms(rw)}"
             )
     print(
         f"  within the target on {checked - len(worst)} of {checked} problems both solve; over it "
         f"(auto > 1.2 x kairos + 2 ms): {', '.join(worst) if worst else 'none'}  ({load()})"
+    )
+    print(
+        f"  auto's first validated plan (handed to on_plan, 'auto 1st'; solve returns with the better "
+        f"of the two texts' plans later) within the target on {checked - len(worst_first)} of {checked}; "
+        f"over it: {', '.join(worst_first) or 'none'}"
     )
     print(
         f"  ratios auto / kairos: median {statistics.median(ratios):.2f}, max {max(ratios):.2f}"

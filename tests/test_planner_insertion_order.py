@@ -323,3 +323,147 @@ def test_the_lama_partners_plan_is_looked_at_when_the_main_search_answers_first(
     monkeypatch.setattr(kairos_strategy, "PARTNER_POLL_S", 0.5)
     res = planner.solve(d, p, timeout=2.5)
     assert res.makespan == pytest.approx(20.0) and res.attempts[0].stats["partner"] == "lama"
+
+
+def _staged_partner_race(planner, monkeypatch, main_share: float):
+    """The knowledge base's charging case with its search handing over a longer plan (makespan
+    30) at 0.7 s, after its LAMA partner joined (0.5 s), and the partner's own plan (makespan
+    20) handed over 0.6 s after that, the partner having had 0.08 s of CPU for each second it
+    ran (below the LAMA share of the 2.5 s limit until the end); ``main_share``: the search's
+    CPU share when the partner joined. The result and how long ``solve`` took."""
+    import time
+
+    from plansys.planner import kairos_engine
+
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    canonical = kairos_engine.kairos_problem(d, p, None)
+    longer = kairos_engine.KairosSearch(kairos_engine.kairos_problem(d, p, _sorted_texts(d, p)), 5.0).first(
+        5.0
+    )
+    assert longer is not None and longer.makespan() == pytest.approx(30.0)
+    start, first, running = (
+        kairos_engine.KairosSearch.__init__,
+        kairos_engine.KairosSearch.first,
+        kairos_engine.KairosSearch.running,
+    )
+
+    handed: dict = {}  # when the search handed its plan over
+
+    def marked_start(self, kproblem, *args, **kwargs):
+        self.main = kwargs.get("search") is None
+        self.staged = kproblem is canonical
+        start(self, kproblem, *args, **kwargs)
+        self.ready_at = time.monotonic() + 0.7
+
+    def ready(self) -> float:
+        return self.ready_at if self.main else handed.get("at", float("inf")) + 0.6
+
+    def staged_first(self, timeout):
+        if not self.staged:
+            return first(self, timeout)
+        wait = ready(self) - time.monotonic()
+        if wait > timeout:
+            time.sleep(max(0.0, timeout if self.main else min(timeout, 0.05)))
+            return None
+        time.sleep(max(0.0, wait))
+        if self.main:
+            handed.setdefault("at", time.monotonic())
+            return longer
+        return first(self, 5.0)
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", marked_start)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "first", staged_first)
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch,
+        "running",
+        lambda s: (s.staged and time.monotonic() < ready(s)) or running(s),
+    )
+    monkeypatch.setattr(kairos_engine.KairosSearch, "cpu_share", lambda s: main_share if s.main else 1.0)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "cpu_s", lambda s: 0.08 * (time.monotonic() - s.started))
+    t = time.monotonic()
+    res = planner.solve(d, p, timeout=2.5)
+    return res, time.monotonic() - t
+
+
+def _sorted_texts(d, p):
+    """The charging problem with its facts sorted by name (Kairos's plan from it: makespan 30)."""
+    from plansys.pddl.writer import write_domain, write_problem
+
+    return write_domain(d), write_problem(p, d)
+
+
+def test_a_slowed_search_waits_for_its_lama_partner_by_cpu_time(planner, monkeypatch):
+    # the search ran on half a core when its partner joined (beside another search, or on a
+    # loaded machine): its LAMA phase got less CPU than Kairos alone gives it, so the partner's
+    # LAMA plan is waited for (until it has had the LAMA share of the limit in CPU seconds)
+    res, took = _staged_partner_race(planner, monkeypatch, main_share=0.5)
+    stats = res.attempts[0].stats
+    assert res.makespan == pytest.approx(20.0, abs=0.01)
+    assert stats["partner"] == "lama" and stats["cpu_share_at_partner"] == 0.5
+    assert stats["partner_waited_s"] > 0.3 and took < 2.5
+
+
+def test_a_search_on_a_core_of_its_own_does_not_wait_for_its_partner(planner, monkeypatch):
+    # the same race with the search on a full core: its LAMA phase had its CPU, so its plan
+    # (the longer one) is the answer as soon as it comes, as Kairos alone's
+    res, took = _staged_partner_race(planner, monkeypatch, main_share=1.0)
+    assert res.makespan == pytest.approx(30.0) and "partner_waited_s" not in res.attempts[0].stats
+    assert took < 1.3
+
+
+def test_the_canonical_texts_plan_reaches_on_plan_while_the_files_search_still_runs(planner, monkeypatch):
+    # the charging case read from a sorted file (Kairos's plan from it: makespan 30) with the
+    # files' search handing its plan over 0.4 s late: the canonical text's makespan-20 plan is
+    # validated and handed to on_plan long before that; solve returns once both are known
+    import time
+
+    from plansys.planner import kairos_engine
+
+    d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
+    p = parse_problem(ORDERED_SUB_GOALS, domain=d)
+    texts = _sorted_texts(d, p)
+    files_kp = kairos_engine.kairos_problem(d, p, texts)
+    first, has_plan, running, start = (
+        kairos_engine.KairosSearch.first,
+        kairos_engine.KairosSearch.has_plan,
+        kairos_engine.KairosSearch.running,
+        kairos_engine.KairosSearch.__init__,
+    )
+
+    def late_start(self, kproblem, *args, **kwargs):
+        self.ready_at = time.monotonic() + (0.4 if kproblem is files_kp else 0.0)
+        start(self, kproblem, *args, **kwargs)
+
+    def late_first(self, timeout):
+        wait = self.ready_at - time.monotonic()
+        if wait > timeout:
+            time.sleep(max(0.0, timeout))
+            return None
+        time.sleep(max(0.0, wait))
+        return first(self, timeout - max(0.0, wait))
+
+    monkeypatch.setattr(kairos_engine.KairosSearch, "__init__", late_start)
+    monkeypatch.setattr(kairos_engine.KairosSearch, "first", late_first)
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch, "has_plan", lambda s: time.monotonic() >= s.ready_at and has_plan(s)
+    )
+    monkeypatch.setattr(
+        kairos_engine.KairosSearch, "running", lambda s: time.monotonic() < s.ready_at or running(s)
+    )
+    seen: list = []
+    t = time.monotonic()
+    res = planner.solve(
+        d,
+        p,
+        pddl_texts=texts,
+        timeout=10.0,
+        on_plan=lambda r: seen.append((time.monotonic() - t, r.makespan)),
+    )
+    took = time.monotonic() - t
+    assert (
+        res.makespan == pytest.approx(20.0, abs=0.01)
+        and res.attempts[0].stats["canonical_order"] == "compared"
+    )
+    assert seen[0][1] == pytest.approx(20.0, abs=0.01) and seen[0][0] < 0.3
+    assert len(seen) == 1 and took >= 0.4

@@ -263,20 +263,59 @@ class KairosSearch:
         threads: int = 1,
         search: str | None = None,
     ) -> None:
+        import time
+
         import kairos
 
         _bury_finished()
         self.kproblem = kproblem
+        self.timeout = max(0.001, float(timeout))
         self._planner = kairos.Planner()
         extra = {"search": search} if search else {}
-        self._search = self._planner.start(
-            kproblem,
-            timeout=max(0.001, float(timeout)),
-            anytime=anytime,
-            threads=threads,
-            memory_limit_mb=int(memory_limit_mb),
-            **extra,
-        )
+        with _START_LOCK:  # (the threads that appear during start() are this search's)
+            before = _thread_ids()
+            self.started = time.monotonic()
+            self._search = self._planner.start(
+                kproblem,
+                timeout=self.timeout,
+                anytime=anytime,
+                threads=threads,
+                memory_limit_mb=int(memory_limit_mb),
+                **extra,
+            )
+            after = _thread_ids() if before is not None else None
+        self._threads = sorted(after - before) if after is not None and before is not None else None
+        self._cpu_seen: dict[int, float] = {}
+
+    def cpu_s(self) -> float | None:
+        """CPU seconds the search's own threads have used so far (what each stopped thread had
+        last time it was asked, for one that has ended); None where it cannot be measured
+        (no per-thread CPU clock, or no thread appeared while it started).
+
+        Why: Kairos's schedule hands its searches their shares of the time limit by the wall
+        clock, so a search beside another on a shared core gets less work done in each; its
+        CPU time says how much it really got (see ``strategies.kairos.race_partner``)."""
+        if not self._threads:
+            return None
+        import time
+
+        total = 0.0
+        for tid in self._threads:
+            try:
+                self._cpu_seen[tid] = time.clock_gettime(_thread_cpu_clock(tid))
+            except (OSError, OverflowError, ValueError):
+                pass  # ended: its last reading stands
+            total += self._cpu_seen.get(tid, 0.0)
+        return total
+
+    def cpu_share(self) -> float | None:
+        """:meth:`cpu_s` per second of wall time since the search started (1.0: a core of its
+        own); None when not measurable."""
+        import time
+
+        cpu = self.cpu_s()
+        wall = time.monotonic() - self.started
+        return None if cpu is None or wall <= 0 else cpu / wall
 
     def first(self, timeout: float):
         """The first plan, waiting at most ``timeout`` s; None when there is none (yet)."""
@@ -329,6 +368,24 @@ class KairosSearch:
 
 _ABANDONED: list = []
 _ABANDONED_LOCK = threading.Lock()
+_START_LOCK = threading.Lock()
+
+
+def _thread_ids() -> set[int] | None:
+    """This process's thread ids (Linux ``/proc/self/task``), None where there is none."""
+    import os
+
+    try:
+        return {int(t) for t in os.listdir("/proc/self/task")}
+    except (OSError, ValueError):
+        return None
+
+
+def _thread_cpu_clock(tid: int) -> int:
+    """The clock id of thread ``tid``'s CPU-time clock (Linux: the kernel's
+    ``MAKE_THREAD_CPUCLOCK(tid, CPUCLOCK_SCHED)``, which ``clock_gettime`` reads for any thread
+    of this process)."""
+    return ((~tid) << 3) | 6
 
 
 def wait_abandoned(until: float) -> bool:

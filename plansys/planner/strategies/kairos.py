@@ -27,6 +27,15 @@ PARSE_GRACE_S = 0.2  # how far past the deadline Kairos's parser (which holds th
 PARTNER_AFTER_S = 0.5
 PARTNER_SHARE = 0.2
 PARTNER_POLL_S = 0.005
+# a search whose LAMA phase ran on less than FULL_CPU_SHARE of a core (beside the other
+# text's search, or on a loaded machine: its CPU time per wall second when its partner
+# joins) did not get the CPU Kairos alone on an idle core gives LAMA; its partner's LAMA plan
+# is then waited for when the search's later phases answer first, until the partner has had
+# LAMA_CPU_SHARE of the search's time limit in CPU seconds (Kairos's schedule: 20-25 %),
+# within the deadline. Why: which plan came first depended on the load (IPC-style floortile
+# p02: 77.009 from the later phase against LAMA's 57.006; satellite p03 1055.9 against 613.7)
+FULL_CPU_SHARE = 0.9
+LAMA_CPU_SHARE = 0.25
 # the partner grounds the task a second time beside the first search, so it joins only when
 # what the first search has grown the C heap by so far (its grounding: what the partner would
 # allocate again) is at most PARTNER_FREE_MB or PARTNER_MEMORY_SHARE of the process's resident
@@ -192,7 +201,11 @@ class KairosStrategy:
             if anytime:
                 _improve(search, plans, task)
             else:
-                kplan = self._first(search, task, plans.stats, partners)
+                watch = None
+                if ordered is not None:  # the canonical text's plan is validated (and handed to
+                    # on_plan) as soon as it comes, while the files' search still runs
+                    watch = _EarlyPlan(ordered, plans)
+                kplan = self._first(search, task, plans.stats, partners, watch)
                 if kplan is not None:
                     # the plan the other of the search and its LAMA partner has by now is looked
                     # at too: which comes first depends on how the cores are shared
@@ -303,22 +316,24 @@ class KairosStrategy:
         stats["canonical_partner"] = "found" if partner_plan is not None else "lama"
         return [p for p in (own_plan, partner_plan) if p is not None]  # (the same plan is judged once)
 
-    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list):
+    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list, watch=None):
         """Kairos's first plan (or None): the partner joins when Kairos's own schedule is
-        about to stop LAMA."""
+        about to stop LAMA. ``watch`` (an :class:`_EarlyPlan` or None) is polled meanwhile."""
         deadline = task.deadline
         wait = max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - time.monotonic()))
         if not self.lama_partner:
-            return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
-        kplan = search.first(min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S))
+            return _first_watching(search, deadline - time.monotonic() + DEADLINE_GRACE_S, watch)
+        kplan = _first_watching(search, min(wait, deadline - time.monotonic() + DEADLINE_GRACE_S), watch)
         if kplan is None and search.running() and deadline - time.monotonic() > PARTNER_AFTER_S:
             if not self._room_for_partner(stats, "partner_decision", "first search"):
                 stats["partner"] = "refused"
-                return search.first(deadline - time.monotonic() + DEADLINE_GRACE_S)
+                return _first_watching(search, deadline - time.monotonic() + DEADLINE_GRACE_S, watch)
             partner = lama_partner(
                 search.kproblem, deadline, self.memory_limit_mb, partners, self._partner_mb
             )
-            kplan = race_partner(search, deadline, self.memory_limit_mb, stats, partners, partner)
+            kplan = race_partner(
+                search, deadline, self.memory_limit_mb, stats, partners, partner, watch=watch
+            )
         return kplan
 
     def _room_for_partner(self, stats: dict, key: str, searched: str) -> bool:
@@ -413,6 +428,7 @@ def race_partner(
     stats: dict,
     partners: list,
     partner: KairosSearch | None = None,
+    watch: _EarlyPlan | None = None,
 ):
     """The first plan of ``search`` or of a partner Kairos search running LAMA alone (None:
     neither found one before ``deadline``, or the main search's own answer stands).
@@ -421,17 +437,30 @@ def race_partner(
     limit (20-25 %), then moves on to others; a problem whose LAMA search needs a little
     longer than that share (a loaded machine, a short limit) loses LAMA's plan (IPC-style
     turnandopen p03 needs LAMA for 2.2-2.9 s; with a 6 s limit LAMA is stopped at 1.2 s).
-    The partner runs on the second core and finds the plan LAMA finds. The partner (``partner``
-    when one already runs, else :func:`lama_partner`) is appended to ``partners`` (the caller
-    abandons it); ``stats`` records it."""
+    The partner runs on the second core and finds the plan LAMA finds. When ``search`` ran on
+    less than ``FULL_CPU_SHARE`` of a core until the partner joined (its LAMA phase got less
+    CPU than Kairos alone on an idle core gives it) and its later phases answer first, the
+    partner is waited for until it has had ``LAMA_CPU_SHARE`` of the search's limit in CPU
+    time (:func:`_lama_owed`; the caller looks at both plans), so the load does not decide
+    whether LAMA's plan is seen. The partner (``partner`` when one already runs, else
+    :func:`lama_partner`) is appended to ``partners`` (the caller abandons it); ``stats``
+    records it; ``watch`` is polled meanwhile."""
+    share = search.cpu_share()  # (before the partner takes a core)
     if partner is None:
         partner = lama_partner(search.kproblem, deadline, memory_limit_mb, partners)
     stats["partner"] = "lama"
+    if share is not None:
+        stats["cpu_share_at_partner"] = round(share, 2)
+    owed = share is not None and share < FULL_CPU_SHARE
     main_alive = True
     while time.monotonic() < deadline + DEADLINE_GRACE_S:
+        if watch is not None:
+            watch()
         if main_alive:
             kplan = search.first(PARTNER_POLL_S)
             if kplan is not None:
+                if owed:
+                    _lama_owed(partner, LAMA_CPU_SHARE * search.timeout, deadline, stats)
                 return kplan
             kplan = partner.first(0.0)
         else:
@@ -450,6 +479,59 @@ def race_partner(
                 stats["partner_found"] = True
             return kplan
     return None
+
+
+WATCH_POLL_S = 0.002  # how often a wait for one search looks whether another has a plan
+
+
+class _EarlyPlan:
+    """Polled while the files' search is waited for: the canonical text's first plan is
+    considered (validated, kept when better, handed to ``on_plan``) as soon as it exists,
+    once. Why: a caller's first validated plan then comes with the first of the two texts'
+    first plans, not with the files' (``solve`` still returns with the better of the two)."""
+
+    def __init__(self, other: KairosSearch, plans: _Plans) -> None:
+        self.other, self.plans, self.done = other, plans, False
+
+    def __call__(self) -> None:
+        if self.done or not self.other.has_plan():
+            return
+        self.done = True
+        kplan = self.other.first(0.0)
+        if kplan is not None:
+            self.plans.consider(kplan, wins_tie=True)
+
+
+def _first_watching(search: KairosSearch, timeout: float, watch: _EarlyPlan | None):
+    """``search.first(timeout)``, calling ``watch`` every ``WATCH_POLL_S`` meanwhile until it
+    has seen its plan (the files' plan is returned the moment it exists either way)."""
+    if watch is None:
+        return search.first(timeout)
+    until = time.monotonic() + timeout
+    while not watch.done:
+        left = until - time.monotonic()
+        kplan = search.first(min(WATCH_POLL_S, max(0.0, left)))
+        if kplan is not None or left <= 0.0:
+            return kplan
+        watch()
+        if not search.running():
+            return search.first(0.0)
+    return search.first(max(0.0, until - time.monotonic()))
+
+
+def _lama_owed(partner: KairosSearch, budget_s: float, deadline: float, stats: dict) -> None:
+    """Wait for ``partner``'s first plan (the caller looks at it) until it has one, it ends,
+    its CPU time reaches ``budget_s`` or ``deadline`` (plus the grace) comes: the CPU the
+    search's own LAMA phase would have had on a core of its own. ``stats`` records the wait."""
+    t = time.monotonic()
+    until = deadline + DEADLINE_GRACE_S
+    while time.monotonic() < until and partner.running():
+        cpu = partner.cpu_s()
+        if cpu is None or cpu >= budget_s:
+            break
+        if partner.first(min(0.05, until - time.monotonic())) is not None:
+            break
+    stats["partner_waited_s"] = round(time.monotonic() - t, 3)
 
 
 def _improve(search: KairosSearch, plans: _Plans, task: Task) -> None:
