@@ -325,12 +325,13 @@ def test_the_lama_partners_plan_is_looked_at_when_the_main_search_answers_first(
     assert res.makespan == pytest.approx(20.0) and res.attempts[0].stats["partner"] == "lama"
 
 
-def _staged_partner_race(planner, monkeypatch, main_share: float):
+def _staged_partner_race(planner, monkeypatch, main_share: float, partner_after: float = 0.6):
     """The knowledge base's charging case with its search handing over a longer plan (makespan
     30) at 0.7 s, after its LAMA partner joined (0.5 s), and the partner's own plan (makespan
     20) handed over 0.6 s after that, the partner having had 0.08 s of CPU for each second it
     ran (below the LAMA share of the 2.5 s limit until the end); ``main_share``: the search's
-    CPU share when the partner joined. The result and how long ``solve`` took."""
+    CPU share when the partner joined; ``partner_after``: how long after the search's plan the
+    partner's comes. The result and how long ``solve`` took."""
     import time
 
     from plansys.planner import kairos_engine
@@ -338,9 +339,8 @@ def _staged_partner_race(planner, monkeypatch, main_share: float):
     d = read_domain(corpus_file("plansys2_executor__test__pddl__domain_charging.pddl"))
     p = parse_problem(ORDERED_SUB_GOALS, domain=d)
     canonical = kairos_engine.kairos_problem(d, p, None)
-    longer = kairos_engine.KairosSearch(kairos_engine.kairos_problem(d, p, _sorted_texts(d, p)), 5.0).first(
-        5.0
-    )
+    holder = kairos_engine.KairosSearch(kairos_engine.kairos_problem(d, p, _sorted_texts(d, p)), 5.0)
+    longer = holder.first(5.0)  # (its search is held while the plan is used)
     assert longer is not None and longer.makespan() == pytest.approx(30.0)
     start, first, running = (
         kairos_engine.KairosSearch.__init__,
@@ -357,7 +357,7 @@ def _staged_partner_race(planner, monkeypatch, main_share: float):
         self.ready_at = time.monotonic() + 0.7
 
     def ready(self) -> float:
-        return self.ready_at if self.main else handed.get("at", float("inf")) + 0.6
+        return self.ready_at if self.main else handed.get("at", float("inf")) + partner_after
 
     def staged_first(self, timeout):
         if not self.staged:
@@ -383,7 +383,9 @@ def _staged_partner_race(planner, monkeypatch, main_share: float):
     monkeypatch.setattr(kairos_engine.KairosSearch, "cpu_s", lambda s: 0.08 * (time.monotonic() - s.started))
     t = time.monotonic()
     res = planner.solve(d, p, timeout=2.5)
-    return res, time.monotonic() - t
+    took = time.monotonic() - t
+    holder.release()
+    return res, took
 
 
 def _sorted_texts(d, p):
@@ -467,3 +469,11 @@ def test_the_canonical_texts_plan_reaches_on_plan_while_the_files_search_still_r
     )
     assert seen[0][1] == pytest.approx(20.0, abs=0.01) and seen[0][0] < 0.3
     assert len(seen) == 1 and took >= 0.4
+
+
+def test_waiting_for_the_lama_partner_never_loses_the_plan_in_hand(planner, monkeypatch):
+    # the slowed search's partner never finds its plan: the wait ends at the time limit, and
+    # the search's own plan (validated before the wait) is the answer, not a timeout
+    res, took = _staged_partner_race(planner, monkeypatch, main_share=0.5, partner_after=60.0)
+    assert res.solved and res.makespan == pytest.approx(30.0)
+    assert res.attempts[0].stats["partner_waited_s"] > 1.0 and took < 3.0

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
+from typing import Any
 
 from plansys.planner.kairos_engine import KAIROS, KairosSearch
 from plansys.planner.outcome import Outcome
@@ -205,7 +207,7 @@ class KairosStrategy:
                 if ordered is not None:  # the canonical text's plan is validated (and handed to
                     # on_plan) as soon as it comes, while the files' search still runs
                     watch = _EarlyPlan(ordered, plans)
-                kplan = self._first(search, task, plans.stats, partners, watch)
+                kplan = self._first(search, task, plans.stats, partners, watch, found=plans.consider)
                 if kplan is not None:
                     # the plan the other of the search and its LAMA partner has by now is looked
                     # at too: which comes first depends on how the cores are shared
@@ -223,7 +225,14 @@ class KairosStrategy:
                 if ordered is not None:
                     # its first plan too, within the time limit (a search that ends without
                     # one returns at its end): the better of the two is a guarantee, not a race
-                    others = self._canonical_first(ordered, ordered_at, task, plans.stats, partners)
+                    others = self._canonical_first(
+                        ordered,
+                        ordered_at,
+                        task,
+                        plans.stats,
+                        partners,
+                        lambda k: plans.consider(k, wins_tie=True),
+                    )
                     ordered.abandon()
                     if others:
                         plans.stats["canonical_order"] = "found" if kplan is None else "compared"
@@ -282,7 +291,7 @@ class KairosStrategy:
             later.release()
 
     def _canonical_first(
-        self, ordered: KairosSearch, started: float, task: Task, stats: dict, partners: list
+        self, ordered: KairosSearch, started: float, task: Task, stats: dict, partners: list, found=None
     ) -> list:
         """The canonical text's first plans (none; or the first to come and whatever the other
         of the canonical search and its LAMA partner has found by then), waited for within the
@@ -311,14 +320,17 @@ class KairosStrategy:
             return [kplan] if kplan is not None else []
         partner = lama_partner(ordered.kproblem, deadline, self.memory_limit_mb, partners, self._partner_mb)
         own: dict = {}
-        race_partner(ordered, deadline, self.memory_limit_mb, own, partners, partner)
+        race_partner(ordered, deadline, self.memory_limit_mb, own, partners, partner, found=found)
+        if "partner_waited_s" in own:
+            stats["canonical_partner_waited_s"] = own["partner_waited_s"]
         own_plan, partner_plan = ordered.first(0.0), partner.first(0.0)
         stats["canonical_partner"] = "found" if partner_plan is not None else "lama"
         return [p for p in (own_plan, partner_plan) if p is not None]  # (the same plan is judged once)
 
-    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list, watch=None):
+    def _first(self, search: KairosSearch, task: Task, stats: dict, partners: list, watch=None, found=None):
         """Kairos's first plan (or None): the partner joins when Kairos's own schedule is
-        about to stop LAMA. ``watch`` (an :class:`_EarlyPlan` or None) is polled meanwhile."""
+        about to stop LAMA. ``watch`` (an :class:`_EarlyPlan` or None) is polled meanwhile;
+        ``found`` is :func:`race_partner`'s."""
         deadline = task.deadline
         wait = max(PARTNER_AFTER_S, PARTNER_SHARE * (deadline - time.monotonic()))
         if not self.lama_partner:
@@ -332,7 +344,7 @@ class KairosStrategy:
                 search.kproblem, deadline, self.memory_limit_mb, partners, self._partner_mb
             )
             kplan = race_partner(
-                search, deadline, self.memory_limit_mb, stats, partners, partner, watch=watch
+                search, deadline, self.memory_limit_mb, stats, partners, partner, watch=watch, found=found
             )
         return kplan
 
@@ -429,6 +441,7 @@ def race_partner(
     partners: list,
     partner: KairosSearch | None = None,
     watch: _EarlyPlan | None = None,
+    found: Callable[[Any], None] | None = None,
 ):
     """The first plan of ``search`` or of a partner Kairos search running LAMA alone (None:
     neither found one before ``deadline``, or the main search's own answer stands).
@@ -444,7 +457,8 @@ def race_partner(
     time (:func:`_lama_owed`; the caller looks at both plans), so the load does not decide
     whether LAMA's plan is seen. The partner (``partner`` when one already runs, else
     :func:`lama_partner`) is appended to ``partners`` (the caller abandons it); ``stats``
-    records it; ``watch`` is polled meanwhile."""
+    records it; ``watch`` is polled meanwhile; ``found`` (the caller's validation) gets the
+    search's plan before the partner is waited for, so the wait cannot make it late."""
     share = search.cpu_share()  # (before the partner takes a core)
     if partner is None:
         partner = lama_partner(search.kproblem, deadline, memory_limit_mb, partners)
@@ -460,6 +474,8 @@ def race_partner(
             kplan = search.first(PARTNER_POLL_S)
             if kplan is not None:
                 if owed:
+                    if found is not None:
+                        found(kplan)
                     _lama_owed(partner, LAMA_CPU_SHARE * search.timeout, deadline, stats)
                 return kplan
             kplan = partner.first(0.0)
@@ -521,10 +537,10 @@ def _first_watching(search: KairosSearch, timeout: float, watch: _EarlyPlan | No
 
 def _lama_owed(partner: KairosSearch, budget_s: float, deadline: float, stats: dict) -> None:
     """Wait for ``partner``'s first plan (the caller looks at it) until it has one, it ends,
-    its CPU time reaches ``budget_s`` or ``deadline`` (plus the grace) comes: the CPU the
-    search's own LAMA phase would have had on a core of its own. ``stats`` records the wait."""
+    its CPU time reaches ``budget_s`` or ``deadline`` comes: the CPU the search's own LAMA
+    phase would have had on a core of its own. ``stats`` records the wait."""
     t = time.monotonic()
-    until = deadline + DEADLINE_GRACE_S
+    until = deadline
     while time.monotonic() < until and partner.running():
         cpu = partner.cpu_s()
         if cpu is None or cpu >= budget_s:
