@@ -126,3 +126,28 @@ def test_kairos_steps_become_lower_case_plan_items_in_start_order():
         (1.0, "(patrol r1 wp1)", 0.0),
         (2.0, "(patrol r2 9)", 0.0),
     ]
+
+
+def test_a_kairos_search_knows_the_cpu_time_its_thread_had():
+    # the per-thread CPU clock of a one-thread search: positive, never more than the wall time
+    # since it started; a search of more threads starts helpers later and is not measured
+    from plansys.pddl import read_domain, read_problem
+    from plansys.planner import kairos_engine
+
+    ipc = Path(__file__).resolve().parent.parent / "benchmarks" / "problems" / "ipc" / "tms"
+    d = read_domain(ipc / "domain.pddl")
+    p = read_problem(ipc / "p03.pddl", domain=d)  # (Kairos searches it for seconds)
+    kp = kairos_engine.kairos_problem(d, p, None)
+    one = kairos_engine.KairosSearch(kp, timeout=2.0)
+    try:
+        time.sleep(0.3)
+        cpu, share, wall = one.cpu_s(), one.cpu_share(), time.monotonic() - one.started
+        assert one.running() and cpu is not None and 0.0 < cpu <= wall + 0.01
+        assert share is not None and 0.0 < share <= 1.05
+    finally:
+        one.release()
+    two = kairos_engine.KairosSearch(kp, timeout=2.0, threads=2)
+    try:
+        assert two.cpu_s() is None and two.cpu_share() is None
+    finally:
+        two.release()

@@ -284,13 +284,16 @@ class KairosSearch:
                 **extra,
             )
             after = _thread_ids() if before is not None else None
-        self._threads = sorted(after - before) if after is not None and before is not None else None
+        # (a search of more threads starts its helpers later: its CPU time is not measured)
+        measured = threads == 1 and after is not None and before is not None
+        self._threads = sorted(after - before) if measured else None
         self._cpu_seen: dict[int, float] = {}
 
     def cpu_s(self) -> float | None:
         """CPU seconds the search's own threads have used so far (what each stopped thread had
-        last time it was asked, for one that has ended); None where it cannot be measured
-        (no per-thread CPU clock, or no thread appeared while it started).
+        last time it was asked, for one that has ended); None where it is not measured (a
+        search of more than one thread, no per-thread CPU clock, or no thread appeared while it
+        started).
 
         Why: Kairos's schedule hands its searches their shares of the time limit by the wall
         clock, so a search beside another on a shared core gets less work done in each; its
