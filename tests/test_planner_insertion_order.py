@@ -377,7 +377,10 @@ def _staged_partner_race(planner, monkeypatch, main_share: float, partner_after:
     monkeypatch.setattr(
         kairos_engine.KairosSearch,
         "running",
-        lambda s: (s.staged and time.monotonic() < ready(s)) or running(s),
+        # (the search runs until it has handed its plan over; its partner until its plan is due)
+        lambda s: (
+            (s.staged and ("at" not in handed if s.main else time.monotonic() < ready(s))) or running(s)
+        ),
     )
     monkeypatch.setattr(kairos_engine.KairosSearch, "cpu_share", lambda s: main_share if s.main else 1.0)
     monkeypatch.setattr(kairos_engine.KairosSearch, "cpu_s", lambda s: 0.08 * (time.monotonic() - s.started))
