@@ -8,7 +8,8 @@ Solvers (each problem and solver in its own child process, new session; the pare
 the child tree's RSS every 20 ms, kills the whole process group at limit + 1 s, or when the
 tree passes ``--memory``, and counts any process of the group that survives; a run's peak RSS
 is the larger of those samples and the child's own high-water mark, ``VmHWM``, at its result:
-a small problem's peak often falls between two samples):
+a small problem's peak often falls between two samples; plansys is compiled to bytecode
+first, as an installed package is, unless ``--source-imports``):
 
 * ``plansys-auto``: ``Planner(planner="auto", timeout=limit, memory_limit_mb=memory).solve(domain, problem)``
   (each search gets ``--memory``, as Kairos alone does);
@@ -870,6 +871,21 @@ def scale_report(runs: list[Run], solvers: list[str], limit: float) -> str:
     return "\n".join(out)
 
 
+def _compile_packages(base_path: Path | None) -> str:
+    """Compile plansys (this tree's and ``base_path``'s) and these scripts to bytecode beside
+    their sources (``__pycache__``, ignored by git), for the children to import as an installed
+    package is imported; returns the header's line. Why: with ``PYTHONDONTWRITEBYTECODE`` set
+    (this machine sets it) every child compiled plansys from source, ~2 MB more at its peak
+    (PlanSys2's ``simple``: 29.2 against 27.3 MB), which a pip-installed plansys never pays."""
+    dirs = [HERE.parent / "plansys", HERE]
+    if base_path is not None:
+        dirs.append(Path(base_path) / "plansys")
+    subprocess.run(
+        [sys.executable, "-m", "compileall", "-q", *map(str, dirs)], check=True, stdout=subprocess.DEVNULL
+    )
+    return "imports: plansys compiled to bytecode beforehand, as an installed package is"
+
+
 def _floors() -> str:
     t = time.perf_counter()
     subprocess.run([sys.executable, "-c", "pass"], check=True)
@@ -930,6 +946,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--details", action="store_true", help="a line per problem")
     ap.add_argument("--json", type=Path, help="write every run here")
     ap.add_argument("--base", help="also run every plansys solver from this git revision (<solver>@base)")
+    ap.add_argument(
+        "--source-imports",
+        action="store_true",
+        help="children compile their imports from source (no bytecode beforehand; with PYTHONDONTWRITEBYTECODE)",
+    )
     args = ap.parse_args(argv)
     limit = args.limit or (2.0 if args.quick else 20.0)
     budget = args.budget or (0.5 if args.quick else 10.0)
@@ -958,6 +979,11 @@ def main(argv: list[str] | None = None) -> int:
 
     import kairos
 
+    imports = (
+        "imports: compiled from source where no bytecode is cached"
+        if args.source_imports
+        else _compile_packages(base_path)
+    )
     rev = subprocess.run(
         ["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
     )
@@ -972,7 +998,7 @@ def main(argv: list[str] | None = None) -> int:
             else ""
         )
         + f"load at start: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} "
-        f"({os.cpu_count()} cores)\n{_floors()}",
+        f"({os.cpu_count()} cores)\n{_floors()}\n{imports}",
         flush=True,
     )
     gaps = {}

@@ -1,9 +1,12 @@
 """bench_planning_suite.py's peak memory of a run counts the child's own high-water mark: a
 small problem solved between two of the parent's 20 ms RSS samples would otherwise be
-measured below its peak (Kairos alone on IPC-style relay p01: sampled 18-24 MB, VmHWM 24.5)."""
+measured below its peak (Kairos alone on IPC-style relay p01: sampled 18-24 MB, VmHWM 24.5);
+and plansys is imported from bytecode, as installed, not compiled from source in every child
+(this machine sets PYTHONDONTWRITEBYTECODE: ~2 MB more at a small problem's peak)."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import sys
 from pathlib import Path
@@ -31,3 +34,11 @@ def test_a_result_carries_the_child_s_own_peak(capsys):
 def test_other_lines_are_left_as_they_are(capsys):
     suite._emit("READY", {"read_s": 0.1})
     assert json.loads(capsys.readouterr().out.partition(" ")[2]) == {"read_s": 0.1}
+
+
+def test_plansys_is_compiled_to_bytecode_for_the_children():
+    said = suite._compile_packages(None)
+    source = ROOT / "plansys" / "planner" / "portfolio.py"
+    cached = Path(importlib.util.cache_from_source(str(source)))
+    assert cached.exists() and cached.stat().st_mtime >= source.stat().st_mtime
+    assert "bytecode" in said
