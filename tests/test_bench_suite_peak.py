@@ -36,9 +36,13 @@ def test_other_lines_are_left_as_they_are(capsys):
     assert json.loads(capsys.readouterr().out.partition(" ")[2]) == {"read_s": 0.1}
 
 
-def test_plansys_is_compiled_to_bytecode_for_the_children():
+def test_plansys_is_compiled_to_bytecode_for_the_children(tmp_path, monkeypatch):
+    # (a stand-in tree: the repository's own files are left as they are)
+    (tmp_path / "benchmarks").mkdir()
+    (tmp_path / "plansys").mkdir()
+    source = tmp_path / "plansys" / "model.py"
+    source.write_text("X = 1\n")
+    monkeypatch.setattr(suite, "HERE", tmp_path / "benchmarks")
     said = suite._compile_packages(None)
-    source = ROOT / "plansys" / "planner" / "portfolio.py"
     cached = Path(importlib.util.cache_from_source(str(source)))
-    assert cached.exists() and cached.stat().st_mtime >= source.stat().st_mtime
-    assert "bytecode" in said
+    assert cached.exists() and "bytecode" in said
