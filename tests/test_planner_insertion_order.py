@@ -475,8 +475,9 @@ def test_the_canonical_texts_plan_reaches_on_plan_while_the_files_search_still_r
 
 
 def test_waiting_for_the_lama_partner_never_loses_the_plan_in_hand(planner, monkeypatch):
-    # the slowed search's partner never finds its plan: the wait ends at the time limit, and
-    # the search's own plan (validated before the wait) is the answer, not a timeout
+    # the slowed search's partner never finds its plan: the wait ends once it has lasted as
+    # long as the search took to its own plan (0.7 s), and that plan (validated before the
+    # wait) is the answer
     res, took = _staged_partner_race(planner, monkeypatch, main_share=0.5, partner_after=60.0)
     assert res.solved and res.makespan == pytest.approx(30.0)
-    assert res.attempts[0].stats["partner_waited_s"] > 1.0 and took < 3.0
+    assert 0.5 < res.attempts[0].stats["partner_waited_s"] < 1.0 and took < 2.0

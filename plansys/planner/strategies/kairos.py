@@ -38,6 +38,10 @@ PARTNER_POLL_S = 0.005
 # p02: 77.009 from the later phase against LAMA's 57.006; satellite p03 1055.9 against 613.7)
 FULL_CPU_SHARE = 0.9
 LAMA_CPU_SHARE = 0.25
+# ... and for at most this share of the time the search took to its own plan: on a heavily
+# loaded machine the partner's CPU comes slowly (IPC-style depots p03 at load 7: 9.8 s to the
+# answer, waiting to the limit, against 1.2 s)
+OWED_WAIT_SHARE = 1.0
 # the partner grounds the task a second time beside the first search, so it joins only when
 # what the first search has grown the C heap by so far (its grounding: what the partner would
 # allocate again) is at most PARTNER_FREE_MB or PARTNER_MEMORY_SHARE of the process's resident
@@ -455,8 +459,8 @@ def race_partner(
     CPU than Kairos alone on an idle core gives it) and its later phases answer first, the
     partner is waited for until it has had ``LAMA_CPU_SHARE`` of the search's limit in CPU
     time (:func:`_lama_owed`; the caller looks at both plans), so the load does not decide
-    whether LAMA's plan is seen. The partner (``partner`` when one already runs, else
-    :func:`lama_partner`) is appended to ``partners`` (the caller abandons it); ``stats``
+    whether LAMA's plan is seen, for at most ``OWED_WAIT_SHARE`` of the time the search took.
+    The partner (``partner`` when one already runs, else :func:`lama_partner`) is appended to ``partners`` (the caller abandons it); ``stats``
     records it; ``watch`` is polled meanwhile; ``found`` (the caller's validation) gets the
     search's plan before the partner is waited for, so the wait cannot make it late."""
     share = search.cpu_share()  # (before the partner takes a core)
@@ -476,7 +480,9 @@ def race_partner(
                 if owed:
                     if found is not None:
                         found(kplan)
-                    _lama_owed(partner, LAMA_CPU_SHARE * search.timeout, deadline, stats)
+                    took = time.monotonic() - search.started
+                    until = min(deadline, time.monotonic() + OWED_WAIT_SHARE * took)
+                    _lama_owed(partner, LAMA_CPU_SHARE * search.timeout, until, stats)
                 return kplan
             kplan = partner.first(0.0)
         else:
@@ -535,12 +541,11 @@ def _first_watching(search: KairosSearch, timeout: float, watch: _EarlyPlan | No
     return search.first(max(0.0, until - time.monotonic()))
 
 
-def _lama_owed(partner: KairosSearch, budget_s: float, deadline: float, stats: dict) -> None:
+def _lama_owed(partner: KairosSearch, budget_s: float, until: float, stats: dict) -> None:
     """Wait for ``partner``'s first plan (the caller looks at it) until it has one, it ends,
-    its CPU time reaches ``budget_s`` or ``deadline`` comes: the CPU the search's own LAMA
-    phase would have had on a core of its own. ``stats`` records the wait."""
+    its CPU time reaches ``budget_s`` (the CPU the search's own LAMA phase would have had on
+    a core of its own) or ``until`` (monotonic s) comes. ``stats`` records the wait."""
     t = time.monotonic()
-    until = deadline
     while time.monotonic() < until and partner.running():
         cpu = partner.cpu_s()
         if cpu is None or cpu >= budget_s:
