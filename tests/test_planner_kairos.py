@@ -151,3 +151,5 @@ def test_a_kairos_search_knows_the_cpu_time_its_thread_had():
         assert two.cpu_s() is None and two.cpu_share() is None
     finally:
         two.release()
+        # (both searches end, their groundings freed, before the next test measures the heap)
+        assert kairos_engine.wait_abandoned(time.monotonic() + 10.0)
