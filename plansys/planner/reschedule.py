@@ -321,12 +321,30 @@ def left_shift(plan, is_valid, deadline: float, eps: float = DEFAULT_EPS):
     return Plan(items=sorted(items, key=lambda i: i.start))
 
 
-def drop_redundant(plan, is_valid, deadline: float, needed: set[int] | frozenset = frozenset()):
+def drop_redundant(
+    plan,
+    is_valid,
+    deadline: float,
+    needed: set[int] | frozenset = frozenset(),
+    *,
+    parts=None,
+    budget: int | None = None,
+    report: dict | None = None,
+):
     """``plan`` without the actions it does not need: each action, from the last to the
     first, is left out when the plan without it is still valid (``is_valid(plan) -> bool``)
     and no longer, as long as ``time.monotonic() < deadline``. Returns ``plan`` itself when
     none could go. ``needed``: indexes, in start order (a stable sort), of actions not to try
     (:func:`plansys.planner.support.needed_actions`).
+
+    ``parts`` (:func:`plansys.planner.plan_parts.plan_parts` of the plan in start order):
+    each candidate is judged on its part alone (``is_valid(problem, items)`` then), part by
+    part, each from its last action to its first. ``budget``: at most this many actions
+    validated in all (each try counts the actions it validates, the first try of a part its
+    ``setup_cost`` too); the candidates beyond it are not tried. With a budget that ends the pass before the deadline, the result depends on
+    the plan alone, not on the machine's speed. ``report``, when given, receives ``tries``,
+    ``dropped``, ``validated`` (actions) and ``cut`` (``"budget"``, ``"time"`` or None: what
+    ended the pass before its last candidate).
 
     Why: an anytime search keeps the first plan's detours its later, better plans inherit;
     an action whose effects nothing needs keeps its place in the schedule and may hold up
@@ -338,14 +356,43 @@ def drop_redundant(plan, is_valid, deadline: float, needed: set[int] | frozenset
     from plansys.planner.plan import Plan
 
     items = sorted(plan.items, key=lambda i: i.start)
-    dropped = False
-    for k in range(len(items) - 1, -1, -1):
+    kept = [True] * len(items)
+    if parts is None:
+        order = range(len(items) - 1, -1, -1)
+    else:
+        order = [k for members in parts.members for k in reversed(members)]
+    tries = validated = 0
+    cut = None
+    judged: set[int] = set()  # the parts judged so far (the first try of a part costs more)
+    for k in order:
         if k in needed:
             continue
         if time.monotonic() >= deadline:
+            cut = "time"
             break
-        candidate = Plan(items=items[:k] + items[k + 1 :])
-        if is_valid(candidate):
-            items = candidate.items
-            dropped = True
-    return Plan(items=items) if dropped else plan
+        if parts is None:
+            candidate = [it for i, it in enumerate(items) if kept[i] and i != k]
+            cost = len(candidate)
+        else:
+            part = parts.part_of[k]
+            cost = sum(1 for i in parts.members[part] if kept[i]) - 1
+            if part not in judged:
+                cost += parts.setup_cost
+        if budget is not None and validated + cost > budget:
+            cut = "budget"
+            break
+        tries += 1
+        validated += cost
+        if parts is not None:
+            judged.add(parts.part_of[k])
+        if parts is None:
+            ok = is_valid(Plan(items=candidate))
+        else:
+            ok = parts.valid_without(k, kept, is_valid)
+        if ok:
+            kept[k] = False
+    if report is not None:
+        report.update(tries=tries, dropped=kept.count(False), validated=validated, cut=cut)
+    if all(kept):
+        return plan
+    return Plan(items=[it for i, it in enumerate(items) if kept[i]])

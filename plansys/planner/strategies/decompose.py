@@ -57,10 +57,12 @@ REASSIGN = 3  # other agents tried for subgoals their agent cannot achieve
 MAX_SHAPES = 4096  # subproblem shapes whose plans are kept for their copies
 RESTRICT_SHARE = 0.8  # Kairos judges the merged plan on its objects when they are at most this share
 # the merged plan's actions no subgoal needs (a car refuelling where it need not) are left out
-# for as long as the decomposition took so far (at least REDUNDANT_MIN_S), at most
-# REDUNDANT_SHARE of the time left: each candidate is one validation of the whole plan
+# while at most REDUNDANT_BUDGET actions are validated in all (each candidate is judged on its
+# independent part of the plan: planner.plan_parts), so the plan depends on the problem, not on
+# the machine's speed; REDUNDANT_SHARE of the time left is only a safety net (the explanation
+# says when it ended the pass)
+REDUNDANT_BUDGET = 60_000  # road trip at 1,000 objects: 30,909 (1.3 s at load 8.8)
 REDUNDANT_SHARE = 0.1
-REDUNDANT_MIN_S = 1.0
 NEEDED_S_PER_ACTION = 3e-5  # planner.support.needed_actions's time (cooking: 10,313 actions 0.18 s)
 
 
@@ -162,6 +164,7 @@ class _Agenda:
         self.walks: dict = {}  # passes.paths.Walks of each place type's graph
         self.shapes: dict[tuple, tuple] = {}  # a plan for each subproblem shape planned (passes.shapes)
         self.reused = 0
+        self.redundant: dict | None = None  # what drop_redundant did (see _lean)
         self.started = time.monotonic()
 
     def plan(self, subtasks) -> Outcome:
@@ -423,6 +426,7 @@ class _Agenda:
         lines = f"merged: {n_seq} actions, sequence makespan {seq_makespan:.3f}, rescheduled {merged.makespan:.3f}"
         if verdict.plan is not merged:
             lines += f"; without the {len(merged) - len(verdict.plan)} actions it does not need {verdict.plan.makespan:.3f}"
+        lines += self._redundant_line()
         self.lines.append(f"{lines}; validated by plansys and Kairos ({judged})")
         return Outcome(
             "solved",
@@ -434,35 +438,69 @@ class _Agenda:
             explain=self.lines,
         )
 
+    def _redundant_line(self) -> str:
+        """What the pass leaving out unneeded actions did, for the explanation ('' if none)."""
+        r = self.redundant
+        if r is None:
+            return ""
+        if r["tries"] == 0 and r["cut"] == "time":
+            return (
+                "; no action tried to leave out: the time limit was too near (this plan depends on the time)"
+            )
+        text = f"; {r['tries']} of {r['candidates']} candidates tried to leave out ({r['parts']} independent parts)"
+        if r["cut"] == "time":
+            text += ", stopped by the time limit (this plan depends on the machine's speed)"
+        elif r["cut"] == "budget":
+            text += f", stopped at the budget of {REDUNDANT_BUDGET} actions validated"
+        return text
+
     def _lean(self, verdict, judged_s: float):
         """The merged plan without the actions it does not need
-        (:func:`~plansys.planner.reschedule.drop_redundant`, for as long as the decomposition
-        took, at least ``REDUNDANT_MIN_S``, at most ``REDUNDANT_SHARE`` of the time left), rescheduled, as its verdict from ``task.check``, when it is valid and
+        (:func:`~plansys.planner.reschedule.drop_redundant`, each candidate judged on its
+        independent part (:func:`~plansys.planner.plan_parts.plan_parts`), at most
+        ``REDUNDANT_BUDGET`` actions validated; ``REDUNDANT_SHARE`` of the time left as a
+        safety net), rescheduled, as its verdict from ``task.check``, when it is valid and
         shorter; else None. ``judged_s``: how long judging the merged plan took (no candidate
         is tried when one, after finding the actions not to try, would not fit the time). The
         actions the goal surely needs (:func:`~plansys.planner.support.needed_actions`) are
-        not tried.
+        not tried. What ended the pass goes into ``self.redundant``.
 
         Why: each subplan ends where its subproblem allows the next to begin (a car at a gas
         station, refuelled), and the sequence keeps every such step a later subplan made
         unnecessary; road trip over 441 waypoints: 516 actions, makespan 299.1 -> 472 actions,
         290.5 (Kairos alone on the whole problem: 278.2)."""
+        from plansys.planner.plan import Plan
         from plansys.planner.reschedule import drop_redundant
+        from plansys.planner.validation import domain_expert, native_report
 
         check = self.task.check
         now = time.monotonic()
-        spent = max(REDUNDANT_MIN_S, now - self.started)
-        until = now + min(spent, REDUNDANT_SHARE * max(0.0, self.task.deadline - now))
+        until = now + REDUNDANT_SHARE * max(0.0, self.task.deadline - now)
         plan = verdict.plan
         if now + judged_s + NEEDED_S_PER_ACTION * len(plan) >= until:
+            self.redundant = {"cut": "time", "tries": 0}
             return None
+        from plansys.planner.plan_parts import plan_parts
         from plansys.planner.support import needed_actions
 
         order = sorted(plan.items, key=lambda i: i.start)
         needed = needed_actions(self.task.domain, self.task.problem, order)
         if len(needed) == len(order):
             return None
-        lean = drop_redundant(plan, lambda p: check.native(p, expect_valid=False)[0], until, needed)
+        parts = plan_parts(self.task.domain, self.task.problem, order)
+        if parts is None:
+            is_valid = lambda p: check.native(p, expect_valid=False)[0]  # noqa: E731
+        else:
+            de = domain_expert(self.task.domain)
+            is_valid = lambda problem, items: native_report(de, problem, Plan.of(items), False).ok  # noqa: E731
+        report: dict = {
+            "candidates": len(order) - len(needed),
+            "parts": 0 if parts is None else len(parts.members),
+        }
+        lean = drop_redundant(
+            plan, is_valid, until, needed, parts=parts, budget=REDUNDANT_BUDGET, report=report
+        )
+        self.redundant = report
         if lean is plan:
             return None
         try:
