@@ -84,7 +84,7 @@ def _run(tree: Path | None, domain: Path, problem: Path, timeout: float) -> dict
     plan = doc.get("actions") or []
     text = json.dumps(plan, sort_keys=True)
     makespan = max((a["start"] + a["duration"] for a in plan), default=0.0)
-    cut = [line for line in doc.get("explain", []) if "cut by the time limit" in line]
+    cut = [line for line in doc.get("explain", []) if "this plan depends on" in line]
     return {
         "wall": wall,
         "load": load,
