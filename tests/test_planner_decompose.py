@@ -402,3 +402,55 @@ def test_walks_from_a_place_asked_again_come_from_its_kept_tree_and_are_the_shor
             assert walks.path(a, b) == shortest_path(a, b, adjacent)
     assert set(walks.trees) == {"z0", "z7"}  # each asked more than once: its whole tree kept
     assert walks.path("z5", "z9") == shortest_path("z5", "z9", adjacent) and "z5" not in walks.trees
+
+
+class _SlowedSearch:
+    """A stand-in KairosSearch that gets ``share`` of a core (a loaded machine) and finds its
+    plan after ``plan_at_cpu`` CPU seconds; ``measured=False``: no per-thread CPU clock."""
+
+    def __init__(self, share: float, plan_at_cpu: float, measured: bool = True) -> None:
+        self.share, self.plan_at_cpu, self.measured = share, plan_at_cpu, measured
+        self.cpu = 0.0
+
+    def cpu_s(self):
+        return self.cpu if self.measured else None
+
+    def first(self, timeout: float):
+        import time
+
+        time.sleep(timeout)
+        self.cpu += self.share * timeout
+        return "plan" if self.cpu >= self.plan_at_cpu else None
+
+    def running(self) -> bool:
+        return True
+
+
+def test_a_subproblem_search_slowed_by_the_load_keeps_its_cpu_budget_and_is_not_split():
+    from plansys.planner.strategies import decompose as dc
+
+    # a quarter of a core: the plan needs 0.08 s of CPU (~0.32 s of wall), the budget is 0.1 s:
+    # by the wall clock it would have been cut at 0.1 s and the subproblem split
+    plan, out_of_budget = dc._first_within(_SlowedSearch(0.25, 0.08), 0.1, 2.0)
+    assert plan == "plan" and not out_of_budget
+
+
+def test_a_subproblem_search_that_spends_its_cpu_budget_without_a_plan_is_cut_for_splitting():
+    import time
+
+    from plansys.planner.strategies import decompose as dc
+
+    t = time.monotonic()
+    plan, out_of_budget = dc._first_within(_SlowedSearch(0.5, 5.0), 0.1, 2.0)
+    assert plan is None and out_of_budget
+    assert time.monotonic() - t < 1.0  # cut at ~0.2 s of wall (0.1 s of CPU), not the 2 s limit
+
+
+def test_without_a_cpu_clock_the_split_budget_is_wall_seconds():
+    import time
+
+    from plansys.planner.strategies import decompose as dc
+
+    t = time.monotonic()
+    plan, out_of_budget = dc._first_within(_SlowedSearch(1.0, 5.0, measured=False), 0.1, 2.0)
+    assert plan is None and out_of_budget and time.monotonic() - t < 1.0

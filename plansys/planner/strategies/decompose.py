@@ -46,7 +46,9 @@ SUBPROBLEM_LIMIT_S = (3.0, 10.0, 10.0, 10.0)  # at most this long for one subpro
 # a subproblem of several subgoals is split once Kairos has searched it SPLIT_FACTOR times as long
 # as the median subproblem planned so far took (at least SPLIT_AFTER_MIN_S, once SPLIT_SAMPLES
 # were planned): road trip at 10,000 objects, the 4 of 158 that found no plan in the 3 s took
-# 12 s of its ~87 s, their halves a fraction of a second each; the median subproblem ~0.05 s
+# 12 s of its ~87 s, their halves a fraction of a second each; the median subproblem ~0.05 s.
+# Both sides are the search thread's CPU seconds where the platform measures them (else wall
+# seconds), so whether a subproblem is split does not follow the machine's load
 SPLIT_FACTOR = 20.0
 SPLIT_AFTER_MIN_S = 0.5
 SPLIT_SAMPLES = 5
@@ -271,7 +273,9 @@ class _Agenda:
                 final = concrete_state(end, shape)
                 self.reused += 1
             if final is None:
-                kplan, why = self._kairos(problem, self._limit(level, len(sub.goals)))
+                kplan, why = self._kairos(
+                    problem, self._limit(level, len(sub.goals)), SUBPROBLEM_LIMIT_S[level]
+                )
                 if kplan is None:
                     if time.monotonic() >= self.task.deadline:
                         return self._fail("timeout", f"subproblem {count}: {why}")
@@ -313,7 +317,8 @@ class _Agenda:
     def _limit(self, level: int, n_goals: int) -> float:
         """How long Kairos may search a subproblem of ``n_goals`` subgoals at ``level``: a
         splittable one at the tightest level ``SPLIT_FACTOR`` times the median so far (see
-        ``SPLIT_FACTOR``), within ``SUBPROBLEM_LIMIT_S``."""
+        ``SPLIT_FACTOR``; search CPU seconds where measured, see :meth:`_kairos`), within
+        ``SUBPROBLEM_LIMIT_S``."""
         limit = SUBPROBLEM_LIMIT_S[level]
         if level == 0 and n_goals > 1 and len(self.planned_s) >= SPLIT_SAMPLES:
             median = sorted(self.planned_s)[len(self.planned_s) // 2]
@@ -337,8 +342,16 @@ class _Agenda:
                 return None
         return failed
 
-    def _kairos(self, problem, limit_s: float):
-        """Kairos's first plan of a subproblem within ``limit_s`` and why there is none."""
+    def _kairos(self, problem, limit_s: float, wall_s: float | None = None):
+        """Kairos's first plan of a subproblem and why there is none: the search may use
+        ``limit_s`` seconds of its thread's CPU time (where the platform measures it; else of
+        wall time), and never more than ``wall_s`` (default ``limit_s``) wall seconds or past
+        the task's deadline. Records the CPU (else wall) seconds a planned subproblem took in
+        ``planned_s``.
+
+        Why: the early split compares a subproblem's search with the median one (see
+        ``SPLIT_FACTOR``); by the wall clock a loaded machine made more subproblems look slow,
+        split them and changed the merged plan from run to run."""
         from plansys.planner.kairos_engine import KairosInputError, KairosOutOfTime, kairos_problem
 
         task = self.task
@@ -347,15 +360,21 @@ class _Agenda:
             kp = kairos_problem(task.domain, problem, None, deadline=task.deadline)
         except (KairosInputError, KairosOutOfTime) as exc:
             return None, str(exc)
-        limit = max(0.001, min(limit_s, task.deadline - time.monotonic()))
-        search = KairosSearch(kp, timeout=limit, memory_limit_mb=self.memory_limit_mb, threads=1)
+        wall = max(0.001, min(max(limit_s, wall_s or 0.0), task.deadline - time.monotonic()))
+        search = KairosSearch(kp, timeout=wall, memory_limit_mb=self.memory_limit_mb, threads=1)
         try:
-            kplan = search.first(limit + 0.1)
+            kplan, out_of_budget = _first_within(search, limit_s, wall + 0.1)
             why = ""
             if kplan is None:
-                why = "no plan in time" if search.running() else (search.outcome().message or "no plan")
+                if out_of_budget:
+                    why = f"no plan in {limit_s:.2f} s of search"
+                elif search.running():
+                    why = "no plan in time"
+                else:
+                    why = search.outcome().message or "no plan"
             else:
-                self.planned_s.append(time.monotonic() - t)
+                cpu = search.cpu_s()
+                self.planned_s.append(cpu if cpu is not None else time.monotonic() - t)
             return kplan, why
         finally:
             search.abandon()
@@ -605,3 +624,26 @@ def _item(start: float, name: str, args, duration: float):
     from plansys.planner.plan import PlanItem
 
     return PlanItem.of(start, name, list(args), duration)
+
+
+POLL_S = 0.02  # how often a search's CPU time is read against its budget
+
+
+def _first_within(search, budget_s: float, wall_s: float) -> tuple[object | None, bool]:
+    """``search``'s first plan once it has used at most ``budget_s`` CPU seconds of its own
+    threads (:meth:`KairosSearch.cpu_s`; wall seconds where that is not measured), waiting at
+    most ``wall_s`` wall seconds. Returns ``(plan or None, True when the budget ran out)``.
+
+    Why: a search's CPU time is its work, which the machine's load does not change."""
+    end = time.monotonic() + wall_s
+    if search.cpu_s() is None:
+        plan = search.first(min(budget_s, wall_s))
+        return plan, plan is None and search.running() and budget_s < wall_s
+    while True:
+        plan = search.first(max(0.0, min(POLL_S, end - time.monotonic())))
+        if plan is not None or not search.running():
+            return plan, False
+        if (search.cpu_s() or 0.0) >= budget_s:
+            return search.first(0.0), True
+        if time.monotonic() >= end:
+            return None, False
