@@ -3,18 +3,17 @@ knowledge base is the plan from a well-ordered file (PlanSys2's executor tests).
 
 from __future__ import annotations
 
-import random
 import sys
 from pathlib import Path
 
 import pytest
 
-from plansys.domain_expert import DomainExpert
 from plansys.pddl import parse_problem, read_domain, read_problem
 from plansys.planner import Planner
 from plansys.planner.canonical import canonical_texts, natural
 from plansys.problem_expert import ProblemExpert
 from tests.corpus import corpus_file
+from tests.insertion_orders import filled_in_random_order
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
 from factory_problems import plansys2_factory_problem_text  # noqa: E402
@@ -47,23 +46,7 @@ def _file(domain_name: str, text: str, tmp_path: Path):
 
 
 def _filled(domain, problem, seed: int) -> ProblemExpert:
-    """A knowledge base holding ``problem``, its objects, facts and fluents added in a random order."""
-    rng = random.Random(seed)
-    pe = ProblemExpert(DomainExpert(domain))
-    objects = list(problem.objects.values())
-    rng.shuffle(objects)
-    for o in objects:
-        pe.add_instance(o.name, o.type)
-    facts = sorted(g.key() for g in problem.init_facts)
-    rng.shuffle(facts)
-    for key in facts:
-        pe.add_fact(key)
-    fluents = sorted(problem.init_fluents.items())
-    rng.shuffle(fluents)
-    for key, value in fluents:
-        pe.set_fluent(key, value)
-    pe.set_goal(problem.goal)
-    return pe
+    return filled_in_random_order(domain, problem, seed)
 
 
 def _steps(result) -> list[str]:

@@ -7,15 +7,12 @@ the next; what plansys controls is that their input does not follow the insertio
 
 from __future__ import annotations
 
-import random
-
 import pytest
 
-from plansys.domain_expert import DomainExpert
-from plansys.pddl import model as m
 from plansys.pddl import parse_domain, parse_problem
 from plansys.planner.up_convert import to_up
 from plansys.problem_expert import ProblemExpert
+from tests.insertion_orders import filled_in_random_order
 
 DOMAIN = """(define (domain patrol)
   (:requirements :strips :typing :durative-actions)
@@ -43,20 +40,7 @@ PROBLEM = """(define (problem ring) (:domain patrol)
 
 
 def _filled(domain, problem, seed: int) -> ProblemExpert:
-    rng = random.Random(seed)
-    pe = ProblemExpert(DomainExpert(domain))
-    objects = list(problem.objects.values())
-    rng.shuffle(objects)
-    for o in objects:
-        pe.add_instance(o.name, o.type)
-    facts = sorted(g.key() for g in problem.init_facts)
-    rng.shuffle(facts)
-    for key in facts:
-        pe.add_fact(key)
-    goals = list(problem.goal.args)
-    rng.shuffle(goals)
-    pe.set_goal(m.And(tuple(goals)))
-    return pe
+    return filled_in_random_order(domain, problem, seed, shuffle_goal=True)
 
 
 @pytest.fixture(scope="module")
