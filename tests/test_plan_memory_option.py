@@ -33,3 +33,12 @@ def test_a_positive_memory_limit_plans(capsys):
 def test_the_planner_refuses_a_memory_limit_that_is_not_a_positive_size(value):
     with pytest.raises(PlannerError, match="memory_limit_mb"):
         Planner(memory_limit_mb=value)
+
+
+def test_a_limit_too_small_for_the_engines_worker_to_start_says_memory_ran_out(capsys):
+    # the worker process cannot even start its threads under a 1 MB address space: the user
+    # is told the limit is what stopped it, not that a worker exited with no reason
+    assert main(["plan", DOM, PROB, "--memory", "1", "--planner", "tamer"]) != 0
+    err = capsys.readouterr().err
+    assert "ran out of memory" in err and "--memory" in err, err
+    assert "Traceback" not in err

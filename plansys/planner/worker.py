@@ -326,6 +326,7 @@ _OOM_SIGNS = (
     "memory allocation of",  # Rust's alloc error (up-aries)
     "failed to map segment",  # the dynamic loader's mmap refused (an extension module's import)
     "out of memory",
+    "can't start new thread",  # Python: a thread's stack did not fit the limit (mmap ENOMEM)
 )
 
 
