@@ -325,23 +325,12 @@ def test_plan_explain_says_a_large_factory_was_decomposed(tmp_path):
 
 @pytest.mark.parametrize("seed", [1])
 def test_a_decomposed_plan_does_not_depend_on_the_order_of_the_knowledge_base(seed):
-    from plansys.domain_expert import DomainExpert
-    from plansys.problem_expert import ProblemExpert
+    from tests.insertion_orders import filled_in_random_order
 
     d, p = _models((corpus_file(FACTORY)).read_text(), plansys2_factory_problem_text(cars=8, robots=3))
     plans = set()
     for k in range(3):
-        rng = random.Random(seed + k)
-        pe = ProblemExpert(DomainExpert(d))
-        objects = list(p.objects.values())
-        rng.shuffle(objects)
-        for o in objects:
-            pe.add_instance(o.name, o.type)
-        facts = sorted(g.key() for g in p.init_facts)
-        rng.shuffle(facts)
-        for key in facts:
-            pe.add_fact(key)
-        pe.set_goal(p.goal)
+        pe = filled_in_random_order(d, p, seed + k)
         out = _decompose(d, pe.to_problem())
         assert out.status == "solved", out.message
         plans.add(out.plan.to_text())
